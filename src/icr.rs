@@ -1,0 +1,304 @@
+//! Instantaneous centres of rotation of any body relative to any other, by two independent
+//! methods.
+//!
+//! **Aronhold-Kennedy.** Primary centres are the joints (a fixed point is the centre of its body
+//! relative to the ground). The centres of three bodies i, j, k are collinear, so an unknown
+//! centre I_ik lies on the line through I_im and I_mk for every body m with both known; two such
+//! lines give it. In homogeneous coordinates the line through points P and Q is l = P x Q and
+//! the meeting point of two lines is l1 x l2, a linear solve (the paper's Eq. 17, 24 and 25 are
+//! instances, with the right-hand side x_P (y_Q - y_P) - y_P (x_Q - x_P) for the line through P
+//! and Q) that stays finite when the lines are parallel: the centre is then at infinity, w = 0.
+//! [`KennedyPlan`] finds, from the topology alone, the order in which secondary centres can be
+//! found; at each pose the best-conditioned pair of candidate lines is used.
+//!
+//! **Velocity analysis.** With xdot from Phi_q xdot = -Phi_phi, body b moves with angular
+//! velocity w_b = e x edot / |e|^2 (e its base segment) and v_b(p) = v_b(a) + w_b J (p - a). The
+//! centre of i relative to j is the point where v_i = v_j: with dw = w_i - w_j and the relative
+//! velocity v at a reference point c, p = c + J v / dw, in homogeneous form (c dw + J v, dw).
+//! This covers linkages where Kennedy's theorem cannot reach every centre.
+//!
+//! A centre at infinity (relative translation) and a centre that is undefined (both bodies at
+//! rest relative to each other at that input) are values of [`Icr`], never NaN.
+
+use crate::math::{cross, perp, point, Vec2, Vec3};
+use crate::model::Mechanism;
+
+/// An instant centre.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Icr {
+    /// A point of the plane.
+    Finite(Vec2),
+    /// The relative motion is a translation perpendicular to `direction` (unit vector);
+    /// the centre lies at infinity along `direction`.
+    AtInfinity { direction: Vec2 },
+    /// The two bodies are momentarily at rest relative to each other, or the configuration is
+    /// singular: no centre is defined.
+    Undefined,
+}
+
+impl Icr {
+    /// The point, if finite.
+    pub fn finite(&self) -> Option<Vec2> {
+        match self {
+            Icr::Finite(p) => Some(*p),
+            _ => None,
+        }
+    }
+
+    /// Classifies a normalised homogeneous point given in units of `length`.
+    pub fn from_homogeneous(h: Vec3, length: f64) -> Icr {
+        let xy = Vec2::new(h.x, h.y);
+        let n = xy.norm();
+        if !(h.x.is_finite() && h.y.is_finite() && h.z.is_finite()) || (n == 0.0 && h.z == 0.0) {
+            Icr::Undefined
+        } else if h.z.abs() <= FAR * n {
+            Icr::AtInfinity { direction: xy / n }
+        } else {
+            Icr::Finite(xy / h.z * length)
+        }
+    }
+}
+
+/// A centre farther than 1/FAR length scales from the origin is at infinity.
+pub const FAR: f64 = 1e-12;
+
+/// Index of the unordered body pair (i, j) in an n x n table.
+#[inline]
+fn pair(n: usize, i: usize, j: usize) -> usize {
+    if i < j {
+        i * n + j
+    } else {
+        j * n + i
+    }
+}
+
+/// One secondary centre: I_ik from the lines (I_im, I_mk) for the candidate bodies m.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KennedyStep {
+    pub i: usize,
+    pub k: usize,
+    pub candidates: Vec<usize>,
+}
+
+/// The order in which Kennedy's theorem finds the centres of a topology.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KennedyPlan {
+    pub n_bodies: usize,
+    /// Primary centres: (i, j, point index).
+    pub primary: Vec<(usize, usize, usize)>,
+    /// Secondary centres in the order they can be found.
+    pub steps: Vec<KennedyStep>,
+}
+
+impl KennedyPlan {
+    /// Primary centres from the joints, then secondary centres until no new one can be found.
+    pub fn new(mech: &Mechanism) -> KennedyPlan {
+        let n = mech.bodies.len();
+        let mut known = vec![false; n * n];
+        let mut primary = Vec::new();
+        for joint in mech.joints() {
+            for a in 0..joint.bodies.len() {
+                for b in a + 1..joint.bodies.len() {
+                    let (i, j) = (joint.bodies[a], joint.bodies[b]);
+                    if !known[pair(n, i, j)] {
+                        known[pair(n, i, j)] = true;
+                        primary.push((i.min(j), i.max(j), joint.point));
+                    }
+                }
+            }
+        }
+        let mut steps = Vec::new();
+        loop {
+            let mut found = Vec::new();
+            for i in 0..n {
+                for k in i + 1..n {
+                    if known[pair(n, i, k)] {
+                        continue;
+                    }
+                    let candidates: Vec<usize> = (0..n)
+                        .filter(|&m| m != i && m != k && known[pair(n, i, m)] && known[pair(n, m, k)])
+                        .collect();
+                    if candidates.len() >= 2 {
+                        found.push(KennedyStep { i, k, candidates });
+                    }
+                }
+            }
+            if found.is_empty() {
+                break;
+            }
+            for s in &found {
+                known[pair(n, s.i, s.k)] = true;
+            }
+            steps.extend(found);
+        }
+        KennedyPlan { n_bodies: n, primary, steps }
+    }
+
+    /// Whether the plan reaches the centre of (i, j).
+    pub fn reaches(&self, i: usize, j: usize) -> bool {
+        let (a, b) = (i.min(j), i.max(j));
+        self.primary.iter().any(|&(x, y, _)| (x, y) == (a, b)) || self.steps.iter().any(|s| (s.i, s.k) == (a, b))
+    }
+}
+
+/// Kennedy and velocity centres of one mechanism, on reusable buffers.
+#[derive(Debug, Clone)]
+pub struct IcrSolver {
+    pub plan: KennedyPlan,
+    base: Vec<(usize, usize)>,
+    ground: usize,
+    /// Normalised homogeneous centres (units of the length scale), per body pair.
+    centres: Vec<Vec3>,
+    known: Vec<bool>,
+}
+
+/// Lines whose unit normals are closer than this are taken as one line.
+const DEGENERATE: f64 = 1e-12;
+
+impl IcrSolver {
+    pub fn new(mech: &Mechanism) -> IcrSolver {
+        let plan = KennedyPlan::new(mech);
+        let n = plan.n_bodies;
+        IcrSolver {
+            base: (0..n).map(|b| mech.base_pair(b)).collect(),
+            ground: mech.ground,
+            plan,
+            centres: vec![Vec3::zeros(); n * n],
+            known: vec![false; n * n],
+        }
+    }
+
+    /// Evaluates every centre the Kennedy plan reaches at pose `x` (length scale `length`).
+    pub fn kennedy(&mut self, x: &[f64], length: f64) {
+        let n = self.plan.n_bodies;
+        self.known.fill(false);
+        for &(i, j, p) in &self.plan.primary {
+            let q = point(x, p) / length;
+            let h = Vec3::new(q.x, q.y, 1.0);
+            self.centres[pair(n, i, j)] = h / h.norm();
+            self.known[pair(n, i, j)] = true;
+        }
+        for s in &self.plan.steps {
+            let mut best: Option<(f64, Vec3)> = None;
+            let lines = s.candidates.iter().filter_map(|&m| {
+                let (a, b) = (pair(n, s.i, m), pair(n, m, s.k));
+                if !(self.known[a] && self.known[b]) {
+                    return None;
+                }
+                let l = self.centres[a].cross(&self.centres[b]);
+                let norm = l.norm();
+                (norm > DEGENERATE).then(|| l / norm)
+            });
+            // Best-conditioned pair of lines: the largest |l1 x l2|.
+            let lines: smallvec_lines::Lines = lines.collect();
+            for a in 0..lines.len() {
+                for b in a + 1..lines.len() {
+                    let c = lines.get(a).cross(&lines.get(b));
+                    let cn = c.norm();
+                    if cn > DEGENERATE && best.is_none_or(|(bn, _)| cn > bn) {
+                        best = Some((cn, c / cn));
+                    }
+                }
+            }
+            if let Some((_, c)) = best {
+                self.centres[pair(n, s.i, s.k)] = c;
+                self.known[pair(n, s.i, s.k)] = true;
+            }
+        }
+    }
+
+    /// The Kennedy centre of (i, j) from the last [`IcrSolver::kennedy`] call, if found.
+    pub fn kennedy_centre(&self, i: usize, j: usize, length: f64) -> Option<Icr> {
+        let k = pair(self.plan.n_bodies, i, j);
+        self.known[k].then(|| Icr::from_homogeneous(self.centres[k], length))
+    }
+
+    /// Normalised homogeneous Kennedy centre of (i, j), in units of the length scale.
+    pub fn kennedy_homogeneous(&self, i: usize, j: usize) -> Option<Vec3> {
+        let k = pair(self.plan.n_bodies, i, j);
+        self.known[k].then(|| self.centres[k])
+    }
+
+    /// Angular velocity per unit input of body b and the velocity of its base point.
+    fn motion(&self, b: usize, x: &[f64], xdot: &[f64]) -> (f64, Vec2, Vec2) {
+        if b == self.ground {
+            return (0.0, Vec2::zeros(), Vec2::zeros());
+        }
+        let (p0, p1) = self.base[b];
+        let e = point(x, p1) - point(x, p0);
+        let edot = point(xdot, p1) - point(xdot, p0);
+        (cross(e, edot) / e.norm_squared(), point(x, p0), point(xdot, p0))
+    }
+
+    /// Normalised homogeneous velocity centre of body i relative to body j, in units of
+    /// `length`; None when both bodies are at rest relative to each other.
+    pub fn velocity_homogeneous(&self, i: usize, j: usize, x: &[f64], xdot: &[f64], length: f64) -> Option<Vec3> {
+        let (wi, ai, vai) = self.motion(i, x, xdot);
+        let (wj, aj, vaj) = self.motion(j, x, xdot);
+        // Reference point: the base point of i; relative velocity there.
+        let c = ai;
+        let v = vai - (vaj + wj * perp(c - aj));
+        let dw = wi - wj;
+        // Velocity scale: the fastest point of the mechanism.
+        let mut scale: f64 = 0.0;
+        for p in xdot.chunks_exact(2) {
+            scale = scale.max(p[0].abs()).max(p[1].abs());
+        }
+        let scale = scale / length + wi.abs().max(wj.abs());
+        let vl = v / length;
+        if vl.norm().max(dw.abs()) <= 1e-12 * scale {
+            return None;
+        }
+        let cl = c / length;
+        let pv = perp(vl);
+        let h = Vec3::new(cl.x * dw + pv.x, cl.y * dw + pv.y, dw);
+        Some(h / h.norm())
+    }
+
+    /// Velocity-analysis centre of body i relative to body j at pose x with velocity xdot.
+    pub fn velocity_centre(&self, i: usize, j: usize, x: &[f64], xdot: &[f64], length: f64) -> Icr {
+        self.velocity_homogeneous(i, j, x, xdot, length)
+            .map_or(Icr::Undefined, |h| Icr::from_homogeneous(h, length))
+    }
+
+    /// The reported centre: Kennedy's where the plan reaches it, otherwise the velocity
+    /// analysis (which needs `xdot`); Undefined when neither gives one.
+    pub fn centre(&self, i: usize, j: usize, x: &[f64], xdot: Option<&[f64]>, length: f64) -> Icr {
+        match self.kennedy_centre(i, j, length) {
+            Some(c) if c != Icr::Undefined => c,
+            _ => xdot.map_or(Icr::Undefined, |v| self.velocity_centre(i, j, x, v, length)),
+        }
+    }
+}
+
+/// A small inline list of unit lines (no allocation for up to 8 candidates).
+mod smallvec_lines {
+    use crate::math::Vec3;
+
+    pub struct Lines {
+        buf: [Vec3; 8],
+        len: usize,
+    }
+
+    impl Lines {
+        pub fn len(&self) -> usize {
+            self.len
+        }
+        pub fn get(&self, i: usize) -> Vec3 {
+            self.buf[i]
+        }
+    }
+
+    impl FromIterator<Vec3> for Lines {
+        fn from_iter<I: IntoIterator<Item = Vec3>>(iter: I) -> Self {
+            let mut l = Lines { buf: [Vec3::zeros(); 8], len: 0 };
+            for v in iter {
+                if l.len < 8 {
+                    l.buf[l.len] = v;
+                    l.len += 1;
+                }
+            }
+            l
+        }
+    }
+}

@@ -1,0 +1,34 @@
+//! # centrode
+//!
+//! Planar mechanism analysis and synthesis in nodal (natural) coordinates.
+//!
+//! A mechanism is a set of named points with initial coordinates `x0` and rigid bodies given as
+//! lists of points; bodies sharing a point are joined by a revolute joint there. One input phi
+//! drives it: the absolute rotation of a segment or the rotation of one body relative to
+//! another. The constraint equations Phi(q, x0, phi) = 0 follow from the topology
+//! ([`constraints`]); for each input the position problem is solved by Newton-Raphson with
+//! continuation, and by Levenberg-Marquardt on f = 1/2 |Phi|^2 where the design cannot
+//! assemble ([`position`], [`sweep`]). Instant centres of any body relative to any other come
+//! from the Aronhold-Kennedy theorem and, independently, from the velocity analysis
+//! Phi_q qdot = -Phi_phi ([`icr`]).
+//!
+//! The data flow: [`problem`] (file) -> [`model`] -> [`constraints`] -> [`position`] ->
+//! [`sweep`] -> [`icr`] -> [`analysis`] -> [`report`] / [`plot`].
+
+pub mod analysis;
+pub mod constraints;
+pub mod error;
+pub mod icr;
+pub mod linalg;
+pub mod math;
+pub mod model;
+pub mod plot;
+pub mod position;
+pub mod problem;
+pub mod report;
+pub mod sweep;
+
+pub use error::ProblemError;
+pub use icr::Icr;
+pub use model::Mechanism;
+pub use problem::Problem;

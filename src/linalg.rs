@@ -1,0 +1,94 @@
+//! Dense LU factorisation with partial pivoting, in place on caller-owned memory.
+//!
+//! The position solver factorises the square Jacobian Phi_q at every Newton step. nalgebra's
+//! decompositions take their matrix by value, which for dynamic sizes means an allocation per
+//! step; this kernel works on a workspace the sweep owns, so a sweep allocates nothing.
+
+/// The matrix is singular to working precision: the pivot of column `column` is zero or
+/// negligible against the largest entry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Singular {
+    pub column: usize,
+}
+
+/// Factorises the row-major n x n matrix `a` in place (L unit-lower and U upper), recording
+/// the row permutation in `piv`.
+pub fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), Singular> {
+    debug_assert!(a.len() >= n * n && piv.len() >= n);
+    let scale = a[..n * n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let tiny = scale * 1e-13;
+    for k in 0..n {
+        let mut p = k;
+        let mut best = a[k * n + k].abs();
+        for i in k + 1..n {
+            let v = a[i * n + k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if !(best > tiny) {
+            return Err(Singular { column: k });
+        }
+        piv[k] = p;
+        if p != k {
+            for j in 0..n {
+                a.swap(k * n + j, p * n + j);
+            }
+        }
+        let d = 1.0 / a[k * n + k];
+        for i in k + 1..n {
+            let f = a[i * n + k] * d;
+            a[i * n + k] = f;
+            if f != 0.0 {
+                for j in k + 1..n {
+                    a[i * n + j] -= f * a[k * n + j];
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Solves A x = b in place (`b` becomes x) with the factors of [`lu_factor`].
+pub fn lu_solve(a: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
+    for k in 0..n {
+        b.swap(k, piv[k]);
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for j in 0..i {
+            s -= a[i * n + j] * b[j];
+        }
+        b[i] = s;
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for j in i + 1..n {
+            s -= a[i * n + j] * b[j];
+        }
+        b[i] = s / a[i * n + i];
+    }
+}
+
+/// Solves A^T x = b in place with the factors of [`lu_factor`] (for adjoints).
+pub fn lu_solve_transpose(a: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
+    // A = P^T L U, so A^T = U^T L^T P: solve U^T y = b, L^T w = y, x = P^T w.
+    for i in 0..n {
+        let mut s = b[i];
+        for j in 0..i {
+            s -= a[j * n + i] * b[j];
+        }
+        b[i] = s / a[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for j in i + 1..n {
+            s -= a[j * n + i] * b[j];
+        }
+        b[i] = s;
+    }
+    for k in (0..n).rev() {
+        b.swap(k, piv[k]);
+    }
+}

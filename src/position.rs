@@ -1,0 +1,300 @@
+//! Position analysis: Newton-Raphson for speed and Levenberg-Marquardt for robustness
+//! (the paper's Algorithm 1), on a reusable workspace.
+//!
+//! Newton solves Phi_q dq = -Phi. Levenberg-Marquardt minimises f(q) = 1/2 |Phi|^2 with the
+//! gradient g = Phi_q^T Phi and the Gauss-Newton matrix H = Phi_q^T Phi_q: each iteration solves
+//! (H + lambda I) s = -g, accepts the step when f decreases (lambda / 10) and otherwise rejects
+//! it (lambda * 10). It stops when Phi vanishes (assembled), when |g| is below its tolerance (a
+//! stationary point: the closest configuration of a design that cannot assemble), when the step
+//! is negligible, when lambda overflows or after `lm_max_iterations`. All tolerances are scaled
+//! by the design's length scale L, so a design in millimetres behaves like one in metres.
+
+use crate::constraints::ConstraintSet;
+use crate::linalg::{lu_factor, lu_solve, Singular};
+use crate::math::max_abs;
+
+/// Solver settings (defaults suit double precision and designs of any size).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverSettings {
+    /// Newton iterations allowed for a corrector step.
+    pub newton_max_iterations: usize,
+    /// Levenberg-Marquardt iterations allowed.
+    pub lm_max_iterations: usize,
+    /// Step tolerance relative to L.
+    pub step_tolerance: f64,
+    /// Assembled when |Phi|_inf <= residual_tolerance * L^2.
+    pub residual_tolerance: f64,
+    /// Stationary when |g|_inf <= gradient_tolerance * L^3.
+    pub gradient_tolerance: f64,
+    /// Initial lambda relative to the mean diagonal of H.
+    pub lambda_initial: f64,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        SolverSettings {
+            newton_max_iterations: 8,
+            lm_max_iterations: 200,
+            step_tolerance: 1e-13,
+            residual_tolerance: 1e-10,
+            gradient_tolerance: 1e-15,
+            lambda_initial: 1e-3,
+        }
+    }
+}
+
+/// Why Levenberg-Marquardt stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LmStop {
+    /// Phi vanished: the design assembles at this input.
+    Assembled,
+    /// The gradient vanished with Phi non-zero: a closest configuration.
+    Stationary,
+    /// The step became negligible.
+    SmallStep,
+    /// lambda grew without bound: no descent direction found.
+    NoDescent,
+    /// The iteration budget ran out.
+    MaxIterations,
+}
+
+/// Result of a Levenberg-Marquardt solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LmOutcome {
+    /// 1/2 |Phi|^2 at the returned configuration.
+    pub residual: f64,
+    pub iterations: usize,
+    pub stop: LmStop,
+}
+
+impl LmOutcome {
+    /// Whether the configuration satisfies the constraints.
+    pub fn assembled(&self) -> bool {
+        self.stop == LmStop::Assembled
+    }
+}
+
+/// Result of a Newton solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewtonOutcome {
+    pub converged: bool,
+    pub iterations: usize,
+    /// Whether every correction was at most half the previous one (no wandering).
+    pub contracting: bool,
+}
+
+/// Reusable buffers for the position and velocity solves of one mechanism.
+#[derive(Debug, Clone)]
+pub struct PositionSolver {
+    pub settings: SolverSettings,
+    n: usize,
+    n_x: usize,
+    /// Length scale L of the current design.
+    pub length: f64,
+    pub(crate) phi: Vec<f64>,
+    pub(crate) jac: Vec<f64>,
+    pub(crate) lu: Vec<f64>,
+    pub(crate) piv: Vec<usize>,
+    /// Whether `lu` holds the factors of Phi_q at the last velocity solve.
+    pub(crate) lu_valid: bool,
+    dq: Vec<f64>,
+    grad: Vec<f64>,
+    h: Vec<f64>,
+    x_trial: Vec<f64>,
+    phi_trial: Vec<f64>,
+}
+
+impl PositionSolver {
+    /// A workspace for the constraint set `cs`, with length scale `length`.
+    pub fn new(cs: &ConstraintSet, length: f64, settings: SolverSettings) -> PositionSolver {
+        let n = cs.n_q;
+        debug_assert_eq!(cs.n_rows, n, "the driven system must be square");
+        PositionSolver {
+            settings,
+            n,
+            n_x: cs.n_x,
+            length,
+            phi: vec![0.0; n],
+            jac: vec![0.0; n * n],
+            lu: vec![0.0; n * n],
+            piv: vec![0; n],
+            lu_valid: false,
+            dq: vec![0.0; n],
+            grad: vec![0.0; n],
+            h: vec![0.0; n * n],
+            x_trial: vec![0.0; cs.n_x],
+            phi_trial: vec![0.0; n],
+        }
+    }
+
+    fn apply(cs: &ConstraintSet, x: &mut [f64], dq: &[f64], scale: f64) {
+        for (p, s) in cs.slot.iter().enumerate() {
+            if let Some(s) = s {
+                x[2 * p] += scale * dq[2 * s];
+                x[2 * p + 1] += scale * dq[2 * s + 1];
+            }
+        }
+    }
+
+    /// Newton-Raphson from `x` at input `phi`; `x` is updated in place. Converged means the
+    /// last correction was below the step tolerance and Phi is below its tolerance.
+    pub fn newton(&mut self, cs: &ConstraintSet, x: &mut [f64], x0: &[f64], phi: f64, max_iterations: usize) -> NewtonOutcome {
+        let n = self.n;
+        let tol_x = self.settings.step_tolerance * self.length;
+        let tol_f = self.settings.residual_tolerance * self.length * self.length;
+        let mut prev = f64::INFINITY;
+        let mut contracting = true;
+        self.lu_valid = false;
+        for it in 1..=max_iterations {
+            cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
+            if !self.phi.iter().all(|v| v.is_finite()) {
+                return NewtonOutcome { converged: false, iterations: it, contracting: false };
+            }
+            self.lu.copy_from_slice(&self.jac);
+            if lu_factor(&mut self.lu, n, &mut self.piv).is_err() {
+                return NewtonOutcome { converged: false, iterations: it, contracting: false };
+            }
+            for i in 0..n {
+                self.dq[i] = -self.phi[i];
+            }
+            lu_solve(&self.lu, n, &self.piv, &mut self.dq);
+            Self::apply(cs, x, &self.dq, 1.0);
+            let step = max_abs(&self.dq);
+            if it > 1 && step > 0.5 * prev && step > tol_x {
+                contracting = false;
+            }
+            prev = step;
+            if step <= tol_x || (it > 1 && step <= 1e3 * tol_x && !contracting) {
+                cs.residual(x, x0, phi, &mut self.phi);
+                let converged = max_abs(&self.phi) <= tol_f;
+                return NewtonOutcome { converged, iterations: it, contracting };
+            }
+            if !contracting {
+                return NewtonOutcome { converged: false, iterations: it, contracting };
+            }
+        }
+        NewtonOutcome { converged: false, iterations: max_iterations, contracting }
+    }
+
+    /// Levenberg-Marquardt (the paper's Algorithm 1 with stopping rules) from `x` at input `phi`;
+    /// `x` becomes the best configuration found.
+    pub fn levenberg_marquardt(&mut self, cs: &ConstraintSet, x: &mut [f64], x0: &[f64], phi: f64) -> LmOutcome {
+        let n = self.n;
+        let l = self.length;
+        let tol_f = self.settings.residual_tolerance * l * l;
+        let tol_g = self.settings.gradient_tolerance * l * l * l;
+        let tol_x = self.settings.step_tolerance * l;
+        let mut lambda = -1.0;
+        let mut f = 0.0;
+        let mut stop = LmStop::MaxIterations;
+        let mut iterations = 0;
+        let mut need_jacobian = true;
+        while iterations < self.settings.lm_max_iterations {
+            iterations += 1;
+            if need_jacobian {
+                cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
+                f = 0.5 * self.phi.iter().map(|v| v * v).sum::<f64>();
+                if max_abs(&self.phi) <= tol_f {
+                    stop = LmStop::Assembled;
+                    break;
+                }
+                // g = J^T Phi, H = J^T J.
+                for j in 0..n {
+                    let mut s = 0.0;
+                    for i in 0..n {
+                        s += self.jac[i * n + j] * self.phi[i];
+                    }
+                    self.grad[j] = s;
+                }
+                for a in 0..n {
+                    for b in a..n {
+                        let mut s = 0.0;
+                        for i in 0..n {
+                            s += self.jac[i * n + a] * self.jac[i * n + b];
+                        }
+                        self.h[a * n + b] = s;
+                        self.h[b * n + a] = s;
+                    }
+                }
+                if max_abs(&self.grad) <= tol_g {
+                    stop = LmStop::Stationary;
+                    break;
+                }
+                if lambda < 0.0 {
+                    let mean_diag = (0..n).map(|i| self.h[i * n + i]).sum::<f64>() / n.max(1) as f64;
+                    lambda = self.settings.lambda_initial * mean_diag.max(1e-300);
+                }
+            }
+            self.lu.copy_from_slice(&self.h);
+            for i in 0..n {
+                self.lu[i * n + i] += lambda;
+                self.dq[i] = -self.grad[i];
+            }
+            if lu_factor(&mut self.lu, n, &mut self.piv).is_err() {
+                lambda *= 10.0;
+                need_jacobian = false;
+                continue;
+            }
+            lu_solve(&self.lu, n, &self.piv, &mut self.dq);
+            self.x_trial.copy_from_slice(x);
+            Self::apply(cs, &mut self.x_trial, &self.dq, 1.0);
+            cs.residual(&self.x_trial, x0, phi, &mut self.phi_trial);
+            let fp = 0.5 * self.phi_trial.iter().map(|v| v * v).sum::<f64>();
+            if fp < f {
+                x.copy_from_slice(&self.x_trial);
+                lambda /= 10.0;
+                need_jacobian = true;
+                if max_abs(&self.dq) <= tol_x {
+                    cs.residual(x, x0, phi, &mut self.phi);
+                    f = fp;
+                    stop = if max_abs(&self.phi) <= tol_f { LmStop::Assembled } else { LmStop::SmallStep };
+                    break;
+                }
+            } else {
+                lambda *= 10.0;
+                need_jacobian = false;
+                if lambda > 1e30 * l.powi(4) || max_abs(&self.dq) <= tol_x * 1e-3 {
+                    stop = LmStop::NoDescent;
+                    break;
+                }
+            }
+        }
+        if stop == LmStop::MaxIterations {
+            cs.residual(x, x0, phi, &mut self.phi);
+            f = 0.5 * self.phi.iter().map(|v| v * v).sum::<f64>();
+        }
+        self.lu_valid = false;
+        LmOutcome { residual: f, iterations, stop }
+    }
+
+    /// Velocity analysis at an assembled configuration: solves Phi_q xdot_q = -Phi_phi and
+    /// writes the velocity per unit input of every point into `xdot` (zero for fixed points).
+    /// The LU factors of Phi_q stay in the workspace for sensitivity solves.
+    pub fn velocity(&mut self, cs: &ConstraintSet, x: &[f64], x0: &[f64], phi: f64, xdot: &mut [f64]) -> Result<(), Singular> {
+        let n = self.n;
+        cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
+        self.lu.copy_from_slice(&self.jac);
+        self.lu_valid = false;
+        lu_factor(&mut self.lu, n, &mut self.piv)?;
+        self.lu_valid = true;
+        cs.jacobian_phi(x, x0, phi, &mut self.dq);
+        for v in self.dq.iter_mut() {
+            *v = -*v;
+        }
+        lu_solve(&self.lu, n, &self.piv, &mut self.dq);
+        xdot[..self.n_x].fill(0.0);
+        Self::apply(cs, xdot, &self.dq, 1.0);
+        Ok(())
+    }
+
+    /// The factors of Phi_q from the last successful [`PositionSolver::velocity`] call.
+    pub fn factors(&self) -> Option<(&[f64], &[usize])> {
+        self.lu_valid.then_some((&self.lu[..], &self.piv[..]))
+    }
+
+    /// 1/2 |Phi|^2 at (x, x0, phi).
+    pub fn residual_value(&mut self, cs: &ConstraintSet, x: &[f64], x0: &[f64], phi: f64) -> f64 {
+        cs.residual(x, x0, phi, &mut self.phi);
+        0.5 * self.phi.iter().map(|v| v * v).sum::<f64>()
+    }
+}

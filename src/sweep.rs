@@ -1,0 +1,277 @@
+//! Input sweeps by continuation on the branch (assembly mode) of the initial configuration.
+//!
+//! A sweep starts at phi = 0 from the initial configuration and walks in both directions. Each
+//! internal step predicts with the tangent x(phi + h) ~ x + h xdot (xdot from the velocity
+//! analysis, which the instant centres need anyway) and corrects with Newton. A step is accepted
+//! only when the corrector converges quickly and contracts from the predicted pose, and the
+//! correction is small against the predicted motion; otherwise the step is halved. So the sweep
+//! never jumps to another assembly mode, whatever spacing the user asks for, and it cannot step
+//! over a narrow band of inputs where the design does not assemble. When the step falls below
+//! `min_step` the branch has ended (a limit position): the remaining inputs in that direction are
+//! reported as not assembled, with the residual 1/2 |Phi|^2 of the closest configuration that
+//! Levenberg-Marquardt finds, itself continued input by input from the branch end.
+
+use crate::constraints::ConstraintSet;
+use crate::math::max_abs;
+use crate::model::Mechanism;
+use crate::position::{PositionSolver, SolverSettings};
+
+/// Step control of the continuation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepSettings {
+    /// Largest internal input step, radians.
+    pub max_step: f64,
+    /// Smallest internal step before the branch is declared ended, radians.
+    pub min_step: f64,
+    /// Largest predicted point displacement per step, relative to the length scale.
+    pub max_displacement: f64,
+    /// Newton iterations allowed for a corrector.
+    pub corrector_iterations: usize,
+}
+
+impl Default for SweepSettings {
+    fn default() -> Self {
+        SweepSettings {
+            max_step: 2f64.to_radians(),
+            min_step: 1e-8,
+            max_displacement: 0.05,
+            corrector_iterations: 6,
+        }
+    }
+}
+
+/// The result of a sweep, one entry per requested input, in the order requested.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Sweep {
+    /// Number of coordinates per pose (2 per point).
+    pub n_x: usize,
+    /// Input values, radians.
+    pub phi: Vec<f64>,
+    /// Poses, `n_x` coordinates each (closest configurations where not assembled).
+    pub x: Vec<f64>,
+    /// Velocities per unit input, `n_x` each (zero where not available).
+    pub xdot: Vec<f64>,
+    /// 1/2 |Phi|^2 at each pose.
+    pub residual: Vec<f64>,
+    /// Whether the pose lies on the branch of the initial configuration.
+    pub assembled: Vec<bool>,
+    /// Whether `xdot` holds a velocity (assembled and Phi_q regular).
+    pub has_velocity: Vec<bool>,
+}
+
+impl Sweep {
+    /// Pose of entry `k`.
+    pub fn pose(&self, k: usize) -> &[f64] {
+        &self.x[k * self.n_x..(k + 1) * self.n_x]
+    }
+
+    /// Velocity of entry `k`.
+    pub fn velocity(&self, k: usize) -> &[f64] {
+        &self.xdot[k * self.n_x..(k + 1) * self.n_x]
+    }
+
+    /// Number of entries.
+    pub fn len(&self) -> usize {
+        self.phi.len()
+    }
+
+    /// Whether there are no entries.
+    pub fn is_empty(&self) -> bool {
+        self.phi.is_empty()
+    }
+
+    fn reset(&mut self, n_x: usize, phis: &[f64]) {
+        let n = phis.len();
+        self.n_x = n_x;
+        self.phi.clear();
+        self.phi.extend_from_slice(phis);
+        self.x.clear();
+        self.x.resize(n * n_x, 0.0);
+        self.xdot.clear();
+        self.xdot.resize(n * n_x, 0.0);
+        self.residual.clear();
+        self.residual.resize(n, 0.0);
+        self.assembled.clear();
+        self.assembled.resize(n, false);
+        self.has_velocity.clear();
+        self.has_velocity.resize(n, false);
+    }
+}
+
+/// Sweeps one mechanism design after another on reusable buffers (no allocation per sweep once
+/// the buffers have grown to the number of inputs).
+#[derive(Debug, Clone)]
+pub struct Sweeper {
+    pub cs: ConstraintSet,
+    pub solver: PositionSolver,
+    pub settings: SweepSettings,
+    /// Initial coordinates of the current design.
+    pub x0: Vec<f64>,
+    n_x: usize,
+    xc: Vec<f64>,
+    xdot_c: Vec<f64>,
+    xp: Vec<f64>,
+    xdot_p: Vec<f64>,
+    order: Vec<usize>,
+    /// Statistics of the last sweep: internal steps taken and rejected.
+    pub steps: usize,
+    pub rejected: usize,
+}
+
+impl Sweeper {
+    /// A sweeper for the mechanism as written in its problem file.
+    pub fn new(mech: &Mechanism) -> Sweeper {
+        let cs = ConstraintSet::new(mech);
+        let x0 = mech.initial_coordinates();
+        let solver = PositionSolver::new(&cs, mech.length_scale(), SolverSettings::default());
+        let n_x = cs.n_x;
+        Sweeper {
+            cs,
+            solver,
+            settings: SweepSettings::default(),
+            x0,
+            n_x,
+            xc: vec![0.0; n_x],
+            xdot_c: vec![0.0; n_x],
+            xp: vec![0.0; n_x],
+            xdot_p: vec![0.0; n_x],
+            order: Vec::new(),
+            steps: 0,
+            rejected: 0,
+        }
+    }
+
+    /// Replaces the initial coordinates (a new design of the same topology).
+    pub fn set_design(&mut self, x0: &[f64]) {
+        self.x0.copy_from_slice(x0);
+        self.solver.length = crate::model::length_scale(x0);
+    }
+
+    /// Sweeps the inputs `phis` (radians, any order) and writes the result into `out`.
+    pub fn run(&mut self, phis: &[f64], out: &mut Sweep) {
+        out.reset(self.n_x, phis);
+        self.steps = 0;
+        self.rejected = 0;
+        let mut order = std::mem::take(&mut self.order);
+        order.clear();
+        order.extend(0..phis.len());
+        order.sort_by(|&a, &b| phis[a].total_cmp(&phis[b]));
+        let split = order.partition_point(|&k| phis[k] < 0.0);
+        // Upwards from phi = 0, then downwards.
+        self.walk(order[split..].iter().copied(), phis, out);
+        self.walk(order[..split].iter().rev().copied(), phis, out);
+        self.order = order;
+    }
+
+    fn start(&mut self) -> bool {
+        self.xc.copy_from_slice(&self.x0);
+        self.solver
+            .velocity(&self.cs, &self.xc, &self.x0, 0.0, &mut self.xdot_c)
+            .is_ok()
+    }
+
+    fn walk(&mut self, ks: impl Iterator<Item = usize>, phis: &[f64], out: &mut Sweep) {
+        let mut regular = self.start();
+        let mut phi_c = 0.0;
+        let mut h = self.settings.max_step;
+        let mut on_branch = true;
+        let n_x = self.n_x;
+        for k in ks {
+            let target = phis[k];
+            if on_branch {
+                on_branch = self.continue_to(&mut phi_c, &mut h, &mut regular, target);
+            }
+            let row = k * n_x..(k + 1) * n_x;
+            if on_branch {
+                out.x[row.clone()].copy_from_slice(&self.xc);
+                out.residual[k] = self.solver.residual_value(&self.cs, &self.xc, &self.x0, target);
+                out.assembled[k] = true;
+                out.has_velocity[k] = regular;
+                if regular {
+                    out.xdot[row].copy_from_slice(&self.xdot_c);
+                }
+            } else {
+                // Closest configuration, continued from the last one in steps of max_step.
+                let residual = self.track_closest(&mut phi_c, target);
+                out.x[row].copy_from_slice(&self.xc);
+                out.residual[k] = residual;
+            }
+        }
+    }
+
+    /// Continuation from (phi_c, xc) to `target` on the branch; false when the branch ends.
+    fn continue_to(&mut self, phi_c: &mut f64, h: &mut f64, regular: &mut bool, target: f64) -> bool {
+        let l = self.solver.length;
+        while *phi_c != target {
+            if !*regular {
+                return false;
+            }
+            let remaining = target - *phi_c;
+            let mut step = remaining.abs().min(*h);
+            let vmax = max_abs(&self.xdot_c);
+            if vmax * step > self.settings.max_displacement * l {
+                step = self.settings.max_displacement * l / vmax;
+            }
+            let step = step.copysign(remaining);
+            let last = step == remaining;
+            let phi_n = if last { target } else { *phi_c + step };
+            for i in 0..self.n_x {
+                self.xp[i] = self.xc[i] + step * self.xdot_c[i];
+            }
+            let predicted_motion = step.abs() * vmax;
+            let mut ok = false;
+            let mut xp = std::mem::take(&mut self.xp);
+            let outcome = self
+                .solver
+                .newton(&self.cs, &mut xp, &self.x0, phi_n, self.settings.corrector_iterations);
+            if outcome.converged && outcome.contracting {
+                // Correction against the prediction.
+                let mut corr: f64 = 0.0;
+                for i in 0..self.n_x {
+                    let predicted = self.xc[i] + step * self.xdot_c[i];
+                    corr = corr.max((xp[i] - predicted).abs());
+                }
+                if corr <= 0.3 * predicted_motion + 1e-9 * l
+                    && self
+                        .solver
+                        .velocity(&self.cs, &xp, &self.x0, phi_n, &mut self.xdot_p)
+                        .is_ok()
+                {
+                    ok = true;
+                }
+            }
+            if ok {
+                std::mem::swap(&mut self.xc, &mut xp);
+                std::mem::swap(&mut self.xdot_c, &mut self.xdot_p);
+                self.xp = xp;
+                *phi_c = phi_n;
+                self.steps += 1;
+                *h = (*h * 2.0).min(self.settings.max_step);
+            } else {
+                self.xp = xp;
+                self.rejected += 1;
+                *h = step.abs() * 0.5;
+                if *h < self.settings.min_step {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// Levenberg-Marquardt continued from (phi_c, xc) to `target`; returns the residual.
+    fn track_closest(&mut self, phi_c: &mut f64, target: f64) -> f64 {
+        loop {
+            let remaining = target - *phi_c;
+            let step = remaining.abs().min(self.settings.max_step).copysign(remaining);
+            let phi_n = if step == remaining { target } else { *phi_c + step };
+            let outcome = self
+                .solver
+                .levenberg_marquardt(&self.cs, &mut self.xc, &self.x0, phi_n);
+            *phi_c = phi_n;
+            if phi_n == target {
+                return outcome.residual;
+            }
+        }
+    }
+}
