@@ -39,7 +39,11 @@ pub fn analyze(mech: &Mechanism, phis: &[f64]) -> Analysis {
                 .collect(),
         );
     }
-    Analysis { sweep, centres, length }
+    Analysis {
+        sweep,
+        centres,
+        length,
+    }
 }
 
 /// A contiguous run of assembled inputs, in degrees.
@@ -77,7 +81,10 @@ impl Analysis {
             if s.assembled[k] {
                 match (open, ranges.last_mut()) {
                     (true, Some(r)) => r.to_deg = d,
-                    _ => ranges.push(Range { from_deg: d, to_deg: d }),
+                    _ => ranges.push(Range {
+                        from_deg: d,
+                        to_deg: d,
+                    }),
                 }
                 open = true;
             } else {

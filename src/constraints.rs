@@ -32,7 +32,12 @@ pub enum Equation {
     /// x_j - x_i - R(phi) (x0_j - x0_i) = 0.
     SegmentRotation { i: usize, j: usize },
     /// (R(phi) u0) x u / |u0| = 0 with u = e_b * conj(e_r).
-    RelativeAngle { b0: usize, b1: usize, r0: usize, r1: usize },
+    RelativeAngle {
+        b0: usize,
+        b1: usize,
+        r0: usize,
+        r1: usize,
+    },
 }
 
 impl Equation {
@@ -200,9 +205,16 @@ impl ConstraintSet {
                 continue;
             }
             let (b0, b1) = mech.base_pair(b);
-            let rest: Vec<usize> = body.points.iter().copied().filter(|&p| p != b0 && p != b1).collect();
+            let rest: Vec<usize> = body
+                .points
+                .iter()
+                .copied()
+                .filter(|&p| p != b0 && p != b1)
+                .collect();
             match driven_segment {
-                Some((db, from, to)) if db == b => eqs.push(Equation::SegmentRotation { i: from, j: to }),
+                Some((db, from, to)) if db == b => {
+                    eqs.push(Equation::SegmentRotation { i: from, j: to })
+                }
                 _ => {
                     if !all_fixed(&[b0, b1]) {
                         eqs.push(Equation::Distance { i: b0, j: b1 })
@@ -258,7 +270,14 @@ impl ConstraintSet {
     }
 
     /// Phi and the row-major Jacobian Phi_q (n_rows x n_q) at (x, x0, phi).
-    pub fn residual_and_jacobian(&self, x: &[f64], x0: &[f64], phi: f64, out: &mut [f64], jq: &mut [f64]) {
+    pub fn residual_and_jacobian(
+        &self,
+        x: &[f64],
+        x0: &[f64],
+        phi: f64,
+        out: &mut [f64],
+        jq: &mut [f64],
+    ) {
         let n_q = self.n_q;
         jq[..self.n_rows * n_q].fill(0.0);
         for (e, &r0) in self.equations.iter().zip(&self.first_row) {

@@ -35,7 +35,11 @@ pub enum ProblemError {
 
 impl ProblemError {
     /// Shorthand for [`ProblemError::Invalid`].
-    pub fn invalid(path: &std::path::Path, entry: impl Into<String>, message: impl Into<String>) -> Self {
+    pub fn invalid(
+        path: &std::path::Path,
+        entry: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
         ProblemError::Invalid {
             path: path.to_path_buf(),
             entry: entry.into(),

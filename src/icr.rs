@@ -116,7 +116,9 @@ impl KennedyPlan {
                         continue;
                     }
                     let candidates: Vec<usize> = (0..n)
-                        .filter(|&m| m != i && m != k && known[pair(n, i, m)] && known[pair(n, m, k)])
+                        .filter(|&m| {
+                            m != i && m != k && known[pair(n, i, m)] && known[pair(n, m, k)]
+                        })
                         .collect();
                     if candidates.len() >= 2 {
                         found.push(KennedyStep { i, k, candidates });
@@ -131,13 +133,18 @@ impl KennedyPlan {
             }
             steps.extend(found);
         }
-        KennedyPlan { n_bodies: n, primary, steps }
+        KennedyPlan {
+            n_bodies: n,
+            primary,
+            steps,
+        }
     }
 
     /// Whether the plan reaches the centre of (i, j).
     pub fn reaches(&self, i: usize, j: usize) -> bool {
         let (a, b) = (i.min(j), i.max(j));
-        self.primary.iter().any(|&(x, y, _)| (x, y) == (a, b)) || self.steps.iter().any(|s| (s.i, s.k) == (a, b))
+        self.primary.iter().any(|&(x, y, _)| (x, y) == (a, b))
+            || self.steps.iter().any(|s| (s.i, s.k) == (a, b))
     }
 }
 
@@ -227,12 +234,23 @@ impl IcrSolver {
         let (p0, p1) = self.base[b];
         let e = point(x, p1) - point(x, p0);
         let edot = point(xdot, p1) - point(xdot, p0);
-        (cross(e, edot) / e.norm_squared(), point(x, p0), point(xdot, p0))
+        (
+            cross(e, edot) / e.norm_squared(),
+            point(x, p0),
+            point(xdot, p0),
+        )
     }
 
     /// Normalised homogeneous velocity centre of body i relative to body j, in units of
     /// `length`; None when both bodies are at rest relative to each other.
-    pub fn velocity_homogeneous(&self, i: usize, j: usize, x: &[f64], xdot: &[f64], length: f64) -> Option<Vec3> {
+    pub fn velocity_homogeneous(
+        &self,
+        i: usize,
+        j: usize,
+        x: &[f64],
+        xdot: &[f64],
+        length: f64,
+    ) -> Option<Vec3> {
         let (wi, ai, vai) = self.motion(i, x, xdot);
         let (wj, aj, vaj) = self.motion(j, x, xdot);
         // Reference point: the base point of i; relative velocity there.
@@ -291,7 +309,10 @@ mod smallvec_lines {
 
     impl FromIterator<Vec3> for Lines {
         fn from_iter<I: IntoIterator<Item = Vec3>>(iter: I) -> Self {
-            let mut l = Lines { buf: [Vec3::zeros(); 8], len: 0 };
+            let mut l = Lines {
+                buf: [Vec3::zeros(); 8],
+                len: 0,
+            };
             for v in iter {
                 if l.len < 8 {
                     l.buf[l.len] = v;

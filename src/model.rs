@@ -97,7 +97,10 @@ impl Mechanism {
         for (name, list) in &file.bodies {
             let entry = format!("[bodies].{name}");
             if list.len() < 2 {
-                return Err(err(entry, format!("a body needs at least two points, it has {}", list.len())));
+                return Err(err(
+                    entry,
+                    format!("a body needs at least two points, it has {}", list.len()),
+                ));
             }
             let mut idx = Vec::with_capacity(list.len());
             for pname in list {
@@ -137,22 +140,19 @@ impl Mechanism {
             .filter(|&b| bodies[b].points.iter().all(|&p| points[p].fixed))
             .collect();
         let ground = match grounds.as_slice() {
-            [] => {
-                return Err(err(
-                    "[bodies]".into(),
-                    "no ground: no body has only fixed points (mark the frame's points `fixed = true`)".into(),
-                ))
-            }
+            [] => return Err(err(
+                "[bodies]".into(),
+                "no ground: no body has only fixed points (mark the frame's points `fixed = true`)"
+                    .into(),
+            )),
             [g] => *g,
-            [a, b, ..] => {
-                return Err(err(
-                    "[bodies]".into(),
-                    format!(
-                        "bodies \"{}\" and \"{}\" both have only fixed points; list the ground once",
-                        bodies[*a].name, bodies[*b].name
-                    ),
-                ))
-            }
+            [a, b, ..] => return Err(err(
+                "[bodies]".into(),
+                format!(
+                    "bodies \"{}\" and \"{}\" both have only fixed points; list the ground once",
+                    bodies[*a].name, bodies[*b].name
+                ),
+            )),
         };
 
         // Every point belongs to some body; two bodies share at most one point.
@@ -164,7 +164,8 @@ impl Mechanism {
                 ));
             }
         }
-        let holds = |b: usize, p: usize| bodies[b].points.contains(&p) || (b == ground && points[p].fixed);
+        let holds =
+            |b: usize, p: usize| bodies[b].points.contains(&p) || (b == ground && points[p].fixed);
         for a in 0..bodies.len() {
             for b in a + 1..bodies.len() {
                 let shared: Vec<&str> = (0..points.len())
@@ -244,7 +245,10 @@ impl Mechanism {
         for (k, pair) in file.analysis.icr.iter().enumerate() {
             let entry = format!("[analysis].icr[{}]", k + 1);
             if pair.len() != 2 {
-                return Err(err(entry, format!("a centre is [body, relative_to], got {} names", pair.len())));
+                return Err(err(
+                    entry,
+                    format!("a centre is [body, relative_to], got {} names", pair.len()),
+                ));
             }
             let a = body_index(&entry, &pair[0])?;
             let b = body_index(&entry, &pair[1])?;
@@ -304,7 +308,10 @@ impl Mechanism {
 
     /// The initial coordinates `x0` of every point.
     pub fn initial_coordinates(&self) -> Vec<f64> {
-        self.points.iter().flat_map(|p| [p.initial.x, p.initial.y]).collect()
+        self.points
+            .iter()
+            .flat_map(|p| [p.initial.x, p.initial.y])
+            .collect()
     }
 
     /// Sets the initial coordinates from `x0` (length `n_x`).

@@ -24,7 +24,11 @@ pub struct Series {
 
 impl Series {
     /// A series built from optional points: `None` breaks the line.
-    pub fn from_points(label: impl Into<String>, style: Style, pts: impl IntoIterator<Item = Option<(f64, f64)>>) -> Series {
+    pub fn from_points(
+        label: impl Into<String>,
+        style: Style,
+        pts: impl IntoIterator<Item = Option<(f64, f64)>>,
+    ) -> Series {
         let mut pieces: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
         for p in pts {
             match p {
@@ -37,7 +41,11 @@ impl Series {
             }
         }
         pieces.retain(|p| !p.is_empty());
-        Series { label: label.into(), style, pieces }
+        Series {
+            label: label.into(),
+            style,
+            pieces,
+        }
     }
 }
 
@@ -55,7 +63,13 @@ const PALETTE: [RGBColor; 8] = [
 /// Draws the mechanism at pose `x` (bodies in grey, fixed points as triangles) together with
 /// `series` (points farther than `clip` times the mechanism's size are left out) and returns
 /// the SVG text.
-pub fn mechanism_plot(title: &str, mech: &Mechanism, x: &[f64], series: &[Series], faint: &[Series]) -> Result<String, String> {
+pub fn mechanism_plot(
+    title: &str,
+    mech: &Mechanism,
+    x: &[f64],
+    series: &[Series],
+    faint: &[Series],
+) -> Result<String, String> {
     // View: the mechanism and the series, clipped to a box around the mechanism.
     let mut lo = (f64::INFINITY, f64::INFINITY);
     let mut hi = (f64::NEG_INFINITY, f64::NEG_INFINITY);
@@ -76,7 +90,17 @@ pub fn mechanism_plot(title: &str, mech: &Mechanism, x: &[f64], series: &[Series
     let clipped: Vec<Series> = series
         .iter()
         .chain(faint.iter())
-        .map(|s| Series::from_points(s.label.clone(), s.style, s.pieces.iter().flat_map(|pc| pc.iter().map(|p| inside(p).then_some(*p)).chain(std::iter::once(None)))))
+        .map(|s| {
+            Series::from_points(
+                s.label.clone(),
+                s.style,
+                s.pieces.iter().flat_map(|pc| {
+                    pc.iter()
+                        .map(|p| inside(p).then_some(*p))
+                        .chain(std::iter::once(None))
+                }),
+            )
+        })
         .collect();
     for s in &clipped {
         for p in s.pieces.iter().flatten() {
@@ -99,11 +123,19 @@ pub fn mechanism_plot(title: &str, mech: &Mechanism, x: &[f64], series: &[Series
             .y_label_area_size(60)
             .build_cartesian_2d(xr, yr)
             .map_err(|x| e(&x))?;
-        chart.configure_mesh().light_line_style(WHITE.mix(0.0)).draw().map_err(|x| e(&x))?;
+        chart
+            .configure_mesh()
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(|x| e(&x))?;
         let n_main = series.len();
         for (k, s) in clipped.iter().enumerate() {
             let is_faint = k >= n_main;
-            let color = if is_faint { RGBColor(170, 170, 170) } else { PALETTE[k % PALETTE.len()] };
+            let color = if is_faint {
+                RGBColor(170, 170, 170)
+            } else {
+                PALETTE[k % PALETTE.len()]
+            };
             let mut first = true;
             for piece in &s.pieces {
                 let labelled = first && !s.label.is_empty();
@@ -111,10 +143,15 @@ pub fn mechanism_plot(title: &str, mech: &Mechanism, x: &[f64], series: &[Series
                 match s.style {
                     Style::Line => {
                         let a = chart
-                            .draw_series(LineSeries::new(piece.iter().copied(), color.stroke_width(2)))
+                            .draw_series(LineSeries::new(
+                                piece.iter().copied(),
+                                color.stroke_width(2),
+                            ))
                             .map_err(|x| e(&x))?;
                         if labelled {
-                            a.label(s.label.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                            a.label(s.label.clone()).legend(move |(x, y)| {
+                                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                            });
                         }
                     }
                     Style::Dots => {
@@ -122,7 +159,8 @@ pub fn mechanism_plot(title: &str, mech: &Mechanism, x: &[f64], series: &[Series
                             .draw_series(piece.iter().map(|p| Circle::new(*p, 3, color.filled())))
                             .map_err(|x| e(&x))?;
                         if labelled {
-                            a.label(s.label.clone()).legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled()));
+                            a.label(s.label.clone())
+                                .legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled()));
                         }
                     }
                 }
@@ -130,7 +168,11 @@ pub fn mechanism_plot(title: &str, mech: &Mechanism, x: &[f64], series: &[Series
         }
         // The mechanism.
         for body in &mech.bodies {
-            let mut pts: Vec<(f64, f64)> = body.points.iter().map(|&p| (x[2 * p], x[2 * p + 1])).collect();
+            let mut pts: Vec<(f64, f64)> = body
+                .points
+                .iter()
+                .map(|&p| (x[2 * p], x[2 * p + 1]))
+                .collect();
             if pts.len() > 2 {
                 pts.push(pts[0]);
             }
@@ -153,7 +195,11 @@ pub fn mechanism_plot(title: &str, mech: &Mechanism, x: &[f64], series: &[Series
                     .map_err(|x| e(&x))?;
             }
             chart
-                .draw_series(std::iter::once(Text::new(p.name.clone(), (q.0, q.1), ("sans-serif", 15))))
+                .draw_series(std::iter::once(Text::new(
+                    p.name.clone(),
+                    (q.0, q.1),
+                    ("sans-serif", 15),
+                )))
                 .map_err(|x| e(&x))?;
         }
         chart
@@ -180,7 +226,9 @@ pub fn analysis_plot(mech: &Mechanism, analysis: &Analysis) -> Result<String, St
             Series::from_points(
                 String::new(),
                 Style::Line,
-                order.iter().map(|&k| s.assembled[k].then(|| (s.pose(k)[2 * p], s.pose(k)[2 * p + 1]))),
+                order
+                    .iter()
+                    .map(|&k| s.assembled[k].then(|| (s.pose(k)[2 * p], s.pose(k)[2 * p + 1]))),
             )
         })
         .collect();
@@ -190,7 +238,10 @@ pub fn analysis_plot(mech: &Mechanism, analysis: &Analysis) -> Result<String, St
         .enumerate()
         .map(|(r, &(i, j))| {
             Series::from_points(
-                format!("centre of {} relative to {}", mech.bodies[i].name, mech.bodies[j].name),
+                format!(
+                    "centre of {} relative to {}",
+                    mech.bodies[i].name, mech.bodies[j].name
+                ),
                 Style::Line,
                 order.iter().map(|&k| match analysis.centres[k][r] {
                     Icr::Finite(p) => Some((p.x, p.y)),
@@ -199,6 +250,10 @@ pub fn analysis_plot(mech: &Mechanism, analysis: &Analysis) -> Result<String, St
             )
         })
         .collect();
-    let title = if mech.title.is_empty() { "centrode analysis".to_string() } else { mech.title.clone() };
+    let title = if mech.title.is_empty() {
+        "centrode analysis".to_string()
+    } else {
+        mech.title.clone()
+    };
     mechanism_plot(&title, mech, &mech.initial_coordinates(), &centres, &paths)
 }

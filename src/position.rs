@@ -138,7 +138,14 @@ impl PositionSolver {
 
     /// Newton-Raphson from `x` at input `phi`; `x` is updated in place. Converged means the
     /// last correction was below the step tolerance and Phi is below its tolerance.
-    pub fn newton(&mut self, cs: &ConstraintSet, x: &mut [f64], x0: &[f64], phi: f64, max_iterations: usize) -> NewtonOutcome {
+    pub fn newton(
+        &mut self,
+        cs: &ConstraintSet,
+        x: &mut [f64],
+        x0: &[f64],
+        phi: f64,
+        max_iterations: usize,
+    ) -> NewtonOutcome {
         let n = self.n;
         let tol_x = self.settings.step_tolerance * self.length;
         let tol_f = self.settings.residual_tolerance * self.length * self.length;
@@ -148,11 +155,19 @@ impl PositionSolver {
         for it in 1..=max_iterations {
             cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
             if !self.phi.iter().all(|v| v.is_finite()) {
-                return NewtonOutcome { converged: false, iterations: it, contracting: false };
+                return NewtonOutcome {
+                    converged: false,
+                    iterations: it,
+                    contracting: false,
+                };
             }
             self.lu.copy_from_slice(&self.jac);
             if lu_factor(&mut self.lu, n, &mut self.piv).is_err() {
-                return NewtonOutcome { converged: false, iterations: it, contracting: false };
+                return NewtonOutcome {
+                    converged: false,
+                    iterations: it,
+                    contracting: false,
+                };
             }
             for i in 0..n {
                 self.dq[i] = -self.phi[i];
@@ -167,18 +182,36 @@ impl PositionSolver {
             if step <= tol_x || (it > 1 && step <= 1e3 * tol_x && !contracting) {
                 cs.residual(x, x0, phi, &mut self.phi);
                 let converged = max_abs(&self.phi) <= tol_f;
-                return NewtonOutcome { converged, iterations: it, contracting };
+                return NewtonOutcome {
+                    converged,
+                    iterations: it,
+                    contracting,
+                };
             }
             if !contracting {
-                return NewtonOutcome { converged: false, iterations: it, contracting };
+                return NewtonOutcome {
+                    converged: false,
+                    iterations: it,
+                    contracting,
+                };
             }
         }
-        NewtonOutcome { converged: false, iterations: max_iterations, contracting }
+        NewtonOutcome {
+            converged: false,
+            iterations: max_iterations,
+            contracting,
+        }
     }
 
     /// Levenberg-Marquardt (the paper's Algorithm 1 with stopping rules) from `x` at input `phi`;
     /// `x` becomes the best configuration found.
-    pub fn levenberg_marquardt(&mut self, cs: &ConstraintSet, x: &mut [f64], x0: &[f64], phi: f64) -> LmOutcome {
+    pub fn levenberg_marquardt(
+        &mut self,
+        cs: &ConstraintSet,
+        x: &mut [f64],
+        x0: &[f64],
+        phi: f64,
+    ) -> LmOutcome {
         let n = self.n;
         let l = self.length;
         let tol_f = self.settings.residual_tolerance * l * l;
@@ -221,7 +254,8 @@ impl PositionSolver {
                     break;
                 }
                 if lambda < 0.0 {
-                    let mean_diag = (0..n).map(|i| self.h[i * n + i]).sum::<f64>() / n.max(1) as f64;
+                    let mean_diag =
+                        (0..n).map(|i| self.h[i * n + i]).sum::<f64>() / n.max(1) as f64;
                     lambda = self.settings.lambda_initial * mean_diag.max(1e-300);
                 }
             }
@@ -247,7 +281,11 @@ impl PositionSolver {
                 if max_abs(&self.dq) <= tol_x {
                     cs.residual(x, x0, phi, &mut self.phi);
                     f = fp;
-                    stop = if max_abs(&self.phi) <= tol_f { LmStop::Assembled } else { LmStop::SmallStep };
+                    stop = if max_abs(&self.phi) <= tol_f {
+                        LmStop::Assembled
+                    } else {
+                        LmStop::SmallStep
+                    };
                     break;
                 }
             } else {
@@ -264,13 +302,24 @@ impl PositionSolver {
             f = 0.5 * self.phi.iter().map(|v| v * v).sum::<f64>();
         }
         self.lu_valid = false;
-        LmOutcome { residual: f, iterations, stop }
+        LmOutcome {
+            residual: f,
+            iterations,
+            stop,
+        }
     }
 
     /// Velocity analysis at an assembled configuration: solves Phi_q xdot_q = -Phi_phi and
     /// writes the velocity per unit input of every point into `xdot` (zero for fixed points).
     /// The LU factors of Phi_q stay in the workspace for sensitivity solves.
-    pub fn velocity(&mut self, cs: &ConstraintSet, x: &[f64], x0: &[f64], phi: f64, xdot: &mut [f64]) -> Result<(), Singular> {
+    pub fn velocity(
+        &mut self,
+        cs: &ConstraintSet,
+        x: &[f64],
+        x0: &[f64],
+        phi: f64,
+        xdot: &mut [f64],
+    ) -> Result<(), Singular> {
         let n = self.n;
         cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
         self.lu.copy_from_slice(&self.jac);

@@ -87,10 +87,13 @@ fn default_phi() -> PhiSpec {
 
 /// Input values: a range `{ from, to, step }` or an explicit list.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "a range `{ from = .., to = .., step = .. }` or a list of angles in degrees"
+)]
 pub enum PhiSpec {
-    Range(RangeSpec),
     List(Vec<f64>),
+    Range(RangeSpec),
 }
 
 /// `{ from, to, step }`, both ends included when `to - from` is a whole number of steps.

@@ -12,7 +12,10 @@ use crate::model::Mechanism;
 
 /// Writes `bytes` to `path` atomically (temporary file, then rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
     {
@@ -52,7 +55,13 @@ pub fn analysis_csv(mech: &Mechanism, analysis: &Analysis, velocities: bool) -> 
     header.push("assembled".into());
     w.write_record(&header).expect("writing to memory");
     let s = &analysis.sweep;
-    let num = |v: f64| if v.is_finite() { format!("{v}") } else { String::new() };
+    let num = |v: f64| {
+        if v.is_finite() {
+            format!("{v:?}")
+        } else {
+            String::new()
+        }
+    };
     for k in 0..s.len() {
         let mut row = vec![num(s.phi[k].to_degrees())];
         let x = s.pose(k);

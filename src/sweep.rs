@@ -184,7 +184,9 @@ impl Sweeper {
             let row = k * n_x..(k + 1) * n_x;
             if on_branch {
                 out.x[row.clone()].copy_from_slice(&self.xc);
-                out.residual[k] = self.solver.residual_value(&self.cs, &self.xc, &self.x0, target);
+                out.residual[k] = self
+                    .solver
+                    .residual_value(&self.cs, &self.xc, &self.x0, target);
                 out.assembled[k] = true;
                 out.has_velocity[k] = regular;
                 if regular {
@@ -200,7 +202,13 @@ impl Sweeper {
     }
 
     /// Continuation from (phi_c, xc) to `target` on the branch; false when the branch ends.
-    fn continue_to(&mut self, phi_c: &mut f64, h: &mut f64, regular: &mut bool, target: f64) -> bool {
+    fn continue_to(
+        &mut self,
+        phi_c: &mut f64,
+        h: &mut f64,
+        regular: &mut bool,
+        target: f64,
+    ) -> bool {
         let l = self.solver.length;
         while *phi_c != target {
             if !*regular {
@@ -221,9 +229,13 @@ impl Sweeper {
             let predicted_motion = step.abs() * vmax;
             let mut ok = false;
             let mut xp = std::mem::take(&mut self.xp);
-            let outcome = self
-                .solver
-                .newton(&self.cs, &mut xp, &self.x0, phi_n, self.settings.corrector_iterations);
+            let outcome = self.solver.newton(
+                &self.cs,
+                &mut xp,
+                &self.x0,
+                phi_n,
+                self.settings.corrector_iterations,
+            );
             if outcome.converged && outcome.contracting {
                 // Correction against the prediction.
                 let mut corr: f64 = 0.0;
@@ -263,8 +275,15 @@ impl Sweeper {
     fn track_closest(&mut self, phi_c: &mut f64, target: f64) -> f64 {
         loop {
             let remaining = target - *phi_c;
-            let step = remaining.abs().min(self.settings.max_step).copysign(remaining);
-            let phi_n = if step == remaining { target } else { *phi_c + step };
+            let step = remaining
+                .abs()
+                .min(self.settings.max_step)
+                .copysign(remaining);
+            let phi_n = if step == remaining {
+                target
+            } else {
+                *phi_c + step
+            };
             let outcome = self
                 .solver
                 .levenberg_marquardt(&self.cs, &mut self.xc, &self.x0, phi_n);

@@ -1,0 +1,206 @@
+//! Bad problem files: each gives a clear error naming the file and the entry, a non-zero exit
+//! and no output files.
+
+use std::path::Path;
+use std::process::Command;
+
+use crate::common::fourbar_with_b;
+
+/// Runs `centrode analyze` on `text`; returns stderr after checking the failure contract.
+fn fails(text: &str, expect: &[&str]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("bad.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.path().join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_centrode"))
+        .arg("analyze")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(!o.status.success(), "must fail: {text}");
+    assert!(!Path::new(&out).exists(), "nothing may be written");
+    assert!(stderr.contains("bad.toml"), "names the file: {stderr}");
+    for e in expect {
+        assert!(stderr.contains(e), "expected {e:?} in: {stderr}");
+    }
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    stderr
+}
+
+fn good() -> String {
+    fourbar_with_b(3.0, "{ from = -10.0, to = 10.0, step = 1.0 }")
+}
+
+#[test]
+fn toml_syntax_error_gives_line_and_column() {
+    let text = good().replace("link2 = [\"A\", \"P1\"]", "link2 = [\"A\", \"P1\"");
+    let e = fails(&text, &["line"]);
+    assert!(e.contains("column") || e.contains(':'), "{e}");
+}
+
+#[test]
+fn unknown_key_is_rejected() {
+    fails(
+        &good().replace("[driver]", "[driver]\nspeed = 3.0"),
+        &["unknown field", "speed"],
+    );
+    fails(
+        &good().replace(
+            "P1 = { x = 0.0, y = 2.5 }",
+            "P1 = { x = 0.0, y = 2.5, z = 1.0 }",
+        ),
+        &["unknown field", "z"],
+    );
+}
+
+#[test]
+fn body_naming_an_unknown_point() {
+    fails(
+        &good().replace("link3 = [\"P1\", \"P2\"]", "link3 = [\"P1\", \"P9\"]"),
+        &["[bodies].link3", "unknown point \"P9\""],
+    );
+}
+
+#[test]
+fn duplicate_names() {
+    fails(
+        &good().replace(
+            "P2 = { x = 2.0, y = 2.5 }",
+            "P2 = { x = 2.0, y = 2.5 }\nP2 = { x = 1.0, y = 2.5 }",
+        ),
+        &["duplicate key"],
+    );
+    fails(
+        &good().replace(
+            "link4 = [\"B\", \"P2\"]",
+            "link4 = [\"B\", \"P2\"]\nlink4 = [\"A\", \"P2\"]",
+        ),
+        &["duplicate key"],
+    );
+}
+
+#[test]
+fn non_finite_or_missing_coordinates() {
+    fails(
+        &good().replace("P1 = { x = 0.0, y = 2.5 }", "P1 = { x = nan, y = 2.5 }"),
+        &["[points].P1", "finite"],
+    );
+    fails(
+        &good().replace("P1 = { x = 0.0, y = 2.5 }", "P1 = { x = inf, y = 2.5 }"),
+        &["[points].P1", "finite"],
+    );
+    fails(
+        &good().replace("P1 = { x = 0.0, y = 2.5 }", "P1 = { x = 0.0 }"),
+        &["missing field", "y"],
+    );
+}
+
+#[test]
+fn body_with_fewer_than_two_points() {
+    fails(
+        &good().replace(
+            "link3 = [\"P1\", \"P2\"]",
+            "link3 = [\"P1\"]\nlink5 = [\"P1\", \"P2\"]",
+        ),
+        &["[bodies].link3", "at least two points"],
+    );
+}
+
+#[test]
+fn coincident_points_in_one_body() {
+    fails(
+        &good().replace("P2 = { x = 2.0, y = 2.5 }", "P2 = { x = 0.0, y = 2.5 }"),
+        &["[bodies].link3", "coincide"],
+    );
+}
+
+#[test]
+fn no_ground() {
+    fails(
+        &good().replace(
+            "B  = { x = 3.0, y = 0.0, fixed = true }",
+            "B  = { x = 3.0, y = 0.0 }",
+        ),
+        &["no ground"],
+    );
+}
+
+#[test]
+fn driver_on_unknown_points() {
+    fails(
+        &good().replace("segment = [\"P1\", \"P2\"]", "segment = [\"P1\", \"Q\"]"),
+        &["[driver].segment", "unknown point \"Q\""],
+    );
+    fails(
+        &good().replace("segment = [\"P1\", \"P2\"]", "segment = [\"A\", \"P2\"]"),
+        &["[driver].segment", "no moving body"],
+    );
+    fails(
+        &good().replace(
+            "segment = [\"P1\", \"P2\"]",
+            "body = \"link9\"\nrelative_to = \"link1\"",
+        ),
+        &["[driver].body", "unknown body"],
+    );
+}
+
+#[test]
+fn mobility_other_than_one_says_the_count() {
+    // Remove the rocker: two degrees of freedom.
+    let text = good().replace("link4 = [\"B\", \"P2\"]\n", "");
+    let text = text.replace(
+        "B  = { x = 3.0, y = 0.0, fixed = true }",
+        "B  = { x = 3.0, y = 0.0, fixed = true }",
+    );
+    fails(
+        &text,
+        &[
+            "2 degree(s) of freedom",
+            "4 moving coordinates",
+            "2 rigid-body equations",
+        ],
+    );
+    // Add a brace from A to P2: zero.
+    let text = good().replace(
+        "link4 = [\"B\", \"P2\"]",
+        "link4 = [\"B\", \"P2\"]\nbrace = [\"A\", \"P2\"]",
+    );
+    fails(&text, &["0 degree(s) of freedom"]);
+}
+
+#[test]
+fn icr_request_naming_an_unknown_body() {
+    fails(
+        &good().replace(
+            "icr = [[\"link3\", \"link1\"]]",
+            "icr = [[\"link3\", \"frame\"]]",
+        ),
+        &["[analysis].icr[1]", "unknown body \"frame\""],
+    );
+}
+
+#[test]
+fn bad_phi_range() {
+    fails(
+        &fourbar_with_b(3.0, "{ from = 0.0, to = 10.0, step = 0.0 }"),
+        &["[analysis].phi_deg", "step is zero"],
+    );
+    fails(
+        &fourbar_with_b(3.0, "{ from = 0.0, to = 10.0, step = -1.0 }"),
+        &["[analysis].phi_deg", "goes away"],
+    );
+    fails(&fourbar_with_b(3.0, "[]"), &["[analysis].phi_deg", "empty"]);
+}
+
+#[test]
+fn missing_file() {
+    let o = Command::new(env!("CARGO_BIN_EXE_centrode"))
+        .args(["check", "no/such/file.toml"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no/such/file.toml"));
+}

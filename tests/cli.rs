@@ -1,0 +1,94 @@
+//! The command line end to end: `check` and `analyze` on the shipped problems.
+
+use std::process::Command;
+
+use crate::common::{fourbar_with_b, problem_path};
+
+fn centrode(args: &[&str]) -> (bool, String, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_centrode"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stdout).into(),
+        String::from_utf8_lossy(&o.stderr).into(),
+    )
+}
+
+#[test]
+fn check_describes_the_sixbar() {
+    let p = problem_path("paper_sixbar.toml");
+    let (ok, out, err) = centrode(&["check", p.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("bodies (6)")
+            && out.contains("joints (7)")
+            && out.contains("degrees of freedom: 1"),
+        "{out}"
+    );
+}
+
+#[test]
+fn analyze_writes_the_documented_csv_and_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = problem_path("paper_sixbar.toml");
+    let out = dir.path().join("o");
+    let (ok, stdout, err) = centrode(&[
+        "analyze",
+        p.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--velocities",
+    ]);
+    assert!(ok, "{err}");
+    assert!(stdout.contains("inputs assembled: 361 of 361"), "{stdout}");
+    let csv = std::fs::read_to_string(out.join("analysis.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert_eq!(
+        header,
+        "phi_deg,P1_x,P1_y,P2_x,P2_y,P3_x,P3_y,P4_x,P4_y,P5_x,P5_y,\
+P1_vx,P1_vy,P2_vx,P2_vy,P3_vx,P3_vy,P4_vx,P4_vy,P5_vx,P5_vy,\
+icr_link3_link1_x,icr_link3_link1_y,icr_link6_link4_x,icr_link6_link4_y,icr_link6_link1_x,icr_link6_link1_y,residual,assembled"
+    );
+    assert_eq!(csv.lines().count(), 362);
+    let row0: Vec<&str> = csv.lines().nth(181).unwrap().split(',').collect();
+    assert_eq!(row0[0], "0.0");
+    assert_eq!(row0[1], "-5.820789");
+    assert_eq!(*row0.last().unwrap(), "true");
+    let svg = std::fs::read_to_string(out.join("analysis.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("centre of link6 relative to link1"));
+}
+
+#[test]
+fn analyze_reports_limits_of_a_limited_fourbar() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("limits.toml");
+    std::fs::write(
+        &file,
+        fourbar_with_b(10.0, "{ from = -180.0, to = 180.0, step = 1.0 }"),
+    )
+    .unwrap();
+    let out = dir.path().join("o");
+    let (ok, stdout, err) = centrode(&[
+        "analyze",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        stdout.contains("assembled input range: -111 to 111 deg"),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(out.join("analysis.csv")).unwrap();
+    for line in csv.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let residual: f64 = f[f.len() - 2].parse().unwrap();
+        assert!(residual.is_finite());
+        if f[f.len() - 1] == "false" {
+            assert!(residual > 0.0, "{line}");
+            assert_eq!(f[5], "", "no centre where not assembled: {line}");
+        }
+    }
+}

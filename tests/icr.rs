@@ -1,0 +1,231 @@
+//! Instant centres: Kennedy against velocity analysis and against finite differences of
+//! positions, over whole sweeps; centres at infinity and relative rest.
+
+use centrode::icr::{Icr, IcrSolver, KennedyPlan};
+use centrode::math::{Vec2, Vec3};
+use centrode::sweep::{Sweep, Sweeper};
+use centrode::Mechanism;
+
+use crate::common::{load, mech};
+
+fn sweep(m: &Mechanism, phis: &[f64]) -> (Sweep, f64) {
+    let mut s = Sweeper::new(m);
+    let mut out = Sweep::default();
+    s.run(phis, &mut out);
+    (out, s.solver.length)
+}
+
+/// Distance between two normalised homogeneous points, up to sign.
+fn projective_distance(a: Vec3, b: Vec3) -> f64 {
+    (a - b).norm().min((a + b).norm())
+}
+
+fn all_pairs(m: &Mechanism) -> Vec<(usize, usize)> {
+    let n = m.bodies.len();
+    (0..n)
+        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+        .collect()
+}
+
+#[test]
+fn kennedy_reaches_every_centre_of_both_paper_mechanisms() {
+    for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
+        let m = load(name);
+        let plan = KennedyPlan::new(&m);
+        for (i, j) in all_pairs(&m) {
+            assert!(plan.reaches(i, j), "{name}: ({i}, {j})");
+        }
+    }
+}
+
+#[test]
+fn kennedy_centres_match_velocity_analysis_over_whole_sweeps() {
+    for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
+        let m = load(name);
+        let (s, length) = sweep(&m, &m.analysis_phi);
+        let mut icr = IcrSolver::new(&m);
+        let mut worst: f64 = 0.0;
+        for k in 0..s.len() {
+            assert!(s.assembled[k] && s.has_velocity[k]);
+            icr.kennedy(s.pose(k), length);
+            for (i, j) in all_pairs(&m) {
+                let hk = icr.kennedy_homogeneous(i, j).expect("Kennedy reaches it");
+                let hv = icr
+                    .velocity_homogeneous(i, j, s.pose(k), s.velocity(k), length)
+                    .expect("defined");
+                worst = worst.max(projective_distance(hk, hv));
+                if let (Icr::Finite(a), Icr::Finite(b)) = (
+                    Icr::from_homogeneous(hk, length),
+                    Icr::from_homogeneous(hv, length),
+                ) {
+                    let tol = 1e-9 * length * (1.0 + (a.norm() / length).powi(2));
+                    assert!(
+                        (a - b).norm() < tol,
+                        "{name} phi {k}: ({i},{j}) {a:?} vs {b:?}"
+                    );
+                }
+            }
+        }
+        assert!(worst < 1e-10, "{name}: worst projective distance {worst}");
+    }
+}
+
+#[test]
+fn kennedy_centres_match_finite_differences_of_positions() {
+    // Five-point central differences of the sweep give the velocities independently of the
+    // velocity analysis; the centre is where both bodies' velocity fields agree.
+    for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
+        let m = load(name);
+        let h = 1e-3;
+        let base: Vec<f64> = (-180..180)
+            .step_by(7)
+            .map(|d| (d as f64).to_radians())
+            .collect();
+        let mut phis = Vec::new();
+        for &p in &base {
+            phis.extend([p, p - 2.0 * h, p - h, p + h, p + 2.0 * h]);
+        }
+        let (s, length) = sweep(&m, &phis);
+        let mut icr = IcrSolver::new(&m);
+        for b in 0..base.len() {
+            let k = 5 * b;
+            let n_x = m.n_x();
+            let xd: Vec<f64> = (0..n_x)
+                .map(|c| {
+                    let f = |o: usize| s.pose(k + o)[c];
+                    (f(1) - 8.0 * f(2) + 8.0 * f(3) - f(4)) / (12.0 * h)
+                })
+                .collect();
+            icr.kennedy(s.pose(k), length);
+            for (i, j) in all_pairs(&m) {
+                let hk = icr.kennedy_homogeneous(i, j).unwrap();
+                let hf = icr
+                    .velocity_homogeneous(i, j, s.pose(k), &xd, length)
+                    .unwrap();
+                let d = projective_distance(hk, hf);
+                assert!(
+                    d < 1e-9,
+                    "{name} at {} deg, ({i},{j}): {d}",
+                    base[b].to_degrees()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn paper_sixbar_centres_use_the_corrected_kennedy_lines() {
+    // The paper's Eq. 24 and 25 with the corrected sign, written out by hand at the initial pose.
+    let m = load("paper_sixbar.toml");
+    let x = m.initial_coordinates();
+    let p = |i: usize| Vec2::new(x[2 * i], x[2 * i + 1]);
+    let (a, b, p1, p2, p3, p4, p5) = (p(0), p(1), p(2), p(3), p(4), p(5), p(6));
+    let solve = |r1: (Vec2, Vec2), r2: (Vec2, Vec2)| {
+        // Line through P and Q: (yQ - yP) x - (xQ - xP) y = xP (yQ - yP) - yP (xQ - xP).
+        let row = |(pp, qq): (Vec2, Vec2)| {
+            (
+                (qq.y - pp.y),
+                -(qq.x - pp.x),
+                pp.x * (qq.y - pp.y) - pp.y * (qq.x - pp.x),
+            )
+        };
+        let (a1, b1, c1) = row(r1);
+        let (a2, b2, c2) = row(r2);
+        let det = a1 * b2 - a2 * b1;
+        Vec2::new((c1 * b2 - c2 * b1) / det, (a1 * c2 - a2 * c1) / det)
+    };
+    let p13 = solve((a, p1), (b, p2));
+    let p46 = solve((p4, p5), (p3, p2));
+    let p16 = solve((b, p46), (p3, p13));
+    let mut icr = IcrSolver::new(&m);
+    let length = m.length_scale();
+    icr.kennedy(&x, length);
+    let got = |i, j| icr.kennedy_centre(i, j, length).unwrap().finite().unwrap();
+    assert!((got(2, 0) - p13).norm() < 1e-10);
+    assert!((got(5, 3) - p46).norm() < 1e-10);
+    assert!((got(5, 0) - p16).norm() < 1e-10);
+}
+
+#[test]
+fn parallelogram_coupler_centre_is_at_infinity() {
+    let m = mech(
+        r#"
+[points]
+A  = { x = 0.0, y = 0.0, fixed = true }
+B  = { x = 3.0, y = 0.0, fixed = true }
+P1 = { x = 0.0, y = 2.0 }
+P2 = { x = 3.0, y = 2.0 }
+[bodies]
+ground = ["A", "B"]
+crank = ["A", "P1"]
+coupler = ["P1", "P2"]
+rocker = ["B", "P2"]
+[driver]
+body = "crank"
+relative_to = "ground"
+[analysis]
+phi_deg = [0.0, 30.0, -45.0]
+icr = [["coupler", "ground"]]
+"#,
+    );
+    let phis = m.analysis_phi.clone();
+    let (s, length) = sweep(&m, &phis);
+    let mut icr = IcrSolver::new(&m);
+    for k in 0..phis.len() {
+        assert!(s.assembled[k]);
+        icr.kennedy(s.pose(k), length);
+        let crank_dir = Vec2::new(-(phis[k].sin()), phis[k].cos());
+        for c in [
+            icr.kennedy_centre(2, 0, length).unwrap(),
+            icr.velocity_centre(2, 0, s.pose(k), s.velocity(k), length),
+        ] {
+            match c {
+                Icr::AtInfinity { direction } => {
+                    assert!(direction.dot(&crank_dir).abs() > 1.0 - 1e-9)
+                }
+                other => panic!("expected a centre at infinity, got {other:?}"),
+            }
+        }
+    }
+    let a = centrode::analysis::analyze(&m, &phis);
+    let csv = String::from_utf8(centrode::report::analysis_csv(&m, &a, false)).unwrap();
+    for line in csv.lines().skip(1) {
+        assert!(
+            line.contains(",,"),
+            "a centre at infinity leaves its fields empty: {line}"
+        );
+        assert!(!line.contains("NaN") && !line.contains("inf"));
+    }
+}
+
+#[test]
+fn rocker_at_rest_has_no_velocity_centre_but_keeps_its_kennedy_centre() {
+    // Crank A-P1 and coupler P1-P2 are collinear at phi = 0: the rocker B-P2 is momentarily at
+    // rest relative to the ground; its centre is the pivot B, which Kennedy still gives.
+    let m = mech(
+        r#"
+[points]
+A  = { x = 0.0, y = 0.0, fixed = true }
+B  = { x = 3.0, y = 2.0, fixed = true }
+P1 = { x = 1.0, y = 0.0 }
+P2 = { x = 3.0, y = 0.0 }
+[bodies]
+ground = ["A", "B"]
+crank = ["A", "P1"]
+coupler = ["P1", "P2"]
+rocker = ["B", "P2"]
+[driver]
+body = "crank"
+relative_to = "ground"
+"#,
+    );
+    let (s, length) = sweep(&m, &[0.0]);
+    let mut icr = IcrSolver::new(&m);
+    icr.kennedy(s.pose(0), length);
+    assert_eq!(
+        icr.velocity_centre(3, 0, s.pose(0), s.velocity(0), length),
+        Icr::Undefined
+    );
+    let c = icr.centre(3, 0, s.pose(0), Some(s.velocity(0)), length);
+    assert_eq!(c, Icr::Finite(Vec2::new(3.0, 2.0)));
+}

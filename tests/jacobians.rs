@@ -1,0 +1,141 @@
+//! Analytic constraint Jacobians (Phi_q, Phi_phi, Phi_x0) against central finite differences,
+//! at random poses and designs (property tests).
+
+use centrode::constraints::ConstraintSet;
+use proptest::prelude::*;
+
+use crate::common::{load, mech, problem_path};
+
+fn four_point_relative() -> centrode::Mechanism {
+    // A coupler with four points and a driver relative to a moving body: every equation kind.
+    mech(
+        r#"
+[points]
+A  = { x = 0.0, y = 0.0, fixed = true }
+B  = { x = 3.0, y = 0.3, fixed = true }
+P1 = { x = 0.2, y = 2.5 }
+P2 = { x = 2.0, y = 2.7 }
+C  = { x = 1.0, y = 4.0 }
+D  = { x = 2.5, y = 3.5 }
+[bodies]
+ground = ["A", "B"]
+crank = ["A", "P1"]
+coupler = ["P1", "P2", "C", "D"]
+rocker = ["B", "P2"]
+[driver]
+body = "coupler"
+relative_to = "rocker"
+"#,
+    )
+}
+
+fn mechanisms() -> Vec<centrode::Mechanism> {
+    let relative = {
+        let text = std::fs::read_to_string(problem_path("paper_sixbar.toml")).unwrap();
+        mech(&text.replace(
+            "segment = [\"P3\", \"P4\"]",
+            "body = \"link6\"\nrelative_to = \"link4\"",
+        ))
+    };
+    vec![
+        load("paper_fourbar.toml"),
+        load("paper_sixbar.toml"),
+        four_point_relative(),
+        relative,
+    ]
+}
+
+/// Checks all three Jacobians of `cs` at (x, x0, phi) against central differences.
+fn check(cs: &ConstraintSet, x: &[f64], x0: &[f64], phi: f64) -> Result<(), TestCaseError> {
+    let (n, nq, nx) = (cs.n_rows, cs.n_q, cs.n_x);
+    let h = 1e-6;
+    let mut f = vec![0.0; n];
+    let mut jq = vec![0.0; n * nq];
+    cs.residual_and_jacobian(x, x0, phi, &mut f, &mut jq);
+    let mut jphi = vec![0.0; n];
+    cs.jacobian_phi(x, x0, phi, &mut jphi);
+    let mut jz = vec![0.0; n * nx];
+    cs.jacobian_x0(x, x0, phi, &mut jz);
+    let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+    let tol = |a: f64| 1e-6 * (1.0 + a.abs());
+    // Phi_q: perturb the moving coordinates of x.
+    for (p, s) in cs.slot.iter().enumerate() {
+        let Some(s) = s else { continue };
+        for c in 0..2 {
+            let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
+            xp[2 * p + c] += h;
+            xm[2 * p + c] -= h;
+            cs.residual(&xp, x0, phi, &mut fp);
+            cs.residual(&xm, x0, phi, &mut fm);
+            for r in 0..n {
+                let fd = (fp[r] - fm[r]) / (2.0 * h);
+                let an = jq[r * nq + 2 * s + c];
+                prop_assert!(
+                    (fd - an).abs() < tol(fd),
+                    "Phi_q[{r}][{}]: fd {fd} analytic {an}",
+                    2 * s + c
+                );
+            }
+        }
+    }
+    // Phi_phi.
+    cs.residual(x, x0, phi + h, &mut fp);
+    cs.residual(x, x0, phi - h, &mut fm);
+    for r in 0..n {
+        let fd = (fp[r] - fm[r]) / (2.0 * h);
+        prop_assert!(
+            (fd - jphi[r]).abs() < tol(fd),
+            "Phi_phi[{r}]: fd {fd} analytic {}",
+            jphi[r]
+        );
+    }
+    // Phi_x0: a fixed point's current position moves with its initial one.
+    for p in 0..nx / 2 {
+        for c in 0..2 {
+            let (mut zp, mut zm) = (x0.to_vec(), x0.to_vec());
+            zp[2 * p + c] += h;
+            zm[2 * p + c] -= h;
+            let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
+            if cs.fixed[p] {
+                xp[2 * p + c] += h;
+                xm[2 * p + c] -= h;
+            }
+            cs.residual(&xp, &zp, phi, &mut fp);
+            cs.residual(&xm, &zm, phi, &mut fm);
+            for r in 0..n {
+                let fd = (fp[r] - fm[r]) / (2.0 * h);
+                let an = jz[r * nx + 2 * p + c];
+                prop_assert!(
+                    (fd - an).abs() < tol(fd),
+                    "Phi_x0[{r}][{}]: fd {fd} analytic {an}",
+                    2 * p + c
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+    #[test]
+    fn constraint_jacobians_match_finite_differences(
+        which in 0usize..4,
+        noise in prop::collection::vec(-1.0f64..1.0, 28),
+        dz in prop::collection::vec(-0.5f64..0.5, 28),
+        phi in -3.2f64..3.2,
+    ) {
+        let m = &mechanisms()[which];
+        let cs = ConstraintSet::new(m);
+        let scale = m.length_scale();
+        let x0: Vec<f64> = m.initial_coordinates().iter().zip(&dz).map(|(v, d)| v + d * scale * 0.2).collect();
+        let mut x = x0.clone();
+        for (p, s) in cs.slot.iter().enumerate() {
+            if s.is_some() {
+                x[2 * p] += noise[2 * p] * scale;
+                x[2 * p + 1] += noise[2 * p + 1] * scale;
+            }
+        }
+        check(&cs, &x, &x0, phi)?;
+    }
+}

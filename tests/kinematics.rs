@@ -1,0 +1,257 @@
+//! Position analysis: initial configuration, closed-form four-bar, limit positions, branch
+//! tracking, rigidity of bodies with many points, relative drivers, robustness.
+
+use centrode::math::{cross, point, rotate, Vec2};
+use centrode::sweep::{Sweep, Sweeper};
+
+use crate::common::{fourbar_with_b, load, mech, Rng};
+
+fn sweep(m: &centrode::Mechanism, phis: &[f64]) -> Sweep {
+    let mut s = Sweeper::new(m);
+    let mut out = Sweep::default();
+    s.run(phis, &mut out);
+    out
+}
+
+fn degrees(from: f64, to: f64, step: f64) -> Vec<f64> {
+    let n = ((to - from) / step).round() as usize;
+    (0..=n)
+        .map(|k| (from + k as f64 * step).to_radians())
+        .collect()
+}
+
+#[test]
+fn phi_zero_gives_the_initial_configuration() {
+    for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
+        let m = load(name);
+        let phis = [0.3, 0.0, -0.2];
+        let s = sweep(&m, &phis);
+        assert!(s.assembled[1]);
+        let x0 = m.initial_coordinates();
+        for (a, b) in s.pose(1).iter().zip(&x0) {
+            assert_eq!(a, b, "{name}: phi = 0 must return the initial pose exactly");
+        }
+    }
+}
+
+/// P1 on the circle (A, r1) and on the circle (B - R(phi) d0, r2): the two intersections.
+fn closed_form(phi: f64, a: Vec2, b: Vec2, r1: f64, r2: f64, d0: Vec2) -> Option<[Vec2; 2]> {
+    let c = b - rotate(phi, d0);
+    let d = (c - a).norm();
+    if d > r1 + r2 || d < (r1 - r2).abs() {
+        return None;
+    }
+    let along = (r1 * r1 - r2 * r2 + d * d) / (2.0 * d);
+    let h = (r1 * r1 - along * along).max(0.0).sqrt();
+    let u = (c - a) / d;
+    let n = Vec2::new(-u.y, u.x);
+    Some([a + along * u + h * n, a + along * u - h * n])
+}
+
+#[test]
+fn paper_fourbar_matches_closed_form_circle_intersection() {
+    let m = load("paper_fourbar.toml");
+    let phis = degrees(-180.0, 180.0, 1.0);
+    let s = sweep(&m, &phis);
+    let (a, b) = (Vec2::new(0.0, 0.0), Vec2::new(3.0, 0.0));
+    let (p1, p2) = (Vec2::new(0.0, 2.5), Vec2::new(2.0, 2.5));
+    let (r1, r2, d0) = ((p1 - a).norm(), (p2 - b).norm(), p2 - p1);
+    // The branch: the side of the line A -> C on which P1 lies, from the initial pose.
+    let side0 = cross(b - d0 - a, p1 - a).signum();
+    for (k, &phi) in phis.iter().enumerate() {
+        let sols =
+            closed_form(phi, a, b, r1, r2, d0).expect("the paper's four-bar always assembles");
+        let c = b - rotate(phi, d0);
+        let p1_exact = if cross(c - a, sols[0] - a).signum() == side0 {
+            sols[0]
+        } else {
+            sols[1]
+        };
+        let p2_exact = p1_exact + rotate(phi, d0);
+        assert!(s.assembled[k]);
+        let x = s.pose(k);
+        let err = (point(x, 2) - p1_exact)
+            .norm()
+            .max((point(x, 3) - p2_exact).norm());
+        assert!(err < 1e-10, "phi = {} deg: error {err}", phi.to_degrees());
+    }
+}
+
+#[test]
+fn limit_fourbar_assembles_only_between_its_limits() {
+    let m = mech(&fourbar_with_b(
+        10.0,
+        "{ from = -180.0, to = 180.0, step = 1.0 }",
+    ));
+    let phis = m.analysis_phi.clone();
+    let s = sweep(&m, &phis);
+    let (a, b) = (Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0));
+    let (r1, r2, d0) = (2.5, (Vec2::new(2.0, 2.5) - b).norm(), Vec2::new(2.0, 0.0));
+    let mut n_out = 0;
+    for (k, &phi) in phis.iter().enumerate() {
+        let exists = closed_form(phi, a, b, r1, r2, d0).is_some();
+        assert_eq!(s.assembled[k], exists, "phi = {} deg", phi.to_degrees());
+        assert!(s.residual[k].is_finite());
+        assert!(s.pose(k).iter().all(|v| v.is_finite()));
+        if !exists {
+            n_out += 1;
+            assert!(
+                s.residual[k] > 0.0,
+                "phi = {} deg: residual {}",
+                phi.to_degrees(),
+                s.residual[k]
+            );
+        }
+    }
+    assert!(
+        n_out > 100,
+        "the limits are near +-111 deg, {n_out} inputs beyond"
+    );
+}
+
+#[test]
+fn coarse_steps_land_on_the_same_branch_as_fine_steps() {
+    for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
+        let m = load(name);
+        let fine = sweep(&m, &degrees(-180.0, 180.0, 1.0));
+        let coarse_phis = degrees(-180.0, 180.0, 45.0);
+        let coarse = sweep(&m, &coarse_phis);
+        for (k, _) in coarse_phis.iter().enumerate() {
+            let kf = k * 45;
+            let err = coarse
+                .pose(k)
+                .iter()
+                .zip(fine.pose(kf))
+                .fold(0.0f64, |e, (a, b)| e.max((a - b).abs()));
+            assert!(err < 1e-9, "{name}: pose {k} differs by {err}");
+        }
+    }
+}
+
+#[test]
+fn paper_mechanisms_assemble_over_a_full_revolution() {
+    for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
+        let m = load(name);
+        let s = sweep(&m, &m.analysis_phi);
+        assert_eq!(s.len(), 361);
+        assert!(s.assembled.iter().all(|&a| a), "{name}");
+        // -180 and +180 are the same input, reached from both sides of the revolution.
+        let err = s
+            .pose(0)
+            .iter()
+            .zip(s.pose(360))
+            .fold(0.0f64, |e, (a, b)| e.max((a - b).abs()));
+        assert!(err < 1e-9, "{name}: the revolution does not close ({err})");
+    }
+}
+
+#[test]
+fn a_body_with_four_points_stays_rigid() {
+    let m = mech(
+        r#"
+[points]
+A  = { x = 0.0, y = 0.0, fixed = true }
+B  = { x = 3.0, y = 0.0, fixed = true }
+P1 = { x = 0.0, y = 1.0 }
+P2 = { x = 2.0, y = 2.5 }
+C  = { x = 1.0, y = 4.0 }
+D  = { x = 2.5, y = 3.5 }
+[bodies]
+ground = ["A", "B"]
+crank = ["A", "P1"]
+coupler = ["P1", "P2", "C", "D"]
+rocker = ["B", "P2"]
+[driver]
+body = "crank"
+relative_to = "ground"
+"#,
+    );
+    let phis = degrees(-180.0, 180.0, 5.0);
+    let s = sweep(&m, &phis);
+    let x0 = m.initial_coordinates();
+    let ids = [2, 3, 4, 5];
+    for k in 0..phis.len() {
+        assert!(s.assembled[k]);
+        let x = s.pose(k);
+        for a in 0..4 {
+            for b in a + 1..4 {
+                let d = (point(x, ids[a]) - point(x, ids[b])).norm();
+                let d0 = (point(&x0, ids[a]) - point(&x0, ids[b])).norm();
+                assert!(
+                    (d - d0).abs() < 1e-10,
+                    "distance {a}-{b} changed by {}",
+                    d - d0
+                );
+                for c in b + 1..4 {
+                    let area = cross(
+                        point(x, ids[b]) - point(x, ids[a]),
+                        point(x, ids[c]) - point(x, ids[a]),
+                    );
+                    let area0 = cross(
+                        point(&x0, ids[b]) - point(&x0, ids[a]),
+                        point(&x0, ids[c]) - point(&x0, ids[a]),
+                    );
+                    assert!(
+                        (area - area0).abs() < 1e-9,
+                        "triangle {a}{b}{c} flipped or deformed"
+                    );
+                }
+            }
+        }
+        // The crank turns by phi.
+        let ang = point(x, 2).y.atan2(point(x, 2).x) - 1f64.atan2(0.0);
+        let diff = (ang - phis[k] + 3.0 * std::f64::consts::PI)
+            .rem_euclid(2.0 * std::f64::consts::PI)
+            - std::f64::consts::PI;
+        assert!(diff.abs() < 1e-10, "crank angle off by {diff}");
+    }
+}
+
+#[test]
+fn relative_driver_turns_one_moving_body_against_another() {
+    let text = std::fs::read_to_string(crate::common::problem_path("paper_sixbar.toml")).unwrap();
+    let text = text.replace(
+        "segment = [\"P3\", \"P4\"]",
+        "body = \"link6\"\nrelative_to = \"link4\"",
+    );
+    let m = mech(&text);
+    let phis = degrees(-20.0, 20.0, 2.0);
+    let s = sweep(&m, &phis);
+    let x0 = m.initial_coordinates();
+    let ang = |x: &[f64], i: usize, j: usize| {
+        let d = point(x, j) - point(x, i);
+        d.y.atan2(d.x)
+    };
+    // link6 base pair (P3, P4) = points 4, 5; link4 base pair (B, P2) = points 1, 3.
+    let rel0 = ang(&x0, 4, 5) - ang(&x0, 1, 3);
+    for k in 0..phis.len() {
+        assert!(s.assembled[k], "phi = {}", phis[k]);
+        let rel = ang(s.pose(k), 4, 5) - ang(s.pose(k), 1, 3) - rel0;
+        let diff = (rel - phis[k] + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+            - std::f64::consts::PI;
+        assert!(diff.abs() < 1e-10, "relative rotation off by {diff}");
+    }
+}
+
+#[test]
+fn random_designs_give_finite_results() {
+    let mut rng = Rng(0x9e3779b97f4a7c15);
+    let base = load("paper_sixbar.toml");
+    let phis = degrees(-180.0, 180.0, 10.0);
+    let mut sweeper = Sweeper::new(&base);
+    let mut out = Sweep::default();
+    for _ in 0..40 {
+        let x0: Vec<f64> = (0..base.n_x()).map(|_| rng.uniform(-30.0, 30.0)).collect();
+        sweeper.set_design(&x0);
+        sweeper.run(&phis, &mut out);
+        assert!(out
+            .x
+            .iter()
+            .chain(&out.xdot)
+            .chain(&out.residual)
+            .all(|v| v.is_finite()));
+        assert!(out.residual.iter().all(|&r| r >= 0.0));
+        let k0 = phis.iter().position(|&p| p == 0.0).unwrap();
+        assert!(out.assembled[k0]);
+    }
+}

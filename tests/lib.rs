@@ -1,0 +1,9 @@
+//! One integration-test binary (short link times on small machines); one module per subject.
+
+mod common;
+
+mod bad_input;
+mod cli;
+mod icr;
+mod jacobians;
+mod kinematics;
