@@ -157,6 +157,12 @@ pub struct IcrSolver {
     /// Normalised homogeneous centres (units of the length scale), per body pair.
     centres: Vec<Vec3>,
     known: Vec<bool>,
+    /// d(centre)/dx for every pair, 3 x n_x row-major each (after `kennedy_with_jacobian`).
+    jac: Vec<f64>,
+    n_x: usize,
+    line_a: Vec<f64>,
+    line_b: Vec<f64>,
+    raw: Vec<f64>,
 }
 
 /// Lines whose unit normals are closer than this are taken as one line.
@@ -172,7 +178,126 @@ impl IcrSolver {
             plan,
             centres: vec![Vec3::zeros(); n * n],
             known: vec![false; n * n],
+            jac: Vec::new(),
+            n_x: mech.n_x(),
+            line_a: vec![0.0; 3 * mech.n_x()],
+            line_b: vec![0.0; 3 * mech.n_x()],
+            raw: vec![0.0; 3 * mech.n_x()],
         }
+    }
+
+    /// The best-conditioned pair of candidate lines for step `s`: (m1, m2, centre).
+    fn best_lines(&self, s: &KennedyStep) -> Option<(usize, usize, Vec3)> {
+        let n = self.plan.n_bodies;
+        let mut lines = [(0usize, Vec3::zeros()); 8];
+        let mut len = 0;
+        for &m in &s.candidates {
+            let (a, b) = (pair(n, s.i, m), pair(n, m, s.k));
+            if !(self.known[a] && self.known[b]) || len == 8 {
+                continue;
+            }
+            let l = self.centres[a].cross(&self.centres[b]);
+            let norm = l.norm();
+            if norm > DEGENERATE {
+                lines[len] = (m, l / norm);
+                len += 1;
+            }
+        }
+        let mut best: Option<(f64, usize, usize, Vec3)> = None;
+        for a in 0..len {
+            for b in a + 1..len {
+                let c = lines[a].1.cross(&lines[b].1);
+                let cn = c.norm();
+                if cn > DEGENERATE && best.is_none_or(|(bn, ..)| cn > bn) {
+                    best = Some((cn, lines[a].0, lines[b].0, c / cn));
+                }
+            }
+        }
+        best.map(|(_, m1, m2, c)| (m1, m2, c))
+    }
+
+    /// Like [`IcrSolver::kennedy`], and also the Jacobian of every normalised homogeneous centre
+    /// with respect to the pose x (product rule through the cross products and normalisations).
+    pub fn kennedy_with_jacobian(&mut self, x: &[f64], length: f64) {
+        let n = self.plan.n_bodies;
+        let nx = self.n_x;
+        let stride = 3 * nx;
+        self.jac.clear();
+        self.jac.resize(n * n * stride, 0.0);
+        self.known.fill(false);
+        for &(i, j, p) in &self.plan.primary {
+            let q = point(x, p) / length;
+            let v = Vec3::new(q.x, q.y, 1.0);
+            let k = pair(n, i, j);
+            self.raw.fill(0.0);
+            self.raw[2 * p] = 1.0 / length;
+            self.raw[nx + 2 * p + 1] = 1.0 / length;
+            self.centres[k] = normalise(
+                v,
+                &self.raw,
+                &mut self.jac[k * stride..(k + 1) * stride],
+                nx,
+            );
+            self.known[k] = true;
+        }
+        for si in 0..self.plan.steps.len() {
+            let s = &self.plan.steps[si];
+            let (si_i, si_k) = (s.i, s.k);
+            let Some((m1, m2, _)) = self.best_lines(s) else {
+                continue;
+            };
+            let mut lines = [Vec3::zeros(); 2];
+            for (slot, m) in [m1, m2].into_iter().enumerate() {
+                let (a, b) = (pair(n, si_i, m), pair(n, m, si_k));
+                let (ca, cb) = (self.centres[a], self.centres[b]);
+                let l = ca.cross(&cb);
+                cross_jacobian(
+                    ca,
+                    &self.jac[a * stride..(a + 1) * stride],
+                    cb,
+                    &self.jac[b * stride..(b + 1) * stride],
+                    &mut self.raw,
+                    nx,
+                );
+                let out = if slot == 0 {
+                    &mut self.line_a
+                } else {
+                    &mut self.line_b
+                };
+                let mut tmp = std::mem::take(out);
+                lines[slot] = normalise(l, &self.raw, &mut tmp, nx);
+                if slot == 0 {
+                    self.line_a = tmp;
+                } else {
+                    self.line_b = tmp;
+                }
+            }
+            let c = lines[0].cross(&lines[1]);
+            cross_jacobian(
+                lines[0],
+                &self.line_a,
+                lines[1],
+                &self.line_b,
+                &mut self.raw,
+                nx,
+            );
+            let k = pair(n, si_i, si_k);
+            self.centres[k] = normalise(
+                c,
+                &self.raw,
+                &mut self.jac[k * stride..(k + 1) * stride],
+                nx,
+            );
+            self.known[k] = true;
+        }
+    }
+
+    /// The Jacobian (3 x n_x, row-major) of the homogeneous centre of (i, j) from the last
+    /// [`IcrSolver::kennedy_with_jacobian`] call.
+    pub fn kennedy_jacobian(&self, i: usize, j: usize) -> &[f64] {
+        let k = pair(self.plan.n_bodies, i, j);
+        let stride = 3 * self.n_x;
+        &self.jac[k * stride..(k + 1) * stride]
     }
 
     /// Evaluates every centre the Kennedy plan reaches at pose `x` (length scale `length`).
@@ -185,31 +310,12 @@ impl IcrSolver {
             self.centres[pair(n, i, j)] = h / h.norm();
             self.known[pair(n, i, j)] = true;
         }
-        for s in &self.plan.steps {
-            let mut best: Option<(f64, Vec3)> = None;
-            let lines = s.candidates.iter().filter_map(|&m| {
-                let (a, b) = (pair(n, s.i, m), pair(n, m, s.k));
-                if !(self.known[a] && self.known[b]) {
-                    return None;
-                }
-                let l = self.centres[a].cross(&self.centres[b]);
-                let norm = l.norm();
-                (norm > DEGENERATE).then(|| l / norm)
-            });
-            // Best-conditioned pair of lines: the largest |l1 x l2|.
-            let lines: smallvec_lines::Lines = lines.collect();
-            for a in 0..lines.len() {
-                for b in a + 1..lines.len() {
-                    let c = lines.get(a).cross(&lines.get(b));
-                    let cn = c.norm();
-                    if cn > DEGENERATE && best.is_none_or(|(bn, _)| cn > bn) {
-                        best = Some((cn, c / cn));
-                    }
-                }
-            }
-            if let Some((_, c)) = best {
-                self.centres[pair(n, s.i, s.k)] = c;
-                self.known[pair(n, s.i, s.k)] = true;
+        for si in 0..self.plan.steps.len() {
+            let s = &self.plan.steps[si];
+            let (i, k) = (s.i, s.k);
+            if let Some((_, _, c)) = self.best_lines(s) {
+                self.centres[pair(n, i, k)] = c;
+                self.known[pair(n, i, k)] = true;
             }
         }
     }
@@ -289,37 +395,28 @@ impl IcrSolver {
     }
 }
 
-/// A small inline list of unit lines (no allocation for up to 8 candidates).
-mod smallvec_lines {
-    use crate::math::Vec3;
-
-    pub struct Lines {
-        buf: [Vec3; 8],
-        len: usize,
+/// d(a x b) = da x b + a x db, column by column (Jacobians 3 x nx, row-major).
+fn cross_jacobian(a: Vec3, ja: &[f64], b: Vec3, jb: &[f64], out: &mut [f64], nx: usize) {
+    for c in 0..nx {
+        let da = Vec3::new(ja[c], ja[nx + c], ja[2 * nx + c]);
+        let db = Vec3::new(jb[c], jb[nx + c], jb[2 * nx + c]);
+        let d = da.cross(&b) + a.cross(&db);
+        out[c] = d.x;
+        out[nx + c] = d.y;
+        out[2 * nx + c] = d.z;
     }
+}
 
-    impl Lines {
-        pub fn len(&self) -> usize {
-            self.len
-        }
-        pub fn get(&self, i: usize) -> Vec3 {
-            self.buf[i]
-        }
+/// v / |v| and its Jacobian (I - n n^T) / |v| * jv.
+fn normalise(v: Vec3, jv: &[f64], out: &mut [f64], nx: usize) -> Vec3 {
+    let norm = v.norm();
+    let u = v / norm;
+    for c in 0..nx {
+        let d = Vec3::new(jv[c], jv[nx + c], jv[2 * nx + c]);
+        let p = (d - u * u.dot(&d)) / norm;
+        out[c] = p.x;
+        out[nx + c] = p.y;
+        out[2 * nx + c] = p.z;
     }
-
-    impl FromIterator<Vec3> for Lines {
-        fn from_iter<I: IntoIterator<Item = Vec3>>(iter: I) -> Self {
-            let mut l = Lines {
-                buf: [Vec3::zeros(); 8],
-                len: 0,
-            };
-            for v in iter {
-                if l.len < 8 {
-                    l.buf[l.len] = v;
-                    l.len += 1;
-                }
-            }
-            l
-        }
-    }
+    u
 }

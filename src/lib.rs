@@ -19,14 +19,17 @@ pub mod analysis;
 pub mod constraints;
 pub mod error;
 pub mod icr;
+pub mod jobs;
 pub mod linalg;
 pub mod math;
 pub mod model;
+pub mod optim;
 pub mod plot;
 pub mod position;
 pub mod problem;
 pub mod report;
 pub mod sweep;
+pub mod synthesis;
 
 pub use error::ProblemError;
 pub use icr::Icr;

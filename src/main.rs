@@ -1,13 +1,25 @@
 //! The `centrode` command line.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
+
+/// println! that ends the program quietly when stdout is closed (`centrode check f | head`).
+macro_rules! say {
+    ($($t:tt)*) => {
+        if writeln!(std::io::stdout(), $($t)*).is_err() {
+            std::process::exit(0)
+        }
+    };
+}
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
 use centrode::analysis::analyze;
+use centrode::jobs::synth::{self, SynthOptions};
 use centrode::model::{Driver, Mechanism};
+use centrode::optim::{Method, Settings};
 use centrode::problem::Problem;
 use centrode::{plot, report};
 
@@ -35,6 +47,40 @@ enum Command {
         #[arg(long)]
         velocities: bool,
     },
+    /// Optimize the design of a problem file's [synthesis] section (writes result.json,
+    /// best.toml and synthesis.svg).
+    Synth {
+        /// Problem file (TOML) with a [synthesis] section.
+        file: PathBuf,
+        /// Optimizer: lbfgs (multi-start, exact gradients), de (differential evolution) or
+        /// de-lbfgs (DE, then L-BFGS polish of its best designs).
+        #[arg(long, default_value = "de-lbfgs")]
+        optimizer: String,
+        /// Starts of multi-start L-BFGS (the file's design is the first).
+        #[arg(long, default_value_t = 8)]
+        starts: usize,
+        /// Population of DE (0: 10 per variable, 30 to 200).
+        #[arg(long, default_value_t = 0)]
+        population: usize,
+        /// Seed of every random choice.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Worker threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Objective evaluations allowed.
+        #[arg(long, default_value_t = 20_000)]
+        budget: u64,
+        /// Wall-clock limit in seconds.
+        #[arg(long)]
+        seconds: Option<f64>,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Validate a problem file and print what it describes.
     Check {
         /// Problem file (TOML).
@@ -51,6 +97,20 @@ fn main() -> ExitCode {
             velocities,
         } => run_analyze(&file, &out, velocities),
         Command::Check { file } => run_check(&file),
+        Command::Synth {
+            file,
+            optimizer,
+            starts,
+            population,
+            seed,
+            threads,
+            budget,
+            seconds,
+            out,
+            quiet,
+        } => run_synth(
+            &file, &optimizer, starts, population, seed, threads, budget, seconds, out, quiet,
+        ),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -82,7 +142,7 @@ fn run_analyze(file: &Path, out: &Path, velocities: bool) -> Result<()> {
         .with_context(|| format!("writing {}", svg_path.display()))?;
 
     let s = analysis.summary();
-    println!(
+    say!(
         "{}",
         if mech.title.is_empty() {
             file.display().to_string()
@@ -90,19 +150,21 @@ fn run_analyze(file: &Path, out: &Path, velocities: bool) -> Result<()> {
             mech.title.clone()
         }
     );
-    println!("  inputs assembled: {} of {}", s.assembled, s.inputs);
+    say!("  inputs assembled: {} of {}", s.assembled, s.inputs);
     if s.assembled_ranges.is_empty() {
-        println!("  assembled input range: none");
+        say!("  assembled input range: none");
     }
     for r in &s.assembled_ranges {
-        println!(
+        say!(
             "  assembled input range: {} to {} deg",
-            r.from_deg, r.to_deg
+            r.from_deg,
+            r.to_deg
         );
     }
-    println!(
+    say!(
         "  largest residual 1/2|Phi|^2: {:.3e} (at {} deg)",
-        s.largest_residual.0, s.largest_residual.1
+        s.largest_residual.0,
+        s.largest_residual.1
     );
     for (r, &(i, j)) in mech.icr_requests.iter().enumerate() {
         let name = format!(
@@ -110,21 +172,99 @@ fn run_analyze(file: &Path, out: &Path, velocities: bool) -> Result<()> {
             mech.bodies[i].name, mech.bodies[j].name
         );
         match s.at_infinity[r].as_slice() {
-            [] => println!("  centre of {name}: no input with the centre at infinity"),
-            v => println!(
+            [] => say!("  centre of {name}: no input with the centre at infinity"),
+            v => say!(
                 "  centre of {name}: at infinity at {} input(s): {}",
                 v.len(),
                 list_degrees(v)
             ),
         }
         if !s.undefined[r].is_empty() {
-            println!(
+            say!(
                 "  centre of {name}: undefined (relative rest or singular) at {}",
                 list_degrees(&s.undefined[r])
             );
         }
     }
-    println!("  wrote {} and {}", csv_path.display(), svg_path.display());
+    say!("  wrote {} and {}", csv_path.display(), svg_path.display());
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_synth(
+    file: &Path,
+    optimizer: &str,
+    starts: usize,
+    population: usize,
+    seed: u64,
+    threads: usize,
+    budget: u64,
+    seconds: Option<f64>,
+    out: PathBuf,
+    quiet: bool,
+) -> Result<()> {
+    let method = Method::parse(optimizer).with_context(|| {
+        let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+        format!(
+            "--optimizer {optimizer}: unknown optimizer (choose one of {})",
+            names.join(", ")
+        )
+    })?;
+    if budget == 0 {
+        anyhow::bail!("--budget must be at least 1");
+    }
+    if let Some(s) = seconds {
+        if !(s > 0.0) {
+            anyhow::bail!("--seconds must be positive, got {s}");
+        }
+    }
+    let opts = SynthOptions {
+        method,
+        settings: Settings {
+            seed,
+            starts,
+            population,
+        },
+        threads,
+        max_evaluations: budget,
+        max_seconds: seconds.unwrap_or(f64::INFINITY),
+        out: out.clone(),
+        progress: !quiet,
+    };
+    let rep = synth::run(file, &opts)?;
+    say!(
+        "{}",
+        if rep.title.is_empty() {
+            file.display().to_string()
+        } else {
+            rep.title.clone()
+        }
+    );
+    say!(
+        "  optimizer {} (seed {}): objective {:.6e} after {} evaluations ({} with gradient) in {:.1} s, stopped: {:?}",
+        rep.optimizer, seed, rep.objective, rep.evaluations, rep.gradient_evaluations, rep.wall_seconds, rep.stop
+    );
+    let fmt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
+    say!(
+        "  point error: RMS {}, max {}",
+        fmt(rep.rms_error),
+        fmt(rep.max_error)
+    );
+    if rep.assembled_at_every_target {
+        say!("  assembled at every target point");
+    } else {
+        say!(
+            "  NOT assembled at {} target point(s)",
+            rep.unassembled_points
+        );
+    }
+    for (name, v) in &rep.design {
+        say!("  {name:<12} {v:.6}");
+    }
+    say!(
+        "  wrote {}/result.json, best.toml and synthesis.svg",
+        out.display()
+    );
     Ok(())
 }
 
@@ -139,13 +279,13 @@ fn list_degrees(v: &[f64]) -> String {
 
 fn run_check(file: &Path) -> Result<()> {
     let (_, mech) = load(file)?;
-    println!("{}: valid", file.display());
+    say!("{}: valid", file.display());
     if !mech.title.is_empty() {
-        println!("title: {}", mech.title);
+        say!("title: {}", mech.title);
     }
-    println!("points ({}):", mech.points.len());
+    say!("points ({}):", mech.points.len());
     for p in &mech.points {
-        println!(
+        say!(
             "  {:<8} ({}, {}){}",
             p.name,
             p.initial.x,
@@ -153,45 +293,48 @@ fn run_check(file: &Path) -> Result<()> {
             if p.fixed { "  fixed" } else { "" }
         );
     }
-    println!("bodies ({}):", mech.bodies.len());
+    say!("bodies ({}):", mech.bodies.len());
     for (b, body) in mech.bodies.iter().enumerate() {
         let names: Vec<&str> = body
             .points
             .iter()
             .map(|&p| mech.points[p].name.as_str())
             .collect();
-        println!(
+        say!(
             "  {:<8} [{}]{}",
             body.name,
             names.join(", "),
             if b == mech.ground { "  ground" } else { "" }
         );
     }
-    println!("joints ({}):", mech.joints().len());
+    say!("joints ({}):", mech.joints().len());
     for j in mech.joints() {
         let names: Vec<&str> = j
             .bodies
             .iter()
             .map(|&b| mech.bodies[b].name.as_str())
             .collect();
-        println!(
+        say!(
             "  {:<8} joins {}",
             mech.points[j.point].name,
             names.join(", ")
         );
     }
     match mech.driver {
-        Driver::Segment { from, to, body } => println!(
+        Driver::Segment { from, to, body } => say!(
             "driver: absolute rotation of segment {}-{} (body {})",
-            mech.points[from].name, mech.points[to].name, mech.bodies[body].name
+            mech.points[from].name,
+            mech.points[to].name,
+            mech.bodies[body].name
         ),
-        Driver::Relative { body, relative_to } => println!(
+        Driver::Relative { body, relative_to } => say!(
             "driver: rotation of {} relative to {}",
-            mech.bodies[body].name, mech.bodies[relative_to].name
+            mech.bodies[body].name,
+            mech.bodies[relative_to].name
         ),
     }
     let cs = centrode::constraints::ConstraintSet::new(&mech);
-    println!(
+    say!(
         "degrees of freedom: 1 ({} moving coordinates, {} rigid-body equations, {} with the driver)",
         mech.n_q(),
         cs.n_body_equations(),
@@ -202,21 +345,21 @@ fn run_check(file: &Path) -> Result<()> {
     let x0 = mech.initial_coordinates();
     let mut xdot = vec![0.0; mech.n_x()];
     match solver.velocity(&cs, &x0, &x0, 0.0, &mut xdot) {
-        Ok(()) => println!("initial configuration: regular (the driver moves every moving point)"),
+        Ok(()) => say!("initial configuration: regular (the driver moves every moving point)"),
         Err(_) => {
-            println!("initial configuration: singular Jacobian (a limit or dead-centre position)")
+            say!("initial configuration: singular Jacobian (a limit or dead-centre position)")
         }
     }
     let plan = centrode::icr::KennedyPlan::new(&mech);
     let n = mech.bodies.len();
-    println!(
+    say!(
         "instant centres: {} primary, {} found by Kennedy's theorem, {} of {} in all (the rest by velocity analysis)",
         plan.primary.len(),
         plan.steps.len(),
         plan.primary.len() + plan.steps.len(),
         n * (n - 1) / 2
     );
-    println!(
+    say!(
         "analysis: {} input value(s), {} requested centre(s)",
         mech.analysis_phi.len(),
         mech.icr_requests.len()

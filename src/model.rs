@@ -146,13 +146,15 @@ impl Mechanism {
                     .into(),
             )),
             [g] => *g,
-            [a, b, ..] => return Err(err(
-                "[bodies]".into(),
-                format!(
+            [a, b, ..] => {
+                return Err(err(
+                    "[bodies]".into(),
+                    format!(
                     "bodies \"{}\" and \"{}\" both have only fixed points; list the ground once",
                     bodies[*a].name, bodies[*b].name
                 ),
-            )),
+                ))
+            }
         };
 
         // Every point belongs to some body; two bodies share at most one point.

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 use crate::error::ProblemError;
+use crate::synthesis::spec::SynthesisSpec;
 
 /// The whole problem file.
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -27,6 +28,9 @@ pub struct ProblemFile {
     /// Input range and requested instant centres.
     #[serde(default)]
     pub analysis: AnalysisSpec,
+    /// Optional synthesis job (see [`crate::synthesis`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub synthesis: Option<SynthesisSpec>,
 }
 
 /// A point: initial coordinates and whether it is fixed to the ground.

@@ -255,3 +255,13 @@ fn random_designs_give_finite_results() {
         assert!(out.assembled[k0]);
     }
 }
+
+#[test]
+fn a_single_large_step_does_not_jump_over_the_limit() {
+    // Asked straight for 150 degrees, the sweep must find the limit near 111 degrees on the
+    // way and report 150 as not assembled, not land on some other solution.
+    let m = mech(&fourbar_with_b(10.0, "[150.0, -150.0, 100.0]"));
+    let s = sweep(&m, &m.analysis_phi);
+    assert_eq!(s.assembled, vec![false, false, true]);
+    assert!(s.residual[0] > 0.0 && s.residual[1] > 0.0);
+}

@@ -1,0 +1,3 @@
+//! Command-line jobs: each reads a problem file, runs, and writes its result files atomically.
+
+pub mod synth;

@@ -1,0 +1,20 @@
+//! Synthesis: design vectors, targets, the objective with its exact gradient, and parallel
+//! candidate evaluation.
+//!
+//! A design z (free initial coordinates and free input values) is scored by sweeping the
+//! inputs its targets need on the branch of its initial configuration. Each target point adds
+//! `w d^2`, d the distance between the achieved point (instant centre or path point) and the
+//! target; a centre uses the smooth bounded distance d^2 = R^2 |e|^2 / (R^2 + |e|^2), which
+//! stays informative and finite as the centre runs off to infinity near a limit position (in
+//! homogeneous coordinates it is smooth through infinity). Where the design does not assemble
+//! on that branch, the point adds `w R^2 + mu (1/2 |Phi|^2) / L^2` instead, with 1/2 |Phi|^2 the
+//! residual of the closest configuration: the objective is finite everywhere and leads back to
+//! designs that assemble.
+
+pub mod batch;
+pub mod design;
+pub mod objective;
+pub mod spec;
+
+pub use design::SynthesisProblem;
+pub use objective::Evaluator;

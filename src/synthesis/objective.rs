@@ -1,0 +1,480 @@
+//! The synthesis objective F(z), its exact gradient, and a per-point report.
+//!
+//! F(z) = sum over target points of w * d^2 (assembled) or w * R^2 + mu * r / L^2 (not
+//! assembled, r = 1/2 |Phi|^2 of the closest configuration), plus rho * sum max(0, g)^2 over the
+//! constraints g <= 0 of the problem file.
+//!
+//! Gradient: at an assembled pose with term T(x), the pose depends on z through
+//! Phi(q, x0, phi) = 0, so dq/dx0 = -Phi_q^-1 Phi_x0 and dq/dphi = -Phi_q^-1 Phi_phi. With the
+//! adjoint lambda solving Phi_q^T lambda = dT/dq, dT/dx0 = (dT/dx)_fixed - Phi_x0^T lambda and
+//! dT/dphi = -lambda^T Phi_phi; phi depends on z through the timing variables and, for absolute
+//! inputs, through the initial driver angle. A centre's dT/dx comes from the Kennedy linear
+//! systems differentiated in homogeneous coordinates. At a closest configuration (a stationary
+//! point of r), the envelope theorem gives dr/dx0 = Phi_x0^T Phi and dr/dphi = Phi_phi^T Phi.
+
+use crate::constraints::ConstraintSet;
+use crate::icr::IcrSolver;
+use crate::linalg::lu_solve_transpose;
+use crate::math::{point, Vec2, Vec3};
+use crate::sweep::{Sweep, Sweeper};
+use crate::synthesis::design::{Follows, InputModel, SynthesisProblem, VariableKind};
+
+/// Smooth bounded squared distance between the homogeneous centre h (units of `length`) and
+/// the target t: d^2 = R^2 |D|^2 / (R^2 h_w^2 + |D|^2) with D = L h_xy - h_w t, and its
+/// gradient with respect to h. Equal to R^2 e^2 / (R^2 + e^2) for the Euclidean error e.
+pub fn centre_distance2(h: Vec3, length: f64, t: Vec2, far: f64) -> (f64, Vec3) {
+    let d = Vec2::new(length * h.x - h.z * t.x, length * h.y - h.z * t.y);
+    let a = d.norm_squared();
+    let b = far * far * h.z * h.z;
+    let s = a + b;
+    if s <= 0.0 {
+        return (far * far, Vec3::zeros());
+    }
+    let d2 = far * far * a / s;
+    let da = far * far * b / (s * s);
+    let db = -far * far * a / (s * s);
+    // a = |D|^2: da/dh_xy = 2 L D, da/dh_w = -2 D.t; b: db/dh_w = 2 R^2 h_w.
+    let g = Vec3::new(
+        da * 2.0 * length * d.x,
+        da * 2.0 * length * d.y,
+        da * (-2.0 * d.dot(&t)) + db * 2.0 * far * far * h.z,
+    );
+    (d2, g)
+}
+
+/// Cosine of the transmission angle at joint j between links to a and b, and its gradient.
+fn transmission_cos(x: &[f64], j: usize, a: usize, b: usize) -> (f64, [Vec2; 3]) {
+    let (u, v) = (point(x, a) - point(x, j), point(x, b) - point(x, j));
+    let (nu, nv) = (u.norm().max(1e-300), v.norm().max(1e-300));
+    let c = u.dot(&v) / (nu * nv);
+    let gu = v / (nu * nv) - c * u / (nu * nu);
+    let gv = u / (nu * nv) - c * v / (nv * nv);
+    (c, [-(gu + gv), gu, gv])
+}
+
+/// What one target point achieved, for reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointResult {
+    pub target: Vec2,
+    /// Input phi (radians) at which it was matched.
+    pub phi: f64,
+    /// The achieved point (None when not assembled, or the centre is at infinity).
+    pub achieved: Option<Vec2>,
+    /// Euclidean error (None when not assembled or at infinity).
+    pub error: Option<f64>,
+    pub assembled: bool,
+}
+
+/// Evaluates designs of one synthesis problem on its own reusable buffers.
+pub struct Evaluator<'a> {
+    pub problem: &'a SynthesisProblem,
+    sweeper: Sweeper,
+    icr: IcrSolver,
+    x0: Vec<f64>,
+    phis: Vec<f64>,
+    starts: Vec<usize>,
+    sweep: Sweep,
+    gx: Vec<f64>,
+    gq: Vec<f64>,
+    jz: Vec<f64>,
+    jphi: Vec<f64>,
+    res: Vec<f64>,
+    dx0: Vec<f64>,
+    dphi: Vec<f64>,
+    xdot: Vec<f64>,
+    /// Objective evaluations so far.
+    pub evaluations: u64,
+    /// Gradient evaluations so far.
+    pub gradients: u64,
+}
+
+impl<'a> Evaluator<'a> {
+    pub fn new(problem: &'a SynthesisProblem) -> Evaluator<'a> {
+        let mech = &problem.mech;
+        let cs = ConstraintSet::new(mech);
+        let (nq, nx) = (cs.n_q, cs.n_x);
+        Evaluator {
+            problem,
+            sweeper: Sweeper::new(mech),
+            icr: IcrSolver::new(mech),
+            x0: vec![0.0; nx],
+            phis: Vec::new(),
+            starts: Vec::new(),
+            sweep: Sweep::default(),
+            gx: vec![0.0; nx],
+            gq: vec![0.0; nq],
+            jz: vec![0.0; nq * nx],
+            jphi: vec![0.0; nq],
+            res: vec![0.0; nq],
+            dx0: vec![0.0; nx],
+            dphi: Vec::new(),
+            xdot: vec![0.0; nx],
+            evaluations: 0,
+            gradients: 0,
+        }
+    }
+
+    fn cs(&self) -> &ConstraintSet {
+        &self.sweeper.cs
+    }
+
+    /// Sweeps design z over every input its targets need.
+    fn run(&mut self, z: &[f64]) -> f64 {
+        let p = self.problem;
+        p.initial_coordinates(z, &mut self.x0);
+        let (theta0, _) = p.driver_angle(&self.x0);
+        self.phis.clear();
+        self.starts.clear();
+        for t in 0..p.targets.len() {
+            self.starts.push(self.phis.len());
+            p.target_inputs(t, z, theta0, &mut self.phis);
+        }
+        self.starts.push(self.phis.len());
+        self.sweeper.set_design(&self.x0);
+        self.sweeper.run(&self.phis, &mut self.sweep);
+        theta0
+    }
+
+    /// The objective F(z).
+    pub fn objective(&mut self, z: &[f64]) -> f64 {
+        self.evaluate(z, None)
+    }
+
+    /// The objective and its gradient (written into `grad`).
+    pub fn objective_and_gradient(&mut self, z: &[f64], grad: &mut [f64]) -> f64 {
+        self.evaluate(z, Some(grad))
+    }
+
+    /// Term of target t at sweep entry k and its pose gradient (added into `gx` if wanted);
+    /// None when the design is not assembled there.
+    fn point_term(&mut self, t: usize, k: usize, target: Vec2, want: bool) -> Option<f64> {
+        let p = self.problem;
+        if !self.sweep.assembled[k] {
+            return None;
+        }
+        let tg = &p.targets[t];
+        let x = &self.sweep.x[k * self.sweep.n_x..(k + 1) * self.sweep.n_x];
+        let far = p.far_distance;
+        match tg.follows {
+            Follows::Path { point: pi } => {
+                let e = point(x, pi) - target;
+                if want {
+                    self.gx[2 * pi] += tg.weight * 2.0 * e.x;
+                    self.gx[2 * pi + 1] += tg.weight * 2.0 * e.y;
+                }
+                Some(tg.weight * e.norm_squared())
+            }
+            Follows::Icr { body, relative_to } => {
+                let length = self.sweeper.solver.length;
+                if want {
+                    self.icr.kennedy_with_jacobian(x, length);
+                } else {
+                    self.icr.kennedy(x, length);
+                }
+                let Some(h) = self.icr.kennedy_homogeneous(body, relative_to) else {
+                    return Some(tg.weight * far * far);
+                };
+                let (d2, gh) = centre_distance2(h, length, target, far);
+                if want {
+                    let jac = self.icr.kennedy_jacobian(body, relative_to);
+                    let nx = self.gx.len();
+                    for c in 0..nx {
+                        self.gx[c] += tg.weight
+                            * (gh.x * jac[c] + gh.y * jac[nx + c] + gh.z * jac[2 * nx + c]);
+                    }
+                }
+                Some(tg.weight * d2)
+            }
+        }
+    }
+
+    /// Transmission-angle penalty at sweep entry k (assembled), gradient into `gx`.
+    fn transmission_term(&mut self, k: usize, want: bool) -> f64 {
+        let p = self.problem;
+        let Some([lo, hi]) = p.constraints.transmission_angle else {
+            return 0.0;
+        };
+        let x = &self.sweep.x[k * self.sweep.n_x..(k + 1) * self.sweep.n_x];
+        let rho = p.constraint_weight;
+        let mut f = 0.0;
+        for &(j, a, b) in &p.constraints.transmission_joints {
+            let (c, g) = transmission_cos(x, j, a, b);
+            // mu in [lo, hi] <=> cos(hi) <= c <= cos(lo).
+            for viol in [c - lo.cos(), hi.cos() - c] {
+                if viol > 0.0 {
+                    f += rho * viol * viol;
+                    if want {
+                        let s = if viol == c - lo.cos() { 1.0 } else { -1.0 };
+                        for (pt, gv) in [j, a, b].into_iter().zip(g) {
+                            self.gx[2 * pt] += rho * 2.0 * viol * s * gv.x;
+                            self.gx[2 * pt + 1] += rho * 2.0 * viol * s * gv.y;
+                        }
+                    }
+                }
+            }
+        }
+        f
+    }
+
+    /// Adds the total derivative of a pose term with pose gradient `gx` at assembled entry k:
+    /// into `dx0` and returns dT/dphi.
+    fn adjoint(&mut self, k: usize) -> f64 {
+        let nx = self.sweep.n_x;
+        let phi = self.sweep.phi[k];
+        let x = &self.sweep.x[k * nx..(k + 1) * nx];
+        let cs = &self.sweeper.cs;
+        if self
+            .sweeper
+            .solver
+            .velocity(cs, x, &self.x0, phi, &mut self.xdot)
+            .is_err()
+        {
+            return 0.0; // singular pose: no sensitivity (measure zero)
+        }
+        let (lu, piv) = self.sweeper.solver.factors().expect("factored by velocity");
+        cs.gather_q(&self.gx, &mut self.gq);
+        let nq = cs.n_q;
+        lu_solve_transpose(lu, nq, piv, &mut self.gq);
+        cs.jacobian_x0(x, &self.x0, phi, &mut self.jz);
+        cs.jacobian_phi(x, &self.x0, phi, &mut self.jphi);
+        for c in 0..nx {
+            let mut s = if cs.fixed[c / 2] { self.gx[c] } else { 0.0 };
+            for r in 0..nq {
+                s -= self.jz[r * nx + c] * self.gq[r];
+            }
+            self.dx0[c] += s;
+        }
+        -(0..nq).map(|r| self.jphi[r] * self.gq[r]).sum::<f64>()
+    }
+
+    /// Adds the derivative of `scale * 1/2 |Phi|^2` at (non-assembled) entry k into `dx0`;
+    /// returns its phi derivative.
+    fn penalty_gradient(&mut self, k: usize, scale: f64) -> f64 {
+        let nx = self.sweep.n_x;
+        let phi = self.sweep.phi[k];
+        let x = &self.sweep.x[k * nx..(k + 1) * nx];
+        let cs = &self.sweeper.cs;
+        let nq = cs.n_q;
+        cs.residual(x, &self.x0, phi, &mut self.res);
+        cs.jacobian_x0(x, &self.x0, phi, &mut self.jz);
+        cs.jacobian_phi(x, &self.x0, phi, &mut self.jphi);
+        for c in 0..nx {
+            let s: f64 = (0..nq).map(|r| self.jz[r * nx + c] * self.res[r]).sum();
+            self.dx0[c] += scale * s;
+        }
+        scale * (0..nq).map(|r| self.jphi[r] * self.res[r]).sum::<f64>()
+    }
+
+    fn evaluate(&mut self, z: &[f64], mut grad: Option<&mut [f64]>) -> f64 {
+        let p = self.problem;
+        let want = grad.is_some();
+        self.evaluations += 1;
+        if want {
+            self.gradients += 1;
+        }
+        let theta0 = self.run(z);
+        self.dx0.fill(0.0);
+        self.dphi.clear();
+        self.dphi.resize(self.phis.len(), 0.0);
+        let pen = p.penalty_weight / (p.length * p.length);
+        let far2 = p.far_distance * p.far_distance;
+        let mut f = 0.0;
+        for t in 0..p.targets.len() {
+            let tg = &p.targets[t];
+            let (s0, s1) = (self.starts[t], self.starts[t + 1]);
+            match &tg.inputs {
+                InputModel::Nearest { .. } => {
+                    for i in 0..tg.points.len() {
+                        let mut best: Option<(f64, usize)> = None;
+                        for k in s0..s1 {
+                            if let Some(v) = self.point_term(t, k, tg.points[i], false) {
+                                if best.is_none_or(|(b, _)| v < b) {
+                                    best = Some((v, k));
+                                }
+                            }
+                        }
+                        match best {
+                            Some((v, k)) => {
+                                f += v;
+                                if want {
+                                    self.gx.fill(0.0);
+                                    self.point_term(t, k, tg.points[i], true);
+                                    self.adjoint(k);
+                                }
+                            }
+                            None => f += tg.weight * far2,
+                        }
+                    }
+                    for k in s0..s1 {
+                        if self.sweep.assembled[k] {
+                            f += self.transmission_term(k, false);
+                            if want {
+                                self.gx.fill(0.0);
+                                self.transmission_term(k, true);
+                                self.adjoint(k);
+                            }
+                        } else {
+                            f += pen * self.sweep.residual[k];
+                            if want {
+                                self.penalty_gradient(k, pen);
+                            }
+                        }
+                    }
+                }
+                _ => {
+                    for (i, k) in (s0..s1).enumerate() {
+                        if want {
+                            self.gx.fill(0.0);
+                        }
+                        match self.point_term(t, k, tg.points[i], want) {
+                            Some(v) => {
+                                f += v + self.transmission_term(k, want);
+                                if want {
+                                    self.dphi[k] += self.adjoint(k);
+                                }
+                            }
+                            None => {
+                                f += tg.weight * far2 + pen * self.sweep.residual[k];
+                                if want {
+                                    self.dphi[k] += self.penalty_gradient(k, pen);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // Geometric constraints on x0.
+        let rho = p.constraint_weight;
+        let x0 = std::mem::take(&mut self.x0);
+        let dx0 = &mut self.dx0;
+        p.geometric_constraints(&x0, |g, grad_g| {
+            if g > 0.0 {
+                f += rho * g * g;
+                if want {
+                    for &(c, v) in grad_g {
+                        dx0[c] += rho * 2.0 * g * v;
+                    }
+                }
+            }
+        });
+        if let Some(grad) = grad.as_deref_mut() {
+            // Chain phi derivatives into timing variables and the initial driver angle.
+            grad.fill(0.0);
+            let (_, dtheta) = p.driver_angle(&x0);
+            for t in 0..p.targets.len() {
+                for (i, k) in (self.starts[t]..self.starts[t + 1]).enumerate() {
+                    let d = self.dphi[k];
+                    if d == 0.0 {
+                        continue;
+                    }
+                    p.input_derivatives(t, i, |v, dv| grad[v] += d * dv);
+                    if p.targets[t].absolute {
+                        for (pt, g) in dtheta {
+                            self.dx0[2 * pt] -= d * g.x;
+                            self.dx0[2 * pt + 1] -= d * g.y;
+                        }
+                    }
+                }
+            }
+            for (v, var) in p.variables.iter().enumerate() {
+                if let VariableKind::Coordinate(c) = var.kind {
+                    grad[v] += self.dx0[c];
+                }
+            }
+        }
+        self.x0 = x0;
+        let _ = theta0;
+        if f.is_finite() {
+            f
+        } else {
+            f64::MAX
+        }
+    }
+
+    /// Evaluates z and reports every target point (allocates; for results, not for search).
+    pub fn report(&mut self, z: &[f64]) -> (f64, Vec<Vec<PointResult>>) {
+        let f = self.objective(z);
+        let p = self.problem;
+        let length = self.sweeper.solver.length;
+        let mut out = Vec::new();
+        for (t, tg) in p.targets.iter().enumerate() {
+            let (s0, s1) = (self.starts[t], self.starts[t + 1]);
+            let achieved = |k: usize, this: &mut Self| -> Option<Vec2> {
+                if !this.sweep.assembled[k] {
+                    return None;
+                }
+                let x = &this.sweep.x[k * this.sweep.n_x..(k + 1) * this.sweep.n_x];
+                match tg.follows {
+                    Follows::Path { point: pi } => Some(point(x, pi)),
+                    Follows::Icr { body, relative_to } => {
+                        this.icr.kennedy(x, length);
+                        this.icr
+                            .kennedy_centre(body, relative_to, length)
+                            .and_then(|c| c.finite())
+                    }
+                }
+            };
+            let mut rows = Vec::new();
+            for (i, &tp) in tg.points.iter().enumerate() {
+                let k = match tg.inputs {
+                    InputModel::Nearest { .. } => {
+                        let mut best: Option<(f64, usize)> = None;
+                        for k in s0..s1 {
+                            if let Some(a) = achieved(k, self) {
+                                let d = (a - tp).norm();
+                                if best.is_none_or(|(b, _)| d < b) {
+                                    best = Some((d, k));
+                                }
+                            }
+                        }
+                        best.map_or(s0, |(_, k)| k)
+                    }
+                    _ => s0 + i,
+                };
+                let a = achieved(k, self);
+                rows.push(PointResult {
+                    target: tp,
+                    phi: self.sweep.phi[k],
+                    achieved: a,
+                    error: a.map(|a| (a - tp).norm()),
+                    assembled: self.sweep.assembled[k],
+                });
+            }
+            out.push(rows);
+        }
+        (f, out)
+    }
+
+    /// Trajectory of target t's quantity over `phis` for design z (plots): None where not
+    /// assembled or at infinity.
+    pub fn trajectory(&mut self, z: &[f64], t: usize, phis: &[f64]) -> Vec<Option<Vec2>> {
+        let p = self.problem;
+        p.initial_coordinates(z, &mut self.x0);
+        self.sweeper.set_design(&self.x0);
+        self.sweeper.run(phis, &mut self.sweep);
+        let length = self.sweeper.solver.length;
+        (0..phis.len())
+            .map(|k| {
+                if !self.sweep.assembled[k] {
+                    return None;
+                }
+                let x = self.sweep.pose(k);
+                match p.targets[t].follows {
+                    Follows::Path { point: pi } => Some(point(x, pi)),
+                    Follows::Icr { body, relative_to } => {
+                        self.icr.kennedy(x, length);
+                        self.icr
+                            .kennedy_centre(body, relative_to, length)
+                            .and_then(|c| c.finite())
+                    }
+                }
+            })
+            .collect()
+    }
+
+    /// The constraint set (for callers that need the equation layout).
+    pub fn constraint_set(&self) -> &ConstraintSet {
+        self.cs()
+    }
+}
