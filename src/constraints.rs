@@ -295,6 +295,58 @@ impl ConstraintSet {
         }
     }
 
+    /// Adds sum_k w_k d^2 Phi_k / dq^2 to the row-major n_q x n_q matrix `h` (the second-order
+    /// part of the Hessian of 1/2 |Phi|^2 when w = Phi). Distance equations have the constant
+    /// Hessian 2 [[I, -I], [-I, I]]; the relative angle is bilinear in the two base directions;
+    /// the other equations are linear in x.
+    pub fn add_second_order(&self, _x: &[f64], x0: &[f64], phi: f64, w: &[f64], h: &mut [f64]) {
+        let n = self.n_q;
+        let slot = |p: usize| self.slot[p];
+        let mut add = |p: usize, a: usize, q: usize, b: usize, v: f64| {
+            if let (Some(sp), Some(sq)) = (slot(p), slot(q)) {
+                h[(2 * sp + a) * n + 2 * sq + b] += v;
+            }
+        };
+        for (e, &r0) in self.equations.iter().zip(&self.first_row) {
+            let wk = w[r0];
+            match *e {
+                Equation::Distance { i, j } => {
+                    for c in 0..2 {
+                        add(i, c, i, c, 2.0 * wk);
+                        add(j, c, j, c, 2.0 * wk);
+                        add(i, c, j, c, -2.0 * wk);
+                        add(j, c, i, c, -2.0 * wk);
+                    }
+                }
+                Equation::RelativeAngle {
+                    b0,
+                    b1,
+                    r0: q0,
+                    r1: q1,
+                } => {
+                    let eb0 = point(x0, b1) - point(x0, b0);
+                    let er0 = point(x0, q1) - point(x0, q0);
+                    let u0 = Vec2::new(eb0.dot(&er0), cross(er0, eb0));
+                    let wv = rotate(phi, u0) / u0.norm();
+                    let (al, be) = (-wv.y, wv.x);
+                    let m = [[al, -be], [be, al]];
+                    for (p, sp) in [(b0, -1.0), (b1, 1.0)] {
+                        for (q, sq) in [(q0, -1.0), (q1, 1.0)] {
+                            for a in 0..2 {
+                                for b in 0..2 {
+                                    let v = wk * sp * sq * m[a][b];
+                                    add(p, a, q, b, v);
+                                    add(q, b, p, a, v);
+                                }
+                            }
+                        }
+                    }
+                }
+                Equation::Attach { .. } | Equation::SegmentRotation { .. } => {}
+            }
+        }
+    }
+
     /// Phi_phi, the derivative of the constraints with respect to the input, into `out`.
     pub fn jacobian_phi(&self, x: &[f64], x0: &[f64], phi: f64, out: &mut [f64]) {
         for (e, &r0) in self.equations.iter().zip(&self.first_row) {

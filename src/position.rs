@@ -24,8 +24,10 @@ pub struct SolverSettings {
     pub step_tolerance: f64,
     /// Assembled when |Phi|_inf <= residual_tolerance * L^2.
     pub residual_tolerance: f64,
-    /// Stationary when |g|_inf <= gradient_tolerance * L^3.
+    /// Stationary when |g|_inf <= gradient_tolerance * L^3 ...
     pub gradient_tolerance: f64,
+    /// ... or |g|_inf <= relative_gradient_tolerance * |Phi_q|_max * |Phi|_inf.
+    pub relative_gradient_tolerance: f64,
     /// Initial lambda relative to the mean diagonal of H.
     pub lambda_initial: f64,
 }
@@ -34,10 +36,11 @@ impl Default for SolverSettings {
     fn default() -> Self {
         SolverSettings {
             newton_max_iterations: 8,
-            lm_max_iterations: 200,
+            lm_max_iterations: 100,
             step_tolerance: 1e-13,
             residual_tolerance: 1e-10,
             gradient_tolerance: 1e-15,
+            relative_gradient_tolerance: 1e-12,
             lambda_initial: 1e-3,
         }
     }
@@ -102,6 +105,11 @@ pub struct PositionSolver {
     h: Vec<f64>,
     x_trial: Vec<f64>,
     phi_trial: Vec<f64>,
+    /// Levenberg-Marquardt calls and iterations so far (statistics).
+    pub lm_calls: u64,
+    pub lm_iterations: u64,
+    /// Calls that ran out of iterations.
+    pub lm_exhausted: u64,
 }
 
 impl PositionSolver {
@@ -124,6 +132,9 @@ impl PositionSolver {
             h: vec![0.0; n * n],
             x_trial: vec![0.0; cs.n_x],
             phi_trial: vec![0.0; n],
+            lm_calls: 0,
+            lm_iterations: 0,
+            lm_exhausted: 0,
         }
     }
 
@@ -222,6 +233,9 @@ impl PositionSolver {
         let mut stop = LmStop::MaxIterations;
         let mut iterations = 0;
         let mut need_jacobian = true;
+        // Gauss-Newton converges slowly to a minimum with Phi != 0; once progress is slow, the
+        // second-order term sum Phi_k d2Phi_k/dq2 is added to H (damped Newton).
+        let mut second_order = false;
         while iterations < self.settings.lm_max_iterations {
             iterations += 1;
             if need_jacobian {
@@ -249,7 +263,16 @@ impl PositionSolver {
                         self.h[b * n + a] = s;
                     }
                 }
-                if max_abs(&self.grad) <= tol_g {
+                if second_order {
+                    cs.add_second_order(x, x0, phi, &self.phi, &mut self.h);
+                }
+                // Stationary: the gradient vanishes absolutely, or relative to |J| |Phi| (the
+                // residual is orthogonal to the range of J to working precision).
+                let jmax = max_abs(&self.jac);
+                if max_abs(&self.grad)
+                    <= tol_g
+                        .max(self.settings.relative_gradient_tolerance * jmax * max_abs(&self.phi))
+                {
                     stop = LmStop::Stationary;
                     break;
                 }
@@ -275,10 +298,30 @@ impl PositionSolver {
             cs.residual(&self.x_trial, x0, phi, &mut self.phi_trial);
             let fp = 0.5 * self.phi_trial.iter().map(|v| v * v).sum::<f64>();
             if fp < f {
+                // Gain ratio rho = actual / predicted decrease, predicted = (lambda |s|^2 - g.s) / 2
+                // for (H + lambda I) s = -g: lambda moves by factors of 10 only when the model
+                // is good (rho > 3/4) or poor (rho < 1/4), which avoids the accept-reject
+                // ping-pong of the plain rule.
+                let gs: f64 = (0..n).map(|i| self.grad[i] * self.dq[i]).sum();
+                let ss: f64 = (0..n).map(|i| self.dq[i] * self.dq[i]).sum();
+                let predicted = 0.5 * (lambda * ss - gs);
+                let rho = if predicted > 0.0 {
+                    (f - fp) / predicted
+                } else {
+                    1.0
+                };
                 x.copy_from_slice(&self.x_trial);
-                lambda /= 10.0;
+                if rho > 0.75 {
+                    lambda /= 10.0;
+                } else if rho < 0.25 {
+                    lambda *= 10.0;
+                }
                 need_jacobian = true;
-                if max_abs(&self.dq) <= tol_x {
+                let stalled = f - fp <= 1e-15 * f;
+                if fp > 0.25 * f && iterations >= 3 {
+                    second_order = true;
+                }
+                if max_abs(&self.dq) <= tol_x || stalled {
                     cs.residual(x, x0, phi, &mut self.phi);
                     f = fp;
                     stop = if max_abs(&self.phi) <= tol_f {
@@ -302,6 +345,9 @@ impl PositionSolver {
             f = 0.5 * self.phi.iter().map(|v| v * v).sum::<f64>();
         }
         self.lu_valid = false;
+        self.lm_calls += 1;
+        self.lm_iterations += iterations as u64;
+        self.lm_exhausted += (stop == LmStop::MaxIterations) as u64;
         LmOutcome {
             residual: f,
             iterations,

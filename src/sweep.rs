@@ -27,6 +27,10 @@ pub struct SweepSettings {
     pub max_displacement: f64,
     /// Newton iterations allowed for a corrector.
     pub corrector_iterations: usize,
+    /// Largest input step of the closest-configuration continuation beyond a branch end.
+    pub closest_step: f64,
+    /// Levenberg-Marquardt iterations allowed for each closest configuration.
+    pub closest_iterations: usize,
 }
 
 impl Default for SweepSettings {
@@ -36,6 +40,8 @@ impl Default for SweepSettings {
             min_step: 1e-8,
             max_displacement: 0.05,
             corrector_iterations: 6,
+            closest_step: 10f64.to_radians(),
+            closest_iterations: 30,
         }
     }
 }
@@ -193,7 +199,7 @@ impl Sweeper {
                     out.xdot[row].copy_from_slice(&self.xdot_c);
                 }
             } else {
-                // Closest configuration, continued from the last one in steps of max_step.
+                // Closest configuration, continued from the last one in steps of closest_step.
                 let residual = self.track_closest(&mut phi_c, target);
                 out.x[row].copy_from_slice(&self.xc);
                 out.residual[k] = residual;
@@ -277,16 +283,19 @@ impl Sweeper {
             let remaining = target - *phi_c;
             let step = remaining
                 .abs()
-                .min(self.settings.max_step)
+                .min(self.settings.closest_step)
                 .copysign(remaining);
             let phi_n = if step == remaining {
                 target
             } else {
                 *phi_c + step
             };
+            let budget = self.solver.settings.lm_max_iterations;
+            self.solver.settings.lm_max_iterations = self.settings.closest_iterations;
             let outcome = self
                 .solver
                 .levenberg_marquardt(&self.cs, &mut self.xc, &self.x0, phi_n);
+            self.solver.settings.lm_max_iterations = budget;
             *phi_c = phi_n;
             if phi_n == target {
                 return outcome.residual;

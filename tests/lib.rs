@@ -4,6 +4,7 @@ mod common;
 
 mod bad_input;
 mod cli;
+mod gradients;
 mod icr;
 mod jacobians;
 mod kinematics;

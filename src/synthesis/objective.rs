@@ -86,6 +86,7 @@ pub struct Evaluator<'a> {
     pub evaluations: u64,
     /// Gradient evaluations so far.
     pub gradients: u64,
+    exhausted_before: u64,
 }
 
 impl<'a> Evaluator<'a> {
@@ -111,6 +112,7 @@ impl<'a> Evaluator<'a> {
             xdot: vec![0.0; nx],
             evaluations: 0,
             gradients: 0,
+            exhausted_before: 0,
         }
     }
 
@@ -131,6 +133,7 @@ impl<'a> Evaluator<'a> {
         }
         self.starts.push(self.phis.len());
         self.sweeper.set_design(&self.x0);
+        self.exhausted_before = self.sweeper.solver.lm_exhausted;
         self.sweeper.run(&self.phis, &mut self.sweep);
         theta0
     }
@@ -471,6 +474,12 @@ impl<'a> Evaluator<'a> {
                 }
             })
             .collect()
+    }
+
+    /// Whether every closest configuration of the last evaluation was converged (so the
+    /// penalty gradient Phi_x0^T Phi is exact); false when one ran out of iterations.
+    pub fn closest_converged(&self) -> bool {
+        self.sweeper.solver.lm_exhausted == self.exhausted_before
     }
 
     /// The constraint set (for callers that need the equation layout).

@@ -1,0 +1,146 @@
+//! Exact gradients of the synthesis objective against central finite differences, on random
+//! designs that assemble everywhere, partly and (almost) nowhere, for every timing mode.
+
+use std::path::Path;
+
+use centrode::problem::Problem;
+use centrode::synthesis::{Evaluator, SynthesisProblem};
+
+use crate::common::{problem_path, Rng};
+
+fn synthesis(name: &str) -> SynthesisProblem {
+    let p = Problem::load(&problem_path(name)).unwrap();
+    SynthesisProblem::from_problem(&p).unwrap()
+}
+
+fn synthesis_text(text: &str) -> SynthesisProblem {
+    // Relative target files resolve against problems/.
+    let p = Problem::parse(&problem_path("inline.toml"), text).unwrap();
+    SynthesisProblem::from_problem(&p).unwrap()
+}
+
+/// Compares the gradient with central differences at `trials` random designs around the
+/// file's design (relative spread `spread` of the bounds). Coordinates whose difference
+/// quotient straddles a change of the assembled pattern are skipped; returns how many
+/// components were compared and how many designs were fully assembled / not.
+fn check(sp: &SynthesisProblem, trials: usize, spread: f64, seed: u64) -> (usize, usize, usize) {
+    let mut rng = Rng(seed);
+    let mut ev = Evaluator::new(sp);
+    let (lo, hi) = sp.bounds();
+    let z0 = sp.initial_design();
+    let n = sp.n();
+    let mut grad = vec![0.0; n];
+    let (mut compared, mut full, mut partial) = (0, 0, 0);
+    for _ in 0..trials {
+        let z: Vec<f64> = (0..n)
+            .map(|i| {
+                (z0[i] + spread * (hi[i] - lo[i]) * rng.uniform(-1.0, 1.0)).clamp(lo[i], hi[i])
+            })
+            .collect();
+        let f = ev.objective_and_gradient(&z, &mut grad);
+        assert!(f.is_finite() && grad.iter().all(|g| g.is_finite()));
+        if !ev.closest_converged() {
+            // The penalty gradient is exact at converged closest configurations only.
+            continue;
+        }
+        let (_, rep) = ev.report(&z);
+        let pattern = |rep: &Vec<Vec<centrode::synthesis::objective::PointResult>>| -> Vec<bool> {
+            rep.iter().flatten().map(|r| r.assembled).collect()
+        };
+        let base = pattern(&rep);
+        if base.iter().all(|&a| a) {
+            full += 1;
+        } else {
+            partial += 1;
+        }
+        for i in 0..n {
+            // Richardson-extrapolated central differences, (4 D(h/2) - D(h)) / 3: designs near
+            // a limit position have large curvature.
+            let h = 2e-6 * (1.0 + z[i].abs());
+            let mut d = [0.0; 2];
+            let mut same = true;
+            for (k, hk) in [h, 0.5 * h].into_iter().enumerate() {
+                let (mut zp, mut zm) = (z.clone(), z.clone());
+                zp[i] += hk;
+                zm[i] -= hk;
+                let (fp, rp) = ev.report(&zp);
+                let (fm, rm) = ev.report(&zm);
+                same &= pattern(&rp) == base && pattern(&rm) == base;
+                d[k] = (fp - fm) / (2.0 * hk);
+            }
+            if !same {
+                continue;
+            }
+            let fd = (4.0 * d[1] - d[0]) / 3.0;
+            let tol = 2e-5 * (1.0 + fd.abs().max(grad[i].abs())) + 1e-7 * f.abs();
+            assert!(
+                (fd - grad[i]).abs() < tol,
+                "{}: d/d{} analytic {} vs central difference {fd} (f = {f})",
+                sp.mech.title,
+                sp.variables[i].name,
+                grad[i]
+            );
+            compared += 1;
+        }
+    }
+    (compared, full, partial)
+}
+
+#[test]
+fn knee_fourbar_gradient_matches_finite_differences() {
+    let sp = synthesis("knee_fourbar.toml");
+    let (c, full, partial) = check(&sp, 16, 0.25, 11);
+    assert!(
+        c > 60 && full > 0 && partial > 0,
+        "compared {c}, assembled {full}, partly {partial}"
+    );
+}
+
+#[test]
+fn knee_sixbar_gradient_matches_finite_differences() {
+    let sp = synthesis("knee_sixbar.toml");
+    let (c, full, partial) = check(&sp, 8, 0.03, 5);
+    assert!(
+        c > 60 && full > 0,
+        "compared {c}, assembled {full}, partly {partial}"
+    );
+}
+
+#[test]
+fn path_gradients_with_absolute_and_offset_timing_match_finite_differences() {
+    let (c2, ..) = check(&synthesis("path_case2.toml"), 10, 0.02, 3);
+    let (c3, ..) = check(&synthesis("path_case3.toml"), 10, 0.004, 7);
+    assert!(c2 > 40 && c3 > 40, "compared {c2} and {c3}");
+}
+
+#[test]
+fn free_and_nearest_timing_and_constraints_gradients_match_finite_differences() {
+    let base = std::fs::read_to_string(problem_path("knee_fourbar.toml")).unwrap();
+    let head = &base[..base.find("[[synthesis.target]]").unwrap()];
+    let head = head.replace("tolerance = 1.0", "tolerance = 1.0\nmax_link_length = 45.0\npivot_region = { x = [-60.0, 60.0], y = [0.0, 60.0] }\ntransmission_angle_deg = [40.0, 140.0]");
+    let free = format!(
+        "{head}[[synthesis.target]]\nkind = \"icr\"\nbody = \"shank\"\nrelative_to = \"thigh\"\npoints = [[3.9, -7.3], [4.5, -5.2], [5.5, -3.2], [6.6, -1.7]]\ntiming = \"free\"\ninput_scale = -1.0\nmax_input_step = 40.0\n\n[[synthesis.target]]\nkind = \"path\"\npoint = \"P1\"\nweight = 0.01\npoints = [[-10.0, -25.0], [-2.0, -24.0]]\ntiming = \"none\"\nsweep = [-90.0, 0.0, 5.0]\n"
+    );
+    let sp = synthesis_text(&free);
+    let (c, ..) = check(&sp, 10, 0.05, 19);
+    assert!(c > 60, "compared {c}");
+}
+
+#[test]
+fn relative_driver_with_absolute_inputs_gradient_matches_finite_differences() {
+    // Six-bar driven by link6 relative to link4 (a moving body), inputs as absolute angles.
+    let base = std::fs::read_to_string(problem_path("knee_sixbar.toml")).unwrap();
+    let text = base
+        .replace(
+            "relative_to = \"link1\"\n\n[analysis]",
+            "relative_to = \"link4\"\n\n[analysis]",
+        )
+        .replace(
+            "input_units = \"deg\"",
+            "input_units = \"deg\"\ninput_reference = \"absolute\"\ninput_offset = 60.0",
+        );
+    let sp = synthesis_text(&text);
+    assert!(Path::new(&problem_path("data/knee_centrode_walker1988.csv")).exists());
+    let (c, ..) = check(&sp, 6, 0.02, 23);
+    assert!(c > 40, "compared {c}");
+}
