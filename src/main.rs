@@ -54,10 +54,11 @@ enum Command {
         file: PathBuf,
         /// Optimizer: lbfgs (multi-start, exact gradients), de (differential evolution) or
         /// de-lbfgs (DE, then L-BFGS polish of its best designs).
-        #[arg(long, default_value = "de-lbfgs")]
+        #[arg(long, default_value = "lbfgs")]
         optimizer: String,
-        /// Starts of multi-start L-BFGS (the file's design is the first).
-        #[arg(long, default_value_t = 8)]
+        /// Starts of multi-start L-BFGS (the file's design is the first; 0: as many as the
+        /// budget allows).
+        #[arg(long, default_value_t = 0)]
         starts: usize,
         /// Population of DE (0: 10 per variable, 30 to 200).
         #[arg(long, default_value_t = 0)]

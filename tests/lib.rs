@@ -8,3 +8,4 @@ mod gradients;
 mod icr;
 mod jacobians;
 mod kinematics;
+mod synthesis;

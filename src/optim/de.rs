@@ -14,10 +14,8 @@ use super::{lbfgs, sampling, Budget, OptimResult, Settings, StopReason, Tracker}
 use crate::synthesis::batch;
 use crate::synthesis::SynthesisProblem;
 
-/// Share of the budget the hybrid keeps for polishing.
-pub const POLISH_SHARE: f64 = 0.2;
-/// Designs the hybrid polishes.
-pub const POLISHED: usize = 3;
+/// Share of the budget the hybrid keeps for polishing its best members with L-BFGS.
+pub const POLISH_SHARE: f64 = 0.5;
 
 pub fn run(
     problem: &SynthesisProblem,
@@ -41,7 +39,10 @@ pub fn run(
         budget.max_evaluations
     };
 
-    let mut pop = sampling::latin_hypercube(np, &lo, &hi, &mut rng);
+    // Half the population near the targets, half over the whole box, and the file's design.
+    let (tlo, thi) = problem.target_box();
+    let mut pop = sampling::latin_hypercube(np / 2, &tlo, &thi, &mut rng);
+    pop.extend(sampling::latin_hypercube(np - np / 2, &lo, &hi, &mut rng));
     pop[0] = problem.initial_design();
     let mut fit = batch::objectives(problem, &pop);
     for (z, &f) in pop.iter().zip(&fit) {
@@ -112,44 +113,31 @@ pub fn run(
             StopReason::Interrupted | StopReason::TargetReached | StopReason::TimeBudget
         )
     {
+        // Polish the best distinct members, best first, in parallel rounds until the budget.
         order.sort_by(|&a, &b| fit[a].total_cmp(&fit[b]));
         let mut chosen: Vec<usize> = Vec::new();
         for &i in &order {
-            if chosen.len() == POLISHED {
-                break;
-            }
             let distinct = chosen.iter().all(|&c| {
                 pop[c]
                     .iter()
                     .zip(&pop[i])
-                    .any(|(a, b)| (a - b).abs() > 1e-9 * (1.0 + a.abs()))
+                    .any(|(a, b)| (a - b).abs() > 1e-6 * (1.0 + a.abs()))
             });
             if distinct {
                 chosen.push(i);
             }
         }
-        let per = (tracker.remaining() / chosen.len().max(1) as u64).max(1);
-        let starts: Vec<Vec<f64>> = chosen.iter().map(|&i| pop[i].clone()).collect();
-        use rayon::prelude::*;
-        let runs: Vec<lbfgs::LocalRun> = starts
-            .par_iter()
-            .map(|z| lbfgs::local(problem, z, per, budget))
-            .collect();
-        for r in runs {
-            let base = tracker.evaluations;
-            tracker.evaluations += r.evaluations;
-            tracker.gradients += r.gradients;
-            if r.best_f < tracker.best_f {
-                tracker.best_f = r.best_f;
-                tracker.best_z.copy_from_slice(&r.best_z);
+        stop = StopReason::Converged;
+        for group in chosen.chunks(lbfgs::ROUND) {
+            if tracker.should_stop().is_some() {
+                break;
             }
-            for (e, f) in r.history {
-                if tracker.history.last().is_none_or(|&(_, b)| f < b) {
-                    tracker.history.push((base + e, f));
-                }
+            let starts: Vec<Vec<f64>> = group.iter().map(|&i| pop[i].clone()).collect();
+            if lbfgs::round(problem, &starts, lbfgs::START_CAP, budget, &mut tracker) {
+                break;
             }
         }
-        stop = tracker.should_stop().unwrap_or(StopReason::Converged);
+        stop = tracker.should_stop().unwrap_or(stop);
     }
     tracker.finish(if polish { "de-lbfgs" } else { "de" }, stop)
 }

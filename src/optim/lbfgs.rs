@@ -184,8 +184,41 @@ impl<'a, 'p> Gradient for &Local<'a, 'p> {
 /// Starts per parallel round (fixed, so results do not depend on the thread count).
 pub const ROUND: usize = 4;
 
-/// Multi-start L-BFGS: the file's design, then Latin-hypercube starts, in rounds of
-/// [`ROUND`] run in parallel.
+/// Evaluations a start may use when the number of starts is left to the budget.
+pub const START_CAP: u64 = 1_000;
+
+/// Runs L-BFGS from each of `starts` (one parallel round), each with at most `cap`
+/// evaluations and within what is left of the budget, and merges the runs in order.
+/// Returns true when a run was interrupted.
+pub fn round(
+    problem: &SynthesisProblem,
+    starts: &[Vec<f64>],
+    cap: u64,
+    budget: &Budget,
+    tracker: &mut Tracker,
+) -> bool {
+    let remaining = tracker.remaining();
+    let runs: Vec<LocalRun> = starts
+        .par_iter()
+        .enumerate()
+        .map(|(i, z)| {
+            // Later starts of a round get what is left after the earlier ones' caps.
+            let c = cap.min(remaining.saturating_sub(i as u64 * cap)).max(1);
+            local(problem, z, c, budget)
+        })
+        .collect();
+    let mut interrupted = false;
+    for r in runs {
+        tracker.absorb(r.evaluations, r.gradients, &r.best_z, r.best_f, &r.history);
+        interrupted |= r.interrupted;
+    }
+    tracker.report();
+    interrupted
+}
+
+/// Multi-start L-BFGS: the file's design, then Latin-hypercube starts, half near the
+/// targets and half over the whole box, in rounds of [`ROUND`] run in parallel, until
+/// `settings.starts` starts have run (0: until the budget is spent).
 pub fn multistart(
     problem: &SynthesisProblem,
     settings: &Settings,
@@ -195,48 +228,33 @@ pub fn multistart(
     let n = problem.n();
     let mut tracker = Tracker::new(budget, n, progress);
     let (lo, hi) = problem.bounds();
+    let (tlo, thi) = problem.target_box();
     let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
-    let starts_n = settings.starts.max(1);
-    let mut starts = vec![problem.initial_design()];
-    starts.extend(sampling::latin_hypercube(starts_n - 1, &lo, &hi, &mut rng));
-    let cap = (budget.max_evaluations / starts_n as u64).clamp(20, 5_000);
+    let cap = if settings.starts == 0 {
+        START_CAP
+    } else {
+        (budget.max_evaluations / settings.starts as u64).clamp(20, 5 * START_CAP)
+    };
+    let mut started = 0;
     let mut stop = StopReason::Converged;
-    for round in starts.chunks(ROUND) {
+    while settings.starts == 0 || started < settings.starts {
         if let Some(s) = tracker.should_stop() {
             stop = s;
             break;
         }
-        let remaining = tracker.remaining();
-        let runs: Vec<LocalRun> = round
-            .par_iter()
-            .enumerate()
-            .map(|(i, z)| {
-                // Later starts of a round get what is left after the earlier ones' caps.
-                let c = cap.min(remaining.saturating_sub(i as u64 * cap)).max(1);
-                local(problem, z, c, budget)
-            })
-            .collect();
-        for r in runs {
-            let base = tracker.evaluations;
-            tracker.evaluations += r.evaluations;
-            tracker.gradients += r.gradients;
-            if r.best_f < tracker.best_f {
-                tracker.best_f = r.best_f;
-                tracker.best_z.copy_from_slice(&r.best_z);
-            }
-            for (e, f) in r.history {
-                if tracker.history.last().is_none_or(|&(_, b)| f < b) {
-                    tracker.history.push((base + e, f));
-                }
-            }
-            if r.interrupted {
-                stop = StopReason::Interrupted;
-            }
+        let size = if settings.starts == 0 {
+            ROUND
+        } else {
+            ROUND.min(settings.starts - started)
+        };
+        let mut starts = sampling::latin_hypercube(size / 2 + size % 2, &tlo, &thi, &mut rng);
+        starts.extend(sampling::latin_hypercube(size / 2, &lo, &hi, &mut rng));
+        if started == 0 {
+            starts[0] = problem.initial_design();
         }
-        if let Some(p) = progress {
-            p(tracker.evaluations, tracker.best_f);
-        }
-        if stop == StopReason::Interrupted {
+        started += size;
+        if round(problem, &starts, cap, budget, &mut tracker) {
+            stop = StopReason::Interrupted;
             break;
         }
     }

@@ -113,6 +113,37 @@ impl<'a> Tracker<'a> {
         }
     }
 
+    /// Merges a run made elsewhere (a local search on its own evaluator): its counters, its
+    /// best design and its history, shifted by the evaluations before it.
+    pub fn absorb(
+        &mut self,
+        evaluations: u64,
+        gradients: u64,
+        best_z: &[f64],
+        best_f: f64,
+        history: &[(u64, f64)],
+    ) {
+        let base = self.evaluations;
+        self.evaluations += evaluations;
+        self.gradients += gradients;
+        if best_f < self.best_f {
+            self.best_f = best_f;
+            self.best_z.copy_from_slice(best_z);
+        }
+        for &(e, f) in history {
+            if self.history.last().is_none_or(|&(_, b)| f < b) {
+                self.history.push((base + e, f));
+            }
+        }
+    }
+
+    /// Calls the progress callback with the current counters.
+    pub fn report(&self) {
+        if let Some(p) = self.progress {
+            p(self.evaluations, self.best_f);
+        }
+    }
+
     /// Evaluations left in the budget.
     pub fn remaining(&self) -> u64 {
         self.budget.max_evaluations.saturating_sub(self.evaluations)
@@ -178,7 +209,8 @@ impl Method {
 #[derive(Debug, Clone, Serialize)]
 pub struct Settings {
     pub seed: u64,
-    /// Starts of multi-start methods (the file's design is the first).
+    /// Starts of multi-start methods (the file's design is the first; 0: as many as the
+    /// budget allows).
     pub starts: usize,
     /// Population size of DE (0: automatic, 10 per variable, at least 30).
     pub population: usize,

@@ -659,6 +659,36 @@ impl SynthesisProblem {
             .collect()
     }
 
+    /// A box around the targets for start designs: coordinates within twice the targets'
+    /// extent of their centre (and within the bounds); timing variables keep their bounds.
+    /// Most designs of a wide box cannot assemble; starts near the task are far likelier to.
+    pub fn target_box(&self) -> (Vec<f64>, Vec<f64>) {
+        let (mut lo, mut hi) = self.bounds();
+        let pts: Vec<Vec2> = self
+            .targets
+            .iter()
+            .flat_map(|t| t.points.iter().copied())
+            .collect();
+        let (mut a, mut b) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));
+        for p in &pts {
+            a = a.inf(p);
+            b = b.sup(p);
+        }
+        let c = (a + b) / 2.0;
+        let half = 2.0 * (b - a).max().max(1e-9 * (1.0 + c.norm()));
+        for (v, var) in self.variables.iter().enumerate() {
+            if let VariableKind::Coordinate(i) = var.kind {
+                let m = c[i % 2];
+                let (l, h) = ((m - half).max(lo[v]), (m + half).min(hi[v]));
+                if l < h {
+                    lo[v] = l;
+                    hi[v] = h;
+                }
+            }
+        }
+        (lo, hi)
+    }
+
     /// Lower and upper bounds.
     pub fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
         (

@@ -1,0 +1,364 @@
+//! Synthesis: the objective against a hand computation, thread-independence of batches and
+//! optimizers, bad synthesis input, and the `synth` command end to end.
+
+use std::process::Command;
+
+use centrode::jobs::synth::{self, SynthOptions};
+use centrode::math::{rotate, Vec2};
+use centrode::optim::{self, Budget, Method, Settings};
+use centrode::problem::Problem;
+use centrode::synthesis::{batch, Evaluator, SynthesisProblem};
+
+use crate::common::{problem_path, Rng};
+
+const PAPER_FOURBAR_SYNTH: &str = r#"
+title = "paper four-bar with targets"
+[points]
+A  = { x = 0.0, y = 0.0, fixed = true }
+B  = { x = 3.0, y = 0.0, fixed = true }
+P1 = { x = 0.0, y = 2.5 }
+P2 = { x = 2.0, y = 2.5 }
+[bodies]
+link1 = ["A", "B"]
+link2 = ["A", "P1"]
+link3 = ["P1", "P2"]
+link4 = ["B", "P2"]
+[driver]
+segment = ["P1", "P2"]
+[synthesis]
+free = ["P1"]
+bounds = [-10.0, 10.0]
+far_distance = 50.0
+[[synthesis.target]]
+kind = "icr"
+body = "link3"
+relative_to = "link1"
+points = [[1.0, 5.0, 0.0], [2.0, 4.0, 30.0], [0.0, 6.0, -45.0]]
+timing = "prescribed"
+[[synthesis.target]]
+kind = "path"
+point = "P2"
+weight = 2.0
+points = [[2.0, 2.5, 10.0]]
+timing = "prescribed"
+"#;
+
+fn parse(text: &str) -> SynthesisProblem {
+    let p = Problem::parse(&problem_path("inline.toml"), text).unwrap();
+    SynthesisProblem::from_problem(&p).unwrap()
+}
+
+#[test]
+fn objective_of_the_paper_fourbar_equals_a_hand_computation() {
+    let sp = parse(PAPER_FOURBAR_SYNTH);
+    let mut ev = Evaluator::new(&sp);
+    let f = ev.objective(&sp.initial_design());
+    // By hand: P1 on circle (A, 2.5) and on circle (B - R(phi) d0, |P2 - B|), on the initial
+    // branch; the centre is where lines A-P1 and B-P2 meet.
+    let (a, b, d0) = (
+        Vec2::new(0.0, 0.0),
+        Vec2::new(3.0, 0.0),
+        Vec2::new(2.0, 0.0),
+    );
+    let (r1, r2) = (2.5, (Vec2::new(2.0, 2.5) - b).norm());
+    let pose = |phi_deg: f64| {
+        let phi = phi_deg.to_radians();
+        let c = b - rotate(phi, d0);
+        let d = (c - a).norm();
+        let along = (r1 * r1 - r2 * r2 + d * d) / (2.0 * d);
+        let h = (r1 * r1 - along * along).sqrt();
+        let u = (c - a) / d;
+        let n = Vec2::new(-u.y, u.x);
+        // The initial pose has P1 = (0, 2.5), to the left of A -> C: the +n solution.
+        let p1 = a + along * u + h * n;
+        (p1, p1 + rotate(phi, d0))
+    };
+    let meet = |p: Vec2, q: Vec2, r: Vec2, s: Vec2| {
+        let (d1, d2) = (q - p, s - r);
+        let t = ((r - p).x * d2.y - (r - p).y * d2.x) / (d1.x * d2.y - d1.y * d2.x);
+        p + t * d1
+    };
+    let r = 50.0f64;
+    let mut expected = 0.0;
+    for (tx, ty, phi) in [(1.0, 5.0, 0.0), (2.0, 4.0, 30.0), (0.0, 6.0, -45.0)] {
+        let (p1, p2) = pose(phi);
+        let c = meet(a, p1, b, p2);
+        let e2 = (c - Vec2::new(tx, ty)).norm_squared();
+        expected += r * r * e2 / (r * r + e2);
+    }
+    let (_, p2) = pose(10.0);
+    expected += 2.0 * (p2 - Vec2::new(2.0, 2.5)).norm_squared();
+    assert!(
+        (f - expected).abs() < 1e-9 * expected,
+        "objective {f} vs hand computation {expected}"
+    );
+}
+
+#[test]
+fn batch_results_are_identical_for_one_and_two_threads() {
+    let sp =
+        SynthesisProblem::from_problem(&Problem::load(&problem_path("knee_sixbar.toml")).unwrap())
+            .unwrap();
+    let (lo, hi) = sp.bounds();
+    let mut rng = Rng(42);
+    let designs: Vec<Vec<f64>> = (0..48)
+        .map(|k| {
+            let z0 = sp.initial_design();
+            (0..sp.n())
+                .map(|i| {
+                    if k % 2 == 0 {
+                        rng.uniform(lo[i], hi[i])
+                    } else {
+                        z0[i] + rng.uniform(-1.0, 1.0)
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let one = batch::with_threads(1, || batch::objectives(&sp, &designs));
+    let two = batch::with_threads(2, || batch::objectives(&sp, &designs));
+    assert!(one
+        .iter()
+        .zip(&two)
+        .all(|(a, b)| a.to_bits() == b.to_bits()));
+    assert!(one.iter().all(|f| f.is_finite()));
+}
+
+#[test]
+fn optimizers_give_the_same_result_for_any_thread_count() {
+    let sp =
+        SynthesisProblem::from_problem(&Problem::load(&problem_path("knee_fourbar.toml")).unwrap())
+            .unwrap();
+    for method in Method::ALL {
+        let settings = Settings {
+            seed: 9,
+            starts: 6,
+            population: 0,
+        };
+        let run = |threads| {
+            batch::with_threads(threads, || {
+                optim::run(method, &sp, &settings, &Budget::evaluations(900), None)
+            })
+        };
+        let (a, b) = (run(1), run(2));
+        assert_eq!(a.best_f.to_bits(), b.best_f.to_bits(), "{}", method.name());
+        assert_eq!(a.best_z, b.best_z);
+        assert_eq!(a.evaluations, b.evaluations);
+        assert!(
+            a.evaluations <= 900 + 4 * 5_000,
+            "{} respects its budget",
+            method.name()
+        );
+        let (lo, hi) = sp.bounds();
+        assert!(a
+            .best_z
+            .iter()
+            .zip(lo.iter().zip(&hi))
+            .all(|(z, (l, h))| z >= l && z <= h));
+    }
+}
+
+fn synth_fails(text: &str, csv: Option<&str>, expect: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("bad.toml");
+    std::fs::write(&file, text).unwrap();
+    if let Some(c) = csv {
+        std::fs::write(dir.path().join("t.csv"), c).unwrap();
+    }
+    let out = dir.path().join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_centrode"))
+        .args([
+            "synth",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--budget",
+            "10",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "must fail: {expect:?}");
+    assert!(!out.exists(), "nothing written");
+    assert!(err.contains("bad.toml"), "{err}");
+    for e in expect {
+        assert!(err.contains(e), "expected {e:?} in {err}");
+    }
+}
+
+#[test]
+fn bad_synthesis_input_is_reported_with_its_entry() {
+    let good = PAPER_FOURBAR_SYNTH;
+    synth_fails(
+        &good.replace("free = [\"P1\"]", "free = [\"Q\"]"),
+        None,
+        &["[synthesis].free[1]", "\"Q\""],
+    );
+    synth_fails(
+        &good.replace("bounds = [-10.0, 10.0]", "bounds = [10.0, -10.0]"),
+        None,
+        &["[synthesis].bounds", "inverted"],
+    );
+    synth_fails(
+        &good.replace("bounds = [-10.0, 10.0]", "bounds = [-10.0, nan]"),
+        None,
+        &["[synthesis].bounds", "finite"],
+    );
+    synth_fails(
+        &good.replace("bounds = [-10.0, 10.0]", "bounds = [1.0, 10.0]"),
+        None,
+        &["[points].P1", "outside its bounds"],
+    );
+    synth_fails(
+        &good.replace("relative_to = \"link1\"", "relative_to = \"frame\""),
+        None,
+        &["[[synthesis.target]] 1", "unknown body \"frame\""],
+    );
+    synth_fails(
+        &good.replace("point = \"P2\"", "point = \"P7\""),
+        None,
+        &["[[synthesis.target]] 2", "unknown point \"P7\""],
+    );
+    synth_fails(
+        &good.replace("weight = 2.0", "weight = -2.0"),
+        None,
+        &["[[synthesis.target]] 2", "weight"],
+    );
+    synth_fails(
+        &good.replace("points = [[2.0, 2.5, 10.0]]", "points = [[2.0, 2.5]]"),
+        None,
+        &["[[synthesis.target]] 2", "needs 3"],
+    );
+    let with_file = good.replace("points = [[2.0, 2.5, 10.0]]", "file = \"t.csv\"");
+    synth_fails(&with_file, Some("x,y,phi\n"), &["t.csv", "no data rows"]);
+    synth_fails(
+        &with_file,
+        Some("x,y,phi\n1,2,3\n1,oops,3\n"),
+        &["t.csv", "line 3", "\"oops\" is not a number"],
+    );
+    synth_fails(
+        &with_file,
+        Some("x,y\n1,2\n"),
+        &["t.csv", "needs 3 columns"],
+    );
+    synth_fails(
+        &with_file.replace("file = \"t.csv\"", "file = \"missing.csv\""),
+        None,
+        &["missing.csv", "cannot read"],
+    );
+    synth_fails(
+        &good.replace("timing = \"prescribed\"\n[[", "timing = \"sometimes\"\n[["),
+        None,
+        &["unknown variant", "sometimes"],
+    );
+}
+
+#[test]
+fn synth_writes_result_best_problem_and_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let opts = SynthOptions {
+        method: Method::Lbfgs,
+        settings: Settings {
+            seed: 1,
+            starts: 4,
+            population: 0,
+        },
+        threads: 2,
+        max_evaluations: 3000,
+        max_seconds: f64::INFINITY,
+        out: out.clone(),
+        progress: false,
+    };
+    let rep = synth::run(&problem_path("knee_fourbar.toml"), &opts).unwrap();
+    assert!(rep.assembled_at_every_target, "{:?}", rep.note);
+    assert!(rep.rms_error.unwrap() < 2.0, "rms {:?}", rep.rms_error);
+    assert_eq!(rep.design.len(), 8);
+    assert_eq!(rep.targets[0].points.len(), 25);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
+    for key in [
+        "design",
+        "objective",
+        "rms_error",
+        "max_error",
+        "targets",
+        "evaluations",
+        "gradient_evaluations",
+        "wall_seconds",
+        "optimizer",
+        "settings",
+        "assembled_at_every_target",
+    ] {
+        assert!(json.get(key).is_some(), "result.json lacks {key}");
+    }
+    assert_eq!(json["settings"]["seed"], 1);
+    // best.toml is a problem file that analyze accepts, and it reproduces the objective.
+    let best = out.join("best.toml");
+    let o = Command::new(env!("CARGO_BIN_EXE_centrode"))
+        .args([
+            "analyze",
+            best.to_str().unwrap(),
+            "--out",
+            dir.path().join("a").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let bp = Problem::load(&best).unwrap();
+    let bsp = SynthesisProblem::from_problem(&bp).unwrap();
+    let f = Evaluator::new(&bsp).objective(&bsp.initial_design());
+    assert!(
+        (f - rep.objective).abs() <= 1e-6 * (1.0 + rep.objective),
+        "{f} vs {}",
+        rep.objective
+    );
+    assert!(std::fs::read_to_string(out.join("synthesis.svg"))
+        .unwrap()
+        .contains("target: centre of shank relative to thigh"));
+}
+
+#[test]
+fn a_design_that_cannot_assemble_is_reported_as_such() {
+    // The four-bar whose coupler turns only within about +-111 degrees, barely free, asked
+    // for 170 degrees.
+    let text = PAPER_FOURBAR_SYNTH
+        .replace(
+            "B  = { x = 3.0, y = 0.0, fixed = true }",
+            "B  = { x = 10.0, y = 0.0, fixed = true }",
+        )
+        .replace("bounds = [-10.0, 10.0]", "bounds = [-0.01, 0.01]")
+        .replace("free = [\"P1\"]", "free = [\"P1.x\"]")
+        .replace(
+            "[[2.0, 2.5, 10.0]]",
+            "[[2.0, 2.5, 10.0], [1.0, 1.0, 170.0]]",
+        );
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("p.toml");
+    std::fs::write(&file, &text).unwrap();
+    let sp = parse(&text);
+    let mut ev = Evaluator::new(&sp);
+    let (f, rows) = ev.report(&sp.initial_design());
+    assert!(f.is_finite() && rows[1].iter().any(|r| !r.assembled));
+    let opts = SynthOptions {
+        method: Method::De,
+        settings: Settings {
+            seed: 2,
+            starts: 2,
+            population: 12,
+        },
+        threads: 1,
+        max_evaluations: 200,
+        max_seconds: f64::INFINITY,
+        out: dir.path().join("o"),
+        progress: false,
+    };
+    let rep = synth::run(&file, &opts).unwrap();
+    assert!(!rep.assembled_at_every_target);
+    assert!(rep
+        .note
+        .as_deref()
+        .unwrap_or("")
+        .contains("does not assemble"));
+}
