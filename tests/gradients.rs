@@ -144,3 +144,92 @@ fn relative_driver_with_absolute_inputs_gradient_matches_finite_differences() {
     let (c, ..) = check(&sp, 6, 0.02, 23);
     assert!(c > 40, "compared {c}");
 }
+
+/// |r|^2 equals F and 2 J^T r equals the (finite-difference tested) gradient.
+fn check_residuals(sp: &SynthesisProblem, trials: usize, spread: f64, seed: u64) {
+    let mut rng = Rng(seed);
+    let mut ev = Evaluator::new(sp);
+    let (lo, hi) = sp.bounds();
+    let z0 = sp.initial_design();
+    let n = sp.n();
+    let m = ev.n_residuals();
+    let (mut r, mut jac, mut grad) = (vec![0.0; m], vec![0.0; m * n], vec![0.0; n]);
+    for _ in 0..trials {
+        let z: Vec<f64> = (0..n)
+            .map(|i| {
+                (z0[i] + spread * (hi[i] - lo[i]) * rng.uniform(-1.0, 1.0)).clamp(lo[i], hi[i])
+            })
+            .collect();
+        let f = ev.objective_and_gradient(&z, &mut grad);
+        let fr = ev.residuals(&z, &mut r, Some(&mut jac));
+        assert!(
+            (f - fr).abs() <= 1e-10 * (1.0 + f),
+            "{}: F {f} vs |r|^2 {fr}",
+            sp.mech.title
+        );
+        for v in 0..n {
+            let g: f64 = (0..m).map(|i| 2.0 * jac[i * n + v] * r[i]).sum();
+            assert!(
+                (g - grad[v]).abs() <= 1e-7 * (1.0 + grad[v].abs()),
+                "{}: 2 J^T r [{v}] {g} vs gradient {}",
+                sp.mech.title,
+                grad[v]
+            );
+        }
+        if !ev.closest_converged() {
+            continue;
+        }
+        // And one column of J against Richardson central differences where nothing switches.
+        let v = 0;
+        let h = 2e-6 * (1.0 + z[v].abs());
+        let mut cols = Vec::new();
+        let mut values = Vec::new();
+        for hk in [h, 0.5 * h] {
+            let (mut zp, mut zm) = (z.clone(), z.clone());
+            zp[v] += hk;
+            zm[v] -= hk;
+            let (mut rp, mut rm) = (vec![0.0; m], vec![0.0; m]);
+            ev.residuals(&zp, &mut rp, None);
+            ev.residuals(&zm, &mut rm, None);
+            cols.push(
+                (0..m)
+                    .map(|i| (rp[i] - rm[i]) / (2.0 * hk))
+                    .collect::<Vec<f64>>(),
+            );
+            values.push((rp, rm));
+        }
+        let scale = (0..m).fold(0.0f64, |a, i| a.max(jac[i * n + v].abs()));
+        for i in 0..m {
+            let fd = (4.0 * cols[1][i] - cols[0][i]) / 3.0;
+            let smooth = values.iter().all(|(rp, rm)| {
+                (rp[i].signum() == rm[i].signum() || rp[i].abs() + rm[i].abs() < 1e-12)
+                    && (rp[i] - r[i]).abs() < 1e-3 * (1.0 + r[i].abs())
+            });
+            if smooth {
+                assert!(
+                    (fd - jac[i * n + v]).abs() <= 1e-5 * (1.0 + scale),
+                    "{}: J[{i}][{v}] {} vs {fd}",
+                    sp.mech.title,
+                    jac[i * n + v]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn residual_vector_and_jacobian_agree_with_objective_and_gradient() {
+    check_residuals(&synthesis("knee_fourbar.toml"), 8, 0.2, 31);
+    check_residuals(&synthesis("knee_sixbar.toml"), 4, 0.03, 37);
+    check_residuals(&synthesis("path_case3.toml"), 6, 0.004, 41);
+    let base = std::fs::read_to_string(problem_path("knee_fourbar.toml")).unwrap();
+    let head = &base[..base.find("[[synthesis.target]]").unwrap()];
+    let head = head.replace(
+        "tolerance = 1.0",
+        "tolerance = 1.0\nmax_link_length = 45.0\ntransmission_angle_deg = [60.0, 120.0]",
+    );
+    let text = format!(
+        "{head}[[synthesis.target]]\nkind = \"icr\"\nbody = \"shank\"\nrelative_to = \"thigh\"\npoints = [[3.9, -7.3], [4.5, -5.2], [5.5, -3.2]]\ntiming = \"free\"\ninput_scale = -1.0\n\n[[synthesis.target]]\nkind = \"path\"\npoint = \"P1\"\nweight = 0.01\npoints = [[-10.0, -25.0], [-2.0, -24.0]]\ntiming = \"none\"\nsweep = [-90.0, 0.0, 10.0]\n"
+    );
+    check_residuals(&synthesis_text(&text), 8, 0.1, 43);
+}

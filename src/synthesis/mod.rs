@@ -14,6 +14,7 @@
 pub mod batch;
 pub mod design;
 pub mod objective;
+pub mod residuals;
 pub mod spec;
 
 pub use design::SynthesisProblem;

@@ -68,25 +68,28 @@ pub struct PointResult {
 /// Evaluates designs of one synthesis problem on its own reusable buffers.
 pub struct Evaluator<'a> {
     pub problem: &'a SynthesisProblem,
-    sweeper: Sweeper,
-    icr: IcrSolver,
-    x0: Vec<f64>,
-    phis: Vec<f64>,
-    starts: Vec<usize>,
-    sweep: Sweep,
-    gx: Vec<f64>,
-    gq: Vec<f64>,
-    jz: Vec<f64>,
-    jphi: Vec<f64>,
-    res: Vec<f64>,
-    dx0: Vec<f64>,
-    dphi: Vec<f64>,
-    xdot: Vec<f64>,
+    pub(crate) sweeper: Sweeper,
+    pub(crate) icr: IcrSolver,
+    pub(crate) x0: Vec<f64>,
+    pub(crate) phis: Vec<f64>,
+    pub(crate) starts: Vec<usize>,
+    pub(crate) sweep: Sweep,
+    pub(crate) gx: Vec<f64>,
+    pub(crate) gq: Vec<f64>,
+    pub(crate) jz: Vec<f64>,
+    pub(crate) jphi: Vec<f64>,
+    pub(crate) res: Vec<f64>,
+    pub(crate) dx0: Vec<f64>,
+    pub(crate) dphi: Vec<f64>,
+    pub(crate) xdot: Vec<f64>,
     /// Objective evaluations so far.
     pub evaluations: u64,
     /// Gradient evaluations so far.
     pub gradients: u64,
-    exhausted_before: u64,
+    pub(crate) exhausted_before: u64,
+    /// Whether the geometric constraints enter F as penalties (off for SQP, which treats them
+    /// as constraints).
+    pub geometric_penalty: bool,
 }
 
 impl<'a> Evaluator<'a> {
@@ -113,6 +116,7 @@ impl<'a> Evaluator<'a> {
             evaluations: 0,
             gradients: 0,
             exhausted_before: 0,
+            geometric_penalty: true,
         }
     }
 
@@ -121,7 +125,7 @@ impl<'a> Evaluator<'a> {
     }
 
     /// Sweeps design z over every input its targets need.
-    fn run(&mut self, z: &[f64]) -> f64 {
+    pub(crate) fn run(&mut self, z: &[f64]) -> f64 {
         let p = self.problem;
         p.initial_coordinates(z, &mut self.x0);
         let (theta0, _) = p.driver_angle(&self.x0);
@@ -150,7 +154,13 @@ impl<'a> Evaluator<'a> {
 
     /// Term of target t at sweep entry k and its pose gradient (added into `gx` if wanted);
     /// None when the design is not assembled there.
-    fn point_term(&mut self, t: usize, k: usize, target: Vec2, want: bool) -> Option<f64> {
+    pub(crate) fn point_term(
+        &mut self,
+        t: usize,
+        k: usize,
+        target: Vec2,
+        want: bool,
+    ) -> Option<f64> {
         let p = self.problem;
         if !self.sweep.assembled[k] {
             return None;
@@ -192,7 +202,7 @@ impl<'a> Evaluator<'a> {
     }
 
     /// Transmission-angle penalty at sweep entry k (assembled), gradient into `gx`.
-    fn transmission_term(&mut self, k: usize, want: bool) -> f64 {
+    pub(crate) fn transmission_term(&mut self, k: usize, want: bool) -> f64 {
         let p = self.problem;
         let Some([lo, hi]) = p.constraints.transmission_angle else {
             return 0.0;
@@ -221,7 +231,7 @@ impl<'a> Evaluator<'a> {
 
     /// Adds the total derivative of a pose term with pose gradient `gx` at assembled entry k:
     /// into `dx0` and returns dT/dphi.
-    fn adjoint(&mut self, k: usize) -> f64 {
+    pub(crate) fn adjoint(&mut self, k: usize) -> f64 {
         let nx = self.sweep.n_x;
         let phi = self.sweep.phi[k];
         let x = &self.sweep.x[k * nx..(k + 1) * nx];
@@ -252,7 +262,7 @@ impl<'a> Evaluator<'a> {
 
     /// Adds the derivative of `scale * 1/2 |Phi|^2` at (non-assembled) entry k into `dx0`;
     /// returns its phi derivative.
-    fn penalty_gradient(&mut self, k: usize, scale: f64) -> f64 {
+    pub(crate) fn penalty_gradient(&mut self, k: usize, scale: f64) -> f64 {
         let nx = self.sweep.n_x;
         let phi = self.sweep.phi[k];
         let x = &self.sweep.x[k * nx..(k + 1) * nx];
@@ -351,8 +361,9 @@ impl<'a> Evaluator<'a> {
         let rho = p.constraint_weight;
         let x0 = std::mem::take(&mut self.x0);
         let dx0 = &mut self.dx0;
+        let geometric = self.geometric_penalty;
         p.geometric_constraints(&x0, |g, grad_g| {
-            if g > 0.0 {
+            if geometric && g > 0.0 {
                 f += rho * g * g;
                 if want {
                     for &(c, v) in grad_g {

@@ -1,0 +1,382 @@
+//! The objective as a residual vector, F(z) = |r(z)|^2, with its Jacobian dr/dz (for
+//! Gauss-Newton and Levenberg-Marquardt type optimizers), and the geometric constraints
+//! g(z) <= 0 with their Jacobian (for SQP).
+//!
+//! Layout of r, per target: for every target point two entries, sqrt(w) (achieved - target)
+//! (a centre uses the bounded error sqrt(w) R D / s, D = L h_xy - h_w t, s^2 = R^2 h_w^2 + |D|^2,
+//! whose square is the bounded distance) or, where the design does not assemble,
+//! (sqrt(w R^2 + mu r / L^2), 0); then two transmission-angle entries per joint and input.
+//! A target without timing (`none`) has two entries per target point (its nearest sample) and,
+//! per swept input, one penalty entry and the transmission entries. Last come the geometric
+//! constraints, sqrt(rho) max(0, g).
+
+use crate::math::{point, Vec2, Vec3};
+use crate::synthesis::design::{Follows, InputModel, VariableKind};
+use crate::synthesis::objective::Evaluator;
+
+impl Evaluator<'_> {
+    /// Number of transmission-angle entries per input.
+    fn n_transmission(&self) -> usize {
+        let c = &self.problem.constraints;
+        if c.transmission_angle.is_some() {
+            2 * c.transmission_joints.len()
+        } else {
+            0
+        }
+    }
+
+    /// Number of geometric constraints g(z) <= 0.
+    pub fn n_constraints(&self) -> usize {
+        let mut n = 0;
+        self.problem
+            .geometric_constraints(&self.problem.x0_base, |_, _| n += 1);
+        n
+    }
+
+    /// Length m of the residual vector.
+    pub fn n_residuals(&self) -> usize {
+        let nt = self.n_transmission();
+        let mut m = 0;
+        for t in &self.problem.targets {
+            m += 2 * t.points.len();
+            m += match &t.inputs {
+                InputModel::Nearest { grid } => grid.len() * (1 + nt),
+                _ => t.points.len() * nt,
+            };
+        }
+        m + if self.geometric_penalty {
+            self.n_constraints()
+        } else {
+            0
+        }
+    }
+
+    /// Turns dT/dx0 (in `dx0`) and dT/dphi of input i of target t into the row dT/dz.
+    fn to_design(&mut self, t: usize, i: usize, dphi: f64, row: &mut [f64]) {
+        let p = self.problem;
+        row.fill(0.0);
+        if dphi != 0.0 {
+            p.input_derivatives(t, i, |v, dv| row[v] += dphi * dv);
+            if p.targets[t].absolute {
+                let (_, dtheta) = p.driver_angle(&self.x0);
+                for (pt, g) in dtheta {
+                    self.dx0[2 * pt] -= dphi * g.x;
+                    self.dx0[2 * pt + 1] -= dphi * g.y;
+                }
+            }
+        }
+        for (v, var) in p.variables.iter().enumerate() {
+            if let VariableKind::Coordinate(c) = var.kind {
+                row[v] += self.dx0[c];
+            }
+        }
+    }
+
+    /// Row of a pose scalar whose pose gradient is in `gx`, at assembled entry k.
+    fn pose_row(&mut self, t: usize, i: usize, k: usize, row: &mut [f64]) {
+        self.dx0.fill(0.0);
+        let dphi = self.adjoint(k);
+        self.to_design(t, i, dphi, row);
+    }
+
+    /// sqrt(base + scale 1/2|Phi|^2) at non-assembled entry k, and its row.
+    fn penalty_entry(
+        &mut self,
+        t: usize,
+        i: usize,
+        k: usize,
+        base: f64,
+        scale: f64,
+        row: Option<&mut [f64]>,
+    ) -> f64 {
+        let a = base + scale * self.sweep.residual[k];
+        let r = a.max(0.0).sqrt();
+        if let Some(row) = row {
+            self.dx0.fill(0.0);
+            let dphi = self.penalty_gradient(k, scale);
+            self.to_design(t, i, dphi, row);
+            let f = if r > 0.0 { 0.5 / r } else { 0.0 };
+            for v in row.iter_mut() {
+                *v *= f;
+            }
+        }
+        r
+    }
+
+    /// The two residual entries of a target point at assembled entry k and, if `rows`, their
+    /// pose gradients (left in `gx` for entry c when `which = Some(c)`).
+    fn point_entries(
+        &mut self,
+        t: usize,
+        k: usize,
+        target: Vec2,
+        which: Option<usize>,
+    ) -> [f64; 2] {
+        let p = self.problem;
+        let tg = &p.targets[t];
+        let sw = tg.weight.sqrt();
+        let nx = self.sweep.n_x;
+        let x = &self.sweep.x[k * nx..(k + 1) * nx];
+        match tg.follows {
+            Follows::Path { point: pi } => {
+                let e = point(x, pi) - target;
+                if let Some(c) = which {
+                    self.gx.fill(0.0);
+                    self.gx[2 * pi + c] = sw;
+                }
+                [sw * e.x, sw * e.y]
+            }
+            Follows::Icr { body, relative_to } => {
+                let length = self.sweeper.solver.length;
+                let far = p.far_distance;
+                if which.is_some() {
+                    self.icr.kennedy_with_jacobian(x, length);
+                } else {
+                    self.icr.kennedy(x, length);
+                }
+                let Some(h) = self.icr.kennedy_homogeneous(body, relative_to) else {
+                    if which.is_some() {
+                        self.gx.fill(0.0);
+                    }
+                    return [sw * far, 0.0];
+                };
+                let d = Vec2::new(length * h.x - h.z * target.x, length * h.y - h.z * target.y);
+                let s = (far * far * h.z * h.z + d.norm_squared()).sqrt();
+                let sign = if h.z < 0.0 { -1.0 } else { 1.0 };
+                if s == 0.0 {
+                    return [0.0, 0.0];
+                }
+                let e = d * (sign * far / s);
+                if let Some(c) = which {
+                    // e_c = sign R D_c / s; dD_c/dh: L on h_c, -t_c on h_w; ds/dh = (D L, -D.t + R^2 h_w) / s.
+                    let ds = Vec3::new(
+                        d.x * length,
+                        d.y * length,
+                        -d.dot(&target) + far * far * h.z,
+                    ) / s;
+                    let mut dd = Vec3::zeros();
+                    dd[c] = length;
+                    dd.z = -target[c];
+                    let ge = (dd / s - ds * (d[c] / (s * s))) * (sign * far * sw);
+                    let jac = self.icr.kennedy_jacobian(body, relative_to);
+                    for col in 0..nx {
+                        self.gx[col] =
+                            ge.x * jac[col] + ge.y * jac[nx + col] + ge.z * jac[2 * nx + col];
+                    }
+                }
+                [sw * e.x, sw * e.y]
+            }
+        }
+    }
+
+    /// Transmission entries at assembled entry k; with `which = Some(j)`, entry j's pose
+    /// gradient in `gx`.
+    fn transmission_entries(&mut self, k: usize, out: &mut [f64], which: Option<usize>) {
+        let p = self.problem;
+        let Some([lo, hi]) = p.constraints.transmission_angle else {
+            return;
+        };
+        let sr = p.constraint_weight.sqrt();
+        let nx = self.sweep.n_x;
+        let x = &self.sweep.x[k * nx..(k + 1) * nx];
+        if which.is_some() {
+            self.gx.fill(0.0);
+        }
+        for (jn, &(j, a, b)) in p.constraints.transmission_joints.iter().enumerate() {
+            let (u, v) = (point(x, a) - point(x, j), point(x, b) - point(x, j));
+            let (nu, nv) = (u.norm().max(1e-300), v.norm().max(1e-300));
+            let c = u.dot(&v) / (nu * nv);
+            let gu = v / (nu * nv) - c * u / (nu * nu);
+            let gv = u / (nu * nv) - c * v / (nv * nv);
+            let entries = [(1.0, c - lo.cos()), (-1.0, hi.cos() - c)];
+            for (q, (sg, viol)) in entries.into_iter().enumerate() {
+                let idx = 2 * jn + q;
+                out[idx] = sr * viol.max(0.0);
+                if which == Some(idx) && viol > 0.0 {
+                    for (pt, g) in [(j, -(gu + gv)), (a, gu), (b, gv)] {
+                        self.gx[2 * pt] += sr * sg * g.x;
+                        self.gx[2 * pt + 1] += sr * sg * g.y;
+                    }
+                }
+            }
+        }
+    }
+
+    /// r(z) into `r` (length [`Evaluator::n_residuals`]) and, if given, the row-major Jacobian
+    /// dr/dz (m x n). Returns F = |r|^2, which equals [`Evaluator::objective`].
+    pub fn residuals(&mut self, z: &[f64], r: &mut [f64], mut jac: Option<&mut [f64]>) -> f64 {
+        let p = self.problem;
+        let n = p.n();
+        self.evaluations += 1;
+        if jac.is_some() {
+            self.gradients += 1;
+        }
+        self.run(z);
+        let pen = p.penalty_weight / (p.length * p.length);
+        let far2 = p.far_distance * p.far_distance;
+        let nt = self.n_transmission();
+        let mut tbuf = vec![0.0; nt];
+        let mut row = vec![0.0; n];
+        let mut m = 0;
+        let put = |m: &mut usize,
+                   jac: &mut Option<&mut [f64]>,
+                   row: &[f64],
+                   value: f64,
+                   r: &mut [f64]| {
+            r[*m] = value;
+            if let Some(j) = jac.as_deref_mut() {
+                j[*m * n..(*m + 1) * n].copy_from_slice(row);
+            }
+            *m += 1;
+        };
+        let want = jac.is_some();
+        for t in 0..p.targets.len() {
+            let tg = &p.targets[t];
+            let (s0, s1) = (self.starts[t], self.starts[t + 1]);
+            let nearest = matches!(tg.inputs, InputModel::Nearest { .. });
+            for i in 0..tg.points.len() {
+                let target = tg.points[i];
+                let k = if nearest {
+                    let mut best: Option<(f64, usize)> = None;
+                    for k in s0..s1 {
+                        if self.sweep.assembled[k] {
+                            let e = self.point_entries(t, k, target, None);
+                            let d = e[0] * e[0] + e[1] * e[1];
+                            if best.is_none_or(|(b, _)| d < b) {
+                                best = Some((d, k));
+                            }
+                        }
+                    }
+                    match best {
+                        Some((_, k)) => Some(k),
+                        None => {
+                            row.fill(0.0);
+                            put(&mut m, &mut jac, &row, tg.weight.sqrt() * p.far_distance, r);
+                            put(&mut m, &mut jac, &row, 0.0, r);
+                            continue;
+                        }
+                    }
+                } else {
+                    Some(s0 + i)
+                };
+                let k = k.expect("set above");
+                if self.sweep.assembled[k] {
+                    let e = self.point_entries(t, k, target, None);
+                    for (c, &ec) in e.iter().enumerate() {
+                        if want {
+                            self.point_entries(t, k, target, Some(c));
+                            self.pose_row(t, i, k, &mut row);
+                        }
+                        put(&mut m, &mut jac, &row, ec, r);
+                    }
+                } else {
+                    let v = self.penalty_entry(
+                        t,
+                        i,
+                        k,
+                        tg.weight * far2,
+                        pen,
+                        want.then_some(&mut row[..]),
+                    );
+                    put(&mut m, &mut jac, &row, v, r);
+                    row.fill(0.0);
+                    put(&mut m, &mut jac, &row, 0.0, r);
+                }
+                if !nearest && nt > 0 {
+                    self.inputs_transmission(t, i, k, &mut tbuf, &mut row, &mut m, r, &mut jac, n);
+                }
+            }
+            if nearest {
+                for (i, k) in (s0..s1).enumerate() {
+                    if self.sweep.assembled[k] {
+                        row.fill(0.0);
+                        put(&mut m, &mut jac, &row, 0.0, r);
+                    } else {
+                        let v = self.penalty_entry(t, i, k, 0.0, pen, want.then_some(&mut row[..]));
+                        put(&mut m, &mut jac, &row, v, r);
+                    }
+                    if nt > 0 {
+                        self.inputs_transmission(
+                            t, i, k, &mut tbuf, &mut row, &mut m, r, &mut jac, n,
+                        );
+                    }
+                }
+            }
+        }
+        if self.geometric_penalty {
+            let sr = p.constraint_weight.sqrt();
+            let mut x0 = std::mem::take(&mut self.x0);
+            p.initial_coordinates(z, &mut x0);
+            let vars = &p.variables;
+            p.geometric_constraints(&x0, |g, grad_g| {
+                row.fill(0.0);
+                if g > 0.0 && want {
+                    for &(c, v) in grad_g {
+                        for (vi, var) in vars.iter().enumerate() {
+                            if var.kind == VariableKind::Coordinate(c) {
+                                row[vi] += sr * v;
+                            }
+                        }
+                    }
+                }
+                put(&mut m, &mut jac, &row, sr * g.max(0.0), r);
+            });
+            self.x0 = x0;
+        }
+        debug_assert_eq!(m, r.len());
+        r[..m].iter().map(|v| v * v).sum()
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn inputs_transmission(
+        &mut self,
+        t: usize,
+        i: usize,
+        k: usize,
+        tbuf: &mut [f64],
+        row: &mut [f64],
+        m: &mut usize,
+        r: &mut [f64],
+        jac: &mut Option<&mut [f64]>,
+        n: usize,
+    ) {
+        tbuf.fill(0.0);
+        let assembled = self.sweep.assembled[k];
+        if assembled {
+            self.transmission_entries(k, tbuf, None);
+        }
+        for q in 0..tbuf.len() {
+            row.fill(0.0);
+            if assembled && tbuf[q] > 0.0 && jac.is_some() {
+                self.transmission_entries(k, &mut vec![0.0; tbuf.len()], Some(q));
+                self.pose_row(t, i, k, row);
+            }
+            r[*m] = tbuf[q];
+            if let Some(j) = jac.as_deref_mut() {
+                j[*m * n..(*m + 1) * n].copy_from_slice(row);
+            }
+            *m += 1;
+        }
+    }
+
+    /// Geometric constraints g(z) <= 0 into `g` and their Jacobian dg/dz (row-major) into `jac`.
+    pub fn constraints(&mut self, z: &[f64], g: &mut [f64], jac: &mut [f64]) {
+        let p = self.problem;
+        let n = p.n();
+        p.initial_coordinates(z, &mut self.x0);
+        jac.fill(0.0);
+        let mut k = 0;
+        let vars = &p.variables;
+        p.geometric_constraints(&self.x0, |v, grad_g| {
+            g[k] = v;
+            for &(c, d) in grad_g {
+                for (vi, var) in vars.iter().enumerate() {
+                    if var.kind == VariableKind::Coordinate(c) {
+                        jac[k * n + vi] += d;
+                    }
+                }
+            }
+            k += 1;
+        });
+    }
+}
