@@ -52,8 +52,8 @@ enum Command {
     Synth {
         /// Problem file (TOML) with a [synthesis] section.
         file: PathBuf,
-        /// Optimizer: lbfgs (multi-start, exact gradients), de (differential evolution) or
-        /// de-lbfgs (DE, then L-BFGS polish of its best designs).
+        /// Optimizer: lbfgs, lm, sqp, nelder-mead (multi-start local methods), de, pso, cmaes
+        /// (global), or GLOBAL+LOCAL such as de+lbfgs (global search, then local polish).
         #[arg(long, default_value = "lbfgs")]
         optimizer: String,
         /// Starts of multi-start L-BFGS (the file's design is the first; 0: as many as the
@@ -205,10 +205,9 @@ fn run_synth(
     quiet: bool,
 ) -> Result<()> {
     let method = Method::parse(optimizer).with_context(|| {
-        let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
         format!(
             "--optimizer {optimizer}: unknown optimizer (choose one of {})",
-            names.join(", ")
+            Method::names()
         )
     })?;
     if budget == 0 {

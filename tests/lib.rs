@@ -8,4 +8,5 @@ mod gradients;
 mod icr;
 mod jacobians;
 mod kinematics;
+mod optimizers;
 mod synthesis;

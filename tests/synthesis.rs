@@ -129,7 +129,11 @@ fn optimizers_give_the_same_result_for_any_thread_count() {
     let sp =
         SynthesisProblem::from_problem(&Problem::load(&problem_path("knee_fourbar.toml")).unwrap())
             .unwrap();
-    for method in Method::ALL {
+    for method in [
+        Method::parse("lbfgs").unwrap(),
+        Method::parse("de").unwrap(),
+        Method::parse("de+lbfgs").unwrap(),
+    ] {
         let settings = Settings {
             seed: 9,
             starts: 6,
@@ -259,7 +263,7 @@ fn synth_writes_result_best_problem_and_plot() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
     let opts = SynthOptions {
-        method: Method::Lbfgs,
+        method: Method::Multistart(centrode::optim::Local::Lbfgs),
         settings: Settings {
             seed: 1,
             starts: 4,
@@ -342,7 +346,7 @@ fn a_design_that_cannot_assemble_is_reported_as_such() {
     let (f, rows) = ev.report(&sp.initial_design());
     assert!(f.is_finite() && rows[1].iter().any(|r| !r.assembled));
     let opts = SynthOptions {
-        method: Method::De,
+        method: Method::Global(centrode::optim::Global::De),
         settings: Settings {
             seed: 2,
             starts: 2,

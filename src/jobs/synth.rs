@@ -72,7 +72,7 @@ pub struct SynthReport {
     pub gradient_evaluations: u64,
     pub wall_seconds: f64,
     pub stop: optim::StopReason,
-    pub history: Vec<(u64, f64)>,
+    pub history: Vec<(u64, f64, f64)>,
 }
 
 /// Builds the report of design z.

@@ -1,27 +1,93 @@
-//! Optimizers over a synthesis problem's design vector, behind one interface.
+//! Optimizers over a design vector, behind one interface.
 //!
-//! Every optimizer respects the bounds, stops on an evaluation budget, a time budget, a target
-//! objective or an interrupt flag, and reports the same counters through a [`Tracker`].
-//! Randomness comes from a seeded ChaCha generator; population methods evaluate each
-//! generation as one parallel batch, and multi-start runs its starts in fixed rounds, so a seed
-//! gives the same result for any thread count.
+//! A problem implements [`Objective`] (bounds, a start design, and per-thread [`Worker`]s that
+//! evaluate F(z), its gradient, its residual vector r(z) with F = |r|^2 and Jacobian, and
+//! constraints g(z) <= 0). Every optimizer respects the bounds, stops on an evaluation budget,
+//! a time budget, a target objective or an interrupt flag, and reports the same counters
+//! through a [`Tracker`]. Randomness comes from a seeded ChaCha generator; population methods
+//! evaluate each generation as one parallel batch and local methods run their starts in rounds
+//! of fixed size, so a seed gives the same result for any number of threads.
+//!
+//! Gradient-based: L-BFGS (argmin), Levenberg-Marquardt on the residual vector, SQP with
+//! clarabel quadratic programs. Derivative-free: Nelder-Mead and particle swarm (argmin),
+//! differential evolution and CMA-ES. Local methods run as multi-start; `global+local` runs a
+//! global method on half the budget and polishes its best designs with the local one.
 
+pub mod cmaes;
 pub mod de;
 pub mod lbfgs;
+pub mod lm;
+pub mod multistart;
+pub mod neldermead;
+pub mod pso;
 pub mod sampling;
+pub mod sqp;
+pub mod testfns;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
+use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::synthesis::SynthesisProblem;
+/// What an optimizer needs of a problem.
+pub trait Objective: Sync {
+    type Worker<'a>: Worker
+    where
+        Self: 'a;
+    /// Number of variables.
+    fn dim(&self) -> usize;
+    /// Lower and upper bounds.
+    fn bounds(&self) -> (Vec<f64>, Vec<f64>);
+    /// The design to start from.
+    fn initial(&self) -> Vec<f64>;
+    /// A sub-box where random starts are likelier to be good (default: the bounds).
+    fn start_box(&self) -> (Vec<f64>, Vec<f64>) {
+        self.bounds()
+    }
+    /// A fresh evaluator (one per thread).
+    fn worker(&self) -> Self::Worker<'_>;
+}
+
+/// Evaluates one problem on its own buffers.
+pub trait Worker {
+    /// F(z).
+    fn value(&mut self, z: &[f64]) -> f64;
+    /// F(z) and its gradient.
+    fn value_and_gradient(&mut self, z: &[f64], grad: &mut [f64]) -> f64;
+    /// Length of the residual vector.
+    fn n_residuals(&self) -> usize;
+    /// r(z) with F = |r|^2 and, if asked, the Jacobian (row-major m x n); returns F.
+    fn residuals(&mut self, z: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) -> f64;
+    /// Number of constraints g(z) <= 0 that SQP treats as constraints.
+    fn n_constraints(&self) -> usize {
+        0
+    }
+    /// g(z) and its Jacobian (row-major).
+    fn constraints(&mut self, _z: &[f64], _g: &mut [f64], _jac: &mut [f64]) {}
+    /// Leave the constraints out of F (SQP handles them itself).
+    fn separate_constraints(&mut self) {}
+    /// The penalty F adds for constraint values g (so F = F_separate + penalty).
+    fn constraint_penalty(&self, _g: &[f64]) -> f64 {
+        0.0
+    }
+}
+
+/// F for every candidate, in parallel on the current rayon pool (one worker per thread;
+/// a candidate's value depends on the candidate only).
+pub fn batch_values<P: Objective>(problem: &P, candidates: &[Vec<f64>]) -> Vec<f64> {
+    candidates
+        .par_iter()
+        .map_init(|| problem.worker(), |w, z| w.value(z))
+        .collect()
+}
 
 /// When to stop.
 #[derive(Debug, Clone)]
 pub struct Budget {
-    /// Objective evaluations (a gradient evaluation also counts its objective).
+    /// Objective evaluations (an evaluation with gradient counts as one, and is also counted
+    /// as a gradient evaluation).
     pub max_evaluations: u64,
     /// Wall-clock seconds.
     pub max_seconds: f64,
@@ -39,6 +105,10 @@ impl Budget {
             target: None,
             interrupt: Arc::new(AtomicBool::new(false)),
         }
+    }
+
+    pub fn interrupted(&self) -> bool {
+        self.interrupt.load(Ordering::Relaxed)
     }
 }
 
@@ -63,8 +133,8 @@ pub struct OptimResult {
     pub gradient_evaluations: u64,
     pub seconds: f64,
     pub stop: StopReason,
-    /// (evaluations, best objective) after each improvement.
-    pub history: Vec<(u64, f64)>,
+    /// (evaluations, best objective, seconds) after each improvement.
+    pub history: Vec<(u64, f64, f64)>,
 }
 
 /// Counts evaluations, keeps the best design, checks the budget and reports progress.
@@ -75,7 +145,7 @@ pub struct Tracker<'a> {
     pub gradients: u64,
     pub best_f: f64,
     pub best_z: Vec<f64>,
-    pub history: Vec<(u64, f64)>,
+    pub history: Vec<(u64, f64, f64)>,
     progress: Option<&'a (dyn Fn(u64, f64) + Sync)>,
 }
 
@@ -97,6 +167,10 @@ impl<'a> Tracker<'a> {
         }
     }
 
+    fn elapsed(&self) -> f64 {
+        self.start.elapsed().as_secs_f64()
+    }
+
     /// Records one evaluated design.
     pub fn record(&mut self, z: &[f64], f: f64, gradient: bool) {
         self.evaluations += 1;
@@ -106,33 +180,23 @@ impl<'a> Tracker<'a> {
         if f < self.best_f {
             self.best_f = f;
             self.best_z.copy_from_slice(z);
-            self.history.push((self.evaluations, f));
-        }
-        if let Some(p) = self.progress {
-            p(self.evaluations, self.best_f);
+            self.history.push((self.evaluations, f, self.elapsed()));
         }
     }
 
-    /// Merges a run made elsewhere (a local search on its own evaluator): its counters, its
-    /// best design and its history, shifted by the evaluations before it.
-    pub fn absorb(
-        &mut self,
-        evaluations: u64,
-        gradients: u64,
-        best_z: &[f64],
-        best_f: f64,
-        history: &[(u64, f64)],
-    ) {
+    /// Merges a local run made on its own worker: counters, best design and history.
+    pub fn absorb(&mut self, run: &LocalRun) {
         let base = self.evaluations;
-        self.evaluations += evaluations;
-        self.gradients += gradients;
-        if best_f < self.best_f {
-            self.best_f = best_f;
-            self.best_z.copy_from_slice(best_z);
+        self.evaluations += run.evaluations;
+        self.gradients += run.gradients;
+        if run.best_f < self.best_f {
+            self.best_f = run.best_f;
+            self.best_z.copy_from_slice(&run.best_z);
         }
-        for &(e, f) in history {
-            if self.history.last().is_none_or(|&(_, b)| f < b) {
-                self.history.push((base + e, f));
+        let t = self.elapsed();
+        for &(e, f) in &run.history {
+            if self.history.last().is_none_or(|&(_, b, _)| f < b) {
+                self.history.push((base + e, f, t));
             }
         }
     }
@@ -151,13 +215,13 @@ impl<'a> Tracker<'a> {
 
     /// Why to stop now, if at all.
     pub fn should_stop(&self) -> Option<StopReason> {
-        if self.budget.interrupt.load(Ordering::Relaxed) {
+        if self.budget.interrupted() {
             Some(StopReason::Interrupted)
         } else if self.budget.target.is_some_and(|t| self.best_f <= t) {
             Some(StopReason::TargetReached)
         } else if self.evaluations >= self.budget.max_evaluations {
             Some(StopReason::EvaluationBudget)
-        } else if self.start.elapsed().as_secs_f64() >= self.budget.max_seconds {
+        } else if self.elapsed() >= self.budget.max_seconds {
             Some(StopReason::TimeBudget)
         } else {
             None
@@ -178,30 +242,136 @@ impl<'a> Tracker<'a> {
     }
 }
 
-/// The optimizers centrode offers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Method {
-    /// Multi-start L-BFGS (argmin) with exact gradients.
-    Lbfgs,
-    /// Differential evolution (rand/1/bin with dither).
-    De,
-    /// Differential evolution, then L-BFGS polish of its best designs.
-    DeLbfgs,
+/// Outcome of one local run on its own worker.
+#[derive(Debug, Clone)]
+pub struct LocalRun {
+    pub best_z: Vec<f64>,
+    pub best_f: f64,
+    pub evaluations: u64,
+    pub gradients: u64,
+    /// (evaluations within this run, best objective) after each improvement.
+    pub history: Vec<(u64, f64)>,
+    pub interrupted: bool,
 }
 
-impl Method {
-    pub const ALL: [Method; 3] = [Method::Lbfgs, Method::De, Method::DeLbfgs];
-
-    pub fn name(&self) -> &'static str {
-        match self {
-            Method::Lbfgs => "lbfgs",
-            Method::De => "de",
-            Method::DeLbfgs => "de-lbfgs",
+impl LocalRun {
+    pub fn new(z: &[f64]) -> LocalRun {
+        LocalRun {
+            best_z: z.to_vec(),
+            best_f: f64::INFINITY,
+            evaluations: 0,
+            gradients: 0,
+            history: Vec::new(),
+            interrupted: false,
         }
     }
 
+    /// Records one evaluation of the local run.
+    pub fn record(&mut self, z: &[f64], f: f64, gradient: bool) {
+        self.evaluations += 1;
+        if gradient {
+            self.gradients += 1;
+        }
+        if f < self.best_f {
+            self.best_f = f;
+            self.best_z.copy_from_slice(z);
+            self.history.push((self.evaluations, f));
+        }
+    }
+}
+
+/// Local methods (run from a start; multi-start from many).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Local {
+    Lbfgs,
+    Lm,
+    Sqp,
+    NelderMead,
+}
+
+/// Global methods (population based).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Global {
+    De,
+    Pso,
+    Cmaes,
+}
+
+/// An optimizer: a multi-start local method, a global method, or a global method polished by
+/// a local one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    Multistart(Local),
+    Global(Global),
+    Hybrid(Global, Local),
+}
+
+impl Local {
+    pub const ALL: [Local; 4] = [Local::Lbfgs, Local::Lm, Local::Sqp, Local::NelderMead];
+    pub fn name(&self) -> &'static str {
+        match self {
+            Local::Lbfgs => "lbfgs",
+            Local::Lm => "lm",
+            Local::Sqp => "sqp",
+            Local::NelderMead => "nelder-mead",
+        }
+    }
+    /// Whether the method uses derivatives.
+    pub fn uses_gradients(&self) -> bool {
+        !matches!(self, Local::NelderMead)
+    }
+}
+
+impl Global {
+    pub const ALL: [Global; 3] = [Global::De, Global::Pso, Global::Cmaes];
+    pub fn name(&self) -> &'static str {
+        match self {
+            Global::De => "de",
+            Global::Pso => "pso",
+            Global::Cmaes => "cmaes",
+        }
+    }
+}
+
+impl Method {
+    /// Every single method and the hybrids of every global method with L-BFGS.
+    pub fn all() -> Vec<Method> {
+        let mut v: Vec<Method> = Local::ALL.into_iter().map(Method::Multistart).collect();
+        v.extend(Global::ALL.into_iter().map(Method::Global));
+        v.extend(
+            Global::ALL
+                .into_iter()
+                .map(|g| Method::Hybrid(g, Local::Lbfgs)),
+        );
+        v
+    }
+
+    pub fn name(&self) -> String {
+        match self {
+            Method::Multistart(l) => l.name().to_string(),
+            Method::Global(g) => g.name().to_string(),
+            Method::Hybrid(g, l) => format!("{}+{}", g.name(), l.name()),
+        }
+    }
+
+    /// Parses `lbfgs`, `de`, `de+lbfgs`, ...
     pub fn parse(s: &str) -> Option<Method> {
-        Self::ALL.into_iter().find(|m| m.name() == s)
+        let local = |s: &str| Local::ALL.into_iter().find(|l| l.name() == s);
+        let global = |s: &str| Global::ALL.into_iter().find(|g| g.name() == s);
+        match s.split_once('+') {
+            Some((g, l)) => Some(Method::Hybrid(global(g)?, local(l)?)),
+            None => local(s)
+                .map(Method::Multistart)
+                .or_else(|| global(s).map(Method::Global)),
+        }
+    }
+
+    /// The names `parse` accepts, for messages.
+    pub fn names() -> String {
+        let mut v: Vec<String> = Local::ALL.iter().map(|l| l.name().to_string()).collect();
+        v.extend(Global::ALL.iter().map(|g| g.name().to_string()));
+        v.push("GLOBAL+LOCAL (e.g. de+lbfgs, cmaes+sqp)".into());
+        v.join(", ")
     }
 }
 
@@ -209,24 +379,57 @@ impl Method {
 #[derive(Debug, Clone, Serialize)]
 pub struct Settings {
     pub seed: u64,
-    /// Starts of multi-start methods (the file's design is the first; 0: as many as the
+    /// Starts of multi-start methods (the problem's design is the first; 0: as many as the
     /// budget allows).
     pub starts: usize,
-    /// Population size of DE (0: automatic, 10 per variable, at least 30).
+    /// Population size of population methods (0: automatic).
     pub population: usize,
 }
 
-/// Runs `method` on `problem` from the file's design.
-pub fn run(
+/// Share of the budget a hybrid gives its global method.
+pub const GLOBAL_SHARE: f64 = 0.5;
+
+/// Runs `method` on `problem`.
+pub fn run<P: Objective>(
     method: Method,
-    problem: &SynthesisProblem,
+    problem: &P,
     settings: &Settings,
     budget: &Budget,
     progress: Option<&(dyn Fn(u64, f64) + Sync)>,
 ) -> OptimResult {
-    match method {
-        Method::Lbfgs => lbfgs::multistart(problem, settings, budget, progress),
-        Method::De => de::run(problem, settings, budget, progress, false),
-        Method::DeLbfgs => de::run(problem, settings, budget, progress, true),
+    let name = method.name();
+    let mut tracker = Tracker::new(budget, problem.dim(), progress);
+    let stop = match method {
+        Method::Multistart(l) => multistart::run(l, problem, settings, budget, &mut tracker),
+        Method::Global(g) => global(g, problem, settings, budget.max_evaluations, &mut tracker).0,
+        Method::Hybrid(g, l) => {
+            let share = (GLOBAL_SHARE * budget.max_evaluations as f64) as u64;
+            let (stop, members) = global(g, problem, settings, share, &mut tracker);
+            if matches!(
+                stop,
+                StopReason::Interrupted | StopReason::TargetReached | StopReason::TimeBudget
+            ) {
+                stop
+            } else {
+                multistart::polish(l, problem, &members, budget, &mut tracker)
+            }
+        }
+    };
+    tracker.finish(&name, stop)
+}
+
+/// Runs a global method with `share` evaluations; returns why it stopped and its final
+/// members, best first.
+fn global<P: Objective>(
+    g: Global,
+    problem: &P,
+    settings: &Settings,
+    share: u64,
+    tracker: &mut Tracker,
+) -> (StopReason, Vec<Vec<f64>>) {
+    match g {
+        Global::De => de::run(problem, settings, share, tracker),
+        Global::Pso => pso::run(problem, settings, share, tracker),
+        Global::Cmaes => cmaes::run(problem, settings, share, tracker),
     }
 }

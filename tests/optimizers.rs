@@ -1,0 +1,121 @@
+//! Every optimizer on a smooth test function with a known optimum, on a constrained one (SQP),
+//! and on the knee four-bar (a design that assembles over the whole flexion range).
+
+use centrode::optim::testfns::Rosenbrock;
+use centrode::optim::{self, Budget, Method, Settings};
+use centrode::problem::Problem;
+use centrode::synthesis::{batch, Evaluator, SynthesisProblem};
+
+use crate::common::problem_path;
+
+fn settings(seed: u64) -> Settings {
+    Settings {
+        seed,
+        starts: 0,
+        population: 0,
+    }
+}
+
+#[test]
+fn every_optimizer_finds_the_rosenbrock_minimum() {
+    let p = Rosenbrock {
+        n: 2,
+        constrained: false,
+    };
+    for method in Method::all() {
+        let r = batch::with_threads(2, || {
+            optim::run(method, &p, &settings(3), &Budget::evaluations(20_000), None)
+        });
+        let tol = match method {
+            Method::Global(optim::Global::Pso) => 1e-4,
+            Method::Global(_) => 1e-6,
+            _ => 1e-9,
+        };
+        assert!(
+            r.best_f < tol,
+            "{}: F = {} after {} evaluations",
+            method.name(),
+            r.best_f,
+            r.evaluations
+        );
+        assert!(
+            r.evaluations <= 20_000 + 4 * 1_000,
+            "{} overran its budget: {}",
+            method.name(),
+            r.evaluations
+        );
+        assert!(r.best_z.iter().all(|&z| (-2.0..=2.0).contains(&z)));
+        if method == Method::Global(optim::Global::De) {
+            assert_eq!(r.gradient_evaluations, 0, "DE uses no gradient");
+        }
+    }
+}
+
+#[test]
+fn sqp_keeps_a_linear_constraint_that_moves_the_rosenbrock_minimum() {
+    // min Rosenbrock s.t. x + y <= 1.5: the optimum lies on x + y = 1.5; a dense search along
+    // that line gives it independently.
+    let p = Rosenbrock {
+        n: 2,
+        constrained: true,
+    };
+    let f = |x: f64| {
+        let y = 1.5 - x;
+        100.0 * (y - x * x).powi(2) + (1.0 - x).powi(2)
+    };
+    let mut best = (f64::INFINITY, 0.0);
+    for k in 0..=400_000 {
+        let x = -0.5 + 2.0 * k as f64 / 400_000.0;
+        if f(x) < best.0 {
+            best = (f(x), x);
+        }
+    }
+    let r = optim::run(
+        Method::parse("sqp").unwrap(),
+        &p,
+        &settings(1),
+        &Budget::evaluations(3_000),
+        None,
+    );
+    let (x, y) = (r.best_z[0], r.best_z[1]);
+    assert!(x + y <= 1.5 + 1e-7, "constraint violated: {}", x + y);
+    assert!(
+        (r.best_f - best.0).abs() < 1e-6 * (1.0 + best.0),
+        "SQP {} vs {}",
+        r.best_f,
+        best.0
+    );
+    assert!((x - best.1).abs() < 1e-3, "x = {x}, expected {}", best.1);
+}
+
+#[test]
+fn every_optimizer_finds_a_knee_fourbar_that_assembles_over_the_whole_range() {
+    let sp =
+        SynthesisProblem::from_problem(&Problem::load(&problem_path("knee_fourbar.toml")).unwrap())
+            .unwrap();
+    for method in Method::all() {
+        let r = batch::with_threads(2, || {
+            optim::run(method, &sp, &settings(5), &Budget::evaluations(2_500), None)
+        });
+        let mut ev = Evaluator::new(&sp);
+        let (f, rows) = ev.report(&r.best_z);
+        assert!(
+            (f - r.best_f).abs() <= 1e-12 * (1.0 + f),
+            "{}: reported best {} is the best's objective {f}",
+            method.name(),
+            r.best_f
+        );
+        assert!(
+            rows[0].iter().all(|p| p.assembled),
+            "{}: the best design must assemble at every target",
+            method.name()
+        );
+        let rms = (rows[0]
+            .iter()
+            .map(|p| p.error.unwrap().powi(2))
+            .sum::<f64>()
+            / rows[0].len() as f64)
+            .sqrt();
+        assert!(rms < 5.0, "{}: RMS {rms} mm", method.name());
+    }
+}
