@@ -17,6 +17,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
 use centrode::analysis::analyze;
+use centrode::jobs::compare::{self, CompareOptions};
 use centrode::jobs::synth::{self, SynthOptions};
 use centrode::model::{Driver, Mechanism};
 use centrode::optim::{Method, Settings};
@@ -82,6 +83,39 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run every optimizer several times under one budget and compare them (writes
+    /// compare.md, compare.csv, runs.csv, convergence.svg and best_<optimizer>.toml).
+    Compare {
+        /// Problem file (TOML) with a [synthesis] section.
+        file: PathBuf,
+        /// Comma-separated optimizers (default: all single methods and the hybrids with L-BFGS).
+        #[arg(long, value_delimiter = ',')]
+        optimizers: Option<Vec<String>>,
+        /// Runs per optimizer (seeds S, S+1, ...).
+        #[arg(long, default_value_t = 5)]
+        runs: usize,
+        /// Objective evaluations per run.
+        #[arg(long, default_value_t = 5_000)]
+        budget: u64,
+        /// First seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Worker threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Objective counted as success (default: the problem file's tolerance).
+        #[arg(long)]
+        tolerance: Option<f64>,
+        /// Cost of an evaluation with gradient in objective evaluations (default: measured).
+        #[arg(long)]
+        gradient_cost: Option<f64>,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// No progress display.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Validate a problem file and print what it describes.
     Check {
         /// Problem file (TOML).
@@ -98,6 +132,29 @@ fn main() -> ExitCode {
             velocities,
         } => run_analyze(&file, &out, velocities),
         Command::Check { file } => run_check(&file),
+        Command::Compare {
+            file,
+            optimizers,
+            runs,
+            budget,
+            seed,
+            threads,
+            tolerance,
+            gradient_cost,
+            out,
+            quiet,
+        } => run_compare(
+            &file,
+            optimizers,
+            runs,
+            budget,
+            seed,
+            threads,
+            tolerance,
+            gradient_cost,
+            out,
+            quiet,
+        ),
         Command::Synth {
             file,
             optimizer,
@@ -264,6 +321,68 @@ fn run_synth(
     say!(
         "  wrote {}/result.json, best.toml and synthesis.svg",
         out.display()
+    );
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_compare(
+    file: &Path,
+    optimizers: Option<Vec<String>>,
+    runs: usize,
+    budget: u64,
+    seed: u64,
+    threads: usize,
+    tolerance: Option<f64>,
+    gradient_cost: Option<f64>,
+    out: PathBuf,
+    quiet: bool,
+) -> Result<()> {
+    let methods = match optimizers {
+        None => Method::all(),
+        Some(names) => names
+            .iter()
+            .map(|n| {
+                Method::parse(n.trim()).with_context(|| {
+                    format!(
+                        "--optimizers: unknown optimizer \"{n}\" (choose from {})",
+                        Method::names()
+                    )
+                })
+            })
+            .collect::<Result<Vec<_>>>()?,
+    };
+    if runs == 0 || budget == 0 {
+        anyhow::bail!("--runs and --budget must be at least 1");
+    }
+    if let Some(t) = tolerance {
+        if !(t.is_finite() && t >= 0.0) {
+            anyhow::bail!("--tolerance must be finite and non-negative, got {t}");
+        }
+    }
+    if let Some(c) = gradient_cost {
+        if !(c.is_finite() && c > 0.0) {
+            anyhow::bail!("--gradient-cost must be positive, got {c}");
+        }
+    }
+    let opts = CompareOptions {
+        methods,
+        runs,
+        budget,
+        seed,
+        threads,
+        tolerance,
+        gradient_cost,
+        out: out.clone(),
+        progress: !quiet,
+    };
+    let rows = compare::run(file, &opts)?;
+    let md = std::fs::read_to_string(out.join("compare.md")).unwrap_or_default();
+    say!("{md}");
+    say!(
+        "wrote {}/compare.md, compare.csv, runs.csv, convergence.svg and {} best_*.toml",
+        out.display(),
+        rows.len()
     );
     Ok(())
 }

@@ -366,3 +366,70 @@ fn a_design_that_cannot_assemble_is_reported_as_such() {
         .unwrap_or("")
         .contains("does not assemble"));
 }
+
+#[test]
+fn compare_writes_its_tables_plot_and_best_designs_reproducibly() {
+    use centrode::jobs::compare::{self, CompareOptions};
+    let dir = tempfile::tempdir().unwrap();
+    let run = |out: std::path::PathBuf, threads: usize| {
+        let opts = CompareOptions {
+            methods: vec![
+                Method::parse("lbfgs").unwrap(),
+                Method::parse("cmaes+lbfgs").unwrap(),
+                Method::parse("nelder-mead").unwrap(),
+            ],
+            runs: 2,
+            budget: 400,
+            seed: 4,
+            threads,
+            tolerance: Some(5.0),
+            gradient_cost: Some(1.5),
+            out,
+            progress: false,
+        };
+        compare::run(&problem_path("knee_fourbar.toml"), &opts).unwrap()
+    };
+    let (a, b) = (run(dir.path().join("a"), 1), run(dir.path().join("b"), 2));
+    assert_eq!(a.len(), 3);
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(
+            (x.best.to_bits(), x.median.to_bits(), x.successes),
+            (y.best.to_bits(), y.median.to_bits(), y.successes),
+            "{}",
+            x.optimizer
+        );
+        assert!(x.best <= x.median && x.median <= x.worst);
+        assert_eq!(
+            x.median_cost,
+            x.median_evaluations - x.median_gradient_evaluations
+                + 1.5 * x.median_gradient_evaluations
+        );
+    }
+    let out = dir.path().join("a");
+    let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
+    assert!(
+        md.contains("| lbfgs | gradient |")
+            && md.contains("| cmaes+lbfgs | hybrid |")
+            && md.contains("| nelder-mead | derivative-free |")
+    );
+    let csv = std::fs::read_to_string(out.join("compare.csv")).unwrap();
+    assert!(csv.starts_with("optimizer,family,runs,best,median,worst,successes"));
+    assert_eq!(
+        std::fs::read_to_string(out.join("runs.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        1 + 3 * 2
+    );
+    assert!(std::fs::read_to_string(out.join("convergence.svg"))
+        .unwrap()
+        .contains("cmaes+lbfgs"));
+    for name in [
+        "best_lbfgs.toml",
+        "best_cmaes_lbfgs.toml",
+        "best_nelder-mead.toml",
+    ] {
+        let p = Problem::load(&out.join(name)).unwrap();
+        centrode::Mechanism::from_problem(&p).unwrap();
+    }
+}

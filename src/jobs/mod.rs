@@ -1,3 +1,4 @@
 //! Command-line jobs: each reads a problem file, runs, and writes its result files atomically.
 
+pub mod compare;
 pub mod synth;

@@ -411,7 +411,14 @@ pub fn run<P: Objective>(
             ) {
                 stop
             } else {
-                multistart::polish(l, problem, &members, budget, &mut tracker)
+                // Polish the global method's best designs; any budget left goes to the local
+                // method's own multi-start.
+                match multistart::polish(l, problem, &members, budget, &mut tracker) {
+                    StopReason::Converged => {
+                        multistart::run(l, problem, settings, budget, &mut tracker)
+                    }
+                    s => s,
+                }
             }
         }
     };
