@@ -49,8 +49,10 @@ impl Equation {
         }
     }
 
-    /// Value and local derivatives at (x, x0, phi).
-    pub fn local(&self, x: &[f64], x0: &[f64], phi: f64) -> Local {
+    /// Value and local derivatives at (x, x0, phi), given sc = (sin phi, cos phi); the derivatives with respect to x0 only
+    /// when `with_x0` (the position solver does not need them).
+    #[inline]
+    pub fn local(&self, x: &[f64], x0: &[f64], sc: (f64, f64), with_x0: bool) -> Local {
         let mut l = Local::default();
         match *self {
             Equation::Distance { i, j } => {
@@ -61,8 +63,10 @@ impl Equation {
                 l.set_points(&[i, j]);
                 l.gx[0][0] = (-2.0 * d).into();
                 l.gx[0][1] = (2.0 * d).into();
-                l.g0[0][0] = (2.0 * d0).into();
-                l.g0[0][1] = (-2.0 * d0).into();
+                if with_x0 {
+                    l.g0[0][0] = (2.0 * d0).into();
+                    l.g0[0][1] = (-2.0 * d0).into();
+                }
             }
             Equation::Attach { a, b, p } => {
                 let u = point(x, p) - point(x, a);
@@ -83,28 +87,32 @@ impl Equation {
                         l.gx[r][1][c] = -mu0[r][c];
                         l.gx[r][0][c] = -me0[r][c] + mu0[r][c];
                         // f = M(u) e0 - M(e) u0 with e0 = x0_b - x0_a, u0 = x0_p - x0_a.
-                        l.g0[r][1][c] = mu[r][c];
-                        l.g0[r][2][c] = -me[r][c];
-                        l.g0[r][0][c] = -mu[r][c] + me[r][c];
+                        if with_x0 {
+                            l.g0[r][1][c] = mu[r][c];
+                            l.g0[r][2][c] = -me[r][c];
+                            l.g0[r][0][c] = -mu[r][c] + me[r][c];
+                        }
                     }
                 }
             }
             Equation::SegmentRotation { i, j } => {
                 let d = point(x, j) - point(x, i);
                 let d0 = point(x0, j) - point(x0, i);
-                let rd0 = rotate(phi, d0);
+                let (s, c) = sc;
+                let rd0 = Vec2::new(c * d0.x - s * d0.y, s * d0.x + c * d0.y);
                 l.rows = 2;
                 l.val = [d.x - rd0.x, d.y - rd0.y];
                 l.set_points(&[i, j]);
-                let (s, c) = phi.sin_cos();
                 let rm = [[c, -s], [s, c]];
                 for r in 0..2 {
                     for k in 0..2 {
                         let id = if r == k { 1.0 } else { 0.0 };
                         l.gx[r][0][k] = -id;
                         l.gx[r][1][k] = id;
-                        l.g0[r][0][k] = rm[r][k];
-                        l.g0[r][1][k] = -rm[r][k];
+                        if with_x0 {
+                            l.g0[r][0][k] = rm[r][k];
+                            l.g0[r][1][k] = -rm[r][k];
+                        }
                     }
                 }
                 let jr = perp(rd0);
@@ -118,7 +126,8 @@ impl Equation {
                 let u = Vec2::new(eb.dot(&er), cross(er, eb));
                 let u0 = Vec2::new(eb0.dot(&er0), cross(er0, eb0));
                 let n0 = u0.norm();
-                let w = rotate(phi, u0) / n0;
+                let (s, c) = sc;
+                let w = Vec2::new(c * u0.x - s * u0.y, s * u0.x + c * u0.y) / n0;
                 let g = cross(w, u);
                 l.rows = 1;
                 l.val[0] = g;
@@ -131,14 +140,19 @@ impl Equation {
                 l.gx[0][1] = gb.into();
                 l.gx[0][2] = (-gr).into();
                 l.gx[0][3] = gr.into();
-                // dg/du0 = -R^T J u / |u0| - g u0 / |u0|^2.
-                let gu0 = -rotate(-phi, perp(u)) / n0 - g * u0 / (n0 * n0);
-                let gb0 = gu0.x * er0 + gu0.y * perp(er0);
-                let gr0 = gu0.x * eb0 - gu0.y * perp(eb0);
-                l.g0[0][0] = (-gb0).into();
-                l.g0[0][1] = gb0.into();
-                l.g0[0][2] = (-gr0).into();
-                l.g0[0][3] = gr0.into();
+                if with_x0 {
+                    // dg/du0 = -R^T J u / |u0| - g u0 / |u0|^2.
+                    let gu0 = -{
+                        let pu = perp(u);
+                        Vec2::new(c * pu.x + s * pu.y, -s * pu.x + c * pu.y)
+                    } / n0 - g * u0 / (n0 * n0);
+                    let gb0 = gu0.x * er0 + gu0.y * perp(er0);
+                    let gr0 = gu0.x * eb0 - gu0.y * perp(eb0);
+                    l.g0[0][0] = (-gb0).into();
+                    l.g0[0][1] = gb0.into();
+                    l.g0[0][2] = (-gr0).into();
+                    l.g0[0][3] = gr0.into();
+                }
                 l.gphi[0] = cross(perp(w), u);
             }
         }
@@ -263,8 +277,9 @@ impl ConstraintSet {
 
     /// Phi(x, x0, phi) into `out` (length `n_rows`).
     pub fn residual(&self, x: &[f64], x0: &[f64], phi: f64, out: &mut [f64]) {
+        let sc = phi.sin_cos();
         for (e, &r0) in self.equations.iter().zip(&self.first_row) {
-            let l = e.local(x, x0, phi);
+            let l = e.local(x, x0, sc, false);
             out[r0..r0 + l.rows].copy_from_slice(&l.val[..l.rows]);
         }
     }
@@ -278,10 +293,11 @@ impl ConstraintSet {
         out: &mut [f64],
         jq: &mut [f64],
     ) {
+        let sc = phi.sin_cos();
         let n_q = self.n_q;
         jq[..self.n_rows * n_q].fill(0.0);
         for (e, &r0) in self.equations.iter().zip(&self.first_row) {
-            let l = e.local(x, x0, phi);
+            let l = e.local(x, x0, sc, false);
             for r in 0..l.rows {
                 out[r0 + r] = l.val[r];
                 let row = &mut jq[(r0 + r) * n_q..(r0 + r + 1) * n_q];
@@ -349,8 +365,9 @@ impl ConstraintSet {
 
     /// Phi_phi, the derivative of the constraints with respect to the input, into `out`.
     pub fn jacobian_phi(&self, x: &[f64], x0: &[f64], phi: f64, out: &mut [f64]) {
+        let sc = phi.sin_cos();
         for (e, &r0) in self.equations.iter().zip(&self.first_row) {
-            let l = e.local(x, x0, phi);
+            let l = e.local(x, x0, sc, false);
             out[r0..r0 + l.rows].copy_from_slice(&l.gphi[..l.rows]);
         }
     }
@@ -358,10 +375,11 @@ impl ConstraintSet {
     /// Phi_z (n_rows x n_x, row-major): the derivative with respect to the initial coordinates
     /// x0 of every point, counting that a fixed point's current position is its initial one.
     pub fn jacobian_x0(&self, x: &[f64], x0: &[f64], phi: f64, out: &mut [f64]) {
+        let sc = phi.sin_cos();
         let n_x = self.n_x;
         out[..self.n_rows * n_x].fill(0.0);
         for (e, &r0) in self.equations.iter().zip(&self.first_row) {
-            let l = e.local(x, x0, phi);
+            let l = e.local(x, x0, sc, true);
             for r in 0..l.rows {
                 let row = &mut out[(r0 + r) * n_x..(r0 + r + 1) * n_x];
                 for k in 0..l.npts {

@@ -32,17 +32,18 @@ pub fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), Singu
         }
         piv[k] = p;
         if p != k {
-            for j in 0..n {
-                a.swap(k * n + j, p * n + j);
-            }
+            let (top, bottom) = a.split_at_mut(p * n);
+            top[k * n..k * n + n].swap_with_slice(&mut bottom[..n]);
         }
         let d = 1.0 / a[k * n + k];
-        for i in k + 1..n {
-            let f = a[i * n + k] * d;
-            a[i * n + k] = f;
+        let (top, bottom) = a.split_at_mut((k + 1) * n);
+        let pivot_row = &top[k * n + k + 1..k * n + n];
+        for row in bottom[..(n - k - 1) * n].chunks_exact_mut(n) {
+            let f = row[k] * d;
+            row[k] = f;
             if f != 0.0 {
-                for j in k + 1..n {
-                    a[i * n + j] -= f * a[k * n + j];
+                for (r, &u) in row[k + 1..].iter_mut().zip(pivot_row) {
+                    *r -= f * u;
                 }
             }
         }
@@ -56,18 +57,14 @@ pub fn lu_solve(a: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
         b.swap(k, piv[k]);
     }
     for i in 0..n {
-        let mut s = b[i];
-        for j in 0..i {
-            s -= a[i * n + j] * b[j];
-        }
-        b[i] = s;
+        let row = &a[i * n..i * n + i];
+        let s: f64 = row.iter().zip(&b[..i]).map(|(l, x)| l * x).sum();
+        b[i] -= s;
     }
     for i in (0..n).rev() {
-        let mut s = b[i];
-        for j in i + 1..n {
-            s -= a[i * n + j] * b[j];
-        }
-        b[i] = s / a[i * n + i];
+        let row = &a[i * n + i + 1..i * n + n];
+        let s: f64 = row.iter().zip(&b[i + 1..n]).map(|(u, x)| u * x).sum();
+        b[i] = (b[i] - s) / a[i * n + i];
     }
 }
 

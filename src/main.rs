@@ -116,6 +116,16 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Measure throughput (position solves, sweeps with centres, objective and gradient
+    /// evaluations, candidate batches on 1 and N threads) and print a table.
+    Bench {
+        /// Thread count compared with one thread on candidate batches.
+        #[arg(long, default_value_t = 2)]
+        threads: usize,
+        /// Seconds of measurement per case.
+        #[arg(long, default_value_t = 1.0)]
+        seconds: f64,
+    },
     /// Validate a problem file and print what it describes.
     Check {
         /// Problem file (TOML).
@@ -132,6 +142,7 @@ fn main() -> ExitCode {
             velocities,
         } => run_analyze(&file, &out, velocities),
         Command::Check { file } => run_check(&file),
+        Command::Bench { threads, seconds } => run_bench(threads, seconds),
         Command::Compare {
             file,
             optimizers,
@@ -384,6 +395,20 @@ fn run_compare(
         out.display(),
         rows.len()
     );
+    Ok(())
+}
+
+fn run_bench(threads: usize, seconds: f64) -> Result<()> {
+    if threads == 0 {
+        anyhow::bail!("--threads must be at least 1");
+    }
+    if !(seconds > 0.0 && seconds.is_finite()) {
+        anyhow::bail!("--seconds must be positive, got {seconds}");
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let (lines, speedup) = centrode::jobs::bench::run(threads, seconds)?;
+    say!("centrode {} bench on {cores} core(s), {seconds} s per case", env!("CARGO_PKG_VERSION"));
+    say!("{}", centrode::jobs::bench::table(&lines, threads, speedup));
     Ok(())
 }
 

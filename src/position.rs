@@ -148,37 +148,33 @@ impl PositionSolver {
     }
 
     /// Newton-Raphson from `x` at input `phi`; `x` is updated in place. Converged means the
-    /// last correction was below the step tolerance and Phi is below its tolerance.
-    pub fn newton(
-        &mut self,
-        cs: &ConstraintSet,
-        x: &mut [f64],
-        x0: &[f64],
-        phi: f64,
-        max_iterations: usize,
-    ) -> NewtonOutcome {
+    /// last correction was below the step tolerance (or Phi vanished to working precision) and
+    /// Phi is below its tolerance; the LU factors of Phi_q at the converged x are then kept for
+    /// [`PositionSolver::velocity_from_factors`].
+    pub fn newton(&mut self, cs: &ConstraintSet, x: &mut [f64], x0: &[f64], phi: f64, max_iterations: usize) -> NewtonOutcome {
         let n = self.n;
         let tol_x = self.settings.step_tolerance * self.length;
         let tol_f = self.settings.residual_tolerance * self.length * self.length;
         let mut prev = f64::INFINITY;
-        let mut contracting = true;
+        let mut last_step = f64::INFINITY;
         self.lu_valid = false;
-        for it in 1..=max_iterations {
+        let fail = |it, contracting| NewtonOutcome { converged: false, iterations: it, contracting };
+        for it in 0..=max_iterations {
             cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
             if !self.phi.iter().all(|v| v.is_finite()) {
-                return NewtonOutcome {
-                    converged: false,
-                    iterations: it,
-                    contracting: false,
-                };
+                return fail(it, false);
             }
             self.lu.copy_from_slice(&self.jac);
             if lu_factor(&mut self.lu, n, &mut self.piv).is_err() {
-                return NewtonOutcome {
-                    converged: false,
-                    iterations: it,
-                    contracting: false,
-                };
+                return fail(it, false);
+            }
+            let fmax = max_abs(&self.phi);
+            if fmax <= tol_f && (last_step <= tol_x || fmax <= 1e-6 * tol_f) {
+                self.lu_valid = true;
+                return NewtonOutcome { converged: true, iterations: it, contracting: true };
+            }
+            if it == max_iterations {
+                break;
             }
             for i in 0..n {
                 self.dq[i] = -self.phi[i];
@@ -186,32 +182,76 @@ impl PositionSolver {
             lu_solve(&self.lu, n, &self.piv, &mut self.dq);
             Self::apply(cs, x, &self.dq, 1.0);
             let step = max_abs(&self.dq);
-            if it > 1 && step > 0.5 * prev && step > tol_x {
-                contracting = false;
+            if it > 0 && step > 0.5 * prev && step > tol_x {
+                if step > 1e3 * tol_x {
+                    return fail(it + 1, false);
+                }
+                // At the round-off floor: accept if Phi is small at the next evaluation.
+                last_step = 0.0;
+            } else {
+                last_step = step;
             }
             prev = step;
-            if step <= tol_x || (it > 1 && step <= 1e3 * tol_x && !contracting) {
-                cs.residual(x, x0, phi, &mut self.phi);
-                let converged = max_abs(&self.phi) <= tol_f;
-                return NewtonOutcome {
-                    converged,
-                    iterations: it,
-                    contracting,
-                };
+        }
+        fail(max_iterations, true)
+    }
+
+    /// Simplified (chord) Newton: corrections with the factors of Phi_q left by the last
+    /// converged solve or velocity analysis (at a nearby pose), residual evaluations only, then
+    /// one factorisation of Phi_q at the converged x for the velocity. Falls back to nothing:
+    /// the caller runs [`PositionSolver::newton`] when this does not converge.
+    pub fn chord_newton(&mut self, cs: &ConstraintSet, x: &mut [f64], x0: &[f64], phi: f64, max_iterations: usize) -> NewtonOutcome {
+        let n = self.n;
+        let fail = |it| NewtonOutcome { converged: false, iterations: it, contracting: false };
+        if !self.lu_valid {
+            return fail(0);
+        }
+        let tol_x = self.settings.step_tolerance * self.length;
+        let tol_f = self.settings.residual_tolerance * self.length * self.length;
+        let mut prev = f64::INFINITY;
+        for it in 1..=max_iterations {
+            cs.residual(x, x0, phi, &mut self.phi);
+            if !self.phi.iter().all(|v| v.is_finite()) {
+                return fail(it);
             }
-            if !contracting {
-                return NewtonOutcome {
-                    converged: false,
-                    iterations: it,
-                    contracting,
-                };
+            for i in 0..n {
+                self.dq[i] = -self.phi[i];
+            }
+            lu_solve(&self.lu, n, &self.piv, &mut self.dq);
+            Self::apply(cs, x, &self.dq, 1.0);
+            let step = max_abs(&self.dq);
+            if it > 1 && step > 0.5 * prev && step > 1e3 * tol_x {
+                // Contracting too slowly for a chord iteration: let full Newton finish.
+                return fail(it);
+            }
+            prev = step;
+            if step <= tol_x || (it > 1 && step <= 1e3 * tol_x && step > 0.5 * prev) {
+                // Factor Phi_q at the converged pose (for the velocity) and check Phi.
+                cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
+                self.lu.copy_from_slice(&self.jac);
+                self.lu_valid = lu_factor(&mut self.lu, n, &mut self.piv).is_ok();
+                let converged = self.lu_valid && max_abs(&self.phi) <= tol_f;
+                return NewtonOutcome { converged, iterations: it, contracting: converged };
             }
         }
-        NewtonOutcome {
-            converged: false,
-            iterations: max_iterations,
-            contracting,
+        fail(max_iterations)
+    }
+
+    /// Velocity analysis reusing the factors of Phi_q that a converged [`PositionSolver::newton`]
+    /// left at this x (otherwise a full [`PositionSolver::velocity`]).
+    pub fn velocity_from_factors(&mut self, cs: &ConstraintSet, x: &[f64], x0: &[f64], phi: f64, xdot: &mut [f64]) -> Result<(), Singular> {
+        if !self.lu_valid {
+            return self.velocity(cs, x, x0, phi, xdot);
         }
+        let n = self.n;
+        cs.jacobian_phi(x, x0, phi, &mut self.dq);
+        for v in self.dq.iter_mut() {
+            *v = -*v;
+        }
+        lu_solve(&self.lu, n, &self.piv, &mut self.dq);
+        xdot[..self.n_x].fill(0.0);
+        Self::apply(cs, xdot, &self.dq, 1.0);
+        Ok(())
     }
 
     /// Levenberg-Marquardt (the paper's Algorithm 1 with stopping rules) from `x` at input `phi`;

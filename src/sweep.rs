@@ -235,13 +235,14 @@ impl Sweeper {
             let predicted_motion = step.abs() * vmax;
             let mut ok = false;
             let mut xp = std::mem::take(&mut self.xp);
-            let outcome = self.solver.newton(
-                &self.cs,
-                &mut xp,
-                &self.x0,
-                phi_n,
-                self.settings.corrector_iterations,
-            );
+            // Chord corrector with the factors from the last pose, then full Newton.
+            let mut outcome = self.solver.chord_newton(&self.cs, &mut xp, &self.x0, phi_n, 2 * self.settings.corrector_iterations);
+            if !outcome.converged {
+                for i in 0..self.n_x {
+                    xp[i] = self.xc[i] + step * self.xdot_c[i];
+                }
+                outcome = self.solver.newton(&self.cs, &mut xp, &self.x0, phi_n, self.settings.corrector_iterations);
+            }
             if outcome.converged && outcome.contracting {
                 // Correction against the prediction.
                 let mut corr: f64 = 0.0;
@@ -252,7 +253,7 @@ impl Sweeper {
                 if corr <= 0.3 * predicted_motion + 1e-9 * l
                     && self
                         .solver
-                        .velocity(&self.cs, &xp, &self.x0, phi_n, &mut self.xdot_p)
+                        .velocity_from_factors(&self.cs, &xp, &self.x0, phi_n, &mut self.xdot_p)
                         .is_ok()
                 {
                     ok = true;

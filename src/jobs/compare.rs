@@ -84,17 +84,23 @@ pub fn measure_gradient_cost(sp: &SynthesisProblem) -> f64 {
     let mut ev = Evaluator::new(sp);
     let z = sp.initial_design();
     let mut g = vec![0.0; sp.n()];
-    let reps = 200;
-    let t = Instant::now();
-    for _ in 0..reps {
-        std::hint::black_box(ev.objective(&z));
+    // Alternate the two kinds in blocks until each has run for at least 0.3 s.
+    let (mut tf, mut tg, mut nf, mut ng) = (0.0, 0.0, 0u32, 0u32);
+    while tf < 0.3 || tg < 0.3 {
+        let t = Instant::now();
+        for _ in 0..20 {
+            std::hint::black_box(ev.objective(&z));
+        }
+        tf += t.elapsed().as_secs_f64();
+        nf += 20;
+        let t = Instant::now();
+        for _ in 0..20 {
+            std::hint::black_box(ev.objective_and_gradient(&z, &mut g));
+        }
+        tg += t.elapsed().as_secs_f64();
+        ng += 20;
     }
-    let tf = t.elapsed().as_secs_f64();
-    let t = Instant::now();
-    for _ in 0..reps {
-        std::hint::black_box(ev.objective_and_gradient(&z, &mut g));
-    }
-    let tg = t.elapsed().as_secs_f64();
+    let (tf, tg) = (tf / nf as f64, tg / ng as f64);
     (tg / tf.max(1e-12)).max(1.0)
 }
 

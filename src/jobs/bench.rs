@@ -1,0 +1,176 @@
+//! `centrode bench`: throughput of the kernels synthesis spends its time in, on the shipped
+//! problems: one position solve, input sweeps with their centres, objective and gradient
+//! evaluations, and candidate batches on 1 and on N threads. The criterion benchmarks in
+//! `benches/` measure the same cases.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+
+use crate::icr::IcrSolver;
+use crate::model::Mechanism;
+use crate::problem::Problem;
+use crate::sweep::{Sweep, Sweeper};
+use crate::synthesis::{batch, Evaluator, SynthesisProblem};
+
+/// A shipped problem file.
+pub fn shipped(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems").join(name)
+}
+
+/// Loads a shipped mechanism.
+pub fn mechanism(name: &str) -> Result<Mechanism> {
+    let p = Problem::load(&shipped(name)).with_context(|| format!("loading the shipped problem {name}"))?;
+    Ok(Mechanism::from_problem(&p)?)
+}
+
+/// Loads a shipped synthesis problem.
+pub fn synthesis(name: &str) -> Result<SynthesisProblem> {
+    let p = Problem::load(&shipped(name)).with_context(|| format!("loading the shipped problem {name}"))?;
+    Ok(SynthesisProblem::from_problem(&p)?)
+}
+
+/// 360 inputs of one degree, -180 to 179.
+pub fn revolution() -> Vec<f64> {
+    (0..360).map(|k| (k as f64 - 180.0).to_radians()).collect()
+}
+
+/// A sweep with every requested centre of the mechanism at every input, on reusable
+/// buffers: the unit of work of the sweep benchmarks.
+pub struct SweepWithCentres {
+    pub mech: Mechanism,
+    pub sweeper: Sweeper,
+    pub icr: IcrSolver,
+    pub out: Sweep,
+    pub phis: Vec<f64>,
+}
+
+impl SweepWithCentres {
+    pub fn new(mech: Mechanism) -> SweepWithCentres {
+        SweepWithCentres { sweeper: Sweeper::new(&mech), icr: IcrSolver::new(&mech), out: Sweep::default(), phis: revolution(), mech }
+    }
+
+    /// One sweep; returns a checksum of the centres (so nothing is optimised away).
+    pub fn run(&mut self) -> f64 {
+        self.sweeper.run(&self.phis, &mut self.out);
+        let length = self.sweeper.solver.length;
+        let mut acc = 0.0;
+        for k in 0..self.out.len() {
+            self.icr.kennedy(self.out.pose(k), length);
+            for &(i, j) in &self.mech.icr_requests {
+                if let Some(h) = self.icr.kennedy_homogeneous(i, j) {
+                    acc += h.x + h.y;
+                }
+            }
+        }
+        acc
+    }
+}
+
+/// 1024 designs around the problem's own (deterministic perturbations of +-2 % of the range).
+pub fn candidates(sp: &SynthesisProblem, n: usize) -> Vec<Vec<f64>> {
+    let (lo, hi) = sp.bounds();
+    let z0 = sp.initial_design();
+    let mut s: u64 = 0x2545_f491_4f6c_dd1d;
+    (0..n)
+        .map(|_| {
+            (0..z0.len())
+                .map(|i| {
+                    s ^= s << 13;
+                    s ^= s >> 7;
+                    s ^= s << 17;
+                    let u = (s >> 11) as f64 / (1u64 << 53) as f64;
+                    (z0[i] + 0.02 * (hi[i] - lo[i]) * (2.0 * u - 1.0)).clamp(lo[i], hi[i])
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Mean seconds per call of `f`, repeated for at least `seconds` (and 3 calls).
+pub fn time(seconds: f64, mut f: impl FnMut() -> f64) -> f64 {
+    let mut sink = 0.0;
+    sink += f();
+    let t = Instant::now();
+    let mut n = 0u64;
+    while n < 3 || t.elapsed().as_secs_f64() < seconds {
+        sink += f();
+        n += 1;
+    }
+    std::hint::black_box(sink);
+    t.elapsed().as_secs_f64() / n as f64
+}
+
+/// One line of the benchmark table.
+#[derive(Debug, Clone)]
+pub struct Line {
+    pub case: String,
+    pub time: f64,
+    pub per: &'static str,
+    pub throughput: f64,
+    pub unit: &'static str,
+}
+
+/// Runs every case; `threads` is the larger thread count of the batch cases.
+pub fn run(threads: usize, seconds: f64) -> Result<(Vec<Line>, f64)> {
+    let mut lines = Vec::new();
+    // One position solve: Newton from the pose at phi = 0 to phi = 1 degree.
+    let four = mechanism("paper_fourbar.toml")?;
+    {
+        let mut sw = Sweeper::new(&four);
+        let x0 = four.initial_coordinates();
+        let mut x = x0.clone();
+        let t = time(seconds, || {
+            x.copy_from_slice(&x0);
+            let o = sw.solver.newton(&sw.cs, &mut x, &x0, 1f64.to_radians(), 8);
+            o.iterations as f64
+        });
+        lines.push(Line { case: "position solve (Newton), paper four-bar".into(), time: t, per: "solve", throughput: 1.0 / t, unit: "solves/s" });
+    }
+    for (name, label) in [("paper_fourbar.toml", "paper four-bar, 1 centre"), ("paper_sixbar.toml", "paper six-bar, 3 centres")] {
+        let mut s = SweepWithCentres::new(mechanism(name)?);
+        let t = time(seconds, || s.run()) / 360.0;
+        lines.push(Line { case: format!("sweep of 360 inputs, {label}"), time: t, per: "input step", throughput: 1.0 / t, unit: "input steps/s" });
+    }
+    let mut speedup = 0.0;
+    for name in ["knee_fourbar.toml", "knee_sixbar.toml"] {
+        let sp = synthesis(name)?;
+        let short = name.trim_end_matches(".toml");
+        let z = sp.initial_design();
+        let mut ev = Evaluator::new(&sp);
+        let t = time(seconds, || ev.objective(&z));
+        lines.push(Line { case: format!("objective, {short}"), time: t, per: "evaluation", throughput: 1.0 / t, unit: "evaluations/s" });
+        let mut g = vec![0.0; sp.n()];
+        let t = time(seconds, || ev.objective_and_gradient(&z, &mut g));
+        lines.push(Line { case: format!("objective and gradient, {short}"), time: t, per: "evaluation", throughput: 1.0 / t, unit: "evaluations/s" });
+        let cands = candidates(&sp, 1024);
+        let mut per_thread = Vec::new();
+        for th in [1, threads] {
+            let t = batch::with_threads(th, || time(seconds, || batch::objectives(&sp, &cands).iter().sum()));
+            per_thread.push(t);
+            lines.push(Line { case: format!("batch of 1024 candidates, {short}, {th} thread(s)"), time: t / 1024.0, per: "candidate", throughput: 1024.0 / t, unit: "candidates/s" });
+        }
+        if name == "knee_fourbar.toml" {
+            speedup = per_thread[0] / per_thread[1];
+        }
+    }
+    Ok((lines, speedup))
+}
+
+/// The table, ready to paste into an issue.
+pub fn table(lines: &[Line], threads: usize, speedup: f64) -> String {
+    let mut s = String::from("| case | time | throughput |\n|---|---|---|\n");
+    for l in lines {
+        let t = if l.time < 1e-6 {
+            format!("{:.0} ns per {}", l.time * 1e9, l.per)
+        } else if l.time < 1e-3 {
+            format!("{:.2} us per {}", l.time * 1e6, l.per)
+        } else {
+            format!("{:.2} ms per {}", l.time * 1e3, l.per)
+        };
+        s.push_str(&format!("| {} | {} | {:.3e} {} |\n", l.case, t, l.throughput, l.unit));
+    }
+    s.push_str(&format!("\nspeed-up of {threads} threads over 1 on candidate batches (knee_fourbar): {speedup:.2}x\n"));
+    s
+}
