@@ -5,7 +5,8 @@ use centrode::Mechanism;
 fn main() {
     let which: Vec<String> = std::env::args().skip(1).collect();
     for name in which.iter().map(String::as_str) {
-        let m = Mechanism::from_problem(&Problem::load(std::path::Path::new(name)).unwrap()).unwrap();
+        let m =
+            Mechanism::from_problem(&Problem::load(std::path::Path::new(name)).unwrap()).unwrap();
         let phis: Vec<f64> = (0..360).map(|k| (k as f64 - 180.0).to_radians()).collect();
         let mut sw = Sweeper::new(&m);
         let mut out = Sweep::default();
@@ -23,6 +24,11 @@ fn main() {
             }
         }
         let dt = t.elapsed().as_secs_f64() / (reps * 360) as f64;
-        println!("{name}: {:.0} ns per input step; steps {} rejected {} ({acc:.1})", dt * 1e9, sw.steps, sw.rejected);
+        println!(
+            "{name}: {:.0} ns per input step; steps {} rejected {} ({acc:.1})",
+            dt * 1e9,
+            sw.steps,
+            sw.rejected
+        );
     }
 }

@@ -145,7 +145,8 @@ impl Equation {
                     let gu0 = -{
                         let pu = perp(u);
                         Vec2::new(c * pu.x + s * pu.y, -s * pu.x + c * pu.y)
-                    } / n0 - g * u0 / (n0 * n0);
+                    } / n0
+                        - g * u0 / (n0 * n0);
                     let gb0 = gu0.x * er0 + gu0.y * perp(er0);
                     let gr0 = gu0.x * eb0 - gu0.y * perp(eb0);
                     l.g0[0][0] = (-gb0).into();

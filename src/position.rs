@@ -151,14 +151,25 @@ impl PositionSolver {
     /// last correction was below the step tolerance (or Phi vanished to working precision) and
     /// Phi is below its tolerance; the LU factors of Phi_q at the converged x are then kept for
     /// [`PositionSolver::velocity_from_factors`].
-    pub fn newton(&mut self, cs: &ConstraintSet, x: &mut [f64], x0: &[f64], phi: f64, max_iterations: usize) -> NewtonOutcome {
+    pub fn newton(
+        &mut self,
+        cs: &ConstraintSet,
+        x: &mut [f64],
+        x0: &[f64],
+        phi: f64,
+        max_iterations: usize,
+    ) -> NewtonOutcome {
         let n = self.n;
         let tol_x = self.settings.step_tolerance * self.length;
         let tol_f = self.settings.residual_tolerance * self.length * self.length;
         let mut prev = f64::INFINITY;
         let mut last_step = f64::INFINITY;
         self.lu_valid = false;
-        let fail = |it, contracting| NewtonOutcome { converged: false, iterations: it, contracting };
+        let fail = |it, contracting| NewtonOutcome {
+            converged: false,
+            iterations: it,
+            contracting,
+        };
         for it in 0..=max_iterations {
             cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
             if !self.phi.iter().all(|v| v.is_finite()) {
@@ -171,7 +182,11 @@ impl PositionSolver {
             let fmax = max_abs(&self.phi);
             if fmax <= tol_f && (last_step <= tol_x || fmax <= 1e-6 * tol_f) {
                 self.lu_valid = true;
-                return NewtonOutcome { converged: true, iterations: it, contracting: true };
+                return NewtonOutcome {
+                    converged: true,
+                    iterations: it,
+                    contracting: true,
+                };
             }
             if it == max_iterations {
                 break;
@@ -200,9 +215,20 @@ impl PositionSolver {
     /// converged solve or velocity analysis (at a nearby pose), residual evaluations only, then
     /// one factorisation of Phi_q at the converged x for the velocity. Falls back to nothing:
     /// the caller runs [`PositionSolver::newton`] when this does not converge.
-    pub fn chord_newton(&mut self, cs: &ConstraintSet, x: &mut [f64], x0: &[f64], phi: f64, max_iterations: usize) -> NewtonOutcome {
+    pub fn chord_newton(
+        &mut self,
+        cs: &ConstraintSet,
+        x: &mut [f64],
+        x0: &[f64],
+        phi: f64,
+        max_iterations: usize,
+    ) -> NewtonOutcome {
         let n = self.n;
-        let fail = |it| NewtonOutcome { converged: false, iterations: it, contracting: false };
+        let fail = |it| NewtonOutcome {
+            converged: false,
+            iterations: it,
+            contracting: false,
+        };
         if !self.lu_valid {
             return fail(0);
         }
@@ -231,7 +257,11 @@ impl PositionSolver {
                 self.lu.copy_from_slice(&self.jac);
                 self.lu_valid = lu_factor(&mut self.lu, n, &mut self.piv).is_ok();
                 let converged = self.lu_valid && max_abs(&self.phi) <= tol_f;
-                return NewtonOutcome { converged, iterations: it, contracting: converged };
+                return NewtonOutcome {
+                    converged,
+                    iterations: it,
+                    contracting: converged,
+                };
             }
         }
         fail(max_iterations)
@@ -239,7 +269,14 @@ impl PositionSolver {
 
     /// Velocity analysis reusing the factors of Phi_q that a converged [`PositionSolver::newton`]
     /// left at this x (otherwise a full [`PositionSolver::velocity`]).
-    pub fn velocity_from_factors(&mut self, cs: &ConstraintSet, x: &[f64], x0: &[f64], phi: f64, xdot: &mut [f64]) -> Result<(), Singular> {
+    pub fn velocity_from_factors(
+        &mut self,
+        cs: &ConstraintSet,
+        x: &[f64],
+        x0: &[f64],
+        phi: f64,
+        xdot: &mut [f64],
+    ) -> Result<(), Singular> {
         if !self.lu_valid {
             return self.velocity(cs, x, x0, phi, xdot);
         }

@@ -236,12 +236,24 @@ impl Sweeper {
             let mut ok = false;
             let mut xp = std::mem::take(&mut self.xp);
             // Chord corrector with the factors from the last pose, then full Newton.
-            let mut outcome = self.solver.chord_newton(&self.cs, &mut xp, &self.x0, phi_n, 2 * self.settings.corrector_iterations);
+            let mut outcome = self.solver.chord_newton(
+                &self.cs,
+                &mut xp,
+                &self.x0,
+                phi_n,
+                2 * self.settings.corrector_iterations,
+            );
             if !outcome.converged {
                 for i in 0..self.n_x {
                     xp[i] = self.xc[i] + step * self.xdot_c[i];
                 }
-                outcome = self.solver.newton(&self.cs, &mut xp, &self.x0, phi_n, self.settings.corrector_iterations);
+                outcome = self.solver.newton(
+                    &self.cs,
+                    &mut xp,
+                    &self.x0,
+                    phi_n,
+                    self.settings.corrector_iterations,
+                );
             }
             if outcome.converged && outcome.contracting {
                 // Correction against the prediction.

@@ -2,6 +2,7 @@
 
 mod common;
 
+mod alloc_free;
 mod bad_input;
 mod cli;
 mod gradients;

@@ -16,18 +16,22 @@ use crate::synthesis::{batch, Evaluator, SynthesisProblem};
 
 /// A shipped problem file.
 pub fn shipped(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("problems")
+        .join(name)
 }
 
 /// Loads a shipped mechanism.
 pub fn mechanism(name: &str) -> Result<Mechanism> {
-    let p = Problem::load(&shipped(name)).with_context(|| format!("loading the shipped problem {name}"))?;
+    let p = Problem::load(&shipped(name))
+        .with_context(|| format!("loading the shipped problem {name}"))?;
     Ok(Mechanism::from_problem(&p)?)
 }
 
 /// Loads a shipped synthesis problem.
 pub fn synthesis(name: &str) -> Result<SynthesisProblem> {
-    let p = Problem::load(&shipped(name)).with_context(|| format!("loading the shipped problem {name}"))?;
+    let p = Problem::load(&shipped(name))
+        .with_context(|| format!("loading the shipped problem {name}"))?;
     Ok(SynthesisProblem::from_problem(&p)?)
 }
 
@@ -48,7 +52,13 @@ pub struct SweepWithCentres {
 
 impl SweepWithCentres {
     pub fn new(mech: Mechanism) -> SweepWithCentres {
-        SweepWithCentres { sweeper: Sweeper::new(&mech), icr: IcrSolver::new(&mech), out: Sweep::default(), phis: revolution(), mech }
+        SweepWithCentres {
+            sweeper: Sweeper::new(&mech),
+            icr: IcrSolver::new(&mech),
+            out: Sweep::default(),
+            phis: revolution(),
+            mech,
+        }
     }
 
     /// One sweep; returns a checksum of the centres (so nothing is optimised away).
@@ -126,12 +136,27 @@ pub fn run(threads: usize, seconds: f64) -> Result<(Vec<Line>, f64)> {
             let o = sw.solver.newton(&sw.cs, &mut x, &x0, 1f64.to_radians(), 8);
             o.iterations as f64
         });
-        lines.push(Line { case: "position solve (Newton), paper four-bar".into(), time: t, per: "solve", throughput: 1.0 / t, unit: "solves/s" });
+        lines.push(Line {
+            case: "position solve (Newton), paper four-bar".into(),
+            time: t,
+            per: "solve",
+            throughput: 1.0 / t,
+            unit: "solves/s",
+        });
     }
-    for (name, label) in [("paper_fourbar.toml", "paper four-bar, 1 centre"), ("paper_sixbar.toml", "paper six-bar, 3 centres")] {
+    for (name, label) in [
+        ("paper_fourbar.toml", "paper four-bar, 1 centre"),
+        ("paper_sixbar.toml", "paper six-bar, 3 centres"),
+    ] {
         let mut s = SweepWithCentres::new(mechanism(name)?);
         let t = time(seconds, || s.run()) / 360.0;
-        lines.push(Line { case: format!("sweep of 360 inputs, {label}"), time: t, per: "input step", throughput: 1.0 / t, unit: "input steps/s" });
+        lines.push(Line {
+            case: format!("sweep of 360 inputs, {label}"),
+            time: t,
+            per: "input step",
+            throughput: 1.0 / t,
+            unit: "input steps/s",
+        });
     }
     let mut speedup = 0.0;
     for name in ["knee_fourbar.toml", "knee_sixbar.toml"] {
@@ -140,16 +165,36 @@ pub fn run(threads: usize, seconds: f64) -> Result<(Vec<Line>, f64)> {
         let z = sp.initial_design();
         let mut ev = Evaluator::new(&sp);
         let t = time(seconds, || ev.objective(&z));
-        lines.push(Line { case: format!("objective, {short}"), time: t, per: "evaluation", throughput: 1.0 / t, unit: "evaluations/s" });
+        lines.push(Line {
+            case: format!("objective, {short}"),
+            time: t,
+            per: "evaluation",
+            throughput: 1.0 / t,
+            unit: "evaluations/s",
+        });
         let mut g = vec![0.0; sp.n()];
         let t = time(seconds, || ev.objective_and_gradient(&z, &mut g));
-        lines.push(Line { case: format!("objective and gradient, {short}"), time: t, per: "evaluation", throughput: 1.0 / t, unit: "evaluations/s" });
+        lines.push(Line {
+            case: format!("objective and gradient, {short}"),
+            time: t,
+            per: "evaluation",
+            throughput: 1.0 / t,
+            unit: "evaluations/s",
+        });
         let cands = candidates(&sp, 1024);
         let mut per_thread = Vec::new();
         for th in [1, threads] {
-            let t = batch::with_threads(th, || time(seconds, || batch::objectives(&sp, &cands).iter().sum()));
+            let t = batch::with_threads(th, || {
+                time(seconds, || batch::objectives(&sp, &cands).iter().sum())
+            });
             per_thread.push(t);
-            lines.push(Line { case: format!("batch of 1024 candidates, {short}, {th} thread(s)"), time: t / 1024.0, per: "candidate", throughput: 1024.0 / t, unit: "candidates/s" });
+            lines.push(Line {
+                case: format!("batch of 1024 candidates, {short}, {th} thread(s)"),
+                time: t / 1024.0,
+                per: "candidate",
+                throughput: 1024.0 / t,
+                unit: "candidates/s",
+            });
         }
         if name == "knee_fourbar.toml" {
             speedup = per_thread[0] / per_thread[1];
@@ -169,7 +214,10 @@ pub fn table(lines: &[Line], threads: usize, speedup: f64) -> String {
         } else {
             format!("{:.2} ms per {}", l.time * 1e3, l.per)
         };
-        s.push_str(&format!("| {} | {} | {:.3e} {} |\n", l.case, t, l.throughput, l.unit));
+        s.push_str(&format!(
+            "| {} | {} | {:.3e} {} |\n",
+            l.case, t, l.throughput, l.unit
+        ));
     }
     s.push_str(&format!("\nspeed-up of {threads} threads over 1 on candidate batches (knee_fourbar): {speedup:.2}x\n"));
     s

@@ -1,0 +1,69 @@
+//! Criterion benchmarks of the kernels synthesis spends its time in (the same cases as
+//! `centrode bench`): one position solve, 360-step sweeps with their centres, objective and
+//! objective-plus-gradient evaluations, and batches of 1024 candidates on 1 and 2 threads.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+
+use centrode::jobs::bench::{candidates, mechanism, synthesis, SweepWithCentres};
+use centrode::sweep::Sweeper;
+use centrode::synthesis::{batch, Evaluator};
+
+fn position_solve(c: &mut Criterion) {
+    let four = mechanism("paper_fourbar.toml").unwrap();
+    let mut sw = Sweeper::new(&four);
+    let x0 = four.initial_coordinates();
+    let mut x = x0.clone();
+    c.bench_function("position solve (Newton), paper four-bar", |b| {
+        b.iter(|| {
+            x.copy_from_slice(&x0);
+            sw.solver.newton(&sw.cs, &mut x, &x0, 1f64.to_radians(), 8)
+        })
+    });
+}
+
+fn sweeps(c: &mut Criterion) {
+    let mut g = c.benchmark_group("sweep of 360 inputs with centres");
+    g.throughput(Throughput::Elements(360));
+    for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
+        let mut s = SweepWithCentres::new(mechanism(name).unwrap());
+        g.bench_function(BenchmarkId::from_parameter(name), |b| b.iter(|| s.run()));
+    }
+    g.finish();
+}
+
+fn objectives(c: &mut Criterion) {
+    let mut g = c.benchmark_group("objective");
+    for name in ["knee_fourbar.toml", "knee_sixbar.toml"] {
+        let sp = synthesis(name).unwrap();
+        let z = sp.initial_design();
+        let mut ev = Evaluator::new(&sp);
+        g.bench_function(BenchmarkId::new("value", name), |b| {
+            b.iter(|| ev.objective(&z))
+        });
+        let mut grad = vec![0.0; sp.n()];
+        g.bench_function(BenchmarkId::new("value and gradient", name), |b| {
+            b.iter(|| ev.objective_and_gradient(&z, &mut grad))
+        });
+    }
+    g.finish();
+}
+
+fn batches(c: &mut Criterion) {
+    let mut g = c.benchmark_group("batch of 1024 candidates");
+    g.throughput(Throughput::Elements(1024));
+    g.sample_size(10);
+    for name in ["knee_fourbar.toml", "knee_sixbar.toml"] {
+        let sp = synthesis(name).unwrap();
+        let cands = candidates(&sp, 1024);
+        for threads in [1, 2] {
+            g.bench_function(
+                BenchmarkId::new(name, format!("{threads} thread(s)")),
+                |b| b.iter(|| batch::with_threads(threads, || batch::objectives(&sp, &cands))),
+            );
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, position_solve, sweeps, objectives, batches);
+criterion_main!(benches);
