@@ -21,8 +21,17 @@ pub fn analyze(mech: &Mechanism, phis: &[f64]) -> Analysis {
     let mut sweeper = Sweeper::new(mech);
     let mut sweep = Sweep::default();
     sweeper.run(phis, &mut sweep);
+    for k in 0..sweep.len() {
+        if sweep.assembled[k] {
+            let x = sweep.pose(k).to_vec();
+            sweep.residual[k] =
+                sweeper
+                    .solver
+                    .residual_value(&sweeper.cs, &x, &sweeper.x0, sweep.phi[k]);
+        }
+    }
     let length = sweeper.solver.length;
-    let mut icr = IcrSolver::new(mech);
+    let mut icr = IcrSolver::for_pairs(mech, &mech.icr_requests);
     let mut centres = Vec::with_capacity(sweep.len());
     for k in 0..sweep.len() {
         if !sweep.assembled[k] {

@@ -140,6 +140,39 @@ impl KennedyPlan {
         }
     }
 
+    /// The plan restricted to what the centres `pairs` need (the other steps are dropped).
+    pub fn restricted_to(&self, pairs: &[(usize, usize)]) -> KennedyPlan {
+        let n = self.n_bodies;
+        let mut need = vec![false; n * n];
+        for &(i, j) in pairs {
+            need[pair(n, i, j)] = true;
+        }
+        // Walk the steps backwards: a needed centre needs its candidates' centres.
+        for s in self.steps.iter().rev() {
+            if need[pair(n, s.i, s.k)] {
+                for &m in &s.candidates {
+                    need[pair(n, s.i, m)] = true;
+                    need[pair(n, m, s.k)] = true;
+                }
+            }
+        }
+        KennedyPlan {
+            n_bodies: n,
+            primary: self
+                .primary
+                .iter()
+                .copied()
+                .filter(|&(i, j, _)| need[pair(n, i, j)])
+                .collect(),
+            steps: self
+                .steps
+                .iter()
+                .filter(|s| need[pair(n, s.i, s.k)])
+                .cloned()
+                .collect(),
+        }
+    }
+
     /// Whether the plan reaches the centre of (i, j).
     pub fn reaches(&self, i: usize, j: usize) -> bool {
         let (a, b) = (i.min(j), i.max(j));
@@ -170,7 +203,15 @@ const DEGENERATE: f64 = 1e-12;
 
 impl IcrSolver {
     pub fn new(mech: &Mechanism) -> IcrSolver {
-        let plan = KennedyPlan::new(mech);
+        Self::with_plan(mech, KennedyPlan::new(mech))
+    }
+
+    /// A solver that evaluates only what the centres `pairs` need (faster when few are asked).
+    pub fn for_pairs(mech: &Mechanism, pairs: &[(usize, usize)]) -> IcrSolver {
+        Self::with_plan(mech, KennedyPlan::new(mech).restricted_to(pairs))
+    }
+
+    fn with_plan(mech: &Mechanism, plan: KennedyPlan) -> IcrSolver {
         let n = plan.n_bodies;
         IcrSolver {
             base: (0..n).map(|b| mech.base_pair(b)).collect(),

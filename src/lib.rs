@@ -17,6 +17,7 @@
 
 pub mod analysis;
 pub mod constraints;
+pub mod dyads;
 pub mod error;
 pub mod icr;
 pub mod jobs;

@@ -12,9 +12,14 @@
 //! Levenberg-Marquardt finds, itself continued input by input from the branch end.
 
 use crate::constraints::ConstraintSet;
+use crate::dyads::DyadPlan;
 use crate::math::max_abs;
 use crate::model::Mechanism;
 use crate::position::{PositionSolver, SolverSettings};
+
+/// Closed-form steps are taken only where every dyad's height is at least this share of its
+/// shorter side: nearer a limit position the predictor-corrector locates the limit.
+pub const CLOSED_FORM_MARGIN: f64 = 0.02;
 
 /// Step control of the continuation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -57,7 +62,8 @@ pub struct Sweep {
     pub x: Vec<f64>,
     /// Velocities per unit input, `n_x` each (zero where not available).
     pub xdot: Vec<f64>,
-    /// 1/2 |Phi|^2 at each pose.
+    /// 1/2 |Phi|^2 at each pose where not assembled (0 where assembled: the pose satisfies the
+    /// constraints to the solver's tolerance; [`crate::analysis::analyze`] reports the value).
     pub residual: Vec<f64>,
     /// Whether the pose lies on the branch of the initial configuration.
     pub assembled: Vec<bool>,
@@ -119,8 +125,12 @@ pub struct Sweeper {
     xp: Vec<f64>,
     xdot_p: Vec<f64>,
     order: Vec<usize>,
-    /// Statistics of the last sweep: internal steps taken and rejected.
+    /// Closed-form solution of the topology's dyads, when it has one (the fast path).
+    pub dyads: Option<DyadPlan>,
+    /// Statistics of the last sweep: internal steps taken (and of them in closed form) and
+    /// rejected.
     pub steps: usize,
+    pub closed_form_steps: usize,
     pub rejected: usize,
 }
 
@@ -131,7 +141,10 @@ impl Sweeper {
         let x0 = mech.initial_coordinates();
         let solver = PositionSolver::new(&cs, mech.length_scale(), SolverSettings::default());
         let n_x = cs.n_x;
+        let dyads = DyadPlan::new(&cs, &x0);
         Sweeper {
+            dyads,
+            closed_form_steps: 0,
             cs,
             solver,
             settings: SweepSettings::default(),
@@ -151,12 +164,16 @@ impl Sweeper {
     pub fn set_design(&mut self, x0: &[f64]) {
         self.x0.copy_from_slice(x0);
         self.solver.length = crate::model::length_scale(x0);
+        if let Some(d) = self.dyads.as_mut() {
+            d.set_initial_pose(x0);
+        }
     }
 
     /// Sweeps the inputs `phis` (radians, any order) and writes the result into `out`.
     pub fn run(&mut self, phis: &[f64], out: &mut Sweep) {
         out.reset(self.n_x, phis);
         self.steps = 0;
+        self.closed_form_steps = 0;
         self.rejected = 0;
         let mut order = std::mem::take(&mut self.order);
         order.clear();
@@ -190,9 +207,8 @@ impl Sweeper {
             let row = k * n_x..(k + 1) * n_x;
             if on_branch {
                 out.x[row.clone()].copy_from_slice(&self.xc);
-                out.residual[k] = self
-                    .solver
-                    .residual_value(&self.cs, &self.xc, &self.x0, target);
+                // Within the solver's tolerance; `analysis` reports the exact value.
+                out.residual[k] = 0.0;
                 out.assembled[k] = true;
                 out.has_velocity[k] = regular;
                 if regular {
@@ -229,6 +245,26 @@ impl Sweeper {
             let step = step.copysign(remaining);
             let last = step == remaining;
             let phi_n = if last { target } else { *phi_c + step };
+            // Fast path: the closed-form dyads, away from limit positions and for a motion no
+            // larger than a continuation step would allow.
+            if let Some(plan) = &self.dyads {
+                if let Some(sol) = plan.solve(&self.x0, phi_n, &mut self.xp, &mut self.xdot_p) {
+                    let moved =
+                        (0..self.n_x).fold(0.0f64, |m, i| m.max((self.xp[i] - self.xc[i]).abs()));
+                    if sol.margin >= CLOSED_FORM_MARGIN
+                        && moved <= 2.0 * self.settings.max_displacement * l
+                    {
+                        std::mem::swap(&mut self.xc, &mut self.xp);
+                        std::mem::swap(&mut self.xdot_c, &mut self.xdot_p);
+                        self.solver.lu_valid = false;
+                        *phi_c = phi_n;
+                        self.steps += 1;
+                        self.closed_form_steps += 1;
+                        *h = (*h * 2.0).min(self.settings.max_step);
+                        continue;
+                    }
+                }
+            }
             for i in 0..self.n_x {
                 self.xp[i] = self.xc[i] + step * self.xdot_c[i];
             }

@@ -265,3 +265,96 @@ fn a_single_large_step_does_not_jump_over_the_limit() {
     assert_eq!(s.assembled, vec![false, false, true]);
     assert!(s.residual[0] > 0.0 && s.residual[1] > 0.0);
 }
+
+#[test]
+fn closed_form_dyads_agree_with_the_general_solver() {
+    use centrode::icr::IcrSolver;
+    let crank = std::fs::read_to_string(crate::common::problem_path("paper_fourbar.toml"))
+        .unwrap()
+        .replace(
+            "segment = [\"P1\", \"P2\"]",
+            "body = \"link2\"\nrelative_to = \"link1\"",
+        )
+        .replace("P1 = { x = 0.0, y = 2.5 }", "P1 = { x = 0.0, y = 1.0 }")
+        .replace(
+            "link3 = [\"P1\", \"P2\"]",
+            "link3 = [\"P1\", \"P2\", \"C\", \"D\"]",
+        )
+        .replace(
+            "[bodies]",
+            "C = { x = 1.0, y = 4.0 }\nD = { x = 2.5, y = 3.5 }\n[bodies]",
+        )
+        .replace("[points]\n", "[points]\n");
+    let crank = crank
+        .replace(
+            "C = { x = 1.0, y = 4.0 }\nD = { x = 2.5, y = 3.5 }\n[bodies]",
+            "[bodies]",
+        )
+        .replace(
+            "P2 = { x = 2.0, y = 2.5 }",
+            "P2 = { x = 2.0, y = 2.5 }\nC = { x = 1.0, y = 4.0 }\nD = { x = 2.5, y = 3.5 }",
+        );
+    let cases = [
+        load("paper_fourbar.toml"),
+        mech(&crank),
+        load("paper_sixbar.toml"),
+    ];
+    for (c, m) in cases.iter().enumerate() {
+        let phis = degrees(-180.0, 180.0, 1.0);
+        let mut fast = Sweeper::new(m);
+        let mut general = Sweeper::new(m);
+        general.dyads = None;
+        assert_eq!(
+            fast.dyads.is_some(),
+            c < 2,
+            "case {c}: the six-bar has no dyad decomposition"
+        );
+        let (mut a, mut b) = (Sweep::default(), Sweep::default());
+        fast.run(&phis, &mut a);
+        general.run(&phis, &mut b);
+        if c < 2 {
+            assert!(
+                fast.closed_form_steps > 300,
+                "case {c}: {} closed-form steps",
+                fast.closed_form_steps
+            );
+        }
+        assert_eq!(a.assembled, b.assembled);
+        let mut icr = IcrSolver::new(m);
+        let length = fast.solver.length;
+        for k in 0..phis.len() {
+            let dx = a
+                .pose(k)
+                .iter()
+                .zip(b.pose(k))
+                .fold(0.0f64, |e, (p, q)| e.max((p - q).abs()));
+            assert!(
+                dx < 1e-12 * length.max(1.0),
+                "case {c}, input {k}: positions differ by {dx}"
+            );
+            let dv = a
+                .velocity(k)
+                .iter()
+                .zip(b.velocity(k))
+                .fold(0.0f64, |e, (p, q)| e.max((p - q).abs()));
+            assert!(
+                dv < 1e-9 * length.max(1.0),
+                "case {c}, input {k}: velocities differ by {dv}"
+            );
+            let n = m.bodies.len();
+            for i in 0..n {
+                for j in i + 1..n {
+                    icr.kennedy(a.pose(k), length);
+                    let ha = icr.kennedy_homogeneous(i, j).unwrap();
+                    icr.kennedy(b.pose(k), length);
+                    let hb = icr.kennedy_homogeneous(i, j).unwrap();
+                    let d = (ha - hb).norm().min((ha + hb).norm());
+                    assert!(
+                        d < 1e-9,
+                        "case {c}, input {k}: centre ({i}, {j}) differs by {d}"
+                    );
+                }
+            }
+        }
+    }
+}

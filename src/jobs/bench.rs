@@ -54,7 +54,7 @@ impl SweepWithCentres {
     pub fn new(mech: Mechanism) -> SweepWithCentres {
         SweepWithCentres {
             sweeper: Sweeper::new(&mech),
-            icr: IcrSolver::new(&mech),
+            icr: IcrSolver::for_pairs(&mech, &mech.icr_requests),
             out: Sweep::default(),
             phis: revolution(),
             mech,

@@ -100,7 +100,17 @@ impl<'a> Evaluator<'a> {
         Evaluator {
             problem,
             sweeper: Sweeper::new(mech),
-            icr: IcrSolver::new(mech),
+            icr: IcrSolver::for_pairs(
+                mech,
+                &problem
+                    .targets
+                    .iter()
+                    .filter_map(|t| match t.follows {
+                        Follows::Icr { body, relative_to } => Some((body, relative_to)),
+                        Follows::Path { .. } => None,
+                    })
+                    .collect::<Vec<_>>(),
+            ),
             x0: vec![0.0; nx],
             phis: Vec::new(),
             starts: Vec::new(),
