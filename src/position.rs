@@ -246,25 +246,18 @@ impl PositionSolver {
             lu_solve(&self.lu, n, &self.piv, &mut self.dq);
             Self::apply(cs, x, &self.dq, 1.0);
             let step = max_abs(&self.dq);
-            if it > 1 && step > 0.5 * prev && step > 1e3 * tol_x {
+            if it > 1 && step > 0.5 * prev {
                 // Contracting too slowly for a chord iteration: let full Newton finish.
                 return fail(it);
             }
             prev = step;
-            if step <= tol_x || (it > 1 && step <= 1e3 * tol_x && step > 0.5 * prev) {
-                // Factor Phi_q at the converged pose (for the velocity), check Phi and take one
-                // full Newton step with it: the chord iteration converges only linearly.
+            if step <= tol_x {
+                // Factor Phi_q at the converged pose (for the velocity) and check Phi.
                 cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
                 self.lu.copy_from_slice(&self.jac);
                 self.lu_valid = lu_factor(&mut self.lu, n, &mut self.piv).is_ok();
                 let converged = self.lu_valid && max_abs(&self.phi) <= tol_f;
-                if converged {
-                    for i in 0..n {
-                        self.dq[i] = -self.phi[i];
-                    }
-                    lu_solve(&self.lu, n, &self.piv, &mut self.dq);
-                    Self::apply(cs, x, &self.dq, 1.0);
-                }
+
                 return NewtonOutcome {
                     converged,
                     iterations: it,
