@@ -31,6 +31,20 @@ fn sweeps(c: &mut Criterion) {
     g.finish();
 }
 
+/// Side by side with the `four-bar` crate's closed-form coupler curve (360 points, no centre):
+/// centrode's sweep of the paper's four-bar, with the coupler's centre at every step.
+fn against_four_bar_crate(c: &mut Criterion) {
+    let mut g = c.benchmark_group("four-bar, 360 input steps");
+    g.throughput(Throughput::Elements(360));
+    let mut s = SweepWithCentres::new(mechanism("paper_fourbar.toml").unwrap());
+    g.bench_function("centrode sweep with the coupler centre", |b| {
+        b.iter(|| s.run())
+    });
+    let fb = four_bar::FourBar::example();
+    g.bench_function("four-bar crate curve(360)", |b| b.iter(|| fb.curve(360)));
+    g.finish();
+}
+
 fn objectives(c: &mut Criterion) {
     let mut g = c.benchmark_group("objective");
     for name in ["knee_fourbar.toml", "knee_sixbar.toml"] {
@@ -65,5 +79,12 @@ fn batches(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, position_solve, sweeps, objectives, batches);
+criterion_group!(
+    benches,
+    position_solve,
+    sweeps,
+    against_four_bar_crate,
+    objectives,
+    batches
+);
 criterion_main!(benches);

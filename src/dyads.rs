@@ -15,7 +15,7 @@
 //! (p - a).(v_p - v_a) = 0 and (p - b).(v_p - v_b) = 0, a 2 x 2 solve.
 
 use crate::constraints::{ConstraintSet, Equation};
-use crate::math::{cross, perp, point, rotate, Vec2};
+use crate::math::{cross, perp, point, Vec2};
 
 /// One closed-form group.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,11 +29,14 @@ enum Group {
         a: usize,
         b: usize,
         side: f64,
+        ra: f64,
+        rb: f64,
     },
     Attach {
         p: usize,
         a: usize,
         b: usize,
+        c: Vec2,
     },
     DrivenDyad {
         i: usize,
@@ -41,6 +44,8 @@ enum Group {
         a: usize,
         b: usize,
         side: f64,
+        ra: f64,
+        rb: f64,
     },
 }
 
@@ -104,7 +109,12 @@ impl DyadPlan {
                         progress = true;
                     }
                     Equation::Attach { a, b, p } if known[a] && known[b] && !known[p] => {
-                        groups.push(Group::Attach { p, a, b });
+                        groups.push(Group::Attach {
+                            p,
+                            a,
+                            b,
+                            c: Vec2::zeros(),
+                        });
                         used[e] = true;
                         known[p] = true;
                         progress = true;
@@ -127,6 +137,8 @@ impl DyadPlan {
                         a,
                         b,
                         side: side(a, b, p),
+                        ra: 0.0,
+                        rb: 0.0,
                     });
                     used[e1] = true;
                     used[e2] = true;
@@ -154,6 +166,8 @@ impl DyadPlan {
                             a,
                             b,
                             side: if s >= 0.0 { 1.0 } else { -1.0 },
+                            ra: 0.0,
+                            rb: 0.0,
                         });
                         used[e] = true;
                         used[ei] = true;
@@ -170,25 +184,56 @@ impl DyadPlan {
             }
         }
         // Every equation must be accounted for (else the groups do not describe the system).
-        used.iter().all(|&u| u).then_some(DyadPlan { groups })
+        if !used.iter().all(|&u| u) {
+            return None;
+        }
+        let mut plan = DyadPlan { groups };
+        plan.set_initial_pose(x0);
+        Some(plan)
     }
 
-    /// Re-reads the assembly modes (dyad sides) from a new initial pose of the same topology.
+    /// Re-reads the assembly modes (dyad sides), the link lengths and the attachment ratios
+    /// from a new initial pose of the same topology.
     pub fn set_initial_pose(&mut self, x0: &[f64]) {
         let sign = |s: f64| if s >= 0.0 { 1.0 } else { -1.0 };
+        let dist = |i: usize, j: usize| (point(x0, i) - point(x0, j)).norm();
         for g in self.groups.iter_mut() {
             match g {
-                Group::Dyad { p, a, b, side } => {
+                Group::Dyad {
+                    p,
+                    a,
+                    b,
+                    side,
+                    ra,
+                    rb,
+                } => {
                     *side = sign(cross(
                         point(x0, *b) - point(x0, *a),
                         point(x0, *p) - point(x0, *a),
                     ));
+                    *ra = dist(*p, *a);
+                    *rb = dist(*p, *b);
                 }
-                Group::DrivenDyad { i, j, a, b, side } => {
+                Group::DrivenDyad {
+                    i,
+                    j,
+                    a,
+                    b,
+                    side,
+                    ra,
+                    rb,
+                } => {
                     let c0 = point(x0, *b) - (point(x0, *j) - point(x0, *i));
                     *side = sign(cross(c0 - point(x0, *a), point(x0, *i) - point(x0, *a)));
+                    *ra = dist(*i, *a);
+                    *rb = dist(*j, *b);
                 }
-                Group::Driven { .. } | Group::Attach { .. } => {}
+                Group::Attach { p, a, b, c } => {
+                    let (u0, e0) = (point(x0, *p) - point(x0, *a), point(x0, *b) - point(x0, *a));
+                    let n = e0.norm_squared();
+                    *c = Vec2::new(u0.dot(&e0) / n, cross(e0, u0) / n);
+                }
+                Group::Driven { .. } => {}
             }
         }
     }
@@ -246,18 +291,16 @@ impl DyadPlan {
             x[2 * i + 1] = v.y;
         };
         let mut margin = f64::INFINITY;
-        let dist0 = |i: usize, j: usize| (point(x0, i) - point(x0, j)).norm();
+        let (s, c) = phi.sin_cos();
+        let rot = |v: Vec2| Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y);
         for g in &self.groups {
             match *g {
                 Group::Driven { from, to } => {
-                    let rd = rotate(phi, point(x0, to) - point(x0, from));
+                    let rd = rot(point(x0, to) - point(x0, from));
                     set(x, to, point(x, from) + rd);
                     set(xdot, to, point(xdot, from) + perp(rd));
                 }
-                Group::Attach { p, a, b } => {
-                    let (u0, e0) = (point(x0, p) - point(x0, a), point(x0, b) - point(x0, a));
-                    let n = e0.norm_squared();
-                    let c = Vec2::new(u0.dot(&e0) / n, cross(e0, u0) / n);
+                Group::Attach { p, a, b, c } => {
                     let mul = |v: Vec2| Vec2::new(c.x * v.x - c.y * v.y, c.x * v.y + c.y * v.x);
                     set(x, p, point(x, a) + mul(point(x, b) - point(x, a)));
                     set(
@@ -266,12 +309,19 @@ impl DyadPlan {
                         point(xdot, a) + mul(point(xdot, b) - point(xdot, a)),
                     );
                 }
-                Group::Dyad { p, a, b, side } => {
+                Group::Dyad {
+                    p,
+                    a,
+                    b,
+                    side,
+                    ra,
+                    rb,
+                } => {
                     let (pp, vp, m) = Self::circles(
                         point(x, a),
-                        dist0(p, a),
+                        ra,
                         point(x, b),
-                        dist0(p, b),
+                        rb,
                         side,
                         point(xdot, a),
                         point(xdot, b),
@@ -280,19 +330,20 @@ impl DyadPlan {
                     set(xdot, p, vp);
                     margin = margin.min(m);
                 }
-                Group::DrivenDyad { i, j, a, b, side } => {
-                    let rd = rotate(phi, point(x0, j) - point(x0, i));
-                    let c = point(x, b) - rd;
+                Group::DrivenDyad {
+                    i,
+                    j,
+                    a,
+                    b,
+                    side,
+                    ra,
+                    rb,
+                } => {
+                    let rd = rot(point(x0, j) - point(x0, i));
+                    let cc = point(x, b) - rd;
                     let vc = point(xdot, b) - perp(rd);
-                    let (pi, vi, m) = Self::circles(
-                        point(x, a),
-                        dist0(i, a),
-                        c,
-                        dist0(j, b),
-                        side,
-                        point(xdot, a),
-                        vc,
-                    )?;
+                    let (pi, vi, m) =
+                        Self::circles(point(x, a), ra, cc, rb, side, point(xdot, a), vc)?;
                     set(x, i, pi);
                     set(xdot, i, vi);
                     set(x, j, pi + rd);

@@ -244,6 +244,11 @@ impl IcrSolver {
                 len += 1;
             }
         }
+        if len == 2 {
+            let c = lines[0].1.cross(&lines[1].1);
+            let cn = c.norm();
+            return (cn > DEGENERATE).then(|| (lines[0].0, lines[1].0, c / cn));
+        }
         let mut best: Option<(f64, usize, usize, Vec3)> = None;
         for a in 0..len {
             for b in a + 1..len {
@@ -346,9 +351,9 @@ impl IcrSolver {
         let n = self.plan.n_bodies;
         self.known.fill(false);
         for &(i, j, p) in &self.plan.primary {
+            // (x/L, y/L, 1) is of order one: no normalisation needed for the lines through it.
             let q = point(x, p) / length;
-            let h = Vec3::new(q.x, q.y, 1.0);
-            self.centres[pair(n, i, j)] = h / h.norm();
+            self.centres[pair(n, i, j)] = Vec3::new(q.x, q.y, 1.0);
             self.known[pair(n, i, j)] = true;
         }
         for si in 0..self.plan.steps.len() {
@@ -370,7 +375,7 @@ impl IcrSolver {
     /// Normalised homogeneous Kennedy centre of (i, j), in units of the length scale.
     pub fn kennedy_homogeneous(&self, i: usize, j: usize) -> Option<Vec3> {
         let k = pair(self.plan.n_bodies, i, j);
-        self.known[k].then(|| self.centres[k])
+        self.known[k].then(|| self.centres[k] / self.centres[k].norm())
     }
 
     /// Angular velocity per unit input of body b and the velocity of its base point.
