@@ -281,15 +281,26 @@ impl PositionSolver {
         if !self.lu_valid {
             return self.velocity(cs, x, x0, phi, xdot);
         }
-        let n = self.n;
+        self.velocity_solve(cs, x, x0, phi, xdot);
+        Ok(())
+    }
+
+    /// xdot from Phi_q xdot_q = -Phi_phi with the factors in the workspace.
+    fn velocity_solve(
+        &mut self,
+        cs: &ConstraintSet,
+        x: &[f64],
+        x0: &[f64],
+        phi: f64,
+        xdot: &mut [f64],
+    ) {
         cs.jacobian_phi(x, x0, phi, &mut self.dq);
         for v in self.dq.iter_mut() {
             *v = -*v;
         }
-        lu_solve(&self.lu, n, &self.piv, &mut self.dq);
+        lu_solve(&self.lu, self.n, &self.piv, &mut self.dq);
         xdot[..self.n_x].fill(0.0);
         Self::apply(cs, xdot, &self.dq, 1.0);
-        Ok(())
     }
 
     /// Levenberg-Marquardt (the paper's Algorithm 1 with stopping rules) from `x` at input `phi`;
@@ -450,13 +461,7 @@ impl PositionSolver {
         self.lu_valid = false;
         lu_factor(&mut self.lu, n, &mut self.piv)?;
         self.lu_valid = true;
-        cs.jacobian_phi(x, x0, phi, &mut self.dq);
-        for v in self.dq.iter_mut() {
-            *v = -*v;
-        }
-        lu_solve(&self.lu, n, &self.piv, &mut self.dq);
-        xdot[..self.n_x].fill(0.0);
-        Self::apply(cs, xdot, &self.dq, 1.0);
+        self.velocity_solve(cs, x, x0, phi, xdot);
         Ok(())
     }
 

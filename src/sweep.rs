@@ -279,19 +279,15 @@ impl Sweeper {
                 phi_n,
                 2 * self.settings.corrector_iterations,
             );
-            if !outcome.converged {
-                // Full Newton from where the chord iteration got to, then from the prediction.
-                outcome = self.solver.newton(
-                    &self.cs,
-                    &mut xp,
-                    &self.x0,
-                    phi_n,
-                    self.settings.corrector_iterations,
-                );
-            }
-            if !outcome.converged {
-                for i in 0..self.n_x {
-                    xp[i] = self.xc[i] + step * self.xdot_c[i];
+            // Then full Newton from where the chord iteration got to, then from the prediction.
+            for restart in [false, true] {
+                if outcome.converged {
+                    break;
+                }
+                if restart {
+                    for i in 0..self.n_x {
+                        xp[i] = self.xc[i] + step * self.xdot_c[i];
+                    }
                 }
                 outcome = self.solver.newton(
                     &self.cs,
