@@ -233,3 +233,67 @@ fn residual_vector_and_jacobian_agree_with_objective_and_gradient() {
     );
     check_residuals(&synthesis_text(&text), 8, 0.1, 43);
 }
+
+#[test]
+fn separated_constraints_and_their_jacobian_match_the_penalised_objective() {
+    use centrode::optim::Worker;
+    let base = std::fs::read_to_string(problem_path("knee_fourbar.toml")).unwrap();
+    let text = base.replace(
+        "tolerance = 1.0",
+        "tolerance = 1.0\nmax_link_length = 45.0\npivot_region = { x = [-60.0, 60.0], y = [-30.0, 60.0] }\ntransmission_angle_deg = [50.0, 130.0]",
+    );
+    let sp = synthesis_text(&text);
+    let mut full = Evaluator::new(&sp);
+    let mut sep = Evaluator::new(&sp);
+    sep.separate_constraints();
+    let n = sp.n();
+    let nc = Worker::n_constraints(&sep);
+    let inputs = 25;
+    let joints = sp.constraints.transmission_joints.len();
+    assert_eq!(joints, 2, "P1 and P2 join moving binary links");
+    assert_eq!(
+        nc,
+        Worker::n_constraints(&full) + 2 * joints * inputs,
+        "two transmission conditions per joint and input"
+    );
+    let (mut g, mut jac) = (vec![0.0; nc], vec![0.0; nc * n]);
+    let mut rng = Rng(77);
+    let (lo, hi) = sp.bounds();
+    let z0 = sp.initial_design();
+    let mut checked = 0;
+    for _ in 0..6 {
+        let z: Vec<f64> = (0..n)
+            .map(|i| (z0[i] + 0.05 * (hi[i] - lo[i]) * rng.uniform(-1.0, 1.0)).clamp(lo[i], hi[i]))
+            .collect();
+        let f = full.objective(&z);
+        let fs = sep.objective(&z);
+        Worker::constraints(&mut sep, &z, &mut g, &mut jac);
+        let pen = Worker::constraint_penalty(&sep, &g);
+        assert!(
+            (f - (fs + pen)).abs() <= 1e-9 * (1.0 + f),
+            "F {f} vs separated {fs} + penalty {pen}"
+        );
+        for v in 0..n {
+            let h = 1e-6 * (1.0 + z[v].abs());
+            let (mut zp, mut zm) = (z.clone(), z.clone());
+            zp[v] += h;
+            zm[v] -= h;
+            let (mut gp, mut gm, mut scratch) = (vec![0.0; nc], vec![0.0; nc], vec![0.0; nc * n]);
+            Worker::constraints(&mut sep, &zp, &mut gp, &mut scratch);
+            Worker::constraints(&mut sep, &zm, &mut gm, &mut scratch);
+            for k in 0..nc {
+                if gp[k] == -1.0 || gm[k] == -1.0 || g[k] == -1.0 {
+                    continue; // not assembled there
+                }
+                let fd = (gp[k] - gm[k]) / (2.0 * h);
+                assert!(
+                    (fd - jac[k * n + v]).abs() <= 1e-5 * (1.0 + fd.abs()),
+                    "dg[{k}]/dz[{v}]: {} vs {fd}",
+                    jac[k * n + v]
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 500, "checked {checked}");
+}

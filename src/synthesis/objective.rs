@@ -43,7 +43,7 @@ pub fn centre_distance2(h: Vec3, length: f64, t: Vec2, far: f64) -> (f64, Vec3) 
 }
 
 /// Cosine of the transmission angle at joint j between links to a and b, and its gradient.
-fn transmission_cos(x: &[f64], j: usize, a: usize, b: usize) -> (f64, [Vec2; 3]) {
+pub(crate) fn transmission_cos(x: &[f64], j: usize, a: usize, b: usize) -> (f64, [Vec2; 3]) {
     let (u, v) = (point(x, a) - point(x, j), point(x, b) - point(x, j));
     let (nu, nv) = (u.norm().max(1e-300), v.norm().max(1e-300));
     let c = u.dot(&v) / (nu * nv);
@@ -217,6 +217,9 @@ impl<'a> Evaluator<'a> {
         let Some([lo, hi]) = p.constraints.transmission_angle else {
             return 0.0;
         };
+        if !self.geometric_penalty {
+            return 0.0; // a constraint of SQP's, not part of F
+        }
         let x = &self.sweep.x[k * self.sweep.n_x..(k + 1) * self.sweep.n_x];
         let rho = p.constraint_weight;
         let mut f = 0.0;

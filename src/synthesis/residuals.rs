@@ -15,8 +15,8 @@ use crate::synthesis::design::{Follows, InputModel, VariableKind};
 use crate::synthesis::objective::Evaluator;
 
 impl Evaluator<'_> {
-    /// Number of transmission-angle entries per input.
-    fn n_transmission(&self) -> usize {
+    /// Number of transmission-angle conditions per input (two per joint).
+    fn n_transmission_conditions(&self) -> usize {
         let c = &self.problem.constraints;
         if c.transmission_angle.is_some() {
             2 * c.transmission_joints.len()
@@ -25,11 +25,26 @@ impl Evaluator<'_> {
         }
     }
 
-    /// Number of geometric constraints g(z) <= 0.
+    /// Transmission entries per input in the residual vector (none when SQP treats them as
+    /// constraints).
+    fn n_transmission(&self) -> usize {
+        if self.geometric_penalty {
+            self.n_transmission_conditions()
+        } else {
+            0
+        }
+    }
+
+    /// Number of constraints g(z) <= 0: the geometric ones and, once the constraints are
+    /// separated from F (SQP), the transmission-angle window at every target input.
     pub fn n_constraints(&self) -> usize {
         let mut n = 0;
         self.problem
             .geometric_constraints(&self.problem.x0_base, |_, _| n += 1);
+        if !self.geometric_penalty {
+            let inputs: usize = self.problem.targets.iter().map(|t| t.n_inputs()).sum();
+            n += self.n_transmission_conditions() * inputs;
+        }
         n
     }
 
@@ -378,5 +393,46 @@ impl Evaluator<'_> {
             }
             k += 1;
         });
+        if self.geometric_penalty || p.constraints.transmission_angle.is_none() {
+            return;
+        }
+        // Transmission-angle window mu in [lo, hi] at every target input:
+        // cos mu - cos lo <= 0 and cos hi - cos mu <= 0 (satisfied where not assembled).
+        let [lo, hi] = p.constraints.transmission_angle.expect("checked");
+        self.run(z);
+        let mut row = vec![0.0; n];
+        for t in 0..p.targets.len() {
+            for (i, e) in (self.starts[t]..self.starts[t + 1]).enumerate() {
+                for jn in 0..p.constraints.transmission_joints.len() {
+                    let (j, a, b) = p.constraints.transmission_joints[jn];
+                    if !self.sweep.assembled[e] {
+                        g[k] = -1.0;
+                        g[k + 1] = -1.0;
+                        k += 2;
+                        continue;
+                    }
+                    let nx = self.sweep.n_x;
+                    let (c, grads) = crate::synthesis::objective::transmission_cos(
+                        &self.sweep.x[e * nx..(e + 1) * nx],
+                        j,
+                        a,
+                        b,
+                    );
+                    self.gx.fill(0.0);
+                    for (pt, gv) in [j, a, b].into_iter().zip(grads) {
+                        self.gx[2 * pt] += gv.x;
+                        self.gx[2 * pt + 1] += gv.y;
+                    }
+                    self.pose_row(t, i, e, &mut row);
+                    g[k] = c - lo.cos();
+                    g[k + 1] = hi.cos() - c;
+                    for v in 0..n {
+                        jac[k * n + v] = row[v];
+                        jac[(k + 1) * n + v] = -row[v];
+                    }
+                    k += 2;
+                }
+            }
+        }
     }
 }
