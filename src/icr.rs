@@ -227,39 +227,41 @@ impl IcrSolver {
         }
     }
 
-    /// The best-conditioned pair of candidate lines for step `s`: (m1, m2, centre).
+    /// The best-conditioned pair of candidate lines for step `s`: (m1, m2, centre), the centre
+    /// unnormalised (homogeneous coordinates are defined up to scale). Lines and their meeting
+    /// point are compared through squared norms, so no square root is taken: the conditioning
+    /// of a pair is sin^2 of the angle between the lines, |l1 x l2|^2 / (|l1|^2 |l2|^2).
     fn best_lines(&self, s: &KennedyStep) -> Option<(usize, usize, Vec3)> {
         let n = self.plan.n_bodies;
-        let mut lines = [(0usize, Vec3::zeros()); 8];
+        let mut lines = [(0usize, Vec3::zeros(), 0.0f64); 8];
         let mut len = 0;
         for &m in &s.candidates {
             let (a, b) = (pair(n, s.i, m), pair(n, m, s.k));
             if !(self.known[a] && self.known[b]) || len == 8 {
                 continue;
             }
-            let l = self.centres[a].cross(&self.centres[b]);
-            let norm = l.norm();
-            if norm > DEGENERATE {
-                lines[len] = (m, l / norm);
+            let (ca, cb) = (self.centres[a], self.centres[b]);
+            let l = ca.cross(&cb);
+            let l2 = l.norm_squared();
+            // Coincident centres give no line.
+            if l2 > DEGENERATE * DEGENERATE * ca.norm_squared() * cb.norm_squared() {
+                lines[len] = (m, l, l2);
                 len += 1;
             }
-        }
-        if len == 2 {
-            let c = lines[0].1.cross(&lines[1].1);
-            let cn = c.norm();
-            return (cn > DEGENERATE).then(|| (lines[0].0, lines[1].0, c / cn));
         }
         let mut best: Option<(f64, usize, usize, Vec3)> = None;
         for a in 0..len {
             for b in a + 1..len {
                 let c = lines[a].1.cross(&lines[b].1);
-                let cn = c.norm();
-                if cn > DEGENERATE && best.is_none_or(|(bn, ..)| cn > bn) {
-                    best = Some((cn, lines[a].0, lines[b].0, c / cn));
+                let sin2 = c.norm_squared() / (lines[a].2 * lines[b].2);
+                if sin2 > DEGENERATE * DEGENERATE && best.is_none_or(|(bs, ..)| sin2 > bs) {
+                    best = Some((sin2, lines[a].0, lines[b].0, c));
                 }
             }
         }
-        best.map(|(_, m1, m2, c)| (m1, m2, c))
+        // Scaled to a largest component of one (no square root) to keep magnitudes bounded
+        // along deep plans.
+        best.map(|(_, m1, m2, c)| (m1, m2, c / c.amax()))
     }
 
     /// Like [`IcrSolver::kennedy`], and also the Jacobian of every normalised homogeneous centre
