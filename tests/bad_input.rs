@@ -151,10 +151,6 @@ fn driver_on_unknown_points() {
 fn mobility_other_than_one_says_the_count() {
     // Remove the rocker: two degrees of freedom.
     let text = good().replace("link4 = [\"B\", \"P2\"]\n", "");
-    let text = text.replace(
-        "B  = { x = 3.0, y = 0.0, fixed = true }",
-        "B  = { x = 3.0, y = 0.0, fixed = true }",
-    );
     fails(
         &text,
         &[

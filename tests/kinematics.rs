@@ -269,6 +269,8 @@ fn a_single_large_step_does_not_jump_over_the_limit() {
 #[test]
 fn closed_form_dyads_agree_with_the_general_solver() {
     use centrode::icr::IcrSolver;
+    // A crank-driven four-bar whose coupler carries two more points: driven segment, dyad
+    // and rigid attachment.
     let crank = std::fs::read_to_string(crate::common::problem_path("paper_fourbar.toml"))
         .unwrap()
         .replace(
@@ -277,22 +279,12 @@ fn closed_form_dyads_agree_with_the_general_solver() {
         )
         .replace("P1 = { x = 0.0, y = 2.5 }", "P1 = { x = 0.0, y = 1.0 }")
         .replace(
-            "link3 = [\"P1\", \"P2\"]",
-            "link3 = [\"P1\", \"P2\", \"C\", \"D\"]",
-        )
-        .replace(
-            "[bodies]",
-            "C = { x = 1.0, y = 4.0 }\nD = { x = 2.5, y = 3.5 }\n[bodies]",
-        )
-        .replace("[points]\n", "[points]\n");
-    let crank = crank
-        .replace(
-            "C = { x = 1.0, y = 4.0 }\nD = { x = 2.5, y = 3.5 }\n[bodies]",
-            "[bodies]",
-        )
-        .replace(
             "P2 = { x = 2.0, y = 2.5 }",
             "P2 = { x = 2.0, y = 2.5 }\nC = { x = 1.0, y = 4.0 }\nD = { x = 2.5, y = 3.5 }",
+        )
+        .replace(
+            "link3 = [\"P1\", \"P2\"]",
+            "link3 = [\"P1\", \"P2\", \"C\", \"D\"]",
         );
     let cases = [
         load("paper_fourbar.toml"),
