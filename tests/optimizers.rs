@@ -119,3 +119,29 @@ fn every_optimizer_finds_a_knee_fourbar_that_assembles_over_the_whole_range() {
         assert!(rms < 5.0, "{}: RMS {rms} mm", method.name());
     }
 }
+
+#[test]
+fn an_interrupt_stops_every_optimizer_with_its_best_design_so_far() {
+    use std::sync::atomic::Ordering;
+    let sp =
+        SynthesisProblem::from_problem(&Problem::load(&problem_path("knee_fourbar.toml")).unwrap())
+            .unwrap();
+    for method in Method::all() {
+        let budget = Budget::evaluations(1_000_000);
+        budget.interrupt.store(true, Ordering::Relaxed);
+        let r = optim::run(method, &sp, &settings(1), &budget, None);
+        assert_eq!(r.stop, optim::StopReason::Interrupted, "{}", method.name());
+        assert!(
+            r.evaluations < 1_000,
+            "{}: {} evaluations after an interrupt",
+            method.name(),
+            r.evaluations
+        );
+        assert!(
+            r.best_f.is_finite() && r.evaluations >= 1,
+            "{}",
+            method.name()
+        );
+        assert_eq!(r.best_z.len(), sp.n());
+    }
+}

@@ -399,6 +399,11 @@ pub fn run<P: Objective>(
 ) -> OptimResult {
     let name = method.name();
     let mut tracker = Tracker::new(budget, problem.dim(), progress);
+    // The problem's own design is the first evaluation, so that even a run interrupted at once
+    // reports a real design.
+    let z0 = problem.initial();
+    let f0 = problem.worker().value(&z0);
+    tracker.record(&z0, f0, false);
     let stop = match method {
         Method::Multistart(l) => multistart::run(l, problem, settings, budget, &mut tracker),
         Method::Global(g) => global(g, problem, settings, budget.max_evaluations, &mut tracker).0,
