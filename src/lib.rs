@@ -12,8 +12,19 @@
 //! from the Aronhold-Kennedy theorem and, independently, from the velocity analysis
 //! Phi_q qdot = -Phi_phi ([`icr`]).
 //!
-//! The data flow: [`problem`] (file) -> [`model`] -> [`constraints`] -> [`position`] ->
-//! [`sweep`] -> [`icr`] -> [`analysis`] -> [`report`] / [`plot`].
+//! Topologies that decompose into dyads are also solved in closed form ([`dyads`]), the
+//! sweep's fast path.
+//!
+//! Synthesis ([`synthesis`]) optimizes chosen initial coordinates z so that an instant-centre
+//! trajectory or a coupler path follows a target: F(z) = sum w d^2 with a bounded centre
+//! distance and the assembly residual as penalty, its gradient by the adjoint of Phi_q, and a
+//! residual-vector form for least-squares methods. [`optim`] holds gradient-based
+//! (L-BFGS, Levenberg-Marquardt, SQP with clarabel) and derivative-free (Nelder-Mead, PSO, DE,
+//! CMA-ES) optimizers behind one interface; [`jobs`] are the command-line jobs.
+//!
+//! The data flow: [`problem`] (file) -> [`model`] -> [`constraints`] -> [`position`] /
+//! [`dyads`] -> [`sweep`] -> [`icr`] -> [`analysis`] / [`synthesis`] -> [`optim`] ->
+//! [`jobs`], [`report`], [`plot`].
 
 pub mod analysis;
 pub mod constraints;
