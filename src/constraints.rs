@@ -167,8 +167,8 @@ fn cmul(a: Vec2, b: Vec2) -> Vec2 {
     Vec2::new(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x)
 }
 
-/// Value and derivatives of one equation: `gx[row][k]` is d(row)/d(x of pts[k]),
-/// `g0[row][k]` d(row)/d(x0 of pts[k]), `gphi[row]` d(row)/d(phi).
+/// Value and derivatives of one equation: `gx[row][k]` is d(row)/d(x of `pts[k]`),
+/// `g0[row][k]` d(row)/d(x0 of `pts[k]`), `gphi[row]` d(row)/d(phi).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Local {
     pub rows: usize,

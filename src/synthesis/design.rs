@@ -47,9 +47,9 @@ pub enum Follows {
 pub enum InputModel {
     /// phi_i = base_i.
     Prescribed { base: Vec<f64> },
-    /// phi_i = base_i + z[var].
+    /// `phi_i = base_i + z[var]`.
     Offset { base: Vec<f64>, var: usize },
-    /// phi_1 = z[first], phi_i = phi_(i-1) + direction * z[first + i - 1].
+    /// `phi_1 = z[first]`, `phi_i = phi_(i-1) + direction * z[first + i - 1]`.
     Free { first: usize, direction: f64 },
     /// Nearest point of the trajectory swept over `grid`.
     Nearest { grid: Vec<f64> },
