@@ -298,7 +298,7 @@ impl<'a> Evaluator<'a> {
         if want {
             self.gradients += 1;
         }
-        let theta0 = self.run(z);
+        self.run(z);
         self.dx0.fill(0.0);
         self.dphi.clear();
         self.dphi.resize(self.phis.len(), 0.0);
@@ -411,7 +411,6 @@ impl<'a> Evaluator<'a> {
             }
         }
         self.x0 = x0;
-        let _ = theta0;
         if f.is_finite() {
             f
         } else {
