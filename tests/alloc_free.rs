@@ -69,5 +69,13 @@ fn objective_and_gradient_evaluations_allocate_nothing() {
             std::hint::black_box(ev.objective_and_gradient(&z, &mut g));
         });
         assert_eq!(n, 0, "{name}: {n} allocations");
+        // The residual vector and its Jacobian too (LM and SQP evaluate them).
+        let m = ev.n_residuals();
+        let (mut r, mut jac) = (vec![0.0; m], vec![0.0; m * sp.n()]);
+        ev.residuals(&z, &mut r, Some(&mut jac));
+        let n = allocations(|| {
+            std::hint::black_box(ev.residuals(&z, &mut r, Some(&mut jac)));
+        });
+        assert_eq!(n, 0, "{name}: {n} allocations in a residual evaluation");
     }
 }

@@ -795,8 +795,7 @@ impl SynthesisProblem {
                             (2 * pb + 1, g.y),
                         ];
                         if let Some(lmin) = c.min_link_length {
-                            let neg: Vec<(usize, f64)> =
-                                grad.iter().map(|&(i, v)| (i, -v)).collect();
+                            let neg = grad.map(|(i, v)| (i, -v));
                             f(lmin - len, &neg);
                         }
                         if let Some(lmax) = c.max_link_length {

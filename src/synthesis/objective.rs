@@ -87,6 +87,10 @@ pub struct Evaluator<'a> {
     /// Gradient evaluations so far.
     pub gradients: u64,
     pub(crate) exhausted_before: u64,
+    /// Residual-vector workspace: a Jacobian row, transmission entries and their scratch.
+    pub(crate) row: Vec<f64>,
+    pub(crate) tbuf: Vec<f64>,
+    pub(crate) tscratch: Vec<f64>,
     /// Whether the geometric constraints enter F as penalties (off for SQP, which treats them
     /// as constraints).
     pub geometric_penalty: bool,
@@ -126,12 +130,11 @@ impl<'a> Evaluator<'a> {
             evaluations: 0,
             gradients: 0,
             exhausted_before: 0,
+            row: vec![0.0; problem.n()],
+            tbuf: vec![0.0; 2 * problem.constraints.transmission_joints.len()],
+            tscratch: vec![0.0; 2 * problem.constraints.transmission_joints.len()],
             geometric_penalty: true,
         }
-    }
-
-    fn cs(&self) -> &ConstraintSet {
-        &self.sweeper.cs
     }
 
     /// Sweeps design z over every input its targets need.
@@ -503,10 +506,5 @@ impl<'a> Evaluator<'a> {
     /// penalty gradient Phi_x0^T Phi is exact); false when one ran out of iterations.
     pub fn closest_converged(&self) -> bool {
         self.sweeper.solver.lm_exhausted == self.exhausted_before
-    }
-
-    /// The constraint set (for callers that need the equation layout).
-    pub fn constraint_set(&self) -> &ConstraintSet {
-        self.cs()
     }
 }

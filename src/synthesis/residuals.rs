@@ -230,8 +230,10 @@ impl Evaluator<'_> {
         let pen = p.penalty_weight / (p.length * p.length);
         let far2 = p.far_distance * p.far_distance;
         let nt = self.n_transmission();
-        let mut tbuf = vec![0.0; nt];
-        let mut row = vec![0.0; n];
+        // Workspace buffers of the evaluator (no allocation per evaluation).
+        let mut tbuf_all = std::mem::take(&mut self.tbuf);
+        let tbuf = &mut tbuf_all[..nt];
+        let mut row = std::mem::take(&mut self.row);
         let mut m = 0;
         let put = |m: &mut usize,
                    jac: &mut Option<&mut [f64]>,
@@ -298,7 +300,7 @@ impl Evaluator<'_> {
                     put(&mut m, &mut jac, &row, 0.0, r);
                 }
                 if !nearest && nt > 0 {
-                    self.inputs_transmission(t, i, k, &mut tbuf, &mut row, &mut m, r, &mut jac, n);
+                    self.inputs_transmission(t, i, k, tbuf, &mut row, &mut m, r, &mut jac, n);
                 }
             }
             if nearest {
@@ -311,9 +313,7 @@ impl Evaluator<'_> {
                         put(&mut m, &mut jac, &row, v, r);
                     }
                     if nt > 0 {
-                        self.inputs_transmission(
-                            t, i, k, &mut tbuf, &mut row, &mut m, r, &mut jac, n,
-                        );
+                        self.inputs_transmission(t, i, k, tbuf, &mut row, &mut m, r, &mut jac, n);
                     }
                 }
             }
@@ -339,6 +339,8 @@ impl Evaluator<'_> {
             self.x0 = x0;
         }
         debug_assert_eq!(m, r.len());
+        self.tbuf = tbuf_all;
+        self.row = row;
         r[..m].iter().map(|v| v * v).sum()
     }
 
@@ -363,7 +365,9 @@ impl Evaluator<'_> {
         for q in 0..tbuf.len() {
             row.fill(0.0);
             if assembled && tbuf[q] > 0.0 && jac.is_some() {
-                self.transmission_entries(k, &mut vec![0.0; tbuf.len()], Some(q));
+                let mut scratch = std::mem::take(&mut self.tscratch);
+                self.transmission_entries(k, &mut scratch[..tbuf.len()], Some(q));
+                self.tscratch = scratch;
                 self.pose_row(t, i, k, row);
             }
             r[*m] = tbuf[q];
@@ -400,7 +404,7 @@ impl Evaluator<'_> {
         // cos mu - cos lo <= 0 and cos hi - cos mu <= 0 (satisfied where not assembled).
         let [lo, hi] = p.constraints.transmission_angle.expect("checked");
         self.run(z);
-        let mut row = vec![0.0; n];
+        let mut row = std::mem::take(&mut self.row);
         for t in 0..p.targets.len() {
             for (i, e) in (self.starts[t]..self.starts[t + 1]).enumerate() {
                 for jn in 0..p.constraints.transmission_joints.len() {
@@ -434,5 +438,6 @@ impl Evaluator<'_> {
                 }
             }
         }
+        self.row = row;
     }
 }
