@@ -2,50 +2,65 @@
 //! fast path of the sweep (the general Newton/LM solver is the fallback).
 //!
 //! Starting from the fixed points, moving points are found one group at a time:
-//! - driven segment with a known end: x_to = x_from + R(phi) (x0_to - x0_from);
+//! - driven segment with a known end: x_to = x_from + R(phi) d0, d0 = x0_to - x0_from;
 //! - RRR dyad: p at distances r_a, r_b from known a, b: the intersection of two circles, on
 //!   the side of the line a -> b where the initial pose has it (an assembly mode keeps its side
-//!   until the circles become tangent, a limit position);
+//!   until the circles become tangent, a limit position). With e = b - a, t = (1 + (r_a^2 -
+//!   r_b^2) / |e|^2) / 2 and s^2 = r_a^2 / |e|^2 - t^2: p = a + t e + side s J e;
 //! - rigid attachment to two known points: x_p = x_a + c (x_b - x_a) with the complex ratio
 //!   c = (x0_p - x0_a) / (x0_b - x0_a);
 //! - driven segment i -> j with i at r_a from known a and j at r_b from known b: i lies on the
 //!   circle (a, r_a) and on the circle (b - R(phi) d0, r_b), a dyad with a moving virtual point.
 //!
+//! **One-parameter loop closure.** Where no group applies (the Watt six-bar driven by its
+//! coupler, say), one distance |x_p - x_a| = r to a known point a is replaced by a virtual
+//! input theta, x_p = x_a + R(theta) (x0_p - x0_a); the groups then reach every point and one
+//! scalar equation g(x(theta, phi)) = 0 is left over. It is solved by Newton's method in theta,
+//! theta <- theta - g / g_theta with g_theta = grad g . x_theta, from the caller's prediction.
+//!
 //! Velocities per unit input follow by differentiating each group: for a dyad,
-//! (p - a).(v_p - v_a) = 0 and (p - b).(v_p - v_b) = 0, a 2 x 2 solve.
+//! (p - a).(v_p - v_a) = 0 and (p - b).(v_p - v_b) = 0, a 2 x 2 solve; the same formulas give
+//! the tangent x_theta. With a closure, theta' = -(g_phi + grad g . x_phi) / g_theta and
+//! xdot = x_phi + theta' x_theta.
 
 use crate::constraints::{ConstraintSet, Equation};
-use crate::math::{cross, perp, point, Vec2};
+use crate::math::{cross, max_abs, perp, point, sin_cos_step, Vec2};
 
 /// One closed-form group.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Group {
-    Driven {
-        from: usize,
-        to: usize,
-    },
+    /// x_to = x_from + R(phi) d0.
+    Driven { from: usize, to: usize, d0: Vec2 },
+    /// x_p = x_a + R(theta) d0: the virtual input of a loop closure.
+    Rotated { p: usize, a: usize, d0: Vec2 },
+    /// Circle-circle intersection (squared radii, 1 / min(r_a, r_b)^2).
     Dyad {
         p: usize,
         a: usize,
         b: usize,
         side: f64,
-        ra: f64,
-        rb: f64,
+        ra2: f64,
+        rb2: f64,
+        inv_rmin2: f64,
     },
+    /// x_p = x_a + c (x_b - x_a), complex product.
     Attach {
         p: usize,
         a: usize,
         b: usize,
         c: Vec2,
     },
+    /// i on circle (a, r_a), j = i + R(phi) d0 on circle (b, r_b).
     DrivenDyad {
         i: usize,
         j: usize,
         a: usize,
         b: usize,
         side: f64,
-        ra: f64,
-        rb: f64,
+        ra2: f64,
+        rb2: f64,
+        inv_rmin2: f64,
+        d0: Vec2,
     },
 }
 
@@ -53,282 +68,452 @@ enum Group {
 #[derive(Debug, Clone, PartialEq)]
 pub struct DyadPlan {
     groups: Vec<Group>,
+    /// The equation left over by a virtual input, solved by Newton's method in theta.
+    closure: Option<Closure>,
+}
+
+/// The leftover equation of a loop closure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Closure {
+    eq: Equation,
+    /// |x0_j - x0_i|^2 of a leftover distance.
+    length2: f64,
 }
 
 /// Result of a closed-form solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DyadSolve {
-    /// Smallest |h| / r over the dyads: how far the pose is from a limit position (0 at one).
+    /// How far the pose is from a limit position (0 at one): the smallest |h| / r over the
+    /// dyads and, with a closure, |g_theta| / (|grad g| |x_theta|).
     pub margin: f64,
+    /// The virtual input theta (0 without a closure) and its rate d theta / d phi.
+    pub theta: f64,
+    pub theta_rate: f64,
 }
 
-impl DyadPlan {
-    /// Decomposes the equations of `cs` (with initial pose `x0`) into closed-form groups;
-    /// None when some points need the general solver.
-    pub fn new(cs: &ConstraintSet, x0: &[f64]) -> Option<DyadPlan> {
+/// Newton iterations allowed for a loop closure.
+const CLOSURE_ITERATIONS: usize = 8;
+/// A closure has converged when the last Newton step moved no point by more than this share
+/// of the length scale (the error left is of its square).
+const CLOSURE_STEP: f64 = 1e-8;
+
+/// The decomposition in progress: which points are known and which equations are used.
+#[derive(Clone)]
+struct Decomposition {
+    known: Vec<bool>,
+    used: Vec<bool>,
+    groups: Vec<Group>,
+}
+
+impl Decomposition {
+    /// Unused distances from p to known points: (equation, other point).
+    fn distances(&self, cs: &ConstraintSet, p: usize) -> Vec<(usize, usize)> {
+        cs.equations
+            .iter()
+            .enumerate()
+            .filter(|(e, _)| !self.used[*e])
+            .filter_map(|(e, eq)| match *eq {
+                Equation::Distance { i, j } if i == p && self.known[j] => Some((e, j)),
+                Equation::Distance { i, j } if j == p && self.known[i] => Some((e, i)),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// Adds groups until every point is known (true) or no group applies (false).
+    fn run(&mut self, cs: &ConstraintSet) -> bool {
         let np = cs.fixed.len();
-        let mut known: Vec<bool> = cs.fixed.clone();
-        let mut used = vec![false; cs.equations.len()];
-        let mut groups = Vec::new();
-        let side = |a: usize, b: usize, p: usize| {
-            let s = cross(point(x0, b) - point(x0, a), point(x0, p) - point(x0, a));
-            if s >= 0.0 {
-                1.0
-            } else {
-                -1.0
-            }
-        };
-        // Distances from p to known points not yet used: (equation, other point).
-        let distances = |p: usize, known: &[bool], used: &[bool]| -> Vec<(usize, usize)> {
-            cs.equations
-                .iter()
-                .enumerate()
-                .filter(|(e, _)| !used[*e])
-                .filter_map(|(e, eq)| match *eq {
-                    Equation::Distance { i, j } if i == p && known[j] => Some((e, j)),
-                    Equation::Distance { i, j } if j == p && known[i] => Some((e, i)),
-                    _ => None,
-                })
-                .collect()
-        };
         loop {
-            if (0..np).all(|p| known[p]) {
-                break;
+            if self.known.iter().all(|&k| k) {
+                return true;
             }
-            let mut progress = false;
-            for (e, eq) in cs.equations.iter().enumerate() {
-                if used[e] {
-                    continue;
-                }
-                match *eq {
-                    Equation::SegmentRotation { i, j } if known[i] != known[j] => {
-                        let (from, to) = if known[i] { (i, j) } else { (j, i) };
-                        groups.push(Group::Driven { from, to });
-                        used[e] = true;
-                        known[to] = true;
-                        progress = true;
-                    }
-                    Equation::Attach { a, b, p } if known[a] && known[b] && !known[p] => {
-                        groups.push(Group::Attach {
-                            p,
-                            a,
-                            b,
-                            c: Vec2::zeros(),
-                        });
-                        used[e] = true;
-                        known[p] = true;
-                        progress = true;
-                    }
-                    _ => {}
-                }
-            }
-            if progress {
+            if self.explicit(cs) || self.dyad(cs, np) || self.driven_dyad(cs) {
                 continue;
             }
-            for p in 0..np {
-                if known[p] {
-                    continue;
+            return false;
+        }
+    }
+
+    /// Driven segments with a known end and attachments to two known points.
+    fn explicit(&mut self, cs: &ConstraintSet) -> bool {
+        let mut progress = false;
+        for (e, eq) in cs.equations.iter().enumerate() {
+            if self.used[e] {
+                continue;
+            }
+            match *eq {
+                Equation::SegmentRotation { i, j } if self.known[i] != self.known[j] => {
+                    let (from, to) = if self.known[i] { (i, j) } else { (j, i) };
+                    self.groups.push(Group::Driven {
+                        from,
+                        to,
+                        d0: Vec2::zeros(),
+                    });
+                    self.used[e] = true;
+                    self.known[to] = true;
+                    progress = true;
                 }
-                let d = distances(p, &known, &used);
-                if d.len() >= 2 {
-                    let ((e1, a), (e2, b)) = (d[0], d[1]);
-                    groups.push(Group::Dyad {
+                Equation::Attach { a, b, p }
+                    if self.known[a] && self.known[b] && !self.known[p] =>
+                {
+                    self.groups.push(Group::Attach {
                         p,
                         a,
                         b,
-                        side: side(a, b, p),
-                        ra: 0.0,
-                        rb: 0.0,
+                        c: Vec2::zeros(),
                     });
-                    used[e1] = true;
-                    used[e2] = true;
-                    known[p] = true;
+                    self.used[e] = true;
+                    self.known[p] = true;
                     progress = true;
-                    break;
                 }
+                _ => {}
             }
-            if progress {
+        }
+        progress
+    }
+
+    /// One point at two known distances.
+    fn dyad(&mut self, cs: &ConstraintSet, np: usize) -> bool {
+        for p in 0..np {
+            if self.known[p] {
                 continue;
             }
-            for (e, eq) in cs.equations.iter().enumerate() {
-                if let (false, Equation::SegmentRotation { i, j }) = (used[e], *eq) {
-                    if known[i] || known[j] {
-                        continue;
+            let d = self.distances(cs, p);
+            if d.len() >= 2 {
+                let ((e1, a), (e2, b)) = (d[0], d[1]);
+                self.groups.push(Group::Dyad {
+                    p,
+                    a,
+                    b,
+                    side: 1.0,
+                    ra2: 0.0,
+                    rb2: 0.0,
+                    inv_rmin2: 0.0,
+                });
+                self.used[e1] = true;
+                self.used[e2] = true;
+                self.known[p] = true;
+                return true;
+            }
+        }
+        false
+    }
+
+    /// A driven segment whose ends are each at a known distance from a known point.
+    fn driven_dyad(&mut self, cs: &ConstraintSet) -> bool {
+        for (e, eq) in cs.equations.iter().enumerate() {
+            if let (false, Equation::SegmentRotation { i, j }) = (self.used[e], *eq) {
+                if self.known[i] || self.known[j] {
+                    continue;
+                }
+                let (di, dj) = (self.distances(cs, i), self.distances(cs, j));
+                if let (Some(&(ei, a)), Some(&(ej, b))) = (di.first(), dj.first()) {
+                    self.groups.push(Group::DrivenDyad {
+                        i,
+                        j,
+                        a,
+                        b,
+                        side: 1.0,
+                        ra2: 0.0,
+                        rb2: 0.0,
+                        inv_rmin2: 0.0,
+                        d0: Vec2::zeros(),
+                    });
+                    for u in [e, ei, ej] {
+                        self.used[u] = true;
                     }
-                    let (di, dj) = (distances(i, &known, &used), distances(j, &known, &used));
-                    if let (Some(&(ei, a)), Some(&(ej, b))) = (di.first(), dj.first()) {
-                        // Virtual point c0 = b - d0 at phi = 0: the side of i from a -> c.
-                        let c0 = point(x0, b) - (point(x0, j) - point(x0, i));
-                        let s = cross(c0 - point(x0, a), point(x0, i) - point(x0, a));
-                        groups.push(Group::DrivenDyad {
-                            i,
-                            j,
-                            a,
-                            b,
-                            side: if s >= 0.0 { 1.0 } else { -1.0 },
-                            ra: 0.0,
-                            rb: 0.0,
-                        });
-                        used[e] = true;
-                        used[ei] = true;
-                        used[ej] = true;
-                        known[i] = true;
-                        known[j] = true;
-                        progress = true;
-                        break;
-                    }
+                    self.known[i] = true;
+                    self.known[j] = true;
+                    return true;
                 }
             }
-            if !progress {
+        }
+        false
+    }
+}
+
+/// Side of p relative to the directed line a -> b (+1 left or on it, -1 right).
+fn side_of(a: Vec2, b: Vec2, p: Vec2) -> f64 {
+    if cross(b - a, p - a) >= 0.0 {
+        1.0
+    } else {
+        -1.0
+    }
+}
+
+#[inline]
+fn set(x: &mut [f64], i: usize, v: Vec2) {
+    x[2 * i] = v.x;
+    x[2 * i + 1] = v.y;
+}
+
+/// Complex product.
+#[inline]
+fn cmul(c: Vec2, v: Vec2) -> Vec2 {
+    Vec2::new(c.x * v.x - c.y * v.y, c.x * v.y + c.y * v.x)
+}
+
+/// Rotation by the angle whose (sin, cos) is `sc`.
+#[inline]
+fn rot((s, c): (f64, f64), v: Vec2) -> Vec2 {
+    Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+/// The velocity of a dyad point p from those of its centres a and b:
+/// (p - a).(v - v_a) = 0, (p - b).(v - v_b) = 0, with `inv_det` = 1 / ((p - a) x (p - b)).
+#[inline]
+fn dyad_rate(m1: Vec2, m2: Vec2, inv_det: f64, va: Vec2, vb: Vec2) -> Vec2 {
+    let (r1, r2) = (m1.dot(&va), m2.dot(&vb));
+    Vec2::new(
+        (r1 * m2.y - r2 * m1.y) * inv_det,
+        (m1.x * r2 - m2.x * r1) * inv_det,
+    )
+}
+
+impl DyadPlan {
+    /// Decomposes the equations of `cs` (with initial pose `x0`) into closed-form groups, with
+    /// one virtual input where the groups alone cannot reach every point; None when that does
+    /// not suffice either (the general solver is then used).
+    pub fn new(cs: &ConstraintSet, x0: &[f64]) -> Option<DyadPlan> {
+        let mut d = Decomposition {
+            known: cs.fixed.clone(),
+            used: vec![false; cs.equations.len()],
+            groups: Vec::new(),
+        };
+        let complete = d.run(cs);
+        let unused = |d: &Decomposition| -> Vec<usize> {
+            (0..cs.equations.len()).filter(|&e| !d.used[e]).collect()
+        };
+        let plan = if complete {
+            // Every equation must be accounted for (else the groups do not describe it).
+            if !unused(&d).is_empty() {
                 return None;
             }
-        }
-        // Every equation must be accounted for (else the groups do not describe the system).
-        if !used.iter().all(|&u| u) {
-            return None;
-        }
-        let mut plan = DyadPlan { groups };
+            DyadPlan {
+                groups: d.groups,
+                closure: None,
+            }
+        } else {
+            // A virtual input at each distance from a known point, until one closes the rest.
+            (0..cs.equations.len()).find_map(|e| {
+                let Equation::Distance { i, j } = cs.equations[e] else {
+                    return None;
+                };
+                if d.used[e] || d.known[i] == d.known[j] {
+                    return None;
+                }
+                let (a, p) = if d.known[i] { (i, j) } else { (j, i) };
+                let mut t = d.clone();
+                t.groups.push(Group::Rotated {
+                    p,
+                    a,
+                    d0: Vec2::zeros(),
+                });
+                t.used[e] = true;
+                t.known[p] = true;
+                if !t.run(cs) {
+                    return None;
+                }
+                match unused(&t)[..] {
+                    [left] if cs.equations[left].rows() == 1 => Some(DyadPlan {
+                        groups: t.groups,
+                        closure: Some(Closure {
+                            eq: cs.equations[left],
+                            length2: 0.0,
+                        }),
+                    }),
+                    _ => None,
+                }
+            })?
+        };
+        let mut plan = plan;
         plan.set_initial_pose(x0);
         Some(plan)
     }
 
-    /// Re-reads the assembly modes (dyad sides), the link lengths and the attachment ratios
-    /// from a new initial pose of the same topology.
+    /// Whether the plan needs a one-parameter loop closure.
+    pub fn has_closure(&self) -> bool {
+        self.closure.is_some()
+    }
+
+    /// Re-reads the link lengths, the driven segments, the attachment ratios and the assembly
+    /// modes (dyad sides) from a new initial pose of the same topology.
     pub fn set_initial_pose(&mut self, x0: &[f64]) {
-        let sign = |s: f64| if s >= 0.0 { 1.0 } else { -1.0 };
-        let dist = |i: usize, j: usize| (point(x0, i) - point(x0, j)).norm();
+        let dist2 = |i: usize, j: usize| (point(x0, i) - point(x0, j)).norm_squared();
+        let d0 = |from: usize, to: usize| point(x0, to) - point(x0, from);
         for g in self.groups.iter_mut() {
             match g {
+                Group::Driven { from, to, d0: d } => *d = d0(*from, *to),
+                Group::Rotated { p, a, d0: d } => *d = d0(*a, *p),
                 Group::Dyad {
                     p,
                     a,
                     b,
-                    side,
-                    ra,
-                    rb,
+                    ra2,
+                    rb2,
+                    inv_rmin2,
+                    ..
                 } => {
-                    *side = sign(cross(
-                        point(x0, *b) - point(x0, *a),
-                        point(x0, *p) - point(x0, *a),
-                    ));
-                    *ra = dist(*p, *a);
-                    *rb = dist(*p, *b);
+                    *ra2 = dist2(*p, *a);
+                    *rb2 = dist2(*p, *b);
+                    *inv_rmin2 = 1.0 / ra2.min(*rb2).max(1e-300);
                 }
                 Group::DrivenDyad {
                     i,
                     j,
                     a,
                     b,
-                    side,
-                    ra,
-                    rb,
+                    ra2,
+                    rb2,
+                    inv_rmin2,
+                    d0: d,
+                    ..
                 } => {
-                    let c0 = point(x0, *b) - (point(x0, *j) - point(x0, *i));
-                    *side = sign(cross(c0 - point(x0, *a), point(x0, *i) - point(x0, *a)));
-                    *ra = dist(*i, *a);
-                    *rb = dist(*j, *b);
+                    *d = d0(*i, *j);
+                    *ra2 = dist2(*i, *a);
+                    *rb2 = dist2(*j, *b);
+                    *inv_rmin2 = 1.0 / ra2.min(*rb2).max(1e-300);
                 }
                 Group::Attach { p, a, b, c } => {
-                    let (u0, e0) = (point(x0, *p) - point(x0, *a), point(x0, *b) - point(x0, *a));
+                    let (u0, e0) = (d0(*a, *p), d0(*a, *b));
                     let n = e0.norm_squared();
                     *c = Vec2::new(u0.dot(&e0) / n, cross(e0, u0) / n);
                 }
-                Group::Driven { .. } => {}
+            }
+        }
+        if let Some(Closure {
+            eq: Equation::Distance { i, j },
+            length2,
+        }) = self.closure.as_mut()
+        {
+            *length2 = dist2(*i, *j);
+        }
+        self.read_sides(x0);
+    }
+
+    /// Reads the dyad sides from an assembled pose x. The general solver calls for this after
+    /// each of its steps: a dyad of a loop closure may pass through its aligned position (where
+    /// the closed form hands over) while the mechanism moves on regularly; without a closure
+    /// that is a limit position and the side does not change along a branch.
+    pub fn read_sides(&mut self, x: &[f64]) {
+        for g in self.groups.iter_mut() {
+            match g {
+                Group::Dyad { p, a, b, side, .. } => {
+                    *side = side_of(point(x, *a), point(x, *b), point(x, *p));
+                }
+                Group::DrivenDyad {
+                    i, j, a, b, side, ..
+                } => {
+                    // Virtual centre c = b - (x_j - x_i): the side of i from a -> c.
+                    let c = point(x, *b) - (point(x, *j) - point(x, *i));
+                    *side = side_of(point(x, *a), c, point(x, *i));
+                }
+                _ => {}
             }
         }
     }
 
-    /// Circle-circle intersection of (a, ra) and (c, rc) on `side` of a -> c, its velocity
-    /// from va and vc, and the margin |h| / min(ra, rc). None when the circles do not meet.
+    /// Circle-circle intersection of (a, ra) and (b, rb) on `side` of a -> b, with the
+    /// squared margin h^2 / min(ra, rb)^2 and the factors of its velocity; None when the
+    /// circles do not meet. With e = b - a, D = |e|^2, A = ra^2 - rb^2 + D (= 2 t D) and
+    /// K = 4 ra^2 D - A^2 (= 4 D^2 s^2): p = a + (A e + side sqrt(K) J e) / (2 D), and
+    /// (p - a) x (p - b) = side sqrt(K) / 2. The one square root and the two divisions depend
+    /// on D, A and K only, so they overlap.
+    #[inline]
     fn circles(
         a: Vec2,
-        ra: f64,
-        c: Vec2,
-        rc: f64,
+        ra2: f64,
+        b: Vec2,
+        rb2: f64,
         side: f64,
-        va: Vec2,
-        vc: Vec2,
-    ) -> Option<(Vec2, Vec2, f64)> {
-        let ac = c - a;
-        let d2 = ac.norm_squared();
-        if d2 == 0.0 {
+        inv_rmin2: f64,
+    ) -> Option<(Vec2, f64, Vec2, Vec2, f64)> {
+        let e = b - a;
+        let d = e.norm_squared();
+        let big_a = ra2 - rb2 + d;
+        let k = 4.0 * ra2 * d - big_a * big_a;
+        if !(k >= 0.0 && d > 0.0) {
             return None;
         }
-        let d = d2.sqrt();
-        let along = (ra * ra - rc * rc + d2) / (2.0 * d);
-        let h2 = ra * ra - along * along;
-        if !(h2 >= 0.0) {
-            return None;
-        }
-        let h = h2.sqrt();
-        let u = ac / d;
-        let p = a + along * u + side * h * perp(u);
-        // (p - a).(v - va) = 0, (p - c).(v - vc) = 0.
-        let (m1, m2) = (p - a, p - c);
-        let det = cross(m1, m2);
-        let (r1, r2) = (m1.dot(&va), m2.dot(&vc));
-        let v = if det != 0.0 {
-            Vec2::new((r1 * m2.y - r2 * m1.y) / det, (m1.x * r2 - m2.x * r1) / det)
-        } else {
-            Vec2::zeros()
-        };
-        Some((p, v, h / ra.min(rc).max(1e-300)))
+        let root = side * k.sqrt();
+        let inv_2d = 0.5 / d;
+        let p = a + (big_a * inv_2d) * e + (root * inv_2d) * perp(e);
+        let (m1, m2) = (p - a, p - b);
+        let inv_det = if root != 0.0 { 2.0 / root } else { 0.0 };
+        Some((p, 0.5 * k * inv_2d * inv_rmin2, m1, m2, inv_det))
     }
 
-    /// Positions `x` and velocities `xdot` (fixed points as in `x0`) at input phi; None when
-    /// a dyad cannot close (the design does not assemble there in this mode).
-    pub fn solve(
+    /// One pass through the groups at (phi, theta) given by their (sin, cos): positions, and
+    /// the tangents d/dphi into `xp` when `PHI` and d/dtheta into `xt` when `THETA`. Returns
+    /// the smallest squared dyad margin; None when a dyad cannot close.
+    #[inline]
+    fn pass<const PHI: bool, const THETA: bool>(
         &self,
-        x0: &[f64],
-        phi: f64,
+        phi: (f64, f64),
+        theta: (f64, f64),
         x: &mut [f64],
-        xdot: &mut [f64],
-    ) -> Option<DyadSolve> {
-        x.copy_from_slice(x0);
-        xdot.fill(0.0);
-        let set = |x: &mut [f64], i: usize, v: Vec2| {
-            x[2 * i] = v.x;
-            x[2 * i + 1] = v.y;
-        };
-        let mut margin = f64::INFINITY;
-        let (s, c) = phi.sin_cos();
-        let rot = |v: Vec2| Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y);
+        xp: &mut [f64],
+        xt: &mut [f64],
+    ) -> Option<f64> {
+        let mut margin2 = f64::INFINITY;
         for g in &self.groups {
             match *g {
-                Group::Driven { from, to } => {
-                    let rd = rot(point(x0, to) - point(x0, from));
+                Group::Driven { from, to, d0 } => {
+                    let rd = rot(phi, d0);
                     set(x, to, point(x, from) + rd);
-                    set(xdot, to, point(xdot, from) + perp(rd));
+                    if PHI {
+                        set(xp, to, point(xp, from) + perp(rd));
+                    }
+                    if THETA {
+                        set(xt, to, point(xt, from));
+                    }
+                }
+                Group::Rotated { p, a, d0 } => {
+                    let rd = rot(theta, d0);
+                    set(x, p, point(x, a) + rd);
+                    if PHI {
+                        set(xp, p, point(xp, a));
+                    }
+                    if THETA {
+                        set(xt, p, point(xt, a) + perp(rd));
+                    }
                 }
                 Group::Attach { p, a, b, c } => {
-                    let mul = |v: Vec2| Vec2::new(c.x * v.x - c.y * v.y, c.x * v.y + c.y * v.x);
-                    set(x, p, point(x, a) + mul(point(x, b) - point(x, a)));
-                    set(
-                        xdot,
-                        p,
-                        point(xdot, a) + mul(point(xdot, b) - point(xdot, a)),
-                    );
+                    set(x, p, point(x, a) + cmul(c, point(x, b) - point(x, a)));
+                    if PHI {
+                        set(xp, p, point(xp, a) + cmul(c, point(xp, b) - point(xp, a)));
+                    }
+                    if THETA {
+                        set(xt, p, point(xt, a) + cmul(c, point(xt, b) - point(xt, a)));
+                    }
                 }
                 Group::Dyad {
                     p,
                     a,
                     b,
                     side,
-                    ra,
-                    rb,
+                    ra2,
+                    rb2,
+                    inv_rmin2,
                 } => {
-                    let (pp, vp, m) = Self::circles(
-                        point(x, a),
-                        ra,
-                        point(x, b),
-                        rb,
-                        side,
-                        point(xdot, a),
-                        point(xdot, b),
-                    )?;
+                    let (pp, m2, u1, u2, inv_det) =
+                        Self::circles(point(x, a), ra2, point(x, b), rb2, side, inv_rmin2)?;
                     set(x, p, pp);
-                    set(xdot, p, vp);
-                    margin = margin.min(m);
+                    if PHI {
+                        set(
+                            xp,
+                            p,
+                            dyad_rate(u1, u2, inv_det, point(xp, a), point(xp, b)),
+                        );
+                    }
+                    if THETA {
+                        set(
+                            xt,
+                            p,
+                            dyad_rate(u1, u2, inv_det, point(xt, a), point(xt, b)),
+                        );
+                    }
+                    margin2 = margin2.min(m2);
                 }
                 Group::DrivenDyad {
                     i,
@@ -336,22 +521,159 @@ impl DyadPlan {
                     a,
                     b,
                     side,
-                    ra,
-                    rb,
+                    ra2,
+                    rb2,
+                    inv_rmin2,
+                    d0,
                 } => {
-                    let rd = rot(point(x0, j) - point(x0, i));
-                    let cc = point(x, b) - rd;
-                    let vc = point(xdot, b) - perp(rd);
-                    let (pi, vi, m) =
-                        Self::circles(point(x, a), ra, cc, rb, side, point(xdot, a), vc)?;
+                    let rd = rot(phi, d0);
+                    let (pi, m2, u1, u2, inv_det) =
+                        Self::circles(point(x, a), ra2, point(x, b) - rd, rb2, side, inv_rmin2)?;
                     set(x, i, pi);
-                    set(xdot, i, vi);
                     set(x, j, pi + rd);
-                    set(xdot, j, vi + perp(rd));
-                    margin = margin.min(m);
+                    if PHI {
+                        let vc = point(xp, b) - perp(rd);
+                        let vi = dyad_rate(u1, u2, inv_det, point(xp, a), vc);
+                        set(xp, i, vi);
+                        set(xp, j, vi + perp(rd));
+                    }
+                    if THETA {
+                        let ti = dyad_rate(u1, u2, inv_det, point(xt, a), point(xt, b));
+                        set(xt, i, ti);
+                        set(xt, j, ti);
+                    }
+                    margin2 = margin2.min(m2);
                 }
             }
         }
-        Some(DyadSolve { margin })
+        Some(margin2)
+    }
+
+    /// Positions `x` and velocities per unit input `xdot` at the input phi whose (sin, cos) is
+    /// `sc` (initial pose `x0`); None when a dyad
+    /// cannot close or the loop closure does not converge (the design does not assemble there
+    /// in this mode, or it is too near a limit position for the closed form).
+    ///
+    /// `x` and `xdot` must already hold the fixed points (their initial coordinates and zero
+    /// velocity): only the moving points are written. With a closure, `theta` is the predicted
+    /// virtual input, `length` the length scale and `xt` receives d x / d theta; without one
+    /// both are ignored.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve(
+        &self,
+        x0: &[f64],
+        sc: (f64, f64),
+        theta: f64,
+        length: f64,
+        x: &mut [f64],
+        xdot: &mut [f64],
+        xt: &mut [f64],
+    ) -> Option<DyadSolve> {
+        let Some(closure) = self.closure else {
+            let margin2 = self.pass::<true, false>(sc, (0.0, 1.0), x, xdot, xt)?;
+            return Some(DyadSolve {
+                margin: margin2.sqrt(),
+                theta: 0.0,
+                theta_rate: 0.0,
+            });
+        };
+        let mut theta = theta;
+        let mut tsc = theta.sin_cos();
+        let mut last = f64::INFINITY;
+        let mut lever = 0.0;
+        for it in 0..CLOSURE_ITERATIONS {
+            self.pass::<false, true>(sc, tsc, x, xdot, xt)?;
+            let (g, g_theta, _, _) = closure.eval(x, x0, xt, xt, sc);
+            let step = g / g_theta;
+            if !step.is_finite() || step.abs() >= 0.5 * last {
+                return None;
+            }
+            if it == 0 {
+                lever = max_abs(xt);
+            }
+            theta -= step;
+            tsc = sin_cos_step(tsc, theta, -step);
+            last = step.abs();
+            if last * lever <= CLOSURE_STEP * length {
+                // Converged (the error left is of the order of this step squared): positions,
+                // tangents and velocities at the final theta.
+                let margin2 = self.pass::<true, true>(sc, tsc, x, xdot, xt)?;
+                let (_, g_theta, g_phi, closure_margin) = closure.eval(x, x0, xt, xdot, sc);
+                let rate = -g_phi / g_theta;
+                if !rate.is_finite() {
+                    return None;
+                }
+                for (v, t) in xdot.iter_mut().zip(xt.iter()) {
+                    *v += rate * t;
+                }
+                return Some(DyadSolve {
+                    margin: margin2.sqrt().min(closure_margin),
+                    theta,
+                    theta_rate: rate,
+                });
+            }
+        }
+        None
+    }
+
+    /// The virtual input theta and its rate at a pose found by the general solver (None
+    /// without a closure), theta within pi of `near`.
+    pub fn parameter(&self, x: &[f64], xdot: &[f64], near: f64) -> Option<(f64, f64)> {
+        self.closure.as_ref()?;
+        self.groups.iter().find_map(|g| match *g {
+            Group::Rotated { p, a, d0 } => {
+                let u = point(x, p) - point(x, a);
+                let du = point(xdot, p) - point(xdot, a);
+                let angle = cross(d0, u).atan2(d0.dot(&u));
+                let tau = std::f64::consts::TAU;
+                let theta = near + (angle - near + std::f64::consts::PI).rem_euclid(tau)
+                    - std::f64::consts::PI;
+                Some((theta, cross(u, du) / u.norm_squared()))
+            }
+            _ => None,
+        })
+    }
+}
+
+impl Closure {
+    /// The leftover equation g at pose x: (g, grad g . xt, g_phi + grad g . xp, margin) with
+    /// margin = |grad g . xt| / (|grad g| |xt|) over the equation's points.
+    #[inline]
+    fn eval(
+        &self,
+        x: &[f64],
+        x0: &[f64],
+        xt: &[f64],
+        xp: &[f64],
+        sc: (f64, f64),
+    ) -> (f64, f64, f64, f64) {
+        let margin = |gt: f64, norms2: f64| {
+            if norms2 > 0.0 {
+                gt.abs() / norms2.sqrt()
+            } else {
+                0.0
+            }
+        };
+        if let Equation::Distance { i, j } = self.eq {
+            // g = |x_j - x_i|^2 - |x0_j - x0_i|^2, grad g = 2 (x_j - x_i) (-1, +1).
+            let d = point(x, j) - point(x, i);
+            let (ti, tj) = (point(xt, i), point(xt, j));
+            let gt = 2.0 * d.dot(&(tj - ti));
+            let gp = 2.0 * d.dot(&(point(xp, j) - point(xp, i)));
+            let norms2 = 8.0 * d.norm_squared() * (ti.norm_squared() + tj.norm_squared());
+            return (d.norm_squared() - self.length2, gt, gp, margin(gt, norms2));
+        }
+        let l = self.eq.local(x, x0, sc, false);
+        let (mut gt, mut gp, mut gg, mut tt) = (0.0, l.gphi[0], 0.0, 0.0);
+        for k in 0..l.npts {
+            let p = l.pts[k];
+            let gk = Vec2::from(l.gx[0][k]);
+            let (t, v) = (point(xt, p), point(xp, p));
+            gt += gk.dot(&t);
+            gp += gk.dot(&v);
+            gg += gk.norm_squared();
+            tt += t.norm_squared();
+        }
+        (l.val[0], gt, gp, margin(gt, gg * tt))
     }
 }

@@ -196,6 +196,12 @@ pub struct IcrSolver {
     line_a: Vec<f64>,
     line_b: Vec<f64>,
     raw: Vec<f64>,
+    /// The plan's steps flattened: (pair of the centre found, range in `candidates`), and
+    /// per candidate body m the pairs (i, m) and (m, k) of the line through them.
+    flat_steps: Vec<(usize, std::ops::Range<usize>)>,
+    flat_candidates: Vec<(usize, usize, usize)>,
+    /// The primary centres as (pair, point).
+    flat_primary: Vec<(usize, usize)>,
 }
 
 /// Lines whose unit normals are closer than this are taken as one line.
@@ -213,7 +219,25 @@ impl IcrSolver {
 
     fn with_plan(mech: &Mechanism, plan: KennedyPlan) -> IcrSolver {
         let n = plan.n_bodies;
+        let mut flat_steps = Vec::with_capacity(plan.steps.len());
+        let mut flat_candidates = Vec::new();
+        for st in &plan.steps {
+            let start = flat_candidates.len();
+            flat_candidates.extend(
+                st.candidates
+                    .iter()
+                    .map(|&m| (m, pair(n, st.i, m), pair(n, m, st.k))),
+            );
+            flat_steps.push((pair(n, st.i, st.k), start..flat_candidates.len()));
+        }
         IcrSolver {
+            flat_primary: plan
+                .primary
+                .iter()
+                .map(|&(i, j, p)| (pair(n, i, j), p))
+                .collect(),
+            flat_steps,
+            flat_candidates,
             base: (0..n).map(|b| mech.base_pair(b)).collect(),
             ground: mech.ground,
             plan,
@@ -231,37 +255,57 @@ impl IcrSolver {
     /// unnormalised (homogeneous coordinates are defined up to scale). Lines and their meeting
     /// point are compared through squared norms, so no square root is taken: the conditioning
     /// of a pair is sin^2 of the angle between the lines, |l1 x l2|^2 / (|l1|^2 |l2|^2).
-    fn best_lines(&self, s: &KennedyStep) -> Option<(usize, usize, Vec3)> {
-        let n = self.plan.n_bodies;
-        let mut lines = [(0usize, Vec3::zeros(), 0.0f64); 8];
-        let mut len = 0;
-        for &m in &s.candidates {
-            let (a, b) = (pair(n, s.i, m), pair(n, m, s.k));
-            if !(self.known[a] && self.known[b]) || len == 8 {
-                continue;
-            }
-            let (ca, cb) = (self.centres[a], self.centres[b]);
-            let l = ca.cross(&cb);
-            let l2 = l.norm_squared();
-            // Coincident centres give no line.
-            if l2 > DEGENERATE * DEGENERATE * ca.norm_squared() * cb.norm_squared() {
-                lines[len] = (m, l, l2);
-                len += 1;
-            }
-        }
-        let mut best: Option<(f64, usize, usize, Vec3)> = None;
-        for a in 0..len {
-            for b in a + 1..len {
-                let c = lines[a].1.cross(&lines[b].1);
-                let sin2 = c.norm_squared() / (lines[a].2 * lines[b].2);
-                if sin2 > DEGENERATE * DEGENERATE && best.is_none_or(|(bs, ..)| sin2 > bs) {
-                    best = Some((sin2, lines[a].0, lines[b].0, c));
+    fn best_lines(&self, step: usize) -> Option<(usize, usize, Vec3)> {
+        let candidates = &self.flat_candidates[self.flat_steps[step].1.clone()];
+        let limit = DEGENERATE * DEGENERATE;
+        // The common case, two candidate lines: no ranking (and no division) needed.
+        let best = if let [(m1, a1, b1), (m2, a2, b2)] = *candidates {
+            let (l1, n1) = self.line(a1, b1);
+            let (l2, n2) = self.line(a2, b2);
+            let c = l1.cross(&l2);
+            (n1 > 0.0 && n2 > 0.0 && c.norm_squared() > limit * n1 * n2).then_some((m1, m2, c))
+        } else {
+            const MAX_LINES: usize = 6;
+            let mut lines = [(0usize, Vec3::zeros(), 0.0f64); MAX_LINES];
+            let mut len = 0;
+            for &(m, a, b) in candidates {
+                let (l, n2) = self.line(a, b);
+                if n2 > 0.0 {
+                    lines[len] = (m, l, n2);
+                    len += 1;
+                    if len == MAX_LINES {
+                        break;
+                    }
                 }
             }
-        }
-        // Scaled to a largest component of one (no square root) to keep magnitudes bounded
-        // along deep plans.
-        best.map(|(_, m1, m2, c)| (m1, m2, c / c.amax()))
+            let mut best: Option<(f64, usize, usize, Vec3)> = None;
+            for a in 0..len {
+                for b in a + 1..len {
+                    let c = lines[a].1.cross(&lines[b].1);
+                    let sin2 = c.norm_squared() / (lines[a].2 * lines[b].2);
+                    if sin2 > limit && best.is_none_or(|(bs, ..)| sin2 > bs) {
+                        best = Some((sin2, lines[a].0, lines[b].0, c));
+                    }
+                }
+            }
+            best.map(|(_, m1, m2, c)| (m1, m2, c))
+        };
+        // Scaled by a power of two to a largest component in [1, 2) (exact, no division) to
+        // keep magnitudes bounded along deep plans.
+        best.map(|(m1, m2, c)| (m1, m2, scale_pow2(c)))
+    }
+
+    /// The line through the centres of pairs a and b and its squared norm; norm 0 when a
+    /// centre is unknown or the two coincide (no line).
+    #[inline(always)]
+    fn line(&self, a: usize, b: usize) -> (Vec3, f64) {
+        let (ca, cb) = (self.centres[a], self.centres[b]);
+        let l = ca.cross(&cb);
+        let l2 = l.norm_squared();
+        let ok = self.known[a]
+            && self.known[b]
+            && l2 > DEGENERATE * DEGENERATE * ca.norm_squared() * cb.norm_squared();
+        (l, if ok { l2 } else { 0.0 })
     }
 
     /// Like [`IcrSolver::kennedy`], and also the Jacobian of every normalised homogeneous centre
@@ -291,7 +335,7 @@ impl IcrSolver {
         for si in 0..self.plan.steps.len() {
             let s = &self.plan.steps[si];
             let (si_i, si_k) = (s.i, s.k);
-            let Some((m1, m2, _)) = self.best_lines(s) else {
+            let Some((m1, m2, _)) = self.best_lines(si) else {
                 continue;
             };
             let mut lines = [Vec3::zeros(); 2];
@@ -350,20 +394,21 @@ impl IcrSolver {
 
     /// Evaluates every centre the Kennedy plan reaches at pose `x` (length scale `length`).
     pub fn kennedy(&mut self, x: &[f64], length: f64) {
-        let n = self.plan.n_bodies;
-        self.known.fill(false);
-        for &(i, j, p) in &self.plan.primary {
+        let inv = 1.0 / length;
+        // Every pair of the plan is written below, primaries first and each secondary before
+        // a later step reads it, so no flag needs clearing.
+        for &(k, p) in &self.flat_primary {
             // (x/L, y/L, 1) is of order one: no normalisation needed for the lines through it.
-            let q = point(x, p) / length;
-            self.centres[pair(n, i, j)] = Vec3::new(q.x, q.y, 1.0);
-            self.known[pair(n, i, j)] = true;
+            let q = point(x, p) * inv;
+            self.centres[k] = Vec3::new(q.x, q.y, 1.0);
+            self.known[k] = true;
         }
-        for si in 0..self.plan.steps.len() {
-            let s = &self.plan.steps[si];
-            let (i, k) = (s.i, s.k);
-            if let Some((_, _, c)) = self.best_lines(s) {
-                self.centres[pair(n, i, k)] = c;
-                self.known[pair(n, i, k)] = true;
+        for si in 0..self.flat_steps.len() {
+            let found = self.best_lines(si);
+            let k = self.flat_steps[si].0;
+            self.known[k] = found.is_some();
+            if let Some((_, _, c)) = found {
+                self.centres[k] = c;
             }
         }
     }
@@ -377,7 +422,7 @@ impl IcrSolver {
     /// Normalised homogeneous Kennedy centre of (i, j), in units of the length scale.
     pub fn kennedy_homogeneous(&self, i: usize, j: usize) -> Option<Vec3> {
         let k = pair(self.plan.n_bodies, i, j);
-        self.known[k].then(|| self.centres[k] / self.centres[k].norm())
+        self.known[k].then(|| self.centres[k] * (1.0 / self.centres[k].norm()))
     }
 
     /// Angular velocity per unit input of body b and the velocity of its base point.
@@ -467,4 +512,16 @@ fn normalise(v: Vec3, jv: &[f64], out: &mut [f64], nx: usize) -> Vec3 {
         out[2 * nx + c] = p.z;
     }
     u
+}
+
+/// c scaled by a power of two so that its largest component lies in [1, 2) (c itself when
+/// that component is zero, subnormal or not finite).
+#[inline]
+fn scale_pow2(c: Vec3) -> Vec3 {
+    let amax = c.x.abs().max(c.y.abs()).max(c.z.abs());
+    let e = (amax.to_bits() >> 52) & 0x7ff;
+    if e == 0 || e >= 0x7fe {
+        return c;
+    }
+    c * f64::from_bits((0x7fe - e) << 52)
 }

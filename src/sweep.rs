@@ -13,13 +13,16 @@
 
 use crate::constraints::ConstraintSet;
 use crate::dyads::DyadPlan;
-use crate::math::max_abs;
+use crate::math::{max_abs, max_abs_diff, sin_cos_step};
 use crate::model::Mechanism;
 use crate::position::{PositionSolver, SolverSettings};
 
 /// Closed-form steps are taken only where every dyad's height is at least this share of its
 /// shorter side: nearer a limit position the predictor-corrector locates the limit.
 pub const CLOSED_FORM_MARGIN: f64 = 0.02;
+
+/// Steps after which the carried (sin, cos) of the input is recomputed from the angle.
+const SIN_COS_REFRESH: u32 = 16;
 
 /// Step control of the continuation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -92,20 +95,16 @@ impl Sweep {
         self.phi.is_empty()
     }
 
+    /// Sizes the buffers for `phis` (every entry is then written by the sweep: no clearing).
     fn reset(&mut self, n_x: usize, phis: &[f64]) {
         let n = phis.len();
         self.n_x = n_x;
         self.phi.clear();
         self.phi.extend_from_slice(phis);
-        self.x.clear();
         self.x.resize(n * n_x, 0.0);
-        self.xdot.clear();
         self.xdot.resize(n * n_x, 0.0);
-        self.residual.clear();
         self.residual.resize(n, 0.0);
-        self.assembled.clear();
         self.assembled.resize(n, false);
-        self.has_velocity.clear();
         self.has_velocity.resize(n, false);
     }
 }
@@ -124,6 +123,16 @@ pub struct Sweeper {
     xdot_c: Vec<f64>,
     xp: Vec<f64>,
     xdot_p: Vec<f64>,
+    /// d x / d theta of a closed-form loop closure, and theta with its rate at the current pose.
+    xt: Vec<f64>,
+    theta: f64,
+    theta_rate: f64,
+    /// d^2 theta / d phi^2 estimated from the last two rates (second-order prediction).
+    theta_accel: f64,
+    /// (sin, cos) of the current input, carried from step to step by [`sin_cos_step`] and
+    /// recomputed every `SIN_COS_REFRESH` steps (so rounding cannot accumulate).
+    phi_sc: (f64, f64),
+    phi_sc_age: u32,
     order: Vec<usize>,
     /// Closed-form solution of the topology's dyads, when it has one (the fast path).
     pub dyads: Option<DyadPlan>,
@@ -154,6 +163,12 @@ impl Sweeper {
             xdot_c: vec![0.0; n_x],
             xp: vec![0.0; n_x],
             xdot_p: vec![0.0; n_x],
+            xt: vec![0.0; n_x],
+            theta: 0.0,
+            theta_rate: 0.0,
+            theta_accel: 0.0,
+            phi_sc: (0.0, 1.0),
+            phi_sc_age: 0,
             order: Vec::new(),
             steps: 0,
             rejected: 0,
@@ -188,9 +203,40 @@ impl Sweeper {
 
     fn start(&mut self) -> bool {
         self.xc.copy_from_slice(&self.x0);
-        self.solver
+        // The closed form writes moving points only: fixed points at x0, at rest.
+        self.xp.copy_from_slice(&self.x0);
+        self.xdot_p.fill(0.0);
+        self.xt.fill(0.0);
+        let regular = self
+            .solver
             .velocity(&self.cs, &self.xc, &self.x0, 0.0, &mut self.xdot_c)
-            .is_ok()
+            .is_ok();
+        self.theta = 0.0;
+        self.theta_rate = 0.0;
+        self.update_closed_form(1.0);
+        self.theta_accel = 0.0;
+        self.phi_sc = (0.0, 1.0);
+        self.phi_sc_age = 0;
+        regular
+    }
+
+    /// The closed form's state (dyad sides, loop-closure parameter) read from the current
+    /// pose, after a step of the general solver.
+    fn update_closed_form(&mut self, step: f64) {
+        let Some(d) = self.dyads.as_mut() else {
+            return;
+        };
+        d.read_sides(&self.xc);
+        if let Some((t, r)) = d.parameter(&self.xc, &self.xdot_c, self.theta) {
+            self.set_theta(t, r, step);
+        }
+    }
+
+    /// Records theta and its rate at the current pose, reached by an input step `step`.
+    fn set_theta(&mut self, theta: f64, rate: f64, step: f64) {
+        self.theta_accel = (rate - self.theta_rate) / step;
+        self.theta = theta;
+        self.theta_rate = rate;
     }
 
     fn walk(&mut self, ks: impl Iterator<Item = usize>, phis: &[f64], out: &mut Sweep) {
@@ -213,12 +259,17 @@ impl Sweeper {
                 out.has_velocity[k] = regular;
                 if regular {
                     out.xdot[row].copy_from_slice(&self.xdot_c);
+                } else {
+                    out.xdot[row].fill(0.0);
                 }
             } else {
                 // Closest configuration, continued from the last one in steps of closest_step.
                 let residual = self.track_closest(&mut phi_c, target);
-                out.x[row].copy_from_slice(&self.xc);
+                out.x[row.clone()].copy_from_slice(&self.xc);
+                out.xdot[row].fill(0.0);
                 out.residual[k] = residual;
+                out.assembled[k] = false;
+                out.has_velocity[k] = false;
             }
         }
     }
@@ -248,14 +299,35 @@ impl Sweeper {
             // Fast path: the closed-form dyads, away from limit positions and for a motion no
             // larger than a continuation step would allow.
             if let Some(plan) = &self.dyads {
-                if let Some(sol) = plan.solve(&self.x0, phi_n, &mut self.xp, &mut self.xdot_p) {
-                    let moved =
-                        (0..self.n_x).fold(0.0f64, |m, i| m.max((self.xp[i] - self.xc[i]).abs()));
+                let dphi = phi_n - *phi_c;
+                let guess = self.theta + dphi * (self.theta_rate + 0.5 * dphi * self.theta_accel);
+                let sc = if self.phi_sc_age < SIN_COS_REFRESH {
+                    sin_cos_step(self.phi_sc, phi_n, dphi)
+                } else {
+                    phi_n.sin_cos()
+                };
+                if let Some(sol) = plan.solve(
+                    &self.x0,
+                    sc,
+                    guess,
+                    l,
+                    &mut self.xp,
+                    &mut self.xdot_p,
+                    &mut self.xt,
+                ) {
+                    let moved = max_abs_diff(&self.xp, &self.xc);
                     if sol.margin >= CLOSED_FORM_MARGIN
                         && moved <= 2.0 * self.settings.max_displacement * l
                     {
                         std::mem::swap(&mut self.xc, &mut self.xp);
                         std::mem::swap(&mut self.xdot_c, &mut self.xdot_p);
+                        self.set_theta(sol.theta, sol.theta_rate, step);
+                        self.phi_sc_age = if self.phi_sc_age < SIN_COS_REFRESH {
+                            self.phi_sc_age + 1
+                        } else {
+                            0
+                        };
+                        self.phi_sc = sc;
                         self.solver.lu_valid = false;
                         *phi_c = phi_n;
                         self.steps += 1;
@@ -317,6 +389,9 @@ impl Sweeper {
                 std::mem::swap(&mut self.xc, &mut xp);
                 std::mem::swap(&mut self.xdot_c, &mut self.xdot_p);
                 self.xp = xp;
+                self.update_closed_form(step);
+                self.phi_sc = phi_n.sin_cos();
+                self.phi_sc_age = 0;
                 *phi_c = phi_n;
                 self.steps += 1;
                 *h = (*h * 2.0).min(self.settings.max_step);

@@ -296,21 +296,17 @@ fn closed_form_dyads_agree_with_the_general_solver() {
         let mut fast = Sweeper::new(m);
         let mut general = Sweeper::new(m);
         general.dyads = None;
-        assert_eq!(
-            fast.dyads.is_some(),
-            c < 2,
-            "case {c}: the six-bar has no dyad decomposition"
-        );
+        let plan = fast.dyads.as_ref().expect("a closed-form plan");
+        // The six-bar (driven by its coupler) needs the one-parameter loop closure.
+        assert_eq!(plan.has_closure(), c == 2, "case {c}");
         let (mut a, mut b) = (Sweep::default(), Sweep::default());
         fast.run(&phis, &mut a);
         general.run(&phis, &mut b);
-        if c < 2 {
-            assert!(
-                fast.closed_form_steps > 300,
-                "case {c}: {} closed-form steps",
-                fast.closed_form_steps
-            );
-        }
+        assert!(
+            fast.closed_form_steps > 300,
+            "case {c}: {} closed-form steps",
+            fast.closed_form_steps
+        );
         assert_eq!(a.assembled, b.assembled);
         let mut icr = IcrSolver::new(m);
         let length = fast.solver.length;
