@@ -95,7 +95,7 @@ pub struct DyadSolve {
 const CLOSURE_ITERATIONS: usize = 8;
 /// A closure has converged when the last Newton step moved no point by more than this share
 /// of the length scale (the error left is of its square).
-const CLOSURE_STEP: f64 = 1e-8;
+const CLOSURE_STEP: f64 = 1e-7;
 
 /// The decomposition in progress: which points are known and which equations are used.
 #[derive(Clone)]
@@ -275,6 +275,13 @@ impl DyadPlan {
     /// one virtual input where the groups alone cannot reach every point; None when that does
     /// not suffice either (the general solver is then used).
     pub fn new(cs: &ConstraintSet, x0: &[f64]) -> Option<DyadPlan> {
+        Self::alternatives(cs, x0).into_iter().next()
+    }
+
+    /// Every closed-form plan of the topology: the one plan of a dyad decomposition, or one
+    /// per choice of the virtual input that closes the rest (their dyads align at different
+    /// inputs, so where one plan must hand over to the general solver another may not).
+    pub fn alternatives(cs: &ConstraintSet, x0: &[f64]) -> Vec<DyadPlan> {
         let mut d = Decomposition {
             known: cs.fixed.clone(),
             used: vec![false; cs.equations.len()],
@@ -284,51 +291,54 @@ impl DyadPlan {
         let unused = |d: &Decomposition| -> Vec<usize> {
             (0..cs.equations.len()).filter(|&e| !d.used[e]).collect()
         };
-        let plan = if complete {
+        let mut plans = if complete {
             // Every equation must be accounted for (else the groups do not describe it).
             if !unused(&d).is_empty() {
-                return None;
+                return Vec::new();
             }
-            DyadPlan {
+            vec![DyadPlan {
                 groups: d.groups,
                 closure: None,
-            }
+            }]
         } else {
-            // A virtual input at each distance from a known point, until one closes the rest.
-            (0..cs.equations.len()).find_map(|e| {
-                let Equation::Distance { i, j } = cs.equations[e] else {
-                    return None;
-                };
-                if d.used[e] || d.known[i] == d.known[j] {
-                    return None;
-                }
-                let (a, p) = if d.known[i] { (i, j) } else { (j, i) };
-                let mut t = d.clone();
-                t.groups.push(Group::Rotated {
-                    p,
-                    a,
-                    d0: Vec2::zeros(),
-                });
-                t.used[e] = true;
-                t.known[p] = true;
-                if !t.run(cs) {
-                    return None;
-                }
-                match unused(&t)[..] {
-                    [left] if cs.equations[left].rows() == 1 => Some(DyadPlan {
-                        groups: t.groups,
-                        closure: Some(Closure {
-                            eq: cs.equations[left],
-                            length2: 0.0,
+            // A virtual input at each distance from a known point that closes the rest.
+            (0..cs.equations.len())
+                .filter_map(|e| {
+                    let Equation::Distance { i, j } = cs.equations[e] else {
+                        return None;
+                    };
+                    if d.used[e] || d.known[i] == d.known[j] {
+                        return None;
+                    }
+                    let (a, p) = if d.known[i] { (i, j) } else { (j, i) };
+                    let mut t = d.clone();
+                    t.groups.push(Group::Rotated {
+                        p,
+                        a,
+                        d0: Vec2::zeros(),
+                    });
+                    t.used[e] = true;
+                    t.known[p] = true;
+                    if !t.run(cs) {
+                        return None;
+                    }
+                    match unused(&t)[..] {
+                        [left] if cs.equations[left].rows() == 1 => Some(DyadPlan {
+                            groups: t.groups,
+                            closure: Some(Closure {
+                                eq: cs.equations[left],
+                                length2: 0.0,
+                            }),
                         }),
-                    }),
-                    _ => None,
-                }
-            })?
+                        _ => None,
+                    }
+                })
+                .collect()
         };
-        let mut plan = plan;
-        plan.set_initial_pose(x0);
-        Some(plan)
+        for plan in plans.iter_mut() {
+            plan.set_initial_pose(x0);
+        }
+        plans
     }
 
     /// Whether the plan needs a one-parameter loop closure.
@@ -583,7 +593,7 @@ impl DyadPlan {
         let mut lever = 0.0;
         for it in 0..CLOSURE_ITERATIONS {
             self.pass::<false, true>(sc, tsc, x, xdot, xt)?;
-            let (g, g_theta, _, _) = closure.eval(x, x0, xt, xt, sc);
+            let (g, g_theta) = closure.value_and_slope(x, x0, xt, sc);
             let step = g / g_theta;
             if !step.is_finite() || step.abs() >= 0.5 * last {
                 return None;
@@ -636,6 +646,18 @@ impl DyadPlan {
 }
 
 impl Closure {
+    /// The leftover equation g at pose x and its slope grad g . xt.
+    #[inline(always)]
+    fn value_and_slope(&self, x: &[f64], x0: &[f64], xt: &[f64], sc: (f64, f64)) -> (f64, f64) {
+        if let Equation::Distance { i, j } = self.eq {
+            let d = point(x, j) - point(x, i);
+            let gt = 2.0 * d.dot(&(point(xt, j) - point(xt, i)));
+            return (d.norm_squared() - self.length2, gt);
+        }
+        let (g, gt, _, _) = self.eval(x, x0, xt, xt, sc);
+        (g, gt)
+    }
+
     /// The leftover equation g at pose x: (g, grad g . xt, g_phi + grad g . xp, margin) with
     /// margin = |grad g . xt| / (|grad g| |xt|) over the equation's points.
     #[inline]

@@ -127,15 +127,18 @@ pub struct Sweeper {
     xt: Vec<f64>,
     theta: f64,
     theta_rate: f64,
-    /// d^2 theta / d phi^2 estimated from the last two rates (second-order prediction).
-    theta_accel: f64,
+    /// theta and its rate at the previous pose and the input step from there (the cubic
+    /// Hermite predictor); None at the start of a walk or of a plan.
+    theta_history: Option<(f64, f64, f64)>,
     /// (sin, cos) of the current input, carried from step to step by [`sin_cos_step`] and
     /// recomputed every `SIN_COS_REFRESH` steps (so rounding cannot accumulate).
     phi_sc: (f64, f64),
     phi_sc_age: u32,
     order: Vec<usize>,
-    /// Closed-form solution of the topology's dyads, when it has one (the fast path).
-    pub dyads: Option<DyadPlan>,
+    /// Closed-form plans of the topology (the fast path; none: the general solver only).
+    /// With a loop closure there may be several; `active` is the one in use.
+    pub dyads: Vec<DyadPlan>,
+    active: usize,
     /// Statistics of the last sweep: internal steps taken (and of them in closed form) and
     /// rejected.
     pub steps: usize,
@@ -150,9 +153,10 @@ impl Sweeper {
         let x0 = mech.initial_coordinates();
         let solver = PositionSolver::new(&cs, mech.length_scale(), SolverSettings::default());
         let n_x = cs.n_x;
-        let dyads = DyadPlan::new(&cs, &x0);
+        let dyads = DyadPlan::alternatives(&cs, &x0);
         Sweeper {
             dyads,
+            active: 0,
             closed_form_steps: 0,
             cs,
             solver,
@@ -166,7 +170,7 @@ impl Sweeper {
             xt: vec![0.0; n_x],
             theta: 0.0,
             theta_rate: 0.0,
-            theta_accel: 0.0,
+            theta_history: None,
             phi_sc: (0.0, 1.0),
             phi_sc_age: 0,
             order: Vec::new(),
@@ -179,7 +183,7 @@ impl Sweeper {
     pub fn set_design(&mut self, x0: &[f64]) {
         self.x0.copy_from_slice(x0);
         self.solver.length = crate::model::length_scale(x0);
-        if let Some(d) = self.dyads.as_mut() {
+        for d in self.dyads.iter_mut() {
             d.set_initial_pose(x0);
         }
     }
@@ -213,8 +217,9 @@ impl Sweeper {
             .is_ok();
         self.theta = 0.0;
         self.theta_rate = 0.0;
+        self.active = 0;
         self.update_closed_form(1.0);
-        self.theta_accel = 0.0;
+        self.theta_history = None;
         self.phi_sc = (0.0, 1.0);
         self.phi_sc_age = 0;
         regular
@@ -223,7 +228,7 @@ impl Sweeper {
     /// The closed form's state (dyad sides, loop-closure parameter) read from the current
     /// pose, after a step of the general solver.
     fn update_closed_form(&mut self, step: f64) {
-        let Some(d) = self.dyads.as_mut() else {
+        let Some(d) = self.dyads.get_mut(self.active) else {
             return;
         };
         d.read_sides(&self.xc);
@@ -232,9 +237,88 @@ impl Sweeper {
         }
     }
 
+    /// The closed-form step from (phi_c, xc) to phi_n: the active plan, then the others (each
+    /// with its dyad sides and virtual input read from the current pose). It is taken away
+    /// from limit positions only, and for a motion no larger than a continuation step would
+    /// allow; true when the pose was accepted into (xc, xdot_c).
+    fn closed_form_step(&mut self, phi_c: f64, phi_n: f64, l: f64) -> bool {
+        let n = self.dyads.len();
+        if n == 0 {
+            return false;
+        }
+        let dphi = phi_n - phi_c;
+        let sc = if self.phi_sc_age < SIN_COS_REFRESH {
+            sin_cos_step(self.phi_sc, phi_n, dphi)
+        } else {
+            phi_n.sin_cos()
+        };
+        for attempt in 0..n {
+            let p = (self.active + attempt) % n;
+            let (guess, switched) = if attempt == 0 {
+                (self.predict_theta(dphi), false)
+            } else {
+                let plan = &mut self.dyads[p];
+                plan.read_sides(&self.xc);
+                match plan.parameter(&self.xc, &self.xdot_c, 0.0) {
+                    Some((t, r)) => (t + dphi * r, true),
+                    None => continue,
+                }
+            };
+            let Some(sol) = self.dyads[p].solve(
+                &self.x0,
+                sc,
+                guess,
+                l,
+                &mut self.xp,
+                &mut self.xdot_p,
+                &mut self.xt,
+            ) else {
+                continue;
+            };
+            let moved = max_abs_diff(&self.xp, &self.xc);
+            if sol.margin < CLOSED_FORM_MARGIN || moved > 2.0 * self.settings.max_displacement * l {
+                continue;
+            }
+            std::mem::swap(&mut self.xc, &mut self.xp);
+            std::mem::swap(&mut self.xdot_c, &mut self.xdot_p);
+            self.set_theta(sol.theta, sol.theta_rate, dphi);
+            if switched {
+                // A fresh plan: its theta history starts here.
+                self.active = p;
+                self.theta_history = None;
+            }
+            self.phi_sc_age = if self.phi_sc_age < SIN_COS_REFRESH {
+                self.phi_sc_age + 1
+            } else {
+                0
+            };
+            self.phi_sc = sc;
+            self.solver.lu_valid = false;
+            return true;
+        }
+        false
+    }
+
+    /// theta after an input step s: the cubic through theta and its rate at the current and
+    /// the previous pose (error O(s^4)), p(s) = theta + s (theta' + s (a2 + s a3)) with
+    /// r1 = (theta_p - theta + theta' H) / H^2, r2 = (theta' - theta'_p) / (2 H),
+    /// a3 = 2 (r1 - r2) / H, a2 = r1 + a3 H (H the previous step); linear without history.
+    fn predict_theta(&self, s: f64) -> f64 {
+        let (a2, a3) = match self.theta_history {
+            Some((tp, rp, hh)) if hh != 0.0 => {
+                let r1 = (tp - self.theta + self.theta_rate * hh) / (hh * hh);
+                let r2 = (self.theta_rate - rp) / (2.0 * hh);
+                let a3 = 2.0 * (r1 - r2) / hh;
+                (r1 + a3 * hh, a3)
+            }
+            _ => (0.0, 0.0),
+        };
+        self.theta + s * (self.theta_rate + s * (a2 + s * a3))
+    }
+
     /// Records theta and its rate at the current pose, reached by an input step `step`.
     fn set_theta(&mut self, theta: f64, rate: f64, step: f64) {
-        self.theta_accel = (rate - self.theta_rate) / step;
+        self.theta_history = Some((self.theta, self.theta_rate, step));
         self.theta = theta;
         self.theta_rate = rate;
     }
@@ -298,44 +382,12 @@ impl Sweeper {
             let phi_n = if last { target } else { *phi_c + step };
             // Fast path: the closed-form dyads, away from limit positions and for a motion no
             // larger than a continuation step would allow.
-            if let Some(plan) = &self.dyads {
-                let dphi = phi_n - *phi_c;
-                let guess = self.theta + dphi * (self.theta_rate + 0.5 * dphi * self.theta_accel);
-                let sc = if self.phi_sc_age < SIN_COS_REFRESH {
-                    sin_cos_step(self.phi_sc, phi_n, dphi)
-                } else {
-                    phi_n.sin_cos()
-                };
-                if let Some(sol) = plan.solve(
-                    &self.x0,
-                    sc,
-                    guess,
-                    l,
-                    &mut self.xp,
-                    &mut self.xdot_p,
-                    &mut self.xt,
-                ) {
-                    let moved = max_abs_diff(&self.xp, &self.xc);
-                    if sol.margin >= CLOSED_FORM_MARGIN
-                        && moved <= 2.0 * self.settings.max_displacement * l
-                    {
-                        std::mem::swap(&mut self.xc, &mut self.xp);
-                        std::mem::swap(&mut self.xdot_c, &mut self.xdot_p);
-                        self.set_theta(sol.theta, sol.theta_rate, step);
-                        self.phi_sc_age = if self.phi_sc_age < SIN_COS_REFRESH {
-                            self.phi_sc_age + 1
-                        } else {
-                            0
-                        };
-                        self.phi_sc = sc;
-                        self.solver.lu_valid = false;
-                        *phi_c = phi_n;
-                        self.steps += 1;
-                        self.closed_form_steps += 1;
-                        *h = (*h * 2.0).min(self.settings.max_step);
-                        continue;
-                    }
-                }
+            if self.closed_form_step(*phi_c, phi_n, l) {
+                *phi_c = phi_n;
+                self.steps += 1;
+                self.closed_form_steps += 1;
+                *h = (*h * 2.0).min(self.settings.max_step);
+                continue;
             }
             for i in 0..self.n_x {
                 self.xp[i] = self.xc[i] + step * self.xdot_c[i];

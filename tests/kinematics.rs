@@ -295,8 +295,8 @@ fn closed_form_dyads_agree_with_the_general_solver() {
         let phis = degrees(-180.0, 180.0, 1.0);
         let mut fast = Sweeper::new(m);
         let mut general = Sweeper::new(m);
-        general.dyads = None;
-        let plan = fast.dyads.as_ref().expect("a closed-form plan");
+        general.dyads.clear();
+        let plan = fast.dyads.first().expect("a closed-form plan");
         // The six-bar (driven by its coupler) needs the one-parameter loop closure.
         assert_eq!(plan.has_closure(), c == 2, "case {c}");
         let (mut a, mut b) = (Sweep::default(), Sweep::default());
