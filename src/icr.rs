@@ -199,10 +199,14 @@ pub struct IcrSolver {
     /// The plan's steps flattened: (pair of the centre found, range in `candidates`), and
     /// per candidate body m the pairs (i, m) and (m, k) of the line through them.
     flat_steps: Vec<(usize, std::ops::Range<usize>)>,
-    flat_candidates: Vec<(usize, usize, usize)>,
+    /// Each candidate: (m, the two pairs, their joint points where primary).
+    flat_candidates: Vec<(usize, [usize; 2], [usize; 2])>,
     /// The primary centres as (pair, point).
     flat_primary: Vec<(usize, usize)>,
 }
+
+/// Marks a candidate centre that is not a primary one (no joint point).
+const NOT_PRIMARY: usize = usize::MAX;
 
 /// Lines whose unit normals are closer than this are taken as one line.
 const DEGENERATE: f64 = 1e-12;
@@ -219,15 +223,21 @@ impl IcrSolver {
 
     fn with_plan(mech: &Mechanism, plan: KennedyPlan) -> IcrSolver {
         let n = plan.n_bodies;
+        // The joint point of a primary pair (NOT_PRIMARY for a secondary one).
+        let point_of = |k: usize| {
+            plan.primary
+                .iter()
+                .find(|&&(i, j, _)| pair(n, i, j) == k)
+                .map_or(NOT_PRIMARY, |&(_, _, p)| p)
+        };
         let mut flat_steps = Vec::with_capacity(plan.steps.len());
         let mut flat_candidates = Vec::new();
         for st in &plan.steps {
             let start = flat_candidates.len();
-            flat_candidates.extend(
-                st.candidates
-                    .iter()
-                    .map(|&m| (m, pair(n, st.i, m), pair(n, m, st.k))),
-            );
+            flat_candidates.extend(st.candidates.iter().map(|&m| {
+                let (a, b) = (pair(n, st.i, m), pair(n, m, st.k));
+                (m, [a, b], [point_of(a), point_of(b)])
+            }));
             flat_steps.push((pair(n, st.i, st.k), start..flat_candidates.len()));
         }
         IcrSolver {
@@ -255,21 +265,25 @@ impl IcrSolver {
     /// unnormalised (homogeneous coordinates are defined up to scale). Lines and their meeting
     /// point are compared through squared norms, so no square root is taken: the conditioning
     /// of a pair is sin^2 of the angle between the lines, |l1 x l2|^2 / (|l1|^2 |l2|^2).
-    fn best_lines(&self, step: usize) -> Option<(usize, usize, Vec3)> {
+    ///
+    /// With `pose` = (x, 1 / L), primary centres are read from the pose itself (as
+    /// (x / L, y / L, 1), what [`IcrSolver::kennedy`] stores), not from memory.
+    fn best_lines(&self, step: usize, pose: Option<(&[f64], f64)>) -> Option<(usize, usize, Vec3)> {
         let candidates = &self.flat_candidates[self.flat_steps[step].1.clone()];
         let limit = DEGENERATE * DEGENERATE;
         // The common case, two candidate lines: no ranking (and no division) needed.
-        let best = if let [(m1, a1, b1), (m2, a2, b2)] = *candidates {
-            let (l1, n1) = self.line(a1, b1);
-            let (l2, n2) = self.line(a2, b2);
+        let best = if let [(m1, pairs1, points1), (m2, pairs2, points2)] = candidates {
+            let (l1, n1) = self.line(*pairs1, *points1, pose);
+            let (l2, n2) = self.line(*pairs2, *points2, pose);
+            let (m1, m2) = (*m1, *m2);
             let c = l1.cross(&l2);
             (n1 > 0.0 && n2 > 0.0 && c.norm_squared() > limit * n1 * n2).then_some((m1, m2, c))
         } else {
             const MAX_LINES: usize = 6;
             let mut lines = [(0usize, Vec3::zeros(), 0.0f64); MAX_LINES];
             let mut len = 0;
-            for &(m, a, b) in candidates {
-                let (l, n2) = self.line(a, b);
+            for &(m, pairs, points) in candidates {
+                let (l, n2) = self.line(pairs, points, pose);
                 if n2 > 0.0 {
                     lines[len] = (m, l, n2);
                     len += 1;
@@ -298,13 +312,22 @@ impl IcrSolver {
     /// The line through the centres of pairs a and b and its squared norm; norm 0 when a
     /// centre is unknown or the two coincide (no line).
     #[inline(always)]
-    fn line(&self, a: usize, b: usize) -> (Vec3, f64) {
-        let (ca, cb) = (self.centres[a], self.centres[b]);
+    fn line(
+        &self,
+        pairs: [usize; 2],
+        points: [usize; 2],
+        pose: Option<(&[f64], f64)>,
+    ) -> (Vec3, f64) {
+        let centre = |k: usize, p: usize| match pose {
+            Some((x, inv)) if p != NOT_PRIMARY => {
+                (Vec3::new(x[2 * p] * inv, x[2 * p + 1] * inv, 1.0), true)
+            }
+            _ => (self.centres[k], self.known[k]),
+        };
+        let ((ca, ka), (cb, kb)) = (centre(pairs[0], points[0]), centre(pairs[1], points[1]));
         let l = ca.cross(&cb);
         let l2 = l.norm_squared();
-        let ok = self.known[a]
-            && self.known[b]
-            && l2 > DEGENERATE * DEGENERATE * ca.norm_squared() * cb.norm_squared();
+        let ok = ka && kb && l2 > DEGENERATE * DEGENERATE * ca.norm_squared() * cb.norm_squared();
         (l, if ok { l2 } else { 0.0 })
     }
 
@@ -335,7 +358,7 @@ impl IcrSolver {
         for si in 0..self.plan.steps.len() {
             let s = &self.plan.steps[si];
             let (si_i, si_k) = (s.i, s.k);
-            let Some((m1, m2, _)) = self.best_lines(si) else {
+            let Some((m1, m2, _)) = self.best_lines(si, None) else {
                 continue;
             };
             let mut lines = [Vec3::zeros(); 2];
@@ -404,7 +427,7 @@ impl IcrSolver {
             self.known[k] = true;
         }
         for si in 0..self.flat_steps.len() {
-            let found = self.best_lines(si);
+            let found = self.best_lines(si, Some((x, inv)));
             let k = self.flat_steps[si].0;
             self.known[k] = found.is_some();
             if let Some((_, _, c)) = found {

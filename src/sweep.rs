@@ -13,16 +13,13 @@
 
 use crate::constraints::ConstraintSet;
 use crate::dyads::DyadPlan;
-use crate::math::{max_abs, max_abs_diff, sin_cos_step};
+use crate::math::{max_abs, max_abs_diff};
 use crate::model::Mechanism;
 use crate::position::{PositionSolver, SolverSettings};
 
 /// Closed-form steps are taken only where every dyad's height is at least this share of its
 /// shorter side: nearer a limit position the predictor-corrector locates the limit.
 pub const CLOSED_FORM_MARGIN: f64 = 0.02;
-
-/// Steps after which the carried (sin, cos) of the input is recomputed from the angle.
-const SIN_COS_REFRESH: u32 = 16;
 
 /// Step control of the continuation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -130,10 +127,6 @@ pub struct Sweeper {
     /// theta and its rate at the previous pose and the input step from there (the cubic
     /// Hermite predictor); None at the start of a walk or of a plan.
     theta_history: Option<(f64, f64, f64)>,
-    /// (sin, cos) of the current input, carried from step to step by [`sin_cos_step`] and
-    /// recomputed every `SIN_COS_REFRESH` steps (so rounding cannot accumulate).
-    phi_sc: (f64, f64),
-    phi_sc_age: u32,
     order: Vec<usize>,
     /// Closed-form plans of the topology (the fast path; none: the general solver only).
     /// With a loop closure there may be several; `active` is the one in use.
@@ -171,8 +164,6 @@ impl Sweeper {
             theta: 0.0,
             theta_rate: 0.0,
             theta_history: None,
-            phi_sc: (0.0, 1.0),
-            phi_sc_age: 0,
             order: Vec::new(),
             steps: 0,
             rejected: 0,
@@ -220,8 +211,6 @@ impl Sweeper {
         self.active = 0;
         self.update_closed_form(1.0);
         self.theta_history = None;
-        self.phi_sc = (0.0, 1.0);
-        self.phi_sc_age = 0;
         regular
     }
 
@@ -247,15 +236,20 @@ impl Sweeper {
             return false;
         }
         let dphi = phi_n - phi_c;
-        let sc = if self.phi_sc_age < SIN_COS_REFRESH {
-            sin_cos_step(self.phi_sc, phi_n, dphi)
-        } else {
-            phi_n.sin_cos()
-        };
+        let sc = phi_n.sin_cos();
         for attempt in 0..n {
-            let p = (self.active + attempt) % n;
+            let p = if self.active + attempt < n {
+                self.active + attempt
+            } else {
+                self.active + attempt - n
+            };
             let (guess, switched) = if attempt == 0 {
-                (self.predict_theta(dphi), false)
+                let guess = if self.dyads[p].has_closure() {
+                    self.predict_theta(dphi)
+                } else {
+                    0.0
+                };
+                (guess, false)
             } else {
                 let plan = &mut self.dyads[p];
                 plan.read_sides(&self.xc);
@@ -287,12 +281,6 @@ impl Sweeper {
                 self.active = p;
                 self.theta_history = None;
             }
-            self.phi_sc_age = if self.phi_sc_age < SIN_COS_REFRESH {
-                self.phi_sc_age + 1
-            } else {
-                0
-            };
-            self.phi_sc = sc;
             self.solver.lu_valid = false;
             return true;
         }
@@ -306,9 +294,10 @@ impl Sweeper {
     fn predict_theta(&self, s: f64) -> f64 {
         let (a2, a3) = match self.theta_history {
             Some((tp, rp, hh)) if hh != 0.0 => {
-                let r1 = (tp - self.theta + self.theta_rate * hh) / (hh * hh);
-                let r2 = (self.theta_rate - rp) / (2.0 * hh);
-                let a3 = 2.0 * (r1 - r2) / hh;
+                let inv = 1.0 / hh;
+                let r1 = (tp - self.theta + self.theta_rate * hh) * inv * inv;
+                let r2 = 0.5 * (self.theta_rate - rp) * inv;
+                let a3 = 2.0 * (r1 - r2) * inv;
                 (r1 + a3 * hh, a3)
             }
             _ => (0.0, 0.0),
@@ -442,8 +431,6 @@ impl Sweeper {
                 std::mem::swap(&mut self.xdot_c, &mut self.xdot_p);
                 self.xp = xp;
                 self.update_closed_form(step);
-                self.phi_sc = phi_n.sin_cos();
-                self.phi_sc_age = 0;
                 *phi_c = phi_n;
                 self.steps += 1;
                 *h = (*h * 2.0).min(self.settings.max_step);
