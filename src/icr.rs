@@ -203,6 +203,8 @@ pub struct IcrSolver {
     flat_candidates: Vec<(usize, [usize; 2], [usize; 2])>,
     /// The primary centres as (pair, point).
     flat_primary: Vec<(usize, usize)>,
+    /// Per step, the four joints when its two candidate lines both join primary centres.
+    direct: Vec<Option<[usize; 4]>>,
 }
 
 /// Marks a candidate centre that is not a primary one (no joint point).
@@ -240,7 +242,19 @@ impl IcrSolver {
             }));
             flat_steps.push((pair(n, st.i, st.k), start..flat_candidates.len()));
         }
+        let direct = flat_steps
+            .iter()
+            .map(|(_, r): &(usize, std::ops::Range<usize>)| match flat_candidates[r.clone()] {
+                [(_, _, [p1, p2]), (_, _, [p3, p4])]
+                    if [p1, p2, p3, p4].iter().all(|&p| p != NOT_PRIMARY) =>
+                {
+                    Some([p1, p2, p3, p4])
+                }
+                _ => None,
+            })
+            .collect();
         IcrSolver {
+            direct,
             flat_primary: plan
                 .primary
                 .iter()
@@ -416,6 +430,7 @@ impl IcrSolver {
     }
 
     /// Evaluates every centre the Kennedy plan reaches at pose `x` (length scale `length`).
+    #[inline]
     pub fn kennedy(&mut self, x: &[f64], length: f64) {
         let inv = 1.0 / length;
         // Every pair of the plan is written below, primaries first and each secondary before
@@ -427,6 +442,22 @@ impl IcrSolver {
             self.known[k] = true;
         }
         for si in 0..self.flat_steps.len() {
+            if let Some([p1, p2, p3, p4]) = self.direct[si] {
+                // Two candidate lines through four joints: straight from the pose.
+                let h = |p: usize| Vec3::new(x[2 * p] * inv, x[2 * p + 1] * inv, 1.0);
+                let (a, b, c, d) = (h(p1), h(p2), h(p3), h(p4));
+                let (l1, l2) = (a.cross(&b), c.cross(&d));
+                let (n1, n2) = (l1.norm_squared(), l2.norm_squared());
+                let m = l1.cross(&l2);
+                let lim = DEGENERATE * DEGENERATE;
+                let ok = n1 > lim * a.norm_squared() * b.norm_squared()
+                    && n2 > lim * c.norm_squared() * d.norm_squared()
+                    && m.norm_squared() > lim * n1 * n2;
+                let k = self.flat_steps[si].0;
+                self.known[k] = ok;
+                self.centres[k] = scale_pow2(m);
+                continue;
+            }
             let found = self.best_lines(si, Some((x, inv)));
             let k = self.flat_steps[si].0;
             self.known[k] = found.is_some();
@@ -443,6 +474,7 @@ impl IcrSolver {
     }
 
     /// Normalised homogeneous Kennedy centre of (i, j), in units of the length scale.
+    #[inline]
     pub fn kennedy_homogeneous(&self, i: usize, j: usize) -> Option<Vec3> {
         let k = pair(self.plan.n_bodies, i, j);
         self.known[k].then(|| self.centres[k] * (1.0 / self.centres[k].norm()))
