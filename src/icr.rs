@@ -244,14 +244,16 @@ impl IcrSolver {
         }
         let direct = flat_steps
             .iter()
-            .map(|(_, r): &(usize, std::ops::Range<usize>)| match flat_candidates[r.clone()] {
-                [(_, _, [p1, p2]), (_, _, [p3, p4])]
-                    if [p1, p2, p3, p4].iter().all(|&p| p != NOT_PRIMARY) =>
-                {
-                    Some([p1, p2, p3, p4])
-                }
-                _ => None,
-            })
+            .map(
+                |(_, r): &(usize, std::ops::Range<usize>)| match flat_candidates[r.clone()] {
+                    [(_, _, [p1, p2]), (_, _, [p3, p4])]
+                        if [p1, p2, p3, p4].iter().all(|&p| p != NOT_PRIMARY) =>
+                    {
+                        Some([p1, p2, p3, p4])
+                    }
+                    _ => None,
+                },
+            )
             .collect();
         IcrSolver {
             direct,

@@ -286,10 +286,19 @@ fn closed_form_dyads_agree_with_the_general_solver() {
             "link3 = [\"P1\", \"P2\"]",
             "link3 = [\"P1\", \"P2\", \"C\", \"D\"]",
         );
+    // The six-bar driven by the rotation of link 6 relative to the moving link 3: a loop
+    // closure whose leftover equation is the relative angle, not a distance.
+    let relative = std::fs::read_to_string(crate::common::problem_path("paper_sixbar.toml"))
+        .unwrap()
+        .replace(
+            "segment = [\"P3\", \"P4\"]",
+            "body = \"link6\"\nrelative_to = \"link3\"",
+        );
     let cases = [
         load("paper_fourbar.toml"),
         mech(&crank),
         load("paper_sixbar.toml"),
+        mech(&relative),
     ];
     for (c, m) in cases.iter().enumerate() {
         let phis = degrees(-180.0, 180.0, 1.0);
@@ -297,8 +306,15 @@ fn closed_form_dyads_agree_with_the_general_solver() {
         let mut general = Sweeper::new(m);
         general.dyads.clear();
         let plan = fast.dyads.first().expect("a closed-form plan");
-        // The six-bar (driven by its coupler) needs the one-parameter loop closure.
-        assert_eq!(plan.has_closure(), c == 2, "case {c}");
+        // The six-bars need the one-parameter loop closure, with alternative virtual inputs.
+        assert_eq!(plan.has_closure(), c >= 2, "case {c}");
+        if c >= 2 {
+            assert!(
+                fast.dyads.len() >= 2,
+                "case {c}: {} plans",
+                fast.dyads.len()
+            );
+        }
         let (mut a, mut b) = (Sweep::default(), Sweep::default());
         fast.run(&phis, &mut a);
         general.run(&phis, &mut b);

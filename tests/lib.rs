@@ -9,5 +9,6 @@ mod gradients;
 mod icr;
 mod jacobians;
 mod kinematics;
+mod math;
 mod optimizers;
 mod synthesis;
