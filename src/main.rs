@@ -406,12 +406,15 @@ fn run_bench(threads: usize, seconds: f64) -> Result<()> {
         anyhow::bail!("--seconds must be positive, got {seconds}");
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let (lines, speedup) = centrode::jobs::bench::run(threads, seconds)?;
+    let (lines, speedups) = centrode::jobs::bench::run(threads, seconds)?;
     say!(
         "centrode {} bench on {cores} core(s), {seconds} s per case",
         env!("CARGO_PKG_VERSION")
     );
-    say!("{}", centrode::jobs::bench::table(&lines, threads, speedup));
+    say!(
+        "{}",
+        centrode::jobs::bench::table(&lines, threads, &speedups)
+    );
     Ok(())
 }
 

@@ -122,8 +122,9 @@ pub struct Line {
     pub unit: &'static str,
 }
 
-/// Runs every case; `threads` is the larger thread count of the batch cases.
-pub fn run(threads: usize, seconds: f64) -> Result<(Vec<Line>, f64)> {
+/// Runs every case; `threads` is the larger thread count of the batch cases. Returns the
+/// lines and, per batch problem, the speed-up of `threads` threads over one.
+pub fn run(threads: usize, seconds: f64) -> Result<(Vec<Line>, Vec<(String, f64)>)> {
     let mut lines = Vec::new();
     // One position solve: Newton from the pose at phi = 0 to phi = 1 degree.
     let four = mechanism("paper_fourbar.toml")?;
@@ -158,7 +159,7 @@ pub fn run(threads: usize, seconds: f64) -> Result<(Vec<Line>, f64)> {
             unit: "input steps/s",
         });
     }
-    let mut speedup = 0.0;
+    let mut speedups = Vec::new();
     for name in ["knee_fourbar.toml", "knee_sixbar.toml"] {
         let sp = synthesis(name)?;
         let short = name.trim_end_matches(".toml");
@@ -196,15 +197,13 @@ pub fn run(threads: usize, seconds: f64) -> Result<(Vec<Line>, f64)> {
                 unit: "candidates/s",
             });
         }
-        if name == "knee_fourbar.toml" {
-            speedup = per_thread[0] / per_thread[1];
-        }
+        speedups.push((short.to_string(), per_thread[0] / per_thread[1]));
     }
-    Ok((lines, speedup))
+    Ok((lines, speedups))
 }
 
 /// The table, ready to paste into an issue.
-pub fn table(lines: &[Line], threads: usize, speedup: f64) -> String {
+pub fn table(lines: &[Line], threads: usize, speedups: &[(String, f64)]) -> String {
     let mut s = String::from("| case | time | throughput |\n|---|---|---|\n");
     for l in lines {
         let t = if l.time < 1e-6 {
@@ -219,6 +218,13 @@ pub fn table(lines: &[Line], threads: usize, speedup: f64) -> String {
             l.case, t, l.throughput, l.unit
         ));
     }
-    s.push_str(&format!("\nspeed-up of {threads} threads over 1 on candidate batches (knee_fourbar): {speedup:.2}x\n"));
+    let each: Vec<String> = speedups
+        .iter()
+        .map(|(name, x)| format!("{name} {x:.2}x"))
+        .collect();
+    s.push_str(&format!(
+        "\nspeed-up of {threads} threads over 1 on candidate batches: {}\n",
+        each.join(", ")
+    ));
     s
 }
