@@ -93,9 +93,10 @@ pub struct DyadSolve {
 
 /// Newton iterations allowed for a loop closure.
 const CLOSURE_ITERATIONS: usize = 8;
-/// A closure has converged when the last Newton step moved no point by more than this share
-/// of the length scale (the error left is of its square).
-const CLOSURE_STEP: f64 = 1e-7;
+/// A closure has converged when its Newton step moves no point by more than this share of the
+/// length scale: the step is then applied to first order (position error of its square) and
+/// the velocity is that of the pass before it (error of the order of the step).
+const CLOSURE_STEP: f64 = 1e-11;
 
 /// The decomposition in progress: which points are known and which equations are used.
 #[derive(Clone)]
@@ -592,8 +593,8 @@ impl DyadPlan {
         let mut last = f64::INFINITY;
         let mut lever = 0.0;
         for it in 0..CLOSURE_ITERATIONS {
-            self.pass::<false, true>(sc, tsc, x, xdot, xt)?;
-            let (g, g_theta) = closure.value_and_slope(x, x0, xt, sc);
+            let margin2 = self.pass::<true, true>(sc, tsc, x, xdot, xt)?;
+            let (g, g_theta, g_phi, norms2) = closure.eval(x, x0, xt, xdot, sc);
             let step = g / g_theta;
             if !step.is_finite() || step.abs() >= 0.5 * last {
                 return None;
@@ -602,26 +603,31 @@ impl DyadPlan {
                 lever = max_abs(xt);
             }
             theta -= step;
-            tsc = sin_cos_step(tsc, theta, -step);
-            last = step.abs();
-            if last * lever <= CLOSURE_STEP * length {
-                // Converged (the error left is of the order of this step squared): positions,
-                // tangents and velocities at the final theta.
-                let margin2 = self.pass::<true, true>(sc, tsc, x, xdot, xt)?;
-                let (_, g_theta, g_phi, closure_margin) = closure.eval(x, x0, xt, xdot, sc);
+            if step.abs() * lever <= CLOSURE_STEP * length {
+                // Converged: the last step is applied to first order (the error left is of
+                // its square) and the velocity comes from this pass's tangents (an error of
+                // the order of the step itself).
                 let rate = -g_phi / g_theta;
                 if !rate.is_finite() {
                     return None;
                 }
-                for (v, t) in xdot.iter_mut().zip(xt.iter()) {
+                for ((p, v), t) in x.iter_mut().zip(xdot.iter_mut()).zip(xt.iter()) {
+                    *p -= step * t;
                     *v += rate * t;
                 }
+                let closure_margin = if norms2 > 0.0 {
+                    g_theta.abs() / norms2.sqrt()
+                } else {
+                    0.0
+                };
                 return Some(DyadSolve {
                     margin: margin2.sqrt().min(closure_margin),
                     theta,
                     theta_rate: rate,
                 });
             }
+            tsc = sin_cos_step(tsc, theta, -step);
+            last = step.abs();
         }
         None
     }
@@ -646,20 +652,8 @@ impl DyadPlan {
 }
 
 impl Closure {
-    /// The leftover equation g at pose x and its slope grad g . xt.
-    #[inline(always)]
-    fn value_and_slope(&self, x: &[f64], x0: &[f64], xt: &[f64], sc: (f64, f64)) -> (f64, f64) {
-        if let Equation::Distance { i, j } = self.eq {
-            let d = point(x, j) - point(x, i);
-            let gt = 2.0 * d.dot(&(point(xt, j) - point(xt, i)));
-            return (d.norm_squared() - self.length2, gt);
-        }
-        let (g, gt, _, _) = self.eval(x, x0, xt, xt, sc);
-        (g, gt)
-    }
-
-    /// The leftover equation g at pose x: (g, grad g . xt, g_phi + grad g . xp, margin) with
-    /// margin = |grad g . xt| / (|grad g| |xt|) over the equation's points.
+    /// The leftover equation g at pose x: (g, grad g . xt, g_phi + grad g . xp, |grad g|^2 |xt|^2)
+    /// over the equation's points (the closure's margin is |grad g . xt| / (|grad g| |xt|)).
     #[inline]
     fn eval(
         &self,
@@ -669,13 +663,6 @@ impl Closure {
         xp: &[f64],
         sc: (f64, f64),
     ) -> (f64, f64, f64, f64) {
-        let margin = |gt: f64, norms2: f64| {
-            if norms2 > 0.0 {
-                gt.abs() / norms2.sqrt()
-            } else {
-                0.0
-            }
-        };
         if let Equation::Distance { i, j } = self.eq {
             // g = |x_j - x_i|^2 - |x0_j - x0_i|^2, grad g = 2 (x_j - x_i) (-1, +1).
             let d = point(x, j) - point(x, i);
@@ -683,7 +670,7 @@ impl Closure {
             let gt = 2.0 * d.dot(&(tj - ti));
             let gp = 2.0 * d.dot(&(point(xp, j) - point(xp, i)));
             let norms2 = 8.0 * d.norm_squared() * (ti.norm_squared() + tj.norm_squared());
-            return (d.norm_squared() - self.length2, gt, gp, margin(gt, norms2));
+            return (d.norm_squared() - self.length2, gt, gp, norms2);
         }
         let l = self.eq.local(x, x0, sc, false);
         let (mut gt, mut gp, mut gg, mut tt) = (0.0, l.gphi[0], 0.0, 0.0);
@@ -696,6 +683,6 @@ impl Closure {
             gg += gk.norm_squared();
             tt += t.norm_squared();
         }
-        (l.val[0], gt, gp, margin(gt, gg * tt))
+        (l.val[0], gt, gp, gg * tt)
     }
 }
