@@ -205,6 +205,12 @@ pub struct IcrSolver {
     flat_primary: Vec<(usize, usize)>,
     /// Per step, the four joints when its two candidate lines both join primary centres.
     direct: Vec<Option<[usize; 4]>>,
+    /// The joint point of every primary pair (NOT_PRIMARY otherwise), and, after
+    /// [`IcrSolver::kennedy`], the pose and 1 / L that the primary centres are read from.
+    primary_point: Vec<usize>,
+    pose: Vec<f64>,
+    inv_length: f64,
+    primaries_in_pose: bool,
 }
 
 /// Marks a candidate centre that is not a primary one (no joint point).
@@ -255,8 +261,16 @@ impl IcrSolver {
                 },
             )
             .collect();
+        let mut primary_point = vec![NOT_PRIMARY; n * n];
+        for &(i, j, p) in &plan.primary {
+            primary_point[pair(n, i, j)] = p;
+        }
         IcrSolver {
             direct,
+            primary_point,
+            pose: vec![0.0; mech.n_x()],
+            inv_length: 1.0,
+            primaries_in_pose: false,
             flat_primary: plan
                 .primary
                 .iter()
@@ -356,6 +370,7 @@ impl IcrSolver {
         self.jac.clear();
         self.jac.resize(n * n * stride, 0.0);
         self.known.fill(false);
+        self.primaries_in_pose = false;
         for &(i, j, p) in &self.plan.primary {
             let q = point(x, p) / length;
             let v = Vec3::new(q.x, q.y, 1.0);
@@ -435,12 +450,13 @@ impl IcrSolver {
     #[inline]
     pub fn kennedy(&mut self, x: &[f64], length: f64) {
         let inv = 1.0 / length;
-        // Every pair of the plan is written below, primaries first and each secondary before
-        // a later step reads it, so no flag needs clearing.
-        for &(k, p) in &self.flat_primary {
-            // (x/L, y/L, 1) is of order one: no normalisation needed for the lines through it.
-            let q = point(x, p) * inv;
-            self.centres[k] = Vec3::new(q.x, q.y, 1.0);
+        // Primary centres (x/L, y/L, 1), of order one, are read from the pose when asked for;
+        // every secondary of the plan is written below before a later step reads it, so no
+        // flag needs clearing.
+        self.pose.copy_from_slice(x);
+        self.inv_length = inv;
+        self.primaries_in_pose = true;
+        for &(k, _) in &self.flat_primary {
             self.known[k] = true;
         }
         for si in 0..self.flat_steps.len() {
@@ -471,15 +487,30 @@ impl IcrSolver {
 
     /// The Kennedy centre of (i, j) from the last [`IcrSolver::kennedy`] call, if found.
     pub fn kennedy_centre(&self, i: usize, j: usize, length: f64) -> Option<Icr> {
-        let k = pair(self.plan.n_bodies, i, j);
-        self.known[k].then(|| Icr::from_homogeneous(self.centres[k], length))
+        self.stored(pair(self.plan.n_bodies, i, j))
+            .map(|c| Icr::from_homogeneous(c, length))
+    }
+
+    /// The homogeneous centre of pair k from the last evaluation, if found.
+    #[inline]
+    fn stored(&self, k: usize) -> Option<Vec3> {
+        if !self.known[k] {
+            return None;
+        }
+        let p = self.primary_point[k];
+        Some(if self.primaries_in_pose && p != NOT_PRIMARY {
+            let (x, inv) = (&self.pose, self.inv_length);
+            Vec3::new(x[2 * p] * inv, x[2 * p + 1] * inv, 1.0)
+        } else {
+            self.centres[k]
+        })
     }
 
     /// Normalised homogeneous Kennedy centre of (i, j), in units of the length scale.
     #[inline]
     pub fn kennedy_homogeneous(&self, i: usize, j: usize) -> Option<Vec3> {
-        let k = pair(self.plan.n_bodies, i, j);
-        self.known[k].then(|| self.centres[k] * (1.0 / self.centres[k].norm()))
+        self.stored(pair(self.plan.n_bodies, i, j))
+            .map(|c| c * (1.0 / c.norm()))
     }
 
     /// Angular velocity per unit input of body b and the velocity of its base point.
