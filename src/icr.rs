@@ -203,8 +203,9 @@ pub struct IcrSolver {
     flat_candidates: Vec<(usize, [usize; 2], [usize; 2])>,
     /// The primary centres as (pair, point).
     flat_primary: Vec<(usize, usize)>,
-    /// Per step, the four joints when its two candidate lines both join primary centres.
-    direct: Vec<Option<[usize; 4]>>,
+    /// Per step with exactly two candidate lines, the (pair, joint point) of their four
+    /// centres (the point NOT_PRIMARY for a secondary centre).
+    direct: Vec<Option<[(usize, usize); 4]>>,
     /// The joint point of every primary pair (NOT_PRIMARY otherwise), and, after
     /// [`IcrSolver::kennedy`], the pose and 1 / L that the primary centres are read from.
     primary_point: Vec<usize>,
@@ -252,10 +253,8 @@ impl IcrSolver {
             .iter()
             .map(
                 |(_, r): &(usize, std::ops::Range<usize>)| match flat_candidates[r.clone()] {
-                    [(_, _, [p1, p2]), (_, _, [p3, p4])]
-                        if [p1, p2, p3, p4].iter().all(|&p| p != NOT_PRIMARY) =>
-                    {
-                        Some([p1, p2, p3, p4])
+                    [(_, [k1, k2], [p1, p2]), (_, [k3, k4], [p3, p4])] => {
+                        Some([(k1, p1), (k2, p2), (k3, p3), (k4, p4)])
                     }
                     _ => None,
                 },
@@ -460,15 +459,27 @@ impl IcrSolver {
             self.known[k] = true;
         }
         for si in 0..self.flat_steps.len() {
-            if let Some([p1, p2, p3, p4]) = self.direct[si] {
-                // Two candidate lines through four joints: straight from the pose.
-                let h = |p: usize| Vec3::new(x[2 * p] * inv, x[2 * p + 1] * inv, 1.0);
-                let (a, b, c, d) = (h(p1), h(p2), h(p3), h(p4));
+            if let Some(sources) = self.direct[si] {
+                // Two candidate lines: their four centres from the pose (primary) or from
+                // this evaluation (secondary).
+                let h = |(k, p): (usize, usize)| {
+                    if p != NOT_PRIMARY {
+                        (Vec3::new(x[2 * p] * inv, x[2 * p + 1] * inv, 1.0), true)
+                    } else {
+                        (self.centres[k], self.known[k])
+                    }
+                };
+                let ((a, ka), (b, kb)) = (h(sources[0]), h(sources[1]));
+                let ((c, kc), (d, kd)) = (h(sources[2]), h(sources[3]));
                 let (l1, l2) = (a.cross(&b), c.cross(&d));
                 let (n1, n2) = (l1.norm_squared(), l2.norm_squared());
                 let m = l1.cross(&l2);
                 let lim = DEGENERATE * DEGENERATE;
-                let ok = n1 > lim * a.norm_squared() * b.norm_squared()
+                let ok = ka
+                    && kb
+                    && kc
+                    && kd
+                    && n1 > lim * a.norm_squared() * b.norm_squared()
                     && n2 > lim * c.norm_squared() * d.norm_squared()
                     && m.norm_squared() > lim * n1 * n2;
                 let k = self.flat_steps[si].0;
