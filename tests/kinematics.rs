@@ -362,3 +362,41 @@ fn closed_form_dyads_agree_with_the_general_solver() {
         }
     }
 }
+
+#[test]
+fn loop_closure_hands_over_at_the_limit_positions_of_a_six_bar() {
+    // With P5 moved the paper's six-bar no longer turns round: the closed form must find
+    // the same branch ends as the general solver and agree with it wherever it assembles.
+    let text = std::fs::read_to_string(crate::common::problem_path("paper_sixbar.toml"))
+        .unwrap()
+        .replace("P5 = { x = 25.37229,", "P5 = { x = 15.0,");
+    let m = mech(&text);
+    let phis = degrees(-180.0, 180.0, 1.0);
+    let mut fast = Sweeper::new(&m);
+    let mut general = Sweeper::new(&m);
+    general.dyads.clear();
+    let (mut a, mut b) = (Sweep::default(), Sweep::default());
+    fast.run(&phis, &mut a);
+    general.run(&phis, &mut b);
+    let assembled = a.assembled.iter().filter(|&&x| x).count();
+    assert!(
+        assembled > 100 && assembled < phis.len(),
+        "{assembled} inputs assemble: the variant must have limit positions"
+    );
+    assert_eq!(a.assembled, b.assembled);
+    assert!(
+        fast.closed_form_steps > 150,
+        "{} of {} steps in closed form",
+        fast.closed_form_steps,
+        fast.steps
+    );
+    let length = fast.solver.length;
+    for k in (0..phis.len()).filter(|&k| a.assembled[k]) {
+        let dx = a
+            .pose(k)
+            .iter()
+            .zip(b.pose(k))
+            .fold(0.0f64, |e, (p, q)| e.max((p - q).abs()));
+        assert!(dx < 1e-12 * length, "input {k}: positions differ by {dx}");
+    }
+}
