@@ -127,7 +127,10 @@ pub struct Sweeper {
     /// theta and its rate at the previous pose and the input step from there (the cubic
     /// Hermite predictor); None at the start of a walk or of a plan.
     theta_history: Option<(f64, f64, f64)>,
+    /// The inputs of the last sweep, their ascending order and their (sin, cos).
+    inputs: Vec<f64>,
     order: Vec<usize>,
+    input_sin_cos: Vec<(f64, f64)>,
     /// Closed-form plans of the topology (the fast path; none: the general solver only).
     /// With a loop closure there may be several; `active` is the one in use.
     pub dyads: Vec<DyadPlan>,
@@ -164,7 +167,9 @@ impl Sweeper {
             theta: 0.0,
             theta_rate: 0.0,
             theta_history: None,
+            inputs: Vec::new(),
             order: Vec::new(),
+            input_sin_cos: Vec::new(),
             steps: 0,
             rejected: 0,
         }
@@ -185,10 +190,24 @@ impl Sweeper {
         self.steps = 0;
         self.closed_form_steps = 0;
         self.rejected = 0;
-        let mut order = std::mem::take(&mut self.order);
-        order.clear();
-        order.extend(0..phis.len());
-        order.sort_by(|&a, &b| phis[a].total_cmp(&phis[b]));
+        // Synthesis sweeps the same inputs for every design: their order and (sin, cos) are
+        // kept from the last sweep when the inputs are the same.
+        let same = self.inputs.len() == phis.len()
+            && self
+                .inputs
+                .iter()
+                .zip(phis)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+        if !same {
+            self.inputs.clear();
+            self.inputs.extend_from_slice(phis);
+            self.order.clear();
+            self.order.extend(0..phis.len());
+            self.order.sort_by(|&a, &b| phis[a].total_cmp(&phis[b]));
+            self.input_sin_cos.clear();
+            self.input_sin_cos.extend(phis.iter().map(|p| p.sin_cos()));
+        }
+        let order = std::mem::take(&mut self.order);
         let split = order.partition_point(|&k| phis[k] < 0.0);
         // Upwards from phi = 0, then downwards.
         self.walk(order[split..].iter().copied(), phis, out);
@@ -226,17 +245,16 @@ impl Sweeper {
         }
     }
 
-    /// The closed-form step from (phi_c, xc) to phi_n: the active plan, then the others (each
+    /// The closed-form step from (phi_c, xc) to phi_n (sc its sin and cos): the active plan, then the others (each
     /// with its dyad sides and virtual input read from the current pose). It is taken away
     /// from limit positions only, and for a motion no larger than a continuation step would
     /// allow; true when the pose was accepted into (xc, xdot_c).
-    fn closed_form_step(&mut self, phi_c: f64, phi_n: f64, l: f64) -> bool {
+    fn closed_form_step(&mut self, phi_c: f64, phi_n: f64, sc: (f64, f64), l: f64) -> bool {
         let n = self.dyads.len();
         if n == 0 {
             return false;
         }
         let dphi = phi_n - phi_c;
-        let sc = phi_n.sin_cos();
         for attempt in 0..n {
             let p = if self.active + attempt < n {
                 self.active + attempt
@@ -321,7 +339,8 @@ impl Sweeper {
         for k in ks {
             let target = phis[k];
             if on_branch {
-                on_branch = self.continue_to(&mut phi_c, &mut h, &mut regular, target);
+                let sc = self.input_sin_cos[k];
+                on_branch = self.continue_to(&mut phi_c, &mut h, &mut regular, target, sc);
             }
             let row = k * n_x..(k + 1) * n_x;
             if on_branch {
@@ -348,12 +367,14 @@ impl Sweeper {
     }
 
     /// Continuation from (phi_c, xc) to `target` on the branch; false when the branch ends.
+    /// `target_sc` is (sin, cos) of the target.
     fn continue_to(
         &mut self,
         phi_c: &mut f64,
         h: &mut f64,
         regular: &mut bool,
         target: f64,
+        target_sc: (f64, f64),
     ) -> bool {
         let l = self.solver.length;
         while *phi_c != target {
@@ -371,7 +392,8 @@ impl Sweeper {
             let phi_n = if last { target } else { *phi_c + step };
             // Fast path: the closed-form dyads, away from limit positions and for a motion no
             // larger than a continuation step would allow.
-            if self.closed_form_step(*phi_c, phi_n, l) {
+            let sc = if last { target_sc } else { phi_n.sin_cos() };
+            if self.closed_form_step(*phi_c, phi_n, sc, l) {
                 *phi_c = phi_n;
                 self.steps += 1;
                 self.closed_form_steps += 1;
