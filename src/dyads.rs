@@ -242,10 +242,16 @@ fn side_of(a: Vec2, b: Vec2, p: Vec2) -> f64 {
     }
 }
 
-#[inline]
-fn set(x: &mut [f64], i: usize, v: Vec2) {
-    x[2 * i] = v.x;
-    x[2 * i + 1] = v.y;
+/// Point i of a pose stored as pairs.
+#[inline(always)]
+fn pt(x: &[[f64; 2]], i: usize) -> Vec2 {
+    Vec2::from(x[i])
+}
+
+/// Sets point i of a pose stored as pairs.
+#[inline(always)]
+fn put(x: &mut [[f64; 2]], i: usize, v: Vec2) {
+    x[i] = [v.x, v.y];
 }
 
 /// Complex product.
@@ -466,36 +472,40 @@ impl DyadPlan {
         xp: &mut [f64],
         xt: &mut [f64],
     ) -> Option<f64> {
+        // Points as pairs: one bounds check per point.
+        let (x, _) = x.as_chunks_mut::<2>();
+        let (xp, _) = xp.as_chunks_mut::<2>();
+        let (xt, _) = xt.as_chunks_mut::<2>();
         let mut margin2 = f64::INFINITY;
         for g in &self.groups {
             match *g {
                 Group::Driven { from, to, d0 } => {
                     let rd = rot(phi, d0);
-                    set(x, to, point(x, from) + rd);
+                    put(x, to, pt(x, from) + rd);
                     if PHI {
-                        set(xp, to, point(xp, from) + perp(rd));
+                        put(xp, to, pt(xp, from) + perp(rd));
                     }
                     if THETA {
-                        set(xt, to, point(xt, from));
+                        put(xt, to, pt(xt, from));
                     }
                 }
                 Group::Rotated { p, a, d0 } => {
                     let rd = rot(theta, d0);
-                    set(x, p, point(x, a) + rd);
+                    put(x, p, pt(x, a) + rd);
                     if PHI {
-                        set(xp, p, point(xp, a));
+                        put(xp, p, pt(xp, a));
                     }
                     if THETA {
-                        set(xt, p, point(xt, a) + perp(rd));
+                        put(xt, p, pt(xt, a) + perp(rd));
                     }
                 }
                 Group::Attach { p, a, b, c } => {
-                    set(x, p, point(x, a) + cmul(c, point(x, b) - point(x, a)));
+                    put(x, p, pt(x, a) + cmul(c, pt(x, b) - pt(x, a)));
                     if PHI {
-                        set(xp, p, point(xp, a) + cmul(c, point(xp, b) - point(xp, a)));
+                        put(xp, p, pt(xp, a) + cmul(c, pt(xp, b) - pt(xp, a)));
                     }
                     if THETA {
-                        set(xt, p, point(xt, a) + cmul(c, point(xt, b) - point(xt, a)));
+                        put(xt, p, pt(xt, a) + cmul(c, pt(xt, b) - pt(xt, a)));
                     }
                 }
                 Group::Dyad {
@@ -508,21 +518,13 @@ impl DyadPlan {
                     inv_rmin2,
                 } => {
                     let (pp, m2, u1, u2, inv_det) =
-                        Self::circles(point(x, a), ra2, point(x, b), rb2, side, inv_rmin2)?;
-                    set(x, p, pp);
+                        Self::circles(pt(x, a), ra2, pt(x, b), rb2, side, inv_rmin2)?;
+                    put(x, p, pp);
                     if PHI {
-                        set(
-                            xp,
-                            p,
-                            dyad_rate(u1, u2, inv_det, point(xp, a), point(xp, b)),
-                        );
+                        put(xp, p, dyad_rate(u1, u2, inv_det, pt(xp, a), pt(xp, b)));
                     }
                     if THETA {
-                        set(
-                            xt,
-                            p,
-                            dyad_rate(u1, u2, inv_det, point(xt, a), point(xt, b)),
-                        );
+                        put(xt, p, dyad_rate(u1, u2, inv_det, pt(xt, a), pt(xt, b)));
                     }
                     margin2 = margin2.min(m2);
                 }
@@ -539,19 +541,19 @@ impl DyadPlan {
                 } => {
                     let rd = rot(phi, d0);
                     let (pi, m2, u1, u2, inv_det) =
-                        Self::circles(point(x, a), ra2, point(x, b) - rd, rb2, side, inv_rmin2)?;
-                    set(x, i, pi);
-                    set(x, j, pi + rd);
+                        Self::circles(pt(x, a), ra2, pt(x, b) - rd, rb2, side, inv_rmin2)?;
+                    put(x, i, pi);
+                    put(x, j, pi + rd);
                     if PHI {
-                        let vc = point(xp, b) - perp(rd);
-                        let vi = dyad_rate(u1, u2, inv_det, point(xp, a), vc);
-                        set(xp, i, vi);
-                        set(xp, j, vi + perp(rd));
+                        let vc = pt(xp, b) - perp(rd);
+                        let vi = dyad_rate(u1, u2, inv_det, pt(xp, a), vc);
+                        put(xp, i, vi);
+                        put(xp, j, vi + perp(rd));
                     }
                     if THETA {
-                        let ti = dyad_rate(u1, u2, inv_det, point(xt, a), point(xt, b));
-                        set(xt, i, ti);
-                        set(xt, j, ti);
+                        let ti = dyad_rate(u1, u2, inv_det, pt(xt, a), pt(xt, b));
+                        put(xt, i, ti);
+                        put(xt, j, ti);
                     }
                     margin2 = margin2.min(m2);
                 }
