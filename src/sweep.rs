@@ -10,6 +10,11 @@
 //! `min_step` the branch has ended (a limit position): the remaining inputs in that direction are
 //! reported as not assembled, with the residual 1/2 |Phi|^2 of the closest configuration that
 //! Levenberg-Marquardt finds, itself continued input by input from the branch end.
+//!
+//! Where the topology has a closed-form plan ([`crate::dyads`]) a step is first tried in closed
+//! form (away from limit positions, with the same limit on the motion per step); with a loop
+//! closure the plan's virtual input is predicted by a cubic Hermite polynomial through the last
+//! two poses, and where one plan's dyad aligns another plan is tried before the general solver.
 
 use crate::constraints::ConstraintSet;
 use crate::dyads::DyadPlan;
