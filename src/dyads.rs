@@ -4,9 +4,10 @@
 //! Starting from the fixed points, moving points are found one group at a time:
 //! - driven segment with a known end: x_to = x_from + R(phi) d0, d0 = x0_to - x0_from;
 //! - RRR dyad: p at distances r_a, r_b from known a, b: the intersection of two circles, on
-//!   the side of the line a -> b where the initial pose has it (an assembly mode keeps its side
-//!   until the circles become tangent, a limit position). With e = b - a, t = (1 + (r_a^2 -
-//!   r_b^2) / |e|^2) / 2 and s^2 = r_a^2 / |e|^2 - t^2: p = a + t e + side s J e;
+//!   the side of the line a -> b where the pose has it (read from the initial pose and again
+//!   after each step of the general solver; an assembly mode keeps its side until the circles
+//!   become tangent). With e = b - a, t = (1 + (r_a^2 - r_b^2) / |e|^2) / 2 and
+//!   s^2 = r_a^2 / |e|^2 - t^2: p = a + t e + side s J e;
 //! - rigid attachment to two known points: x_p = x_a + c (x_b - x_a) with the complex ratio
 //!   c = (x0_p - x0_a) / (x0_b - x0_a);
 //! - driven segment i -> j with i at r_a from known a and j at r_b from known b: i lies on the
@@ -17,6 +18,8 @@
 //! input theta, x_p = x_a + R(theta) (x0_p - x0_a); the groups then reach every point and one
 //! scalar equation g(x(theta, phi)) = 0 is left over. It is solved by Newton's method in theta,
 //! theta <- theta - g / g_theta with g_theta = grad g . x_theta, from the caller's prediction.
+//! Each virtual input that closes the rest gives one plan ([`DyadPlan::alternatives`]); a dyad
+//! of a closure may align where the mechanism itself is regular, and another plan then serves.
 //!
 //! Velocities per unit input follow by differentiating each group: for a dyad,
 //! (p - a).(v_p - v_a) = 0 and (p - b).(v_p - v_b) = 0, a 2 x 2 solve; the same formulas give
