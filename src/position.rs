@@ -159,7 +159,6 @@ impl PositionSolver {
         phi: f64,
         max_iterations: usize,
     ) -> NewtonOutcome {
-        let n = self.n;
         let tol_x = self.settings.step_tolerance * self.length;
         let tol_f = self.settings.residual_tolerance * self.length * self.length;
         let mut prev = f64::INFINITY;
@@ -175,8 +174,7 @@ impl PositionSolver {
             if !self.phi.iter().all(|v| v.is_finite()) {
                 return fail(it, false);
             }
-            self.lu.copy_from_slice(&self.jac);
-            if lu_factor(&mut self.lu, n, &mut self.piv).is_err() {
+            if self.factor_jacobian().is_err() {
                 return fail(it, false);
             }
             let fmax = max_abs(&self.phi);
@@ -191,12 +189,7 @@ impl PositionSolver {
             if it == max_iterations {
                 break;
             }
-            for i in 0..n {
-                self.dq[i] = -self.phi[i];
-            }
-            lu_solve(&self.lu, n, &self.piv, &mut self.dq);
-            Self::apply(cs, x, &self.dq, 1.0);
-            let step = max_abs(&self.dq);
+            let step = self.correct(cs, x);
             if it > 0 && step > 0.5 * prev && step > tol_x {
                 if step > 1e3 * tol_x {
                     return fail(it + 1, false);
@@ -211,6 +204,23 @@ impl PositionSolver {
         fail(max_iterations, true)
     }
 
+    /// LU factors of the Jacobian in `jac` into `lu`/`piv`.
+    fn factor_jacobian(&mut self) -> Result<(), Singular> {
+        self.lu.copy_from_slice(&self.jac);
+        lu_factor(&mut self.lu, self.n, &mut self.piv)
+    }
+
+    /// One Newton correction with the current factors: Phi_q dq = -Phi, x += dq; returns
+    /// |dq|_inf.
+    fn correct(&mut self, cs: &ConstraintSet, x: &mut [f64]) -> f64 {
+        for (d, p) in self.dq.iter_mut().zip(&self.phi) {
+            *d = -p;
+        }
+        lu_solve(&self.lu, self.n, &self.piv, &mut self.dq);
+        Self::apply(cs, x, &self.dq, 1.0);
+        max_abs(&self.dq)
+    }
+
     /// Simplified (chord) Newton: corrections with the factors of Phi_q left by the last
     /// converged solve or velocity analysis (at a nearby pose), residual evaluations only, then
     /// one factorisation of Phi_q at the converged x for the velocity. Falls back to nothing:
@@ -223,7 +233,6 @@ impl PositionSolver {
         phi: f64,
         max_iterations: usize,
     ) -> NewtonOutcome {
-        let n = self.n;
         let fail = |it| NewtonOutcome {
             converged: false,
             iterations: it,
@@ -240,12 +249,7 @@ impl PositionSolver {
             if !self.phi.iter().all(|v| v.is_finite()) {
                 return fail(it);
             }
-            for i in 0..n {
-                self.dq[i] = -self.phi[i];
-            }
-            lu_solve(&self.lu, n, &self.piv, &mut self.dq);
-            Self::apply(cs, x, &self.dq, 1.0);
-            let step = max_abs(&self.dq);
+            let step = self.correct(cs, x);
             if it > 1 && step > 0.5 * prev {
                 // Contracting too slowly for a chord iteration: let full Newton finish.
                 return fail(it);
@@ -254,8 +258,7 @@ impl PositionSolver {
             if step <= tol_x {
                 // Factor Phi_q at the converged pose (for the velocity) and check Phi.
                 cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
-                self.lu.copy_from_slice(&self.jac);
-                self.lu_valid = lu_factor(&mut self.lu, n, &mut self.piv).is_ok();
+                self.lu_valid = self.factor_jacobian().is_ok();
                 let converged = self.lu_valid && max_abs(&self.phi) <= tol_f;
 
                 return NewtonOutcome {
@@ -455,11 +458,9 @@ impl PositionSolver {
         phi: f64,
         xdot: &mut [f64],
     ) -> Result<(), Singular> {
-        let n = self.n;
         cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
-        self.lu.copy_from_slice(&self.jac);
         self.lu_valid = false;
-        lu_factor(&mut self.lu, n, &mut self.piv)?;
+        self.factor_jacobian()?;
         self.lu_valid = true;
         self.velocity_solve(cs, x, x0, phi, xdot);
         Ok(())

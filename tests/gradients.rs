@@ -8,6 +8,13 @@ use centrode::synthesis::{Evaluator, SynthesisProblem};
 
 use crate::common::{problem_path, Rng};
 
+/// z0 moved by up to `spread` of each coordinate's range, kept inside the bounds.
+fn perturbed(z0: &[f64], lo: &[f64], hi: &[f64], spread: f64, rng: &mut Rng) -> Vec<f64> {
+    (0..z0.len())
+        .map(|i| (z0[i] + spread * (hi[i] - lo[i]) * rng.uniform(-1.0, 1.0)).clamp(lo[i], hi[i]))
+        .collect()
+}
+
 fn synthesis(name: &str) -> SynthesisProblem {
     let p = Problem::load(&problem_path(name)).unwrap();
     SynthesisProblem::from_problem(&p).unwrap()
@@ -32,11 +39,7 @@ fn check(sp: &SynthesisProblem, trials: usize, spread: f64, seed: u64) -> (usize
     let mut grad = vec![0.0; n];
     let (mut compared, mut full, mut partial) = (0, 0, 0);
     for _ in 0..trials {
-        let z: Vec<f64> = (0..n)
-            .map(|i| {
-                (z0[i] + spread * (hi[i] - lo[i]) * rng.uniform(-1.0, 1.0)).clamp(lo[i], hi[i])
-            })
-            .collect();
+        let z = perturbed(&z0, &lo, &hi, spread, &mut rng);
         let f = ev.objective_and_gradient(&z, &mut grad);
         assert!(f.is_finite() && grad.iter().all(|g| g.is_finite()));
         if !ev.closest_converged() {
@@ -155,11 +158,7 @@ fn check_residuals(sp: &SynthesisProblem, trials: usize, spread: f64, seed: u64)
     let m = ev.n_residuals();
     let (mut r, mut jac, mut grad) = (vec![0.0; m], vec![0.0; m * n], vec![0.0; n]);
     for _ in 0..trials {
-        let z: Vec<f64> = (0..n)
-            .map(|i| {
-                (z0[i] + spread * (hi[i] - lo[i]) * rng.uniform(-1.0, 1.0)).clamp(lo[i], hi[i])
-            })
-            .collect();
+        let z = perturbed(&z0, &lo, &hi, spread, &mut rng);
         let f = ev.objective_and_gradient(&z, &mut grad);
         let fr = ev.residuals(&z, &mut r, Some(&mut jac));
         assert!(
@@ -262,9 +261,7 @@ fn separated_constraints_and_their_jacobian_match_the_penalised_objective() {
     let z0 = sp.initial_design();
     let mut checked = 0;
     for _ in 0..6 {
-        let z: Vec<f64> = (0..n)
-            .map(|i| (z0[i] + 0.05 * (hi[i] - lo[i]) * rng.uniform(-1.0, 1.0)).clamp(lo[i], hi[i]))
-            .collect();
+        let z = perturbed(&z0, &lo, &hi, 0.05, &mut rng);
         let f = full.objective(&z);
         let fs = sep.objective(&z);
         Worker::constraints(&mut sep, &z, &mut g, &mut jac);
