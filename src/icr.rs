@@ -203,9 +203,6 @@ pub struct IcrSolver {
     flat_candidates: Vec<(usize, [usize; 2], [usize; 2])>,
     /// The primary centres as (pair, point).
     flat_primary: Vec<(usize, usize)>,
-    /// Per step with exactly two candidate lines, the (pair, joint point) of their four
-    /// centres (the point NOT_PRIMARY for a secondary centre).
-    direct: Vec<Option<[(usize, usize); 4]>>,
     /// The joint point of every primary pair (NOT_PRIMARY otherwise), and, after
     /// [`IcrSolver::kennedy`], the pose and 1 / L that the primary centres are read from.
     primary_point: Vec<usize>,
@@ -249,23 +246,11 @@ impl IcrSolver {
             }));
             flat_steps.push((pair(n, st.i, st.k), start..flat_candidates.len()));
         }
-        let direct = flat_steps
-            .iter()
-            .map(
-                |(_, r): &(usize, std::ops::Range<usize>)| match flat_candidates[r.clone()] {
-                    [(_, [k1, k2], [p1, p2]), (_, [k3, k4], [p3, p4])] => {
-                        Some([(k1, p1), (k2, p2), (k3, p3), (k4, p4)])
-                    }
-                    _ => None,
-                },
-            )
-            .collect();
         let mut primary_point = vec![NOT_PRIMARY; n * n];
         for &(i, j, p) in &plan.primary {
             primary_point[pair(n, i, j)] = p;
         }
         IcrSolver {
-            direct,
             primary_point,
             pose: vec![0.0; mech.n_x()],
             inv_length: 1.0,
@@ -297,6 +282,7 @@ impl IcrSolver {
     ///
     /// With `pose` = (x, 1 / L), primary centres are read from the pose itself (as
     /// (x / L, y / L, 1), what [`IcrSolver::kennedy`] stores), not from memory.
+    #[inline(always)]
     fn best_lines(&self, step: usize, pose: Option<(&[f64], f64)>) -> Option<(usize, usize, Vec3)> {
         let candidates = &self.flat_candidates[self.flat_steps[step].1.clone()];
         let limit = DEGENERATE * DEGENERATE;
@@ -459,34 +445,6 @@ impl IcrSolver {
             self.known[k] = true;
         }
         for si in 0..self.flat_steps.len() {
-            if let Some(sources) = self.direct[si] {
-                // Two candidate lines: their four centres from the pose (primary) or from
-                // this evaluation (secondary).
-                let h = |(k, p): (usize, usize)| {
-                    if p != NOT_PRIMARY {
-                        (Vec3::new(x[2 * p] * inv, x[2 * p + 1] * inv, 1.0), true)
-                    } else {
-                        (self.centres[k], self.known[k])
-                    }
-                };
-                let ((a, ka), (b, kb)) = (h(sources[0]), h(sources[1]));
-                let ((c, kc), (d, kd)) = (h(sources[2]), h(sources[3]));
-                let (l1, l2) = (a.cross(&b), c.cross(&d));
-                let (n1, n2) = (l1.norm_squared(), l2.norm_squared());
-                let m = l1.cross(&l2);
-                let lim = DEGENERATE * DEGENERATE;
-                let ok = ka
-                    && kb
-                    && kc
-                    && kd
-                    && n1 > lim * a.norm_squared() * b.norm_squared()
-                    && n2 > lim * c.norm_squared() * d.norm_squared()
-                    && m.norm_squared() > lim * n1 * n2;
-                let k = self.flat_steps[si].0;
-                self.known[k] = ok;
-                self.centres[k] = scale_pow2(m);
-                continue;
-            }
             let found = self.best_lines(si, Some((x, inv)));
             let k = self.flat_steps[si].0;
             self.known[k] = found.is_some();
