@@ -281,16 +281,10 @@ fn dyad_rate(m1: Vec2, m2: Vec2, inv_det: f64, va: Vec2, vb: Vec2) -> Vec2 {
 }
 
 impl DyadPlan {
-    /// Decomposes the equations of `cs` (with initial pose `x0`) into closed-form groups, with
-    /// one virtual input where the groups alone cannot reach every point; None when that does
-    /// not suffice either (the general solver is then used).
-    pub fn new(cs: &ConstraintSet, x0: &[f64]) -> Option<DyadPlan> {
-        Self::alternatives(cs, x0).into_iter().next()
-    }
-
-    /// Every closed-form plan of the topology: the one plan of a dyad decomposition, or one
-    /// per choice of the virtual input that closes the rest (their dyads align at different
-    /// inputs, so where one plan must hand over to the general solver another may not).
+    /// Decomposes the equations of `cs` (with initial pose `x0`) into closed-form plans: the
+    /// one plan of a dyad decomposition, or one per choice of the virtual input that closes
+    /// the rest (their dyads align at different inputs, so where one plan must hand over to the
+    /// general solver another may not); none when the topology needs the general solver.
     pub fn alternatives(cs: &ConstraintSet, x0: &[f64]) -> Vec<DyadPlan> {
         let mut d = Decomposition {
             known: cs.fixed.clone(),

@@ -201,8 +201,6 @@ pub struct IcrSolver {
     flat_steps: Vec<(usize, std::ops::Range<usize>)>,
     /// Each candidate: (m, the two pairs, their joint points where primary).
     flat_candidates: Vec<(usize, [usize; 2], [usize; 2])>,
-    /// The primary centres as (pair, point).
-    flat_primary: Vec<(usize, usize)>,
     /// The joint point of every primary pair (NOT_PRIMARY otherwise), and, after
     /// [`IcrSolver::kennedy`], the pose and 1 / L that the primary centres are read from.
     primary_point: Vec<usize>,
@@ -250,23 +248,20 @@ impl IcrSolver {
         for &(i, j, p) in &plan.primary {
             primary_point[pair(n, i, j)] = p;
         }
+        // Primary centres are always known (the Jacobian evaluation sets them again).
+        let known = primary_point.iter().map(|&p| p != NOT_PRIMARY).collect();
         IcrSolver {
             primary_point,
             pose: vec![0.0; mech.n_x()],
             inv_length: 1.0,
             primaries_in_pose: false,
-            flat_primary: plan
-                .primary
-                .iter()
-                .map(|&(i, j, p)| (pair(n, i, j), p))
-                .collect(),
             flat_steps,
             flat_candidates,
             base: (0..n).map(|b| mech.base_pair(b)).collect(),
             ground: mech.ground,
             plan,
             centres: vec![Vec3::zeros(); n * n],
-            known: vec![false; n * n],
+            known,
             jac: Vec::new(),
             n_x: mech.n_x(),
             line_a: vec![0.0; 3 * mech.n_x()],
@@ -435,15 +430,12 @@ impl IcrSolver {
     #[inline]
     pub fn kennedy(&mut self, x: &[f64], length: f64) {
         let inv = 1.0 / length;
-        // Primary centres (x/L, y/L, 1), of order one, are read from the pose when asked for;
-        // every secondary of the plan is written below before a later step reads it, so no
-        // flag needs clearing.
+        // Primary centres (x/L, y/L, 1), of order one, are read from the pose when asked for
+        // (they are always known); every secondary of the plan is written below before a later
+        // step reads it, so no flag needs clearing.
         self.pose.copy_from_slice(x);
         self.inv_length = inv;
         self.primaries_in_pose = true;
-        for &(k, _) in &self.flat_primary {
-            self.known[k] = true;
-        }
         for si in 0..self.flat_steps.len() {
             let found = self.best_lines(si, Some((x, inv)));
             let k = self.flat_steps[si].0;
