@@ -559,6 +559,15 @@ impl DyadPlan {
         Some(margin2)
     }
 
+    /// Without a loop closure: positions and velocities at the input with (sin, cos) `sc`, as
+    /// [`DyadPlan::solve`], returning the smallest squared dyad margin (None when a dyad
+    /// cannot close).
+    #[inline]
+    pub fn pass_margin2(&self, sc: (f64, f64), x: &mut [f64], xdot: &mut [f64]) -> Option<f64> {
+        debug_assert!(self.closure.is_none());
+        self.pass::<true, false>(sc, (0.0, 1.0), x, xdot, &mut [])
+    }
+
     /// Positions `x` and velocities per unit input `xdot` at the input phi whose (sin, cos) is
     /// `sc` (initial pose `x0`); None when a dyad
     /// cannot close or the loop closure does not converge (the design does not assemble there

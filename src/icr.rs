@@ -201,12 +201,16 @@ pub struct IcrSolver {
     flat_steps: Vec<(usize, std::ops::Range<usize>)>,
     /// Each candidate: (m, the two pairs, their joint points where primary).
     flat_candidates: Vec<(usize, [usize; 2], [usize; 2])>,
-    /// The joint point of every primary pair (NOT_PRIMARY otherwise), and, after
-    /// [`IcrSolver::kennedy`], the pose and 1 / L that the primary centres are read from.
-    primary_point: Vec<usize>,
-    pose: Vec<f64>,
-    inv_length: f64,
-    primaries_in_pose: bool,
+    /// Per step, when it has two candidate lines through primary centres only: their four
+    /// joint points (the common case, evaluated straight from the pose).
+    primary_lines: Vec<Option<[[usize; 2]; 2]>>,
+    /// The primary centres [`IcrSolver::kennedy`] stores, (pair, joint point): those asked for
+    /// (every one for [`IcrSolver::new`]); the plan's steps read the others from the pose.
+    primary_outputs: Vec<(usize, usize)>,
+    /// The plan's other primary pairs, and whether they are marked known (after
+    /// [`IcrSolver::kennedy_with_jacobian`], which stores them all).
+    primary_internal: Vec<usize>,
+    internal_known: bool,
 }
 
 /// Marks a candidate centre that is not a primary one (no joint point).
@@ -217,15 +221,25 @@ const DEGENERATE: f64 = 1e-12;
 
 impl IcrSolver {
     pub fn new(mech: &Mechanism) -> IcrSolver {
-        Self::with_plan(mech, KennedyPlan::new(mech))
+        Self::with_plan(mech, KennedyPlan::new(mech), None)
     }
 
     /// A solver that evaluates only what the centres `pairs` need (faster when few are asked).
     pub fn for_pairs(mech: &Mechanism, pairs: &[(usize, usize)]) -> IcrSolver {
-        Self::with_plan(mech, KennedyPlan::new(mech).restricted_to(pairs))
+        Self::with_plan(
+            mech,
+            KennedyPlan::new(mech).restricted_to(pairs),
+            Some(pairs),
+        )
     }
 
-    fn with_plan(mech: &Mechanism, plan: KennedyPlan) -> IcrSolver {
+    /// A solver on `plan` whose [`IcrSolver::kennedy`] answers for the centres `outputs`
+    /// (None: every centre of the plan).
+    fn with_plan(
+        mech: &Mechanism,
+        plan: KennedyPlan,
+        outputs: Option<&[(usize, usize)]>,
+    ) -> IcrSolver {
         let n = plan.n_bodies;
         // The joint point of a primary pair (NOT_PRIMARY for a secondary one).
         let point_of = |k: usize| {
@@ -244,24 +258,43 @@ impl IcrSolver {
             }));
             flat_steps.push((pair(n, st.i, st.k), start..flat_candidates.len()));
         }
-        let mut primary_point = vec![NOT_PRIMARY; n * n];
-        for &(i, j, p) in &plan.primary {
-            primary_point[pair(n, i, j)] = p;
-        }
-        // Primary centres are always known (the Jacobian evaluation sets them again).
-        let known = primary_point.iter().map(|&p| p != NOT_PRIMARY).collect();
+        let primary_lines = flat_steps
+            .iter()
+            .map(|(_, r)| match &flat_candidates[r.clone()] {
+                [(_, _, p1), (_, _, p2)]
+                    if !p1.contains(&NOT_PRIMARY) && !p2.contains(&NOT_PRIMARY) =>
+                {
+                    Some([*p1, *p2])
+                }
+                _ => None,
+            })
+            .collect();
+        let asked = |i: usize, j: usize| {
+            outputs.is_none_or(|o| o.iter().any(|&(a, b)| pair(n, a, b) == pair(n, i, j)))
+        };
+        let (primary_outputs, primary_internal) =
+            plan.primary
+                .iter()
+                .fold((Vec::new(), Vec::new()), |(mut o, mut int), &(i, j, p)| {
+                    if asked(i, j) {
+                        o.push((pair(n, i, j), p));
+                    } else {
+                        int.push(pair(n, i, j));
+                    }
+                    (o, int)
+                });
         IcrSolver {
-            primary_point,
-            pose: vec![0.0; mech.n_x()],
-            inv_length: 1.0,
-            primaries_in_pose: false,
+            primary_outputs,
+            primary_internal,
+            internal_known: false,
             flat_steps,
             flat_candidates,
+            primary_lines,
             base: (0..n).map(|b| mech.base_pair(b)).collect(),
             ground: mech.ground,
             plan,
             centres: vec![Vec3::zeros(); n * n],
-            known,
+            known: vec![false; n * n],
             jac: Vec::new(),
             n_x: mech.n_x(),
             line_a: vec![0.0; 3 * mech.n_x()],
@@ -350,7 +383,7 @@ impl IcrSolver {
         self.jac.clear();
         self.jac.resize(n * n * stride, 0.0);
         self.known.fill(false);
-        self.primaries_in_pose = false;
+        self.internal_known = true;
         for &(i, j, p) in &self.plan.primary {
             let q = point(x, p) / length;
             let v = Vec3::new(q.x, q.y, 1.0);
@@ -430,17 +463,36 @@ impl IcrSolver {
     #[inline]
     pub fn kennedy(&mut self, x: &[f64], length: f64) {
         let inv = 1.0 / length;
-        // Primary centres (x/L, y/L, 1), of order one, are read from the pose when asked for
-        // (they are always known); every secondary of the plan is written below before a later
-        // step reads it, so no flag needs clearing.
-        self.pose.copy_from_slice(x);
-        self.inv_length = inv;
-        self.primaries_in_pose = true;
+        // Primary centres (x/L, y/L, 1), of order one: those asked for are stored, the steps
+        // read the others from the pose; every secondary of the plan is written below before a
+        // later step reads it.
+        let (points, _) = x.as_chunks::<2>();
+        for &(k, p) in &self.primary_outputs {
+            let q = points[p];
+            self.centres[k] = Vec3::new(q[0] * inv, q[1] * inv, 1.0);
+            self.known[k] = true;
+        }
+        if self.internal_known {
+            for &k in &self.primary_internal {
+                self.known[k] = false;
+            }
+            self.internal_known = false;
+        }
         for si in 0..self.flat_steps.len() {
-            let found = self.best_lines(si, Some((x, inv)));
+            let found = match self.primary_lines[si] {
+                Some([a, b]) => {
+                    let (l1, n1) = primary_line(points[a[0]], points[a[1]], inv);
+                    let (l2, n2) = primary_line(points[b[0]], points[b[1]], inv);
+                    let c = l1.cross(&l2);
+                    let limit = DEGENERATE * DEGENERATE;
+                    (n1 > 0.0 && n2 > 0.0 && c.norm_squared() > limit * n1 * n2)
+                        .then(|| scale_pow2(c))
+                }
+                None => self.best_lines(si, Some((x, inv))).map(|(_, _, c)| c),
+            };
             let k = self.flat_steps[si].0;
             self.known[k] = found.is_some();
-            if let Some((_, _, c)) = found {
+            if let Some(c) = found {
                 self.centres[k] = c;
             }
         }
@@ -455,16 +507,7 @@ impl IcrSolver {
     /// The homogeneous centre of pair k from the last evaluation, if found.
     #[inline]
     fn stored(&self, k: usize) -> Option<Vec3> {
-        if !self.known[k] {
-            return None;
-        }
-        let p = self.primary_point[k];
-        Some(if self.primaries_in_pose && p != NOT_PRIMARY {
-            let (x, inv) = (&self.pose, self.inv_length);
-            Vec3::new(x[2 * p] * inv, x[2 * p + 1] * inv, 1.0)
-        } else {
-            self.centres[k]
-        })
+        self.known[k].then(|| self.centres[k])
     }
 
     /// Normalised homogeneous Kennedy centre of (i, j), in units of the length scale.
@@ -561,6 +604,20 @@ fn normalise(v: Vec3, jv: &[f64], out: &mut [f64], nx: usize) -> Vec3 {
         out[2 * nx + c] = p.z;
     }
     u
+}
+
+/// The line through the primary centres at joint points a and b, (a / L, 1) x (b / L, 1),
+/// and its squared norm (0 when the two nearly coincide), as [`IcrSolver::line`] computes it.
+#[inline(always)]
+fn primary_line(a: [f64; 2], b: [f64; 2], inv: f64) -> (Vec3, f64) {
+    let (ca, cb) = (
+        Vec3::new(a[0] * inv, a[1] * inv, 1.0),
+        Vec3::new(b[0] * inv, b[1] * inv, 1.0),
+    );
+    let l = ca.cross(&cb);
+    let l2 = l.norm_squared();
+    let ok = l2 > DEGENERATE * DEGENERATE * ca.norm_squared() * cb.norm_squared();
+    (l, if ok { l2 } else { 0.0 })
 }
 
 /// c scaled by a power of two so that its largest component lies in [1, 2) (c itself when

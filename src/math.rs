@@ -36,41 +36,47 @@ pub fn point(x: &[f64], i: usize) -> Vec2 {
 /// Largest absolute entry of a slice (0 for an empty one; NaN entries are passed over).
 #[inline]
 pub fn max_abs(v: &[f64]) -> f64 {
-    max_abs_by(v.len(), |i| v[i])
+    let (pairs, rest) = v.as_chunks::<2>();
+    let mut m = [0.0f64; 2];
+    for p in pairs {
+        lane_max(&mut m, [p[0].abs(), p[1].abs()]);
+    }
+    finish_lanes(m, rest.first().map(|r| r.abs()))
 }
 
 /// Largest absolute difference max_i |a_i - b_i| of two slices of one length.
 #[inline]
 pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
     let b = &b[..a.len()];
-    max_abs_by(a.len(), |i| a[i] - b[i])
+    let ((pa, ra), (pb, _)) = (a.as_chunks::<2>(), b.as_chunks::<2>());
+    let mut m = [0.0f64; 2];
+    for (p, q) in pa.iter().zip(pb) {
+        lane_max(&mut m, [(p[0] - q[0]).abs(), (p[1] - q[1]).abs()]);
+    }
+    finish_lanes(m, ra.first().map(|r| (r - b[a.len() - 1]).abs()))
 }
 
-/// max_i |f(i)| over 0..n, in two independent lanes (no serial chain of comparisons).
-#[inline]
-fn max_abs_by(n: usize, f: impl Fn(usize) -> f64) -> f64 {
-    let (mut m0, mut m1) = (0.0f64, 0.0f64);
-    let mut i = 0;
-    while i + 1 < n {
-        let (a, b) = (f(i).abs(), f(i + 1).abs());
-        if a > m0 {
-            m0 = a;
-        }
-        if b > m1 {
-            m1 = b;
-        }
-        i += 2;
-    }
-    if i < n {
-        let a = f(i).abs();
-        if a > m0 {
-            m0 = a;
+/// m_l = max(m_l, v_l) in two independent lanes (no serial chain of comparisons; a packed
+/// maximum where the target has one). NaN entries of v leave m unchanged.
+#[inline(always)]
+fn lane_max(m: &mut [f64; 2], v: [f64; 2]) {
+    for l in 0..2 {
+        if v[l] > m[l] {
+            m[l] = v[l];
         }
     }
-    if m1 > m0 {
-        m1
+}
+
+/// The larger of the two lanes and an odd last entry.
+#[inline(always)]
+fn finish_lanes(mut m: [f64; 2], last: Option<f64>) -> f64 {
+    if let Some(a) = last {
+        lane_max(&mut m, [a, 0.0]);
+    }
+    if m[1] > m[0] {
+        m[1]
     } else {
-        m0
+        m[0]
     }
 }
 

@@ -41,6 +41,9 @@ pub struct SweepSettings {
     pub closest_step: f64,
     /// Levenberg-Marquardt iterations allowed for each closest configuration.
     pub closest_iterations: usize,
+    /// Whether a plan without loop closure evaluates every input up front
+    /// ([`Sweeper::batch_closed_form`]; the same result as step by step, faster).
+    pub batch_closed_form: bool,
 }
 
 impl Default for SweepSettings {
@@ -52,6 +55,7 @@ impl Default for SweepSettings {
             corrector_iterations: 6,
             closest_step: 10f64.to_radians(),
             closest_iterations: 30,
+            batch_closed_form: true,
         }
     }
 }
@@ -136,6 +140,11 @@ pub struct Sweeper {
     inputs: Vec<f64>,
     order: Vec<usize>,
     input_sin_cos: Vec<(f64, f64)>,
+    /// Squared dyad margin of every input's closed-form pose (negative where a dyad cannot
+    /// close), for the batch evaluation of a plan without loop closure.
+    batch_margin2: Vec<f64>,
+    /// The fixed points (the closed form writes the moving ones only).
+    fixed_points: Vec<usize>,
     /// Closed-form plans of the topology (the fast path; none: the general solver only).
     /// With a loop closure there may be several; `active` is the one in use.
     pub dyads: Vec<DyadPlan>,
@@ -155,6 +164,7 @@ impl Sweeper {
         let solver = PositionSolver::new(&cs, mech.length_scale(), SolverSettings::default());
         let n_x = cs.n_x;
         let dyads = DyadPlan::alternatives(&cs, &x0);
+        let fixed_points = (0..cs.fixed.len()).filter(|&p| cs.fixed[p]).collect();
         Sweeper {
             dyads,
             active: 0,
@@ -175,6 +185,8 @@ impl Sweeper {
             inputs: Vec::new(),
             order: Vec::new(),
             input_sin_cos: Vec::new(),
+            batch_margin2: Vec::new(),
+            fixed_points,
             steps: 0,
             rejected: 0,
         }
@@ -214,10 +226,48 @@ impl Sweeper {
         }
         let order = std::mem::take(&mut self.order);
         let split = order.partition_point(|&k| phis[k] < 0.0);
+        let batch = self.batch_closed_form(out);
         // Upwards from phi = 0, then downwards.
-        self.walk(order[split..].iter().copied(), phis, out);
-        self.walk(order[..split].iter().rev().copied(), phis, out);
+        self.walk(order[split..].iter().copied(), phis, out, batch);
+        self.walk(order[..split].iter().rev().copied(), phis, out, batch);
         self.order = order;
+    }
+
+    /// Without a loop closure the closed-form pose at an input does not depend on the path
+    /// that reached it, only on the dyad sides (read from the initial pose when a walk
+    /// starts): every input's pose and velocity is then written into `out` up front, in one
+    /// loop whose iterations are independent (so they overlap in the processor), and
+    /// [`Sweeper::walk`] accepts them in order under exactly the conditions of a sequential
+    /// closed-form step, handing over to the sequential path at the first one that fails.
+    /// False when the plan has a closure (or there is none).
+    fn batch_closed_form(&mut self, out: &mut Sweep) -> bool {
+        let Some(plan) = self.dyads.first_mut() else {
+            return false;
+        };
+        if plan.has_closure() || !self.settings.batch_closed_form {
+            return false;
+        }
+        plan.read_sides(&self.x0);
+        let plan = &self.dyads[0];
+        let n_x = self.n_x;
+        self.batch_margin2.resize(self.input_sin_cos.len(), 0.0);
+        let rows = out
+            .x
+            .chunks_exact_mut(n_x)
+            .zip(out.xdot.chunks_exact_mut(n_x));
+        for (((x, xdot), &sc), m2) in rows
+            .zip(&self.input_sin_cos)
+            .zip(self.batch_margin2.iter_mut())
+        {
+            for &p in &self.fixed_points {
+                x[2 * p] = self.x0[2 * p];
+                x[2 * p + 1] = self.x0[2 * p + 1];
+                xdot[2 * p] = 0.0;
+                xdot[2 * p + 1] = 0.0;
+            }
+            *m2 = plan.pass_margin2(sc, x, xdot).unwrap_or(-1.0);
+        }
+        true
     }
 
     fn start(&mut self) -> bool {
@@ -335,12 +385,22 @@ impl Sweeper {
         self.theta_rate = rate;
     }
 
-    fn walk(&mut self, ks: impl Iterator<Item = usize>, phis: &[f64], out: &mut Sweep) {
+    fn walk(
+        &mut self,
+        ks: impl Iterator<Item = usize>,
+        phis: &[f64],
+        out: &mut Sweep,
+        batch: bool,
+    ) {
         let mut regular = self.start();
         let mut phi_c = 0.0;
         let mut h = self.settings.max_step;
         let mut on_branch = true;
         let n_x = self.n_x;
+        let mut ks = ks.peekable();
+        if batch && regular {
+            self.accept_batch(&mut ks, &mut phi_c, &mut h, phis, out);
+        }
         for k in ks {
             let target = phis[k];
             if on_branch {
@@ -368,6 +428,79 @@ impl Sweeper {
                 out.assembled[k] = false;
                 out.has_velocity[k] = false;
             }
+        }
+    }
+
+    /// Accepts the batch poses (see [`Sweeper::batch_closed_form`]) along the walk `ks` from
+    /// its start at (phi_c, xc) for as long as a sequential closed-form step would have
+    /// reached each in one step: the input gap within the step limit h and within the motion
+    /// limit at the current velocity, the dyads away from their limits, the motion within
+    /// twice the limit (at the current input itself the current pose is repeated). Leaves the
+    /// last accepted pose in (xc, xdot_c) and `ks` at the first entry not accepted.
+    fn accept_batch(
+        &mut self,
+        ks: &mut std::iter::Peekable<impl Iterator<Item = usize>>,
+        phi_c: &mut f64,
+        h: &mut f64,
+        phis: &[f64],
+        out: &mut Sweep,
+    ) {
+        let n_x = self.n_x;
+        let limit = self.settings.max_displacement * self.solver.length;
+        let max_step = self.settings.max_step;
+        // The current pose: row `cur` of `out`, or (xc, xdot_c) before the first is accepted.
+        let mut cur: Option<usize> = None;
+        let mut vmax = max_abs(&self.xdot_c);
+        let mut accepted = 0;
+        while let Some(&k) = ks.peek() {
+            let target = phis[k];
+            let row = k * n_x;
+            if target == *phi_c {
+                // The pose at phi_c itself, as the sequential path writes it.
+                match cur {
+                    Some(c) => {
+                        out.x.copy_within(c * n_x..(c + 1) * n_x, row);
+                        out.xdot.copy_within(c * n_x..(c + 1) * n_x, row);
+                    }
+                    None => {
+                        out.x[row..row + n_x].copy_from_slice(&self.xc);
+                        out.xdot[row..row + n_x].copy_from_slice(&self.xdot_c);
+                    }
+                }
+            } else {
+                let step = (target - *phi_c).abs();
+                let x = &out.x[row..row + n_x];
+                let moved = match cur {
+                    Some(c) => max_abs_diff(x, &out.x[c * n_x..(c + 1) * n_x]),
+                    None => max_abs_diff(x, &self.xc),
+                };
+                // A negative squared margin: a dyad that cannot close.
+                let m2 = self.batch_margin2[k];
+                let margin = if m2 >= 0.0 { m2.sqrt() } else { -1.0 };
+                if step > *h
+                    || vmax * step > limit
+                    || margin < CLOSED_FORM_MARGIN
+                    || moved > 2.0 * limit
+                {
+                    break;
+                }
+                vmax = max_abs(&out.xdot[row..row + n_x]);
+                accepted += 1;
+                *phi_c = target;
+                *h = (*h * 2.0).min(max_step);
+            }
+            out.residual[k] = 0.0;
+            out.assembled[k] = true;
+            out.has_velocity[k] = true;
+            cur = Some(k);
+            ks.next();
+        }
+        self.steps += accepted;
+        self.closed_form_steps += accepted;
+        if let Some(c) = cur {
+            self.xc.copy_from_slice(out.pose(c));
+            self.xdot_c.copy_from_slice(out.velocity(c));
+            self.solver.lu_valid = false;
         }
     }
 

@@ -400,3 +400,64 @@ fn loop_closure_hands_over_at_the_limit_positions_of_a_six_bar() {
         assert!(dx < 1e-12 * length, "input {k}: positions differ by {dx}");
     }
 }
+
+#[test]
+fn batch_closed_form_equals_the_step_by_step_sweep() {
+    // Without a loop closure the sweep evaluates every input in closed form up front and
+    // accepts the poses in order under the conditions of a single closed-form step: the result
+    // must be the step-by-step sweep's, bit for bit, also where it hands over to the general
+    // solver (limit positions, large input gaps, designs that do not assemble).
+    let mut inputs = degrees(-180.0, 180.0, 1.0);
+    // Unordered, with repeats, zero twice and gaps larger than the largest step.
+    let mut scattered: Vec<f64> = [0.0, 50.0, -3.0, 0.0, 7.5, 7.5, -120.0, 33.3, 170.0, -1.0]
+        .iter()
+        .map(|d: &f64| d.to_radians())
+        .collect();
+    scattered.extend(degrees(60.0, 90.0, 0.25));
+    // Fine steps from 0 to beyond the limit near 111.11 degrees of `limited`: the dyad margin
+    // decides there where the closed form hands over.
+    let fine = degrees(0.0, 112.0, 0.005);
+    let limited = mech(&fourbar_with_b(10.0, "[0.0]"));
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let mut cases = vec![
+        (load("paper_fourbar.toml"), None),
+        (limited.clone(), None),
+        (load("knee_fourbar.toml"), None),
+    ];
+    for _ in 0..30 {
+        let base = load("paper_fourbar.toml");
+        let x0: Vec<f64> = (0..base.n_x()).map(|_| rng.uniform(-5.0, 5.0)).collect();
+        cases.push((base, Some(x0)));
+    }
+    inputs.extend_from_slice(&scattered);
+    let mut handed_over = 0;
+    for (c, (m, design)) in cases.iter().enumerate() {
+        for phis in [&inputs, &scattered, &fine] {
+            let mut batch = Sweeper::new(m);
+            let mut steps = Sweeper::new(m);
+            steps.settings.batch_closed_form = false;
+            assert!(
+                batch.dyads.first().is_some_and(|p| !p.has_closure()),
+                "case {c}: a plan without closure"
+            );
+            if let Some(x0) = design {
+                batch.set_design(x0);
+                steps.set_design(x0);
+            }
+            let (mut a, mut b) = (Sweep::default(), Sweep::default());
+            batch.run(phis, &mut a);
+            steps.run(phis, &mut b);
+            assert_eq!(a, b, "case {c}");
+            assert_eq!(
+                (batch.steps, batch.closed_form_steps, batch.rejected),
+                (steps.steps, steps.closed_form_steps, steps.rejected),
+                "case {c}"
+            );
+            if batch.closed_form_steps < batch.steps {
+                handed_over += 1;
+            }
+        }
+    }
+    // The cases must exercise the hand-over to the general solver.
+    assert!(handed_over >= 5, "{handed_over} sweeps handed over");
+}
