@@ -224,7 +224,8 @@ impl IcrSolver {
         Self::with_plan(mech, KennedyPlan::new(mech), None)
     }
 
-    /// A solver that evaluates only what the centres `pairs` need (faster when few are asked).
+    /// A solver that evaluates only what the centres `pairs` need (faster when few are asked);
+    /// after [`IcrSolver::kennedy`] it answers for those pairs (None for a primary one not asked).
     pub fn for_pairs(mech: &Mechanism, pairs: &[(usize, usize)]) -> IcrSolver {
         Self::with_plan(
             mech,

@@ -229,3 +229,46 @@ relative_to = "ground"
     let c = icr.centre(3, 0, s.pose(0), Some(s.velocity(0)), length);
     assert_eq!(c, Icr::Finite(Vec2::new(3.0, 2.0)));
 }
+
+#[test]
+fn a_solver_for_some_pairs_answers_them_as_the_full_solver_does() {
+    // A restricted solver stores only the centres asked for (primary or secondary) and reads
+    // the other primaries from the pose: its answers must be the full solver's, also after a
+    // Jacobian evaluation (which stores every primary) and back.
+    for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
+        let m = load(name);
+        let (s, length) = sweep(&m, &m.analysis_phi);
+        let pairs = all_pairs(&m);
+        // One primary pair (a joint) and the last secondary one.
+        let plan = KennedyPlan::new(&m);
+        let (pi, pj, _) = plan.primary[0];
+        let last = plan.steps.last().expect("a secondary centre");
+        let asked = [(pj, pi), (last.k, last.i)];
+        let mut full = IcrSolver::new(&m);
+        let mut some = IcrSolver::for_pairs(&m, &asked);
+        for k in 0..s.len() {
+            if k % 7 == 3 {
+                some.kennedy_with_jacobian(s.pose(k), length);
+            }
+            full.kennedy(s.pose(k), length);
+            some.kennedy(s.pose(k), length);
+            for &(i, j) in &asked {
+                assert_eq!(
+                    some.kennedy_homogeneous(i, j),
+                    full.kennedy_homogeneous(i, j),
+                    "{name}, input {k}, pair ({i}, {j})"
+                );
+            }
+            // A primary pair not asked for is not answered (not a stale value).
+            for &(i, j) in &pairs {
+                let is_primary = plan
+                    .primary
+                    .iter()
+                    .any(|&(a, b, _)| (a, b) == (i.min(j), i.max(j)));
+                if is_primary && !asked.iter().any(|&(a, b)| (a.min(b), a.max(b)) == (i, j)) {
+                    assert_eq!(some.kennedy_homogeneous(i, j), None, "{name}: ({i}, {j})");
+                }
+            }
+        }
+    }
+}
