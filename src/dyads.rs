@@ -27,7 +27,8 @@
 //! xdot = x_phi + theta' x_theta.
 
 use crate::constraints::{ConstraintSet, Equation};
-use crate::math::{cross, max_abs, perp, point, sin_cos_step, Vec2};
+use crate::lanes::{F64s, Points, Real, V2};
+use crate::math::{cross, max_abs, point, sin_cos_step, Vec2};
 
 /// One closed-form group.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -245,39 +246,59 @@ fn side_of(a: Vec2, b: Vec2, p: Vec2) -> f64 {
     }
 }
 
-/// Point i of a pose stored as pairs.
+/// Complex product c v.
 #[inline(always)]
-fn pt(x: &[[f64; 2]], i: usize) -> Vec2 {
-    Vec2::from(x[i])
-}
-
-/// Sets point i of a pose stored as pairs.
-#[inline(always)]
-fn put(x: &mut [[f64; 2]], i: usize, v: Vec2) {
-    x[i] = [v.x, v.y];
-}
-
-/// Complex product.
-#[inline]
-fn cmul(c: Vec2, v: Vec2) -> Vec2 {
-    Vec2::new(c.x * v.x - c.y * v.y, c.x * v.y + c.y * v.x)
+fn cmul<S: Real>(c: Vec2, v: V2<S>) -> V2<S> {
+    let (cx, cy) = (S::splat(c.x), S::splat(c.y));
+    V2::new(cx * v.x - cy * v.y, cx * v.y + cy * v.x)
 }
 
 /// Rotation by the angle whose (sin, cos) is `sc`.
-#[inline]
-fn rot((s, c): (f64, f64), v: Vec2) -> Vec2 {
-    Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+#[inline(always)]
+fn rot<S: Real>((s, c): (S, S), v: Vec2) -> V2<S> {
+    let (vx, vy) = (S::splat(v.x), S::splat(v.y));
+    V2::new(c * vx - s * vy, s * vx + c * vy)
 }
 
 /// The velocity of a dyad point p from those of its centres a and b:
 /// (p - a).(v - v_a) = 0, (p - b).(v - v_b) = 0, with `inv_det` = 1 / ((p - a) x (p - b)).
-#[inline]
-fn dyad_rate(m1: Vec2, m2: Vec2, inv_det: f64, va: Vec2, vb: Vec2) -> Vec2 {
-    let (r1, r2) = (m1.dot(&va), m2.dot(&vb));
-    Vec2::new(
+#[inline(always)]
+fn dyad_rate<S: Real>(m1: V2<S>, m2: V2<S>, inv_det: S, va: V2<S>, vb: V2<S>) -> V2<S> {
+    let (r1, r2) = (m1.dot(va), m2.dot(vb));
+    V2::new(
         (r1 * m2.y - r2 * m1.y) * inv_det,
         (m1.x * r2 - m2.x * r1) * inv_det,
     )
+}
+
+/// Circle-circle intersection of (a, ra) and (b, rb) on `side` of a -> b: the point, the
+/// squared margin h^2 / min(ra, rb)^2, the factors of its velocity (p - a, p - b and
+/// 1 / ((p - a) x (p - b))) and whether the circles meet. With e = b - a, D = |e|^2,
+/// A = ra^2 - rb^2 + D (= 2 t D) and K = 4 ra^2 D - A^2 (= 4 D^2 s^2):
+/// p = a + (A e + side sqrt(K) J e) / (2 D), and (p - a) x (p - b) = side sqrt(K) / 2. The one
+/// square root and the two divisions depend on D, A and K only, so they overlap.
+#[allow(clippy::type_complexity)]
+#[inline(always)]
+fn circles<S: Real>(
+    a: V2<S>,
+    ra2: f64,
+    b: V2<S>,
+    rb2: f64,
+    side: f64,
+    inv_rmin2: f64,
+) -> (V2<S>, S, V2<S>, V2<S>, S, S::Mask) {
+    let e = b - a;
+    let d = e.norm_squared();
+    let big_a = S::splat(ra2 - rb2) + d;
+    let k = S::splat(4.0 * ra2) * d - big_a * big_a;
+    let meet = k.nonnegative_and_positive(d);
+    let root = S::splat(side) * k.sqrt();
+    let inv_2d = S::divide(0.5, d);
+    let p = a + e.scale(big_a * inv_2d) + e.perp().scale(root * inv_2d);
+    let (m1, m2) = (p - a, p - b);
+    let inv_det = S::select(root.nonzero(), S::divide(2.0, root), S::splat(0.0));
+    let margin2 = S::splat(0.5) * k * inv_2d * S::splat(inv_rmin2);
+    (p, margin2, m1, m2, inv_det, meet)
 }
 
 impl DyadPlan {
@@ -427,82 +448,49 @@ impl DyadPlan {
         }
     }
 
-    /// Circle-circle intersection of (a, ra) and (b, rb) on `side` of a -> b, with the
-    /// squared margin h^2 / min(ra, rb)^2 and the factors of its velocity; None when the
-    /// circles do not meet. With e = b - a, D = |e|^2, A = ra^2 - rb^2 + D (= 2 t D) and
-    /// K = 4 ra^2 D - A^2 (= 4 D^2 s^2): p = a + (A e + side sqrt(K) J e) / (2 D), and
-    /// (p - a) x (p - b) = side sqrt(K) / 2. The one square root and the two divisions depend
-    /// on D, A and K only, so they overlap.
-    #[inline]
-    fn circles(
-        a: Vec2,
-        ra2: f64,
-        b: Vec2,
-        rb2: f64,
-        side: f64,
-        inv_rmin2: f64,
-    ) -> Option<(Vec2, f64, Vec2, Vec2, f64)> {
-        let e = b - a;
-        let d = e.norm_squared();
-        let big_a = ra2 - rb2 + d;
-        let k = 4.0 * ra2 * d - big_a * big_a;
-        if !(k >= 0.0 && d > 0.0) {
-            return None;
-        }
-        let root = side * k.sqrt();
-        let inv_2d = 0.5 / d;
-        let p = a + (big_a * inv_2d) * e + (root * inv_2d) * perp(e);
-        let (m1, m2) = (p - a, p - b);
-        let inv_det = if root != 0.0 { 2.0 / root } else { 0.0 };
-        Some((p, 0.5 * k * inv_2d * inv_rmin2, m1, m2, inv_det))
-    }
-
     /// One pass through the groups at (phi, theta) given by their (sin, cos): positions, and
     /// the tangents d/dphi into `xp` when `PHI` and d/dtheta into `xt` when `THETA`. Returns
-    /// the smallest squared dyad margin; None when a dyad cannot close.
-    #[inline]
-    fn pass<const PHI: bool, const THETA: bool>(
+    /// the smallest squared dyad margin; a single input stops with None where a dyad cannot
+    /// close, lanes go on with the margin -1 in the lanes that cannot.
+    #[inline(always)]
+    fn pass<S: Real, P: Points<S> + ?Sized, const PHI: bool, const THETA: bool>(
         &self,
-        phi: (f64, f64),
-        theta: (f64, f64),
-        x: &mut [f64],
-        xp: &mut [f64],
-        xt: &mut [f64],
-    ) -> Option<f64> {
-        // Points as pairs: one bounds check per point.
-        let (x, _) = x.as_chunks_mut::<2>();
-        let (xp, _) = xp.as_chunks_mut::<2>();
-        let (xt, _) = xt.as_chunks_mut::<2>();
-        let mut margin2 = f64::INFINITY;
+        phi: (S, S),
+        theta: (S, S),
+        x: &mut P,
+        xp: &mut P,
+        xt: &mut P,
+    ) -> Option<S> {
+        let mut margin2 = S::splat(f64::INFINITY);
         for g in &self.groups {
             match *g {
                 Group::Driven { from, to, d0 } => {
                     let rd = rot(phi, d0);
-                    put(x, to, pt(x, from) + rd);
+                    x.set(to, x.get(from) + rd);
                     if PHI {
-                        put(xp, to, pt(xp, from) + perp(rd));
+                        xp.set(to, xp.get(from) + rd.perp());
                     }
                     if THETA {
-                        put(xt, to, pt(xt, from));
+                        xt.set(to, xt.get(from));
                     }
                 }
                 Group::Rotated { p, a, d0 } => {
                     let rd = rot(theta, d0);
-                    put(x, p, pt(x, a) + rd);
+                    x.set(p, x.get(a) + rd);
                     if PHI {
-                        put(xp, p, pt(xp, a));
+                        xp.set(p, xp.get(a));
                     }
                     if THETA {
-                        put(xt, p, pt(xt, a) + perp(rd));
+                        xt.set(p, xt.get(a) + rd.perp());
                     }
                 }
                 Group::Attach { p, a, b, c } => {
-                    put(x, p, pt(x, a) + cmul(c, pt(x, b) - pt(x, a)));
+                    x.set(p, x.get(a) + cmul(c, x.get(b) - x.get(a)));
                     if PHI {
-                        put(xp, p, pt(xp, a) + cmul(c, pt(xp, b) - pt(xp, a)));
+                        xp.set(p, xp.get(a) + cmul(c, xp.get(b) - xp.get(a)));
                     }
                     if THETA {
-                        put(xt, p, pt(xt, a) + cmul(c, pt(xt, b) - pt(xt, a)));
+                        xt.set(p, xt.get(a) + cmul(c, xt.get(b) - xt.get(a)));
                     }
                 }
                 Group::Dyad {
@@ -514,16 +502,19 @@ impl DyadPlan {
                     rb2,
                     inv_rmin2,
                 } => {
-                    let (pp, m2, u1, u2, inv_det) =
-                        Self::circles(pt(x, a), ra2, pt(x, b), rb2, side, inv_rmin2)?;
-                    put(x, p, pp);
+                    let (pp, m2, u1, u2, inv_det, meet) =
+                        circles(x.get(a), ra2, x.get(b), rb2, side, inv_rmin2);
+                    if S::stop(meet) {
+                        return None;
+                    }
+                    x.set(p, pp);
                     if PHI {
-                        put(xp, p, dyad_rate(u1, u2, inv_det, pt(xp, a), pt(xp, b)));
+                        xp.set(p, dyad_rate(u1, u2, inv_det, xp.get(a), xp.get(b)));
                     }
                     if THETA {
-                        put(xt, p, dyad_rate(u1, u2, inv_det, pt(xt, a), pt(xt, b)));
+                        xt.set(p, dyad_rate(u1, u2, inv_det, xt.get(a), xt.get(b)));
                     }
-                    margin2 = margin2.min(m2);
+                    margin2 = margin2.min(S::select(meet, m2, S::splat(-1.0)));
                 }
                 Group::DrivenDyad {
                     i,
@@ -537,26 +528,46 @@ impl DyadPlan {
                     d0,
                 } => {
                     let rd = rot(phi, d0);
-                    let (pi, m2, u1, u2, inv_det) =
-                        Self::circles(pt(x, a), ra2, pt(x, b) - rd, rb2, side, inv_rmin2)?;
-                    put(x, i, pi);
-                    put(x, j, pi + rd);
+                    let (pi, m2, u1, u2, inv_det, meet) =
+                        circles(x.get(a), ra2, x.get(b) - rd, rb2, side, inv_rmin2);
+                    if S::stop(meet) {
+                        return None;
+                    }
+                    x.set(i, pi);
+                    x.set(j, pi + rd);
                     if PHI {
-                        let vc = pt(xp, b) - perp(rd);
-                        let vi = dyad_rate(u1, u2, inv_det, pt(xp, a), vc);
-                        put(xp, i, vi);
-                        put(xp, j, vi + perp(rd));
+                        let vc = xp.get(b) - rd.perp();
+                        let vi = dyad_rate(u1, u2, inv_det, xp.get(a), vc);
+                        xp.set(i, vi);
+                        xp.set(j, vi + rd.perp());
                     }
                     if THETA {
-                        let ti = dyad_rate(u1, u2, inv_det, pt(xt, a), pt(xt, b));
-                        put(xt, i, ti);
-                        put(xt, j, ti);
+                        let ti = dyad_rate(u1, u2, inv_det, xt.get(a), xt.get(b));
+                        xt.set(i, ti);
+                        xt.set(j, ti);
                     }
-                    margin2 = margin2.min(m2);
+                    margin2 = margin2.min(S::select(meet, m2, S::splat(-1.0)));
                 }
             }
         }
         Some(margin2)
+    }
+
+    /// [`DyadPlan::pass`] on one pose stored flat, `[x0, y0, x1, y1, ...]`.
+    #[inline]
+    fn pass_pose<const PHI: bool, const THETA: bool>(
+        &self,
+        phi: (f64, f64),
+        theta: (f64, f64),
+        x: &mut [f64],
+        xp: &mut [f64],
+        xt: &mut [f64],
+    ) -> Option<f64> {
+        // Points as pairs: one bounds check per point.
+        let (x, _) = x.as_chunks_mut::<2>();
+        let (xp, _) = xp.as_chunks_mut::<2>();
+        let (xt, _) = xt.as_chunks_mut::<2>();
+        self.pass::<f64, _, PHI, THETA>(phi, theta, x, xp, xt)
     }
 
     /// Without a loop closure: positions and velocities at the input with (sin, cos) `sc`, as
@@ -565,7 +576,18 @@ impl DyadPlan {
     #[inline]
     pub fn pass_margin2(&self, sc: (f64, f64), x: &mut [f64], xdot: &mut [f64]) -> Option<f64> {
         debug_assert!(self.closure.is_none());
-        self.pass::<true, false>(sc, (0.0, 1.0), x, xdot, &mut [])
+        self.pass_pose::<true, false>(sc, (0.0, 1.0), x, xdot, &mut [])
+    }
+
+    /// Without a loop closure: positions and velocities at `LANES` inputs at once, with
+    /// (sin, cos) `sc`, on a block of poses whose fixed points are set; the same arithmetic as
+    /// [`DyadPlan::pass_margin2`] lane by lane. Returns the squared margins, negative in a lane
+    /// where a dyad cannot close (its values are then not to be used).
+    pub fn pass_lanes(&self, sc: (F64s, F64s), x: &mut [V2<F64s>], xdot: &mut [V2<F64s>]) -> F64s {
+        debug_assert!(self.closure.is_none());
+        let unit = (F64s::splat(0.0), F64s::splat(1.0));
+        self.pass::<F64s, _, true, false>(sc, unit, x, xdot, &mut [])
+            .unwrap_or(F64s::splat(-1.0))
     }
 
     /// Positions `x` and velocities per unit input `xdot` at the input phi whose (sin, cos) is
@@ -589,7 +611,7 @@ impl DyadPlan {
         xt: &mut [f64],
     ) -> Option<DyadSolve> {
         let Some(closure) = self.closure else {
-            let margin2 = self.pass::<true, false>(sc, (0.0, 1.0), x, xdot, xt)?;
+            let margin2 = self.pass_pose::<true, false>(sc, (0.0, 1.0), x, xdot, xt)?;
             return Some(DyadSolve {
                 margin: margin2.sqrt(),
                 theta: 0.0,
@@ -601,7 +623,7 @@ impl DyadPlan {
         let mut last = f64::INFINITY;
         let mut lever = 0.0;
         for it in 0..CLOSURE_ITERATIONS {
-            let margin2 = self.pass::<true, true>(sc, tsc, x, xdot, xt)?;
+            let margin2 = self.pass_pose::<true, true>(sc, tsc, x, xdot, xt)?;
             let (g, g_theta, g_phi, norms2) = closure.eval(x, x0, xt, xdot, sc);
             let step = g / g_theta;
             if !step.is_finite() || step.abs() >= 0.5 * last {

@@ -32,6 +32,7 @@ pub mod dyads;
 pub mod error;
 pub mod icr;
 pub mod jobs;
+pub mod lanes;
 pub mod linalg;
 pub mod math;
 pub mod model;

@@ -18,6 +18,7 @@
 
 use crate::constraints::ConstraintSet;
 use crate::dyads::DyadPlan;
+use crate::lanes::{F64s, LANES, V2};
 use crate::math::{max_abs, max_abs_diff};
 use crate::model::Mechanism;
 use crate::position::{PositionSolver, SolverSettings};
@@ -145,6 +146,9 @@ pub struct Sweeper {
     batch_margin2: Vec<f64>,
     /// The fixed points (the closed form writes the moving ones only).
     fixed_points: Vec<usize>,
+    /// A block of `LANES` poses and velocities of the batch evaluation, per point.
+    block_x: Vec<V2<F64s>>,
+    block_v: Vec<V2<F64s>>,
     /// Closed-form plans of the topology (the fast path; none: the general solver only).
     /// With a loop closure there may be several; `active` is the one in use.
     pub dyads: Vec<DyadPlan>,
@@ -187,6 +191,8 @@ impl Sweeper {
             input_sin_cos: Vec::new(),
             batch_margin2: Vec::new(),
             fixed_points,
+            block_x: Vec::new(),
+            block_v: Vec::new(),
             steps: 0,
             rejected: 0,
         }
@@ -250,22 +256,37 @@ impl Sweeper {
         plan.read_sides(&self.x0);
         let plan = &self.dyads[0];
         let n_x = self.n_x;
-        self.batch_margin2.resize(self.input_sin_cos.len(), 0.0);
-        let rows = out
-            .x
-            .chunks_exact_mut(n_x)
-            .zip(out.xdot.chunks_exact_mut(n_x));
-        for (((x, xdot), &sc), m2) in rows
-            .zip(&self.input_sin_cos)
-            .zip(self.batch_margin2.iter_mut())
-        {
-            for &p in &self.fixed_points {
-                x[2 * p] = self.x0[2 * p];
-                x[2 * p + 1] = self.x0[2 * p + 1];
-                xdot[2 * p] = 0.0;
-                xdot[2 * p + 1] = 0.0;
+        let n = self.input_sin_cos.len();
+        self.batch_margin2.resize(n, 0.0);
+        // A block of LANES poses, one V2 of lanes per point; the fixed points at x0, at rest
+        // (the closed form writes the moving points only).
+        let zero = V2::splat([0.0, 0.0]);
+        self.block_x.clear();
+        self.block_x.resize(n_x / 2, zero);
+        self.block_v.clear();
+        self.block_v.resize(n_x / 2, zero);
+        for &p in &self.fixed_points {
+            self.block_x[p] = V2::splat([self.x0[2 * p], self.x0[2 * p + 1]]);
+        }
+        for start in (0..n).step_by(LANES) {
+            // The last block repeats its last input in the lanes beyond the end.
+            let sc = |l: usize| self.input_sin_cos[(start + l).min(n - 1)];
+            let sin = F64s(std::array::from_fn(|l| sc(l).0));
+            let cos = F64s(std::array::from_fn(|l| sc(l).1));
+            let m2 = plan.pass_lanes((sin, cos), &mut self.block_x, &mut self.block_v);
+            for l in 0..LANES.min(n - start) {
+                let k = start + l;
+                let rows = out.x[k * n_x..(k + 1) * n_x]
+                    .as_chunks_mut::<2>()
+                    .0
+                    .iter_mut()
+                    .zip(out.xdot[k * n_x..(k + 1) * n_x].as_chunks_mut::<2>().0);
+                for ((x, v), (bx, bv)) in rows.zip(self.block_x.iter().zip(&self.block_v)) {
+                    *x = [bx.x.0[l], bx.y.0[l]];
+                    *v = [bv.x.0[l], bv.y.0[l]];
+                }
+                self.batch_margin2[k] = m2.0[l];
             }
-            *m2 = plan.pass_margin2(sc, x, xdot).unwrap_or(-1.0);
         }
         true
     }
