@@ -297,10 +297,26 @@ impl Sweeper {
         self.xp.copy_from_slice(&self.x0);
         self.xdot_p.fill(0.0);
         self.xt.fill(0.0);
-        let regular = self
-            .solver
-            .velocity(&self.cs, &self.xc, &self.x0, 0.0, &mut self.xdot_c)
-            .is_ok();
+        // Without a loop closure the velocity at phi = 0 is the closed form's where every dyad
+        // has a height (Phi_q is then regular: block-triangular with the dyads' 2 x 2 blocks).
+        let closed = match self.dyads.first_mut() {
+            Some(plan) if !plan.has_closure() => {
+                plan.read_sides(&self.x0);
+                self.xdot_c.fill(0.0);
+                plan.pass_margin2((0.0, 1.0), &mut self.xp, &mut self.xdot_c)
+                    .is_some_and(|m2| m2 > 0.0)
+            }
+            _ => false,
+        };
+        let regular = if closed {
+            // No factors of Phi_q at this pose for the chord corrector.
+            self.solver.lu_valid = false;
+            true
+        } else {
+            self.solver
+                .velocity(&self.cs, &self.xc, &self.x0, 0.0, &mut self.xdot_c)
+                .is_ok()
+        };
         self.theta = 0.0;
         self.theta_rate = 0.0;
         self.active = 0;
