@@ -112,6 +112,58 @@ pub fn time(seconds: f64, mut f: impl FnMut() -> f64) -> f64 {
     t.elapsed().as_secs_f64() / n as f64
 }
 
+/// Batches on 1 and on `threads` threads in alternating rounds (the order swapped every
+/// round) for `seconds` in all (at least 5 rounds), so that the machine's drifting speed (a
+/// shared virtual machine's) affects both alike: the median seconds per batch on each, and the
+/// median over rounds of the ratio of the two.
+pub fn alternating_batches(
+    sp: &SynthesisProblem,
+    cands: &[Vec<f64>],
+    threads: usize,
+    seconds: f64,
+) -> Result<([f64; 2], f64)> {
+    let pools = [1, threads].map(|t| rayon::ThreadPoolBuilder::new().num_threads(t).build());
+    let [Ok(one), Ok(many)] = pools else {
+        anyhow::bail!("cannot start a thread pool of {threads} threads");
+    };
+    let run = |pool: &rayon::ThreadPool| {
+        pool.install(|| {
+            let t = Instant::now();
+            std::hint::black_box(batch::objectives(sp, cands));
+            t.elapsed().as_secs_f64()
+        })
+    };
+    // Warm both pools.
+    run(&one);
+    run(&many);
+    let (mut t1, mut tn, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+    let start = Instant::now();
+    while t1.len() < 5 || start.elapsed().as_secs_f64() < 2.0 * seconds {
+        let (a, b) = if t1.len() % 2 == 0 {
+            let a = run(&one);
+            (a, run(&many))
+        } else {
+            let b = run(&many);
+            (run(&one), b)
+        };
+        t1.push(a);
+        tn.push(b);
+        ratio.push(a / b);
+    }
+    Ok(([median(&mut t1), median(&mut tn)], median(&mut ratio)))
+}
+
+/// Median of a non-empty sample.
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
 /// One line of the benchmark table.
 #[derive(Debug, Clone)]
 pub struct Line {
@@ -183,12 +235,8 @@ pub fn run(threads: usize, seconds: f64) -> Result<(Vec<Line>, Vec<(String, f64)
             unit: "evaluations/s",
         });
         let cands = candidates(&sp, 1024);
-        let mut per_thread = Vec::new();
-        for th in [1, threads] {
-            let t = batch::with_threads(th, || {
-                time(seconds, || batch::objectives(&sp, &cands).iter().sum())
-            });
-            per_thread.push(t);
+        let (per_thread, speedup) = alternating_batches(&sp, &cands, threads, seconds)?;
+        for (th, t) in [(1, per_thread[0]), (threads, per_thread[1])] {
             lines.push(Line {
                 case: format!("batch of 1024 candidates, {short}, {th} thread(s)"),
                 time: t / 1024.0,
@@ -197,7 +245,7 @@ pub fn run(threads: usize, seconds: f64) -> Result<(Vec<Line>, Vec<(String, f64)
                 unit: "candidates/s",
             });
         }
-        speedups.push((short.to_string(), per_thread[0] / per_thread[1]));
+        speedups.push((short.to_string(), speedup));
     }
     Ok((lines, speedups))
 }
@@ -223,7 +271,7 @@ pub fn table(lines: &[Line], threads: usize, speedups: &[(String, f64)]) -> Stri
         .map(|(name, x)| format!("{name} {x:.2}x"))
         .collect();
     s.push_str(&format!(
-        "\nspeed-up of {threads} threads over 1 on candidate batches: {}\n",
+        "\nspeed-up of {threads} threads over 1 on candidate batches (median over alternating rounds): {}\n",
         each.join(", ")
     ));
     s
