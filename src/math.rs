@@ -98,3 +98,51 @@ pub fn sin_cos_step((s, c): (f64, f64), new_angle: f64, delta: f64) -> (f64, f64
     );
     (s * cd + c * sd, c * cd - s * sd)
 }
+
+/// Hermite extrapolation of a function f of one variable from its value and derivative at the
+/// current point, (f, f'), and at up to two earlier ones, `history` = [(f, f', h0), (f, f', h1)]
+/// (h0 the step from the first earlier point to the current one, h1 the step before), to the
+/// offset s from the current point. With both earlier points, the quintic in Newton form on
+/// the nodes 0, 0, -h0, -h0, -H, -H (H = h0 + h1):
+/// p(s) = f + f' s + q2 s^2 + q3 s^2 (s + h0) + q4 s^2 (s + h0)^2 + q5 s^2 (s + h0)^2 (s + H),
+/// the q the confluent divided differences (exact for polynomials of degree 5, error O(s^6));
+/// with one, the cubic on 0, 0, -h0, -h0 (degree 3); linear without history (or with a zero
+/// step).
+pub fn hermite_extrapolate(
+    (fc, dc): (f64, f64),
+    history: [Option<(f64, f64, f64)>; 2],
+    s: f64,
+) -> f64 {
+    let linear = fc + s * dc;
+    let Some((f1, d1, h0)) = history[0] else {
+        return linear;
+    };
+    if h0 == 0.0 {
+        return linear;
+    }
+    // Every node difference is -h0, -h1 or -H.
+    let i0 = -1.0 / h0;
+    let g1 = (f1 - fc) * i0;
+    let q2 = (g1 - dc) * i0;
+    let q2b = (d1 - g1) * i0;
+    let q3 = (q2b - q2) * i0;
+    let s2 = s * s;
+    let w = s + h0;
+    let Some((f2, d2, h1)) = history[1] else {
+        return linear + s2 * (q2 + w * q3);
+    };
+    let big_h = h0 + h1;
+    if h1 == 0.0 || big_h == 0.0 {
+        return linear + s2 * (q2 + w * q3);
+    }
+    let (i1, ih) = (-1.0 / h1, -1.0 / big_h);
+    let g2 = (f2 - f1) * i1;
+    let q2c = (g2 - d1) * i1;
+    let q2d = (d2 - g2) * i1;
+    let q3b = (q2c - q2b) * ih;
+    let q3c = (q2d - q2c) * i1;
+    let q4 = (q3b - q3) * ih;
+    let q4b = (q3c - q3b) * ih;
+    let q5 = (q4b - q4) * ih;
+    linear + s2 * (q2 + w * (q3 + w * (q4 + (s + big_h) * q5)))
+}

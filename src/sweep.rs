@@ -19,7 +19,7 @@
 use crate::constraints::ConstraintSet;
 use crate::dyads::DyadPlan;
 use crate::lanes::{F64s, LANES, V2};
-use crate::math::{max_abs, max_abs_diff};
+use crate::math::{hermite_extrapolate, max_abs, max_abs_diff};
 use crate::model::Mechanism;
 use crate::position::{PositionSolver, SolverSettings};
 
@@ -136,7 +136,7 @@ pub struct Sweeper {
     theta_rate: f64,
     /// theta and its rate at the previous pose and the input step from there (the cubic
     /// Hermite predictor); None at the start of a walk or of a plan.
-    theta_history: Option<(f64, f64, f64)>,
+    theta_history: [Option<(f64, f64, f64)>; 2],
     /// The inputs of the last sweep, their ascending order and their (sin, cos).
     inputs: Vec<f64>,
     order: Vec<usize>,
@@ -185,7 +185,7 @@ impl Sweeper {
             xt: vec![0.0; n_x],
             theta: 0.0,
             theta_rate: 0.0,
-            theta_history: None,
+            theta_history: [None; 2],
             inputs: Vec::new(),
             order: Vec::new(),
             input_sin_cos: Vec::new(),
@@ -321,7 +321,7 @@ impl Sweeper {
         self.theta_rate = 0.0;
         self.active = 0;
         self.update_closed_form(1.0);
-        self.theta_history = None;
+        self.theta_history = [None; 2];
         regular
     }
 
@@ -389,7 +389,7 @@ impl Sweeper {
             if switched {
                 // A fresh plan: its theta history starts here.
                 self.active = p;
-                self.theta_history = None;
+                self.theta_history = [None; 2];
             }
             self.solver.lu_valid = false;
             return true;
@@ -397,27 +397,18 @@ impl Sweeper {
         false
     }
 
-    /// theta after an input step s: the cubic through theta and its rate at the current and
-    /// the previous pose (error O(s^4)), p(s) = theta + s (theta' + s (a2 + s a3)) with
-    /// r1 = (theta_p - theta + theta' H) / H^2, r2 = (theta' - theta'_p) / (2 H),
-    /// a3 = 2 (r1 - r2) / H, a2 = r1 + a3 H (H the previous step); linear without history.
+    /// theta after an input step s: the Hermite polynomial through theta and its rate at the
+    /// current pose and the previous two ([`hermite_extrapolate`]; error O(s^6)).
     fn predict_theta(&self, s: f64) -> f64 {
-        let (a2, a3) = match self.theta_history {
-            Some((tp, rp, hh)) if hh != 0.0 => {
-                let inv = 1.0 / hh;
-                let r1 = (tp - self.theta + self.theta_rate * hh) * inv * inv;
-                let r2 = 0.5 * (self.theta_rate - rp) * inv;
-                let a3 = 2.0 * (r1 - r2) * inv;
-                (r1 + a3 * hh, a3)
-            }
-            _ => (0.0, 0.0),
-        };
-        self.theta + s * (self.theta_rate + s * (a2 + s * a3))
+        hermite_extrapolate((self.theta, self.theta_rate), self.theta_history, s)
     }
 
     /// Records theta and its rate at the current pose, reached by an input step `step`.
     fn set_theta(&mut self, theta: f64, rate: f64, step: f64) {
-        self.theta_history = Some((self.theta, self.theta_rate, step));
+        self.theta_history = [
+            Some((self.theta, self.theta_rate, step)),
+            self.theta_history[0],
+        ];
         self.theta = theta;
         self.theta_rate = rate;
     }

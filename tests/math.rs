@@ -1,10 +1,36 @@
 //! The numerical helpers of the hot loops against their plain definitions.
 
-use centrode::math::{max_abs, max_abs_diff, sin_cos_step};
+use centrode::math::{hermite_extrapolate, max_abs, max_abs_diff, sin_cos_step};
 use proptest::prelude::*;
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn hermite_extrapolation_is_exact_for_polynomials(
+        c in proptest::collection::vec(-2.0f64..2.0, 6),
+        h0 in 0.005f64..0.05, h1 in 0.005f64..0.05, s in -0.05f64..0.05,
+        sign in prop_oneof![Just(1.0), Just(-1.0)],
+    ) {
+        // A quintic from two earlier points, a cubic from one, a line from none.
+        let (h0, h1) = (sign * h0, sign * h1);
+        let poly = |deg: usize, t: f64| (0..=deg).rev().fold(0.0, |a, k| a * t + c[k]);
+        let slope = |deg: usize, t: f64| {
+            (1..=deg).rev().fold(0.0, |a, k| a * t + k as f64 * c[k])
+        };
+        let at = |deg: usize, t: f64| (poly(deg, t), slope(deg, t));
+        let earlier = |deg: usize| {
+            let (f1, d1) = at(deg, -h0);
+            let (f2, d2) = at(deg, -h0 - h1);
+            [Some((f1, d1, h0)), Some((f2, d2, h1))]
+        };
+        let p5 = hermite_extrapolate(at(5, 0.0), earlier(5), s);
+        prop_assert!((p5 - poly(5, s)).abs() < 1e-12, "{} {}", p5, poly(5, s));
+        let p3 = hermite_extrapolate(at(3, 0.0), [earlier(3)[0], None], s);
+        prop_assert!((p3 - poly(3, s)).abs() < 1e-12, "{} {}", p3, poly(3, s));
+        let p1 = hermite_extrapolate(at(1, 0.0), [None, None], s);
+        prop_assert!((p1 - poly(1, s)).abs() < 1e-12);
+    }
 
     #[test]
     fn sin_cos_step_matches_sin_cos(angle in -10.0f64..10.0, delta in -0.08f64..0.08) {
@@ -28,4 +54,22 @@ proptest! {
 fn lane_maxima_pass_over_nan() {
     assert_eq!(max_abs(&[1.0, f64::NAN, -3.0]), 3.0);
     assert_eq!(max_abs(&[]), 0.0);
+}
+
+#[test]
+fn hermite_extrapolation_error_falls_as_the_sixth_power_of_the_step() {
+    // sin extrapolated one step ahead from two earlier points: error O(h^6).
+    let err = |h: f64| {
+        let at = |t: f64| (t.sin(), t.cos());
+        let (f1, d1) = at(1.0 - h);
+        let (f2, d2) = at(1.0 - 2.0 * h);
+        let p = hermite_extrapolate(at(1.0), [Some((f1, d1, h)), Some((f2, d2, h))], h);
+        (p - (1.0 + h).sin()).abs()
+    };
+    let (e1, e2) = (err(0.04), err(0.02));
+    let order = (e1 / e2).log2();
+    assert!(
+        (5.5..6.5).contains(&order),
+        "order {order} ({e1:e}, {e2:e})"
+    );
 }
