@@ -40,6 +40,12 @@ fn against_four_bar_crate(c: &mut Criterion) {
     g.bench_function("centrode sweep with the coupler centre", |b| {
         b.iter(|| s.run())
     });
+    // The own baseline: the same sweep step by step (no batch of four inputs per pass).
+    let mut steps = SweepWithCentres::new(mechanism("paper_fourbar.toml").unwrap());
+    steps.sweeper.settings.batch_closed_form = false;
+    g.bench_function("centrode step by step with the coupler centre", |b| {
+        b.iter(|| steps.run())
+    });
     let fb = four_bar::FourBar::example();
     g.bench_function("four-bar crate curve(360)", |b| b.iter(|| fb.curve(360)));
     g.finish();
