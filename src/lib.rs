@@ -13,7 +13,8 @@
 //! Phi_q qdot = -Phi_phi ([`icr`]).
 //!
 //! Topologies that decompose into dyads, directly or after one virtual input with a 1-D loop
-//! closure (the Watt six-bar), are also solved in closed form ([`dyads`]), the sweep's fast path.
+//! closure (the Watt six-bar), are also solved in closed form ([`dyads`]), the sweep's fast path;
+//! its kernels are written once over [`lanes::Real`], for one input or four at once.
 //!
 //! Synthesis ([`synthesis`]) optimizes chosen initial coordinates z so that an instant-centre
 //! trajectory or a coupler path follows a target: F(z) = sum w d^2 with a bounded centre

@@ -12,9 +12,11 @@
 //! Levenberg-Marquardt finds, itself continued input by input from the branch end.
 //!
 //! Where the topology has a closed-form plan ([`crate::dyads`]) a step is first tried in closed
-//! form (away from limit positions, with the same limit on the motion per step); with a loop
-//! closure the plan's virtual input is predicted by a cubic Hermite polynomial through the last
-//! two poses, and where one plan's dyad aligns another plan is tried before the general solver.
+//! form (away from limit positions, with the same limit on the motion per step); without a loop
+//! closure every input is evaluated up front and the poses are accepted in order under the same
+//! conditions (`Sweeper::batch_closed_form`); with one, the plan's virtual input is predicted
+//! by a quintic Hermite polynomial through the last three poses, and where one plan's dyad aligns
+//! another plan is tried before the general solver.
 
 use crate::constraints::ConstraintSet;
 use crate::dyads::DyadPlan;
@@ -43,7 +45,7 @@ pub struct SweepSettings {
     /// Levenberg-Marquardt iterations allowed for each closest configuration.
     pub closest_iterations: usize,
     /// Whether a plan without loop closure evaluates every input up front
-    /// ([`Sweeper::batch_closed_form`]; the same result as step by step, faster).
+    /// (`Sweeper::batch_closed_form`; the same result as step by step, faster).
     pub batch_closed_form: bool,
 }
 
@@ -134,7 +136,7 @@ pub struct Sweeper {
     xt: Vec<f64>,
     theta: f64,
     theta_rate: f64,
-    /// theta and its rate at the previous pose and the input step from there (the cubic
+    /// theta and its rate at the previous two poses and the input steps from there (the
     /// Hermite predictor); None at the start of a walk or of a plan.
     theta_history: [Option<(f64, f64, f64)>; 2],
     /// The inputs of the last sweep, their ascending order and their (sin, cos).
