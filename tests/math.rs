@@ -9,11 +9,15 @@ proptest! {
     #[test]
     fn hermite_extrapolation_is_exact_for_polynomials(
         c in proptest::collection::vec(-2.0f64..2.0, 6),
-        h0 in 0.005f64..0.05, h1 in 0.005f64..0.05, s in -0.05f64..0.05,
+        h0 in 0.005f64..0.05, h1 in 0.005f64..0.05, frac in -2.0f64..2.0,
         sign in prop_oneof![Just(1.0), Just(-1.0)],
     ) {
-        // A quintic from two earlier points, a cubic from one, a line from none.
+        // A quintic from two earlier points, a cubic from one, a line from none, extrapolated
+        // up to twice the last step ahead (as the sweep predicts; farther out the divided
+        // differences amplify rounding as (s / h)^5: a wrong coefficient errs by far more
+        // than the tolerance, which allows for that rounding).
         let (h0, h1) = (sign * h0, sign * h1);
+        let s = frac * h0;
         let poly = |deg: usize, t: f64| (0..=deg).rev().fold(0.0, |a, k| a * t + c[k]);
         let slope = |deg: usize, t: f64| {
             (1..=deg).rev().fold(0.0, |a, k| a * t + k as f64 * c[k])
@@ -25,9 +29,9 @@ proptest! {
             [Some((f1, d1, h0)), Some((f2, d2, h1))]
         };
         let p5 = hermite_extrapolate(at(5, 0.0), earlier(5), s);
-        prop_assert!((p5 - poly(5, s)).abs() < 1e-12, "{} {}", p5, poly(5, s));
+        prop_assert!((p5 - poly(5, s)).abs() < 1e-9, "{} {}", p5, poly(5, s));
         let p3 = hermite_extrapolate(at(3, 0.0), [earlier(3)[0], None], s);
-        prop_assert!((p3 - poly(3, s)).abs() < 1e-12, "{} {}", p3, poly(3, s));
+        prop_assert!((p3 - poly(3, s)).abs() < 1e-9, "{} {}", p3, poly(3, s));
         let p1 = hermite_extrapolate(at(1, 0.0), [None, None], s);
         prop_assert!((p1 - poly(1, s)).abs() < 1e-12);
     }
