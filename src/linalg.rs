@@ -1,4 +1,5 @@
-//! Dense LU factorisation with partial pivoting, in place on caller-owned memory.
+//! Dense LU factorisation with partial pivoting, in place on caller-owned memory, and the
+//! normal equations of least squares for sparse rows.
 //!
 //! The position solver factorises the square Jacobian Phi_q at every Newton step. nalgebra's
 //! decompositions take their matrix by value, which for dynamic sizes means an allocation per
@@ -87,5 +88,53 @@ pub fn lu_solve_transpose(a: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
     }
     for k in (0..n).rev() {
         b.swap(k, piv[k]);
+    }
+}
+
+/// The normal equations of least squares: g = J^T r and H = J^T J for the row-major n x n
+/// matrix J, row by row over the nonzero
+/// entries of each row (a constraint row touches a few points only: O(n k^2) for k nonzeros
+/// per row instead of O(n^3)). Each entry is summed over the rows in increasing order, as the
+/// dense product sums it, with the zero products left out (which does not change a sum): the
+/// result is the dense product's, bit for bit.
+pub fn normal_equations(jac: &[f64], r: &[f64], n: usize, grad: &mut [f64], h: &mut [f64]) {
+    grad[..n].fill(0.0);
+    h[..n * n].fill(0.0);
+    // A row's nonzero columns; constraint rows have at most a few (a distance: four).
+    const MAX_NONZEROS: usize = 16;
+    let mut cols = [0usize; MAX_NONZEROS];
+    for (i, row) in jac[..n * n].chunks_exact(n).enumerate() {
+        let mut k = 0;
+        for (c, &v) in row.iter().enumerate() {
+            if v != 0.0 {
+                if k == MAX_NONZEROS {
+                    break;
+                }
+                cols[k] = c;
+                k += 1;
+            }
+        }
+        if k == MAX_NONZEROS && row.iter().filter(|&&v| v != 0.0).count() > MAX_NONZEROS {
+            // A dense row: every column.
+            for (a, &ja) in row.iter().enumerate() {
+                grad[a] += ja * r[i];
+                for (b, &jb) in row.iter().enumerate().skip(a) {
+                    h[a * n + b] += ja * jb;
+                }
+            }
+            continue;
+        }
+        for (ia, &a) in cols[..k].iter().enumerate() {
+            let ja = row[a];
+            grad[a] += ja * r[i];
+            for &b in &cols[ia..k] {
+                h[a * n + b] += ja * row[b];
+            }
+        }
+    }
+    for a in 0..n {
+        for b in a + 1..n {
+            h[b * n + a] = h[a * n + b];
+        }
     }
 }

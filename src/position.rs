@@ -10,7 +10,7 @@
 //! by the design's length scale L, so a design in millimetres behaves like one in metres.
 
 use crate::constraints::ConstraintSet;
-use crate::linalg::{lu_factor, lu_solve, Singular};
+use crate::linalg::{lu_factor, lu_solve, normal_equations, Singular};
 use crate::math::max_abs;
 
 /// Solver settings (defaults suit double precision and designs of any size).
@@ -337,24 +337,7 @@ impl PositionSolver {
                     stop = LmStop::Assembled;
                     break;
                 }
-                // g = J^T Phi, H = J^T J.
-                for j in 0..n {
-                    let mut s = 0.0;
-                    for i in 0..n {
-                        s += self.jac[i * n + j] * self.phi[i];
-                    }
-                    self.grad[j] = s;
-                }
-                for a in 0..n {
-                    for b in a..n {
-                        let mut s = 0.0;
-                        for i in 0..n {
-                            s += self.jac[i * n + a] * self.jac[i * n + b];
-                        }
-                        self.h[a * n + b] = s;
-                        self.h[b * n + a] = s;
-                    }
-                }
+                normal_equations(&self.jac, &self.phi, n, &mut self.grad, &mut self.h);
                 if second_order {
                     cs.add_second_order(x, x0, phi, &self.phi, &mut self.h);
                 }

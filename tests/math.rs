@@ -77,3 +77,31 @@ fn hermite_extrapolation_error_falls_as_the_sixth_power_of_the_step() {
         "order {order} ({e1:e}, {e2:e})"
     );
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    #[test]
+    fn normal_equations_equal_the_dense_products_bit_for_bit(
+        n in 1usize..20,
+        seed in any::<u64>(),
+        density in 0.05f64..1.0,
+    ) {
+        // Random rows, mostly sparse (and some denser than the sparse path's limit).
+        let mut rng = crate::common::Rng(seed | 1);
+        let jac: Vec<f64> = (0..n * n)
+            .map(|_| if rng.uniform(0.0, 1.0) < density { rng.uniform(-3.0, 3.0) } else { 0.0 })
+            .collect();
+        let r: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let (mut g, mut h) = (vec![f64::NAN; n], vec![f64::NAN; n * n]);
+        centrode::linalg::normal_equations(&jac, &r, n, &mut g, &mut h);
+        for a in 0..n {
+            let ga = (0..n).fold(0.0, |s, i| s + jac[i * n + a] * r[i]);
+            prop_assert_eq!(g[a].to_bits(), ga.to_bits(), "g[{}]", a);
+            for b in 0..n {
+                let hab = (0..n).fold(0.0, |s, i| s + jac[i * n + a] * jac[i * n + b]);
+                prop_assert_eq!(h[a * n + b].to_bits(), hab.to_bits(), "h[{}][{}]", a, b);
+            }
+        }
+    }
+}
