@@ -201,9 +201,6 @@ pub struct IcrSolver {
     flat_steps: Vec<(usize, std::ops::Range<usize>)>,
     /// Each candidate: (m, the two pairs, their joint points where primary).
     flat_candidates: Vec<(usize, [usize; 2], [usize; 2])>,
-    /// Per step, when it has two candidate lines through primary centres only: their four
-    /// joint points (the common case, evaluated straight from the pose).
-    primary_lines: Vec<Option<[[usize; 2]; 2]>>,
     /// The primary centres [`IcrSolver::kennedy`] stores, (pair, joint point): those asked for
     /// (every one for [`IcrSolver::new`]); the plan's steps read the others from the pose.
     primary_outputs: Vec<(usize, usize)>,
@@ -259,17 +256,6 @@ impl IcrSolver {
             }));
             flat_steps.push((pair(n, st.i, st.k), start..flat_candidates.len()));
         }
-        let primary_lines = flat_steps
-            .iter()
-            .map(|(_, r)| match &flat_candidates[r.clone()] {
-                [(_, _, p1), (_, _, p2)]
-                    if !p1.contains(&NOT_PRIMARY) && !p2.contains(&NOT_PRIMARY) =>
-                {
-                    Some([*p1, *p2])
-                }
-                _ => None,
-            })
-            .collect();
         let asked = |i: usize, j: usize| {
             outputs.is_none_or(|o| o.iter().any(|&(a, b)| pair(n, a, b) == pair(n, i, j)))
         };
@@ -290,7 +276,6 @@ impl IcrSolver {
             internal_known: false,
             flat_steps,
             flat_candidates,
-            primary_lines,
             base: (0..n).map(|b| mech.base_pair(b)).collect(),
             ground: mech.ground,
             plan,
@@ -480,17 +465,7 @@ impl IcrSolver {
             self.internal_known = false;
         }
         for si in 0..self.flat_steps.len() {
-            let found = match self.primary_lines[si] {
-                Some([a, b]) => {
-                    let (l1, n1) = primary_line(points[a[0]], points[a[1]], inv);
-                    let (l2, n2) = primary_line(points[b[0]], points[b[1]], inv);
-                    let c = l1.cross(&l2);
-                    let limit = DEGENERATE * DEGENERATE;
-                    (n1 > 0.0 && n2 > 0.0 && c.norm_squared() > limit * n1 * n2)
-                        .then(|| scale_pow2(c))
-                }
-                None => self.best_lines(si, Some((x, inv))).map(|(_, _, c)| c),
-            };
+            let found = self.best_lines(si, Some((x, inv))).map(|(_, _, c)| c);
             let k = self.flat_steps[si].0;
             self.known[k] = found.is_some();
             if let Some(c) = found {
@@ -605,20 +580,6 @@ fn normalise(v: Vec3, jv: &[f64], out: &mut [f64], nx: usize) -> Vec3 {
         out[2 * nx + c] = p.z;
     }
     u
-}
-
-/// The line through the primary centres at joint points a and b, (a / L, 1) x (b / L, 1),
-/// and its squared norm (0 when the two nearly coincide), as [`IcrSolver::line`] computes it.
-#[inline(always)]
-fn primary_line(a: [f64; 2], b: [f64; 2], inv: f64) -> (Vec3, f64) {
-    let (ca, cb) = (
-        Vec3::new(a[0] * inv, a[1] * inv, 1.0),
-        Vec3::new(b[0] * inv, b[1] * inv, 1.0),
-    );
-    let l = ca.cross(&cb);
-    let l2 = l.norm_squared();
-    let ok = l2 > DEGENERATE * DEGENERATE * ca.norm_squared() * cb.norm_squared();
-    (l, if ok { l2 } else { 0.0 })
 }
 
 /// c scaled by a power of two so that its largest component lies in [1, 2) (c itself when

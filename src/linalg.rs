@@ -92,8 +92,7 @@ pub fn lu_solve_transpose(a: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
 }
 
 /// The normal equations of least squares: g = J^T r and H = J^T J for the row-major n x n
-/// matrix J, row by row over the nonzero
-/// entries of each row (a constraint row touches a few points only: O(n k^2) for k nonzeros
+/// matrix J, row by row over the nonzero entries of each row (a constraint row touches a few points only: O(n k^2) for k nonzeros
 /// per row instead of O(n^3)). Each entry is summed over the rows in increasing order, as the
 /// dense product sums it, with the zero products left out (which does not change a sum): the
 /// result is the dense product's, bit for bit.
@@ -104,17 +103,18 @@ pub fn normal_equations(jac: &[f64], r: &[f64], n: usize, grad: &mut [f64], h: &
     const MAX_NONZEROS: usize = 16;
     let mut cols = [0usize; MAX_NONZEROS];
     for (i, row) in jac[..n * n].chunks_exact(n).enumerate() {
-        let mut k = 0;
+        let (mut k, mut dense) = (0, false);
         for (c, &v) in row.iter().enumerate() {
             if v != 0.0 {
                 if k == MAX_NONZEROS {
+                    dense = true;
                     break;
                 }
                 cols[k] = c;
                 k += 1;
             }
         }
-        if k == MAX_NONZEROS && row.iter().filter(|&&v| v != 0.0).count() > MAX_NONZEROS {
+        if dense {
             // A dense row: every column.
             for (a, &ja) in row.iter().enumerate() {
                 grad[a] += ja * r[i];

@@ -310,19 +310,22 @@ impl Sweeper {
             }
             _ => false,
         };
-        let regular = if closed {
-            // No factors of Phi_q at this pose for the chord corrector.
-            self.solver.lu_valid = false;
-            true
-        } else {
-            self.solver
-                .velocity(&self.cs, &self.xc, &self.x0, 0.0, &mut self.xdot_c)
-                .is_ok()
-        };
         self.theta = 0.0;
         self.theta_rate = 0.0;
         self.active = 0;
-        self.update_closed_form(1.0);
+        let regular = if closed {
+            // No factors of Phi_q at this pose for the chord corrector; the sides are read and
+            // there is no virtual input.
+            self.solver.lu_valid = false;
+            true
+        } else {
+            let regular = self
+                .solver
+                .velocity(&self.cs, &self.xc, &self.x0, 0.0, &mut self.xdot_c)
+                .is_ok();
+            self.update_closed_form(1.0);
+            regular
+        };
         self.theta_history = [None; 2];
         regular
     }
