@@ -20,6 +20,7 @@
 //! A centre at infinity (relative translation) and a centre that is undefined (both bodies at
 //! rest relative to each other at that input) are values of [`Icr`], never NaN.
 
+use crate::lanes::{F64s, Real, LANES, V3};
 use crate::math::{cross, perp, point, Vec2, Vec3};
 use crate::model::Mechanism;
 
@@ -208,6 +209,21 @@ pub struct IcrSolver {
     /// [`IcrSolver::kennedy_with_jacobian`], which stores them all).
     primary_internal: Vec<usize>,
     internal_known: bool,
+    /// The plan for [`IcrSolver::kennedy_poses`]' lanes: per step, its two candidate lines'
+    /// two centres each. None when a step has more than two candidates (ranked pose by pose).
+    lane_steps: Option<Vec<[[Source; 2]; 2]>>,
+    /// The steps' centres at LANES poses.
+    lane_centres: Vec<V3<F64s>>,
+    /// Where the pairs of the current [`IcrSolver::kennedy_poses`] call are read.
+    lane_outputs: Vec<Option<Source>>,
+}
+
+/// Where the lanes kernel reads a centre: the joint point of a primary centre (from the
+/// pose), or the result of an earlier step of the plan.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Source {
+    Point(usize),
+    Step(usize),
 }
 
 /// Marks a candidate centre that is not a primary one (no joint point).
@@ -270,7 +286,36 @@ impl IcrSolver {
                     }
                     (o, int)
                 });
+        let source = |k: usize, p: usize| {
+            if p != NOT_PRIMARY {
+                Some(Source::Point(p))
+            } else {
+                flat_steps.iter().position(|s| s.0 == k).map(Source::Step)
+            }
+        };
+        let lane_steps = flat_steps
+            .iter()
+            .map(|(_, range)| match &flat_candidates[range.clone()] {
+                [(_, pairs1, points1), (_, pairs2, points2)] => Some([
+                    [
+                        source(pairs1[0], points1[0])?,
+                        source(pairs1[1], points1[1])?,
+                    ],
+                    [
+                        source(pairs2[0], points2[0])?,
+                        source(pairs2[1], points2[1])?,
+                    ],
+                ]),
+                _ => None,
+            })
+            .collect::<Option<Vec<_>>>();
         IcrSolver {
+            lane_centres: vec![
+                V3::new(F64s::splat(0.0), F64s::splat(0.0), F64s::splat(0.0));
+                flat_steps.len()
+            ],
+            lane_steps,
+            lane_outputs: Vec::new(),
             primary_outputs,
             primary_internal,
             internal_known: false,
@@ -299,17 +344,16 @@ impl IcrSolver {
     #[inline(always)]
     fn best_lines(&self, step: usize, pose: Option<(&[f64], f64)>) -> Option<(usize, usize, Vec3)> {
         let candidates = &self.flat_candidates[self.flat_steps[step].1.clone()];
-        let limit = DEGENERATE * DEGENERATE;
         // The common case, two candidate lines: no ranking (and no division) needed.
         let best = if let [(m1, pairs1, points1), (m2, pairs2, points2)] = candidates {
             let (l1, n1) = self.line(*pairs1, *points1, pose);
             let (l2, n2) = self.line(*pairs2, *points2, pose);
-            let (m1, m2) = (*m1, *m2);
-            let c = l1.cross(&l2);
-            (n1 > 0.0 && n2 > 0.0 && c.norm_squared() > limit * n1 * n2).then_some((m1, m2, c))
+            let (c, distinct) = meet(l1, n1, l2, n2);
+            (n1 > 0.0 && n2 > 0.0 && distinct).then_some((*m1, *m2, c))
         } else {
             const MAX_LINES: usize = 6;
-            let mut lines = [(0usize, Vec3::zeros(), 0.0f64); MAX_LINES];
+            let zero = V3::new(0.0, 0.0, 0.0);
+            let mut lines = [(0usize, zero, 0.0f64); MAX_LINES];
             let mut len = 0;
             for &(m, pairs, points) in candidates {
                 let (l, n2) = self.line(pairs, points, pose);
@@ -321,21 +365,19 @@ impl IcrSolver {
                     }
                 }
             }
-            let mut best: Option<(f64, usize, usize, Vec3)> = None;
+            let mut best: Option<(f64, usize, usize, V3<f64>)> = None;
             for a in 0..len {
                 for b in a + 1..len {
-                    let c = lines[a].1.cross(&lines[b].1);
+                    let c = lines[a].1.cross(lines[b].1);
                     let sin2 = c.norm_squared() / (lines[a].2 * lines[b].2);
-                    if sin2 > limit && best.is_none_or(|(bs, ..)| sin2 > bs) {
+                    if sin2 > DEGENERATE * DEGENERATE && best.is_none_or(|(bs, ..)| sin2 > bs) {
                         best = Some((sin2, lines[a].0, lines[b].0, c));
                     }
                 }
             }
             best.map(|(_, m1, m2, c)| (m1, m2, c))
         };
-        // Scaled by a power of two to a largest component in [1, 2) (exact, no division) to
-        // keep magnitudes bounded along deep plans.
-        best.map(|(m1, m2, c)| (m1, m2, scale_pow2(c)))
+        best.map(|(m1, m2, c)| (m1, m2, vec3(scale_pow2(c))))
     }
 
     /// The line through the centres of pairs a and b and its squared norm; norm 0 when a
@@ -346,18 +388,16 @@ impl IcrSolver {
         pairs: [usize; 2],
         points: [usize; 2],
         pose: Option<(&[f64], f64)>,
-    ) -> (Vec3, f64) {
+    ) -> (V3<f64>, f64) {
         let centre = |k: usize, p: usize| match pose {
             Some((x, inv)) if p != NOT_PRIMARY => {
-                (Vec3::new(x[2 * p] * inv, x[2 * p + 1] * inv, 1.0), true)
+                (V3::new(x[2 * p] * inv, x[2 * p + 1] * inv, 1.0), true)
             }
-            _ => (self.centres[k], self.known[k]),
+            _ => (v3(self.centres[k]), self.known[k]),
         };
         let ((ca, ka), (cb, kb)) = (centre(pairs[0], points[0]), centre(pairs[1], points[1]));
-        let l = ca.cross(&cb);
-        let l2 = l.norm_squared();
-        let ok = ka && kb && l2 > DEGENERATE * DEGENERATE * ca.norm_squared() * cb.norm_squared();
-        (l, if ok { l2 } else { 0.0 })
+        let (l, l2, distinct) = line_through(ca, cb);
+        (l, if ka && kb && distinct { l2 } else { 0.0 })
     }
 
     /// Like [`IcrSolver::kennedy`], and also the Jacobian of every normalised homogeneous centre
@@ -474,6 +514,113 @@ impl IcrSolver {
         }
     }
 
+    /// The normalised homogeneous Kennedy centres (units of `length`) of `pairs` at every pose
+    /// of `poses` (rows of n_x coordinates) into `out`: `out[k * pairs.len() + p]` (`out` holds
+    /// one entry per pose and pair), None where not found. The same values, bit for bit, as [`IcrSolver::kennedy`] at each pose followed
+    /// by [`IcrSolver::kennedy_homogeneous`]: computed [`LANES`] poses at a time by the same
+    /// operations (the plan's steps with two candidate lines each, found in every lane), pose
+    /// by pose where a line is degenerate in some lane or a step must rank more candidates.
+    /// Afterwards the single-pose results ([`IcrSolver::kennedy_centre`]) are not defined.
+    pub fn kennedy_poses(
+        &mut self,
+        poses: &[f64],
+        length: f64,
+        pairs: &[(usize, usize)],
+        out: &mut [Option<Vec3>],
+    ) {
+        let (n_x, nb, np) = (self.n_x, self.plan.n_bodies, pairs.len());
+        let n = poses.len() / n_x.max(1);
+        assert_eq!(out.len(), n * np, "one output per pose and pair");
+        out.fill(None);
+        if out.is_empty() {
+            return;
+        }
+        // Where each pair is read: a primary centre only where [`IcrSolver::kennedy`] stores it.
+        self.lane_outputs.clear();
+        for &(i, j) in pairs {
+            let k = pair(nb, i, j);
+            let src = match self.primary_outputs.iter().find(|&&(q, _)| q == k) {
+                Some(&(_, p)) => Some(Source::Point(p)),
+                None => self
+                    .flat_steps
+                    .iter()
+                    .position(|s| s.0 == k)
+                    .map(Source::Step),
+            };
+            self.lane_outputs.push(src);
+        }
+        let inv = 1.0 / length;
+        let steps = self.lane_steps.take();
+        for start in (0..n).step_by(LANES) {
+            let lanes = LANES.min(n - start);
+            let found = steps.as_deref().is_some_and(|steps| {
+                // The last block repeats its last pose in the lanes beyond the end.
+                let rows: [&[f64]; LANES] = std::array::from_fn(|l| {
+                    let k = (start + l).min(n - 1);
+                    &poses[k * n_x..(k + 1) * n_x]
+                });
+                self.kennedy_lanes(
+                    steps,
+                    &rows,
+                    inv,
+                    &mut out[start * np..(start + lanes) * np],
+                )
+            });
+            if !found {
+                for k in start..start + lanes {
+                    self.kennedy(&poses[k * n_x..(k + 1) * n_x], length);
+                    for (p, &(i, j)) in pairs.iter().enumerate() {
+                        out[k * np + p] = self.kennedy_homogeneous(i, j);
+                    }
+                }
+            }
+        }
+        self.lane_steps = steps;
+    }
+
+    /// The plan's `steps` at the LANES poses `rows` (1 / length scale `inv`), and the
+    /// normalised centres of the current outputs into `out` (one row of outputs per pose, as
+    /// many as `out` holds); false, with nothing written, when some step's lines are
+    /// degenerate in some lane.
+    #[inline(always)]
+    fn kennedy_lanes(
+        &mut self,
+        steps: &[[[Source; 2]; 2]],
+        rows: &[&[f64]; LANES],
+        inv: f64,
+        out: &mut [Option<Vec3>],
+    ) -> bool {
+        let read = |src: Source, centres: &[V3<F64s>]| match src {
+            Source::Point(p) => V3::new(
+                F64s(std::array::from_fn(|l| rows[l][2 * p] * inv)),
+                F64s(std::array::from_fn(|l| rows[l][2 * p + 1] * inv)),
+                F64s::splat(1.0),
+            ),
+            Source::Step(s) => centres[s],
+        };
+        for (s, [[a1, b1], [a2, b2]]) in steps.iter().enumerate() {
+            let centres = &self.lane_centres;
+            let (l1, n1, d1) = line_through(read(*a1, centres), read(*b1, centres));
+            let (l2, n2, d2) = line_through(read(*a2, centres), read(*b2, centres));
+            let (c, d) = meet(l1, n1, l2, n2);
+            if !F64s::all(F64s::and(F64s::and(d1, d2), d)) {
+                return false;
+            }
+            self.lane_centres[s] = scale_pow2(c);
+        }
+        let np = self.lane_outputs.len();
+        for (p, src) in self.lane_outputs.iter().enumerate() {
+            let Some(src) = *src else {
+                continue;
+            };
+            let h = normalised(read(src, &self.lane_centres));
+            for (l, row) in out.chunks_exact_mut(np).enumerate() {
+                row[p] = Some(Vec3::new(h.x.0[l], h.y.0[l], h.z.0[l]));
+            }
+        }
+        true
+    }
+
     /// The Kennedy centre of (i, j) from the last [`IcrSolver::kennedy`] call, if found.
     pub fn kennedy_centre(&self, i: usize, j: usize, length: f64) -> Option<Icr> {
         self.stored(pair(self.plan.n_bodies, i, j))
@@ -490,7 +637,7 @@ impl IcrSolver {
     #[inline]
     pub fn kennedy_homogeneous(&self, i: usize, j: usize) -> Option<Vec3> {
         self.stored(pair(self.plan.n_bodies, i, j))
-            .map(|c| c * (1.0 / c.norm()))
+            .map(|c| vec3(normalised(v3(c))))
     }
 
     /// Angular velocity per unit input of body b and the velocity of its base point.
@@ -582,14 +729,45 @@ fn normalise(v: Vec3, jv: &[f64], out: &mut [f64], nx: usize) -> Vec3 {
     u
 }
 
+/// The line a x b through the homogeneous points a and b, its squared norm, and whether the
+/// points are distinct: |a x b|^2 > DEGENERATE^2 |a|^2 |b|^2.
+#[inline(always)]
+fn line_through<S: Real>(a: V3<S>, b: V3<S>) -> (V3<S>, S, S::Mask) {
+    let l = a.cross(b);
+    let l2 = l.norm_squared();
+    let floor = S::splat(DEGENERATE * DEGENERATE) * a.norm_squared() * b.norm_squared();
+    (l, l2, l2.greater(floor))
+}
+
+/// The meeting point l1 x l2 of two lines of squared norms n1 and n2, and whether the lines
+/// are distinct: |l1 x l2|^2 > DEGENERATE^2 n1 n2 (sin^2 of their angle above DEGENERATE^2).
+#[inline(always)]
+fn meet<S: Real>(l1: V3<S>, n1: S, l2: V3<S>, n2: S) -> (V3<S>, S::Mask) {
+    let c = l1.cross(l2);
+    let floor = S::splat(DEGENERATE * DEGENERATE) * n1 * n2;
+    (c, c.norm_squared().greater(floor))
+}
+
 /// c scaled by a power of two so that its largest component lies in [1, 2) (c itself when
-/// that component is zero, subnormal or not finite).
-#[inline]
-fn scale_pow2(c: Vec3) -> Vec3 {
-    let amax = c.x.abs().max(c.y.abs()).max(c.z.abs());
-    let e = (amax.to_bits() >> 52) & 0x7ff;
-    if e == 0 || e >= 0x7fe {
-        return c;
-    }
-    c * f64::from_bits((0x7fe - e) << 52)
+/// that component is zero, subnormal or not finite): exact, and keeps magnitudes bounded
+/// along deep plans.
+#[inline(always)]
+fn scale_pow2<S: Real>(c: V3<S>) -> V3<S> {
+    c.scale(c.max_abs().binade_scale())
+}
+
+/// c / |c|.
+#[inline(always)]
+fn normalised<S: Real>(c: V3<S>) -> V3<S> {
+    c.scale(S::divide(1.0, c.norm_squared().sqrt()))
+}
+
+#[inline(always)]
+fn v3(c: Vec3) -> V3<f64> {
+    V3::new(c.x, c.y, c.z)
+}
+
+#[inline(always)]
+fn vec3(c: V3<f64>) -> Vec3 {
+    Vec3::new(c.x, c.y, c.z)
 }

@@ -22,6 +22,16 @@ pub trait Real:
     /// num / self.
     fn divide(num: f64, den: Self) -> Self;
     fn min(self, other: Self) -> Self;
+    fn max(self, other: Self) -> Self;
+    fn abs(self) -> Self;
+    /// The power of two 2^-e that scales a value m 2^e (m in [1, 2)) into [1, 2); 1 where the
+    /// value is zero, subnormal, of the largest binade or not finite (exact: bits only).
+    fn binade_scale(self) -> Self;
+    /// self > other.
+    fn greater(self, other: Self) -> Self::Mask;
+    fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    /// Whether the condition holds in every lane.
+    fn all(mask: Self::Mask) -> bool;
     /// self >= 0 and other > 0.
     fn nonnegative_and_positive(self, other: Self) -> Self::Mask;
     /// self != 0.
@@ -50,6 +60,35 @@ impl Real for f64 {
     #[inline(always)]
     fn min(self, other: f64) -> f64 {
         f64::min(self, other)
+    }
+    #[inline(always)]
+    fn max(self, other: f64) -> f64 {
+        f64::max(self, other)
+    }
+    #[inline(always)]
+    fn abs(self) -> f64 {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn binade_scale(self) -> f64 {
+        let e = (self.to_bits() >> 52) & 0x7ff;
+        if e == 0 || e >= 0x7fe {
+            1.0
+        } else {
+            f64::from_bits((0x7fe - e) << 52)
+        }
+    }
+    #[inline(always)]
+    fn greater(self, other: f64) -> bool {
+        self > other
+    }
+    #[inline(always)]
+    fn and(a: bool, b: bool) -> bool {
+        a && b
+    }
+    #[inline(always)]
+    fn all(mask: bool) -> bool {
+        mask
     }
     #[inline(always)]
     fn nonnegative_and_positive(self, other: f64) -> bool {
@@ -139,6 +178,30 @@ impl Real for F64s {
         self.zip(other, f64::min)
     }
     #[inline(always)]
+    fn max(self, other: F64s) -> F64s {
+        self.zip(other, f64::max)
+    }
+    #[inline(always)]
+    fn abs(self) -> F64s {
+        self.map(f64::abs)
+    }
+    #[inline(always)]
+    fn binade_scale(self) -> F64s {
+        self.map(<f64 as Real>::binade_scale)
+    }
+    #[inline(always)]
+    fn greater(self, other: F64s) -> [bool; LANES] {
+        std::array::from_fn(|i| self.0[i] > other.0[i])
+    }
+    #[inline(always)]
+    fn and(a: [bool; LANES], b: [bool; LANES]) -> [bool; LANES] {
+        std::array::from_fn(|i| a[i] && b[i])
+    }
+    #[inline(always)]
+    fn all(mask: [bool; LANES]) -> bool {
+        mask.iter().all(|&m| m)
+    }
+    #[inline(always)]
     fn nonnegative_and_positive(self, other: F64s) -> [bool; LANES] {
         std::array::from_fn(|i| self.0[i] >= 0.0 && other.0[i] > 0.0)
     }
@@ -206,6 +269,44 @@ impl<S: Real> Sub for V2<S> {
     #[inline(always)]
     fn sub(self, o: V2<S>) -> V2<S> {
         V2::new(self.x - o.x, self.y - o.y)
+    }
+}
+
+/// A homogeneous planar point or line over a [`Real`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct V3<S> {
+    pub x: S,
+    pub y: S,
+    pub z: S,
+}
+
+impl<S: Real> V3<S> {
+    #[inline(always)]
+    pub fn new(x: S, y: S, z: S) -> V3<S> {
+        V3 { x, y, z }
+    }
+    /// a x b: the line through two points, or the meeting point of two lines.
+    #[inline(always)]
+    pub fn cross(self, b: V3<S>) -> V3<S> {
+        V3::new(
+            self.y * b.z - self.z * b.y,
+            self.z * b.x - self.x * b.z,
+            self.x * b.y - self.y * b.x,
+        )
+    }
+    /// (x^2 + y^2) + z^2.
+    #[inline(always)]
+    pub fn norm_squared(self) -> S {
+        self.x * self.x + self.y * self.y + self.z * self.z
+    }
+    #[inline(always)]
+    pub fn scale(self, s: S) -> V3<S> {
+        V3::new(self.x * s, self.y * s, self.z * s)
+    }
+    /// The largest absolute component.
+    #[inline(always)]
+    pub fn max_abs(self) -> S {
+        self.x.abs().max(self.y.abs()).max(self.z.abs())
     }
 }
 

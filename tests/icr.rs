@@ -272,3 +272,59 @@ fn a_solver_for_some_pairs_answers_them_as_the_full_solver_does() {
         }
     }
 }
+
+#[test]
+fn centres_of_many_poses_equal_the_pose_by_pose_centres_bit_for_bit() {
+    // `kennedy_poses` evaluates four poses at once where it can and falls back pose by pose
+    // where some lane's lines are degenerate: both must give exactly the single-pose values.
+    // A pose with a joint moved onto a fixed pivot (no line through the two) forces the
+    // fallback in the middle of a block; 361 + 1 poses leave a partial last block.
+    let bits = |c: Option<Vec3>| c.map(|v| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]);
+    for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
+        let m = load(name);
+        let (s, length) = sweep(&m, &m.analysis_phi);
+        let mut poses = s.x.clone();
+        let n_x = s.n_x;
+        let plan = KennedyPlan::new(&m);
+        // A degenerate pose at index 5: the second joint of the first step's first line on
+        // the first fixed pivot.
+        let (_, _, p0) = plan.primary[0];
+        let (_, _, p1) = plan.primary[2];
+        let mut bad = poses[5 * n_x..6 * n_x].to_vec();
+        bad[2 * p1] = bad[2 * p0];
+        bad[2 * p1 + 1] = bad[2 * p0 + 1];
+        poses[5 * n_x..6 * n_x].copy_from_slice(&bad);
+        poses.extend_from_slice(&bad);
+        let n = poses.len() / n_x;
+        let requests = m.icr_requests.clone();
+        let every = all_pairs(&m);
+        let cases: [(IcrSolver, &[(usize, usize)]); 3] = [
+            (IcrSolver::for_pairs(&m, &requests), &requests),
+            (IcrSolver::new(&m), &every),
+            // Asked for the requests only, answering every pair (None where not stored).
+            (IcrSolver::for_pairs(&m, &requests), &every),
+        ];
+        for (case, (mut solver, pairs)) in cases.into_iter().enumerate() {
+            let mut single = solver.clone();
+            let mut out = vec![None; n * pairs.len()];
+            solver.kennedy_poses(&poses, length, pairs, &mut out);
+            let mut degenerate = 0;
+            for k in 0..n {
+                single.kennedy(&poses[k * n_x..(k + 1) * n_x], length);
+                for (p, &(i, j)) in pairs.iter().enumerate() {
+                    let want = single.kennedy_homogeneous(i, j);
+                    degenerate += usize::from(want.is_none());
+                    assert_eq!(
+                        bits(out[k * pairs.len() + p]),
+                        bits(want),
+                        "{name}, case {case}, pose {k}, pair ({i}, {j})"
+                    );
+                }
+            }
+            assert!(
+                degenerate > 0,
+                "{name}, case {case}: the degenerate pose has no centre"
+            );
+        }
+    }
+}

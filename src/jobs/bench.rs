@@ -9,6 +9,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 
 use crate::icr::IcrSolver;
+use crate::math::Vec3;
 use crate::model::Mechanism;
 use crate::problem::Problem;
 use crate::sweep::{Sweep, Sweeper};
@@ -48,6 +49,8 @@ pub struct SweepWithCentres {
     pub icr: IcrSolver,
     pub out: Sweep,
     pub phis: Vec<f64>,
+    /// The centres of the last sweep, per input the requested pairs in order.
+    pub centres: Vec<Option<Vec3>>,
 }
 
 impl SweepWithCentres {
@@ -57,6 +60,7 @@ impl SweepWithCentres {
             icr: IcrSolver::for_pairs(&mech, &mech.icr_requests),
             out: Sweep::default(),
             phis: revolution(),
+            centres: Vec::new(),
             mech,
         }
     }
@@ -65,16 +69,15 @@ impl SweepWithCentres {
     pub fn run(&mut self) -> f64 {
         self.sweeper.run(&self.phis, &mut self.out);
         let length = self.sweeper.solver.length;
-        let mut acc = 0.0;
-        for k in 0..self.out.len() {
-            self.icr.kennedy(self.out.pose(k), length);
-            for &(i, j) in &self.mech.icr_requests {
-                if let Some(h) = self.icr.kennedy_homogeneous(i, j) {
-                    acc += h.x + h.y;
-                }
-            }
-        }
-        acc
+        self.centres
+            .resize(self.out.len() * self.mech.icr_requests.len(), None);
+        self.icr.kennedy_poses(
+            &self.out.x,
+            length,
+            &self.mech.icr_requests,
+            &mut self.centres,
+        );
+        self.centres.iter().flatten().map(|h| h.x + h.y).sum()
     }
 }
 

@@ -74,6 +74,10 @@ pub struct Evaluator<'a> {
     pub(crate) phis: Vec<f64>,
     pub(crate) starts: Vec<usize>,
     pub(crate) sweep: Sweep,
+    /// Per sweep entry of a centre target, its normalised homogeneous Kennedy centre (units
+    /// of the length scale; None where not found), from [`IcrSolver::kennedy_poses`] after
+    /// each sweep; None for path targets.
+    pub(crate) centres: Vec<Option<Vec3>>,
     pub(crate) gx: Vec<f64>,
     pub(crate) gq: Vec<f64>,
     pub(crate) jz: Vec<f64>,
@@ -119,6 +123,7 @@ impl<'a> Evaluator<'a> {
             phis: Vec::new(),
             starts: Vec::new(),
             sweep: Sweep::default(),
+            centres: Vec::new(),
             gx: vec![0.0; nx],
             gq: vec![0.0; nq],
             jz: vec![0.0; nq * nx],
@@ -152,6 +157,20 @@ impl<'a> Evaluator<'a> {
         self.sweeper.set_design(&self.x0);
         self.exhausted_before = self.sweeper.solver.lm_exhausted;
         self.sweeper.run(&self.phis, &mut self.sweep);
+        self.centres.clear();
+        self.centres.resize(self.phis.len(), None);
+        let (nx, length) = (self.sweep.n_x, self.sweeper.solver.length);
+        for (t, tg) in p.targets.iter().enumerate() {
+            if let Follows::Icr { body, relative_to } = tg.follows {
+                let (s0, s1) = (self.starts[t], self.starts[t + 1]);
+                self.icr.kennedy_poses(
+                    &self.sweep.x[s0 * nx..s1 * nx],
+                    length,
+                    &[(body, relative_to)],
+                    &mut self.centres[s0..s1],
+                );
+            }
+        }
         theta0
     }
 
@@ -192,12 +211,13 @@ impl<'a> Evaluator<'a> {
             }
             Follows::Icr { body, relative_to } => {
                 let length = self.sweeper.solver.length;
-                if want {
+                let h = if want {
                     self.icr.kennedy_with_jacobian(x, length);
+                    self.icr.kennedy_homogeneous(body, relative_to)
                 } else {
-                    self.icr.kennedy(x, length);
-                }
-                let Some(h) = self.icr.kennedy_homogeneous(body, relative_to) else {
+                    self.centres[k]
+                };
+                let Some(h) = h else {
                     return Some(tg.weight * far * far);
                 };
                 let (d2, gh) = centre_distance2(h, length, target, far);

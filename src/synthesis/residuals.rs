@@ -144,12 +144,13 @@ impl Evaluator<'_> {
             Follows::Icr { body, relative_to } => {
                 let length = self.sweeper.solver.length;
                 let far = p.far_distance;
-                if which.is_some() {
+                let h = if which.is_some() {
                     self.icr.kennedy_with_jacobian(x, length);
+                    self.icr.kennedy_homogeneous(body, relative_to)
                 } else {
-                    self.icr.kennedy(x, length);
-                }
-                let Some(h) = self.icr.kennedy_homogeneous(body, relative_to) else {
+                    self.centres[k]
+                };
+                let Some(h) = h else {
                     if which.is_some() {
                         self.gx.fill(0.0);
                     }
