@@ -407,13 +407,14 @@ fn run_bench(threads: usize, seconds: f64) -> Result<()> {
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let (lines, speedups) = centrode::jobs::bench::run(threads, seconds)?;
+    let ceiling = centrode::jobs::bench::machine_ceiling(threads, seconds)?;
     say!(
         "centrode {} bench on {cores} core(s), {seconds} s per case",
         env!("CARGO_PKG_VERSION")
     );
     say!(
         "{}",
-        centrode::jobs::bench::table(&lines, threads, &speedups)
+        centrode::jobs::bench::table(&lines, threads, &speedups, ceiling)
     );
     Ok(())
 }

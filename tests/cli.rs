@@ -92,3 +92,23 @@ fn analyze_reports_limits_of_a_limited_fourbar() {
         }
     }
 }
+
+#[test]
+fn bench_prints_every_case_its_speed_ups_and_the_machine_ceiling() {
+    let (ok, out, err) = centrode(&["bench", "--seconds", "0.001", "--threads", "2"]);
+    assert!(ok, "{err}");
+    for case in [
+        "position solve (Newton), paper four-bar",
+        "sweep of 360 inputs, paper four-bar, 1 centre",
+        "sweep of 360 inputs, paper six-bar, 3 centres",
+        "objective and gradient, knee_fourbar",
+        "batch of 1024 candidates, knee_sixbar, 2 thread(s)",
+        "speed-up of 2 threads over 1",
+        "the machine's own ceiling for 2 threads",
+    ] {
+        assert!(out.contains(case), "{case} missing in:\n{out}");
+    }
+    assert!(!out.contains("NaN") && !out.contains("inf"), "{out}");
+    let (ok, _, err) = centrode(&["bench", "--threads", "0"]);
+    assert!(!ok && err.contains("--threads must be at least 1"), "{err}");
+}

@@ -156,6 +156,70 @@ pub fn alternating_batches(
     Ok(([median(&mut t1), median(&mut tn)], median(&mut ratio)))
 }
 
+/// One dependent chain of divisions: latency-bound, it leaves the core's execution ports
+/// mostly idle.
+fn dependent_divisions(n: u64) -> f64 {
+    let mut x = 1.0;
+    for _ in 0..std::hint::black_box(n) {
+        x = x / 1.000_000_1 + 1e-12;
+    }
+    x
+}
+
+/// 24 independent chains of multiply-adds (in registers): throughput-bound, it keeps the ports busy.
+fn independent_multiply_adds(n: u64) -> f64 {
+    let mut a: [f64; 24] = std::array::from_fn(|j| j as f64);
+    for _ in 0..std::hint::black_box(n) {
+        for v in a.iter_mut() {
+            *v = *v * 0.999_999 + 1e-9;
+        }
+    }
+    a.iter().sum()
+}
+
+/// The machine's own ceiling for `threads` threads: the same register-only arithmetic (nothing
+/// shared, no memory traffic) timed on a pool of one thread and on every thread of a pool of
+/// `threads` at once (as the batches run), `threads` times the ratio of the time alone to the
+/// slowest thread's; the median over
+/// alternating rounds for about `seconds`. [latency-bound, throughput-bound]: virtual cores
+/// that share a physical core's execution units, or a busy host, scale the second less.
+pub fn machine_ceiling(threads: usize, seconds: f64) -> Result<[f64; 2]> {
+    let pools = [1, threads].map(|t| rayon::ThreadPoolBuilder::new().num_threads(t).build());
+    let [Ok(one), Ok(many)] = pools else {
+        anyhow::bail!("cannot start a thread pool of {threads} threads");
+    };
+    let kernels = [
+        dependent_divisions as fn(u64) -> f64,
+        independent_multiply_adds,
+    ];
+    Ok(kernels.map(|kernel| {
+        let timed = |n: u64| {
+            let t = Instant::now();
+            std::hint::black_box(kernel(n));
+            t.elapsed().as_secs_f64()
+        };
+        // About 100 ms per run.
+        timed(1 << 16);
+        let probe = 1 << 20;
+        let n = ((0.1 / timed(probe).max(1e-9)) * probe as f64).max(1.0) as u64;
+        let alone = || one.install(|| timed(n));
+        let together = || many.broadcast(|_| timed(n)).into_iter().fold(0.0, f64::max);
+        let mut ratios = Vec::new();
+        let start = Instant::now();
+        while ratios.len() < 5 || start.elapsed().as_secs_f64() < seconds {
+            let (a, b) = if ratios.len() % 2 == 0 {
+                let a = alone();
+                (a, together())
+            } else {
+                let b = together();
+                (alone(), b)
+            };
+            ratios.push(threads as f64 * a / b);
+        }
+        median(&mut ratios)
+    }))
+}
+
 /// Median of a non-empty sample.
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -254,7 +318,12 @@ pub fn run(threads: usize, seconds: f64) -> Result<(Vec<Line>, Vec<(String, f64)
 }
 
 /// The table, ready to paste into an issue.
-pub fn table(lines: &[Line], threads: usize, speedups: &[(String, f64)]) -> String {
+pub fn table(
+    lines: &[Line],
+    threads: usize,
+    speedups: &[(String, f64)],
+    ceiling: [f64; 2],
+) -> String {
     let mut s = String::from("| case | time | throughput |\n|---|---|---|\n");
     for l in lines {
         let t = if l.time < 1e-6 {
@@ -276,6 +345,10 @@ pub fn table(lines: &[Line], threads: usize, speedups: &[(String, f64)]) -> Stri
     s.push_str(&format!(
         "\nspeed-up of {threads} threads over 1 on candidate batches (median over alternating rounds): {}\n",
         each.join(", ")
+    ));
+    s.push_str(&format!(
+        "the machine's own ceiling for {threads} threads (register-only arithmetic alone and on {threads} threads at once): latency-bound {:.2}x, throughput-bound {:.2}x\n",
+        ceiling[0], ceiling[1]
     ));
     s
 }
