@@ -531,7 +531,6 @@ impl IcrSolver {
         let (n_x, nb, np) = (self.n_x, self.plan.n_bodies, pairs.len());
         let n = poses.len() / n_x.max(1);
         assert_eq!(out.len(), n * np, "one output per pose and pair");
-        out.fill(None);
         if out.is_empty() {
             return;
         }
@@ -590,14 +589,18 @@ impl IcrSolver {
         inv: f64,
         out: &mut [Option<Vec3>],
     ) -> bool {
-        let read = |src: Source, centres: &[V3<F64s>]| match src {
-            Source::Point(p) => V3::new(
-                F64s(std::array::from_fn(|l| rows[l][2 * p] * inv)),
-                F64s(std::array::from_fn(|l| rows[l][2 * p + 1] * inv)),
-                F64s::splat(1.0),
-            ),
-            Source::Step(s) => centres[s],
-        };
+        #[inline(always)]
+        fn read(src: Source, rows: &[&[f64]; LANES], inv: f64, centres: &[V3<F64s>]) -> V3<F64s> {
+            match src {
+                Source::Point(p) => V3::new(
+                    F64s(std::array::from_fn(|l| rows[l][2 * p] * inv)),
+                    F64s(std::array::from_fn(|l| rows[l][2 * p + 1] * inv)),
+                    F64s::splat(1.0),
+                ),
+                Source::Step(s) => centres[s],
+            }
+        }
+        let read = |src: Source, centres: &[V3<F64s>]| read(src, rows, inv, centres);
         for (s, [[a1, b1], [a2, b2]]) in steps.iter().enumerate() {
             let centres = &self.lane_centres;
             let (l1, n1, d1) = line_through(read(*a1, centres), read(*b1, centres));
@@ -611,6 +614,9 @@ impl IcrSolver {
         let np = self.lane_outputs.len();
         for (p, src) in self.lane_outputs.iter().enumerate() {
             let Some(src) = *src else {
+                for row in out.chunks_exact_mut(np) {
+                    row[p] = None;
+                }
                 continue;
             };
             let h = normalised(read(src, &self.lane_centres));
