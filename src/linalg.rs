@@ -3,7 +3,9 @@
 //!
 //! The position solver factorises the square Jacobian Phi_q at every Newton step. nalgebra's
 //! decompositions take their matrix by value, which for dynamic sizes means an allocation per
-//! step; this kernel works on a workspace the sweep owns, so a sweep allocates nothing.
+//! step; this kernel works on a workspace the sweep owns, so a sweep allocates nothing. The
+//! sizes of planar linkages (2 to 16 coordinates) are compiled with the size a constant, so
+//! that their short loops unroll (the same operations in the same order: the same bits).
 
 /// The matrix is singular to working precision: the pivot of column `column` is zero or
 /// negligible against the largest entry.
@@ -12,9 +14,33 @@ pub struct Singular {
     pub column: usize,
 }
 
+/// Calls `$f` with its size argument a constant for the small sizes of planar linkages (two
+/// coordinates per moving point), so that the compiler unrolls the loops of each; the same
+/// operations in the same order as for any other size.
+macro_rules! with_small_size {
+    ($n:expr, $f:ident($($arg:expr),*)) => {
+        match $n {
+            2 => $f($($arg,)* 2),
+            4 => $f($($arg,)* 4),
+            6 => $f($($arg,)* 6),
+            8 => $f($($arg,)* 8),
+            10 => $f($($arg,)* 10),
+            12 => $f($($arg,)* 12),
+            14 => $f($($arg,)* 14),
+            16 => $f($($arg,)* 16),
+            n => $f($($arg,)* n),
+        }
+    };
+}
+
 /// Factorises the row-major n x n matrix `a` in place (L unit-lower and U upper), recording
 /// the row permutation in `piv`.
 pub fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), Singular> {
+    with_small_size!(n, factor(a, piv))
+}
+
+#[inline(always)]
+fn factor(a: &mut [f64], piv: &mut [usize], n: usize) -> Result<(), Singular> {
     debug_assert!(a.len() >= n * n && piv.len() >= n);
     let scale = a[..n * n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let tiny = scale * 1e-13;
@@ -54,6 +80,11 @@ pub fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), Singu
 
 /// Solves A x = b in place (`b` becomes x) with the factors of [`lu_factor`].
 pub fn lu_solve(a: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
+    with_small_size!(n, solve(a, piv, b))
+}
+
+#[inline(always)]
+fn solve(a: &[f64], piv: &[usize], b: &mut [f64], n: usize) {
     for k in 0..n {
         b.swap(k, piv[k]);
     }
@@ -71,6 +102,11 @@ pub fn lu_solve(a: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
 
 /// Solves A^T x = b in place with the factors of [`lu_factor`] (for adjoints).
 pub fn lu_solve_transpose(a: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
+    with_small_size!(n, solve_transpose(a, piv, b))
+}
+
+#[inline(always)]
+fn solve_transpose(a: &[f64], piv: &[usize], b: &mut [f64], n: usize) {
     // A = P^T L U, so A^T = U^T L^T P: solve U^T y = b, L^T w = y, x = P^T w.
     for i in 0..n {
         let mut s = b[i];
