@@ -14,9 +14,10 @@ pub struct Singular {
     pub column: usize,
 }
 
-/// Calls `$f` with its size argument a constant for the small sizes of planar linkages (two
-/// coordinates per moving point), so that the compiler unrolls the loops of each; the same
-/// operations in the same order as for any other size.
+/// Calls `$f` with its size argument (the last) a constant for the small sizes of planar
+/// linkages (two coordinates per moving point), so that the compiler unrolls the loops of
+/// each; the same operations in the same order as for any other size. Used by the LU kernels
+/// and the normal equations.
 macro_rules! with_small_size {
     ($n:expr, $f:ident($($arg:expr),*)) => {
         match $n {
@@ -133,6 +134,11 @@ fn solve_transpose(a: &[f64], piv: &[usize], b: &mut [f64], n: usize) {
 /// dense product sums it, with the zero products left out (which does not change a sum): the
 /// result is the dense product's, bit for bit.
 pub fn normal_equations(jac: &[f64], r: &[f64], n: usize, grad: &mut [f64], h: &mut [f64]) {
+    with_small_size!(n, normal_equations_of(jac, r, grad, h))
+}
+
+#[inline(always)]
+fn normal_equations_of(jac: &[f64], r: &[f64], grad: &mut [f64], h: &mut [f64], n: usize) {
     grad[..n].fill(0.0);
     h[..n * n].fill(0.0);
     // A row's nonzero columns; constraint rows have at most a few (a distance: four).
