@@ -406,8 +406,10 @@ fn run_bench(threads: usize, seconds: f64) -> Result<()> {
         anyhow::bail!("--seconds must be positive, got {seconds}");
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let ticks = centrode::jobs::bench::cpu_ticks();
     let (lines, speedups) = centrode::jobs::bench::run(threads, seconds)?;
     let ceiling = centrode::jobs::bench::machine_ceiling(threads, seconds)?;
+    let stolen = centrode::jobs::bench::steal_share(ticks, centrode::jobs::bench::cpu_ticks());
     say!(
         "centrode {} bench on {cores} core(s), {seconds} s per case",
         env!("CARGO_PKG_VERSION")
@@ -416,6 +418,12 @@ fn run_bench(threads: usize, seconds: f64) -> Result<()> {
         "{}",
         centrode::jobs::bench::table(&lines, threads, &speedups, ceiling)
     );
+    if let Some(share) = stolen {
+        say!(
+            "CPU time taken by the hypervisor for others during the run (steal time): {:.1} %",
+            100.0 * share
+        );
+    }
     Ok(())
 }
 

@@ -109,6 +109,9 @@ fn bench_prints_every_case_its_speed_ups_and_the_machine_ceiling() {
         assert!(out.contains(case), "{case} missing in:\n{out}");
     }
     assert!(!out.contains("NaN") && !out.contains("inf"), "{out}");
+    if std::path::Path::new("/proc/stat").exists() {
+        assert!(out.contains("(steal time): "), "{out}");
+    }
     let (ok, _, err) = centrode(&["bench", "--threads", "0"]);
     assert!(!ok && err.contains("--threads must be at least 1"), "{err}");
 }

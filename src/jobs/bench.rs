@@ -220,6 +220,31 @@ pub fn machine_ceiling(threads: usize, seconds: f64) -> Result<[f64; 2]> {
     }))
 }
 
+/// Linux's CPU time counters (the first line of /proc/stat, clock ticks over all CPUs):
+/// (stolen by the hypervisor, busy including stolen). None where they cannot be read.
+pub fn cpu_ticks() -> Option<(u64, u64)> {
+    let text = std::fs::read_to_string("/proc/stat").ok()?;
+    let fields: Vec<u64> = text
+        .lines()
+        .next()?
+        .split_whitespace()
+        .skip(1)
+        .map(|t| t.parse().ok())
+        .collect::<Option<_>>()?;
+    // user nice system idle iowait irq softirq steal ...
+    let [user, nice, system, _idle, _iowait, irq, softirq, steal] = *fields.get(..8)? else {
+        return None;
+    };
+    Some((steal, user + nice + system + irq + softirq + steal))
+}
+
+/// The share of the CPU time wanted between two [`cpu_ticks`] readings that the hypervisor
+/// gave to others (steal time); None without readings or ticks.
+pub fn steal_share(before: Option<(u64, u64)>, after: Option<(u64, u64)>) -> Option<f64> {
+    let ((s0, t0), (s1, t1)) = (before?, after?);
+    (t1 > t0).then(|| s1.saturating_sub(s0) as f64 / (t1 - t0) as f64)
+}
+
 /// Median of a non-empty sample.
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
