@@ -99,8 +99,10 @@ pub struct DyadSolve {
 const CLOSURE_ITERATIONS: usize = 8;
 /// A closure has converged when its Newton step moves no point by more than this share of the
 /// length scale: the step is then applied to first order (position error of its square) and
-/// the velocity is that of the pass before it (error of the order of the step).
-const CLOSURE_STEP: f64 = 1e-11;
+/// the velocity is that of the pass before it (error of the order of the step, which the
+/// velocity centres amplify: 2e-12 keeps them within 1e-10 of Kennedy's, projectively, over the
+/// paper's six-bar; with the septic predictor most steps still converge in one pass).
+const CLOSURE_STEP: f64 = 2e-12;
 
 /// The decomposition in progress: which points are known and which equations are used.
 #[derive(Clone)]

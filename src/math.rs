@@ -100,17 +100,18 @@ pub fn sin_cos_step((s, c): (f64, f64), new_angle: f64, delta: f64) -> (f64, f64
 }
 
 /// Hermite extrapolation of a function f of one variable from its value and derivative at the
-/// current point, (f, f'), and at up to two earlier ones, `history` = [(f, f', h0), (f, f', h1)]
-/// (h0 the step from the first earlier point to the current one, h1 the step before), to the
-/// offset s from the current point. With both earlier points, the quintic in Newton form on
-/// the nodes 0, 0, -h0, -h0, -H, -H (H = h0 + h1):
-/// p(s) = f + f' s + q2 s^2 + q3 s^2 (s + h0) + q4 s^2 (s + h0)^2 + q5 s^2 (s + h0)^2 (s + H),
-/// the q the confluent divided differences (exact for polynomials of degree 5, error O(s^6));
+/// current point, (f, f'), and at up to three earlier ones, `history` = [(f, f', h0), (f, f', h1),
+/// (f, f', h2)] (h0 the step from the first earlier point to the current one, h1 the step
+/// before, h2 the one before that), to the offset s from the current point. With all three, the
+/// septic in Newton form on the nodes 0, 0, -h0, -h0, -H, -H, -G, -G (H = h0 + h1, G = H + h2):
+/// p(s) = f + f' s + q2 s^2 + q3 s^2 w + q4 s^2 w^2 + q5 s^2 w^2 u + q6 s^2 w^2 u^2 + q7 s^2 w^2 u^2 v
+/// with w = s + h0, u = s + H, v = s + G and the q the confluent divided differences (exact for
+/// polynomials of degree 7, error O(s^8)); with two, the quintic (the terms to q5, degree 5);
 /// with one, the cubic on 0, 0, -h0, -h0 (degree 3); linear without history (or with a zero
 /// step).
 pub fn hermite_extrapolate(
     (fc, dc): (f64, f64),
-    history: [Option<(f64, f64, f64)>; 2],
+    history: [Option<(f64, f64, f64)>; 3],
     s: f64,
 ) -> f64 {
     let linear = fc + s * dc;
@@ -144,5 +145,28 @@ pub fn hermite_extrapolate(
     let q4 = (q3b - q3) * ih;
     let q4b = (q3c - q3b) * ih;
     let q5 = (q4b - q4) * ih;
-    linear + s2 * (q2 + w * (q3 + w * (q4 + (s + big_h) * q5)))
+    let u = s + big_h;
+    let quintic = |q5: f64| linear + s2 * (q2 + w * (q3 + w * (q4 + u * q5)));
+    let Some((f3, d3, h2)) = history[2] else {
+        return quintic(q5);
+    };
+    let (h12, big_g) = (h1 + h2, big_h + h2);
+    if h2 == 0.0 || h12 == 0.0 || big_g == 0.0 {
+        return quintic(q5);
+    }
+    // The node differences beyond: -h2, -(h1 + h2) and -G.
+    let (i2, i12, ig) = (-1.0 / h2, -1.0 / h12, -1.0 / big_g);
+    let g3 = (f3 - f2) * i2;
+    let q2e = (g3 - d2) * i2;
+    let q2f = (d3 - g3) * i2;
+    let q3d = (q2e - q2d) * i12;
+    let q3e = (q2f - q2e) * i2;
+    let q4c = (q3d - q3c) * i12;
+    let q4d = (q3e - q3d) * i12;
+    let q5b = (q4c - q4b) * ig;
+    let q5c = (q4d - q4c) * i12;
+    let q6 = (q5b - q5) * ig;
+    let q6b = (q5c - q5b) * ig;
+    let q7 = (q6b - q6) * ig;
+    quintic(q5 + u * (q6 + (s + big_g) * q7))
 }

@@ -15,7 +15,7 @@
 //! form (away from limit positions, with the same limit on the motion per step); without a loop
 //! closure every input is evaluated up front and the poses are accepted in order under the same
 //! conditions (`Sweeper::batch_closed_form`); with one, the plan's virtual input is predicted
-//! by a quintic Hermite polynomial through the last three poses, and where one plan's dyad aligns
+//! by a septic Hermite polynomial through the last four poses, and where one plan's dyad aligns
 //! another plan is tried before the general solver.
 
 use crate::constraints::ConstraintSet;
@@ -136,9 +136,9 @@ pub struct Sweeper {
     xt: Vec<f64>,
     theta: f64,
     theta_rate: f64,
-    /// theta and its rate at the previous two poses and the input steps from there (the
+    /// theta and its rate at the previous three poses and the input steps from there (the
     /// Hermite predictor); None at the start of a walk or of a plan.
-    theta_history: [Option<(f64, f64, f64)>; 2],
+    theta_history: [Option<(f64, f64, f64)>; 3],
     /// The inputs of the last sweep, their ascending order and their (sin, cos).
     inputs: Vec<f64>,
     order: Vec<usize>,
@@ -187,7 +187,7 @@ impl Sweeper {
             xt: vec![0.0; n_x],
             theta: 0.0,
             theta_rate: 0.0,
-            theta_history: [None; 2],
+            theta_history: [None; 3],
             inputs: Vec::new(),
             order: Vec::new(),
             input_sin_cos: Vec::new(),
@@ -326,7 +326,7 @@ impl Sweeper {
             self.update_closed_form(1.0);
             regular
         };
-        self.theta_history = [None; 2];
+        self.theta_history = [None; 3];
         regular
     }
 
@@ -394,7 +394,7 @@ impl Sweeper {
             if switched {
                 // A fresh plan: its theta history starts here.
                 self.active = p;
-                self.theta_history = [None; 2];
+                self.theta_history = [None; 3];
             }
             self.solver.lu_valid = false;
             return true;
@@ -403,7 +403,7 @@ impl Sweeper {
     }
 
     /// theta after an input step s: the Hermite polynomial through theta and its rate at the
-    /// current pose and the previous two ([`hermite_extrapolate`]; error O(s^6)).
+    /// current pose and the previous three ([`hermite_extrapolate`]; error O(s^8)).
     fn predict_theta(&self, s: f64) -> f64 {
         hermite_extrapolate((self.theta, self.theta_rate), self.theta_history, s)
     }
@@ -413,6 +413,7 @@ impl Sweeper {
         self.theta_history = [
             Some((self.theta, self.theta_rate, step)),
             self.theta_history[0],
+            self.theta_history[1],
         ];
         self.theta = theta;
         self.theta_rate = rate;

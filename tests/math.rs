@@ -8,15 +8,15 @@ proptest! {
 
     #[test]
     fn hermite_extrapolation_is_exact_for_polynomials(
-        c in proptest::collection::vec(-2.0f64..2.0, 6),
-        h0 in 0.005f64..0.05, h1 in 0.005f64..0.05, frac in -2.0f64..2.0,
+        c in proptest::collection::vec(-2.0f64..2.0, 8),
+        h0 in 0.005f64..0.05, h1 in 0.005f64..0.05, h2 in 0.005f64..0.05, frac in -2.0f64..2.0,
         sign in prop_oneof![Just(1.0), Just(-1.0)],
     ) {
-        // A quintic from two earlier points, a cubic from one, a line from none, extrapolated
-        // up to twice the last step ahead (as the sweep predicts; farther out the divided
-        // differences amplify rounding as (s / h)^5: a wrong coefficient errs by far more
-        // than the tolerance, which allows for that rounding).
-        let (h0, h1) = (sign * h0, sign * h1);
+        // A septic from three earlier points, a quintic from two, a cubic from one, a line from
+        // none, extrapolated up to twice the last step ahead (as the sweep predicts; farther
+        // out the divided differences amplify rounding as (s / h)^7: a wrong coefficient errs
+        // by far more than the tolerance, which allows for that rounding).
+        let (h0, h1, h2) = (sign * h0, sign * h1, sign * h2);
         let s = frac * h0;
         let poly = |deg: usize, t: f64| (0..=deg).rev().fold(0.0, |a, k| a * t + c[k]);
         let slope = |deg: usize, t: f64| {
@@ -26,13 +26,17 @@ proptest! {
         let earlier = |deg: usize| {
             let (f1, d1) = at(deg, -h0);
             let (f2, d2) = at(deg, -h0 - h1);
-            [Some((f1, d1, h0)), Some((f2, d2, h1))]
+            let (f3, d3) = at(deg, -h0 - h1 - h2);
+            [Some((f1, d1, h0)), Some((f2, d2, h1)), Some((f3, d3, h2))]
         };
-        let p5 = hermite_extrapolate(at(5, 0.0), earlier(5), s);
+        let p7 = hermite_extrapolate(at(7, 0.0), earlier(7), s);
+        prop_assert!((p7 - poly(7, s)).abs() < 1e-8, "{} {}", p7, poly(7, s));
+        let e5 = earlier(5);
+        let p5 = hermite_extrapolate(at(5, 0.0), [e5[0], e5[1], None], s);
         prop_assert!((p5 - poly(5, s)).abs() < 1e-9, "{} {}", p5, poly(5, s));
-        let p3 = hermite_extrapolate(at(3, 0.0), [earlier(3)[0], None], s);
+        let p3 = hermite_extrapolate(at(3, 0.0), [earlier(3)[0], None, None], s);
         prop_assert!((p3 - poly(3, s)).abs() < 1e-9, "{} {}", p3, poly(3, s));
-        let p1 = hermite_extrapolate(at(1, 0.0), [None, None], s);
+        let p1 = hermite_extrapolate(at(1, 0.0), [None, None, None], s);
         prop_assert!((p1 - poly(1, s)).abs() < 1e-12);
     }
 
@@ -61,21 +65,29 @@ fn lane_maxima_pass_over_nan() {
 }
 
 #[test]
-fn hermite_extrapolation_error_falls_as_the_sixth_power_of_the_step() {
-    // sin extrapolated one step ahead from two earlier points: error O(h^6).
-    let err = |h: f64| {
+fn hermite_extrapolation_error_falls_as_the_eighth_power_of_the_step() {
+    // sin extrapolated one step ahead from three earlier points: error O(h^8); from two, O(h^6).
+    let err = |h: f64, points: usize| {
         let at = |t: f64| (t.sin(), t.cos());
-        let (f1, d1) = at(1.0 - h);
-        let (f2, d2) = at(1.0 - 2.0 * h);
-        let p = hermite_extrapolate(at(1.0), [Some((f1, d1, h)), Some((f2, d2, h))], h);
+        let earlier = |k: f64| {
+            let (f, d) = at(1.0 - k * h);
+            Some((f, d, h))
+        };
+        let mut history = [earlier(1.0), earlier(2.0), earlier(3.0)];
+        if points == 2 {
+            history[2] = None;
+        }
+        let p = hermite_extrapolate(at(1.0), history, h);
         (p - (1.0 + h).sin()).abs()
     };
-    let (e1, e2) = (err(0.04), err(0.02));
-    let order = (e1 / e2).log2();
-    assert!(
-        (5.5..6.5).contains(&order),
-        "order {order} ({e1:e}, {e2:e})"
-    );
+    for (points, lo, hi, h) in [(3, 7.5, 8.5, 0.16), (2, 5.5, 6.5, 0.04)] {
+        let (e1, e2) = (err(h, points), err(h / 2.0, points));
+        let order = (e1 / e2).log2();
+        assert!(
+            (lo..hi).contains(&order),
+            "{points} points: order {order} ({e1:e}, {e2:e})"
+        );
+    }
 }
 
 proptest! {
