@@ -226,6 +226,11 @@ enum Source {
     Step(usize),
 }
 
+/// The step of the flattened plan that finds the centre of pair k, if any.
+fn step_of(flat_steps: &[(usize, std::ops::Range<usize>)], k: usize) -> Option<Source> {
+    flat_steps.iter().position(|s| s.0 == k).map(Source::Step)
+}
+
 /// Marks a candidate centre that is not a primary one (no joint point).
 const NOT_PRIMARY: usize = usize::MAX;
 
@@ -290,7 +295,7 @@ impl IcrSolver {
             if p != NOT_PRIMARY {
                 Some(Source::Point(p))
             } else {
-                flat_steps.iter().position(|s| s.0 == k).map(Source::Step)
+                step_of(&flat_steps, k)
             }
         };
         let lane_steps = flat_steps
@@ -516,11 +521,12 @@ impl IcrSolver {
 
     /// The normalised homogeneous Kennedy centres (units of `length`) of `pairs` at every pose
     /// of `poses` (rows of n_x coordinates) into `out`: `out[k * pairs.len() + p]` (`out` holds
-    /// one entry per pose and pair), None where not found. The same values, bit for bit, as [`IcrSolver::kennedy`] at each pose followed
-    /// by [`IcrSolver::kennedy_homogeneous`]: computed [`LANES`] poses at a time by the same
-    /// operations (the plan's steps with two candidate lines each, found in every lane), pose
-    /// by pose where a line is degenerate in some lane or a step must rank more candidates.
-    /// Afterwards the single-pose results ([`IcrSolver::kennedy_centre`]) are not defined.
+    /// one entry per pose and pair), None where not found. The same values, bit for bit, as
+    /// [`IcrSolver::kennedy`] at each pose followed by [`IcrSolver::kennedy_homogeneous`]:
+    /// computed [`LANES`] poses at a time by the same operations (the plan's steps with two
+    /// candidate lines each, found in every lane), pose by pose where a line is degenerate in
+    /// some lane or a step must rank more candidates. Afterwards the single-pose results
+    /// ([`IcrSolver::kennedy_centre`]) are not defined.
     pub fn kennedy_poses(
         &mut self,
         poses: &[f64],
@@ -540,11 +546,7 @@ impl IcrSolver {
             let k = pair(nb, i, j);
             let src = match self.primary_outputs.iter().find(|&&(q, _)| q == k) {
                 Some(&(_, p)) => Some(Source::Point(p)),
-                None => self
-                    .flat_steps
-                    .iter()
-                    .position(|s| s.0 == k)
-                    .map(Source::Step),
+                None => step_of(&self.flat_steps, k),
             };
             self.lane_outputs.push(src);
         }

@@ -129,10 +129,10 @@ fn solve_transpose(a: &[f64], piv: &[usize], b: &mut [f64], n: usize) {
 }
 
 /// The normal equations of least squares: g = J^T r and H = J^T J for the row-major n x n
-/// matrix J, row by row over the nonzero entries of each row (a constraint row touches a few points only: O(n k^2) for k nonzeros
-/// per row instead of O(n^3)). Each entry is summed over the rows in increasing order, as the
-/// dense product sums it, with the zero products left out (which does not change a sum): the
-/// result is the dense product's, bit for bit.
+/// matrix J, row by row over the nonzero entries of each row (a constraint row touches a few
+/// points only: O(n k^2) for k nonzeros per row instead of O(n^3)). Each entry is summed over
+/// the rows in increasing order, as the dense product sums it, with the zero products left out
+/// (which does not change a sum): the result is the dense product's, bit for bit.
 pub fn normal_equations(jac: &[f64], r: &[f64], n: usize, grad: &mut [f64], h: &mut [f64]) {
     with_small_size!(n, normal_equations_of(jac, r, grad, h))
 }

@@ -104,7 +104,8 @@ pub fn sin_cos_step((s, c): (f64, f64), new_angle: f64, delta: f64) -> (f64, f64
 /// (f, f', h2)] (h0 the step from the first earlier point to the current one, h1 the step
 /// before, h2 the one before that), to the offset s from the current point. With all three, the
 /// septic in Newton form on the nodes 0, 0, -h0, -h0, -H, -H, -G, -G (H = h0 + h1, G = H + h2):
-/// p(s) = f + f' s + q2 s^2 + q3 s^2 w + q4 s^2 w^2 + q5 s^2 w^2 u + q6 s^2 w^2 u^2 + q7 s^2 w^2 u^2 v
+/// p(s) = f + f' s + q2 s^2 + q3 s^2 w + q4 s^2 w^2 + q5 s^2 w^2 u + q6 s^2 w^2 u^2
+///        + q7 s^2 w^2 u^2 v
 /// with w = s + h0, u = s + H, v = s + G and the q the confluent divided differences (exact for
 /// polynomials of degree 7, error O(s^8)); with two, the quintic (the terms to q5, degree 5);
 /// with one, the cubic on 0, 0, -h0, -h0 (degree 3); linear without history (or with a zero

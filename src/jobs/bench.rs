@@ -115,20 +115,52 @@ pub fn time(seconds: f64, mut f: impl FnMut() -> f64) -> f64 {
     t.elapsed().as_secs_f64() / n as f64
 }
 
-/// Batches on 1 and on `threads` threads in alternating rounds (the order swapped every
-/// round) for `seconds` in all (at least 5 rounds), so that the machine's drifting speed (a
-/// shared virtual machine's) affects both alike: the median seconds per batch on each, and the
-/// median over rounds of the ratio of the two.
+/// A pool of one thread and a pool of `threads`.
+fn one_and_many(threads: usize) -> Result<[rayon::ThreadPool; 2]> {
+    let pools = [1, threads].map(|t| rayon::ThreadPoolBuilder::new().num_threads(t).build());
+    let [Ok(one), Ok(many)] = pools else {
+        anyhow::bail!("cannot start a thread pool of {threads} threads");
+    };
+    Ok([one, many])
+}
+
+/// Times `a` and `b` (each returns its seconds) in alternating rounds, the order swapped every
+/// round, for `seconds` in all and at least 5 rounds, so that the drifting speed of a shared
+/// virtual machine affects both alike: the times of each, round by round.
+fn alternating(
+    seconds: f64,
+    mut a: impl FnMut() -> f64,
+    mut b: impl FnMut() -> f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let (mut ta, mut tb) = (Vec::new(), Vec::new());
+    let start = Instant::now();
+    while ta.len() < 5 || start.elapsed().as_secs_f64() < seconds {
+        if ta.len() % 2 == 0 {
+            ta.push(a());
+            tb.push(b());
+        } else {
+            tb.push(b());
+            ta.push(a());
+        }
+    }
+    (ta, tb)
+}
+
+/// The median of `a[r] / b[r]` over the rounds r.
+fn median_ratio(a: &[f64], b: &[f64]) -> f64 {
+    let mut r: Vec<f64> = a.iter().zip(b).map(|(x, y)| x / y).collect();
+    median(&mut r)
+}
+
+/// Batches on 1 and on `threads` threads in alternating rounds for about 2 `seconds`: the
+/// median seconds per batch on each, and the median over rounds of the ratio of the two.
 pub fn alternating_batches(
     sp: &SynthesisProblem,
     cands: &[Vec<f64>],
     threads: usize,
     seconds: f64,
 ) -> Result<([f64; 2], f64)> {
-    let pools = [1, threads].map(|t| rayon::ThreadPoolBuilder::new().num_threads(t).build());
-    let [Ok(one), Ok(many)] = pools else {
-        anyhow::bail!("cannot start a thread pool of {threads} threads");
-    };
+    let [one, many] = one_and_many(threads)?;
     let run = |pool: &rayon::ThreadPool| {
         pool.install(|| {
             let t = Instant::now();
@@ -139,21 +171,9 @@ pub fn alternating_batches(
     // Warm both pools.
     run(&one);
     run(&many);
-    let (mut t1, mut tn, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
-    let start = Instant::now();
-    while t1.len() < 5 || start.elapsed().as_secs_f64() < 2.0 * seconds {
-        let (a, b) = if t1.len() % 2 == 0 {
-            let a = run(&one);
-            (a, run(&many))
-        } else {
-            let b = run(&many);
-            (run(&one), b)
-        };
-        t1.push(a);
-        tn.push(b);
-        ratio.push(a / b);
-    }
-    Ok(([median(&mut t1), median(&mut tn)], median(&mut ratio)))
+    let (mut t1, mut tn) = alternating(2.0 * seconds, || run(&one), || run(&many));
+    let ratio = median_ratio(&t1, &tn);
+    Ok(([median(&mut t1), median(&mut tn)], ratio))
 }
 
 /// One dependent chain of divisions: latency-bound, it leaves the core's execution ports
@@ -166,7 +186,8 @@ fn dependent_divisions(n: u64) -> f64 {
     x
 }
 
-/// 24 independent chains of multiply-adds (in registers): throughput-bound, it keeps the ports busy.
+/// 24 independent chains of multiply-adds (in registers): throughput-bound, it keeps the
+/// ports busy.
 fn independent_multiply_adds(n: u64) -> f64 {
     let mut a: [f64; 24] = std::array::from_fn(|j| j as f64);
     for _ in 0..std::hint::black_box(n) {
@@ -180,14 +201,11 @@ fn independent_multiply_adds(n: u64) -> f64 {
 /// The machine's own ceiling for `threads` threads: the same register-only arithmetic (nothing
 /// shared, no memory traffic) timed on a pool of one thread and on every thread of a pool of
 /// `threads` at once (as the batches run), `threads` times the ratio of the time alone to the
-/// slowest thread's; the median over
-/// alternating rounds for about `seconds`. [latency-bound, throughput-bound]: virtual cores
-/// that share a physical core's execution units, or a busy host, scale the second less.
+/// slowest thread's; the median over alternating rounds for about `seconds`.
+/// [latency-bound, throughput-bound]: virtual cores that share a physical core's execution
+/// units, or a busy host, scale the second less.
 pub fn machine_ceiling(threads: usize, seconds: f64) -> Result<[f64; 2]> {
-    let pools = [1, threads].map(|t| rayon::ThreadPoolBuilder::new().num_threads(t).build());
-    let [Ok(one), Ok(many)] = pools else {
-        anyhow::bail!("cannot start a thread pool of {threads} threads");
-    };
+    let [one, many] = one_and_many(threads)?;
     let kernels = [
         dependent_divisions as fn(u64) -> f64,
         independent_multiply_adds,
@@ -204,19 +222,8 @@ pub fn machine_ceiling(threads: usize, seconds: f64) -> Result<[f64; 2]> {
         let n = ((0.1 / timed(probe).max(1e-9)) * probe as f64).max(1.0) as u64;
         let alone = || one.install(|| timed(n));
         let together = || many.broadcast(|_| timed(n)).into_iter().fold(0.0, f64::max);
-        let mut ratios = Vec::new();
-        let start = Instant::now();
-        while ratios.len() < 5 || start.elapsed().as_secs_f64() < seconds {
-            let (a, b) = if ratios.len() % 2 == 0 {
-                let a = alone();
-                (a, together())
-            } else {
-                let b = together();
-                (alone(), b)
-            };
-            ratios.push(threads as f64 * a / b);
-        }
-        median(&mut ratios)
+        let (t1, tn) = alternating(seconds, alone, together);
+        threads as f64 * median_ratio(&t1, &tn)
     }))
 }
 
