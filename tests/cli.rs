@@ -103,7 +103,9 @@ fn bench_prints_every_case_its_speed_ups_and_the_machine_ceiling() {
         "sweep of 360 inputs, paper six-bar, 3 centres",
         "objective and gradient, knee_fourbar",
         "batch of 1024 candidates, knee_sixbar, 2 thread(s)",
+        "batch of 1024 candidates, knee_fourbar, 2 thread(s), first after idling",
         "speed-up of 2 threads over 1",
+        "on the first batch after the threads sat idle: knee_fourbar",
         "the machine's own ceiling for 2 threads",
     ] {
         assert!(out.contains(case), "{case} missing in:\n{out}");

@@ -125,6 +125,48 @@ fn batch_results_are_identical_for_one_and_two_threads() {
 }
 
 #[test]
+fn workers_kept_across_batches_give_every_candidate_its_fresh_value_in_order() {
+    let sp =
+        SynthesisProblem::from_problem(&Problem::load(&problem_path("knee_fourbar.toml")).unwrap())
+            .unwrap();
+    let (lo, hi) = sp.bounds();
+    let mut rng = Rng(7);
+    let designs: Vec<Vec<f64>> = (0..101)
+        .map(|_| (0..sp.n()).map(|i| rng.uniform(lo[i], hi[i])).collect())
+        .collect();
+    // One fresh evaluator per candidate: the reference.
+    let fresh: Vec<u64> = designs
+        .iter()
+        .map(|z| Evaluator::new(&sp).objective(z).to_bits())
+        .collect();
+    for threads in [1, 2, 3] {
+        batch::with_threads(threads, || {
+            let workers = optim::Workers::new(&sp);
+            assert!(workers.values(&[]).is_empty());
+            // Batches of several sizes, in another order, then all of them, on the same workers.
+            for (start, end) in [(0, 1), (60, 101), (3, 40), (0, 101)] {
+                let got: Vec<u64> = workers
+                    .values(&designs[start..end])
+                    .iter()
+                    .map(|f| f.to_bits())
+                    .collect();
+                assert_eq!(got, fresh[start..end], "{threads} threads, {start}..{end}");
+            }
+            // Inside a parallel job of the same pool (as multi-start runs its optimizers).
+            use rayon::prelude::*;
+            let nested: Vec<Vec<f64>> = (0..2)
+                .into_par_iter()
+                .map(|_| workers.values(&designs))
+                .collect();
+            for got in nested {
+                let bits: Vec<u64> = got.iter().map(|f| f.to_bits()).collect();
+                assert_eq!(bits, fresh, "{threads} threads, nested");
+            }
+        });
+    }
+}
+
+#[test]
 fn optimizers_give_the_same_result_for_any_thread_count() {
     let sp =
         SynthesisProblem::from_problem(&Problem::load(&problem_path("knee_fourbar.toml")).unwrap())

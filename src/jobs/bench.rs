@@ -124,14 +124,14 @@ fn one_and_many(threads: usize) -> Result<[rayon::ThreadPool; 2]> {
     Ok([one, many])
 }
 
-/// Times `a` and `b` (each returns its seconds) in alternating rounds, the order swapped every
-/// round, for `seconds` in all and at least 5 rounds, so that the drifting speed of a shared
-/// virtual machine affects both alike: the times of each, round by round.
-fn alternating(
+/// Runs `a` and `b` in alternating rounds, the order swapped every round, for `seconds` in all
+/// and at least 5 rounds, so that the drifting speed of a shared virtual machine affects both
+/// alike: what each returned (its times), round by round.
+fn alternating<T>(
     seconds: f64,
-    mut a: impl FnMut() -> f64,
-    mut b: impl FnMut() -> f64,
-) -> (Vec<f64>, Vec<f64>) {
+    mut a: impl FnMut() -> T,
+    mut b: impl FnMut() -> T,
+) -> (Vec<T>, Vec<T>) {
     let (mut ta, mut tb) = (Vec::new(), Vec::new());
     let start = Instant::now();
     while ta.len() < 5 || start.elapsed().as_secs_f64() < seconds {
@@ -152,28 +152,50 @@ fn median_ratio(a: &[f64], b: &[f64]) -> f64 {
     median(&mut r)
 }
 
-/// Batches on 1 and on `threads` threads in alternating rounds for about 2 `seconds`: the
-/// median seconds per batch on each, and the median over rounds of the ratio of the two.
+/// Seconds per batch on 1 and on N threads (medians over alternating rounds) and the median
+/// over rounds of the ratio of the two, for batches that run on an awake pool (right after
+/// another batch, as batches run back to back) and for the first batch after the pool sat idle.
+#[derive(Debug, Clone, Copy)]
+pub struct BatchTimes {
+    pub awake: [f64; 2],
+    pub awake_speedup: f64,
+    pub cold: [f64; 2],
+    pub cold_speedup: f64,
+}
+
+/// Batches on 1 and on `threads` threads in alternating rounds for about 2 `seconds`. A round
+/// on a pool runs two batches back to back: the first starts on threads that slept through
+/// the other pool's round (on a virtual machine the idle core must first be woken, and it may
+/// run slower for a while), the second on threads that are awake.
 pub fn alternating_batches(
     sp: &SynthesisProblem,
     cands: &[Vec<f64>],
     threads: usize,
     seconds: f64,
-) -> Result<([f64; 2], f64)> {
+) -> Result<BatchTimes> {
     let [one, many] = one_and_many(threads)?;
     let run = |pool: &rayon::ThreadPool| {
         pool.install(|| {
-            let t = Instant::now();
-            std::hint::black_box(batch::objectives(sp, cands));
-            t.elapsed().as_secs_f64()
+            let batch = || {
+                let t = Instant::now();
+                std::hint::black_box(batch::objectives(sp, cands));
+                t.elapsed().as_secs_f64()
+            };
+            let cold = batch();
+            (cold, batch())
         })
     };
-    // Warm both pools.
     run(&one);
     run(&many);
-    let (mut t1, mut tn) = alternating(2.0 * seconds, || run(&one), || run(&many));
-    let ratio = median_ratio(&t1, &tn);
-    Ok(([median(&mut t1), median(&mut tn)], ratio))
+    let (r1, rn) = alternating(2.0 * seconds, || run(&one), || run(&many));
+    let split = |r: &[(f64, f64)]| -> (Vec<f64>, Vec<f64>) { r.iter().copied().unzip() };
+    let ((mut c1, mut a1), (mut cn, mut an)) = (split(&r1), split(&rn));
+    Ok(BatchTimes {
+        awake_speedup: median_ratio(&a1, &an),
+        cold_speedup: median_ratio(&c1, &cn),
+        awake: [median(&mut a1), median(&mut an)],
+        cold: [median(&mut c1), median(&mut cn)],
+    })
 }
 
 /// One dependent chain of divisions: latency-bound, it leaves the core's execution ports
@@ -273,9 +295,19 @@ pub struct Line {
     pub unit: &'static str,
 }
 
+/// Speed-ups of N threads over one on a batch problem's candidate batches.
+#[derive(Debug, Clone)]
+pub struct Speedup {
+    pub problem: String,
+    /// Batches on awake pools.
+    pub awake: f64,
+    /// First batches after the pools sat idle.
+    pub cold: f64,
+}
+
 /// Runs every case; `threads` is the larger thread count of the batch cases. Returns the
-/// lines and, per batch problem, the speed-up of `threads` threads over one.
-pub fn run(threads: usize, seconds: f64) -> Result<(Vec<Line>, Vec<(String, f64)>)> {
+/// lines and, per batch problem, the speed-ups of `threads` threads over one.
+pub fn run(threads: usize, seconds: f64) -> Result<(Vec<Line>, Vec<Speedup>)> {
     let mut lines = Vec::new();
     // One position solve: Newton from the pose at phi = 0 to phi = 1 degree.
     let four = mechanism("paper_fourbar.toml")?;
@@ -334,28 +366,31 @@ pub fn run(threads: usize, seconds: f64) -> Result<(Vec<Line>, Vec<(String, f64)
             unit: "evaluations/s",
         });
         let cands = candidates(&sp, 1024);
-        let (per_thread, speedup) = alternating_batches(&sp, &cands, threads, seconds)?;
-        for (th, t) in [(1, per_thread[0]), (threads, per_thread[1])] {
+        let times = alternating_batches(&sp, &cands, threads, seconds)?;
+        for (th, t, when) in [
+            (1, times.awake[0], ""),
+            (threads, times.awake[1], ""),
+            (threads, times.cold[1], ", first after idling"),
+        ] {
             lines.push(Line {
-                case: format!("batch of 1024 candidates, {short}, {th} thread(s)"),
+                case: format!("batch of 1024 candidates, {short}, {th} thread(s){when}"),
                 time: t / 1024.0,
                 per: "candidate",
                 throughput: 1024.0 / t,
                 unit: "candidates/s",
             });
         }
-        speedups.push((short.to_string(), speedup));
+        speedups.push(Speedup {
+            problem: short.to_string(),
+            awake: times.awake_speedup,
+            cold: times.cold_speedup,
+        });
     }
     Ok((lines, speedups))
 }
 
 /// The table, ready to paste into an issue.
-pub fn table(
-    lines: &[Line],
-    threads: usize,
-    speedups: &[(String, f64)],
-    ceiling: [f64; 2],
-) -> String {
+pub fn table(lines: &[Line], threads: usize, speedups: &[Speedup], ceiling: [f64; 2]) -> String {
     let mut s = String::from("| case | time | throughput |\n|---|---|---|\n");
     for l in lines {
         let t = if l.time < 1e-6 {
@@ -370,13 +405,20 @@ pub fn table(
             l.case, t, l.throughput, l.unit
         ));
     }
-    let each: Vec<String> = speedups
-        .iter()
-        .map(|(name, x)| format!("{name} {x:.2}x"))
-        .collect();
+    let each = |f: fn(&Speedup) -> f64| -> String {
+        let v: Vec<String> = speedups
+            .iter()
+            .map(|x| format!("{} {:.2}x", x.problem, f(x)))
+            .collect();
+        v.join(", ")
+    };
     s.push_str(&format!(
-        "\nspeed-up of {threads} threads over 1 on candidate batches (median over alternating rounds): {}\n",
-        each.join(", ")
+        "\nspeed-up of {threads} threads over 1 on candidate batches run back to back (median over alternating rounds): {}\n",
+        each(|x| x.awake)
+    ));
+    s.push_str(&format!(
+        "on the first batch after the threads sat idle: {}\n",
+        each(|x| x.cold)
     ));
     s.push_str(&format!(
         "the machine's own ceiling for {threads} threads (register-only arithmetic alone and on {threads} threads at once): latency-bound {:.2}x, throughput-bound {:.2}x\n",

@@ -14,7 +14,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
-use super::{batch_values, Objective, Settings, StopReason, Tracker};
+use super::{Objective, Settings, StopReason, Tracker, Workers};
 
 /// Runs CMA-ES until `share` evaluations of the tracker are used; returns why it stopped and
 /// the best design and last mean.
@@ -25,6 +25,7 @@ pub fn run<P: Objective>(
     tracker: &mut Tracker,
 ) -> (StopReason, Vec<Vec<f64>>) {
     let n = problem.dim();
+    let workers = Workers::new(problem);
     let (lo, hi) = problem.bounds();
     let (tlo, thi) = problem.start_box();
     let span: Vec<f64> = (0..n).map(|i| hi[i] - lo[i]).collect();
@@ -87,7 +88,7 @@ pub fn run<P: Objective>(
                 .map(|z| &mean + sigma * (&b * d.component_mul(z)))
                 .collect();
             let cands: Vec<Vec<f64>> = ys.iter().map(to_box).collect();
-            let fs = batch_values(problem, &cands);
+            let fs = workers.values(&cands);
             for (z, &f) in cands.iter().zip(&fs) {
                 tracker.record(z, f, false);
             }

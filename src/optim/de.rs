@@ -8,7 +8,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::{batch_values, sampling, Objective, Settings, StopReason, Tracker};
+use super::{sampling, Objective, Settings, StopReason, Tracker, Workers};
 
 /// Runs DE until `share` evaluations of the tracker are used; returns why it stopped and the
 /// population, best first.
@@ -19,6 +19,7 @@ pub fn run<P: Objective>(
     tracker: &mut Tracker,
 ) -> (StopReason, Vec<Vec<f64>>) {
     let n = problem.dim();
+    let workers = Workers::new(problem);
     let (lo, hi) = problem.bounds();
     let (tlo, thi) = problem.start_box();
     let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
@@ -31,7 +32,7 @@ pub fn run<P: Objective>(
     let mut pop = sampling::latin_hypercube(np / 2, &tlo, &thi, &mut rng);
     pop.extend(sampling::latin_hypercube(np - np / 2, &lo, &hi, &mut rng));
     pop[0] = problem.initial();
-    let mut fit = batch_values(problem, &pop);
+    let mut fit = workers.values(&pop);
     for (z, &f) in pop.iter().zip(&fit) {
         tracker.record(z, f, false);
     }
@@ -83,7 +84,7 @@ pub fn run<P: Objective>(
                     .collect()
             })
             .collect();
-        let tf = batch_values(problem, &trials);
+        let tf = workers.values(&trials);
         for (i, (z, f)) in trials.into_iter().zip(tf).enumerate() {
             tracker.record(&z, f, false);
             if f <= fit[i] {

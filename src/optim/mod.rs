@@ -24,16 +24,17 @@ pub mod sampling;
 pub mod sqp;
 pub mod testfns;
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, TryLockError};
 use std::time::Instant;
 
+use crossbeam_utils::CachePadded;
 use rayon::prelude::*;
 use serde::Serialize;
 
 /// What an optimizer needs of a problem.
 pub trait Objective: Sync {
-    type Worker<'a>: Worker
+    type Worker<'a>: Worker + Send
     where
         Self: 'a;
     /// Number of variables.
@@ -74,13 +75,72 @@ pub trait Worker {
     }
 }
 
-/// F for every candidate, in parallel on the current rayon pool (one worker per thread;
-/// a candidate's value depends on the candidate only).
+/// F for every candidate, in parallel on the current rayon pool (see [`Workers::values`]).
 pub fn batch_values<P: Objective>(problem: &P, candidates: &[Vec<f64>]) -> Vec<f64> {
-    candidates
-        .par_iter()
-        .map_init(|| problem.worker(), |w, z| w.value(z))
-        .collect()
+    Workers::new(problem).values(candidates)
+}
+
+/// One worker per thread of the current rayon pool, kept from batch to batch: a batch creates
+/// no evaluator, and each thread keeps its own warm buffers. A worker is made by the thread
+/// that first runs it (its buffers come from that thread's allocations) and sits on cache lines
+/// of its own, so that two threads never write to one line.
+pub struct Workers<'a, P: Objective + 'a> {
+    problem: &'a P,
+    slots: Vec<CachePadded<Mutex<Option<P::Worker<'a>>>>>,
+}
+
+impl<'a, P: Objective> Workers<'a, P> {
+    pub fn new(problem: &'a P) -> Workers<'a, P> {
+        let slots = (0..rayon::current_num_threads().max(1))
+            .map(|_| CachePadded::new(Mutex::new(None)))
+            .collect();
+        Workers { problem, slots }
+    }
+
+    /// F for every candidate, in input order. One rayon job per worker takes the next
+    /// unevaluated candidate until none is left, so the threads share the work to the last
+    /// candidate whatever the candidates cost, and a job that starts late (its thread busy
+    /// elsewhere) finds nothing left and returns. A job uses the first worker that no other job
+    /// holds (batches may run at once from parallel jobs), or a fresh one if all are held. A
+    /// candidate's value depends on the candidate only, so the result is the same for any
+    /// number of threads.
+    pub fn values(&self, candidates: &[Vec<f64>]) -> Vec<f64> {
+        let next = AtomicUsize::new(0);
+        let n = self.slots.len();
+        let parts: Vec<Vec<(usize, f64)>> = (0..n)
+            .into_par_iter()
+            .with_max_len(1)
+            .map(|job| {
+                if next.load(Ordering::Relaxed) >= candidates.len() {
+                    return Vec::new();
+                }
+                let take = |worker: &mut P::Worker<'a>| {
+                    let mut mine = Vec::new();
+                    loop {
+                        let k = next.fetch_add(1, Ordering::Relaxed);
+                        let Some(z) = candidates.get(k) else {
+                            break mine;
+                        };
+                        mine.push((k, worker.value(z)));
+                    }
+                };
+                let free = (0..n).find_map(|i| match self.slots[(job + i) % n].try_lock() {
+                    Ok(slot) => Some(slot),
+                    Err(TryLockError::Poisoned(p)) => Some(p.into_inner()),
+                    Err(TryLockError::WouldBlock) => None,
+                });
+                match free {
+                    Some(mut slot) => take(slot.get_or_insert_with(|| self.problem.worker())),
+                    None => take(&mut self.problem.worker()),
+                }
+            })
+            .collect();
+        let mut values = vec![0.0; candidates.len()];
+        for (k, v) in parts.into_iter().flatten() {
+            values[k] = v;
+        }
+        values
+    }
 }
 
 /// When to stop.

@@ -9,10 +9,10 @@ use argmin::solver::particleswarm::ParticleSwarm;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::{batch_values, Objective, Settings, StopReason, Tracker};
+use super::{Objective, Settings, StopReason, Tracker, Workers};
 
-struct Swarm<'p, 't, 'b, P> {
-    problem: &'p P,
+struct Swarm<'p, 't, 'b, P: Objective> {
+    workers: Workers<'p, P>,
     tracker: RefCell<&'t mut Tracker<'b>>,
     share: u64,
     stop: RefCell<Option<StopReason>>,
@@ -39,7 +39,7 @@ impl<P: Objective> CostFunction for &Swarm<'_, '_, '_, P> {
             return Err(Error::msg("share used"));
         }
         let zs: Vec<Vec<f64>> = params.iter().map(|p| p.borrow().clone()).collect();
-        let fs = batch_values(self.problem, &zs);
+        let fs = self.workers.values(&zs);
         for (z, &f) in zs.iter().zip(&fs) {
             tracker.record(z, f, false);
         }
@@ -64,7 +64,7 @@ pub fn run<P: Objective>(
     };
     let bounds = problem.bounds();
     let swarm = Swarm {
-        problem,
+        workers: Workers::new(problem),
         tracker: RefCell::new(tracker),
         share,
         stop: RefCell::new(None),
