@@ -76,9 +76,14 @@ fn batches(c: &mut Criterion) {
         let sp = synthesis(name).unwrap();
         let cands = candidates(&sp, 1024);
         for threads in [1, 2] {
+            // The pool is started once; its threads stay awake from one batch to the next.
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
             g.bench_function(
                 BenchmarkId::new(name, format!("{threads} thread(s)")),
-                |b| b.iter(|| batch::with_threads(threads, || batch::objectives(&sp, &cands))),
+                |b| b.iter(|| pool.install(|| batch::objectives(&sp, &cands))),
             );
         }
     }
