@@ -97,15 +97,16 @@ impl<'a, P: Objective> Workers<'a, P> {
         Workers { problem, slots }
     }
 
-    /// F for every candidate, in input order. One rayon job per worker takes the next
-    /// unevaluated candidate until none is left, so the threads share the work to the last
-    /// candidate whatever the candidates cost, and a job that starts late (its thread busy
-    /// elsewhere) finds nothing left and returns. A job uses the first worker that no other job
-    /// holds (batches may run at once from parallel jobs), or a fresh one if all are held. A
-    /// candidate's value depends on the candidate only, so the result is the same for any
-    /// number of threads.
+    /// F for every candidate, in input order. One rayon job per worker claims runs of
+    /// unevaluated candidates until none is left, each run a quarter of what is left divided by
+    /// the number of jobs (guided self-scheduling: few claims on the shared counter, single
+    /// candidates at the end), so the threads share the work to the last candidate whatever
+    /// the candidates cost, and a job that starts late (its thread busy elsewhere) finds
+    /// nothing left and returns. A job uses the first worker that no other job holds (batches
+    /// may run at once from parallel jobs), or a fresh one if all are held. A candidate's value
+    /// depends on the candidate only, so the result is the same for any number of threads.
     pub fn values(&self, candidates: &[Vec<f64>]) -> Vec<f64> {
-        let next = AtomicUsize::new(0);
+        let next = CachePadded::new(AtomicUsize::new(0));
         let n = self.slots.len();
         let parts: Vec<Vec<(usize, f64)>> = (0..n)
             .into_par_iter()
@@ -116,13 +117,12 @@ impl<'a, P: Objective> Workers<'a, P> {
                 }
                 let take = |worker: &mut P::Worker<'a>| {
                     let mut mine = Vec::new();
-                    loop {
-                        let k = next.fetch_add(1, Ordering::Relaxed);
-                        let Some(z) = candidates.get(k) else {
-                            break mine;
-                        };
-                        mine.push((k, worker.value(z)));
+                    while let Some(run) = claim(&next, candidates.len(), n) {
+                        for k in run {
+                            mine.push((k, worker.value(&candidates[k])));
+                        }
                     }
+                    mine
                 };
                 let free = (0..n).find_map(|i| match self.slots[(job + i) % n].try_lock() {
                     Ok(slot) => Some(slot),
@@ -140,6 +140,22 @@ impl<'a, P: Objective> Workers<'a, P> {
             values[k] = v;
         }
         values
+    }
+}
+
+/// The next run of the `len` items counted by `next` for one of `jobs` jobs: a quarter of what
+/// is left divided by `jobs`, at least one; None when every item is claimed.
+fn claim(next: &AtomicUsize, len: usize, jobs: usize) -> Option<std::ops::Range<usize>> {
+    let mut start = next.load(Ordering::Relaxed);
+    loop {
+        if start >= len {
+            return None;
+        }
+        let end = start + ((len - start) / (4 * jobs)).max(1);
+        match next.compare_exchange_weak(start, end, Ordering::Relaxed, Ordering::Relaxed) {
+            Ok(_) => return Some(start..end),
+            Err(now) => start = now,
+        }
     }
 }
 
