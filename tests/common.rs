@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 
 use centrode::model::Mechanism;
 use centrode::problem::Problem;
+use centrode::synthesis::SynthesisProblem;
 
 /// Path of a file in `problems/`.
 pub fn problem_path(name: &str) -> PathBuf {
@@ -16,6 +17,12 @@ pub fn problem_path(name: &str) -> PathBuf {
 pub fn load(name: &str) -> Mechanism {
     let p = Problem::load(&problem_path(name)).expect("shipped problem parses");
     Mechanism::from_problem(&p).expect("shipped problem is valid")
+}
+
+/// Loads a shipped synthesis problem.
+pub fn synthesis(name: &str) -> SynthesisProblem {
+    let p = Problem::load(&problem_path(name)).expect("shipped problem parses");
+    SynthesisProblem::from_problem(&p).expect("shipped synthesis problem is valid")
 }
 
 /// Builds a mechanism from TOML text.

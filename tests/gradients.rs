@@ -6,18 +6,13 @@ use std::path::Path;
 use centrode::problem::Problem;
 use centrode::synthesis::{Evaluator, SynthesisProblem};
 
-use crate::common::{problem_path, Rng};
+use crate::common::{problem_path, synthesis, Rng};
 
 /// z0 moved by up to `spread` of each coordinate's range, kept inside the bounds.
 fn perturbed(z0: &[f64], lo: &[f64], hi: &[f64], spread: f64, rng: &mut Rng) -> Vec<f64> {
     (0..z0.len())
         .map(|i| (z0[i] + spread * (hi[i] - lo[i]) * rng.uniform(-1.0, 1.0)).clamp(lo[i], hi[i]))
         .collect()
-}
-
-fn synthesis(name: &str) -> SynthesisProblem {
-    let p = Problem::load(&problem_path(name)).unwrap();
-    SynthesisProblem::from_problem(&p).unwrap()
 }
 
 fn synthesis_text(text: &str) -> SynthesisProblem {

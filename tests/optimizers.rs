@@ -3,10 +3,9 @@
 
 use centrode::optim::testfns::Rosenbrock;
 use centrode::optim::{self, Budget, Method, Settings};
-use centrode::problem::Problem;
-use centrode::synthesis::{batch, Evaluator, SynthesisProblem};
+use centrode::synthesis::{batch, Evaluator};
 
-use crate::common::problem_path;
+use crate::common::synthesis;
 
 fn settings(seed: u64) -> Settings {
     Settings {
@@ -90,9 +89,7 @@ fn sqp_keeps_a_linear_constraint_that_moves_the_rosenbrock_minimum() {
 
 #[test]
 fn every_optimizer_finds_a_knee_fourbar_that_assembles_over_the_whole_range() {
-    let sp =
-        SynthesisProblem::from_problem(&Problem::load(&problem_path("knee_fourbar.toml")).unwrap())
-            .unwrap();
+    let sp = synthesis("knee_fourbar.toml");
     for method in Method::all() {
         let r = batch::with_threads(2, || {
             optim::run(method, &sp, &settings(5), &Budget::evaluations(2_500), None)
@@ -123,9 +120,7 @@ fn every_optimizer_finds_a_knee_fourbar_that_assembles_over_the_whole_range() {
 #[test]
 fn an_interrupt_stops_every_optimizer_with_its_best_design_so_far() {
     use std::sync::atomic::Ordering;
-    let sp =
-        SynthesisProblem::from_problem(&Problem::load(&problem_path("knee_fourbar.toml")).unwrap())
-            .unwrap();
+    let sp = synthesis("knee_fourbar.toml");
     for method in Method::all() {
         let budget = Budget::evaluations(1_000_000);
         budget.interrupt.store(true, Ordering::Relaxed);

@@ -9,7 +9,7 @@ use centrode::optim::{self, Budget, Method, Settings};
 use centrode::problem::Problem;
 use centrode::synthesis::{batch, Evaluator, SynthesisProblem};
 
-use crate::common::{problem_path, Rng};
+use crate::common::{problem_path, synthesis, Rng};
 
 const PAPER_FOURBAR_SYNTH: &str = r#"
 title = "paper four-bar with targets"
@@ -96,9 +96,7 @@ fn objective_of_the_paper_fourbar_equals_a_hand_computation() {
 
 #[test]
 fn batch_results_are_identical_for_one_and_two_threads() {
-    let sp =
-        SynthesisProblem::from_problem(&Problem::load(&problem_path("knee_sixbar.toml")).unwrap())
-            .unwrap();
+    let sp = synthesis("knee_sixbar.toml");
     let (lo, hi) = sp.bounds();
     let mut rng = Rng(42);
     let designs: Vec<Vec<f64>> = (0..48)
@@ -126,9 +124,7 @@ fn batch_results_are_identical_for_one_and_two_threads() {
 
 #[test]
 fn workers_kept_across_batches_give_every_candidate_its_fresh_value_in_order() {
-    let sp =
-        SynthesisProblem::from_problem(&Problem::load(&problem_path("knee_fourbar.toml")).unwrap())
-            .unwrap();
+    let sp = synthesis("knee_fourbar.toml");
     let (lo, hi) = sp.bounds();
     let mut rng = Rng(7);
     let designs: Vec<Vec<f64>> = (0..101)
@@ -168,9 +164,7 @@ fn workers_kept_across_batches_give_every_candidate_its_fresh_value_in_order() {
 
 #[test]
 fn optimizers_give_the_same_result_for_any_thread_count() {
-    let sp =
-        SynthesisProblem::from_problem(&Problem::load(&problem_path("knee_fourbar.toml")).unwrap())
-            .unwrap();
+    let sp = synthesis("knee_fourbar.toml");
     for method in [
         Method::parse("lbfgs").unwrap(),
         Method::parse("de").unwrap(),
