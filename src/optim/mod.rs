@@ -90,6 +90,7 @@ pub struct Workers<'a, P: Objective + 'a> {
 }
 
 impl<'a, P: Objective> Workers<'a, P> {
+    /// Room for one worker per thread of the current pool; each is made when first used.
     pub fn new(problem: &'a P) -> Workers<'a, P> {
         let slots = (0..rayon::current_num_threads().max(1))
             .map(|_| CachePadded::new(Mutex::new(None)))
