@@ -343,9 +343,9 @@ impl Sweeper {
     }
 
     /// The closed-form step from (phi_c, xc) to phi_n (sc its sin and cos): the active plan,
-    /// then the others (each with its dyad sides and virtual input read from the current pose). It is taken away
-    /// from limit positions only, and for a motion no larger than a continuation step would
-    /// allow; true when the pose was accepted into (xc, xdot_c).
+    /// then the others (each with its dyad sides and virtual input read from the current
+    /// pose). It is taken away from limit positions only, and for a motion no larger than a
+    /// continuation step would allow; true when the pose was accepted into (xc, xdot_c).
     fn closed_form_step(&mut self, phi_c: f64, phi_n: f64, sc: (f64, f64), l: f64) -> bool {
         let n = self.dyads.len();
         if n == 0 {
