@@ -1,26 +1,61 @@
-//! The analysis job: sweep the input range of a problem file, evaluate the requested instant
+//! Analysis: sweep a mechanism over the requested inputs, evaluate the requested instant
 //! centres at every input and summarise what happened.
 
-use crate::icr::{Icr, IcrSolver};
-use crate::model::Mechanism;
-use crate::sweep::{Sweep, Sweeper};
+use crate::kinematics::icr::{Icr, IcrSolver};
+use crate::kinematics::mechanism::Mechanism;
+use crate::kinematics::sweep::{Sweep, Sweeper};
+
+/// What to analyse: the inputs to sweep and the centres to report. Kept apart from the
+/// mechanism, so one mechanism serves many requests.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct AnalysisRequest {
+    /// Free text shown in reports.
+    pub title: String,
+    /// Input values phi, radians (0 is the initial configuration).
+    pub phi: Vec<f64>,
+    /// Centres `(body, relative_to)` by body index.
+    pub centres: Vec<(usize, usize)>,
+}
+
+impl AnalysisRequest {
+    /// Inputs from `from` to `to` degrees in steps of `step` degrees (both ends included when
+    /// the span is a whole number of steps), with no centres.
+    pub fn degrees(from: f64, to: f64, step: f64) -> AnalysisRequest {
+        let n = ((to - from) / step + 1e-9).floor().max(0.0) as usize;
+        AnalysisRequest {
+            title: String::new(),
+            phi: (0..=n).map(|k| (from + k as f64 * step).to_radians()).collect(),
+            centres: Vec::new(),
+        }
+    }
+
+    /// Adds the centre of `body` relative to `relative_to` (body indices).
+    pub fn with_centre(mut self, body: usize, relative_to: usize) -> AnalysisRequest {
+        self.centres.push((body, relative_to));
+        self
+    }
+}
 
 /// Result of [`analyze`].
 #[derive(Debug, Clone)]
 pub struct Analysis {
+    /// Poses, velocities per unit input and residuals at every input.
     pub sweep: Sweep,
+    /// The centres evaluated, `(body, relative_to)`, in the order of `centres[k]`.
+    pub pairs: Vec<(usize, usize)>,
     /// `centres[k][r]`: requested centre r at input k (Undefined where not assembled).
     pub centres: Vec<Vec<Icr>>,
     /// Length scale used for the tolerances.
     pub length: f64,
 }
 
-/// Sweeps `phis` (radians) on the branch of the initial configuration and evaluates the
-/// mechanism's requested centres.
-pub fn analyze(mech: &Mechanism, phis: &[f64]) -> Analysis {
+/// Sweeps the request's inputs on the branch of the initial configuration and evaluates the
+/// requested centres.
+pub fn analyze(mech: &Mechanism, request: &AnalysisRequest) -> Analysis {
+    let pairs = &request.centres;
     let mut sweeper = Sweeper::new(mech);
     let mut sweep = Sweep::default();
-    sweeper.run(phis, &mut sweep);
+    sweeper.run(&request.phi, &mut sweep);
     for k in 0..sweep.len() {
         if sweep.assembled[k] {
             let x = sweep.pose(k).to_vec();
@@ -31,18 +66,18 @@ pub fn analyze(mech: &Mechanism, phis: &[f64]) -> Analysis {
         }
     }
     let length = sweeper.solver.length;
-    let mut icr = IcrSolver::for_pairs(mech, &mech.icr_requests);
+    let mut icr = IcrSolver::for_pairs(mech, pairs);
     let mut centres = Vec::with_capacity(sweep.len());
     for k in 0..sweep.len() {
         if !sweep.assembled[k] {
-            centres.push(vec![Icr::Undefined; mech.icr_requests.len()]);
+            centres.push(vec![Icr::Undefined; pairs.len()]);
             continue;
         }
         let x = sweep.pose(k);
         icr.kennedy(x, length);
         let xdot = sweep.has_velocity[k].then(|| sweep.velocity(k));
         centres.push(
-            mech.icr_requests
+            pairs
                 .iter()
                 .map(|&(i, j)| icr.centre(i, j, x, xdot, length))
                 .collect(),
@@ -50,6 +85,7 @@ pub fn analyze(mech: &Mechanism, phis: &[f64]) -> Analysis {
     }
     Analysis {
         sweep,
+        pairs: pairs.clone(),
         centres,
         length,
     }
@@ -129,5 +165,45 @@ impl Analysis {
             at_infinity,
             undefined,
         }
+    }
+}
+
+/// A sweep with Kennedy centres of chosen pairs at every input, on buffers reused from call to
+/// call (no allocation after the first sweep): the unit of work of the sweep benchmarks and of
+/// repeated analyses of one mechanism.
+pub struct CentreSweep {
+    sweeper: Sweeper,
+    icr: IcrSolver,
+    pairs: Vec<(usize, usize)>,
+    phis: Vec<f64>,
+    /// Poses of the last sweep.
+    pub sweep: Sweep,
+    /// Homogeneous centres of the last sweep (units of the length scale), per input the pairs
+    /// in order; None where not found.
+    pub centres: Vec<Option<crate::numeric::planar::Vec3>>,
+}
+
+impl CentreSweep {
+    /// Sweeps of `mech` over `phis` (radians) with the centres of `pairs`.
+    pub fn new(mech: &Mechanism, pairs: &[(usize, usize)], phis: &[f64]) -> CentreSweep {
+        CentreSweep {
+            sweeper: Sweeper::new(mech),
+            icr: IcrSolver::for_pairs(mech, pairs),
+            pairs: pairs.to_vec(),
+            phis: phis.to_vec(),
+            sweep: Sweep::default(),
+            centres: Vec::new(),
+        }
+    }
+
+    /// One sweep with its centres; returns a checksum of the centres (sum of their x and y).
+    pub fn run(&mut self) -> f64 {
+        self.sweeper.run(&self.phis, &mut self.sweep);
+        let length = self.sweeper.solver.length;
+        self.centres
+            .resize(self.sweep.len() * self.pairs.len(), None);
+        self.icr
+            .kennedy_poses(&self.sweep.x, length, &self.pairs, &mut self.centres);
+        self.centres.iter().flatten().map(|h| h.x + h.y).sum()
     }
 }

@@ -3,6 +3,31 @@
 use std::path::PathBuf;
 use thiserror::Error;
 
+/// A mechanism description that does not make a mechanism of one degree of freedom.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum MechanismError {
+    /// An entry whose value is wrong, named as in a problem file (`[bodies].link3`).
+    #[error("{entry}: {message}")]
+    Invalid {
+        /// The entry, such as `[bodies].link3` or `[driver].segment`.
+        entry: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// The mechanism does not have exactly one degree of freedom.
+    #[error(
+        "[bodies]: the mechanism has {dof} degree(s) of freedom ({coordinates} moving coordinates, {equations} rigid-body equations); it must have exactly 1"
+    )]
+    Mobility {
+        /// Degrees of freedom: coordinates less equations.
+        dof: i64,
+        /// Moving coordinates (two per moving point).
+        coordinates: usize,
+        /// Independent rigid-body equations.
+        equations: usize,
+    },
+}
+
 /// A problem file that cannot be read, parsed or understood. Every variant names the file and,
 /// where there is one, the entry (`[bodies].link3`, `[driver].segment`, ...).
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -34,6 +59,27 @@ pub enum ProblemError {
 }
 
 impl ProblemError {
+    /// A mechanism error, told of the file it came from.
+    pub fn from_mechanism(path: &std::path::Path, e: MechanismError) -> Self {
+        match e {
+            MechanismError::Invalid { entry, message } => ProblemError::Invalid {
+                path: path.to_path_buf(),
+                entry,
+                message,
+            },
+            MechanismError::Mobility {
+                dof,
+                coordinates,
+                equations,
+            } => ProblemError::Mobility {
+                path: path.to_path_buf(),
+                dof,
+                coordinates,
+                equations,
+            },
+        }
+    }
+
     /// Shorthand for [`ProblemError::Invalid`].
     pub fn invalid(
         path: &std::path::Path,

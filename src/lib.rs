@@ -5,47 +5,72 @@
 //! A mechanism is a set of named points with initial coordinates `x0` and rigid bodies given as
 //! lists of points; bodies sharing a point are joined by a revolute joint there. One input phi
 //! drives it: the absolute rotation of a segment or the rotation of one body relative to
-//! another. The constraint equations Phi(q, x0, phi) = 0 follow from the topology
-//! ([`constraints`]); for each input the position problem is solved by Newton-Raphson with
-//! continuation, and by Levenberg-Marquardt on f = 1/2 |Phi|^2 where the design cannot
-//! assemble ([`position`], [`sweep`]). Instant centres of any body relative to any other come
-//! from the Aronhold-Kennedy theorem and, independently, from the velocity analysis
-//! Phi_q qdot = -Phi_phi ([`icr`]).
+//! another. The constraint equations Phi(q, x0, phi) = 0 follow from the topology; for each
+//! input the position problem is solved by Newton-Raphson with continuation (closed-form dyads
+//! where the topology allows), and by Levenberg-Marquardt on f = 1/2 |Phi|^2 where the design
+//! cannot assemble, whose residual then says how far it is from assembling. Instant centres of
+//! any body relative to any other come from the Aronhold-Kennedy theorem and, independently,
+//! from the velocity analysis Phi_q qdot = -Phi_phi; a centre at infinity is a value.
 //!
-//! Topologies that decompose into dyads, directly or after one virtual input with a 1-D loop
-//! closure (the Watt six-bar), are also solved in closed form ([`dyads`]), the sweep's fast path;
-//! its kernels are written once over [`lanes::Real`], for one input or four at once.
+//! Synthesis optimizes chosen initial coordinates z so that an instant-centre trajectory or a
+//! coupler path follows a target: F(z) = sum w d^2 with a bounded centre distance and the
+//! assembly residual as penalty, its gradient by the adjoint of Phi_q, a residual-vector form
+//! for least-squares methods, and constraints apart for SQP. Gradient-based (L-BFGS,
+//! Levenberg-Marquardt, SQP) and derivative-free (Nelder-Mead, PSO, DE, CMA-ES) optimizers run
+//! behind one interface.
 //!
-//! Synthesis ([`synthesis`]) optimizes chosen initial coordinates z so that an instant-centre
-//! trajectory or a coupler path follows a target: F(z) = sum w d^2 with a bounded centre
-//! distance and the assembly residual as penalty, its gradient by the adjoint of Phi_q, and a
-//! residual-vector form for least-squares methods. [`optim`] holds gradient-based
-//! (L-BFGS, Levenberg-Marquardt, SQP with clarabel) and derivative-free (Nelder-Mead, PSO, DE,
-//! CMA-ES) optimizers behind one interface; [`jobs`] are the command-line jobs.
+//! ## Data flow
 //!
-//! The data flow: [`problem`] (file) -> [`model`] -> [`constraints`] -> [`position`] /
-//! [`dyads`] -> [`sweep`] -> [`icr`] -> [`analysis`] / [`synthesis`] -> [`optim`] ->
-//! [`jobs`], [`report`], [`plot`].
+//! [`problem`] (file, schema and validation) -> [`kinematics`] (mechanism, constraints,
+//! position, sweep, instant centres) -> [`analysis`] -> [`synthesis`] (objective) ->
+//! [`optim`] (optimizers) -> [`report`] (files and plots, feature `report`). [`numeric`] holds
+//! the planar helpers.
+//!
+//! ## Example
+//!
+//! A crank-rocker built in code, swept over a turn of its crank, with the coupler's instant
+//! centre relative to the ground:
+//!
+//! ```
+//! use centrode::analysis::{analyze, AnalysisRequest};
+//! use centrode::kinematics::{Icr, MechanismBuilder};
+//!
+//! let mech = MechanismBuilder::new()
+//!     .fixed("A", 0.0, 0.0)
+//!     .fixed("D", 4.0, 0.0)
+//!     .point("B", 0.0, 1.0)
+//!     .point("C", 3.5, 3.0)
+//!     .body("ground", ["A", "D"])
+//!     .body("crank", ["A", "B"])
+//!     .body("coupler", ["B", "C"])
+//!     .body("rocker", ["D", "C"])
+//!     .drive_relative("crank", "ground")
+//!     .build()?;
+//! let coupler = mech.body_index("coupler").unwrap();
+//! let ground = mech.body_index("ground").unwrap();
+//! let request = AnalysisRequest::degrees(0.0, 360.0, 10.0).with_centre(coupler, ground);
+//! let result = analyze(&mech, &request);
+//! assert_eq!(result.summary().assembled, 37); // a crank-rocker turns fully
+//! // At phi = 0 the crank AB is vertical: the coupler's centre lies on line AB (x = 0).
+//! let Icr::Finite(c) = result.centres[0][0] else { panic!("finite centre expected") };
+//! assert!(c.x.abs() < 1e-9);
+//! # Ok::<(), centrode::error::MechanismError>(())
+//! ```
+
+#![warn(missing_docs)]
 
 pub mod analysis;
-pub mod constraints;
-pub mod dyads;
 pub mod error;
-pub mod icr;
-pub mod jobs;
-pub mod lanes;
-pub mod linalg;
-pub mod math;
-pub mod model;
+pub mod kinematics;
+pub mod numeric;
 pub mod optim;
-pub mod plot;
-pub mod position;
 pub mod problem;
+#[cfg(feature = "report")]
 pub mod report;
-pub mod sweep;
 pub mod synthesis;
 
-pub use error::ProblemError;
-pub use icr::Icr;
-pub use model::Mechanism;
+pub use analysis::{analyze, Analysis, AnalysisRequest};
+pub use error::{MechanismError, ProblemError};
+pub use kinematics::{Icr, Mechanism, MechanismBuilder};
 pub use problem::Problem;
+pub use synthesis::SynthesisProblem;

@@ -5,38 +5,17 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use super::{
-    lbfgs, lm, neldermead, sampling, sqp, Budget, Local, LocalRun, Objective, Settings, StopReason,
-    Tracker,
-};
+use super::{local, sampling, Budget, Local, LocalRun, Problem, Settings, StopReason, Tracker};
 
 /// Starts per parallel round (fixed, so results do not depend on the thread count).
-pub const ROUND: usize = 4;
-
-/// Evaluations a start may use when the number of starts is left to the budget.
-pub const START_CAP: u64 = 1_000;
-
-/// One local run of `method` from `z0` with at most `cap` evaluations.
-pub fn local<P: Objective>(
-    method: Local,
-    problem: &P,
-    z0: &[f64],
-    cap: u64,
-    budget: &Budget,
-) -> LocalRun {
-    match method {
-        Local::Lbfgs => lbfgs::local(problem, z0, cap, budget),
-        Local::Lm => lm::local(problem, z0, cap, budget),
-        Local::Sqp => sqp::local(problem, z0, cap, budget),
-        Local::NelderMead => neldermead::local(problem, z0, cap, budget),
-    }
-}
+const ROUND: usize = 4;
 
 /// Runs `method` from each start (one parallel round, each within what is left of the
 /// budget) and merges the runs in order; true when interrupted.
-pub fn round<P: Objective>(
+fn round<P: Problem>(
     method: Local,
     problem: &P,
+    settings: &Settings,
     starts: &[Vec<f64>],
     cap: u64,
     budget: &Budget,
@@ -48,21 +27,22 @@ pub fn round<P: Objective>(
         .enumerate()
         .map(|(i, z)| {
             let c = cap.min(remaining.saturating_sub(i as u64 * cap)).max(1);
-            local(method, problem, z, c, budget)
+            local::run(method, problem, settings, z, c, budget)
         })
         .collect();
     let mut interrupted = false;
     for r in &runs {
         tracker.absorb(r);
-        interrupted |= r.interrupted;
+        interrupted |= r.stop == StopReason::Interrupted;
     }
     tracker.report();
     interrupted
 }
 
 /// Multi-start `method`: the problem's design first, then Latin-hypercube starts, until
-/// `settings.starts` starts have run (0: until the budget is spent).
-pub fn run<P: Objective>(
+/// `settings.multistart.starts` starts have run (0: until the budget is spent). When every
+/// start ran, the reason is how the run that found the best design ended.
+pub(super) fn run<P: Problem>(
     method: Local,
     problem: &P,
     settings: &Settings,
@@ -72,20 +52,21 @@ pub fn run<P: Objective>(
     let (lo, hi) = problem.bounds();
     let (tlo, thi) = problem.start_box();
     let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
-    let cap = if settings.starts == 0 {
-        START_CAP
+    let (n_starts, start_cap) = (settings.multistart.starts, settings.multistart.start_cap);
+    let cap = if n_starts == 0 {
+        start_cap
     } else {
-        (budget.max_evaluations / settings.starts as u64).clamp(20, 5 * START_CAP)
+        (budget.max_evaluations / n_starts as u64).clamp(20.min(start_cap), 5 * start_cap)
     };
     let mut started = 0;
-    while settings.starts == 0 || started < settings.starts {
+    while n_starts == 0 || started < n_starts {
         if let Some(s) = tracker.should_stop() {
             return s;
         }
-        let size = if settings.starts == 0 {
+        let size = if n_starts == 0 {
             ROUND
         } else {
-            ROUND.min(settings.starts - started)
+            ROUND.min(n_starts - started)
         };
         let mut starts = sampling::latin_hypercube(size / 2 + size % 2, &tlo, &thi, &mut rng);
         starts.extend(sampling::latin_hypercube(size / 2, &lo, &hi, &mut rng));
@@ -93,21 +74,31 @@ pub fn run<P: Objective>(
             starts[0] = problem.initial();
         }
         started += size;
-        if round(method, problem, &starts, cap, budget, tracker) {
+        if round(method, problem, settings, &starts, cap, budget, tracker) {
             return StopReason::Interrupted;
         }
     }
-    tracker.should_stop().unwrap_or(StopReason::Converged)
+    tracker
+        .should_stop()
+        .unwrap_or(match tracker.best_local_stop {
+            Some(s @ (StopReason::LineSearchFailed
+            | StopReason::SolverFailed
+            | StopReason::EvaluationCap
+            | StopReason::IterationLimit)) => s,
+            _ => StopReason::Converged,
+        })
 }
 
-/// Polishes `members` (best first; near-duplicates skipped) with `method` until the budget.
-pub fn polish<P: Objective>(
+/// Polishes `members` (best first; near-duplicates skipped) with `method`, `start_cap`
+/// evaluations each; None when all are polished with budget left, else why it stopped.
+pub(super) fn polish<P: Problem>(
     method: Local,
     problem: &P,
+    settings: &Settings,
     members: &[Vec<f64>],
     budget: &Budget,
     tracker: &mut Tracker,
-) -> StopReason {
+) -> Option<StopReason> {
     let mut chosen: Vec<&Vec<f64>> = Vec::new();
     for m in members {
         let distinct = chosen.iter().all(|c| {
@@ -121,12 +112,13 @@ pub fn polish<P: Objective>(
     }
     for group in chosen.chunks(ROUND) {
         if let Some(s) = tracker.should_stop() {
-            return s;
+            return Some(s);
         }
         let starts: Vec<Vec<f64>> = group.iter().map(|z| (*z).clone()).collect();
-        if round(method, problem, &starts, START_CAP, budget, tracker) {
-            return StopReason::Interrupted;
+        let cap = settings.multistart.start_cap;
+        if round(method, problem, settings, &starts, cap, budget, tracker) {
+            return Some(StopReason::Interrupted);
         }
     }
-    tracker.should_stop().unwrap_or(StopReason::Converged)
+    tracker.should_stop()
 }

@@ -10,12 +10,18 @@
 //! on that branch, the point adds `w R^2 + mu (1/2 |Phi|^2) / L^2` instead, with 1/2 |Phi|^2 the
 //! residual of the closest configuration: the objective is finite everywhere and leads back to
 //! designs that assemble.
+//!
+//! Data flow: [`SynthesisProblem`] (validated from a problem file by
+//! [`crate::problem::Problem::synthesis`]) -> [`Evaluator`] (objective, gradient, residuals,
+//! constraints) -> the optimizer traits ([`optimize`]) -> [`report`].
 
-pub mod batch;
-pub mod design;
 pub mod objective;
-pub mod residuals;
-pub mod spec;
+pub mod optimize;
+pub mod problem;
+mod residuals;
+pub mod report;
 
-pub use design::SynthesisProblem;
-pub use objective::Evaluator;
+pub use objective::{Evaluator, PointResult};
+pub use optimize::{measure_gradient_cost, objectives, with_threads};
+pub use problem::SynthesisProblem;
+pub use report::{SynthReport, synthesize, SynthOptions};

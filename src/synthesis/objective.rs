@@ -12,12 +12,12 @@
 //! systems differentiated in homogeneous coordinates. At a closest configuration (a stationary
 //! point of r), the envelope theorem gives dr/dx0 = Phi_x0^T Phi and dr/dphi = Phi_phi^T Phi.
 
-use crate::constraints::ConstraintSet;
-use crate::icr::IcrSolver;
-use crate::linalg::lu_solve_transpose;
-use crate::math::{point, Vec2, Vec3};
-use crate::sweep::{Sweep, Sweeper};
-use crate::synthesis::design::{Follows, InputModel, SynthesisProblem, VariableKind};
+use crate::kinematics::constraints::ConstraintSet;
+use crate::kinematics::icr::IcrSolver;
+use crate::numeric::lu::lu_solve_transpose;
+use crate::numeric::planar::{point, Vec2, Vec3};
+use crate::kinematics::sweep::{Sweep, Sweeper};
+use crate::synthesis::problem::{Follows, InputModel, SynthesisProblem, VariableKind};
 
 /// Smooth bounded squared distance between the homogeneous centre h (units of `length`) and
 /// the target t: d^2 = R^2 |D|^2 / (R^2 h_w^2 + |D|^2) with D = L h_xy - h_w t, and its
@@ -95,9 +95,9 @@ pub struct Evaluator<'a> {
     pub(crate) row: Vec<f64>,
     pub(crate) tbuf: Vec<f64>,
     pub(crate) tscratch: Vec<f64>,
-    /// Whether the geometric constraints enter F as penalties (off for SQP, which treats them
-    /// as constraints).
-    pub geometric_penalty: bool,
+    /// Whether the evaluation in progress is of the penalized F (the constraints enter as
+    /// penalties) or of f (SQP's objective, constraints apart); set by each entry point.
+    pub(crate) penalize: bool,
 }
 
 impl<'a> Evaluator<'a> {
@@ -138,7 +138,7 @@ impl<'a> Evaluator<'a> {
             row: vec![0.0; problem.n()],
             tbuf: vec![0.0; 2 * problem.constraints.transmission_joints.len()],
             tscratch: vec![0.0; 2 * problem.constraints.transmission_joints.len()],
-            geometric_penalty: true,
+            penalize: true,
         }
     }
 
@@ -174,14 +174,14 @@ impl<'a> Evaluator<'a> {
         theta0
     }
 
-    /// The objective F(z).
+    /// The penalized objective F(z) = f(z) + P(g(z)) (the value every optimizer ranks by).
     pub fn objective(&mut self, z: &[f64]) -> f64 {
-        self.evaluate(z, None)
+        self.evaluate(z, None, true)
     }
 
-    /// The objective and its gradient (written into `grad`).
+    /// F(z) and its gradient (written into `grad`).
     pub fn objective_and_gradient(&mut self, z: &[f64], grad: &mut [f64]) -> f64 {
-        self.evaluate(z, Some(grad))
+        self.evaluate(z, Some(grad), true)
     }
 
     /// Term of target t at sweep entry k and its pose gradient (added into `gx` if wanted);
@@ -240,7 +240,7 @@ impl<'a> Evaluator<'a> {
         let Some([lo, hi]) = p.constraints.transmission_angle else {
             return 0.0;
         };
-        if !self.geometric_penalty {
+        if !self.penalize {
             return 0.0; // a constraint of SQP's, not part of F
         }
         let x = &self.sweep.x[k * self.sweep.n_x..(k + 1) * self.sweep.n_x];
@@ -314,7 +314,9 @@ impl<'a> Evaluator<'a> {
         scale * (0..nq).map(|r| self.jphi[r] * self.res[r]).sum::<f64>()
     }
 
-    fn evaluate(&mut self, z: &[f64], mut grad: Option<&mut [f64]>) -> f64 {
+    /// F(z) (`penalize`) or f(z), and its gradient if asked.
+    pub(crate) fn evaluate(&mut self, z: &[f64], mut grad: Option<&mut [f64]>, penalize: bool) -> f64 {
+        self.penalize = penalize;
         let p = self.problem;
         let want = grad.is_some();
         self.evaluations += 1;
@@ -397,7 +399,7 @@ impl<'a> Evaluator<'a> {
         let rho = p.constraint_weight;
         let x0 = std::mem::take(&mut self.x0);
         let dx0 = &mut self.dx0;
-        let geometric = self.geometric_penalty;
+        let geometric = self.penalize;
         p.geometric_constraints(&x0, |g, grad_g| {
             if geometric && g > 0.0 {
                 f += rho * g * g;

@@ -10,8 +10,8 @@
 //! per swept input, one penalty entry and the transmission entries. Last come the geometric
 //! constraints, sqrt(rho) max(0, g).
 
-use crate::math::{point, Vec2, Vec3};
-use crate::synthesis::design::{Follows, InputModel, VariableKind};
+use crate::numeric::planar::{point, Vec2, Vec3};
+use crate::synthesis::problem::{Follows, InputModel, VariableKind};
 use crate::synthesis::objective::Evaluator;
 
 impl Evaluator<'_> {
@@ -25,32 +25,34 @@ impl Evaluator<'_> {
         }
     }
 
-    /// Transmission entries per input in the residual vector (none when SQP treats them as
-    /// constraints).
-    fn n_transmission(&self) -> usize {
-        if self.geometric_penalty {
+    /// Transmission entries per input in the residual vector of F (none in that of f, where
+    /// they are constraints).
+    fn n_transmission(&self, penalize: bool) -> usize {
+        if penalize {
             self.n_transmission_conditions()
         } else {
             0
         }
     }
 
-    /// Number of constraints g(z) <= 0: the geometric ones and, once the constraints are
-    /// separated from F (SQP), the transmission-angle window at every target input.
-    pub fn n_constraints(&self) -> usize {
+    /// Number of geometric constraints.
+    fn n_geometric(&self) -> usize {
         let mut n = 0;
         self.problem
             .geometric_constraints(&self.problem.x0_base, |_, _| n += 1);
-        if !self.geometric_penalty {
-            let inputs: usize = self.problem.targets.iter().map(|t| t.n_inputs()).sum();
-            n += self.n_transmission_conditions() * inputs;
-        }
         n
     }
 
-    /// Length m of the residual vector.
-    pub fn n_residuals(&self) -> usize {
-        let nt = self.n_transmission();
+    /// Number of constraints g(z) <= 0: the geometric ones and the transmission-angle window
+    /// at every target input.
+    pub(crate) fn n_constraints(&self) -> usize {
+        let inputs: usize = self.problem.targets.iter().map(|t| t.n_inputs()).sum();
+        self.n_geometric() + self.n_transmission_conditions() * inputs
+    }
+
+    /// Length m of the residual vector of F (`penalize`) or f.
+    pub(crate) fn n_residuals(&self, penalize: bool) -> usize {
+        let nt = self.n_transmission(penalize);
         let mut m = 0;
         for t in &self.problem.targets {
             m += 2 * t.points.len();
@@ -59,11 +61,7 @@ impl Evaluator<'_> {
                 _ => t.points.len() * nt,
             };
         }
-        m + if self.geometric_penalty {
-            self.n_constraints()
-        } else {
-            0
-        }
+        m + if penalize { self.n_geometric() } else { 0 }
     }
 
     /// Turns dT/dx0 (in `dx0`) and dT/dphi of input i of target t into the row dT/dz.
@@ -218,9 +216,16 @@ impl Evaluator<'_> {
         }
     }
 
-    /// r(z) into `r` (length [`Evaluator::n_residuals`]) and, if given, the row-major Jacobian
-    /// dr/dz (m x n). Returns F = |r|^2, which equals [`Evaluator::objective`].
-    pub fn residuals(&mut self, z: &[f64], r: &mut [f64], mut jac: Option<&mut [f64]>) -> f64 {
+    /// r(z) of F (`penalize`) or f into `r` (length `n_residuals(penalize)`) and, if given,
+    /// the row-major Jacobian dr/dz (m x n). Returns |r|^2, which equals F (or f).
+    pub(crate) fn residuals(
+        &mut self,
+        z: &[f64],
+        r: &mut [f64],
+        mut jac: Option<&mut [f64]>,
+        penalize: bool,
+    ) -> f64 {
+        self.penalize = penalize;
         let p = self.problem;
         let n = p.n();
         self.evaluations += 1;
@@ -230,7 +235,7 @@ impl Evaluator<'_> {
         self.run(z);
         let pen = p.penalty_weight / (p.length * p.length);
         let far2 = p.far_distance * p.far_distance;
-        let nt = self.n_transmission();
+        let nt = self.n_transmission(penalize);
         // Workspace buffers of the evaluator (no allocation per evaluation).
         let mut tbuf_all = std::mem::take(&mut self.tbuf);
         let tbuf = &mut tbuf_all[..nt];
@@ -319,7 +324,7 @@ impl Evaluator<'_> {
                 }
             }
         }
-        if self.geometric_penalty {
+        if penalize {
             let sr = p.constraint_weight.sqrt();
             let mut x0 = std::mem::take(&mut self.x0);
             p.initial_coordinates(z, &mut x0);
@@ -380,7 +385,7 @@ impl Evaluator<'_> {
     }
 
     /// Geometric constraints g(z) <= 0 into `g` and their Jacobian dg/dz (row-major) into `jac`.
-    pub fn constraints(&mut self, z: &[f64], g: &mut [f64], jac: &mut [f64]) {
+    pub(crate) fn constraints(&mut self, z: &[f64], g: &mut [f64], jac: &mut [f64]) {
         let p = self.problem;
         let n = p.n();
         p.initial_coordinates(z, &mut self.x0);
@@ -398,12 +403,11 @@ impl Evaluator<'_> {
             }
             k += 1;
         });
-        if self.geometric_penalty || p.constraints.transmission_angle.is_none() {
+        let Some([lo, hi]) = p.constraints.transmission_angle else {
             return;
-        }
+        };
         // Transmission-angle window mu in [lo, hi] at every target input:
         // cos mu - cos lo <= 0 and cos hi - cos mu <= 0 (satisfied where not assembled).
-        let [lo, hi] = p.constraints.transmission_angle.expect("checked");
         self.run(z);
         let mut row = std::mem::take(&mut self.row);
         for t in 0..p.targets.len() {

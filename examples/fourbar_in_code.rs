@@ -1,0 +1,100 @@
+//! A four-bar built in code, swept over a turn of its crank, then synthesized so that its
+//! coupler point passes through five points, all without a problem file.
+//!
+//! Run with `cargo run --release --example fourbar_in_code`.
+
+use centrode::analysis::{analyze, AnalysisRequest};
+use centrode::kinematics::MechanismBuilder;
+use centrode::optim::{Budget, Method, Settings};
+use centrode::problem::Problem;
+use centrode::synthesis::{synthesize, SynthOptions};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    // A crank-rocker (lengths in mm): ground A-D 40, crank A-B 10, coupler B-C with a coupler
+    // point P off the line B-C, rocker D-C.
+    let mech = MechanismBuilder::new()
+        .fixed("A", 0.0, 0.0)
+        .fixed("D", 40.0, 0.0)
+        .point("B", 0.0, 10.0)
+        .point("C", 35.0, 30.0)
+        .point("P", 20.0, 35.0)
+        .body("ground", ["A", "D"])
+        .body("crank", ["A", "B"])
+        .body("coupler", ["B", "C", "P"])
+        .body("rocker", ["D", "C"])
+        .drive_relative("crank", "ground")
+        .build()?;
+
+    // Sweep a full turn of the crank in steps of 5 degrees, with the coupler's instant centre.
+    let coupler = mech.body_index("coupler").ok_or("no coupler")?;
+    let ground = mech.body_index("ground").ok_or("no ground")?;
+    let request = AnalysisRequest::degrees(0.0, 360.0, 5.0).with_centre(coupler, ground);
+    let analysis = analyze(&mech, &request);
+    let summary = analysis.summary();
+    println!(
+        "sweep: {} of {} inputs assembled, largest residual {:.1e}",
+        summary.assembled, summary.inputs, summary.largest_residual.0
+    );
+    let p = mech.point_index("P").ok_or("no P")?;
+    let at = |k: usize| {
+        let x = analysis.sweep.pose(k);
+        (x[2 * p], x[2 * p + 1])
+    };
+    println!("coupler point at 0, 90, 180 deg: {:.3?}, {:.3?}, {:.3?}", at(0), at(18), at(36));
+
+    // Synthesis: move the pivots and joints so that P passes through five points of the
+    // analysed curve in order (free timing), starting from a perturbed design. A synthesis
+    // problem is what a [synthesis] section describes; here its text is built in code.
+    let target: Vec<String> = [0, 8, 16, 24, 32]
+        .iter()
+        .map(|&k| {
+            let (x, y) = at(k);
+            format!("[{x:.6}, {y:.6}]")
+        })
+        .collect();
+    let text = format!(
+        r#"
+[points]
+A = {{ x = 1.0, y = -1.0, fixed = true }}
+D = {{ x = 41.0, y = 1.0, fixed = true }}
+B = {{ x = 0.5, y = 10.5 }}
+C = {{ x = 34.0, y = 31.0 }}
+P = {{ x = 21.0, y = 34.0 }}
+[bodies]
+ground = ["A", "D"]
+crank = ["A", "B"]
+coupler = ["B", "C", "P"]
+rocker = ["D", "C"]
+[driver]
+body = "crank"
+relative_to = "ground"
+[synthesis]
+free = ["A", "D", "B", "C", "P"]
+bounds = [-20.0, 60.0]
+[[synthesis.target]]
+kind = "path"
+point = "P"
+timing = "free"
+max_input_step = 90.0
+points = [{}]
+"#,
+        target.join(", ")
+    );
+    let problem = Problem::parse(std::path::Path::new("in-code.toml"), &text)?;
+    let sp = problem.synthesis()?;
+    let opts = SynthOptions {
+        method: Method::parse("lm").ok_or("no lm")?,
+        settings: Settings::default(),
+        threads: 0,
+        budget: Budget::evaluations(20_000),
+    };
+    let result = synthesize(&sp, &opts, None)?;
+    println!(
+        "synthesis ({}): objective {:.3e} mm^2 after {} evaluations, stopped: {:?}",
+        result.optimizer, result.best_f, result.evaluations, result.stop
+    );
+    for (v, z) in sp.variables.iter().zip(&result.best_z) {
+        println!("  {:<14} {z:.4}", v.name);
+    }
+    Ok(())
+}

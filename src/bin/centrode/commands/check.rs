@@ -1,0 +1,103 @@
+//! `centrode check`: validate a problem file and print what it describes.
+
+use std::path::Path;
+
+use anyhow::Result;
+
+use centrode::kinematics::icr::KennedyPlan;
+use centrode::kinematics::position::PositionSolver;
+use centrode::kinematics::{ConstraintSet, Driver};
+use centrode::problem::Problem;
+
+/// `centrode check FILE`.
+pub fn command(file: &Path) -> Result<()> {
+    let problem = Problem::load(file)?;
+    let mech = problem.mechanism()?;
+    let request = problem.analysis_request(&mech)?;
+    say!("{}: valid", file.display());
+    if !request.title.is_empty() {
+        say!("title: {}", request.title);
+    }
+    say!("points ({}):", mech.points.len());
+    for p in &mech.points {
+        say!(
+            "  {:<8} ({}, {}){}",
+            p.name,
+            p.initial.x,
+            p.initial.y,
+            if p.fixed { "  fixed" } else { "" }
+        );
+    }
+    say!("bodies ({}):", mech.bodies.len());
+    for (b, body) in mech.bodies.iter().enumerate() {
+        let names: Vec<&str> = body
+            .points
+            .iter()
+            .map(|&p| mech.points[p].name.as_str())
+            .collect();
+        say!(
+            "  {:<8} [{}]{}",
+            body.name,
+            names.join(", "),
+            if b == mech.ground { "  ground" } else { "" }
+        );
+    }
+    say!("joints ({}):", mech.joints().len());
+    for j in mech.joints() {
+        let names: Vec<&str> = j
+            .bodies
+            .iter()
+            .map(|&b| mech.bodies[b].name.as_str())
+            .collect();
+        say!(
+            "  {:<8} joins {}",
+            mech.points[j.point].name,
+            names.join(", ")
+        );
+    }
+    match mech.driver {
+        Driver::Segment { from, to, body } => say!(
+            "driver: absolute rotation of segment {}-{} (body {})",
+            mech.points[from].name,
+            mech.points[to].name,
+            mech.bodies[body].name
+        ),
+        Driver::Relative { body, relative_to } => say!(
+            "driver: rotation of {} relative to {}",
+            mech.bodies[body].name,
+            mech.bodies[relative_to].name
+        ),
+    }
+    let cs = ConstraintSet::new(&mech);
+    say!(
+        "degrees of freedom: 1 ({} moving coordinates, {} rigid-body equations, {} with the driver)",
+        mech.n_q(),
+        cs.n_body_equations(),
+        cs.n_rows
+    );
+    let mut solver =
+        PositionSolver::new(&cs, mech.length_scale(), Default::default());
+    let x0 = mech.initial_coordinates();
+    let mut xdot = vec![0.0; mech.n_x()];
+    match solver.velocity(&cs, &x0, &x0, 0.0, &mut xdot) {
+        Ok(()) => say!("initial configuration: regular (the driver moves every moving point)"),
+        Err(_) => {
+            say!("initial configuration: singular Jacobian (a limit or dead-centre position)")
+        }
+    }
+    let plan = KennedyPlan::new(&mech);
+    let n = mech.bodies.len();
+    say!(
+        "instant centres: {} primary, {} found by Kennedy's theorem, {} of {} in all (the rest by velocity analysis)",
+        plan.primary.len(),
+        plan.steps.len(),
+        plan.primary.len() + plan.steps.len(),
+        n * (n - 1) / 2
+    );
+    say!(
+        "analysis: {} input value(s), {} requested centre(s)",
+        request.phi.len(),
+        request.centres.len()
+    );
+    Ok(())
+}

@@ -1,0 +1,132 @@
+//! `centrode synth`: optimize a problem file's design and write result.json, best.toml and
+//! synthesis.svg.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+
+use centrode::optim::Budget;
+use centrode::problem::Problem;
+use centrode::report::{plot, write_atomic};
+use centrode::synthesis::report::report;
+use centrode::synthesis::{synthesize, SynthOptions};
+
+use super::{interrupt_flag, parse_method, title_or};
+
+/// The command line of `synth`.
+#[derive(Debug, Clone)]
+pub struct Args {
+    pub file: PathBuf,
+    pub optimizer: String,
+    pub starts: Option<usize>,
+    pub population: Option<usize>,
+    pub seed: Option<u64>,
+    pub threads: usize,
+    pub budget: u64,
+    pub seconds: Option<f64>,
+    pub out: PathBuf,
+    pub quiet: bool,
+}
+
+/// `centrode synth FILE ...`.
+pub fn command(a: &Args) -> Result<()> {
+    let method = parse_method("--optimizer", &a.optimizer)?;
+    if a.budget == 0 {
+        anyhow::bail!("--budget must be at least 1");
+    }
+    if let Some(s) = a.seconds {
+        if !(s > 0.0) {
+            anyhow::bail!("--seconds must be positive, got {s}");
+        }
+    }
+    let interrupt = interrupt_flag();
+    let problem = Problem::load(&a.file)?;
+    let sp = problem.synthesis()?;
+    let mut settings = problem.optimizer_settings()?;
+    if let Some(seed) = a.seed {
+        settings.seed = seed;
+    }
+    if let Some(starts) = a.starts {
+        settings.multistart.starts = starts;
+    }
+    if let Some(p) = a.population {
+        settings = settings.with_population(p);
+    }
+    let opts = SynthOptions {
+        method,
+        settings,
+        threads: a.threads,
+        budget: Budget {
+            max_evaluations: a.budget,
+            max_seconds: a.seconds.unwrap_or(f64::INFINITY),
+            target: None,
+            interrupt,
+        },
+    };
+    let bar = (!a.quiet).then(|| {
+        let b = indicatif::ProgressBar::new(a.budget);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{spinner} {prefix} [{bar:30}] {pos}/{len} evaluations, {elapsed} | best {msg}",
+        ) {
+            b.set_style(style.progress_chars("=> "));
+        }
+        b.set_prefix(method.name());
+        b
+    });
+    let progress = |evals: u64, best: f64| {
+        if let Some(b) = &bar {
+            b.set_position(evals.min(a.budget));
+            b.set_message(format!("{best:.6e}"));
+        }
+    };
+    let result = synthesize(&sp, &opts, Some(&progress))?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let rep = report(&a.file.display().to_string(), &sp, &result, &opts);
+    let best = problem
+        .with_design(&sp, &result.best_z, &rep)
+        .context("writing best.toml")?;
+    let svg = plot::synthesis_plot(&sp, &result.best_z, &rep).map_err(anyhow::Error::msg)?;
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let json = serde_json::to_string_pretty(&rep).context("serialising result.json")?;
+    for (name, bytes) in [
+        ("result.json", json.as_bytes()),
+        ("best.toml", best.as_bytes()),
+        ("synthesis.svg", svg.as_bytes()),
+    ] {
+        let p = a.out.join(name);
+        write_atomic(&p, bytes).with_context(|| format!("writing {}", p.display()))?;
+    }
+    print_summary(&a.file, &a.out, &rep, opts.settings.seed);
+    Ok(())
+}
+
+fn print_summary(file: &Path, out: &Path, rep: &centrode::synthesis::SynthReport, seed: u64) {
+    say!("{}", title_or(&rep.title, file));
+    say!(
+        "  optimizer {} (seed {}): objective {:.6e} after {} evaluations ({} with gradient) in {:.1} s, stopped: {:?}",
+        rep.optimizer, seed, rep.objective, rep.evaluations, rep.gradient_evaluations, rep.wall_seconds, rep.stop
+    );
+    let fmt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
+    say!(
+        "  point error: RMS {}, max {}",
+        fmt(rep.rms_error),
+        fmt(rep.max_error)
+    );
+    if rep.assembled_at_every_target {
+        say!("  assembled at every target point");
+    } else {
+        say!(
+            "  NOT assembled at {} target point(s)",
+            rep.unassembled_points
+        );
+    }
+    for (name, v) in &rep.design {
+        say!("  {name:<12} {v:.6}");
+    }
+    say!(
+        "  wrote {}/result.json, best.toml and synthesis.svg",
+        out.display()
+    );
+}

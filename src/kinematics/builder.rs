@@ -1,0 +1,356 @@
+//! Building and validating a [`Mechanism`] from named points, bodies and a driver, in code or
+//! from a problem file.
+//!
+//! Validation runs section by section: the points (finite coordinates), the bodies (known,
+//! distinct, not coincident points), the ground (exactly one body of fixed points), the joints
+//! (every moving point in a body, no two bodies welded by two shared points), the driver, and
+//! the mobility (moving coordinates less rigid-body equations = 1). Every error names the entry
+//! in the notation of a problem file (`[bodies].link3`, `[driver].segment`).
+//!
+//! ```
+//! use centrode::kinematics::MechanismBuilder;
+//!
+//! let mech = MechanismBuilder::new()
+//!     .fixed("A", 0.0, 0.0)
+//!     .fixed("D", 4.0, 0.0)
+//!     .point("B", 0.0, 2.0)
+//!     .point("C", 4.0, 3.0)
+//!     .body("ground", ["A", "D"])
+//!     .body("crank", ["A", "B"])
+//!     .body("coupler", ["B", "C"])
+//!     .body("rocker", ["D", "C"])
+//!     .drive_relative("crank", "ground")
+//!     .build()
+//!     .unwrap();
+//! assert_eq!(mech.n_q(), 4);
+//! ```
+
+use crate::error::MechanismError;
+use crate::kinematics::constraints::ConstraintSet;
+use crate::kinematics::mechanism::{base_pair, Body, Driver, Mechanism, Point};
+use crate::numeric::planar::Vec2;
+
+/// The input of a mechanism under construction, by names.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DriverByName {
+    /// Absolute rotation of the segment from the first point to the second.
+    Segment(Vec<String>),
+    /// Rotation of body `body` relative to body `relative_to`.
+    Relative {
+        /// The driven body.
+        body: String,
+        /// The body it turns against (the ground for a crank).
+        relative_to: String,
+    },
+    /// The driver is incompletely or inconsistently given (a problem file with both forms or
+    /// neither); building reports it.
+    Invalid,
+}
+
+/// Named points, bodies and a driver, validated into a [`Mechanism`] by [`build`](Self::build).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MechanismBuilder {
+    points: Vec<(String, Vec2, bool)>,
+    bodies: Vec<(String, Vec<String>)>,
+    driver: Option<DriverByName>,
+}
+
+impl MechanismBuilder {
+    /// An empty mechanism.
+    pub fn new() -> MechanismBuilder {
+        MechanismBuilder::default()
+    }
+
+    /// Adds a moving point with its initial coordinates.
+    pub fn point(mut self, name: impl Into<String>, x: f64, y: f64) -> Self {
+        self.points.push((name.into(), Vec2::new(x, y), false));
+        self
+    }
+
+    /// Adds a point fixed to the ground.
+    pub fn fixed(mut self, name: impl Into<String>, x: f64, y: f64) -> Self {
+        self.points.push((name.into(), Vec2::new(x, y), true));
+        self
+    }
+
+    /// Adds a point, fixed or not.
+    pub fn with_point(mut self, name: impl Into<String>, x: f64, y: f64, fixed: bool) -> Self {
+        self.points.push((name.into(), Vec2::new(x, y), fixed));
+        self
+    }
+
+    /// Adds a rigid body made of the named points.
+    pub fn body<S: Into<String>>(
+        mut self,
+        name: impl Into<String>,
+        points: impl IntoIterator<Item = S>,
+    ) -> Self {
+        self.bodies
+            .push((name.into(), points.into_iter().map(Into::into).collect()));
+        self
+    }
+
+    /// Drives the absolute rotation of the segment `from -> to` (two points of one body).
+    pub fn drive_segment(mut self, from: impl Into<String>, to: impl Into<String>) -> Self {
+        self.driver = Some(DriverByName::Segment(vec![from.into(), to.into()]));
+        self
+    }
+
+    /// Drives the rotation of `body` relative to `relative_to`.
+    pub fn drive_relative(mut self, body: impl Into<String>, relative_to: impl Into<String>) -> Self {
+        self.driver = Some(DriverByName::Relative {
+            body: body.into(),
+            relative_to: relative_to.into(),
+        });
+        self
+    }
+
+    /// Sets the driver.
+    pub fn driver(mut self, driver: DriverByName) -> Self {
+        self.driver = Some(driver);
+        self
+    }
+
+    /// Validates the description and builds the mechanism.
+    pub fn build(&self) -> Result<Mechanism, MechanismError> {
+        let points = self.validate_points()?;
+        let bodies = self.validate_bodies(&points)?;
+        let ground = find_ground(&bodies, &points)?;
+        check_joints(&bodies, &points, ground)?;
+        let driver = self.validate_driver(&bodies, &points, ground)?;
+        let moving: Vec<usize> = (0..points.len()).filter(|&i| !points[i].fixed).collect();
+        let mut slot = vec![None; points.len()];
+        for (k, &p) in moving.iter().enumerate() {
+            slot[p] = Some(k);
+        }
+        let mech = Mechanism {
+            points,
+            bodies,
+            ground,
+            driver,
+            moving,
+            slot,
+        };
+        check_mobility(&mech)?;
+        Ok(mech)
+    }
+
+    /// `[points]`: at least one, with finite coordinates.
+    fn validate_points(&self) -> Result<Vec<Point>, MechanismError> {
+        if self.points.is_empty() {
+            return Err(invalid("[points]", "no points are given"));
+        }
+        let mut points = Vec::with_capacity(self.points.len());
+        for (name, p, fixed) in &self.points {
+            if !(p.x.is_finite() && p.y.is_finite()) {
+                return Err(invalid(
+                    format!("[points].{name}"),
+                    format!("coordinates must be finite (x = {}, y = {})", p.x, p.y),
+                ));
+            }
+            if points.iter().any(|q: &Point| &q.name == name) {
+                return Err(invalid(format!("[points].{name}"), "the name is given twice"));
+            }
+            points.push(Point {
+                name: name.clone(),
+                initial: *p,
+                fixed: *fixed,
+            });
+        }
+        Ok(points)
+    }
+
+    /// `[bodies]`: each at least two known, distinct points that do not coincide.
+    fn validate_bodies(&self, points: &[Point]) -> Result<Vec<Body>, MechanismError> {
+        let mut bodies: Vec<Body> = Vec::with_capacity(self.bodies.len());
+        for (name, list) in &self.bodies {
+            let entry = format!("[bodies].{name}");
+            if bodies.iter().any(|b| &b.name == name) {
+                return Err(invalid(entry, "the name is given twice"));
+            }
+            if list.len() < 2 {
+                return Err(invalid(
+                    entry,
+                    format!("a body needs at least two points, it has {}", list.len()),
+                ));
+            }
+            let mut idx = Vec::with_capacity(list.len());
+            for pname in list {
+                let i = point_index(points, pname)
+                    .ok_or_else(|| invalid(entry.clone(), format!("unknown point \"{pname}\"")))?;
+                if idx.contains(&i) {
+                    return Err(invalid(entry, format!("point \"{pname}\" is listed twice")));
+                }
+                idx.push(i);
+            }
+            for a in 0..idx.len() {
+                for b in a + 1..idx.len() {
+                    let (pa, pb) = (&points[idx[a]], &points[idx[b]]);
+                    let d = (pa.initial - pb.initial).norm();
+                    if d <= 1e-12 * (1.0 + pa.initial.norm().max(pb.initial.norm())) {
+                        return Err(invalid(
+                            entry,
+                            format!(
+                                "points \"{}\" and \"{}\" coincide ({}, {}); a body's points must be distinct",
+                                pa.name, pb.name, pa.initial.x, pa.initial.y
+                            ),
+                        ));
+                    }
+                }
+            }
+            bodies.push(Body {
+                name: name.clone(),
+                points: idx,
+            });
+        }
+        if bodies.is_empty() {
+            return Err(invalid("[bodies]", "no bodies are given"));
+        }
+        Ok(bodies)
+    }
+
+    /// `[driver]`: a segment of one moving body, or a body relative to another.
+    fn validate_driver(
+        &self,
+        bodies: &[Body],
+        points: &[Point],
+        ground: usize,
+    ) -> Result<Driver, MechanismError> {
+        let body_index = |entry: &str, name: &str| {
+            bodies
+                .iter()
+                .position(|b| b.name == name)
+                .ok_or_else(|| invalid(entry, format!("unknown body \"{name}\"")))
+        };
+        match &self.driver {
+            Some(DriverByName::Segment(seg)) => {
+                let entry = "[driver].segment";
+                if seg.len() != 2 {
+                    return Err(invalid(
+                        entry,
+                        format!("a segment is two point names, got {}", seg.len()),
+                    ));
+                }
+                let find = |name: &str| {
+                    point_index(points, name)
+                        .ok_or_else(|| invalid(entry, format!("unknown point \"{name}\"")))
+                };
+                let (from, to) = (find(&seg[0])?, find(&seg[1])?);
+                let body = (0..bodies.len())
+                    .find(|&b| {
+                        b != ground && bodies[b].points.contains(&from) && bodies[b].points.contains(&to)
+                    })
+                    .ok_or_else(|| {
+                        invalid(
+                            entry,
+                            format!("no moving body holds both \"{}\" and \"{}\"", seg[0], seg[1]),
+                        )
+                    })?;
+                Ok(Driver::Segment { from, to, body })
+            }
+            Some(DriverByName::Relative { body: bname, relative_to: rname }) => {
+                let body = body_index("[driver].body", bname)?;
+                let relative_to = body_index("[driver].relative_to", rname)?;
+                if body == relative_to {
+                    return Err(invalid("[driver]", "a body cannot rotate relative to itself"));
+                }
+                if body == ground {
+                    return Err(invalid(
+                        "[driver].body",
+                        format!("\"{bname}\" is the ground; drive the other body relative to it"),
+                    ));
+                }
+                if relative_to == ground {
+                    let (from, to) = base_pair(&bodies[body], points);
+                    Ok(Driver::Segment { from, to, body })
+                } else {
+                    Ok(Driver::Relative { body, relative_to })
+                }
+            }
+            Some(DriverByName::Invalid) | None => Err(invalid(
+                "[driver]",
+                "give either `segment = [\"P\", \"Q\"]` or `body = \"...\"` with `relative_to = \"...\"`",
+            )),
+        }
+    }
+}
+
+fn invalid(entry: impl Into<String>, message: impl Into<String>) -> MechanismError {
+    MechanismError::Invalid {
+        entry: entry.into(),
+        message: message.into(),
+    }
+}
+
+fn point_index(points: &[Point], name: &str) -> Option<usize> {
+    points.iter().position(|p| p.name == name)
+}
+
+/// The ground: the one body whose points are all fixed.
+fn find_ground(bodies: &[Body], points: &[Point]) -> Result<usize, MechanismError> {
+    let grounds: Vec<usize> = (0..bodies.len())
+        .filter(|&b| bodies[b].points.iter().all(|&p| points[p].fixed))
+        .collect();
+    match grounds.as_slice() {
+        [] => Err(invalid(
+            "[bodies]",
+            "no ground: no body has only fixed points (mark the frame's points `fixed = true`)",
+        )),
+        [g] => Ok(*g),
+        [a, b, ..] => Err(invalid(
+            "[bodies]",
+            format!(
+                "bodies \"{}\" and \"{}\" both have only fixed points; list the ground once",
+                bodies[*a].name, bodies[*b].name
+            ),
+        )),
+    }
+}
+
+/// Every moving point belongs to a body; two bodies share at most one point.
+fn check_joints(bodies: &[Body], points: &[Point], ground: usize) -> Result<(), MechanismError> {
+    for (i, p) in points.iter().enumerate() {
+        if !bodies.iter().any(|b| b.points.contains(&i)) && !p.fixed {
+            return Err(invalid(
+                format!("[points].{}", p.name),
+                "the point belongs to no body",
+            ));
+        }
+    }
+    let holds =
+        |b: usize, p: usize| bodies[b].points.contains(&p) || (b == ground && points[p].fixed);
+    for a in 0..bodies.len() {
+        for b in a + 1..bodies.len() {
+            let shared: Vec<&str> = (0..points.len())
+                .filter(|&p| holds(a, p) && holds(b, p))
+                .map(|p| points[p].name.as_str())
+                .collect();
+            if shared.len() > 1 {
+                return Err(invalid(
+                    format!("[bodies].{}", bodies[b].name),
+                    format!(
+                        "shares more than one point with \"{}\" ({}): the two would be welded; make them one body",
+                        bodies[a].name,
+                        shared.join(", ")
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One degree of freedom: moving coordinates less rigid-body equations.
+fn check_mobility(mech: &Mechanism) -> Result<(), MechanismError> {
+    let coordinates = mech.n_q();
+    let equations = ConstraintSet::new(mech).n_body_equations();
+    let dof = coordinates as i64 - equations as i64;
+    if dof != 1 {
+        return Err(MechanismError::Mobility {
+            dof,
+            coordinates,
+            equations,
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,419 @@
+//! Constraint equations Phi(x, x0, phi) = 0 generated from the topology, with analytic
+//! Jacobians with respect to the moving coordinates q, the input phi and the initial
+//! coordinates x0 (the design variables of synthesis).
+//!
+//! Notation: `x_i` is the current position of point i, `x0_i` its initial position, `d = x_j - x_i`.
+//! Each body with base pair (b0, b1) (see [`Mechanism::base_pair`]) and further points p gives
+//! - distance (paper, Eq. 3-4 and 21): |x_b1 - x_b0|^2 - |x0_b1 - x0_b0|^2 = 0;
+//! - for its third point, two distances to b0 and b1 (the paper's ternary links);
+//! - for a fourth and later point p, with u = x_p - x_b0, e = x_b1 - x_b0 and the same with
+//!   initial coordinates, the complex-product rigidity u * e0 - u0 * e = 0 (two equations:
+//!   u / e = u0 / e0 as complex numbers, so p keeps its place in the body, with no mirror image).
+//!
+//! The driver adds
+//! - segment (paper, Eq. 6-7): x_to - x_from - R(phi) (x0_to - x0_from) = 0 (replacing the
+//!   segment's own distance equation);
+//! - relative rotation of body b against body r with base directions e_b, e_r: writing
+//!   u = e_b * conj(e_r) = (e_b . e_r, e_r x e_b) and u0 likewise,
+//!   (R(phi) u0) x u / |u0| = 0, one equation.
+//!
+//! Equations between fixed points only are identities and are left out.
+
+use crate::numeric::planar::{cross, perp, point, rotate, Vec2};
+use crate::kinematics::mechanism::{Driver, Mechanism};
+
+/// One constraint equation (one or two rows).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Equation {
+    /// |x_j - x_i|^2 - |x0_j - x0_i|^2 = 0.
+    Distance { i: usize, j: usize },
+    /// (x_p - x_a) * (x0_b - x0_a) - (x0_p - x0_a) * (x_b - x_a) = 0 (complex products).
+    Attach { a: usize, b: usize, p: usize },
+    /// x_j - x_i - R(phi) (x0_j - x0_i) = 0.
+    SegmentRotation { i: usize, j: usize },
+    /// (R(phi) u0) x u / |u0| = 0 with u = e_b * conj(e_r).
+    RelativeAngle {
+        b0: usize,
+        b1: usize,
+        r0: usize,
+        r1: usize,
+    },
+}
+
+impl Equation {
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        match self {
+            Equation::Distance { .. } | Equation::RelativeAngle { .. } => 1,
+            Equation::Attach { .. } | Equation::SegmentRotation { .. } => 2,
+        }
+    }
+
+    /// Value and local derivatives at (x, x0, phi), given sc = (sin phi, cos phi); the derivatives with respect to x0 only
+    /// when `with_x0` (the position solver does not need them).
+    #[inline]
+    pub fn local(&self, x: &[f64], x0: &[f64], sc: (f64, f64), with_x0: bool) -> Local {
+        let mut l = Local::default();
+        match *self {
+            Equation::Distance { i, j } => {
+                let d = point(x, j) - point(x, i);
+                let d0 = point(x0, j) - point(x0, i);
+                l.rows = 1;
+                l.val[0] = d.norm_squared() - d0.norm_squared();
+                l.set_points(&[i, j]);
+                l.gx[0][0] = (-2.0 * d).into();
+                l.gx[0][1] = (2.0 * d).into();
+                if with_x0 {
+                    l.g0[0][0] = (2.0 * d0).into();
+                    l.g0[0][1] = (-2.0 * d0).into();
+                }
+            }
+            Equation::Attach { a, b, p } => {
+                let u = point(x, p) - point(x, a);
+                let e = point(x, b) - point(x, a);
+                let u0 = point(x0, p) - point(x0, a);
+                let e0 = point(x0, b) - point(x0, a);
+                let f = cmul(u, e0) - cmul(u0, e);
+                l.rows = 2;
+                l.val = [f.x, f.y];
+                l.set_points(&[a, b, p]);
+                // d(M(w) v)/dv = M(w); M(w) = [[wx, -wy], [wy, wx]].
+                let m = |w: Vec2| [[w.x, -w.y], [w.y, w.x]];
+                let (me0, mu0, mu, me) = (m(e0), m(u0), m(u), m(e));
+                for r in 0..2 {
+                    for c in 0..2 {
+                        // f = M(e0) u - M(u0) e with u = x_p - x_a, e = x_b - x_a.
+                        l.gx[r][2][c] = me0[r][c];
+                        l.gx[r][1][c] = -mu0[r][c];
+                        l.gx[r][0][c] = -me0[r][c] + mu0[r][c];
+                        // f = M(u) e0 - M(e) u0 with e0 = x0_b - x0_a, u0 = x0_p - x0_a.
+                        if with_x0 {
+                            l.g0[r][1][c] = mu[r][c];
+                            l.g0[r][2][c] = -me[r][c];
+                            l.g0[r][0][c] = -mu[r][c] + me[r][c];
+                        }
+                    }
+                }
+            }
+            Equation::SegmentRotation { i, j } => {
+                let d = point(x, j) - point(x, i);
+                let d0 = point(x0, j) - point(x0, i);
+                let (s, c) = sc;
+                let rd0 = Vec2::new(c * d0.x - s * d0.y, s * d0.x + c * d0.y);
+                l.rows = 2;
+                l.val = [d.x - rd0.x, d.y - rd0.y];
+                l.set_points(&[i, j]);
+                let rm = [[c, -s], [s, c]];
+                for r in 0..2 {
+                    for k in 0..2 {
+                        let id = if r == k { 1.0 } else { 0.0 };
+                        l.gx[r][0][k] = -id;
+                        l.gx[r][1][k] = id;
+                        if with_x0 {
+                            l.g0[r][0][k] = rm[r][k];
+                            l.g0[r][1][k] = -rm[r][k];
+                        }
+                    }
+                }
+                let jr = perp(rd0);
+                l.gphi = [-jr.x, -jr.y];
+            }
+            Equation::RelativeAngle { b0, b1, r0, r1 } => {
+                let eb = point(x, b1) - point(x, b0);
+                let er = point(x, r1) - point(x, r0);
+                let eb0 = point(x0, b1) - point(x0, b0);
+                let er0 = point(x0, r1) - point(x0, r0);
+                let u = Vec2::new(eb.dot(&er), cross(er, eb));
+                let u0 = Vec2::new(eb0.dot(&er0), cross(er0, eb0));
+                let n0 = u0.norm();
+                let (s, c) = sc;
+                let w = Vec2::new(c * u0.x - s * u0.y, s * u0.x + c * u0.y) / n0;
+                let g = cross(w, u);
+                l.rows = 1;
+                l.val[0] = g;
+                l.set_points(&[b0, b1, r0, r1]);
+                // g = w x u = w . (-J u): dg/du = (w_y, -w_x) ... written as alpha, beta.
+                let (al, be) = (-w.y, w.x); // dg/du_x, dg/du_y
+                let gb = al * er + be * perp(er); // dg/de_b
+                let gr = al * eb - be * perp(eb); // dg/de_r
+                l.gx[0][0] = (-gb).into();
+                l.gx[0][1] = gb.into();
+                l.gx[0][2] = (-gr).into();
+                l.gx[0][3] = gr.into();
+                if with_x0 {
+                    // dg/du0 = -R^T J u / |u0| - g u0 / |u0|^2.
+                    let gu0 = -{
+                        let pu = perp(u);
+                        Vec2::new(c * pu.x + s * pu.y, -s * pu.x + c * pu.y)
+                    } / n0
+                        - g * u0 / (n0 * n0);
+                    let gb0 = gu0.x * er0 + gu0.y * perp(er0);
+                    let gr0 = gu0.x * eb0 - gu0.y * perp(eb0);
+                    l.g0[0][0] = (-gb0).into();
+                    l.g0[0][1] = gb0.into();
+                    l.g0[0][2] = (-gr0).into();
+                    l.g0[0][3] = gr0.into();
+                }
+                l.gphi[0] = cross(perp(w), u);
+            }
+        }
+        l
+    }
+}
+
+/// Complex product of two planar vectors.
+#[inline]
+fn cmul(a: Vec2, b: Vec2) -> Vec2 {
+    Vec2::new(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x)
+}
+
+/// Value and derivatives of one equation: `gx[row][k]` is d(row)/d(x of `pts[k]`),
+/// `g0[row][k]` d(row)/d(x0 of `pts[k]`), `gphi[row]` d(row)/d(phi).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Local {
+    pub rows: usize,
+    pub val: [f64; 2],
+    pub npts: usize,
+    pub pts: [usize; 4],
+    pub gx: [[[f64; 2]; 4]; 2],
+    pub g0: [[[f64; 2]; 4]; 2],
+    pub gphi: [f64; 2],
+}
+
+impl Local {
+    fn set_points(&mut self, p: &[usize]) {
+        self.npts = p.len();
+        self.pts[..p.len()].copy_from_slice(p);
+    }
+}
+
+/// The constraint equations of a mechanism.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConstraintSet {
+    pub equations: Vec<Equation>,
+    /// First row of each equation.
+    pub first_row: Vec<usize>,
+    /// Total number of rows.
+    pub n_rows: usize,
+    /// Rows added by the driver, net of the distance it replaces (1).
+    driver_rows: usize,
+    /// q column of each point coordinate pair (None for fixed points).
+    pub slot: Vec<Option<usize>>,
+    /// Whether each point is fixed.
+    pub fixed: Vec<bool>,
+    pub n_q: usize,
+    pub n_x: usize,
+}
+
+impl ConstraintSet {
+    /// Generates the equations of `mech` from its topology (see the module documentation).
+    pub fn new(mech: &Mechanism) -> ConstraintSet {
+        let fixed: Vec<bool> = mech.points.iter().map(|p| p.fixed).collect();
+        let all_fixed = |ps: &[usize]| ps.iter().all(|&p| fixed[p]);
+        let mut eqs = Vec::new();
+        let driven_segment = match mech.driver {
+            Driver::Segment { from, to, body } => Some((body, from, to)),
+            Driver::Relative { .. } => None,
+        };
+        for (b, body) in mech.bodies.iter().enumerate() {
+            if b == mech.ground {
+                continue;
+            }
+            let (b0, b1) = mech.base_pair(b);
+            let rest: Vec<usize> = body
+                .points
+                .iter()
+                .copied()
+                .filter(|&p| p != b0 && p != b1)
+                .collect();
+            match driven_segment {
+                Some((db, from, to)) if db == b => {
+                    eqs.push(Equation::SegmentRotation { i: from, j: to })
+                }
+                _ => {
+                    if !all_fixed(&[b0, b1]) {
+                        eqs.push(Equation::Distance { i: b0, j: b1 })
+                    }
+                }
+            }
+            for (k, &p) in rest.iter().enumerate() {
+                if k == 0 {
+                    for base in [b0, b1] {
+                        if !all_fixed(&[base, p]) {
+                            eqs.push(Equation::Distance { i: base, j: p });
+                        }
+                    }
+                } else if !all_fixed(&[b0, b1, p]) {
+                    eqs.push(Equation::Attach { a: b0, b: b1, p });
+                }
+            }
+        }
+        if let Driver::Relative { body, relative_to } = mech.driver {
+            let (b0, b1) = mech.base_pair(body);
+            let (r0, r1) = mech.base_pair(relative_to);
+            eqs.push(Equation::RelativeAngle { b0, b1, r0, r1 });
+        }
+        let mut first_row = Vec::with_capacity(eqs.len());
+        let mut n_rows = 0;
+        for e in &eqs {
+            first_row.push(n_rows);
+            n_rows += e.rows();
+        }
+        ConstraintSet {
+            equations: eqs,
+            first_row,
+            n_rows,
+            driver_rows: 1,
+            slot: mech.slot.clone(),
+            fixed,
+            n_q: mech.n_q(),
+            n_x: mech.n_x(),
+        }
+    }
+
+    /// Rows that constrain the bodies (total rows less the driver's net one).
+    pub fn n_body_equations(&self) -> usize {
+        self.n_rows - self.driver_rows
+    }
+
+    /// Phi(x, x0, phi) into `out` (length `n_rows`).
+    pub fn residual(&self, x: &[f64], x0: &[f64], phi: f64, out: &mut [f64]) {
+        let sc = phi.sin_cos();
+        for (e, &r0) in self.equations.iter().zip(&self.first_row) {
+            let l = e.local(x, x0, sc, false);
+            out[r0..r0 + l.rows].copy_from_slice(&l.val[..l.rows]);
+        }
+    }
+
+    /// Phi and the row-major Jacobian Phi_q (n_rows x n_q) at (x, x0, phi).
+    pub fn residual_and_jacobian(
+        &self,
+        x: &[f64],
+        x0: &[f64],
+        phi: f64,
+        out: &mut [f64],
+        jq: &mut [f64],
+    ) {
+        let sc = phi.sin_cos();
+        let n_q = self.n_q;
+        jq[..self.n_rows * n_q].fill(0.0);
+        for (e, &r0) in self.equations.iter().zip(&self.first_row) {
+            let l = e.local(x, x0, sc, false);
+            for r in 0..l.rows {
+                out[r0 + r] = l.val[r];
+                let row = &mut jq[(r0 + r) * n_q..(r0 + r + 1) * n_q];
+                for k in 0..l.npts {
+                    if let Some(s) = self.slot[l.pts[k]] {
+                        row[2 * s] += l.gx[r][k][0];
+                        row[2 * s + 1] += l.gx[r][k][1];
+                    }
+                }
+            }
+        }
+    }
+
+    /// Adds sum_k w_k d^2 Phi_k / dq^2 to the row-major n_q x n_q matrix `h` (the second-order
+    /// part of the Hessian of 1/2 |Phi|^2 when w = Phi). Distance equations have the constant
+    /// Hessian 2 [[I, -I], [-I, I]]; the relative angle is bilinear in the two base directions;
+    /// the other equations are linear in x.
+    pub fn add_second_order(&self, _x: &[f64], x0: &[f64], phi: f64, w: &[f64], h: &mut [f64]) {
+        let n = self.n_q;
+        let slot = |p: usize| self.slot[p];
+        let mut add = |p: usize, a: usize, q: usize, b: usize, v: f64| {
+            if let (Some(sp), Some(sq)) = (slot(p), slot(q)) {
+                h[(2 * sp + a) * n + 2 * sq + b] += v;
+            }
+        };
+        for (e, &r0) in self.equations.iter().zip(&self.first_row) {
+            let wk = w[r0];
+            match *e {
+                Equation::Distance { i, j } => {
+                    for c in 0..2 {
+                        add(i, c, i, c, 2.0 * wk);
+                        add(j, c, j, c, 2.0 * wk);
+                        add(i, c, j, c, -2.0 * wk);
+                        add(j, c, i, c, -2.0 * wk);
+                    }
+                }
+                Equation::RelativeAngle {
+                    b0,
+                    b1,
+                    r0: q0,
+                    r1: q1,
+                } => {
+                    let eb0 = point(x0, b1) - point(x0, b0);
+                    let er0 = point(x0, q1) - point(x0, q0);
+                    let u0 = Vec2::new(eb0.dot(&er0), cross(er0, eb0));
+                    let wv = rotate(phi, u0) / u0.norm();
+                    let (al, be) = (-wv.y, wv.x);
+                    let m = [[al, -be], [be, al]];
+                    for (p, sp) in [(b0, -1.0), (b1, 1.0)] {
+                        for (q, sq) in [(q0, -1.0), (q1, 1.0)] {
+                            for a in 0..2 {
+                                for b in 0..2 {
+                                    let v = wk * sp * sq * m[a][b];
+                                    add(p, a, q, b, v);
+                                    add(q, b, p, a, v);
+                                }
+                            }
+                        }
+                    }
+                }
+                Equation::Attach { .. } | Equation::SegmentRotation { .. } => {}
+            }
+        }
+    }
+
+    /// Phi_phi, the derivative of the constraints with respect to the input, into `out`.
+    pub fn jacobian_phi(&self, x: &[f64], x0: &[f64], phi: f64, out: &mut [f64]) {
+        let sc = phi.sin_cos();
+        for (e, &r0) in self.equations.iter().zip(&self.first_row) {
+            let l = e.local(x, x0, sc, false);
+            out[r0..r0 + l.rows].copy_from_slice(&l.gphi[..l.rows]);
+        }
+    }
+
+    /// Phi_z (n_rows x n_x, row-major): the derivative with respect to the initial coordinates
+    /// x0 of every point, counting that a fixed point's current position is its initial one.
+    pub fn jacobian_x0(&self, x: &[f64], x0: &[f64], phi: f64, out: &mut [f64]) {
+        let sc = phi.sin_cos();
+        let n_x = self.n_x;
+        out[..self.n_rows * n_x].fill(0.0);
+        for (e, &r0) in self.equations.iter().zip(&self.first_row) {
+            let l = e.local(x, x0, sc, true);
+            for r in 0..l.rows {
+                let row = &mut out[(r0 + r) * n_x..(r0 + r + 1) * n_x];
+                for k in 0..l.npts {
+                    let p = l.pts[k];
+                    for c in 0..2 {
+                        let mut g = l.g0[r][k][c];
+                        if self.fixed[p] {
+                            g += l.gx[r][k][c];
+                        }
+                        row[2 * p + c] += g;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Writes q into the moving entries of the full coordinate vector x.
+    pub fn scatter_q(&self, q: &[f64], x: &mut [f64]) {
+        for (p, s) in self.slot.iter().enumerate() {
+            if let Some(s) = s {
+                x[2 * p] = q[2 * s];
+                x[2 * p + 1] = q[2 * s + 1];
+            }
+        }
+    }
+
+    /// Reads q from the full coordinate vector x.
+    pub fn gather_q(&self, x: &[f64], q: &mut [f64]) {
+        for (p, s) in self.slot.iter().enumerate() {
+            if let Some(s) = s {
+                q[2 * s] = x[2 * p];
+                q[2 * s + 1] = x[2 * p + 1];
+            }
+        }
+    }
+}

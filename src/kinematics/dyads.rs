@@ -1,0 +1,720 @@
+//! Closed-form position and velocity analysis for topologies that decompose into dyads, the
+//! fast path of the sweep (the general Newton/LM solver is the fallback).
+//!
+//! Starting from the fixed points, moving points are found one group at a time:
+//! - driven segment with a known end: x_to = x_from + R(phi) d0, d0 = x0_to - x0_from;
+//! - RRR dyad: p at distances r_a, r_b from known a, b: the intersection of two circles, on
+//!   the side of the line a -> b where the pose has it (read from the initial pose and again
+//!   after each step of the general solver; an assembly mode keeps its side until the circles
+//!   become tangent). With e = b - a, t = (1 + (r_a^2 - r_b^2) / |e|^2) / 2 and
+//!   s^2 = r_a^2 / |e|^2 - t^2: p = a + t e + side s J e;
+//! - rigid attachment to two known points: x_p = x_a + c (x_b - x_a) with the complex ratio
+//!   c = (x0_p - x0_a) / (x0_b - x0_a);
+//! - driven segment i -> j with i at r_a from known a and j at r_b from known b: i lies on the
+//!   circle (a, r_a) and on the circle (b - R(phi) d0, r_b), a dyad with a moving virtual point.
+//!
+//! **One-parameter loop closure.** Where no group applies (the Watt six-bar driven by its
+//! coupler, say), one distance |x_p - x_a| = r to a known point a is replaced by a virtual
+//! input theta, x_p = x_a + R(theta) (x0_p - x0_a); the groups then reach every point and one
+//! scalar equation g(x(theta, phi)) = 0 is left over. It is solved by Newton's method in theta,
+//! theta <- theta - g / g_theta with g_theta = grad g . x_theta, from the caller's prediction.
+//! Each virtual input that closes the rest gives one plan ([`DyadPlan::alternatives`]); a dyad
+//! of a closure may align where the mechanism itself is regular, and another plan then serves.
+//!
+//! Velocities per unit input follow by differentiating each group: for a dyad,
+//! (p - a).(v_p - v_a) = 0 and (p - b).(v_p - v_b) = 0, a 2 x 2 solve; the same formulas give
+//! the tangent x_theta. With a closure, theta' = -(g_phi + grad g . x_phi) / g_theta and
+//! xdot = x_phi + theta' x_theta.
+
+use crate::kinematics::constraints::{ConstraintSet, Equation};
+use crate::numeric::lanes::{F64s, Points, Real, V2};
+use crate::numeric::planar::{cross, max_abs, point, sin_cos_step, Vec2};
+
+/// One closed-form group.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Group {
+    /// x_to = x_from + R(phi) d0.
+    Driven { from: usize, to: usize, d0: Vec2 },
+    /// x_p = x_a + R(theta) d0: the virtual input of a loop closure.
+    Rotated { p: usize, a: usize, d0: Vec2 },
+    /// Circle-circle intersection (squared radii, 1 / min(r_a, r_b)^2).
+    Dyad {
+        p: usize,
+        a: usize,
+        b: usize,
+        side: f64,
+        ra2: f64,
+        rb2: f64,
+        inv_rmin2: f64,
+    },
+    /// x_p = x_a + c (x_b - x_a), complex product.
+    Attach {
+        p: usize,
+        a: usize,
+        b: usize,
+        c: Vec2,
+    },
+    /// i on circle (a, r_a), j = i + R(phi) d0 on circle (b, r_b).
+    DrivenDyad {
+        i: usize,
+        j: usize,
+        a: usize,
+        b: usize,
+        side: f64,
+        ra2: f64,
+        rb2: f64,
+        inv_rmin2: f64,
+        d0: Vec2,
+    },
+}
+
+/// The closed-form plan of a topology, when it has one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DyadPlan {
+    groups: Vec<Group>,
+    /// The equation left over by a virtual input, solved by Newton's method in theta.
+    closure: Option<Closure>,
+}
+
+/// The leftover equation of a loop closure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Closure {
+    eq: Equation,
+    /// |x0_j - x0_i|^2 of a leftover distance.
+    length2: f64,
+}
+
+/// Result of a closed-form solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DyadSolve {
+    /// How far the pose is from a limit position (0 at one): the smallest |h| / r over the
+    /// dyads and, with a closure, |g_theta| / (|grad g| |x_theta|).
+    pub margin: f64,
+    /// The virtual input theta (0 without a closure) and its rate d theta / d phi.
+    pub theta: f64,
+    pub theta_rate: f64,
+}
+
+/// Newton iterations allowed for a loop closure.
+const CLOSURE_ITERATIONS: usize = 8;
+/// A closure has converged when its Newton step moves no point by more than this share of the
+/// length scale: the step is then applied to first order (position error of its square) and
+/// the velocity is that of the pass before it (error of the order of the step, which the
+/// velocity centres amplify: 2e-12 keeps them within 1e-10 of Kennedy's, projectively, over the
+/// paper's six-bar; with the septic predictor most steps still converge in one pass).
+const CLOSURE_STEP: f64 = 2e-12;
+
+/// The decomposition in progress: which points are known and which equations are used.
+#[derive(Clone)]
+struct Decomposition {
+    known: Vec<bool>,
+    used: Vec<bool>,
+    groups: Vec<Group>,
+}
+
+impl Decomposition {
+    /// Unused distances from p to known points: (equation, other point).
+    fn distances(&self, cs: &ConstraintSet, p: usize) -> Vec<(usize, usize)> {
+        cs.equations
+            .iter()
+            .enumerate()
+            .filter(|(e, _)| !self.used[*e])
+            .filter_map(|(e, eq)| match *eq {
+                Equation::Distance { i, j } if i == p && self.known[j] => Some((e, j)),
+                Equation::Distance { i, j } if j == p && self.known[i] => Some((e, i)),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// Adds groups until every point is known (true) or no group applies (false).
+    fn run(&mut self, cs: &ConstraintSet) -> bool {
+        let np = cs.fixed.len();
+        loop {
+            if self.known.iter().all(|&k| k) {
+                return true;
+            }
+            if self.explicit(cs) || self.dyad(cs, np) || self.driven_dyad(cs) {
+                continue;
+            }
+            return false;
+        }
+    }
+
+    /// Driven segments with a known end and attachments to two known points.
+    fn explicit(&mut self, cs: &ConstraintSet) -> bool {
+        let mut progress = false;
+        for (e, eq) in cs.equations.iter().enumerate() {
+            if self.used[e] {
+                continue;
+            }
+            match *eq {
+                Equation::SegmentRotation { i, j } if self.known[i] != self.known[j] => {
+                    let (from, to) = if self.known[i] { (i, j) } else { (j, i) };
+                    self.groups.push(Group::Driven {
+                        from,
+                        to,
+                        d0: Vec2::zeros(),
+                    });
+                    self.used[e] = true;
+                    self.known[to] = true;
+                    progress = true;
+                }
+                Equation::Attach { a, b, p }
+                    if self.known[a] && self.known[b] && !self.known[p] =>
+                {
+                    self.groups.push(Group::Attach {
+                        p,
+                        a,
+                        b,
+                        c: Vec2::zeros(),
+                    });
+                    self.used[e] = true;
+                    self.known[p] = true;
+                    progress = true;
+                }
+                _ => {}
+            }
+        }
+        progress
+    }
+
+    /// One point at two known distances.
+    fn dyad(&mut self, cs: &ConstraintSet, np: usize) -> bool {
+        for p in 0..np {
+            if self.known[p] {
+                continue;
+            }
+            let d = self.distances(cs, p);
+            if d.len() >= 2 {
+                let ((e1, a), (e2, b)) = (d[0], d[1]);
+                self.groups.push(Group::Dyad {
+                    p,
+                    a,
+                    b,
+                    side: 1.0,
+                    ra2: 0.0,
+                    rb2: 0.0,
+                    inv_rmin2: 0.0,
+                });
+                self.used[e1] = true;
+                self.used[e2] = true;
+                self.known[p] = true;
+                return true;
+            }
+        }
+        false
+    }
+
+    /// A driven segment whose ends are each at a known distance from a known point.
+    fn driven_dyad(&mut self, cs: &ConstraintSet) -> bool {
+        for (e, eq) in cs.equations.iter().enumerate() {
+            if let (false, Equation::SegmentRotation { i, j }) = (self.used[e], *eq) {
+                if self.known[i] || self.known[j] {
+                    continue;
+                }
+                let (di, dj) = (self.distances(cs, i), self.distances(cs, j));
+                if let (Some(&(ei, a)), Some(&(ej, b))) = (di.first(), dj.first()) {
+                    self.groups.push(Group::DrivenDyad {
+                        i,
+                        j,
+                        a,
+                        b,
+                        side: 1.0,
+                        ra2: 0.0,
+                        rb2: 0.0,
+                        inv_rmin2: 0.0,
+                        d0: Vec2::zeros(),
+                    });
+                    for u in [e, ei, ej] {
+                        self.used[u] = true;
+                    }
+                    self.known[i] = true;
+                    self.known[j] = true;
+                    return true;
+                }
+            }
+        }
+        false
+    }
+}
+
+/// Side of p relative to the directed line a -> b (+1 left or on it, -1 right).
+fn side_of(a: Vec2, b: Vec2, p: Vec2) -> f64 {
+    if cross(b - a, p - a) >= 0.0 {
+        1.0
+    } else {
+        -1.0
+    }
+}
+
+/// Complex product c v.
+#[inline(always)]
+fn cmul<S: Real>(c: Vec2, v: V2<S>) -> V2<S> {
+    let (cx, cy) = (S::splat(c.x), S::splat(c.y));
+    V2::new(cx * v.x - cy * v.y, cx * v.y + cy * v.x)
+}
+
+/// Rotation by the angle whose (sin, cos) is `sc`.
+#[inline(always)]
+fn rot<S: Real>((s, c): (S, S), v: Vec2) -> V2<S> {
+    let (vx, vy) = (S::splat(v.x), S::splat(v.y));
+    V2::new(c * vx - s * vy, s * vx + c * vy)
+}
+
+/// The velocity of a dyad point p from those of its centres a and b:
+/// (p - a).(v - v_a) = 0, (p - b).(v - v_b) = 0, with `inv_det` = 1 / ((p - a) x (p - b)).
+#[inline(always)]
+fn dyad_rate<S: Real>(m1: V2<S>, m2: V2<S>, inv_det: S, va: V2<S>, vb: V2<S>) -> V2<S> {
+    let (r1, r2) = (m1.dot(va), m2.dot(vb));
+    V2::new(
+        (r1 * m2.y - r2 * m1.y) * inv_det,
+        (m1.x * r2 - m2.x * r1) * inv_det,
+    )
+}
+
+/// Circle-circle intersection of (a, ra) and (b, rb) on `side` of a -> b: the point, the
+/// squared margin h^2 / min(ra, rb)^2, the factors of its velocity (p - a, p - b and
+/// 1 / ((p - a) x (p - b))) and whether the circles meet. With e = b - a, D = |e|^2,
+/// A = ra^2 - rb^2 + D (= 2 t D) and K = 4 ra^2 D - A^2 (= 4 D^2 s^2):
+/// p = a + (A e + side sqrt(K) J e) / (2 D), and (p - a) x (p - b) = side sqrt(K) / 2. The one
+/// square root and the two divisions depend on D, A and K only, so they overlap.
+#[allow(clippy::type_complexity)]
+#[inline(always)]
+fn circles<S: Real>(
+    a: V2<S>,
+    ra2: f64,
+    b: V2<S>,
+    rb2: f64,
+    side: f64,
+    inv_rmin2: f64,
+) -> (V2<S>, S, V2<S>, V2<S>, S, S::Mask) {
+    let e = b - a;
+    let d = e.norm_squared();
+    let big_a = S::splat(ra2 - rb2) + d;
+    let k = S::splat(4.0 * ra2) * d - big_a * big_a;
+    let meet = k.nonnegative_and_positive(d);
+    let root = S::splat(side) * k.sqrt();
+    let inv_2d = S::divide(0.5, d);
+    let p = a + e.scale(big_a * inv_2d) + e.perp().scale(root * inv_2d);
+    let (m1, m2) = (p - a, p - b);
+    let inv_det = S::select(root.nonzero(), S::divide(2.0, root), S::splat(0.0));
+    let margin2 = S::splat(0.5) * k * inv_2d * S::splat(inv_rmin2);
+    (p, margin2, m1, m2, inv_det, meet)
+}
+
+impl DyadPlan {
+    /// Decomposes the equations of `cs` (with initial pose `x0`) into closed-form plans: the
+    /// one plan of a dyad decomposition, or one per choice of the virtual input that closes
+    /// the rest (their dyads align at different inputs, so where one plan must hand over to the
+    /// general solver another may not); none when the topology needs the general solver.
+    pub fn alternatives(cs: &ConstraintSet, x0: &[f64]) -> Vec<DyadPlan> {
+        let mut d = Decomposition {
+            known: cs.fixed.clone(),
+            used: vec![false; cs.equations.len()],
+            groups: Vec::new(),
+        };
+        let complete = d.run(cs);
+        let unused = |d: &Decomposition| -> Vec<usize> {
+            (0..cs.equations.len()).filter(|&e| !d.used[e]).collect()
+        };
+        let mut plans = if complete {
+            // Every equation must be accounted for (else the groups do not describe it).
+            if !unused(&d).is_empty() {
+                return Vec::new();
+            }
+            vec![DyadPlan {
+                groups: d.groups,
+                closure: None,
+            }]
+        } else {
+            // A virtual input at each distance from a known point that closes the rest.
+            (0..cs.equations.len())
+                .filter_map(|e| {
+                    let Equation::Distance { i, j } = cs.equations[e] else {
+                        return None;
+                    };
+                    if d.used[e] || d.known[i] == d.known[j] {
+                        return None;
+                    }
+                    let (a, p) = if d.known[i] { (i, j) } else { (j, i) };
+                    let mut t = d.clone();
+                    t.groups.push(Group::Rotated {
+                        p,
+                        a,
+                        d0: Vec2::zeros(),
+                    });
+                    t.used[e] = true;
+                    t.known[p] = true;
+                    if !t.run(cs) {
+                        return None;
+                    }
+                    match unused(&t)[..] {
+                        [left] if cs.equations[left].rows() == 1 => Some(DyadPlan {
+                            groups: t.groups,
+                            closure: Some(Closure {
+                                eq: cs.equations[left],
+                                length2: 0.0,
+                            }),
+                        }),
+                        _ => None,
+                    }
+                })
+                .collect()
+        };
+        for plan in plans.iter_mut() {
+            plan.set_initial_pose(x0);
+        }
+        plans
+    }
+
+    /// Whether the plan needs a one-parameter loop closure.
+    pub fn has_closure(&self) -> bool {
+        self.closure.is_some()
+    }
+
+    /// Re-reads the link lengths, the driven segments, the attachment ratios and the assembly
+    /// modes (dyad sides) from a new initial pose of the same topology.
+    pub fn set_initial_pose(&mut self, x0: &[f64]) {
+        let dist2 = |i: usize, j: usize| (point(x0, i) - point(x0, j)).norm_squared();
+        let d0 = |from: usize, to: usize| point(x0, to) - point(x0, from);
+        for g in self.groups.iter_mut() {
+            match g {
+                Group::Driven { from, to, d0: d } => *d = d0(*from, *to),
+                Group::Rotated { p, a, d0: d } => *d = d0(*a, *p),
+                Group::Dyad {
+                    p,
+                    a,
+                    b,
+                    ra2,
+                    rb2,
+                    inv_rmin2,
+                    ..
+                } => {
+                    *ra2 = dist2(*p, *a);
+                    *rb2 = dist2(*p, *b);
+                    *inv_rmin2 = 1.0 / ra2.min(*rb2).max(1e-300);
+                }
+                Group::DrivenDyad {
+                    i,
+                    j,
+                    a,
+                    b,
+                    ra2,
+                    rb2,
+                    inv_rmin2,
+                    d0: d,
+                    ..
+                } => {
+                    *d = d0(*i, *j);
+                    *ra2 = dist2(*i, *a);
+                    *rb2 = dist2(*j, *b);
+                    *inv_rmin2 = 1.0 / ra2.min(*rb2).max(1e-300);
+                }
+                Group::Attach { p, a, b, c } => {
+                    let (u0, e0) = (d0(*a, *p), d0(*a, *b));
+                    let n = e0.norm_squared();
+                    *c = Vec2::new(u0.dot(&e0) / n, cross(e0, u0) / n);
+                }
+            }
+        }
+        if let Some(Closure {
+            eq: Equation::Distance { i, j },
+            length2,
+        }) = self.closure.as_mut()
+        {
+            *length2 = dist2(*i, *j);
+        }
+        self.read_sides(x0);
+    }
+
+    /// Reads the dyad sides from an assembled pose x. The general solver calls for this after
+    /// each of its steps: a dyad of a loop closure may pass through its aligned position (where
+    /// the closed form hands over) while the mechanism moves on regularly; without a closure
+    /// that is a limit position and the side does not change along a branch.
+    pub fn read_sides(&mut self, x: &[f64]) {
+        for g in self.groups.iter_mut() {
+            match g {
+                Group::Dyad { p, a, b, side, .. } => {
+                    *side = side_of(point(x, *a), point(x, *b), point(x, *p));
+                }
+                Group::DrivenDyad {
+                    i, j, a, b, side, ..
+                } => {
+                    // Virtual centre c = b - (x_j - x_i): the side of i from a -> c.
+                    let c = point(x, *b) - (point(x, *j) - point(x, *i));
+                    *side = side_of(point(x, *a), c, point(x, *i));
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// One pass through the groups at (phi, theta) given by their (sin, cos): positions, and
+    /// the tangents d/dphi into `xp` when `PHI` and d/dtheta into `xt` when `THETA`. Returns
+    /// the smallest squared dyad margin; a single input stops with None where a dyad cannot
+    /// close, lanes go on with the margin -1 in the lanes that cannot.
+    #[inline(always)]
+    fn pass<S: Real, P: Points<S> + ?Sized, const PHI: bool, const THETA: bool>(
+        &self,
+        phi: (S, S),
+        theta: (S, S),
+        x: &mut P,
+        xp: &mut P,
+        xt: &mut P,
+    ) -> Option<S> {
+        let mut margin2 = S::splat(f64::INFINITY);
+        for g in &self.groups {
+            match *g {
+                Group::Driven { from, to, d0 } => {
+                    let rd = rot(phi, d0);
+                    x.set(to, x.get(from) + rd);
+                    if PHI {
+                        xp.set(to, xp.get(from) + rd.perp());
+                    }
+                    if THETA {
+                        xt.set(to, xt.get(from));
+                    }
+                }
+                Group::Rotated { p, a, d0 } => {
+                    let rd = rot(theta, d0);
+                    x.set(p, x.get(a) + rd);
+                    if PHI {
+                        xp.set(p, xp.get(a));
+                    }
+                    if THETA {
+                        xt.set(p, xt.get(a) + rd.perp());
+                    }
+                }
+                Group::Attach { p, a, b, c } => {
+                    x.set(p, x.get(a) + cmul(c, x.get(b) - x.get(a)));
+                    if PHI {
+                        xp.set(p, xp.get(a) + cmul(c, xp.get(b) - xp.get(a)));
+                    }
+                    if THETA {
+                        xt.set(p, xt.get(a) + cmul(c, xt.get(b) - xt.get(a)));
+                    }
+                }
+                Group::Dyad {
+                    p,
+                    a,
+                    b,
+                    side,
+                    ra2,
+                    rb2,
+                    inv_rmin2,
+                } => {
+                    let (pp, m2, u1, u2, inv_det, meet) =
+                        circles(x.get(a), ra2, x.get(b), rb2, side, inv_rmin2);
+                    if S::stop(meet) {
+                        return None;
+                    }
+                    x.set(p, pp);
+                    if PHI {
+                        xp.set(p, dyad_rate(u1, u2, inv_det, xp.get(a), xp.get(b)));
+                    }
+                    if THETA {
+                        xt.set(p, dyad_rate(u1, u2, inv_det, xt.get(a), xt.get(b)));
+                    }
+                    margin2 = margin2.min(S::select(meet, m2, S::splat(-1.0)));
+                }
+                Group::DrivenDyad {
+                    i,
+                    j,
+                    a,
+                    b,
+                    side,
+                    ra2,
+                    rb2,
+                    inv_rmin2,
+                    d0,
+                } => {
+                    let rd = rot(phi, d0);
+                    let (pi, m2, u1, u2, inv_det, meet) =
+                        circles(x.get(a), ra2, x.get(b) - rd, rb2, side, inv_rmin2);
+                    if S::stop(meet) {
+                        return None;
+                    }
+                    x.set(i, pi);
+                    x.set(j, pi + rd);
+                    if PHI {
+                        let vc = xp.get(b) - rd.perp();
+                        let vi = dyad_rate(u1, u2, inv_det, xp.get(a), vc);
+                        xp.set(i, vi);
+                        xp.set(j, vi + rd.perp());
+                    }
+                    if THETA {
+                        let ti = dyad_rate(u1, u2, inv_det, xt.get(a), xt.get(b));
+                        xt.set(i, ti);
+                        xt.set(j, ti);
+                    }
+                    margin2 = margin2.min(S::select(meet, m2, S::splat(-1.0)));
+                }
+            }
+        }
+        Some(margin2)
+    }
+
+    /// [`DyadPlan::pass`] on one pose stored flat, `[x0, y0, x1, y1, ...]`.
+    #[inline]
+    fn pass_pose<const PHI: bool, const THETA: bool>(
+        &self,
+        phi: (f64, f64),
+        theta: (f64, f64),
+        x: &mut [f64],
+        xp: &mut [f64],
+        xt: &mut [f64],
+    ) -> Option<f64> {
+        // Points as pairs: one bounds check per point.
+        let (x, _) = x.as_chunks_mut::<2>();
+        let (xp, _) = xp.as_chunks_mut::<2>();
+        let (xt, _) = xt.as_chunks_mut::<2>();
+        self.pass::<f64, _, PHI, THETA>(phi, theta, x, xp, xt)
+    }
+
+    /// Without a loop closure: positions and velocities at the input with (sin, cos) `sc`, as
+    /// [`DyadPlan::solve`], returning the smallest squared dyad margin (None when a dyad
+    /// cannot close).
+    #[inline]
+    pub fn pass_margin2(&self, sc: (f64, f64), x: &mut [f64], xdot: &mut [f64]) -> Option<f64> {
+        debug_assert!(self.closure.is_none());
+        self.pass_pose::<true, false>(sc, (0.0, 1.0), x, xdot, &mut [])
+    }
+
+    /// Without a loop closure: positions and velocities at `LANES` inputs at once, with
+    /// (sin, cos) `sc`, on a block of poses whose fixed points are set; the same arithmetic as
+    /// [`DyadPlan::pass_margin2`] lane by lane. Returns the squared margins, negative in a lane
+    /// where a dyad cannot close (its values are then not to be used).
+    pub fn pass_lanes(&self, sc: (F64s, F64s), x: &mut [V2<F64s>], xdot: &mut [V2<F64s>]) -> F64s {
+        debug_assert!(self.closure.is_none());
+        let unit = (F64s::splat(0.0), F64s::splat(1.0));
+        self.pass::<F64s, _, true, false>(sc, unit, x, xdot, &mut [])
+            .unwrap_or(F64s::splat(-1.0))
+    }
+
+    /// Positions `x` and velocities per unit input `xdot` at the input phi whose (sin, cos) is
+    /// `sc` (initial pose `x0`); None when a dyad
+    /// cannot close or the loop closure does not converge (the design does not assemble there
+    /// in this mode, or it is too near a limit position for the closed form).
+    ///
+    /// `x` and `xdot` must already hold the fixed points (their initial coordinates and zero
+    /// velocity): only the moving points are written. With a closure, `theta` is the predicted
+    /// virtual input, `length` the length scale and `xt` receives d x / d theta; without one
+    /// both are ignored.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve(
+        &self,
+        x0: &[f64],
+        sc: (f64, f64),
+        theta: f64,
+        length: f64,
+        x: &mut [f64],
+        xdot: &mut [f64],
+        xt: &mut [f64],
+    ) -> Option<DyadSolve> {
+        let Some(closure) = self.closure else {
+            let margin2 = self.pass_pose::<true, false>(sc, (0.0, 1.0), x, xdot, xt)?;
+            return Some(DyadSolve {
+                margin: margin2.sqrt(),
+                theta: 0.0,
+                theta_rate: 0.0,
+            });
+        };
+        let mut theta = theta;
+        let mut tsc = theta.sin_cos();
+        let mut last = f64::INFINITY;
+        let mut lever = 0.0;
+        for it in 0..CLOSURE_ITERATIONS {
+            let margin2 = self.pass_pose::<true, true>(sc, tsc, x, xdot, xt)?;
+            let (g, g_theta, g_phi, norms2) = closure.eval(x, x0, xt, xdot, sc);
+            let step = g / g_theta;
+            if !step.is_finite() || step.abs() >= 0.5 * last {
+                return None;
+            }
+            if it == 0 {
+                lever = max_abs(xt);
+            }
+            theta -= step;
+            if step.abs() * lever <= CLOSURE_STEP * length {
+                // Converged: the last step is applied to first order (the error left is of
+                // its square) and the velocity comes from this pass's tangents (an error of
+                // the order of the step itself).
+                let rate = -g_phi / g_theta;
+                if !rate.is_finite() {
+                    return None;
+                }
+                for ((p, v), t) in x.iter_mut().zip(xdot.iter_mut()).zip(xt.iter()) {
+                    *p -= step * t;
+                    *v += rate * t;
+                }
+                let closure_margin = if norms2 > 0.0 {
+                    g_theta.abs() / norms2.sqrt()
+                } else {
+                    0.0
+                };
+                return Some(DyadSolve {
+                    margin: margin2.sqrt().min(closure_margin),
+                    theta,
+                    theta_rate: rate,
+                });
+            }
+            tsc = sin_cos_step(tsc, theta, -step);
+            last = step.abs();
+        }
+        None
+    }
+
+    /// The virtual input theta and its rate at a pose found by the general solver (None
+    /// without a closure), theta within pi of `near`.
+    pub fn parameter(&self, x: &[f64], xdot: &[f64], near: f64) -> Option<(f64, f64)> {
+        self.closure.as_ref()?;
+        self.groups.iter().find_map(|g| match *g {
+            Group::Rotated { p, a, d0 } => {
+                let u = point(x, p) - point(x, a);
+                let du = point(xdot, p) - point(xdot, a);
+                let angle = cross(d0, u).atan2(d0.dot(&u));
+                let tau = std::f64::consts::TAU;
+                let theta = near + (angle - near + std::f64::consts::PI).rem_euclid(tau)
+                    - std::f64::consts::PI;
+                Some((theta, cross(u, du) / u.norm_squared()))
+            }
+            _ => None,
+        })
+    }
+}
+
+impl Closure {
+    /// The leftover equation g at pose x: (g, grad g . xt, g_phi + grad g . xp, |grad g|^2 |xt|^2)
+    /// over the equation's points (the closure's margin is |grad g . xt| / (|grad g| |xt|)).
+    #[inline]
+    fn eval(
+        &self,
+        x: &[f64],
+        x0: &[f64],
+        xt: &[f64],
+        xp: &[f64],
+        sc: (f64, f64),
+    ) -> (f64, f64, f64, f64) {
+        if let Equation::Distance { i, j } = self.eq {
+            // g = |x_j - x_i|^2 - |x0_j - x0_i|^2, grad g = 2 (x_j - x_i) (-1, +1).
+            let d = point(x, j) - point(x, i);
+            let (ti, tj) = (point(xt, i), point(xt, j));
+            let gt = 2.0 * d.dot(&(tj - ti));
+            let gp = 2.0 * d.dot(&(point(xp, j) - point(xp, i)));
+            let norms2 = 8.0 * d.norm_squared() * (ti.norm_squared() + tj.norm_squared());
+            return (d.norm_squared() - self.length2, gt, gp, norms2);
+        }
+        let l = self.eq.local(x, x0, sc, false);
+        let (mut gt, mut gp, mut gg, mut tt) = (0.0, l.gphi[0], 0.0, 0.0);
+        for k in 0..l.npts {
+            let p = l.pts[k];
+            let gk = Vec2::from(l.gx[0][k]);
+            let (t, v) = (point(xt, p), point(xp, p));
+            gt += gk.dot(&t);
+            gp += gk.dot(&v);
+            gg += gk.norm_squared();
+            tt += t.norm_squared();
+        }
+        (l.val[0], gt, gp, gg * tt)
+    }
+}

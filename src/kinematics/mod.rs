@@ -1,0 +1,20 @@
+//! Kinematics in nodal coordinates: the mechanism and its topology, the constraint equations
+//! with their Jacobians, position analysis (Newton with continuation, Levenberg-Marquardt where
+//! a design cannot assemble, closed-form dyads), sweeps over the input, and instant centres.
+//!
+//! Data flow: [`MechanismBuilder`] -> [`Mechanism`] -> [`ConstraintSet`] -> [`position`] and
+//! [`dyads`] -> [`Sweeper`] -> [`IcrSolver`].
+
+pub mod builder;
+pub mod constraints;
+pub(crate) mod dyads;
+pub mod icr;
+pub mod mechanism;
+pub mod position;
+pub mod sweep;
+
+pub use builder::{DriverByName, MechanismBuilder};
+pub use constraints::ConstraintSet;
+pub use icr::{Icr, IcrSolver};
+pub use mechanism::{Body, Driver, Joint, Mechanism, Point};
+pub use sweep::{Sweep, Sweeper};

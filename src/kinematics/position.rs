@@ -1,0 +1,462 @@
+//! Position analysis: Newton-Raphson for speed and Levenberg-Marquardt for robustness
+//! (the paper's Algorithm 1), on a reusable workspace.
+//!
+//! Newton solves Phi_q dq = -Phi. Levenberg-Marquardt minimises f(q) = 1/2 |Phi|^2 with the
+//! gradient g = Phi_q^T Phi and the Gauss-Newton matrix H = Phi_q^T Phi_q: each iteration solves
+//! (H + lambda I) s = -g, accepts the step when f decreases (lambda / 10) and otherwise rejects
+//! it (lambda * 10). It stops when Phi vanishes (assembled), when |g| is below its tolerance (a
+//! stationary point: the closest configuration of a design that cannot assemble), when the step
+//! is negligible, when lambda overflows or after `lm_max_iterations`. All tolerances are scaled
+//! by the design's length scale L, so a design in millimetres behaves like one in metres.
+
+use crate::kinematics::constraints::ConstraintSet;
+use crate::numeric::lu::{lu_factor, lu_solve, normal_equations, Singular};
+use crate::numeric::planar::max_abs;
+
+/// Solver settings (defaults suit double precision and designs of any size).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverSettings {
+    /// Newton iterations allowed for a corrector step.
+    pub newton_max_iterations: usize,
+    /// Levenberg-Marquardt iterations allowed.
+    pub lm_max_iterations: usize,
+    /// Step tolerance relative to L.
+    pub step_tolerance: f64,
+    /// Assembled when |Phi|_inf <= residual_tolerance * L^2.
+    pub residual_tolerance: f64,
+    /// Stationary when |g|_inf <= gradient_tolerance * L^3 ...
+    pub gradient_tolerance: f64,
+    /// ... or |g|_inf <= relative_gradient_tolerance * |Phi_q|_max * |Phi|_inf.
+    pub relative_gradient_tolerance: f64,
+    /// Initial lambda relative to the mean diagonal of H.
+    pub lambda_initial: f64,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        SolverSettings {
+            newton_max_iterations: 8,
+            lm_max_iterations: 100,
+            step_tolerance: 1e-13,
+            residual_tolerance: 1e-10,
+            gradient_tolerance: 1e-15,
+            relative_gradient_tolerance: 1e-12,
+            lambda_initial: 1e-3,
+        }
+    }
+}
+
+/// Why Levenberg-Marquardt stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LmStop {
+    /// Phi vanished: the design assembles at this input.
+    Assembled,
+    /// The gradient vanished with Phi non-zero: a closest configuration.
+    Stationary,
+    /// The step became negligible.
+    SmallStep,
+    /// lambda grew without bound: no descent direction found.
+    NoDescent,
+    /// The iteration budget ran out.
+    MaxIterations,
+}
+
+/// Result of a Levenberg-Marquardt solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LmOutcome {
+    /// 1/2 |Phi|^2 at the returned configuration.
+    pub residual: f64,
+    pub iterations: usize,
+    pub stop: LmStop,
+}
+
+impl LmOutcome {
+    /// Whether the configuration satisfies the constraints.
+    pub fn assembled(&self) -> bool {
+        self.stop == LmStop::Assembled
+    }
+}
+
+/// Result of a Newton solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewtonOutcome {
+    pub converged: bool,
+    pub iterations: usize,
+    /// Whether every correction was at most half the previous one (no wandering).
+    pub contracting: bool,
+}
+
+/// Reusable buffers for the position and velocity solves of one mechanism.
+#[derive(Debug, Clone)]
+pub struct PositionSolver {
+    pub settings: SolverSettings,
+    n: usize,
+    n_x: usize,
+    /// Length scale L of the current design.
+    pub length: f64,
+    pub(crate) phi: Vec<f64>,
+    pub(crate) jac: Vec<f64>,
+    pub(crate) lu: Vec<f64>,
+    pub(crate) piv: Vec<usize>,
+    /// Whether `lu` holds the factors of Phi_q at the last velocity solve.
+    pub(crate) lu_valid: bool,
+    dq: Vec<f64>,
+    grad: Vec<f64>,
+    h: Vec<f64>,
+    x_trial: Vec<f64>,
+    phi_trial: Vec<f64>,
+    /// Levenberg-Marquardt calls and iterations so far (statistics).
+    pub lm_calls: u64,
+    pub lm_iterations: u64,
+    /// Calls that ran out of iterations.
+    pub lm_exhausted: u64,
+}
+
+impl PositionSolver {
+    /// A workspace for the constraint set `cs`, with length scale `length`.
+    pub fn new(cs: &ConstraintSet, length: f64, settings: SolverSettings) -> PositionSolver {
+        let n = cs.n_q;
+        debug_assert_eq!(cs.n_rows, n, "the driven system must be square");
+        PositionSolver {
+            settings,
+            n,
+            n_x: cs.n_x,
+            length,
+            phi: vec![0.0; n],
+            jac: vec![0.0; n * n],
+            lu: vec![0.0; n * n],
+            piv: vec![0; n],
+            lu_valid: false,
+            dq: vec![0.0; n],
+            grad: vec![0.0; n],
+            h: vec![0.0; n * n],
+            x_trial: vec![0.0; cs.n_x],
+            phi_trial: vec![0.0; n],
+            lm_calls: 0,
+            lm_iterations: 0,
+            lm_exhausted: 0,
+        }
+    }
+
+    fn apply(cs: &ConstraintSet, x: &mut [f64], dq: &[f64], scale: f64) {
+        for (p, s) in cs.slot.iter().enumerate() {
+            if let Some(s) = s {
+                x[2 * p] += scale * dq[2 * s];
+                x[2 * p + 1] += scale * dq[2 * s + 1];
+            }
+        }
+    }
+
+    /// Newton-Raphson from `x` at input `phi`; `x` is updated in place. Converged means the
+    /// last correction was below the step tolerance (or Phi vanished to working precision) and
+    /// Phi is below its tolerance; the LU factors of Phi_q at the converged x are then kept for
+    /// [`PositionSolver::velocity_from_factors`].
+    pub fn newton(
+        &mut self,
+        cs: &ConstraintSet,
+        x: &mut [f64],
+        x0: &[f64],
+        phi: f64,
+        max_iterations: usize,
+    ) -> NewtonOutcome {
+        let tol_x = self.settings.step_tolerance * self.length;
+        let tol_f = self.settings.residual_tolerance * self.length * self.length;
+        let mut prev = f64::INFINITY;
+        let mut last_step = f64::INFINITY;
+        self.lu_valid = false;
+        let fail = |it, contracting| NewtonOutcome {
+            converged: false,
+            iterations: it,
+            contracting,
+        };
+        for it in 0..=max_iterations {
+            cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
+            if !self.phi.iter().all(|v| v.is_finite()) {
+                return fail(it, false);
+            }
+            if self.factor_jacobian().is_err() {
+                return fail(it, false);
+            }
+            let fmax = max_abs(&self.phi);
+            if fmax <= tol_f && (last_step <= tol_x || fmax <= 1e-6 * tol_f) {
+                self.lu_valid = true;
+                return NewtonOutcome {
+                    converged: true,
+                    iterations: it,
+                    contracting: true,
+                };
+            }
+            if it == max_iterations {
+                break;
+            }
+            let step = self.correct(cs, x);
+            if it > 0 && step > 0.5 * prev && step > tol_x {
+                if step > 1e3 * tol_x {
+                    return fail(it + 1, false);
+                }
+                // At the round-off floor: accept if Phi is small at the next evaluation.
+                last_step = 0.0;
+            } else {
+                last_step = step;
+            }
+            prev = step;
+        }
+        fail(max_iterations, true)
+    }
+
+    /// LU factors of the Jacobian in `jac` into `lu`/`piv`.
+    fn factor_jacobian(&mut self) -> Result<(), Singular> {
+        self.lu.copy_from_slice(&self.jac);
+        lu_factor(&mut self.lu, self.n, &mut self.piv)
+    }
+
+    /// One Newton correction with the current factors: Phi_q dq = -Phi, x += dq; returns
+    /// |dq|_inf.
+    fn correct(&mut self, cs: &ConstraintSet, x: &mut [f64]) -> f64 {
+        for (d, p) in self.dq.iter_mut().zip(&self.phi) {
+            *d = -p;
+        }
+        lu_solve(&self.lu, self.n, &self.piv, &mut self.dq);
+        Self::apply(cs, x, &self.dq, 1.0);
+        max_abs(&self.dq)
+    }
+
+    /// Simplified (chord) Newton: corrections with the factors of Phi_q left by the last
+    /// converged solve or velocity analysis (at a nearby pose), residual evaluations only, then
+    /// one factorisation of Phi_q at the converged x for the velocity. Falls back to nothing:
+    /// the caller runs [`PositionSolver::newton`] when this does not converge.
+    pub fn chord_newton(
+        &mut self,
+        cs: &ConstraintSet,
+        x: &mut [f64],
+        x0: &[f64],
+        phi: f64,
+        max_iterations: usize,
+    ) -> NewtonOutcome {
+        let fail = |it| NewtonOutcome {
+            converged: false,
+            iterations: it,
+            contracting: false,
+        };
+        if !self.lu_valid {
+            return fail(0);
+        }
+        let tol_x = self.settings.step_tolerance * self.length;
+        let tol_f = self.settings.residual_tolerance * self.length * self.length;
+        let mut prev = f64::INFINITY;
+        for it in 1..=max_iterations {
+            cs.residual(x, x0, phi, &mut self.phi);
+            if !self.phi.iter().all(|v| v.is_finite()) {
+                return fail(it);
+            }
+            let step = self.correct(cs, x);
+            if it > 1 && step > 0.5 * prev {
+                // Contracting too slowly for a chord iteration: let full Newton finish.
+                return fail(it);
+            }
+            prev = step;
+            if step <= tol_x {
+                // Factor Phi_q at the converged pose (for the velocity) and check Phi.
+                cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
+                self.lu_valid = self.factor_jacobian().is_ok();
+                let converged = self.lu_valid && max_abs(&self.phi) <= tol_f;
+
+                return NewtonOutcome {
+                    converged,
+                    iterations: it,
+                    contracting: converged,
+                };
+            }
+        }
+        fail(max_iterations)
+    }
+
+    /// Velocity analysis reusing the factors of Phi_q that a converged [`PositionSolver::newton`]
+    /// left at this x (otherwise a full [`PositionSolver::velocity`]).
+    pub fn velocity_from_factors(
+        &mut self,
+        cs: &ConstraintSet,
+        x: &[f64],
+        x0: &[f64],
+        phi: f64,
+        xdot: &mut [f64],
+    ) -> Result<(), Singular> {
+        if !self.lu_valid {
+            return self.velocity(cs, x, x0, phi, xdot);
+        }
+        self.velocity_solve(cs, x, x0, phi, xdot);
+        Ok(())
+    }
+
+    /// xdot from Phi_q xdot_q = -Phi_phi with the factors in the workspace.
+    fn velocity_solve(
+        &mut self,
+        cs: &ConstraintSet,
+        x: &[f64],
+        x0: &[f64],
+        phi: f64,
+        xdot: &mut [f64],
+    ) {
+        cs.jacobian_phi(x, x0, phi, &mut self.dq);
+        for v in self.dq.iter_mut() {
+            *v = -*v;
+        }
+        lu_solve(&self.lu, self.n, &self.piv, &mut self.dq);
+        xdot[..self.n_x].fill(0.0);
+        Self::apply(cs, xdot, &self.dq, 1.0);
+    }
+
+    /// Levenberg-Marquardt (the paper's Algorithm 1 with stopping rules) from `x` at input `phi`;
+    /// `x` becomes the best configuration found.
+    pub fn levenberg_marquardt(
+        &mut self,
+        cs: &ConstraintSet,
+        x: &mut [f64],
+        x0: &[f64],
+        phi: f64,
+    ) -> LmOutcome {
+        let n = self.n;
+        let l = self.length;
+        let tol_f = self.settings.residual_tolerance * l * l;
+        let tol_g = self.settings.gradient_tolerance * l * l * l;
+        let tol_x = self.settings.step_tolerance * l;
+        let mut lambda = -1.0;
+        let mut f = 0.0;
+        let mut stop = LmStop::MaxIterations;
+        let mut iterations = 0;
+        let mut need_jacobian = true;
+        // Gauss-Newton converges slowly to a minimum with Phi != 0; once progress is slow, the
+        // second-order term sum Phi_k d2Phi_k/dq2 is added to H (damped Newton).
+        let mut second_order = false;
+        while iterations < self.settings.lm_max_iterations {
+            iterations += 1;
+            if need_jacobian {
+                cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
+                f = 0.5 * self.phi.iter().map(|v| v * v).sum::<f64>();
+                if max_abs(&self.phi) <= tol_f {
+                    stop = LmStop::Assembled;
+                    break;
+                }
+                normal_equations(&self.jac, &self.phi, n, &mut self.grad, &mut self.h);
+                if second_order {
+                    cs.add_second_order(x, x0, phi, &self.phi, &mut self.h);
+                }
+                // Stationary: the gradient vanishes absolutely, or relative to |J| |Phi| (the
+                // residual is orthogonal to the range of J to working precision).
+                let jmax = max_abs(&self.jac);
+                if max_abs(&self.grad)
+                    <= tol_g
+                        .max(self.settings.relative_gradient_tolerance * jmax * max_abs(&self.phi))
+                {
+                    stop = LmStop::Stationary;
+                    break;
+                }
+                if lambda < 0.0 {
+                    let mean_diag =
+                        (0..n).map(|i| self.h[i * n + i]).sum::<f64>() / n.max(1) as f64;
+                    lambda = self.settings.lambda_initial * mean_diag.max(1e-300);
+                }
+            }
+            self.lu.copy_from_slice(&self.h);
+            for i in 0..n {
+                self.lu[i * n + i] += lambda;
+                self.dq[i] = -self.grad[i];
+            }
+            if lu_factor(&mut self.lu, n, &mut self.piv).is_err() {
+                lambda *= 10.0;
+                need_jacobian = false;
+                continue;
+            }
+            lu_solve(&self.lu, n, &self.piv, &mut self.dq);
+            self.x_trial.copy_from_slice(x);
+            Self::apply(cs, &mut self.x_trial, &self.dq, 1.0);
+            cs.residual(&self.x_trial, x0, phi, &mut self.phi_trial);
+            let fp = 0.5 * self.phi_trial.iter().map(|v| v * v).sum::<f64>();
+            if fp < f {
+                // Gain ratio rho = actual / predicted decrease, predicted = (lambda |s|^2 - g.s) / 2
+                // for (H + lambda I) s = -g: lambda moves by factors of 10 only when the model
+                // is good (rho > 3/4) or poor (rho < 1/4), which avoids the accept-reject
+                // ping-pong of the plain rule.
+                let gs: f64 = (0..n).map(|i| self.grad[i] * self.dq[i]).sum();
+                let ss: f64 = (0..n).map(|i| self.dq[i] * self.dq[i]).sum();
+                let predicted = 0.5 * (lambda * ss - gs);
+                let rho = if predicted > 0.0 {
+                    (f - fp) / predicted
+                } else {
+                    1.0
+                };
+                x.copy_from_slice(&self.x_trial);
+                if rho > 0.75 {
+                    lambda /= 10.0;
+                } else if rho < 0.25 {
+                    lambda *= 10.0;
+                }
+                need_jacobian = true;
+                let stalled = f - fp <= 1e-15 * f;
+                if fp > 0.25 * f && iterations >= 3 {
+                    second_order = true;
+                }
+                if max_abs(&self.dq) <= tol_x || stalled {
+                    cs.residual(x, x0, phi, &mut self.phi);
+                    f = fp;
+                    stop = if max_abs(&self.phi) <= tol_f {
+                        LmStop::Assembled
+                    } else {
+                        LmStop::SmallStep
+                    };
+                    break;
+                }
+            } else {
+                lambda *= 10.0;
+                need_jacobian = false;
+                if lambda > 1e30 * l.powi(4) || max_abs(&self.dq) <= tol_x * 1e-3 {
+                    stop = LmStop::NoDescent;
+                    break;
+                }
+            }
+        }
+        if stop == LmStop::MaxIterations {
+            cs.residual(x, x0, phi, &mut self.phi);
+            f = 0.5 * self.phi.iter().map(|v| v * v).sum::<f64>();
+        }
+        self.lu_valid = false;
+        self.lm_calls += 1;
+        self.lm_iterations += iterations as u64;
+        self.lm_exhausted += (stop == LmStop::MaxIterations) as u64;
+        LmOutcome {
+            residual: f,
+            iterations,
+            stop,
+        }
+    }
+
+    /// Velocity analysis at an assembled configuration: solves Phi_q xdot_q = -Phi_phi and
+    /// writes the velocity per unit input of every point into `xdot` (zero for fixed points).
+    /// The LU factors of Phi_q stay in the workspace for sensitivity solves.
+    pub fn velocity(
+        &mut self,
+        cs: &ConstraintSet,
+        x: &[f64],
+        x0: &[f64],
+        phi: f64,
+        xdot: &mut [f64],
+    ) -> Result<(), Singular> {
+        cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
+        self.lu_valid = false;
+        self.factor_jacobian()?;
+        self.lu_valid = true;
+        self.velocity_solve(cs, x, x0, phi, xdot);
+        Ok(())
+    }
+
+    /// The factors of Phi_q from the last successful [`PositionSolver::velocity`] call.
+    pub fn factors(&self) -> Option<(&[f64], &[usize])> {
+        self.lu_valid.then_some((&self.lu[..], &self.piv[..]))
+    }
+
+    /// 1/2 |Phi|^2 at (x, x0, phi).
+    pub fn residual_value(&mut self, cs: &ConstraintSet, x: &[f64], x0: &[f64], phi: f64) -> f64 {
+        cs.residual(x, x0, phi, &mut self.phi);
+        0.5 * self.phi.iter().map(|v| v * v).sum::<f64>()
+    }
+}

@@ -1,0 +1,668 @@
+//! Input sweeps by continuation on the branch (assembly mode) of the initial configuration.
+//!
+//! A sweep starts at phi = 0 from the initial configuration and walks in both directions. Each
+//! internal step predicts with the tangent x(phi + h) ~ x + h xdot (xdot from the velocity
+//! analysis, which the instant centres need anyway) and corrects with Newton. A step is accepted
+//! only when the corrector converges quickly and contracts from the predicted pose, and the
+//! correction is small against the predicted motion; otherwise the step is halved. So the sweep
+//! never jumps to another assembly mode, whatever spacing the user asks for, and it cannot step
+//! over a narrow band of inputs where the design does not assemble. When the step falls below
+//! `min_step` the branch has ended (a limit position): the remaining inputs in that direction are
+//! reported as not assembled, with the residual 1/2 |Phi|^2 of the closest configuration that
+//! Levenberg-Marquardt finds, itself continued input by input from the branch end.
+//!
+//! Where the topology has a closed-form plan ([`crate::kinematics::dyads`]) a step is first tried in closed
+//! form (away from limit positions, with the same limit on the motion per step); without a loop
+//! closure every input is evaluated up front and the poses are accepted in order under the same
+//! conditions (`Sweeper::batch_closed_form`); with one, the plan's virtual input is predicted
+//! by a septic Hermite polynomial through the last four poses, and where one plan's dyad aligns
+//! another plan is tried before the general solver.
+
+use crate::kinematics::constraints::ConstraintSet;
+use crate::kinematics::dyads::DyadPlan;
+use crate::numeric::lanes::{F64s, LANES, V2};
+use crate::numeric::planar::{hermite_extrapolate, max_abs, max_abs_diff};
+use crate::kinematics::mechanism::Mechanism;
+use crate::kinematics::position::{PositionSolver, SolverSettings};
+
+/// Closed-form steps are taken only where every dyad's height is at least this share of its
+/// shorter side: nearer a limit position the predictor-corrector locates the limit.
+pub const CLOSED_FORM_MARGIN: f64 = 0.02;
+
+/// Step control of the continuation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepSettings {
+    /// Largest internal input step, radians.
+    pub max_step: f64,
+    /// Smallest internal step before the branch is declared ended, radians.
+    pub min_step: f64,
+    /// Largest predicted point displacement per step, relative to the length scale.
+    pub max_displacement: f64,
+    /// Newton iterations allowed for a corrector.
+    pub corrector_iterations: usize,
+    /// Largest input step of the closest-configuration continuation beyond a branch end.
+    pub closest_step: f64,
+    /// Levenberg-Marquardt iterations allowed for each closest configuration.
+    pub closest_iterations: usize,
+    /// Whether a plan without loop closure evaluates every input up front
+    /// (`Sweeper::batch_closed_form`; the same result as step by step, faster).
+    pub batch_closed_form: bool,
+}
+
+impl Default for SweepSettings {
+    fn default() -> Self {
+        SweepSettings {
+            max_step: 2f64.to_radians(),
+            min_step: 1e-8,
+            max_displacement: 0.05,
+            corrector_iterations: 6,
+            closest_step: 10f64.to_radians(),
+            closest_iterations: 30,
+            batch_closed_form: true,
+        }
+    }
+}
+
+/// The result of a sweep, one entry per requested input, in the order requested.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Sweep {
+    /// Number of coordinates per pose (2 per point).
+    pub n_x: usize,
+    /// Input values, radians.
+    pub phi: Vec<f64>,
+    /// Poses, `n_x` coordinates each (closest configurations where not assembled).
+    pub x: Vec<f64>,
+    /// Velocities per unit input, `n_x` each (zero where not available).
+    pub xdot: Vec<f64>,
+    /// 1/2 |Phi|^2 at each pose where not assembled (0 where assembled: the pose satisfies the
+    /// constraints to the solver's tolerance; [`crate::analysis::analyze`] reports the value).
+    pub residual: Vec<f64>,
+    /// Whether the pose lies on the branch of the initial configuration.
+    pub assembled: Vec<bool>,
+    /// Whether `xdot` holds a velocity (assembled and Phi_q regular).
+    pub has_velocity: Vec<bool>,
+}
+
+impl Sweep {
+    /// Pose of entry `k`.
+    pub fn pose(&self, k: usize) -> &[f64] {
+        &self.x[k * self.n_x..(k + 1) * self.n_x]
+    }
+
+    /// Velocity of entry `k`.
+    pub fn velocity(&self, k: usize) -> &[f64] {
+        &self.xdot[k * self.n_x..(k + 1) * self.n_x]
+    }
+
+    /// Number of entries.
+    pub fn len(&self) -> usize {
+        self.phi.len()
+    }
+
+    /// Whether there are no entries.
+    pub fn is_empty(&self) -> bool {
+        self.phi.is_empty()
+    }
+
+    /// Sizes the buffers for `phis` (every entry is then written by the sweep: no clearing).
+    fn reset(&mut self, n_x: usize, phis: &[f64]) {
+        let n = phis.len();
+        self.n_x = n_x;
+        self.phi.clear();
+        self.phi.extend_from_slice(phis);
+        self.x.resize(n * n_x, 0.0);
+        self.xdot.resize(n * n_x, 0.0);
+        self.residual.resize(n, 0.0);
+        self.assembled.resize(n, false);
+        self.has_velocity.resize(n, false);
+    }
+}
+
+/// Sweeps one mechanism design after another on reusable buffers (no allocation per sweep once
+/// the buffers have grown to the number of inputs).
+#[derive(Debug, Clone)]
+pub struct Sweeper {
+    pub cs: ConstraintSet,
+    pub solver: PositionSolver,
+    pub settings: SweepSettings,
+    /// Initial coordinates of the current design.
+    pub x0: Vec<f64>,
+    n_x: usize,
+    xc: Vec<f64>,
+    xdot_c: Vec<f64>,
+    xp: Vec<f64>,
+    xdot_p: Vec<f64>,
+    /// d x / d theta of a closed-form loop closure, and theta with its rate at the current pose.
+    xt: Vec<f64>,
+    theta: f64,
+    theta_rate: f64,
+    /// theta and its rate at the previous three poses and the input steps from there (the
+    /// Hermite predictor); None at the start of a walk or of a plan.
+    theta_history: [Option<(f64, f64, f64)>; 3],
+    /// The inputs of the last sweep, their ascending order and their (sin, cos).
+    inputs: Vec<f64>,
+    order: Vec<usize>,
+    input_sin_cos: Vec<(f64, f64)>,
+    /// Squared dyad margin of every input's closed-form pose (negative where a dyad cannot
+    /// close), for the batch evaluation of a plan without loop closure.
+    batch_margin2: Vec<f64>,
+    /// The fixed points (the closed form writes the moving ones only).
+    fixed_points: Vec<usize>,
+    /// A block of `LANES` poses and velocities of the batch evaluation, per point.
+    block_x: Vec<V2<F64s>>,
+    block_v: Vec<V2<F64s>>,
+    /// Closed-form plans of the topology (the fast path; none: the general solver only).
+    /// With a loop closure there may be several; `active` is the one in use.
+    pub dyads: Vec<DyadPlan>,
+    active: usize,
+    /// Statistics of the last sweep: internal steps taken (and of them in closed form) and
+    /// rejected.
+    pub steps: usize,
+    pub closed_form_steps: usize,
+    pub rejected: usize,
+}
+
+impl Sweeper {
+    /// A sweeper for the mechanism as written in its problem file.
+    pub fn new(mech: &Mechanism) -> Sweeper {
+        let cs = ConstraintSet::new(mech);
+        let x0 = mech.initial_coordinates();
+        let solver = PositionSolver::new(&cs, mech.length_scale(), SolverSettings::default());
+        let n_x = cs.n_x;
+        let dyads = DyadPlan::alternatives(&cs, &x0);
+        let fixed_points = (0..cs.fixed.len()).filter(|&p| cs.fixed[p]).collect();
+        Sweeper {
+            dyads,
+            active: 0,
+            closed_form_steps: 0,
+            cs,
+            solver,
+            settings: SweepSettings::default(),
+            x0,
+            n_x,
+            xc: vec![0.0; n_x],
+            xdot_c: vec![0.0; n_x],
+            xp: vec![0.0; n_x],
+            xdot_p: vec![0.0; n_x],
+            xt: vec![0.0; n_x],
+            theta: 0.0,
+            theta_rate: 0.0,
+            theta_history: [None; 3],
+            inputs: Vec::new(),
+            order: Vec::new(),
+            input_sin_cos: Vec::new(),
+            batch_margin2: Vec::new(),
+            fixed_points,
+            block_x: Vec::new(),
+            block_v: Vec::new(),
+            steps: 0,
+            rejected: 0,
+        }
+    }
+
+    /// Replaces the initial coordinates (a new design of the same topology).
+    pub fn set_design(&mut self, x0: &[f64]) {
+        self.x0.copy_from_slice(x0);
+        self.solver.length = crate::kinematics::mechanism::length_scale(x0);
+        for d in self.dyads.iter_mut() {
+            d.set_initial_pose(x0);
+        }
+    }
+
+    /// Sweeps the inputs `phis` (radians, any order) and writes the result into `out`.
+    pub fn run(&mut self, phis: &[f64], out: &mut Sweep) {
+        out.reset(self.n_x, phis);
+        self.steps = 0;
+        self.closed_form_steps = 0;
+        self.rejected = 0;
+        // Synthesis sweeps the same inputs for every design: their order and (sin, cos) are
+        // kept from the last sweep when the inputs are the same.
+        let same = self.inputs.len() == phis.len()
+            && self
+                .inputs
+                .iter()
+                .zip(phis)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+        if !same {
+            self.inputs.clear();
+            self.inputs.extend_from_slice(phis);
+            self.order.clear();
+            self.order.extend(0..phis.len());
+            self.order.sort_by(|&a, &b| phis[a].total_cmp(&phis[b]));
+            self.input_sin_cos.clear();
+            self.input_sin_cos.extend(phis.iter().map(|p| p.sin_cos()));
+        }
+        let order = std::mem::take(&mut self.order);
+        let split = order.partition_point(|&k| phis[k] < 0.0);
+        let batch = self.batch_closed_form(out);
+        // Upwards from phi = 0, then downwards.
+        self.walk(order[split..].iter().copied(), phis, out, batch);
+        self.walk(order[..split].iter().rev().copied(), phis, out, batch);
+        self.order = order;
+    }
+
+    /// Without a loop closure the closed-form pose at an input does not depend on the path
+    /// that reached it, only on the dyad sides (read from the initial pose when a walk
+    /// starts): every input's pose and velocity is then written into `out` up front, in one
+    /// loop whose iterations are independent (so they overlap in the processor), and
+    /// [`Sweeper::walk`] accepts them in order under exactly the conditions of a sequential
+    /// closed-form step, handing over to the sequential path at the first one that fails.
+    /// False when the plan has a closure (or there is none).
+    fn batch_closed_form(&mut self, out: &mut Sweep) -> bool {
+        let Some(plan) = self.dyads.first_mut() else {
+            return false;
+        };
+        if plan.has_closure() || !self.settings.batch_closed_form {
+            return false;
+        }
+        plan.read_sides(&self.x0);
+        let plan = &self.dyads[0];
+        let n_x = self.n_x;
+        let n = self.input_sin_cos.len();
+        self.batch_margin2.resize(n, 0.0);
+        // A block of LANES poses, one V2 of lanes per point; the fixed points at x0, at rest
+        // (the closed form writes the moving points only).
+        let zero = V2::splat([0.0, 0.0]);
+        self.block_x.clear();
+        self.block_x.resize(n_x / 2, zero);
+        self.block_v.clear();
+        self.block_v.resize(n_x / 2, zero);
+        for &p in &self.fixed_points {
+            self.block_x[p] = V2::splat([self.x0[2 * p], self.x0[2 * p + 1]]);
+        }
+        for start in (0..n).step_by(LANES) {
+            // The last block repeats its last input in the lanes beyond the end.
+            let sc = |l: usize| self.input_sin_cos[(start + l).min(n - 1)];
+            let sin = F64s(std::array::from_fn(|l| sc(l).0));
+            let cos = F64s(std::array::from_fn(|l| sc(l).1));
+            let m2 = plan.pass_lanes((sin, cos), &mut self.block_x, &mut self.block_v);
+            for l in 0..LANES.min(n - start) {
+                let k = start + l;
+                let rows = out.x[k * n_x..(k + 1) * n_x]
+                    .as_chunks_mut::<2>()
+                    .0
+                    .iter_mut()
+                    .zip(out.xdot[k * n_x..(k + 1) * n_x].as_chunks_mut::<2>().0);
+                for ((x, v), (bx, bv)) in rows.zip(self.block_x.iter().zip(&self.block_v)) {
+                    *x = [bx.x.0[l], bx.y.0[l]];
+                    *v = [bv.x.0[l], bv.y.0[l]];
+                }
+                self.batch_margin2[k] = m2.0[l];
+            }
+        }
+        true
+    }
+
+    fn start(&mut self) -> bool {
+        self.xc.copy_from_slice(&self.x0);
+        // The closed form writes moving points only: fixed points at x0, at rest.
+        self.xp.copy_from_slice(&self.x0);
+        self.xdot_p.fill(0.0);
+        self.xt.fill(0.0);
+        // Without a loop closure the velocity at phi = 0 is the closed form's where every dyad
+        // has a height (Phi_q is then regular: block-triangular with the dyads' 2 x 2 blocks).
+        let closed = match self.dyads.first_mut() {
+            Some(plan) if !plan.has_closure() => {
+                plan.read_sides(&self.x0);
+                self.xdot_c.fill(0.0);
+                plan.pass_margin2((0.0, 1.0), &mut self.xp, &mut self.xdot_c)
+                    .is_some_and(|m2| m2 > 0.0)
+            }
+            _ => false,
+        };
+        self.theta = 0.0;
+        self.theta_rate = 0.0;
+        self.active = 0;
+        let regular = if closed {
+            // No factors of Phi_q at this pose for the chord corrector; the sides are read and
+            // there is no virtual input.
+            self.solver.lu_valid = false;
+            true
+        } else {
+            let regular = self
+                .solver
+                .velocity(&self.cs, &self.xc, &self.x0, 0.0, &mut self.xdot_c)
+                .is_ok();
+            self.update_closed_form(1.0);
+            regular
+        };
+        self.theta_history = [None; 3];
+        regular
+    }
+
+    /// The closed form's state (dyad sides, loop-closure parameter) read from the current
+    /// pose, after a step of the general solver.
+    fn update_closed_form(&mut self, step: f64) {
+        let Some(d) = self.dyads.get_mut(self.active) else {
+            return;
+        };
+        d.read_sides(&self.xc);
+        if let Some((t, r)) = d.parameter(&self.xc, &self.xdot_c, self.theta) {
+            self.set_theta(t, r, step);
+        }
+    }
+
+    /// The closed-form step from (phi_c, xc) to phi_n (sc its sin and cos): the active plan,
+    /// then the others (each with its dyad sides and virtual input read from the current
+    /// pose). It is taken away from limit positions only, and for a motion no larger than a
+    /// continuation step would allow; true when the pose was accepted into (xc, xdot_c).
+    fn closed_form_step(&mut self, phi_c: f64, phi_n: f64, sc: (f64, f64), l: f64) -> bool {
+        let n = self.dyads.len();
+        if n == 0 {
+            return false;
+        }
+        let dphi = phi_n - phi_c;
+        for attempt in 0..n {
+            let p = if self.active + attempt < n {
+                self.active + attempt
+            } else {
+                self.active + attempt - n
+            };
+            let (guess, switched) = if attempt == 0 {
+                let guess = if self.dyads[p].has_closure() {
+                    self.predict_theta(dphi)
+                } else {
+                    0.0
+                };
+                (guess, false)
+            } else {
+                let plan = &mut self.dyads[p];
+                plan.read_sides(&self.xc);
+                match plan.parameter(&self.xc, &self.xdot_c, 0.0) {
+                    Some((t, r)) => (t + dphi * r, true),
+                    None => continue,
+                }
+            };
+            let Some(sol) = self.dyads[p].solve(
+                &self.x0,
+                sc,
+                guess,
+                l,
+                &mut self.xp,
+                &mut self.xdot_p,
+                &mut self.xt,
+            ) else {
+                continue;
+            };
+            let moved = max_abs_diff(&self.xp, &self.xc);
+            if sol.margin < CLOSED_FORM_MARGIN || moved > 2.0 * self.settings.max_displacement * l {
+                continue;
+            }
+            std::mem::swap(&mut self.xc, &mut self.xp);
+            std::mem::swap(&mut self.xdot_c, &mut self.xdot_p);
+            self.set_theta(sol.theta, sol.theta_rate, dphi);
+            if switched {
+                // A fresh plan: its theta history starts here.
+                self.active = p;
+                self.theta_history = [None; 3];
+            }
+            self.solver.lu_valid = false;
+            return true;
+        }
+        false
+    }
+
+    /// theta after an input step s: the Hermite polynomial through theta and its rate at the
+    /// current pose and the previous three ([`hermite_extrapolate`]; error O(s^8)).
+    fn predict_theta(&self, s: f64) -> f64 {
+        hermite_extrapolate((self.theta, self.theta_rate), self.theta_history, s)
+    }
+
+    /// Records theta and its rate at the current pose, reached by an input step `step`.
+    fn set_theta(&mut self, theta: f64, rate: f64, step: f64) {
+        self.theta_history = [
+            Some((self.theta, self.theta_rate, step)),
+            self.theta_history[0],
+            self.theta_history[1],
+        ];
+        self.theta = theta;
+        self.theta_rate = rate;
+    }
+
+    fn walk(
+        &mut self,
+        ks: impl Iterator<Item = usize>,
+        phis: &[f64],
+        out: &mut Sweep,
+        batch: bool,
+    ) {
+        let mut regular = self.start();
+        let mut phi_c = 0.0;
+        let mut h = self.settings.max_step;
+        let mut on_branch = true;
+        let n_x = self.n_x;
+        let mut ks = ks.peekable();
+        if batch && regular {
+            self.accept_batch(&mut ks, &mut phi_c, &mut h, phis, out);
+        }
+        for k in ks {
+            let target = phis[k];
+            if on_branch {
+                let sc = self.input_sin_cos[k];
+                on_branch = self.continue_to(&mut phi_c, &mut h, &mut regular, target, sc);
+            }
+            let row = k * n_x..(k + 1) * n_x;
+            if on_branch {
+                out.x[row.clone()].copy_from_slice(&self.xc);
+                // Within the solver's tolerance; `analysis` reports the exact value.
+                out.residual[k] = 0.0;
+                out.assembled[k] = true;
+                out.has_velocity[k] = regular;
+                if regular {
+                    out.xdot[row].copy_from_slice(&self.xdot_c);
+                } else {
+                    out.xdot[row].fill(0.0);
+                }
+            } else {
+                // Closest configuration, continued from the last one in steps of closest_step.
+                let residual = self.track_closest(&mut phi_c, target);
+                out.x[row.clone()].copy_from_slice(&self.xc);
+                out.xdot[row].fill(0.0);
+                out.residual[k] = residual;
+                out.assembled[k] = false;
+                out.has_velocity[k] = false;
+            }
+        }
+    }
+
+    /// Accepts the batch poses (see [`Sweeper::batch_closed_form`]) along the walk `ks` from
+    /// its start at (phi_c, xc) for as long as a sequential closed-form step would have
+    /// reached each in one step: the input gap within the step limit h and within the motion
+    /// limit at the current velocity, the dyads away from their limits, the motion within
+    /// twice the limit (at the current input itself the current pose is repeated). Leaves the
+    /// last accepted pose in (xc, xdot_c) and `ks` at the first entry not accepted.
+    fn accept_batch(
+        &mut self,
+        ks: &mut std::iter::Peekable<impl Iterator<Item = usize>>,
+        phi_c: &mut f64,
+        h: &mut f64,
+        phis: &[f64],
+        out: &mut Sweep,
+    ) {
+        let n_x = self.n_x;
+        let limit = self.settings.max_displacement * self.solver.length;
+        let max_step = self.settings.max_step;
+        // The current pose: row `cur` of `out`, or (xc, xdot_c) before the first is accepted.
+        let mut cur: Option<usize> = None;
+        let mut vmax = max_abs(&self.xdot_c);
+        let mut accepted = 0;
+        while let Some(&k) = ks.peek() {
+            let target = phis[k];
+            let row = k * n_x;
+            if target == *phi_c {
+                // The pose at phi_c itself, as the sequential path writes it.
+                match cur {
+                    Some(c) => {
+                        out.x.copy_within(c * n_x..(c + 1) * n_x, row);
+                        out.xdot.copy_within(c * n_x..(c + 1) * n_x, row);
+                    }
+                    None => {
+                        out.x[row..row + n_x].copy_from_slice(&self.xc);
+                        out.xdot[row..row + n_x].copy_from_slice(&self.xdot_c);
+                    }
+                }
+            } else {
+                let step = (target - *phi_c).abs();
+                let x = &out.x[row..row + n_x];
+                let moved = match cur {
+                    Some(c) => max_abs_diff(x, &out.x[c * n_x..(c + 1) * n_x]),
+                    None => max_abs_diff(x, &self.xc),
+                };
+                // A negative squared margin: a dyad that cannot close.
+                let m2 = self.batch_margin2[k];
+                let margin = if m2 >= 0.0 { m2.sqrt() } else { -1.0 };
+                if step > *h
+                    || vmax * step > limit
+                    || margin < CLOSED_FORM_MARGIN
+                    || moved > 2.0 * limit
+                {
+                    break;
+                }
+                vmax = max_abs(&out.xdot[row..row + n_x]);
+                accepted += 1;
+                *phi_c = target;
+                *h = (*h * 2.0).min(max_step);
+            }
+            out.residual[k] = 0.0;
+            out.assembled[k] = true;
+            out.has_velocity[k] = true;
+            cur = Some(k);
+            ks.next();
+        }
+        self.steps += accepted;
+        self.closed_form_steps += accepted;
+        if let Some(c) = cur {
+            self.xc.copy_from_slice(out.pose(c));
+            self.xdot_c.copy_from_slice(out.velocity(c));
+            self.solver.lu_valid = false;
+        }
+    }
+
+    /// Continuation from (phi_c, xc) to `target` on the branch; false when the branch ends.
+    /// `target_sc` is (sin, cos) of the target.
+    fn continue_to(
+        &mut self,
+        phi_c: &mut f64,
+        h: &mut f64,
+        regular: &mut bool,
+        target: f64,
+        target_sc: (f64, f64),
+    ) -> bool {
+        let l = self.solver.length;
+        while *phi_c != target {
+            if !*regular {
+                return false;
+            }
+            let remaining = target - *phi_c;
+            let mut step = remaining.abs().min(*h);
+            let vmax = max_abs(&self.xdot_c);
+            if vmax * step > self.settings.max_displacement * l {
+                step = self.settings.max_displacement * l / vmax;
+            }
+            let step = step.copysign(remaining);
+            let last = step == remaining;
+            let phi_n = if last { target } else { *phi_c + step };
+            // Fast path: the closed-form dyads, away from limit positions and for a motion no
+            // larger than a continuation step would allow.
+            let sc = if last { target_sc } else { phi_n.sin_cos() };
+            if self.closed_form_step(*phi_c, phi_n, sc, l) {
+                *phi_c = phi_n;
+                self.steps += 1;
+                self.closed_form_steps += 1;
+                *h = (*h * 2.0).min(self.settings.max_step);
+                continue;
+            }
+            for i in 0..self.n_x {
+                self.xp[i] = self.xc[i] + step * self.xdot_c[i];
+            }
+            let predicted_motion = step.abs() * vmax;
+            let mut ok = false;
+            let mut xp = std::mem::take(&mut self.xp);
+            // Chord corrector with the factors from the last pose, then full Newton.
+            let mut outcome = self.solver.chord_newton(
+                &self.cs,
+                &mut xp,
+                &self.x0,
+                phi_n,
+                2 * self.settings.corrector_iterations,
+            );
+            // Then full Newton from where the chord iteration got to, then from the prediction.
+            for restart in [false, true] {
+                if outcome.converged {
+                    break;
+                }
+                if restart {
+                    for i in 0..self.n_x {
+                        xp[i] = self.xc[i] + step * self.xdot_c[i];
+                    }
+                }
+                outcome = self.solver.newton(
+                    &self.cs,
+                    &mut xp,
+                    &self.x0,
+                    phi_n,
+                    self.settings.corrector_iterations,
+                );
+            }
+            if outcome.converged && outcome.contracting {
+                // Correction against the prediction.
+                let mut corr: f64 = 0.0;
+                for i in 0..self.n_x {
+                    let predicted = self.xc[i] + step * self.xdot_c[i];
+                    corr = corr.max((xp[i] - predicted).abs());
+                }
+                if corr <= 0.3 * predicted_motion + 1e-9 * l
+                    && self
+                        .solver
+                        .velocity_from_factors(&self.cs, &xp, &self.x0, phi_n, &mut self.xdot_p)
+                        .is_ok()
+                {
+                    ok = true;
+                }
+            }
+            if ok {
+                std::mem::swap(&mut self.xc, &mut xp);
+                std::mem::swap(&mut self.xdot_c, &mut self.xdot_p);
+                self.xp = xp;
+                self.update_closed_form(step);
+                *phi_c = phi_n;
+                self.steps += 1;
+                *h = (*h * 2.0).min(self.settings.max_step);
+            } else {
+                self.xp = xp;
+                self.rejected += 1;
+                *h = step.abs() * 0.5;
+                if *h < self.settings.min_step {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// Levenberg-Marquardt continued from (phi_c, xc) to `target`; returns the residual.
+    fn track_closest(&mut self, phi_c: &mut f64, target: f64) -> f64 {
+        loop {
+            let remaining = target - *phi_c;
+            let step = remaining
+                .abs()
+                .min(self.settings.closest_step)
+                .copysign(remaining);
+            let phi_n = if step == remaining {
+                target
+            } else {
+                *phi_c + step
+            };
+            let budget = self.solver.settings.lm_max_iterations;
+            self.solver.settings.lm_max_iterations = self.settings.closest_iterations;
+            let outcome = self
+                .solver
+                .levenberg_marquardt(&self.cs, &mut self.xc, &self.x0, phi_n);
+            self.solver.settings.lm_max_iterations = budget;
+            *phi_c = phi_n;
+            if phi_n == target {
+                return outcome.residual;
+            }
+        }
+    }
+}

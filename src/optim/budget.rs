@@ -1,0 +1,370 @@
+//! The one place where a run's limits are kept: the [`Budget`] (evaluations, seconds, target,
+//! interrupt flag), the [`Tracker`] that counts a whole run's evaluations and keeps its best
+//! design, and [`Counted`], the wrapper through which every local run evaluates, which checks
+//! its share of evaluations and the interrupt before each evaluation and answers
+//! [`Exhausted`] once either is used up.
+
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::problem::{Constrained, Cost, Gradient, LeastSquares};
+
+/// When to stop.
+#[derive(Debug, Clone)]
+pub struct Budget {
+    /// Objective evaluations (an evaluation with gradient counts as one, and is also counted
+    /// as a gradient evaluation).
+    pub max_evaluations: u64,
+    /// Wall-clock seconds.
+    pub max_seconds: f64,
+    /// Stop once the best objective is at or below this.
+    pub target: Option<f64>,
+    /// Set (for example by a Ctrl-C handler of the application) to stop as soon as possible.
+    pub interrupt: Arc<AtomicBool>,
+}
+
+impl Budget {
+    /// A budget of `max_evaluations` evaluations, no time limit, no target.
+    pub fn evaluations(max_evaluations: u64) -> Budget {
+        Budget {
+            max_evaluations,
+            max_seconds: f64::INFINITY,
+            target: None,
+            interrupt: Arc::new(AtomicBool::new(false)),
+        }
+    }
+
+    /// Whether the interrupt flag is set.
+    pub fn interrupted(&self) -> bool {
+        self.interrupt.load(Ordering::Relaxed)
+    }
+}
+
+/// Why a run, or one local run, stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// The method's convergence test held (for a multi-start: every start ran, and the best
+    /// one converged).
+    Converged,
+    /// The run's evaluations are used.
+    EvaluationBudget,
+    /// The run's seconds are used.
+    TimeBudget,
+    /// The best objective reached the target.
+    TargetReached,
+    /// The interrupt flag was set.
+    Interrupted,
+    /// A local run used the evaluations it was given.
+    EvaluationCap,
+    /// A local run reached its iteration limit.
+    IterationLimit,
+    /// The line search found no acceptable step (L-BFGS).
+    LineSearchFailed,
+    /// The method could not go on (a subproblem without solution, a singular system).
+    SolverFailed,
+}
+
+/// Best design found and the counters of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct OptimResult {
+    /// The method's name (`lbfgs`, `de+lbfgs`, ...).
+    pub optimizer: String,
+    /// The best design.
+    pub best_z: Vec<f64>,
+    /// Its penalized objective F.
+    pub best_f: f64,
+    /// Objective evaluations.
+    pub evaluations: u64,
+    /// Of which with gradient.
+    pub gradient_evaluations: u64,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+    /// Why the run stopped.
+    pub stop: StopReason,
+    /// How the local runs ended (reason -> count); empty for a global method alone.
+    pub local_stops: BTreeMap<StopReason, u64>,
+    /// (evaluations, best objective, seconds) after each improvement.
+    pub history: Vec<(u64, f64, f64)>,
+}
+
+/// Counts a run's evaluations, keeps the best design, checks the budget and reports progress.
+pub struct Tracker<'a> {
+    /// The run's limits.
+    pub budget: &'a Budget,
+    start: Instant,
+    /// Evaluations so far.
+    pub evaluations: u64,
+    /// Of which with gradient.
+    pub gradients: u64,
+    /// Best objective so far.
+    pub best_f: f64,
+    /// Best design so far.
+    pub best_z: Vec<f64>,
+    /// How the local run that found the best design ended.
+    pub best_local_stop: Option<StopReason>,
+    /// How the local runs ended.
+    pub local_stops: BTreeMap<StopReason, u64>,
+    /// (evaluations, best objective, seconds) after each improvement.
+    pub history: Vec<(u64, f64, f64)>,
+    progress: Option<&'a (dyn Fn(u64, f64) + Sync)>,
+}
+
+impl<'a> Tracker<'a> {
+    /// A tracker for designs of `n` variables.
+    pub fn new(
+        budget: &'a Budget,
+        n: usize,
+        progress: Option<&'a (dyn Fn(u64, f64) + Sync)>,
+    ) -> Tracker<'a> {
+        Tracker {
+            budget,
+            start: Instant::now(),
+            evaluations: 0,
+            gradients: 0,
+            best_f: f64::INFINITY,
+            best_z: vec![0.0; n],
+            best_local_stop: None,
+            local_stops: BTreeMap::new(),
+            history: Vec::new(),
+            progress,
+        }
+    }
+
+    fn elapsed(&self) -> f64 {
+        self.start.elapsed().as_secs_f64()
+    }
+
+    /// Records one evaluated design.
+    pub fn record(&mut self, z: &[f64], f: f64, gradient: bool) {
+        self.evaluations += 1;
+        if gradient {
+            self.gradients += 1;
+        }
+        if f < self.best_f {
+            self.best_f = f;
+            self.best_z.copy_from_slice(z);
+            self.best_local_stop = None;
+            self.history.push((self.evaluations, f, self.elapsed()));
+        }
+    }
+
+    /// Merges a local run made on its own evaluator: counters, best design, history and how
+    /// it ended.
+    pub fn absorb(&mut self, run: &LocalRun) {
+        let base = self.evaluations;
+        self.evaluations += run.evaluations;
+        self.gradients += run.gradients;
+        *self.local_stops.entry(run.stop).or_insert(0) += 1;
+        if run.best_f < self.best_f {
+            self.best_f = run.best_f;
+            self.best_z.copy_from_slice(&run.best_z);
+            self.best_local_stop = Some(run.stop);
+        }
+        let t = self.elapsed();
+        for &(e, f) in &run.history {
+            if self.history.last().is_none_or(|&(_, b, _)| f < b) {
+                self.history.push((base + e, f, t));
+            }
+        }
+    }
+
+    /// Calls the progress callback with the current counters.
+    pub fn report(&self) {
+        if let Some(p) = self.progress {
+            p(self.evaluations, self.best_f);
+        }
+    }
+
+    /// Evaluations left in the budget.
+    pub fn remaining(&self) -> u64 {
+        self.budget.max_evaluations.saturating_sub(self.evaluations)
+    }
+
+    /// Why to stop now, if at all.
+    pub fn should_stop(&self) -> Option<StopReason> {
+        if self.budget.interrupted() {
+            Some(StopReason::Interrupted)
+        } else if self.budget.target.is_some_and(|t| self.best_f <= t) {
+            Some(StopReason::TargetReached)
+        } else if self.evaluations >= self.budget.max_evaluations {
+            Some(StopReason::EvaluationBudget)
+        } else if self.elapsed() >= self.budget.max_seconds {
+            Some(StopReason::TimeBudget)
+        } else {
+            None
+        }
+    }
+
+    /// The result of the run, stopped for `stop`.
+    pub fn finish(self, optimizer: &str, stop: StopReason) -> OptimResult {
+        OptimResult {
+            optimizer: optimizer.to_string(),
+            best_z: self.best_z,
+            best_f: self.best_f,
+            evaluations: self.evaluations,
+            gradient_evaluations: self.gradients,
+            seconds: self.start.elapsed().as_secs_f64(),
+            stop,
+            local_stops: self.local_stops,
+            history: self.history,
+        }
+    }
+}
+
+/// Outcome of one local run on its own evaluator.
+#[derive(Debug, Clone)]
+pub struct LocalRun {
+    /// Best design of the run.
+    pub best_z: Vec<f64>,
+    /// Its objective.
+    pub best_f: f64,
+    /// Evaluations of the run.
+    pub evaluations: u64,
+    /// Of which with gradient.
+    pub gradients: u64,
+    /// (evaluations within this run, best objective) after each improvement.
+    pub history: Vec<(u64, f64)>,
+    /// Why it stopped.
+    pub stop: StopReason,
+}
+
+/// A local run's evaluations or the interrupt are used up: stop with this reason.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Exhausted(pub StopReason);
+
+impl std::fmt::Display for Exhausted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "local run stopped: {:?}", self.0)
+    }
+}
+
+impl std::error::Error for Exhausted {}
+
+/// An evaluator as seen by one local run: every evaluation is first admitted (the run's cap
+/// of evaluations not reached, the interrupt flag not set), then recorded (counters, best
+/// design, history).
+pub struct Counted<'b, E> {
+    /// The evaluator.
+    pub inner: E,
+    cap: u64,
+    budget: &'b Budget,
+    run: LocalRun,
+}
+
+impl<'b, E> Counted<'b, E> {
+    /// A run of at most `cap` evaluations from `z_start`.
+    pub fn new(inner: E, z_start: &[f64], cap: u64, budget: &'b Budget) -> Self {
+        Counted {
+            inner,
+            cap,
+            budget,
+            run: LocalRun {
+                best_z: z_start.to_vec(),
+                best_f: f64::INFINITY,
+                evaluations: 0,
+                gradients: 0,
+                history: Vec::new(),
+                stop: StopReason::Converged,
+            },
+        }
+    }
+
+    /// Whether another evaluation may be made.
+    pub fn admit(&self) -> Result<(), Exhausted> {
+        if self.run.evaluations >= self.cap {
+            Err(Exhausted(StopReason::EvaluationCap))
+        } else if self.budget.interrupted() {
+            Err(Exhausted(StopReason::Interrupted))
+        } else {
+            Ok(())
+        }
+    }
+
+    /// Evaluations so far.
+    pub fn evaluations(&self) -> u64 {
+        self.run.evaluations
+    }
+
+    /// Records an evaluation of `z` with objective `f` (made outside the wrappers below).
+    pub fn record(&mut self, z: &[f64], f: f64, gradient: bool) {
+        let run = &mut self.run;
+        run.evaluations += 1;
+        if gradient {
+            run.gradients += 1;
+        }
+        if f < run.best_f {
+            run.best_f = f;
+            run.best_z.copy_from_slice(z);
+            run.history.push((run.evaluations, f));
+        }
+    }
+
+    /// The run's outcome, stopped for `stop`.
+    pub fn finish(mut self, stop: StopReason) -> LocalRun {
+        self.run.stop = stop;
+        self.run
+    }
+}
+
+impl<E: Cost> Counted<'_, E> {
+    /// f(z), once admitted.
+    pub fn cost(&mut self, z: &[f64]) -> Result<f64, Exhausted> {
+        self.admit()?;
+        let f = self.inner.cost(z);
+        self.record(z, f, false);
+        Ok(f)
+    }
+}
+
+impl<E: Gradient> Counted<'_, E> {
+    /// f(z) and its gradient, once admitted.
+    pub fn cost_and_gradient(&mut self, z: &[f64], grad: &mut [f64]) -> Result<f64, Exhausted> {
+        self.admit()?;
+        let f = self.inner.cost_and_gradient(z, grad);
+        self.record(z, f, true);
+        Ok(f)
+    }
+}
+
+impl<E: LeastSquares> Counted<'_, E> {
+    /// r(z) and, if asked, its Jacobian, once admitted; returns f = |r|^2.
+    pub fn residuals(
+        &mut self,
+        z: &[f64],
+        r: &mut [f64],
+        jac: Option<&mut [f64]>,
+    ) -> Result<f64, Exhausted> {
+        self.admit()?;
+        let gradient = jac.is_some();
+        let f = self.inner.residuals(z, r, jac);
+        self.record(z, f, gradient);
+        Ok(f)
+    }
+}
+
+impl<E: LeastSquares + Constrained> Counted<'_, E> {
+    /// r(z) (with its Jacobian if asked) and g(z) with its Jacobian, once admitted; returns
+    /// f = |r|^2 and records the penalized F = f + P(g), by which every method's designs are
+    /// ranked.
+    pub fn residuals_and_constraints(
+        &mut self,
+        z: &[f64],
+        r: &mut [f64],
+        jac: Option<&mut [f64]>,
+        g: &mut [f64],
+        g_jac: &mut [f64],
+    ) -> Result<f64, Exhausted> {
+        self.admit()?;
+        let gradient = jac.is_some();
+        let f = self.inner.residuals(z, r, jac);
+        self.inner.constraints(z, g, g_jac);
+        let penalized = f + self.inner.penalty(g);
+        self.record(z, penalized, gradient);
+        Ok(f)
+    }
+}

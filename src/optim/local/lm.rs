@@ -1,0 +1,119 @@
+//! Levenberg-Marquardt on the residual vector of the penalized objective, from one start (the
+//! project's own; bounds by projection).
+//!
+//! With r(z), J = dr/dz and F = |r|^2: solve (J^T J + lambda diag(J^T J)) s = -J^T r, try
+//! z' = P(z + s) (P the projection on the box), accept when F decreases; lambda moves by
+//! `damping_factor` by the gain ratio (actual against predicted decrease). Stops on a small
+//! projected step, a vanishing gradient, a lambda without descent, or the evaluation cap.
+
+use super::clamp_into;
+use crate::numeric::lu::{lu_factor, lu_solve};
+use crate::optim::budget::Counted;
+use crate::optim::settings::LmSettings;
+use crate::optim::{Budget, LeastSquares, LocalRun, Penalized, Problem, StopReason};
+
+/// One Levenberg-Marquardt run from z_start with at most `cap` evaluations.
+pub(super) fn run<P: Problem>(
+    problem: &P,
+    settings: &LmSettings,
+    z_start: &[f64],
+    cap: u64,
+    budget: &Budget,
+) -> LocalRun {
+    let mut w = Counted::new(Penalized(problem.evaluator()), z_start, cap, budget);
+    let (lo, hi) = problem.bounds();
+    let n = z_start.len();
+    let m = w.inner.n_residuals();
+    let mut z = clamp_into(z_start, &lo, &hi);
+    let (mut r, mut jac, mut rt) = (vec![0.0; m], vec![0.0; m * n], vec![0.0; m]);
+    let (mut h, mut lu, mut g, mut s, mut zt) = (
+        vec![0.0; n * n],
+        vec![0.0; n * n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+    );
+    let mut piv = vec![0; n];
+    let (factor, max_damping) = (settings.damping_factor, settings.max_damping);
+    let mut lambda = settings.initial_damping;
+    let stop = 'outer: loop {
+        let f = match w.residuals(&z, &mut r, Some(&mut jac)) {
+            Ok(f) => f,
+            Err(e) => break e.0,
+        };
+        for a in 0..n {
+            g[a] = (0..m).map(|i| jac[i * n + a] * r[i]).sum();
+            for b in a..n {
+                let v: f64 = (0..m).map(|i| jac[i * n + a] * jac[i * n + b]).sum();
+                h[a * n + b] = v;
+                h[b * n + a] = v;
+            }
+        }
+        // Projected gradient: components pushing out of the box at an active bound vanish.
+        let pg = (0..n)
+            .map(|i| {
+                if (z[i] <= lo[i] && g[i] > 0.0) || (z[i] >= hi[i] && g[i] < 0.0) {
+                    0.0
+                } else {
+                    g[i].abs()
+                }
+            })
+            .fold(0.0, f64::max);
+        if pg <= 1e-14 * (1.0 + f) || f == 0.0 {
+            break StopReason::Converged;
+        }
+        loop {
+            if let Err(e) = w.admit() {
+                break 'outer e.0;
+            }
+            let scale = (0..n).map(|i| h[i * n + i]).fold(0.0, f64::max).max(1e-300);
+            lu.copy_from_slice(&h);
+            for i in 0..n {
+                lu[i * n + i] += lambda * h[i * n + i].max(1e-12 * scale);
+                s[i] = -g[i];
+            }
+            if lu_factor(&mut lu, n, &mut piv).is_err() {
+                lambda *= factor;
+                if lambda > max_damping {
+                    break 'outer StopReason::SolverFailed;
+                }
+                continue;
+            }
+            lu_solve(&lu, n, &piv, &mut s);
+            for i in 0..n {
+                zt[i] = (z[i] + s[i]).clamp(lo[i], hi[i]);
+            }
+            let step = (0..n)
+                .map(|i| (zt[i] - z[i]).abs() / (1.0 + z[i].abs()))
+                .fold(0.0, f64::max);
+            let ft = match w.residuals(&zt, &mut rt, None) {
+                Ok(f) => f,
+                Err(e) => break 'outer e.0,
+            };
+            // Predicted decrease of |r + J d|^2 for the projected step d.
+            let mut pred = 0.0;
+            for i in 0..m {
+                let jd: f64 = (0..n).map(|c| jac[i * n + c] * (zt[c] - z[c])).sum();
+                pred += r[i] * r[i] - (r[i] + jd) * (r[i] + jd);
+            }
+            if ft < f {
+                let rho = if pred > 0.0 { (f - ft) / pred } else { 1.0 };
+                if rho > 0.75 {
+                    lambda = (lambda / factor).max(1e-12);
+                } else if rho < 0.25 {
+                    lambda *= factor;
+                }
+                z.copy_from_slice(&zt);
+                if step <= 1e-13 || f - ft <= 1e-15 * f {
+                    break 'outer StopReason::Converged;
+                }
+                break;
+            }
+            lambda *= factor;
+            if lambda > max_damping || step <= 1e-15 {
+                break 'outer StopReason::Converged;
+            }
+        }
+    };
+    w.finish(stop)
+}

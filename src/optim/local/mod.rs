@@ -1,0 +1,100 @@
+//! Local methods, each run from one start on its own evaluator through the budget wrapper
+//! [`Counted`]: L-BFGS and Nelder-Mead (argmin) in the unconstrained coordinates of a sine map
+//! of the box, Levenberg-Marquardt and SQP with the bounds kept exactly.
+
+mod lbfgs;
+mod lm;
+mod neldermead;
+mod sqp;
+
+use argmin::core::{Error, TerminationReason, TerminationStatus};
+
+use super::budget::Exhausted;
+use super::{Budget, Local, LocalRun, Problem, Settings, StopReason};
+
+/// One local run of `method` from `z0` with at most `cap` evaluations.
+pub(super) fn run<P: Problem>(
+    method: Local,
+    problem: &P,
+    settings: &Settings,
+    z0: &[f64],
+    cap: u64,
+    budget: &Budget,
+) -> LocalRun {
+    match method {
+        Local::Lbfgs => lbfgs::run(problem, &settings.lbfgs, z0, cap, budget),
+        Local::Lm => lm::run(problem, &settings.lm, z0, cap, budget),
+        Local::Sqp => sqp::run(problem, &settings.sqp, z0, cap, budget),
+        Local::NelderMead => neldermead::run(problem, &settings.nelder_mead, z0, cap, budget),
+    }
+}
+
+/// Why an argmin run stopped: the budget wrapper's reason if it ended the run, otherwise
+/// argmin's termination status (a failed line search is reported as such, never as
+/// convergence).
+fn argmin_stop<T>(
+    exhausted: Option<StopReason>,
+    result: &Result<T, Error>,
+    status: impl Fn(&T) -> TerminationStatus,
+) -> StopReason {
+    if let Some(s) = exhausted {
+        return s;
+    }
+    match result {
+        Err(e) => match e.downcast_ref::<Exhausted>() {
+            Some(Exhausted(s)) => *s,
+            None => StopReason::SolverFailed,
+        },
+        Ok(r) => match status(r) {
+            TerminationStatus::Terminated(reason) => match reason {
+                TerminationReason::SolverConverged | TerminationReason::TargetCostReached => {
+                    StopReason::Converged
+                }
+                TerminationReason::MaxItersReached => StopReason::IterationLimit,
+                TerminationReason::Interrupt => StopReason::Interrupted,
+                TerminationReason::Timeout => StopReason::TimeBudget,
+                TerminationReason::SolverExit(msg) if msg.contains("Line search") => {
+                    StopReason::LineSearchFailed
+                }
+                TerminationReason::SolverExit(_) => StopReason::SolverFailed,
+            },
+            TerminationStatus::NotTerminated => StopReason::Converged,
+        },
+    }
+}
+
+/// Maps between the box and unconstrained variables by z = lo + (hi - lo) (1 + sin u) / 2,
+/// so that every design evaluated lies inside the bounds; dz/du = (hi - lo) cos(u) / 2.
+#[derive(Debug, Clone)]
+struct BoxMap {
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+}
+
+impl BoxMap {
+    fn to_box(&self, u: &[f64], z: &mut [f64]) {
+        for i in 0..u.len() {
+            z[i] = self.lo[i] + (self.hi[i] - self.lo[i]) * 0.5 * (1.0 + u[i].sin());
+        }
+    }
+
+    /// dz_i/du_i.
+    fn slope(&self, u: &[f64], i: usize) -> f64 {
+        (self.hi[i] - self.lo[i]) * 0.5 * u[i].cos()
+    }
+
+    fn from_box(&self, z: &[f64]) -> Vec<f64> {
+        (0..z.len())
+            .map(|i| {
+                (2.0 * (z[i] - self.lo[i]) / (self.hi[i] - self.lo[i]) - 1.0)
+                    .clamp(-1.0, 1.0)
+                    .asin()
+            })
+            .collect()
+    }
+}
+
+/// Clamps `z` into the box.
+fn clamp_into(z: &[f64], lo: &[f64], hi: &[f64]) -> Vec<f64> {
+    (0..z.len()).map(|i| z[i].clamp(lo[i], hi[i])).collect()
+}

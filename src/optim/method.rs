@@ -1,0 +1,97 @@
+//! The optimizers by name: local methods (run multi-start), global methods, and hybrids.
+
+/// Local methods (run from a start; multi-start from many).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Local {
+    Lbfgs,
+    Lm,
+    Sqp,
+    NelderMead,
+}
+
+/// Global methods (population based).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Global {
+    De,
+    Pso,
+    Cmaes,
+}
+
+/// An optimizer: a multi-start local method, a global method, or a global method polished by
+/// a local one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    Multistart(Local),
+    Global(Global),
+    Hybrid(Global, Local),
+}
+
+impl Local {
+    pub const ALL: [Local; 4] = [Local::Lbfgs, Local::Lm, Local::Sqp, Local::NelderMead];
+    pub fn name(&self) -> &'static str {
+        match self {
+            Local::Lbfgs => "lbfgs",
+            Local::Lm => "lm",
+            Local::Sqp => "sqp",
+            Local::NelderMead => "nelder-mead",
+        }
+    }
+    /// Whether the method uses derivatives.
+    pub fn uses_gradients(&self) -> bool {
+        !matches!(self, Local::NelderMead)
+    }
+}
+
+impl Global {
+    pub const ALL: [Global; 3] = [Global::De, Global::Pso, Global::Cmaes];
+    pub fn name(&self) -> &'static str {
+        match self {
+            Global::De => "de",
+            Global::Pso => "pso",
+            Global::Cmaes => "cmaes",
+        }
+    }
+}
+
+impl Method {
+    /// Every single method and the hybrids of every global method with L-BFGS.
+    pub fn all() -> Vec<Method> {
+        let mut v: Vec<Method> = Local::ALL.into_iter().map(Method::Multistart).collect();
+        v.extend(Global::ALL.into_iter().map(Method::Global));
+        v.extend(
+            Global::ALL
+                .into_iter()
+                .map(|g| Method::Hybrid(g, Local::Lbfgs)),
+        );
+        v
+    }
+
+    pub fn name(&self) -> String {
+        match self {
+            Method::Multistart(l) => l.name().to_string(),
+            Method::Global(g) => g.name().to_string(),
+            Method::Hybrid(g, l) => format!("{}+{}", g.name(), l.name()),
+        }
+    }
+
+    /// Parses `lbfgs`, `de`, `de+lbfgs`, ...
+    pub fn parse(s: &str) -> Option<Method> {
+        let local = |s: &str| Local::ALL.into_iter().find(|l| l.name() == s);
+        let global = |s: &str| Global::ALL.into_iter().find(|g| g.name() == s);
+        match s.split_once('+') {
+            Some((g, l)) => Some(Method::Hybrid(global(g)?, local(l)?)),
+            None => local(s)
+                .map(Method::Multistart)
+                .or_else(|| global(s).map(Method::Global)),
+        }
+    }
+
+    /// The names `parse` accepts, for messages.
+    pub fn names() -> String {
+        let mut v: Vec<String> = Local::ALL.iter().map(|l| l.name().to_string()).collect();
+        v.extend(Global::ALL.iter().map(|g| g.name().to_string()));
+        v.push("GLOBAL+LOCAL (e.g. de+lbfgs, cmaes+sqp)".into());
+        v.join(", ")
+    }
+}
+

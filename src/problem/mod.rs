@@ -1,0 +1,96 @@
+//! Problem files: reading, the TOML [`schema`], and turning each section into the library's
+//! objects, with errors that name the file and the entry.
+//!
+//! - `[points]`, `[bodies]`, `[driver]` -> a [`Mechanism`] ([`Problem::mechanism`]);
+//! - `[analysis]` -> an [`AnalysisRequest`] ([`Problem::analysis_request`]);
+//! - `[synthesis]` -> a [`SynthesisProblem`] ([`Problem::synthesis`]), with the optimizer
+//!   settings of `[synthesis.optimizer]` ([`Problem::optimizer_settings`]).
+
+mod analysis;
+mod design;
+mod mechanism;
+pub mod schema;
+mod synthesis;
+
+use std::path::{Path, PathBuf};
+
+use crate::analysis::AnalysisRequest;
+use crate::error::ProblemError;
+use crate::kinematics::Mechanism;
+use crate::optim::Settings;
+use crate::synthesis::{SynthReport, SynthesisProblem};
+
+pub use schema::{PhiSpec, ProblemFile, RangeSpec};
+
+/// A parsed problem file and where it came from (for error messages and relative paths).
+#[derive(Debug, Clone)]
+pub struct Problem {
+    /// The file's path (messages name it; target CSV files are found beside it).
+    pub path: PathBuf,
+    /// The parsed contents.
+    pub file: ProblemFile,
+}
+
+impl Problem {
+    /// Reads and parses a problem file; syntax errors carry line and column.
+    pub fn load(path: &Path) -> Result<Problem, ProblemError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ProblemError::Io {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        Self::parse(path, &text)
+    }
+
+    /// Parses problem text; `path` is used for messages and for files named relative to it.
+    pub fn parse(path: &Path, text: &str) -> Result<Problem, ProblemError> {
+        let file: ProblemFile = toml::from_str(text).map_err(|e| ProblemError::Syntax {
+            path: path.to_path_buf(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        Ok(Problem {
+            path: path.to_path_buf(),
+            file,
+        })
+    }
+
+    /// Directory of the problem file (target CSV files are found relative to it).
+    pub fn dir(&self) -> PathBuf {
+        self.path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."))
+    }
+
+    /// The mechanism of `[points]`, `[bodies]` and `[driver]`, validated.
+    pub fn mechanism(&self) -> Result<Mechanism, ProblemError> {
+        mechanism::build(self)
+    }
+
+    /// What `[analysis]` asks of `mech` (which must be this file's mechanism).
+    pub fn analysis_request(&self, mech: &Mechanism) -> Result<AnalysisRequest, ProblemError> {
+        analysis::request(self, mech)
+    }
+
+    /// The synthesis problem of `[synthesis]`, validated.
+    pub fn synthesis(&self) -> Result<SynthesisProblem, ProblemError> {
+        synthesis::build(self)
+    }
+
+    /// This file with the points moved to design `z` of `sp` (this file's synthesis problem),
+    /// the targets inline, the analysis range covering the inputs the report matched and the
+    /// target centres requested: a problem file of the optimized mechanism, as TOML.
+    pub fn with_design(
+        &self,
+        sp: &SynthesisProblem,
+        z: &[f64],
+        report: &SynthReport,
+    ) -> Result<String, toml::ser::Error> {
+        design::with_design(self, sp, z, report)
+    }
+
+    /// The optimizer settings of `[synthesis.optimizer]` (the documented defaults where the
+    /// file is silent), validated.
+    pub fn optimizer_settings(&self) -> Result<Settings, ProblemError> {
+        synthesis::optimizer_settings(self)
+    }
+}

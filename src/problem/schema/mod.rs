@@ -1,0 +1,149 @@
+//! The TOML schema of a problem file (serde; unknown keys rejected): syntax and types only.
+//! What the entries mean is checked where they are turned into a mechanism, an analysis
+//! request or a synthesis problem (the sibling modules of [`crate::problem`]).
+
+pub mod synthesis;
+
+use indexmap::IndexMap;
+use serde::{Deserialize, Serialize};
+
+pub use synthesis::{Reference, Region, SynthesisSpec, TargetKind, TargetSpec, Timing, Units};
+
+/// The whole problem file.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProblemFile {
+    /// Free text shown in reports.
+    #[serde(default)]
+    pub title: String,
+    /// Named points with their initial coordinates, in file order.
+    pub points: IndexMap<String, PointSpec>,
+    /// Named rigid bodies, each a list of point names, in file order.
+    pub bodies: IndexMap<String, Vec<String>>,
+    /// The single input of the mechanism.
+    pub driver: DriverSpec,
+    /// Input range and requested instant centres.
+    #[serde(default)]
+    pub analysis: AnalysisSpec,
+    /// Optional synthesis job (see [`crate::synthesis`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub synthesis: Option<SynthesisSpec>,
+}
+
+/// A point: initial coordinates and whether it is fixed to the ground.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PointSpec {
+    pub x: f64,
+    pub y: f64,
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub fixed: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
+/// The driver: either `segment = ["P", "Q"]` (absolute rotation of the segment P->Q) or
+/// `body = "b", relative_to = "r"` (rotation of body b relative to body r).
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DriverSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub segment: Option<Vec<String>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relative_to: Option<String>,
+}
+
+/// `[analysis]`: the input values to sweep and the centres to report.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct AnalysisSpec {
+    /// Input values in degrees; phi = 0 is the initial configuration.
+    #[serde(default = "default_phi")]
+    pub phi_deg: PhiSpec,
+    /// Requested centres: `[body, relative_to]` pairs.
+    #[serde(default)]
+    pub icr: Vec<Vec<String>>,
+}
+
+impl Default for AnalysisSpec {
+    fn default() -> Self {
+        AnalysisSpec {
+            phi_deg: default_phi(),
+            icr: Vec::new(),
+        }
+    }
+}
+
+fn default_phi() -> PhiSpec {
+    PhiSpec::Range(RangeSpec {
+        from: -180.0,
+        to: 180.0,
+        step: 1.0,
+    })
+}
+
+/// Input values: a range `{ from, to, step }` or an explicit list.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(
+    untagged,
+    expecting = "a range `{ from = .., to = .., step = .. }` or a list of angles in degrees"
+)]
+pub enum PhiSpec {
+    List(Vec<f64>),
+    Range(RangeSpec),
+}
+
+/// `{ from, to, step }`, both ends included when `to - from` is a whole number of steps.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RangeSpec {
+    pub from: f64,
+    pub to: f64,
+    pub step: f64,
+}
+
+/// Largest number of input values a range may expand to.
+pub const MAX_INPUTS: usize = 10_000_000;
+
+impl PhiSpec {
+    /// The input values in degrees, validated (finite, step of the right sign).
+    pub fn values(&self) -> Result<Vec<f64>, String> {
+        match self {
+            PhiSpec::List(v) => {
+                if v.is_empty() {
+                    return Err("the list of input values is empty".into());
+                }
+                if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+                    return Err(format!("value {} ({x}) is not finite", i + 1));
+                }
+                Ok(v.clone())
+            }
+            PhiSpec::Range(RangeSpec { from, to, step }) => {
+                if !(from.is_finite() && to.is_finite() && step.is_finite()) {
+                    return Err(format!(
+                        "from = {from}, to = {to}, step = {step}: all must be finite"
+                    ));
+                }
+                if *step == 0.0 {
+                    return Err("step is zero".into());
+                }
+                let span = to - from;
+                if span != 0.0 && span.signum() != step.signum() {
+                    return Err(format!(
+                        "step = {step} goes away from `to` (from = {from}, to = {to})"
+                    ));
+                }
+                let n = (span / step + 1e-9).floor();
+                if n >= MAX_INPUTS as f64 {
+                    return Err(format!("the range has more than {MAX_INPUTS} values"));
+                }
+                Ok((0..=n as usize).map(|k| from + k as f64 * step).collect())
+            }
+        }
+    }
+}
+

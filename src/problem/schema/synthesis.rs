@@ -1,0 +1,185 @@
+//! The `[synthesis]` section of a problem file (serde; unknown keys rejected).
+//!
+//! ```toml
+//! [synthesis]
+//! free = ["A", "B", "P1", "P2"]      # whole points, or single coordinates such as "B.x"
+//! bounds = [-60.0, 60.0]             # default bounds of every free coordinate
+//! bounds_for = { "B.y" = [-20.0, 20.0] }   # bounds of one coordinate or one point
+//! penalty_weight = 1.0               # weight of the assembly-failure penalty 1/2|Phi|^2
+//! far_distance = 100.0               # bound R of the smooth distance of a centre
+//! tolerance = 1e-2                   # objective counted as success (compare)
+//! min_link_length = 10.0             # optional constraints ...
+//! max_link_length = 200.0
+//! min_ternary_angle_deg = 15.0
+//! pivot_region = { x = [-60.0, 60.0], y = [-60.0, 60.0] }
+//! transmission_angle_deg = [30.0, 150.0]
+//!
+//! [[synthesis.target]]
+//! kind = "icr"                       # or "path" with point = "C"
+//! body = "shank"
+//! relative_to = "thigh"
+//! weight = 1.0
+//! file = "knee_centrode.csv"         # beside the problem file; or points = [[x, y, input], ...]
+//! columns = ["x_mm", "y_mm", "flexion_deg"]   # x, y and (for prescribed timing) input
+//! timing = "prescribed"              # "prescribed" | "offset" | "free" | "none"
+//! input_scale = -1.0                 # phi = input_scale * input + input_offset
+//! input_offset = 0.0
+//! input_units = "deg"                # "deg" | "rad"
+//! input_reference = "initial"        # "initial" (phi) | "absolute" (driver angle)
+//! ```
+
+use indexmap::IndexMap;
+use serde::{Deserialize, Serialize};
+
+/// `[synthesis]`.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SynthesisSpec {
+    /// Free initial coordinates: point names (both coordinates) or `"P.x"` / `"P.y"`.
+    pub free: Vec<String>,
+    /// Default bounds `[lo, hi]` of every free coordinate.
+    pub bounds: [f64; 2],
+    /// Bounds of single coordinates (`"P.x"`) or whole points (`"P"`).
+    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    pub bounds_for: IndexMap<String, [f64; 2]>,
+    /// Weight mu of the assembly-failure penalty mu * 1/2 |Phi|^2.
+    #[serde(default = "one")]
+    pub penalty_weight: f64,
+    /// Bound R of the smooth distance of a centre target (default: 10 design length scales).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub far_distance: Option<f64>,
+    /// Objective value counted as a success in comparisons.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_link_length: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_link_length: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_ternary_angle_deg: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pivot_region: Option<Region>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transmission_angle_deg: Option<[f64; 2]>,
+    /// Weight of the constraint penalty rho * max(0, g)^2 used by unconstrained optimizers.
+    #[serde(default = "constraint_weight")]
+    pub constraint_weight: f64,
+    /// Targets, at least one.
+    pub target: Vec<TargetSpec>,
+    /// Settings of the optimizers (`[synthesis.optimizer.de] cr = 0.9`, ...); the documented
+    /// defaults where absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimizer: Option<crate::optim::Settings>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn constraint_weight() -> f64 {
+    1e3
+}
+
+/// A rectangle `{ x = [lo, hi], y = [lo, hi] }`.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Region {
+    pub x: [f64; 2],
+    pub y: [f64; 2],
+}
+
+/// What a target follows.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum TargetKind {
+    /// The instant centre of `body` relative to `relative_to`.
+    Icr,
+    /// The path of `point`.
+    Path,
+}
+
+/// How target points are matched to inputs.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Timing {
+    /// Each point carries its input value.
+    Prescribed,
+    /// Inputs are prescribed up to a free common offset (or equal steps from a free start).
+    Offset,
+    /// Each point's input is a design variable, kept in order.
+    Free,
+    /// Distance to the nearest point of the swept trajectory.
+    None,
+}
+
+/// Units of target input values.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Units {
+    Deg,
+    Rad,
+}
+
+/// What a target input value measures.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Reference {
+    /// phi itself: the rotation from the initial pose.
+    Initial,
+    /// The driver's angle: of the segment from the x axis, or of the body relative to the
+    /// other body's base direction; phi = angle - initial angle.
+    Absolute,
+}
+
+/// One `[[synthesis.target]]`.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TargetSpec {
+    pub kind: TargetKind,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relative_to: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point: Option<String>,
+    #[serde(default = "one")]
+    pub weight: f64,
+    /// CSV file beside the problem file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// Column names `[x, y]` or `[x, y, input]` in `file` (default: the first two or three).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub columns: Option<Vec<String>>,
+    /// Inline points `[x, y]` or `[x, y, input]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<Vec<Vec<f64>>>,
+    pub timing: Timing,
+    #[serde(default = "one")]
+    pub input_scale: f64,
+    #[serde(default)]
+    pub input_offset: f64,
+    #[serde(default = "deg")]
+    pub input_units: Units,
+    #[serde(default = "initial")]
+    pub input_reference: Reference,
+    /// Offset timing without an input column: the step between consecutive points.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input_step: Option<f64>,
+    /// Bounds of the free offset or start (in `input_units`, in the `input_reference` sense).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset_bounds: Option<[f64; 2]>,
+    /// Free timing: largest input step between consecutive points (in `input_units`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_input_step: Option<f64>,
+    /// Timing `none`: the input range swept, `[from, to, step]` in `input_units` of phi.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<[f64; 3]>,
+}
+
+fn deg() -> Units {
+    Units::Deg
+}
+
+fn initial() -> Reference {
+    Reference::Initial
+}

@@ -1,0 +1,588 @@
+//! `[synthesis]` -> [`SynthesisProblem`]: the free coordinates and their bounds, the weights,
+//! the targets (points from a CSV file or inline, and how they get their inputs) and the
+//! constraints; `[synthesis.optimizer]` -> [`Settings`].
+
+use std::path::Path;
+
+use crate::error::ProblemError;
+use crate::kinematics::icr::KennedyPlan;
+use crate::kinematics::Mechanism;
+use crate::numeric::planar::Vec2;
+use crate::optim::Settings;
+use crate::problem::schema::{
+    PhiSpec, RangeSpec, Reference, SynthesisSpec, TargetKind, TargetSpec, Timing, Units,
+};
+use crate::problem::Problem;
+use crate::synthesis::problem::{
+    Constraints, Follows, InputModel, SynthesisProblem, Target, Variable, VariableKind,
+};
+
+/// Validates the `[synthesis]` section of a problem file.
+pub(super) fn build(problem: &Problem) -> Result<SynthesisProblem, ProblemError> {
+    let path = &problem.path;
+    let mech = problem.mechanism()?;
+    let spec = section(problem)?;
+    let check = Checks { path };
+    check.bounds("[synthesis].bounds", spec.bounds)?;
+    let x0_base = mech.initial_coordinates();
+    let mut variables = free_variables(&check, &mech, spec)?;
+    let length = mech.length_scale();
+    let penalty_weight = check.non_negative("[synthesis].penalty_weight", spec.penalty_weight)?;
+    let constraint_weight =
+        check.non_negative("[synthesis].constraint_weight", spec.constraint_weight)?;
+    let far_distance = match spec.far_distance {
+        Some(r) if !(r.is_finite() && r > 0.0) => {
+            return Err(check.err("[synthesis].far_distance", format!("must be positive, got {r}")))
+        }
+        Some(r) => r,
+        None => 10.0 * length,
+    };
+    if let Some(t) = spec.tolerance {
+        check.non_negative("[synthesis].tolerance", t)?;
+    }
+    if spec.target.is_empty() {
+        return Err(check.err("[synthesis].target", "no targets"));
+    }
+    let mut targets = Vec::new();
+    for (t, ts) in spec.target.iter().enumerate() {
+        targets.push(target(problem, &mech, t, ts, &mut variables)?);
+    }
+    let constraints = constraints(&check, &mech, spec)?;
+    Ok(SynthesisProblem {
+        title: problem.file.title.clone(),
+        mech,
+        x0_base,
+        variables,
+        targets,
+        penalty_weight,
+        far_distance,
+        length,
+        constraints,
+        constraint_weight,
+        tolerance: spec.tolerance,
+    })
+}
+
+/// The optimizer settings of `[synthesis.optimizer]`, validated.
+pub(super) fn optimizer_settings(problem: &Problem) -> Result<Settings, ProblemError> {
+    let spec = section(problem)?;
+    let settings = spec.optimizer.clone().unwrap_or_default();
+    settings.validate().map_err(|e| {
+        ProblemError::invalid(
+            &problem.path,
+            format!("[synthesis.optimizer.{}].{}", e.method, e.setting),
+            e.message,
+        )
+    })?;
+    Ok(settings)
+}
+
+fn section(problem: &Problem) -> Result<&SynthesisSpec, ProblemError> {
+    problem.file.synthesis.as_ref().ok_or_else(|| {
+        ProblemError::invalid(&problem.path, "[synthesis]", "the file has no [synthesis] section")
+    })
+}
+
+/// Checks of single values, with errors naming the file and the entry.
+struct Checks<'a> {
+    path: &'a Path,
+}
+
+impl Checks<'_> {
+    fn err(&self, entry: impl Into<String>, message: impl Into<String>) -> ProblemError {
+        ProblemError::invalid(self.path, entry, message)
+    }
+
+    /// `[lo, hi]`, finite and increasing.
+    fn bounds(&self, entry: &str, b: [f64; 2]) -> Result<[f64; 2], ProblemError> {
+        if !(b[0].is_finite() && b[1].is_finite()) {
+            Err(self.err(entry, format!("bounds [{}, {}] must be finite", b[0], b[1])))
+        } else if b[0] >= b[1] {
+            Err(self.err(entry, format!("bounds [{}, {}] are inverted or empty", b[0], b[1])))
+        } else {
+            Ok(b)
+        }
+    }
+
+    /// A finite value >= 0.
+    fn non_negative(&self, entry: &str, v: f64) -> Result<f64, ProblemError> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(entry, format!("must be finite and non-negative, got {v}")))
+        }
+    }
+}
+
+/// A point name (both coordinates) or `P.x` / `P.y`.
+fn parse_coordinate(mech: &Mechanism, s: &str) -> Option<(usize, Option<usize>)> {
+    if let Some(p) = mech.point_index(s) {
+        return Some((p, None));
+    }
+    let (name, c) = s.rsplit_once('.')?;
+    let p = mech.point_index(name)?;
+    match c {
+        "x" => Some((p, Some(0))),
+        "y" => Some((p, Some(1))),
+        _ => None,
+    }
+}
+
+/// `free`, `bounds` and `bounds_for`: the coordinate variables, each with its bounds, the
+/// initial design inside them.
+fn free_variables(
+    check: &Checks,
+    mech: &Mechanism,
+    spec: &SynthesisSpec,
+) -> Result<Vec<Variable>, ProblemError> {
+    let mut variables: Vec<Variable> = Vec::new();
+    for (k, name) in spec.free.iter().enumerate() {
+        let entry = format!("[synthesis].free[{}]", k + 1);
+        let (p, c) = parse_coordinate(mech, name).ok_or_else(|| {
+            check.err(
+                entry.clone(),
+                format!("\"{name}\" is not a point or a coordinate (\"P\", \"P.x\", \"P.y\")"),
+            )
+        })?;
+        for c in c.map_or(vec![0, 1], |c| vec![c]) {
+            let index = 2 * p + c;
+            let name = format!("{}.{}", mech.points[p].name, ["x", "y"][c]);
+            if variables
+                .iter()
+                .any(|v| v.kind == VariableKind::Coordinate(index))
+            {
+                return Err(check.err(entry.clone(), format!("coordinate {name} is listed twice")));
+            }
+            variables.push(Variable {
+                name,
+                lower: spec.bounds[0],
+                upper: spec.bounds[1],
+                kind: VariableKind::Coordinate(index),
+            });
+        }
+    }
+    if variables.is_empty() {
+        return Err(check.err("[synthesis].free", "no free coordinates"));
+    }
+    for (key, b) in &spec.bounds_for {
+        let entry = format!("[synthesis].bounds_for.\"{key}\"");
+        let b = check.bounds(&entry, *b)?;
+        let (p, c) = parse_coordinate(mech, key).ok_or_else(|| {
+            check.err(entry.clone(), format!("\"{key}\" is not a point or a coordinate"))
+        })?;
+        let mut hit = false;
+        for v in variables.iter_mut() {
+            if let VariableKind::Coordinate(i) = v.kind {
+                if i / 2 == p && c.is_none_or(|c| i % 2 == c) {
+                    v.lower = b[0];
+                    v.upper = b[1];
+                    hit = true;
+                }
+            }
+        }
+        if !hit {
+            return Err(check.err(entry, format!("\"{key}\" is not free")));
+        }
+    }
+    let x0 = mech.initial_coordinates();
+    for v in &variables {
+        if let VariableKind::Coordinate(i) = v.kind {
+            if x0[i] < v.lower || x0[i] > v.upper {
+                return Err(check.err(
+                    format!("[points].{}", mech.points[i / 2].name),
+                    format!(
+                        "initial {} = {} lies outside its bounds [{}, {}]",
+                        v.name, x0[i], v.lower, v.upper
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(variables)
+}
+
+/// The geometric and kinematic constraints, in radians where the file gives degrees.
+fn constraints(
+    check: &Checks,
+    mech: &Mechanism,
+    spec: &SynthesisSpec,
+) -> Result<Constraints, ProblemError> {
+    let length = |entry: &str, v: Option<f64>| v.map(|v| check.non_negative(entry, v)).transpose();
+    let mut c = Constraints {
+        min_link_length: length("[synthesis].min_link_length", spec.min_link_length)?,
+        max_link_length: length("[synthesis].max_link_length", spec.max_link_length)?,
+        min_ternary_angle: length("[synthesis].min_ternary_angle_deg", spec.min_ternary_angle_deg)?
+            .map(f64::to_radians),
+        pivot_region: spec
+            .pivot_region
+            .map(|r| {
+                Ok::<_, ProblemError>((
+                    check.bounds("[synthesis].pivot_region.x", r.x)?,
+                    check.bounds("[synthesis].pivot_region.y", r.y)?,
+                ))
+            })
+            .transpose()?,
+        transmission_angle: spec
+            .transmission_angle_deg
+            .map(|w| {
+                check
+                    .bounds("[synthesis].transmission_angle_deg", w)
+                    .map(|w| [w[0].to_radians(), w[1].to_radians()])
+            })
+            .transpose()?,
+        transmission_joints: Vec::new(),
+    };
+    if let (Some(a), Some(b)) = (c.min_link_length, c.max_link_length) {
+        if a >= b {
+            return Err(check.err(
+                "[synthesis].max_link_length",
+                format!("{b} is not above min_link_length = {a}"),
+            ));
+        }
+    }
+    if c.transmission_angle.is_some() {
+        c.transmission_joints = transmission_joints(mech);
+        if c.transmission_joints.is_empty() {
+            return Err(check.err(
+                "[synthesis].transmission_angle_deg",
+                "no joint joins two moving binary links, so no transmission angle is defined",
+            ));
+        }
+    }
+    Ok(c)
+}
+
+/// Joints of exactly two moving binary links: (joint, other point of the first link, other
+/// point of the second).
+fn transmission_joints(mech: &Mechanism) -> Vec<(usize, usize, usize)> {
+    let mut out = Vec::new();
+    for j in mech.joints() {
+        let binaries: Vec<usize> = j
+            .bodies
+            .iter()
+            .copied()
+            .filter(|&b| b != mech.ground && mech.bodies[b].points.len() == 2)
+            .collect();
+        if j.bodies.len() == 2 && binaries.len() == 2 {
+            let other = |b: usize| mech.bodies[b].points.iter().copied().find(|&p| p != j.point);
+            if let (Some(a), Some(b)) = (other(binaries[0]), other(binaries[1])) {
+                out.push((j.point, a, b));
+            }
+        }
+    }
+    out
+}
+
+/// One `[[synthesis.target]]`: what it follows, its points and how they get their inputs.
+fn target(
+    problem: &Problem,
+    mech: &Mechanism,
+    t: usize,
+    ts: &TargetSpec,
+    variables: &mut Vec<Variable>,
+) -> Result<Target, ProblemError> {
+    let entry = format!("[[synthesis.target]] {}", t + 1);
+    let err = |m: String| ProblemError::invalid(&problem.path, entry.clone(), m);
+    let (follows, name) = target_follows(mech, ts, &err)?;
+    if !(ts.weight.is_finite() && ts.weight >= 0.0) {
+        return Err(err(format!(
+            "weight must be finite and non-negative, got {}",
+            ts.weight
+        )));
+    }
+    if !(ts.input_scale.is_finite() && ts.input_offset.is_finite()) || ts.input_scale == 0.0 {
+        return Err(err(
+            "input_scale must be finite and non-zero, input_offset finite".into(),
+        ));
+    }
+    let rows = target_rows(problem, &entry, ts, &err)?;
+    let points: Vec<Vec2> = rows.iter().map(|r| Vec2::new(r[0], r[1])).collect();
+    let inputs = input_model(t, ts, &rows, variables, &err)?;
+    let absolute = ts.input_reference == Reference::Absolute;
+    if absolute && ts.timing == Timing::None {
+        return Err(err(
+            "timing \"none\" sweeps phi; use input_reference = \"initial\"".into(),
+        ));
+    }
+    Ok(Target {
+        name,
+        follows,
+        weight: ts.weight,
+        points,
+        inputs,
+        absolute,
+    })
+}
+
+/// The centre (reachable by Kennedy's theorem) or the moving point a target follows, and the
+/// target's name for reports.
+fn target_follows(
+    mech: &Mechanism,
+    ts: &TargetSpec,
+    err: &impl Fn(String) -> ProblemError,
+) -> Result<(Follows, String), ProblemError> {
+    let body = |name: &Option<String>, key: &str| -> Result<usize, ProblemError> {
+        let n = name
+            .as_ref()
+            .ok_or_else(|| err(format!("an icr target needs `{key}`")))?;
+        mech.body_index(n)
+            .ok_or_else(|| err(format!("unknown body \"{n}\" in `{key}`")))
+    };
+    match ts.kind {
+        TargetKind::Icr => {
+            let (b, r) = (body(&ts.body, "body")?, body(&ts.relative_to, "relative_to")?);
+            let (bn, rn) = (&mech.bodies[b].name, &mech.bodies[r].name);
+            if b == r {
+                return Err(err("a body has no centre relative to itself".into()));
+            }
+            if !KennedyPlan::new(mech).reaches(b, r) {
+                return Err(err(format!(
+                    "the centre of {bn} relative to {rn} is not reachable by Kennedy's theorem, which synthesis needs for exact gradients"
+                )));
+            }
+            let follows = Follows::Icr {
+                body: b,
+                relative_to: r,
+            };
+            Ok((follows, format!("centre of {bn} relative to {rn}")))
+        }
+        TargetKind::Path => {
+            let n = ts
+                .point
+                .as_ref()
+                .ok_or_else(|| err("a path target needs `point`".into()))?;
+            let p = mech
+                .point_index(n)
+                .ok_or_else(|| err(format!("unknown point \"{n}\"")))?;
+            if mech.points[p].fixed {
+                return Err(err(format!("point \"{n}\" is fixed; its path is a point")));
+            }
+            Ok((Follows::Path { point: p }, format!("path of {n}")))
+        }
+    }
+}
+
+/// The target's rows `[x, y]` or `[x, y, input]`, from its CSV file or inline.
+fn target_rows(
+    problem: &Problem,
+    entry: &str,
+    ts: &TargetSpec,
+    err: &impl Fn(String) -> ProblemError,
+) -> Result<Vec<Vec<f64>>, ProblemError> {
+    let needs_input = ts.timing == Timing::Prescribed
+        || (ts.timing == Timing::Offset && ts.input_step.is_none());
+    let rows = match (&ts.file, &ts.points) {
+        (Some(f), None) => {
+            let p = problem.dir().join(f);
+            read_csv(&p, entry, ts.columns.as_deref(), needs_input).map_err(|e| match e {
+                ProblemError::Invalid { entry, message, .. } => ProblemError::Invalid {
+                    path: problem.path.clone(),
+                    entry,
+                    message: format!("{}: {message}", p.display()),
+                },
+                e => e,
+            })?
+        }
+        (None, Some(pts)) => {
+            let want = if needs_input { 3 } else { 2 };
+            for (i, r) in pts.iter().enumerate() {
+                if r.len() < want {
+                    return Err(err(format!(
+                        "point {} has {} values; timing {:?} needs {want}",
+                        i + 1,
+                        r.len(),
+                        ts.timing
+                    )));
+                }
+                if r.iter().any(|v| !v.is_finite()) {
+                    return Err(err(format!("point {} is not finite", i + 1)));
+                }
+            }
+            pts.clone()
+        }
+        (Some(_), Some(_)) => return Err(err("give either `file` or `points`, not both".into())),
+        (None, None) => {
+            return Err(err(
+                "give the target points: `file = \"...csv\"` or `points = [[x, y], ...]`".into(),
+            ))
+        }
+    };
+    if rows.is_empty() {
+        return Err(err("no target points".into()));
+    }
+    Ok(rows)
+}
+
+/// How the target's points get their inputs (radians of phi), adding the timing variables.
+fn input_model(
+    t: usize,
+    ts: &TargetSpec,
+    rows: &[Vec<f64>],
+    variables: &mut Vec<Variable>,
+    err: &impl Fn(String) -> ProblemError,
+) -> Result<InputModel, ProblemError> {
+    let to_rad = |v: f64| match ts.input_units {
+        Units::Deg => v.to_radians(),
+        Units::Rad => v,
+    };
+    let mapped = |input: f64| to_rad(ts.input_scale * input + ts.input_offset);
+    let offset_bounds = |default: [f64; 2]| -> Result<[f64; 2], ProblemError> {
+        let b = ts
+            .offset_bounds
+            .map(|b| [to_rad(b[0]), to_rad(b[1])])
+            .unwrap_or(default);
+        if !(b[0].is_finite() && b[1].is_finite()) || b[0] >= b[1] {
+            return Err(err(format!(
+                "offset_bounds [{}, {}] must be finite and increasing",
+                b[0], b[1]
+            )));
+        }
+        Ok(b)
+    };
+    let pi = std::f64::consts::PI;
+    Ok(match ts.timing {
+        Timing::Prescribed => InputModel::Prescribed {
+            base: rows.iter().map(|r| mapped(r[2])).collect(),
+        },
+        Timing::Offset => {
+            let base: Vec<f64> = match ts.input_step {
+                Some(step) => (0..rows.len())
+                    .map(|i| to_rad(ts.input_scale * step * i as f64))
+                    .collect(),
+                None => rows.iter().map(|r| mapped(r[2])).collect(),
+            };
+            let b = offset_bounds([-pi, pi])?;
+            variables.push(Variable {
+                name: format!("target{}.offset", t + 1),
+                lower: b[0],
+                upper: b[1],
+                kind: VariableKind::Offset { target: t },
+            });
+            InputModel::Offset {
+                base,
+                var: variables.len() - 1,
+            }
+        }
+        Timing::Free => {
+            let b = offset_bounds([-pi, pi])?;
+            let first = variables.len();
+            let max_step = to_rad(ts.max_input_step.unwrap_or(match ts.input_units {
+                Units::Deg => 30.0,
+                Units::Rad => 30f64.to_radians(),
+            }));
+            if !(max_step.is_finite() && max_step > 0.0) {
+                return Err(err("max_input_step must be positive".into()));
+            }
+            variables.push(Variable {
+                name: format!("target{}.input1", t + 1),
+                lower: b[0],
+                upper: b[1],
+                kind: VariableKind::FreeInput {
+                    target: t,
+                    index: 0,
+                },
+            });
+            for i in 1..rows.len() {
+                variables.push(Variable {
+                    name: format!("target{}.step{}", t + 1, i + 1),
+                    lower: 0.0,
+                    upper: max_step,
+                    kind: VariableKind::FreeInput {
+                        target: t,
+                        index: i,
+                    },
+                });
+            }
+            InputModel::Free {
+                first,
+                direction: ts.input_scale.signum(),
+            }
+        }
+        Timing::None => {
+            let [from, to, step] = ts
+                .sweep
+                .ok_or_else(|| err("timing \"none\" needs `sweep = [from, to, step]`".into()))?;
+            let vals = PhiSpec::Range(RangeSpec { from, to, step })
+                .values()
+                .map_err(|m| err(format!("sweep: {m}")))?;
+            InputModel::Nearest {
+                grid: vals.into_iter().map(to_rad).collect(),
+            }
+        }
+    })
+}
+
+/// Reads target rows from CSV text: `columns` picks x, y and optionally the input.
+fn read_csv(
+    path: &Path,
+    entry: &str,
+    columns: Option<&[String]>,
+    want_input: bool,
+) -> Result<Vec<Vec<f64>>, ProblemError> {
+    let bad = |m: String| ProblemError::invalid(path, entry, m);
+    let text =
+        std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read target file: {e}")))?;
+    // Lines starting with '#' are comments (provenance notes); keep the original line numbers.
+    let mut line_of = Vec::new();
+    let mut kept = String::with_capacity(text.len());
+    for (i, l) in text.lines().enumerate() {
+        if !l.trim_start().starts_with('#') && !l.trim().is_empty() {
+            line_of.push(i + 1);
+            kept.push_str(l);
+            kept.push('\n');
+        }
+    }
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(kept.as_bytes());
+    let headers = rdr
+        .headers()
+        .map_err(|e| bad(format!("malformed CSV header: {e}")))?
+        .clone();
+    let want = if want_input { 3 } else { 2 };
+    let idx: Vec<usize> = match columns {
+        Some(cols) => cols
+            .iter()
+            .map(|c| {
+                headers.iter().position(|h| h == c).ok_or_else(|| {
+                    bad(format!(
+                        "column \"{c}\" not in the header ({})",
+                        headers.iter().collect::<Vec<_>>().join(", ")
+                    ))
+                })
+            })
+            .collect::<Result<_, _>>()?,
+        None => (0..want.min(headers.len())).collect(),
+    };
+    if idx.len() < want {
+        return Err(bad(format!(
+            "timing needs {want} columns (x, y{}), the file gives {}",
+            if want_input { ", input" } else { "" },
+            idx.len()
+        )));
+    }
+    let mut rows = Vec::new();
+    for (n, rec) in rdr.records().enumerate() {
+        let line = line_of.get(n + 1).copied().unwrap_or(n + 2);
+        let rec = rec.map_err(|e| bad(format!("line {line}: {e}")))?;
+        let mut row = Vec::with_capacity(want);
+        for &i in idx.iter().take(want) {
+            let s = rec
+                .get(i)
+                .ok_or_else(|| bad(format!("line {line}: missing field {}", i + 1)))?;
+            let v: f64 = s
+                .parse()
+                .map_err(|_| bad(format!("line {line}: \"{s}\" is not a number")))?;
+            if !v.is_finite() {
+                return Err(bad(format!("line {line}: {v} is not finite")));
+            }
+            row.push(v);
+        }
+        rows.push(row);
+    }
+    if rows.is_empty() {
+        return Err(bad("the target file has no data rows".into()));
+    }
+    Ok(rows)
+}
+

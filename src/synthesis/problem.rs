@@ -1,0 +1,348 @@
+//! The synthesis problem: design vector, targets and constraints, validated from a problem file.
+//!
+//! The design vector z holds the free initial coordinates (link lengths follow from them) and
+//! then the free input values of the timing modes. [`SynthesisProblem::initial_coordinates`]
+//! maps z to x0 and [`SynthesisProblem::target_inputs`] gives every target point's input phi.
+
+use crate::kinematics::mechanism::{Driver, Mechanism};
+use crate::numeric::planar::{cross, point, Vec2};
+
+/// What a design variable is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VariableKind {
+    /// Initial coordinate `x0[index]`.
+    Coordinate(usize),
+    /// The free input offset (or start) of target `target`.
+    Offset { target: usize },
+    /// Free timing of target `target`: the first input (`index = 0`) or the step to point
+    /// `index` from the one before.
+    FreeInput { target: usize, index: usize },
+}
+
+/// A design variable with its name and bounds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    pub name: String,
+    pub lower: f64,
+    pub upper: f64,
+    pub kind: VariableKind,
+}
+
+/// What a target follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Follows {
+    /// Centre of body `body` relative to body `relative_to`.
+    Icr { body: usize, relative_to: usize },
+    /// Path of point `point`.
+    Path { point: usize },
+}
+
+/// How the target points get their inputs (radians of phi unless `absolute`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum InputModel {
+    /// phi_i = base_i.
+    Prescribed { base: Vec<f64> },
+    /// `phi_i = base_i + z[var]`.
+    Offset { base: Vec<f64>, var: usize },
+    /// `phi_1 = z[first]`, `phi_i = phi_(i-1) + direction * z[first + i - 1]`.
+    Free { first: usize, direction: f64 },
+    /// Nearest point of the trajectory swept over `grid`.
+    Nearest { grid: Vec<f64> },
+}
+
+/// A validated target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Target {
+    pub name: String,
+    pub follows: Follows,
+    pub weight: f64,
+    pub points: Vec<Vec2>,
+    pub inputs: InputModel,
+    /// Inputs are driver angles: phi = input - initial driver angle (which depends on x0).
+    pub absolute: bool,
+}
+
+impl Target {
+    /// Number of inputs the sweep must visit for this target.
+    pub fn n_inputs(&self) -> usize {
+        match &self.inputs {
+            InputModel::Nearest { grid } => grid.len(),
+            _ => self.points.len(),
+        }
+    }
+}
+
+/// Geometric and kinematic constraints g(z) <= 0 of the problem file.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Constraints {
+    pub min_link_length: Option<f64>,
+    pub max_link_length: Option<f64>,
+    /// Radians.
+    pub min_ternary_angle: Option<f64>,
+    pub pivot_region: Option<([f64; 2], [f64; 2])>,
+    /// Radians, [min, max].
+    pub transmission_angle: Option<[f64; 2]>,
+    /// Joints where the transmission angle is measured: (joint point, other point of the
+    /// first binary link, other point of the second).
+    pub transmission_joints: Vec<(usize, usize, usize)>,
+}
+
+/// A validated synthesis problem.
+#[derive(Debug, Clone)]
+pub struct SynthesisProblem {
+    /// Free text shown in reports.
+    pub title: String,
+    pub mech: Mechanism,
+    /// Initial coordinates as written (the fixed part of x0).
+    pub x0_base: Vec<f64>,
+    pub variables: Vec<Variable>,
+    pub targets: Vec<Target>,
+    /// Weight mu of the assembly penalty mu * (1/2 |Phi|^2) / L^2.
+    pub penalty_weight: f64,
+    /// Bound R of the smooth centre distance.
+    pub far_distance: f64,
+    /// Length scale L of the design as written (penalty units).
+    pub length: f64,
+    pub constraints: Constraints,
+    pub constraint_weight: f64,
+    pub tolerance: Option<f64>,
+}
+
+impl SynthesisProblem {
+    /// Number of design variables.
+    pub fn n(&self) -> usize {
+        self.variables.len()
+    }
+
+    /// The design vector of the problem file as written (timing variables at the middle of
+    /// their bounds, free steps at a tenth of their range).
+    pub fn initial_design(&self) -> Vec<f64> {
+        self.variables
+            .iter()
+            .map(|v| match v.kind {
+                VariableKind::Coordinate(i) => self.x0_base[i],
+                VariableKind::Offset { .. } => 0.0f64.clamp(v.lower, v.upper),
+                VariableKind::FreeInput { index: 0, .. } => 0.0f64.clamp(v.lower, v.upper),
+                VariableKind::FreeInput { .. } => v.lower + 0.1 * (v.upper - v.lower),
+            })
+            .collect()
+    }
+
+    /// A box around the targets for start designs: coordinates within twice the targets'
+    /// extent of their centre (and within the bounds); timing variables keep their bounds.
+    /// Most designs of a wide box cannot assemble; starts near the task are far likelier to.
+    pub fn target_box(&self) -> (Vec<f64>, Vec<f64>) {
+        let (mut lo, mut hi) = self.bounds();
+        let pts: Vec<Vec2> = self
+            .targets
+            .iter()
+            .flat_map(|t| t.points.iter().copied())
+            .collect();
+        let (mut a, mut b) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));
+        for p in &pts {
+            a = a.inf(p);
+            b = b.sup(p);
+        }
+        let c = (a + b) / 2.0;
+        let half = 2.0 * (b - a).max().max(1e-9 * (1.0 + c.norm()));
+        for (v, var) in self.variables.iter().enumerate() {
+            if let VariableKind::Coordinate(i) = var.kind {
+                let m = c[i % 2];
+                let (l, h) = ((m - half).max(lo[v]), (m + half).min(hi[v]));
+                if l < h {
+                    lo[v] = l;
+                    hi[v] = h;
+                }
+            }
+        }
+        (lo, hi)
+    }
+
+    /// Lower and upper bounds.
+    pub fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        (
+            self.variables.iter().map(|v| v.lower).collect(),
+            self.variables.iter().map(|v| v.upper).collect(),
+        )
+    }
+
+    /// x0(z): the initial coordinates of design z.
+    pub fn initial_coordinates(&self, z: &[f64], x0: &mut [f64]) {
+        x0.copy_from_slice(&self.x0_base);
+        for (v, &zi) in self.variables.iter().zip(z) {
+            if let VariableKind::Coordinate(i) = v.kind {
+                x0[i] = zi;
+            }
+        }
+    }
+
+    /// The initial driver angle theta0(x0) and its gradient with respect to x0 (sparse: up to
+    /// four points), for targets whose inputs are absolute driver angles.
+    pub fn driver_angle(&self, x0: &[f64]) -> (f64, [(usize, Vec2); 4]) {
+        let angle = |a: usize, b: usize| {
+            let e = point(x0, b) - point(x0, a);
+            let g = Vec2::new(-e.y, e.x) / e.norm_squared(); // d atan2(e) / d e
+            (e.y.atan2(e.x), g)
+        };
+        match self.mech.driver {
+            Driver::Segment { from, to, .. } => {
+                let (th, g) = angle(from, to);
+                (
+                    th,
+                    [
+                        (from, -g),
+                        (to, g),
+                        (from, Vec2::zeros()),
+                        (to, Vec2::zeros()),
+                    ],
+                )
+            }
+            Driver::Relative { body, relative_to } => {
+                let (b0, b1) = self.mech.base_pair(body);
+                let (r0, r1) = self.mech.base_pair(relative_to);
+                let (tb, gb) = angle(b0, b1);
+                let (tr, gr) = angle(r0, r1);
+                (tb - tr, [(b0, -gb), (b1, gb), (r0, gr), (r1, -gr)])
+            }
+        }
+    }
+
+    /// Inputs phi (radians from the initial pose) of target `t` for design z, given the initial
+    /// driver angle `theta0`, appended to `out`.
+    pub fn target_inputs(&self, t: usize, z: &[f64], theta0: f64, out: &mut Vec<f64>) {
+        let target = &self.targets[t];
+        let shift = if target.absolute { theta0 } else { 0.0 };
+        match &target.inputs {
+            InputModel::Prescribed { base } => out.extend(base.iter().map(|b| b - shift)),
+            InputModel::Offset { base, var } => {
+                out.extend(base.iter().map(|b| b + z[*var] - shift))
+            }
+            InputModel::Free { first, direction } => {
+                let mut phi = z[*first];
+                out.push(phi - shift);
+                for i in 1..target.points.len() {
+                    phi += direction * z[first + i];
+                    out.push(phi - shift);
+                }
+            }
+            InputModel::Nearest { grid } => out.extend_from_slice(grid),
+        }
+    }
+
+    /// d phi_k / d z_v for point k of target t (without the theta0 part), as (variable, value)
+    /// pairs; calls `f` for each.
+    pub fn input_derivatives(&self, t: usize, k: usize, mut f: impl FnMut(usize, f64)) {
+        match &self.targets[t].inputs {
+            InputModel::Prescribed { .. } | InputModel::Nearest { .. } => {}
+            InputModel::Offset { var, .. } => f(*var, 1.0),
+            InputModel::Free { first, direction } => {
+                f(*first, 1.0);
+                for i in 1..=k {
+                    f(first + i, *direction);
+                }
+            }
+        }
+    }
+
+    /// Geometric constraint values g(x0) <= 0 (link lengths, ternary angles, pivot region),
+    /// with their gradients with respect to x0 as sparse (coordinate, value) lists.
+    pub fn geometric_constraints(&self, x0: &[f64], mut f: impl FnMut(f64, &[(usize, f64)])) {
+        let c = &self.constraints;
+        let m = &self.mech;
+        if c.min_link_length.is_some() || c.max_link_length.is_some() {
+            for body in &m.bodies {
+                for a in 0..body.points.len() {
+                    for b in a + 1..body.points.len() {
+                        let (pa, pb) = (body.points[a], body.points[b]);
+                        let d = point(x0, pb) - point(x0, pa);
+                        let len = d.norm().max(1e-300);
+                        let g = d / len;
+                        let grad = [
+                            (2 * pa, -g.x),
+                            (2 * pa + 1, -g.y),
+                            (2 * pb, g.x),
+                            (2 * pb + 1, g.y),
+                        ];
+                        if let Some(lmin) = c.min_link_length {
+                            let neg = grad.map(|(i, v)| (i, -v));
+                            f(lmin - len, &neg);
+                        }
+                        if let Some(lmax) = c.max_link_length {
+                            f(len - lmax, &grad);
+                        }
+                    }
+                }
+            }
+        }
+        if let Some(amin) = c.min_ternary_angle {
+            for body in m.bodies.iter().filter(|b| b.points.len() >= 3) {
+                let n = body.points.len();
+                for a in 0..n {
+                    for b in a + 1..n {
+                        for cc in b + 1..n {
+                            let tri = [body.points[a], body.points[b], body.points[cc]];
+                            for v in 0..3 {
+                                let (p, q, r) = (tri[v], tri[(v + 1) % 3], tri[(v + 2) % 3]);
+                                let (u, w) =
+                                    (point(x0, q) - point(x0, p), point(x0, r) - point(x0, p));
+                                let (cr, dt) = (cross(u, w), u.dot(&w));
+                                let ang = cr.abs().atan2(dt);
+                                // d ang = (dt d|cr| - |cr| d dt) / (cr^2 + dt^2).
+                                let s = cr.signum();
+                                let den = (cr * cr + dt * dt).max(1e-300);
+                                let dcr_du = Vec2::new(w.y, -w.x) * s;
+                                let dcr_dw = Vec2::new(-u.y, u.x) * s;
+                                let ga_u = (dt * dcr_du - cr.abs() * w) / den;
+                                let ga_w = (dt * dcr_dw - cr.abs() * u) / den;
+                                let gp = -(ga_u + ga_w);
+                                let grad = [
+                                    (2 * p, -gp.x),
+                                    (2 * p + 1, -gp.y),
+                                    (2 * q, -ga_u.x),
+                                    (2 * q + 1, -ga_u.y),
+                                    (2 * r, -ga_w.x),
+                                    (2 * r + 1, -ga_w.y),
+                                ];
+                                f(amin - ang, &grad);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        if let Some((rx, ry)) = c.pivot_region {
+            for (i, p) in m.points.iter().enumerate() {
+                if !p.fixed {
+                    continue;
+                }
+                f(rx[0] - x0[2 * i], &[(2 * i, -1.0)]);
+                f(x0[2 * i] - rx[1], &[(2 * i, 1.0)]);
+                f(ry[0] - x0[2 * i + 1], &[(2 * i + 1, -1.0)]);
+                f(x0[2 * i + 1] - ry[1], &[(2 * i + 1, 1.0)]);
+            }
+        }
+    }
+}
+
+impl SynthesisProblem {
+    /// `n` designs around the initial one: each variable moved by up to `share` of its range
+    /// (uniform, from a xorshift generator seeded by `seed`), clamped to the bounds.
+    pub fn perturbed_designs(&self, n: usize, share: f64, seed: u64) -> Vec<Vec<f64>> {
+        let (lo, hi) = self.bounds();
+        let z0 = self.initial_design();
+        let mut s: u64 = seed.max(1);
+        (0..n)
+            .map(|_| {
+                (0..z0.len())
+                    .map(|i| {
+                        s ^= s << 13;
+                        s ^= s >> 7;
+                        s ^= s << 17;
+                        let u = (s >> 11) as f64 / (1u64 << 53) as f64;
+                        (z0[i] + share * (hi[i] - lo[i]) * (2.0 * u - 1.0)).clamp(lo[i], hi[i])
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+}
