@@ -38,7 +38,9 @@ pub fn mechanism_and_centres(name: &str) -> (Mechanism, Vec<(usize, usize)>) {
 
 /// A shipped synthesis problem.
 pub fn synthesis(name: &str) -> SynthesisProblem {
-    problem(name).synthesis().expect("shipped synthesis problem is valid")
+    problem(name)
+        .synthesis()
+        .expect("shipped synthesis problem is valid")
 }
 
 /// 360 inputs of one degree, -180 to 179.

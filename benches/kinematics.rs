@@ -4,12 +4,20 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 
-use centrode::jobs::bench::{candidates, mechanism, synthesis, SweepWithCentres};
-use centrode::sweep::Sweeper;
-use centrode::synthesis::{batch, Evaluator};
+mod fixtures;
+
+use centrode::analysis::CentreSweep;
+use centrode::kinematics::Sweeper;
+use centrode::synthesis::Evaluator;
+use fixtures::{candidates, mechanism, mechanism_and_centres, revolution, synthesis};
+
+fn centre_sweep(name: &str) -> CentreSweep {
+    let (m, pairs) = mechanism_and_centres(name);
+    CentreSweep::new(&m, &pairs, &revolution())
+}
 
 fn position_solve(c: &mut Criterion) {
-    let four = mechanism("paper_fourbar.toml").unwrap();
+    let four = mechanism("paper_fourbar.toml");
     let mut sw = Sweeper::new(&four);
     let x0 = four.initial_coordinates();
     let mut x = x0.clone();
@@ -25,7 +33,7 @@ fn sweeps(c: &mut Criterion) {
     let mut g = c.benchmark_group("sweep of 360 inputs with centres");
     g.throughput(Throughput::Elements(360));
     for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
-        let mut s = SweepWithCentres::new(mechanism(name).unwrap());
+        let mut s = centre_sweep(name);
         g.bench_function(BenchmarkId::from_parameter(name), |b| b.iter(|| s.run()));
     }
     g.finish();
@@ -36,13 +44,13 @@ fn sweeps(c: &mut Criterion) {
 fn against_four_bar_crate(c: &mut Criterion) {
     let mut g = c.benchmark_group("four-bar, 360 input steps");
     g.throughput(Throughput::Elements(360));
-    let mut s = SweepWithCentres::new(mechanism("paper_fourbar.toml").unwrap());
+    let mut s = centre_sweep("paper_fourbar.toml");
     g.bench_function("centrode sweep with the coupler centre", |b| {
         b.iter(|| s.run())
     });
     // The own baseline: the same sweep step by step (no batch of four inputs per pass).
-    let mut steps = SweepWithCentres::new(mechanism("paper_fourbar.toml").unwrap());
-    steps.sweeper.settings.batch_closed_form = false;
+    let mut steps = centre_sweep("paper_fourbar.toml");
+    steps.settings_mut().batch_closed_form = false;
     g.bench_function("centrode step by step with the coupler centre", |b| {
         b.iter(|| steps.run())
     });
@@ -54,7 +62,7 @@ fn against_four_bar_crate(c: &mut Criterion) {
 fn objectives(c: &mut Criterion) {
     let mut g = c.benchmark_group("objective");
     for name in ["knee_fourbar.toml", "knee_sixbar.toml"] {
-        let sp = synthesis(name).unwrap();
+        let sp = synthesis(name);
         let z = sp.initial_design();
         let mut ev = Evaluator::new(&sp);
         g.bench_function(BenchmarkId::new("value", name), |b| {
@@ -73,7 +81,7 @@ fn batches(c: &mut Criterion) {
     g.throughput(Throughput::Elements(1024));
     g.sample_size(10);
     for name in ["knee_fourbar.toml", "knee_sixbar.toml"] {
-        let sp = synthesis(name).unwrap();
+        let sp = synthesis(name);
         let cands = candidates(&sp, 1024);
         for threads in [1, 2] {
             // The pool is started once; its threads stay awake from one batch to the next.
@@ -83,7 +91,7 @@ fn batches(c: &mut Criterion) {
                 .unwrap();
             g.bench_function(
                 BenchmarkId::new(name, format!("{threads} thread(s)")),
-                |b| b.iter(|| pool.install(|| batch::objectives(&sp, &cands))),
+                |b| b.iter(|| pool.install(|| centrode::synthesis::objectives(&sp, &cands))),
             );
         }
     }

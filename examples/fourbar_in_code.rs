@@ -40,7 +40,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let x = analysis.sweep.pose(k);
         (x[2 * p], x[2 * p + 1])
     };
-    println!("coupler point at 0, 90, 180 deg: {:.3?}, {:.3?}, {:.3?}", at(0), at(18), at(36));
+    println!(
+        "coupler point at 0, 90, 180 deg: {:.3?}, {:.3?}, {:.3?}",
+        at(0),
+        at(18),
+        at(36)
+    );
 
     // Synthesis: move the pivots and joints so that P passes through five points of the
     // analysed curve in order (free timing), starting from a perturbed design. A synthesis
@@ -86,7 +91,11 @@ points = [{}]
         method: Method::parse("lm").ok_or("no lm")?,
         settings: Settings::default(),
         threads: 0,
-        budget: Budget::evaluations(20_000),
+        // Stop once the path is matched to rounding (F in mm^2).
+        budget: Budget {
+            target: Some(1e-20),
+            ..Budget::evaluations(20_000)
+        },
     };
     let result = synthesize(&sp, &opts, None)?;
     println!(

@@ -24,7 +24,9 @@ impl AnalysisRequest {
         let n = ((to - from) / step + 1e-9).floor().max(0.0) as usize;
         AnalysisRequest {
             title: String::new(),
-            phi: (0..=n).map(|k| (from + k as f64 * step).to_radians()).collect(),
+            phi: (0..=n)
+                .map(|k| (from + k as f64 * step).to_radians())
+                .collect(),
             centres: Vec::new(),
         }
     }
@@ -194,6 +196,12 @@ impl CentreSweep {
             sweep: Sweep::default(),
             centres: Vec::new(),
         }
+    }
+
+    /// The sweep's settings (for example to compare the batch closed form with step-by-step
+    /// solves).
+    pub fn settings_mut(&mut self) -> &mut crate::kinematics::sweep::SweepSettings {
+        &mut self.sweeper.settings
     }
 
     /// One sweep with its centres; returns a checksum of the centres (sum of their x and y).

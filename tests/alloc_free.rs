@@ -5,8 +5,11 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use centrode::jobs::bench::{mechanism, synthesis, SweepWithCentres};
+use centrode::analysis::CentreSweep;
+use centrode::optim::Penalty;
 use centrode::synthesis::Evaluator;
+
+use crate::common::{mechanism_and_centres, revolution, synthesis};
 
 struct Counting;
 
@@ -45,7 +48,8 @@ fn the_counter_counts() {
 #[test]
 fn sweeps_with_centres_allocate_nothing() {
     for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
-        let mut s = SweepWithCentres::new(mechanism(name).unwrap());
+        let (m, pairs) = mechanism_and_centres(name);
+        let mut s = CentreSweep::new(&m, &pairs, &revolution());
         s.run(); // buffers grow to the number of inputs
         let n = allocations(|| {
             for _ in 0..3 {
@@ -59,7 +63,7 @@ fn sweeps_with_centres_allocate_nothing() {
 #[test]
 fn objective_and_gradient_evaluations_allocate_nothing() {
     for name in ["knee_fourbar.toml", "knee_sixbar.toml"] {
-        let sp = synthesis(name).unwrap();
+        let sp = synthesis(name);
         let mut ev = Evaluator::new(&sp);
         let z = sp.initial_design();
         let mut g = vec![0.0; sp.n()];
@@ -70,11 +74,11 @@ fn objective_and_gradient_evaluations_allocate_nothing() {
         });
         assert_eq!(n, 0, "{name}: {n} allocations");
         // The residual vector and its Jacobian too (LM and SQP evaluate them).
-        let m = ev.n_residuals();
+        let m = ev.n_penalized_residuals();
         let (mut r, mut jac) = (vec![0.0; m], vec![0.0; m * sp.n()]);
-        ev.residuals(&z, &mut r, Some(&mut jac));
+        ev.penalized_residuals(&z, &mut r, Some(&mut jac));
         let n = allocations(|| {
-            std::hint::black_box(ev.residuals(&z, &mut r, Some(&mut jac)));
+            std::hint::black_box(ev.penalized_residuals(&z, &mut r, Some(&mut jac)));
         });
         assert_eq!(n, 0, "{name}: {n} allocations in a residual evaluation");
     }

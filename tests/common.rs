@@ -1,34 +1,52 @@
 //! Helpers shared by the integration tests.
 
+#![allow(dead_code)]
+
 use std::path::{Path, PathBuf};
 
-use centrode::model::Mechanism;
+use centrode::analysis::AnalysisRequest;
+use centrode::kinematics::Mechanism;
 use centrode::problem::Problem;
 use centrode::synthesis::SynthesisProblem;
 
+#[path = "../benches/fixtures.rs"]
+mod fixtures;
+pub use fixtures::{candidates, mechanism_and_centres, revolution};
+
 /// Path of a file in `problems/`.
 pub fn problem_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("problems")
-        .join(name)
+    fixtures::shipped(name)
 }
 
-/// Loads a shipped problem.
+/// Loads a shipped problem's mechanism.
 pub fn load(name: &str) -> Mechanism {
-    let p = Problem::load(&problem_path(name)).expect("shipped problem parses");
-    Mechanism::from_problem(&p).expect("shipped problem is valid")
+    fixtures::mechanism(name)
+}
+
+/// Loads a shipped problem's mechanism and analysis request.
+pub fn load_request(name: &str) -> (Mechanism, AnalysisRequest) {
+    let p = fixtures::problem(name);
+    let m = p.mechanism().expect("shipped problem is valid");
+    let r = p.analysis_request(&m).expect("shipped analysis is valid");
+    (m, r)
 }
 
 /// Loads a shipped synthesis problem.
 pub fn synthesis(name: &str) -> SynthesisProblem {
-    let p = Problem::load(&problem_path(name)).expect("shipped problem parses");
-    SynthesisProblem::from_problem(&p).expect("shipped synthesis problem is valid")
+    fixtures::synthesis(name)
 }
 
 /// Builds a mechanism from TOML text.
 pub fn mech(text: &str) -> Mechanism {
+    mech_request(text).0
+}
+
+/// Builds a mechanism and its analysis request from TOML text.
+pub fn mech_request(text: &str) -> (Mechanism, AnalysisRequest) {
     let p = Problem::parse(Path::new("test.toml"), text).expect("test problem parses");
-    Mechanism::from_problem(&p).expect("test problem is valid")
+    let m = p.mechanism().expect("test problem is valid");
+    let r = p.analysis_request(&m).expect("test analysis is valid");
+    (m, r)
 }
 
 /// The paper's four-bar with fixed pivot B moved to (bx, 0).

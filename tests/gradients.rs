@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use centrode::optim::Penalty;
 use centrode::problem::Problem;
 use centrode::synthesis::{Evaluator, SynthesisProblem};
 
@@ -18,7 +19,7 @@ fn perturbed(z0: &[f64], lo: &[f64], hi: &[f64], spread: f64, rng: &mut Rng) -> 
 fn synthesis_text(text: &str) -> SynthesisProblem {
     // Relative target files resolve against problems/.
     let p = Problem::parse(&problem_path("inline.toml"), text).unwrap();
-    SynthesisProblem::from_problem(&p).unwrap()
+    p.synthesis().unwrap()
 }
 
 /// Compares the gradient with central differences at `trials` random designs around the
@@ -74,7 +75,7 @@ fn check(sp: &SynthesisProblem, trials: usize, spread: f64, seed: u64) -> (usize
             assert!(
                 (fd - grad[i]).abs() < tol,
                 "{}: d/d{} analytic {} vs central difference {fd} (f = {f})",
-                sp.mech.title,
+                sp.title,
                 sp.variables[i].name,
                 grad[i]
             );
@@ -150,23 +151,23 @@ fn check_residuals(sp: &SynthesisProblem, trials: usize, spread: f64, seed: u64)
     let (lo, hi) = sp.bounds();
     let z0 = sp.initial_design();
     let n = sp.n();
-    let m = ev.n_residuals();
+    let m = ev.n_penalized_residuals();
     let (mut r, mut jac, mut grad) = (vec![0.0; m], vec![0.0; m * n], vec![0.0; n]);
     for _ in 0..trials {
         let z = perturbed(&z0, &lo, &hi, spread, &mut rng);
         let f = ev.objective_and_gradient(&z, &mut grad);
-        let fr = ev.residuals(&z, &mut r, Some(&mut jac));
+        let fr = ev.penalized_residuals(&z, &mut r, Some(&mut jac));
         assert!(
             (f - fr).abs() <= 1e-10 * (1.0 + f),
             "{}: F {f} vs |r|^2 {fr}",
-            sp.mech.title
+            sp.title
         );
         for v in 0..n {
             let g: f64 = (0..m).map(|i| 2.0 * jac[i * n + v] * r[i]).sum();
             assert!(
                 (g - grad[v]).abs() <= 1e-7 * (1.0 + grad[v].abs()),
                 "{}: 2 J^T r [{v}] {g} vs gradient {}",
-                sp.mech.title,
+                sp.title,
                 grad[v]
             );
         }
@@ -183,8 +184,8 @@ fn check_residuals(sp: &SynthesisProblem, trials: usize, spread: f64, seed: u64)
             zp[v] += hk;
             zm[v] -= hk;
             let (mut rp, mut rm) = (vec![0.0; m], vec![0.0; m]);
-            ev.residuals(&zp, &mut rp, None);
-            ev.residuals(&zm, &mut rm, None);
+            ev.penalized_residuals(&zp, &mut rp, None);
+            ev.penalized_residuals(&zm, &mut rm, None);
             cols.push(
                 (0..m)
                     .map(|i| (rp[i] - rm[i]) / (2.0 * hk))
@@ -203,7 +204,7 @@ fn check_residuals(sp: &SynthesisProblem, trials: usize, spread: f64, seed: u64)
                 assert!(
                     (fd - jac[i * n + v]).abs() <= 1e-5 * (1.0 + scale),
                     "{}: J[{i}][{v}] {} vs {fd}",
-                    sp.mech.title,
+                    sp.title,
                     jac[i * n + v]
                 );
             }
@@ -230,24 +231,25 @@ fn residual_vector_and_jacobian_agree_with_objective_and_gradient() {
 
 #[test]
 fn separated_constraints_and_their_jacobian_match_the_penalised_objective() {
-    use centrode::optim::Worker;
+    use centrode::optim::{Constrained, Cost};
     let base = std::fs::read_to_string(problem_path("knee_fourbar.toml")).unwrap();
+    let geometric = "tolerance = 1.0\nmax_link_length = 45.0\npivot_region = { x = [-60.0, 60.0], y = [-30.0, 60.0] }";
     let text = base.replace(
         "tolerance = 1.0",
-        "tolerance = 1.0\nmax_link_length = 45.0\npivot_region = { x = [-60.0, 60.0], y = [-30.0, 60.0] }\ntransmission_angle_deg = [50.0, 130.0]",
+        &format!("{geometric}\ntransmission_angle_deg = [50.0, 130.0]"),
     );
     let sp = synthesis_text(&text);
+    let sp_geometric = synthesis_text(&base.replace("tolerance = 1.0", geometric));
     let mut full = Evaluator::new(&sp);
     let mut sep = Evaluator::new(&sp);
-    sep.separate_constraints();
     let n = sp.n();
-    let nc = Worker::n_constraints(&sep);
+    let nc = sep.n_constraints();
     let inputs = 25;
     let joints = sp.constraints.transmission_joints.len();
     assert_eq!(joints, 2, "P1 and P2 join moving binary links");
     assert_eq!(
         nc,
-        Worker::n_constraints(&full) + 2 * joints * inputs,
+        Evaluator::new(&sp_geometric).n_constraints() + 2 * joints * inputs,
         "two transmission conditions per joint and input"
     );
     let (mut g, mut jac) = (vec![0.0; nc], vec![0.0; nc * n]);
@@ -258,12 +260,12 @@ fn separated_constraints_and_their_jacobian_match_the_penalised_objective() {
     for _ in 0..6 {
         let z = perturbed(&z0, &lo, &hi, 0.05, &mut rng);
         let f = full.objective(&z);
-        let fs = sep.objective(&z);
-        Worker::constraints(&mut sep, &z, &mut g, &mut jac);
-        let pen = Worker::constraint_penalty(&sep, &g);
+        let fs = sep.cost(&z);
+        sep.constraints(&z, &mut g, &mut jac);
+        let pen = sep.penalty(&g);
         assert!(
             (f - (fs + pen)).abs() <= 1e-9 * (1.0 + f),
-            "F {f} vs separated {fs} + penalty {pen}"
+            "F {f} vs f {fs} + penalty {pen}"
         );
         for v in 0..n {
             let h = 1e-6 * (1.0 + z[v].abs());
@@ -271,8 +273,8 @@ fn separated_constraints_and_their_jacobian_match_the_penalised_objective() {
             zp[v] += h;
             zm[v] -= h;
             let (mut gp, mut gm, mut scratch) = (vec![0.0; nc], vec![0.0; nc], vec![0.0; nc * n]);
-            Worker::constraints(&mut sep, &zp, &mut gp, &mut scratch);
-            Worker::constraints(&mut sep, &zm, &mut gm, &mut scratch);
+            sep.constraints(&zp, &mut gp, &mut scratch);
+            sep.constraints(&zm, &mut gm, &mut scratch);
             for k in 0..nc {
                 if gp[k] == -1.0 || gm[k] == -1.0 || g[k] == -1.0 {
                     continue; // not assembled there

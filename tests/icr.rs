@@ -1,12 +1,12 @@
 //! Instant centres: Kennedy against velocity analysis and against finite differences of
 //! positions, over whole sweeps; centres at infinity and relative rest.
 
-use centrode::icr::{Icr, IcrSolver, KennedyPlan};
-use centrode::math::{Vec2, Vec3};
-use centrode::sweep::{Sweep, Sweeper};
+use centrode::kinematics::icr::{Icr, IcrSolver, KennedyPlan};
+use centrode::kinematics::sweep::{Sweep, Sweeper};
+use centrode::numeric::planar::{Vec2, Vec3};
 use centrode::Mechanism;
 
-use crate::common::{load, mech};
+use crate::common::{load, load_request, mech, mech_request};
 
 fn sweep(m: &Mechanism, phis: &[f64]) -> (Sweep, f64) {
     let mut s = Sweeper::new(m);
@@ -41,8 +41,8 @@ fn kennedy_reaches_every_centre_of_both_paper_mechanisms() {
 #[test]
 fn kennedy_centres_match_velocity_analysis_over_whole_sweeps() {
     for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
-        let m = load(name);
-        let (s, length) = sweep(&m, &m.analysis_phi);
+        let (m, req) = load_request(name);
+        let (s, length) = sweep(&m, &req.phi);
         let mut icr = IcrSolver::new(&m);
         let mut worst: f64 = 0.0;
         for k in 0..s.len() {
@@ -148,7 +148,7 @@ fn paper_sixbar_centres_use_the_corrected_kennedy_lines() {
 
 #[test]
 fn parallelogram_coupler_centre_is_at_infinity() {
-    let m = mech(
+    let (m, req) = mech_request(
         r#"
 [points]
 A  = { x = 0.0, y = 0.0, fixed = true }
@@ -168,7 +168,7 @@ phi_deg = [0.0, 30.0, -45.0]
 icr = [["coupler", "ground"]]
 "#,
     );
-    let phis = m.analysis_phi.clone();
+    let phis = req.phi.clone();
     let (s, length) = sweep(&m, &phis);
     let mut icr = IcrSolver::new(&m);
     for k in 0..phis.len() {
@@ -187,7 +187,7 @@ icr = [["coupler", "ground"]]
             }
         }
     }
-    let a = centrode::analysis::analyze(&m, &phis);
+    let a = centrode::analysis::analyze(&m, &req);
     let csv = String::from_utf8(centrode::report::analysis_csv(&m, &a, false)).unwrap();
     for line in csv.lines().skip(1) {
         assert!(
@@ -236,8 +236,8 @@ fn a_solver_for_some_pairs_answers_them_as_the_full_solver_does() {
     // the other primaries from the pose: its answers must be the full solver's, also after a
     // Jacobian evaluation (which stores every primary) and back.
     for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
-        let m = load(name);
-        let (s, length) = sweep(&m, &m.analysis_phi);
+        let (m, req) = load_request(name);
+        let (s, length) = sweep(&m, &req.phi);
         let pairs = all_pairs(&m);
         // One primary pair (a joint) and the last secondary one.
         let plan = KennedyPlan::new(&m);
@@ -281,8 +281,8 @@ fn centres_of_many_poses_equal_the_pose_by_pose_centres_bit_for_bit() {
     // fallback in the middle of a block; 361 + 1 poses leave a partial last block.
     let bits = |c: Option<Vec3>| c.map(|v| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]);
     for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
-        let m = load(name);
-        let (s, length) = sweep(&m, &m.analysis_phi);
+        let (m, req) = load_request(name);
+        let (s, length) = sweep(&m, &req.phi);
         let mut poses = s.x.clone();
         let n_x = s.n_x;
         let plan = KennedyPlan::new(&m);
@@ -296,7 +296,7 @@ fn centres_of_many_poses_equal_the_pose_by_pose_centres_bit_for_bit() {
         poses[5 * n_x..6 * n_x].copy_from_slice(&bad);
         poses.extend_from_slice(&bad);
         let n = poses.len() / n_x;
-        let requests = m.icr_requests.clone();
+        let requests = req.centres.clone();
         let every = all_pairs(&m);
         let cases: [(IcrSolver, &[(usize, usize)]); 3] = [
             (IcrSolver::for_pairs(&m, &requests), &requests),

@@ -1,7 +1,7 @@
 //! Analytic constraint Jacobians (Phi_q, Phi_phi, Phi_x0) against central finite differences,
 //! at random poses and designs (property tests).
 
-use centrode::constraints::ConstraintSet;
+use centrode::kinematics::constraints::ConstraintSet;
 use proptest::prelude::*;
 
 use crate::common::{load, mech, problem_path};

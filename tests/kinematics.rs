@@ -1,10 +1,10 @@
 //! Position analysis: initial configuration, closed-form four-bar, limit positions, branch
 //! tracking, rigidity of bodies with many points, relative drivers, robustness.
 
-use centrode::math::{cross, point, rotate, Vec2};
-use centrode::sweep::{Sweep, Sweeper};
+use centrode::kinematics::sweep::{Sweep, Sweeper};
+use centrode::numeric::planar::{cross, point, rotate, Vec2};
 
-use crate::common::{fourbar_with_b, load, mech, Rng};
+use crate::common::{fourbar_with_b, load, load_request, mech, mech_request, Rng};
 
 fn sweep(m: &centrode::Mechanism, phis: &[f64]) -> Sweep {
     let mut s = Sweeper::new(m);
@@ -79,11 +79,11 @@ fn paper_fourbar_matches_closed_form_circle_intersection() {
 
 #[test]
 fn limit_fourbar_assembles_only_between_its_limits() {
-    let m = mech(&fourbar_with_b(
+    let (m, req) = mech_request(&fourbar_with_b(
         10.0,
         "{ from = -180.0, to = 180.0, step = 1.0 }",
     ));
-    let phis = m.analysis_phi.clone();
+    let phis = req.phi.clone();
     let s = sweep(&m, &phis);
     let (a, b) = (Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0));
     let (r1, r2, d0) = (2.5, (Vec2::new(2.0, 2.5) - b).norm(), Vec2::new(2.0, 0.0));
@@ -131,8 +131,8 @@ fn coarse_steps_land_on_the_same_branch_as_fine_steps() {
 #[test]
 fn paper_mechanisms_assemble_over_a_full_revolution() {
     for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
-        let m = load(name);
-        let s = sweep(&m, &m.analysis_phi);
+        let (m, req) = load_request(name);
+        let s = sweep(&m, &req.phi);
         assert_eq!(s.len(), 361);
         assert!(s.assembled.iter().all(|&a| a), "{name}");
         // -180 and +180 are the same input, reached from both sides of the revolution.
@@ -260,15 +260,15 @@ fn random_designs_give_finite_results() {
 fn a_single_large_step_does_not_jump_over_the_limit() {
     // Asked straight for 150 degrees, the sweep must find the limit near 111 degrees on the
     // way and report 150 as not assembled, not land on some other solution.
-    let m = mech(&fourbar_with_b(10.0, "[150.0, -150.0, 100.0]"));
-    let s = sweep(&m, &m.analysis_phi);
+    let (m, req) = mech_request(&fourbar_with_b(10.0, "[150.0, -150.0, 100.0]"));
+    let s = sweep(&m, &req.phi);
     assert_eq!(s.assembled, vec![false, false, true]);
     assert!(s.residual[0] > 0.0 && s.residual[1] > 0.0);
 }
 
 #[test]
 fn closed_form_dyads_agree_with_the_general_solver() {
-    use centrode::icr::IcrSolver;
+    use centrode::kinematics::icr::IcrSolver;
     // A crank-driven four-bar whose coupler carries two more points: driven segment, dyad
     // and rigid attachment.
     let crank = std::fs::read_to_string(crate::common::problem_path("paper_fourbar.toml"))

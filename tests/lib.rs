@@ -9,6 +9,5 @@ mod gradients;
 mod icr;
 mod jacobians;
 mod kinematics;
-mod math;
 mod optimizers;
 mod synthesis;

@@ -3,15 +3,14 @@
 
 use centrode::optim::testfns::Rosenbrock;
 use centrode::optim::{self, Budget, Method, Settings};
-use centrode::synthesis::{batch, Evaluator};
+use centrode::synthesis::{objectives, with_threads, Evaluator};
 
 use crate::common::synthesis;
 
 fn settings(seed: u64) -> Settings {
     Settings {
         seed,
-        starts: 0,
-        population: 0,
+        ..Settings::default()
     }
 }
 
@@ -22,9 +21,10 @@ fn every_optimizer_finds_the_rosenbrock_minimum() {
         constrained: false,
     };
     for method in Method::all() {
-        let r = batch::with_threads(2, || {
+        let r = with_threads(2, || {
             optim::run(method, &p, &settings(3), &Budget::evaluations(20_000), None)
-        });
+        })
+        .unwrap();
         let tol = match method {
             Method::Global(optim::Global::Pso) => 1e-4,
             Method::Global(_) => 1e-6,
@@ -75,7 +75,8 @@ fn sqp_keeps_a_linear_constraint_that_moves_the_rosenbrock_minimum() {
         &settings(1),
         &Budget::evaluations(3_000),
         None,
-    );
+    )
+    .unwrap();
     let (x, y) = (r.best_z[0], r.best_z[1]);
     assert!(x + y <= 1.5 + 1e-7, "constraint violated: {}", x + y);
     assert!(
@@ -91,9 +92,10 @@ fn sqp_keeps_a_linear_constraint_that_moves_the_rosenbrock_minimum() {
 fn every_optimizer_finds_a_knee_fourbar_that_assembles_over_the_whole_range() {
     let sp = synthesis("knee_fourbar.toml");
     for method in Method::all() {
-        let r = batch::with_threads(2, || {
+        let r = with_threads(2, || {
             optim::run(method, &sp, &settings(5), &Budget::evaluations(2_500), None)
-        });
+        })
+        .unwrap();
         let mut ev = Evaluator::new(&sp);
         let (f, rows) = ev.report(&r.best_z);
         assert!(
@@ -124,7 +126,7 @@ fn an_interrupt_stops_every_optimizer_with_its_best_design_so_far() {
     for method in Method::all() {
         let budget = Budget::evaluations(1_000_000);
         budget.interrupt.store(true, Ordering::Relaxed);
-        let r = optim::run(method, &sp, &settings(1), &budget, None);
+        let r = optim::run(method, &sp, &settings(1), &budget, None).unwrap();
         assert_eq!(r.stop, optim::StopReason::Interrupted, "{}", method.name());
         assert!(
             r.evaluations < 1_000,

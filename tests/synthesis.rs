@@ -3,11 +3,13 @@
 
 use std::process::Command;
 
-use centrode::jobs::synth::{self, SynthOptions};
-use centrode::math::{rotate, Vec2};
+use centrode::numeric::planar::{rotate, Vec2};
 use centrode::optim::{self, Budget, Method, Settings};
 use centrode::problem::Problem;
-use centrode::synthesis::{batch, Evaluator, SynthesisProblem};
+use centrode::synthesis::report::report;
+use centrode::synthesis::{
+    objectives, synthesize, with_threads, Evaluator, SynthOptions, SynthesisProblem,
+};
 
 use crate::common::{problem_path, synthesis, Rng};
 
@@ -45,7 +47,7 @@ timing = "prescribed"
 
 fn parse(text: &str) -> SynthesisProblem {
     let p = Problem::parse(&problem_path("inline.toml"), text).unwrap();
-    SynthesisProblem::from_problem(&p).unwrap()
+    p.synthesis().unwrap()
 }
 
 #[test]
@@ -113,8 +115,8 @@ fn batch_results_are_identical_for_one_and_two_threads() {
                 .collect()
         })
         .collect();
-    let one = batch::with_threads(1, || batch::objectives(&sp, &designs));
-    let two = batch::with_threads(2, || batch::objectives(&sp, &designs));
+    let one = with_threads(1, || objectives(&sp, &designs));
+    let two = with_threads(2, || objectives(&sp, &designs));
     assert!(one
         .iter()
         .zip(&two)
@@ -136,7 +138,7 @@ fn workers_kept_across_batches_give_every_candidate_its_fresh_value_in_order() {
         .map(|z| Evaluator::new(&sp).objective(z).to_bits())
         .collect();
     for threads in [1, 2, 3] {
-        batch::with_threads(threads, || {
+        with_threads(threads, || {
             let workers = optim::Workers::new(&sp);
             assert!(workers.values(&[]).is_empty());
             // Batches of several sizes, in another order, then all of them, on the same workers.
@@ -170,15 +172,16 @@ fn optimizers_give_the_same_result_for_any_thread_count() {
         Method::parse("de").unwrap(),
         Method::parse("de+lbfgs").unwrap(),
     ] {
-        let settings = Settings {
+        let mut settings = Settings {
             seed: 9,
-            starts: 6,
-            population: 0,
+            ..Settings::default()
         };
+        settings.multistart.starts = 6;
         let run = |threads| {
-            batch::with_threads(threads, || {
+            with_threads(threads, || {
                 optim::run(method, &sp, &settings, &Budget::evaluations(900), None)
             })
+            .unwrap()
         };
         let (a, b) = (run(1), run(2));
         assert_eq!(a.best_f.to_bits(), b.best_f.to_bits(), "{}", method.name());
@@ -294,30 +297,47 @@ fn bad_synthesis_input_is_reported_with_its_entry() {
     );
 }
 
+/// Runs the `centrode` program; panics with its error output if it fails.
+fn centrode(args: &[&str]) -> String {
+    let o = Command::new(env!("CARGO_BIN_EXE_centrode"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
 #[test]
 fn synth_writes_result_best_problem_and_plot() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
-    let opts = SynthOptions {
-        method: Method::Multistart(centrode::optim::Local::Lbfgs),
-        settings: Settings {
-            seed: 1,
-            starts: 4,
-            population: 0,
-        },
-        threads: 2,
-        max_evaluations: 3000,
-        max_seconds: f64::INFINITY,
-        out: out.clone(),
-        progress: false,
-    };
-    let rep = synth::run(&problem_path("knee_fourbar.toml"), &opts).unwrap();
-    assert!(rep.assembled_at_every_target, "{:?}", rep.note);
-    assert!(rep.rms_error.unwrap() < 2.0, "rms {:?}", rep.rms_error);
-    assert_eq!(rep.design.len(), 8);
-    assert_eq!(rep.targets[0].points.len(), 25);
-    let json: serde_json::Value =
+    let file = problem_path("knee_fourbar.toml");
+    centrode(&[
+        "synth",
+        file.to_str().unwrap(),
+        "--starts",
+        "4",
+        "--seed",
+        "1",
+        "--threads",
+        "2",
+        "--budget",
+        "3000",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let rep: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
+    assert_eq!(rep["assembled_at_every_target"], true, "{}", rep["note"]);
+    assert!(
+        rep["rms_error"].as_f64().unwrap() < 2.0,
+        "rms {}",
+        rep["rms_error"]
+    );
+    assert_eq!(rep["design"].as_object().unwrap().len(), 8);
+    assert_eq!(rep["targets"][0]["points"].as_array().unwrap().len(), 25);
+    let json = &rep;
     for key in [
         "design",
         "objective",
@@ -334,6 +354,9 @@ fn synth_writes_result_best_problem_and_plot() {
         assert!(json.get(key).is_some(), "result.json lacks {key}");
     }
     assert_eq!(json["settings"]["seed"], 1);
+    assert_eq!(json["settings"]["multistart"]["starts"], 4);
+    assert_eq!(json["settings"]["de"]["cr"], 0.9);
+    let objective = json["objective"].as_f64().unwrap();
     // best.toml is a problem file that analyze accepts, and it reproduces the objective.
     let best = out.join("best.toml");
     let o = Command::new(env!("CARGO_BIN_EXE_centrode"))
@@ -347,12 +370,11 @@ fn synth_writes_result_best_problem_and_plot() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let bp = Problem::load(&best).unwrap();
-    let bsp = SynthesisProblem::from_problem(&bp).unwrap();
+    let bsp = bp.synthesis().unwrap();
     let f = Evaluator::new(&bsp).objective(&bsp.initial_design());
     assert!(
-        (f - rep.objective).abs() <= 1e-6 * (1.0 + rep.objective),
-        "{f} vs {}",
-        rep.objective
+        (f - objective).abs() <= 1e-6 * (1.0 + objective),
+        "{f} vs {objective}"
     );
     assert!(std::fs::read_to_string(out.join("synthesis.svg"))
         .unwrap()
@@ -385,16 +407,14 @@ fn a_design_that_cannot_assemble_is_reported_as_such() {
         method: Method::Global(centrode::optim::Global::De),
         settings: Settings {
             seed: 2,
-            starts: 2,
-            population: 12,
-        },
+            ..Settings::default()
+        }
+        .with_population(12),
         threads: 1,
-        max_evaluations: 200,
-        max_seconds: f64::INFINITY,
-        out: dir.path().join("o"),
-        progress: false,
+        budget: Budget::evaluations(200),
     };
-    let rep = synth::run(&file, &opts).unwrap();
+    let result = synthesize(&sp, &opts, None).unwrap();
+    let rep = report(&file.display().to_string(), &sp, &result, &opts);
     assert!(!rep.assembled_at_every_target);
     assert!(rep
         .note
@@ -405,25 +425,46 @@ fn a_design_that_cannot_assemble_is_reported_as_such() {
 
 #[test]
 fn compare_writes_its_tables_plot_and_best_designs_reproducibly() {
-    use centrode::jobs::compare::{self, CompareOptions};
+    #[derive(serde::Deserialize)]
+    struct Row {
+        optimizer: String,
+        best: f64,
+        median: f64,
+        worst: f64,
+        successes: usize,
+        median_evaluations: f64,
+        median_gradient_evaluations: f64,
+        median_cost: f64,
+    }
     let dir = tempfile::tempdir().unwrap();
-    let run = |out: std::path::PathBuf, threads: usize| {
-        let opts = CompareOptions {
-            methods: vec![
-                Method::parse("lbfgs").unwrap(),
-                Method::parse("cmaes+lbfgs").unwrap(),
-                Method::parse("nelder-mead").unwrap(),
-            ],
-            runs: 2,
-            budget: 400,
-            seed: 4,
-            threads,
-            tolerance: Some(5.0),
-            gradient_cost: Some(1.5),
-            out,
-            progress: false,
-        };
-        compare::run(&problem_path("knee_fourbar.toml"), &opts).unwrap()
+    let file = problem_path("knee_fourbar.toml");
+    let run = |out: std::path::PathBuf, threads: usize| -> Vec<Row> {
+        centrode(&[
+            "compare",
+            file.to_str().unwrap(),
+            "--optimizers",
+            "lbfgs,cmaes+lbfgs,nelder-mead",
+            "--runs",
+            "2",
+            "--budget",
+            "400",
+            "--seed",
+            "4",
+            "--threads",
+            &threads.to_string(),
+            "--tolerance",
+            "5.0",
+            "--gradient-cost",
+            "1.5",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        csv::Reader::from_path(out.join("compare.csv"))
+            .unwrap()
+            .deserialize()
+            .collect::<Result<_, _>>()
+            .unwrap()
     };
     let (a, b) = (run(dir.path().join("a"), 1), run(dir.path().join("b"), 2));
     assert_eq!(a.len(), 3);
@@ -466,6 +507,6 @@ fn compare_writes_its_tables_plot_and_best_designs_reproducibly() {
         "best_nelder-mead.toml",
     ] {
         let p = Problem::load(&out.join(name)).unwrap();
-        centrode::Mechanism::from_problem(&p).unwrap();
+        p.mechanism().unwrap();
     }
 }

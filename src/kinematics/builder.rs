@@ -97,7 +97,11 @@ impl MechanismBuilder {
     }
 
     /// Drives the rotation of `body` relative to `relative_to`.
-    pub fn drive_relative(mut self, body: impl Into<String>, relative_to: impl Into<String>) -> Self {
+    pub fn drive_relative(
+        mut self,
+        body: impl Into<String>,
+        relative_to: impl Into<String>,
+    ) -> Self {
         self.driver = Some(DriverByName::Relative {
             body: body.into(),
             relative_to: relative_to.into(),
@@ -149,7 +153,10 @@ impl MechanismBuilder {
                 ));
             }
             if points.iter().any(|q: &Point| &q.name == name) {
-                return Err(invalid(format!("[points].{name}"), "the name is given twice"));
+                return Err(invalid(
+                    format!("[points].{name}"),
+                    "the name is given twice",
+                ));
             }
             points.push(Point {
                 name: name.clone(),

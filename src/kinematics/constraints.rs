@@ -19,8 +19,8 @@
 //!
 //! Equations between fixed points only are identities and are left out.
 
-use crate::numeric::planar::{cross, perp, point, rotate, Vec2};
 use crate::kinematics::mechanism::{Driver, Mechanism};
+use crate::numeric::planar::{cross, perp, point, rotate, Vec2};
 
 /// One constraint equation (one or two rows).
 #[derive(Debug, Clone, Copy, PartialEq)]

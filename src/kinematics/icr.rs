@@ -20,9 +20,9 @@
 //! A centre at infinity (relative translation) and a centre that is undefined (both bodies at
 //! rest relative to each other at that input) are values of [`Icr`], never NaN.
 
+use crate::kinematics::mechanism::Mechanism;
 use crate::numeric::lanes::{F64s, Real, LANES, V3};
 use crate::numeric::planar::{cross, perp, point, Vec2, Vec3};
-use crate::kinematics::mechanism::Mechanism;
 
 /// An instant centre.
 #[derive(Debug, Clone, Copy, PartialEq)]

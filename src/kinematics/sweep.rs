@@ -20,10 +20,10 @@
 
 use crate::kinematics::constraints::ConstraintSet;
 use crate::kinematics::dyads::DyadPlan;
-use crate::numeric::lanes::{F64s, LANES, V2};
-use crate::numeric::planar::{hermite_extrapolate, max_abs, max_abs_diff};
 use crate::kinematics::mechanism::Mechanism;
 use crate::kinematics::position::{PositionSolver, SolverSettings};
+use crate::numeric::lanes::{F64s, LANES, V2};
+use crate::numeric::planar::{hermite_extrapolate, max_abs, max_abs_diff};
 
 /// Closed-form steps are taken only where every dyad's height is at least this share of its
 /// shorter side: nearer a limit position the predictor-corrector locates the limit.

@@ -180,3 +180,150 @@ fn normal_equations_of(jac: &[f64], r: &[f64], grad: &mut [f64], h: &mut [f64], 
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! The kernels against the textbook algorithms, bit for bit.
+
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A small deterministic generator (xorshift).
+    struct Rng(u64);
+
+    impl Rng {
+        fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(128))]
+
+        #[test]
+        fn normal_equations_equal_the_dense_products_bit_for_bit(
+            n in 1usize..20,
+            seed in any::<u64>(),
+            density in 0.05f64..1.0,
+        ) {
+            // Random rows, mostly sparse (and some denser than the sparse path's limit).
+            let mut rng = Rng(seed | 1);
+            let jac: Vec<f64> = (0..n * n)
+                .map(|_| if rng.uniform(0.0, 1.0) < density { rng.uniform(-3.0, 3.0) } else { 0.0 })
+                .collect();
+            let r: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            let (mut g, mut h) = (vec![f64::NAN; n], vec![f64::NAN; n * n]);
+            normal_equations(&jac, &r, n, &mut g, &mut h);
+            for a in 0..n {
+                let ga = (0..n).fold(0.0, |s, i| s + jac[i * n + a] * r[i]);
+                prop_assert_eq!(g[a].to_bits(), ga.to_bits(), "g[{}]", a);
+                for b in 0..n {
+                    let hab = (0..n).fold(0.0, |s, i| s + jac[i * n + a] * jac[i * n + b]);
+                    prop_assert_eq!(h[a * n + b].to_bits(), hab.to_bits(), "h[{}][{}]", a, b);
+                }
+            }
+        }
+    }
+
+    /// The textbook LU factorisation with partial pivoting (first largest pivot, rows swapped,
+    /// multipliers in place) and its solve, written plainly: the reference for the kernel, which
+    /// must give the same bits at every size (sizes of linkages are compiled unrolled).
+    fn reference_lu(a: &mut [f64], n: usize, piv: &mut [usize]) -> bool {
+        let tiny = a.iter().fold(0.0f64, |m, v| m.max(v.abs())) * 1e-13;
+        for k in 0..n {
+            let mut p = k;
+            for i in k + 1..n {
+                if a[i * n + k].abs() > a[p * n + k].abs() {
+                    p = i;
+                }
+            }
+            if !(a[p * n + k].abs() > tiny) {
+                return false;
+            }
+            piv[k] = p;
+            for j in 0..n {
+                a.swap(k * n + j, p * n + j);
+            }
+            let d = 1.0 / a[k * n + k];
+            for i in k + 1..n {
+                let f = a[i * n + k] * d;
+                a[i * n + k] = f;
+                if f != 0.0 {
+                    for j in k + 1..n {
+                        a[i * n + j] -= f * a[k * n + j];
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    fn reference_solve(a: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
+        for k in 0..n {
+            b.swap(k, piv[k]);
+        }
+        for i in 0..n {
+            let s: f64 = (0..i).map(|j| a[i * n + j] * b[j]).sum();
+            b[i] -= s;
+        }
+        for i in (0..n).rev() {
+            let s: f64 = (i + 1..n).map(|j| a[i * n + j] * b[j]).sum();
+            b[i] = (b[i] - s) / a[i * n + i];
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        #[test]
+        fn lu_factor_and_solve_equal_the_textbook_algorithm_bit_for_bit(
+            n in 1usize..19,
+            seed in any::<u64>(),
+            zero_column in any::<bool>(),
+        ) {
+            let mut rng = Rng(seed | 1);
+            let mut a: Vec<f64> = (0..n * n).map(|_| rng.uniform(-2.0, 2.0)).collect();
+            if zero_column {
+                // Singular: the kernel must say so where the reference does.
+                let c = (seed % n as u64) as usize;
+                for i in 0..n {
+                    a[i * n + c] = 0.0;
+                }
+            }
+            let b: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            let (mut lu, mut piv) = (a.clone(), vec![0; n]);
+            let (mut lr, mut pr) = (a.clone(), vec![0; n]);
+            let ok = lu_factor(&mut lu, n, &mut piv).is_ok();
+            prop_assert_eq!(ok, reference_lu(&mut lr, n, &mut pr));
+            prop_assert!(!(ok && zero_column));
+            if ok {
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                prop_assert_eq!(bits(&lu), bits(&lr));
+                prop_assert_eq!(&piv, &pr);
+                let (mut x, mut xr) = (b.clone(), b.clone());
+                lu_solve(&lu, n, &piv, &mut x);
+                reference_solve(&lr, n, &pr, &mut xr);
+                prop_assert_eq!(bits(&x), bits(&xr));
+                // And it solves the system (backward error of partial pivoting).
+                let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+                    * x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for i in 0..n {
+                    let r: f64 = (0..n).map(|j| a[i * n + j] * x[j]).sum::<f64>() - b[i];
+                    prop_assert!(r.abs() <= 1e-11 * n as f64 * scale.max(1.0), "row {} residual {}", i, r);
+                }
+                // The transposed system A^T y = b from the same factors.
+                let mut y = b.clone();
+                lu_solve_transpose(&lu, n, &piv, &mut y);
+                let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+                    * y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for j in 0..n {
+                    let r: f64 = (0..n).map(|i| a[i * n + j] * y[i]).sum::<f64>() - b[j];
+                    prop_assert!(r.abs() <= 1e-11 * n as f64 * scale.max(1.0), "column {} residual {}", j, r);
+                }
+            }
+        }
+    }
+}

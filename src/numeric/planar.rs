@@ -35,7 +35,7 @@ pub fn point(x: &[f64], i: usize) -> Vec2 {
 
 /// Largest absolute entry of a slice (0 for an empty one; NaN entries are passed over).
 #[inline]
-pub fn max_abs(v: &[f64]) -> f64 {
+pub(crate) fn max_abs(v: &[f64]) -> f64 {
     let (pairs, rest) = v.as_chunks::<2>();
     let mut m = [0.0f64; 2];
     for p in pairs {
@@ -46,7 +46,7 @@ pub fn max_abs(v: &[f64]) -> f64 {
 
 /// Largest absolute difference max_i |a_i - b_i| of two slices of one length.
 #[inline]
-pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
     let b = &b[..a.len()];
     let ((pa, ra), (pb, _)) = (a.as_chunks::<2>(), b.as_chunks::<2>());
     let mut m = [0.0f64; 2];
@@ -85,7 +85,7 @@ fn finish_lanes(mut m: [f64; 2], last: Option<f64>) -> f64 {
 /// truncation is below 1e-25 for |delta| <= 0.05; for a larger step, `sin_cos` of `new_angle`
 /// (= angle + delta). The rounding error is a few ulp per call.
 #[inline]
-pub fn sin_cos_step((s, c): (f64, f64), new_angle: f64, delta: f64) -> (f64, f64) {
+pub(crate) fn sin_cos_step((s, c): (f64, f64), new_angle: f64, delta: f64) -> (f64, f64) {
     if delta.abs() > 0.05 {
         return new_angle.sin_cos();
     }
@@ -110,7 +110,7 @@ pub fn sin_cos_step((s, c): (f64, f64), new_angle: f64, delta: f64) -> (f64, f64
 /// polynomials of degree 7, error O(s^8)); with two, the quintic (the terms to q5, degree 5);
 /// with one, the cubic on 0, 0, -h0, -h0 (degree 3); linear without history (or with a zero
 /// step).
-pub fn hermite_extrapolate(
+pub(crate) fn hermite_extrapolate(
     (fc, dc): (f64, f64),
     history: [Option<(f64, f64, f64)>; 3],
     s: f64,
@@ -170,4 +170,99 @@ pub fn hermite_extrapolate(
     let q6b = (q5c - q5b) * ig;
     let q7 = (q6b - q6) * ig;
     quintic(q5 + u * (q6 + (s + big_g) * q7))
+}
+
+#[cfg(test)]
+mod tests {
+    //! The numerical helpers of the hot loops against their plain definitions.
+
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        #[test]
+        fn hermite_extrapolation_is_exact_for_polynomials(
+            c in proptest::collection::vec(-2.0f64..2.0, 8),
+            h0 in 0.005f64..0.05, h1 in 0.005f64..0.05, h2 in 0.005f64..0.05, frac in -2.0f64..2.0,
+            sign in prop_oneof![Just(1.0), Just(-1.0)],
+        ) {
+            // A septic from three earlier points, a quintic from two, a cubic from one, a line from
+            // none, extrapolated up to twice the last step ahead (as the sweep predicts; farther
+            // out the divided differences amplify rounding as (s / h)^7: a wrong coefficient errs
+            // by far more than the tolerance, which allows for that rounding).
+            let (h0, h1, h2) = (sign * h0, sign * h1, sign * h2);
+            let s = frac * h0;
+            let poly = |deg: usize, t: f64| (0..=deg).rev().fold(0.0, |a, k| a * t + c[k]);
+            let slope = |deg: usize, t: f64| {
+                (1..=deg).rev().fold(0.0, |a, k| a * t + k as f64 * c[k])
+            };
+            let at = |deg: usize, t: f64| (poly(deg, t), slope(deg, t));
+            let earlier = |deg: usize| {
+                let (f1, d1) = at(deg, -h0);
+                let (f2, d2) = at(deg, -h0 - h1);
+                let (f3, d3) = at(deg, -h0 - h1 - h2);
+                [Some((f1, d1, h0)), Some((f2, d2, h1)), Some((f3, d3, h2))]
+            };
+            let p7 = hermite_extrapolate(at(7, 0.0), earlier(7), s);
+            prop_assert!((p7 - poly(7, s)).abs() < 1e-8, "{} {}", p7, poly(7, s));
+            let e5 = earlier(5);
+            let p5 = hermite_extrapolate(at(5, 0.0), [e5[0], e5[1], None], s);
+            prop_assert!((p5 - poly(5, s)).abs() < 1e-9, "{} {}", p5, poly(5, s));
+            let p3 = hermite_extrapolate(at(3, 0.0), [earlier(3)[0], None, None], s);
+            prop_assert!((p3 - poly(3, s)).abs() < 1e-9, "{} {}", p3, poly(3, s));
+            let p1 = hermite_extrapolate(at(1, 0.0), [None, None, None], s);
+            prop_assert!((p1 - poly(1, s)).abs() < 1e-12);
+        }
+
+        #[test]
+        fn sin_cos_step_matches_sin_cos(angle in -10.0f64..10.0, delta in -0.08f64..0.08) {
+            let (s, c) = sin_cos_step(angle.sin_cos(), angle + delta, delta);
+            let (se, ce) = (angle + delta).sin_cos();
+            // A few ulp: angle + delta itself is rounded, and so is the angle sum.
+            prop_assert!((s - se).abs() < 2e-15 && (c - ce).abs() < 2e-15, "{s} {se} {c} {ce}");
+        }
+
+        #[test]
+        fn lane_maxima_match_a_plain_fold(v in proptest::collection::vec(-1e3f64..1e3, 0..17),
+                                          w in proptest::collection::vec(-1e3f64..1e3, 17)) {
+            let plain = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            prop_assert_eq!(max_abs(&v), plain);
+            let diff = v.iter().zip(&w).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            prop_assert_eq!(max_abs_diff(&v, &w), diff);
+        }
+    }
+
+    #[test]
+    fn lane_maxima_pass_over_nan() {
+        assert_eq!(max_abs(&[1.0, f64::NAN, -3.0]), 3.0);
+        assert_eq!(max_abs(&[]), 0.0);
+    }
+
+    #[test]
+    fn hermite_extrapolation_error_falls_as_the_eighth_power_of_the_step() {
+        // sin extrapolated one step ahead from three earlier points: error O(h^8); from two, O(h^6).
+        let err = |h: f64, points: usize| {
+            let at = |t: f64| (t.sin(), t.cos());
+            let earlier = |k: f64| {
+                let (f, d) = at(1.0 - k * h);
+                Some((f, d, h))
+            };
+            let mut history = [earlier(1.0), earlier(2.0), earlier(3.0)];
+            if points == 2 {
+                history[2] = None;
+            }
+            let p = hermite_extrapolate(at(1.0), history, h);
+            (p - (1.0 + h).sin()).abs()
+        };
+        for (points, lo, hi, h) in [(3, 7.5, 8.5, 0.16), (2, 5.5, 6.5, 0.04)] {
+            let (e1, e2) = (err(h, points), err(h / 2.0, points));
+            let order = (e1 / e2).log2();
+            assert!(
+                (lo..hi).contains(&order),
+                "{points} points: order {order} ({e1:e}, {e2:e})"
+            );
+        }
+    }
 }

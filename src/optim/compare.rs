@@ -118,4 +118,3 @@ pub fn best_at(r: &OptimResult, e: u64) -> Option<f64> {
         .last()
         .map(|h| h.1)
 }
-

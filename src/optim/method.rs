@@ -94,4 +94,3 @@ impl Method {
         v.join(", ")
     }
 }
-

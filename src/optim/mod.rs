@@ -52,7 +52,9 @@ pub fn run<P: Problem>(
     tracker.record(&z0, f0, false);
     let stop = match method {
         Method::Multistart(l) => multistart::run(l, problem, settings, budget, &mut tracker),
-        Method::Global(g) => global::run(g, problem, settings, budget.max_evaluations, &mut tracker).0,
+        Method::Global(g) => {
+            global::run(g, problem, settings, budget.max_evaluations, &mut tracker).0
+        }
         Method::Hybrid(g, l) => {
             let share = (settings.hybrid.global_share * budget.max_evaluations as f64) as u64;
             let (stop, members) = global::run(g, problem, settings, share, &mut tracker);

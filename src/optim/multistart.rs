@@ -81,10 +81,12 @@ pub(super) fn run<P: Problem>(
     tracker
         .should_stop()
         .unwrap_or(match tracker.best_local_stop {
-            Some(s @ (StopReason::LineSearchFailed
-            | StopReason::SolverFailed
-            | StopReason::EvaluationCap
-            | StopReason::IterationLimit)) => s,
+            Some(
+                s @ (StopReason::LineSearchFailed
+                | StopReason::SolverFailed
+                | StopReason::EvaluationCap
+                | StopReason::IterationLimit),
+            ) => s,
             _ => StopReason::Converged,
         })
 }

@@ -17,7 +17,12 @@ pub struct SettingsError {
     pub message: String,
 }
 
-fn check(ok: bool, method: &'static str, setting: &'static str, message: String) -> Result<(), SettingsError> {
+fn check(
+    ok: bool,
+    method: &'static str,
+    setting: &'static str,
+    message: String,
+) -> Result<(), SettingsError> {
     if ok {
         Ok(())
     } else {
@@ -30,11 +35,21 @@ fn check(ok: bool, method: &'static str, setting: &'static str, message: String)
 }
 
 fn positive(method: &'static str, setting: &'static str, v: f64) -> Result<(), SettingsError> {
-    check(v.is_finite() && v > 0.0, method, setting, format!("must be positive and finite, got {v}"))
+    check(
+        v.is_finite() && v > 0.0,
+        method,
+        setting,
+        format!("must be positive and finite, got {v}"),
+    )
 }
 
 fn unit(method: &'static str, setting: &'static str, v: f64) -> Result<(), SettingsError> {
-    check((0.0..=1.0).contains(&v), method, setting, format!("must lie in [0, 1], got {v}"))
+    check(
+        (0.0..=1.0).contains(&v),
+        method,
+        setting,
+        format!("must lie in [0, 1], got {v}"),
+    )
 }
 
 /// Settings of every optimizer and of the ways they are combined.
@@ -126,7 +141,12 @@ impl Default for MultistartSettings {
 
 impl MultistartSettings {
     fn validate(&self) -> Result<(), SettingsError> {
-        check(self.start_cap >= 1, "multistart", "start_cap", "must be at least 1".into())
+        check(
+            self.start_cap >= 1,
+            "multistart",
+            "start_cap",
+            "must be at least 1".into(),
+        )
     }
 }
 
@@ -177,10 +197,20 @@ impl Default for LbfgsSettings {
 
 impl LbfgsSettings {
     fn validate(&self) -> Result<(), SettingsError> {
-        check(self.memory >= 1, "lbfgs", "memory", "must be at least 1".into())?;
+        check(
+            self.memory >= 1,
+            "lbfgs",
+            "memory",
+            "must be at least 1".into(),
+        )?;
         positive("lbfgs", "tolerance_grad", self.tolerance_grad)?;
         positive("lbfgs", "tolerance_cost", self.tolerance_cost)?;
-        check(self.max_iters >= 1, "lbfgs", "max_iters", "must be at least 1".into())
+        check(
+            self.max_iters >= 1,
+            "lbfgs",
+            "max_iters",
+            "must be at least 1".into(),
+        )
     }
 }
 
@@ -219,7 +249,10 @@ impl LmSettings {
             self.max_damping.is_finite() && self.max_damping > self.initial_damping,
             "lm",
             "max_damping",
-            format!("must be finite and above initial_damping, got {}", self.max_damping),
+            format!(
+                "must be finite and above initial_damping, got {}",
+                self.max_damping
+            ),
         )
     }
 }
@@ -253,9 +286,17 @@ impl SqpSettings {
             self.max_trust_region.is_finite() && self.max_trust_region >= self.initial_trust_region,
             "sqp",
             "max_trust_region",
-            format!("must be finite and at least initial_trust_region, got {}", self.max_trust_region),
+            format!(
+                "must be finite and at least initial_trust_region, got {}",
+                self.max_trust_region
+            ),
         )?;
-        check(self.qp_max_iter >= 1, "sqp", "qp_max_iter", "must be at least 1".into())
+        check(
+            self.qp_max_iter >= 1,
+            "sqp",
+            "qp_max_iter",
+            "must be at least 1".into(),
+        )
     }
 }
 
@@ -321,7 +362,10 @@ impl DeSettings {
             self.f_max.is_finite() && self.f_max > self.f_min,
             "de",
             "f_max",
-            format!("must be finite and above f_min = {}, got {}", self.f_min, self.f_max),
+            format!(
+                "must be finite and above f_min = {}, got {}",
+                self.f_min, self.f_max
+            ),
         )?;
         check(
             self.pbest > 0.0 && self.pbest <= 1.0,
@@ -369,7 +413,12 @@ impl PsoSettings {
             ("social", self.social),
         ] {
             if let Some(v) = v {
-                check(v.is_finite() && v >= 0.0, "pso", key, format!("must be finite and non-negative, got {v}"))?;
+                check(
+                    v.is_finite() && v >= 0.0,
+                    "pso",
+                    key,
+                    format!("must be finite and non-negative, got {v}"),
+                )?;
             }
         }
         Ok(())

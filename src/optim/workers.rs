@@ -95,4 +95,3 @@ fn claim(next: &AtomicUsize, len: usize, jobs: usize) -> Option<std::ops::Range<
         }
     }
 }
-

@@ -6,7 +6,10 @@ use crate::kinematics::Mechanism;
 use crate::problem::Problem;
 
 /// The input values (degrees in the file, radians in the request) and the requested centres.
-pub(super) fn request(problem: &Problem, mech: &Mechanism) -> Result<AnalysisRequest, ProblemError> {
+pub(super) fn request(
+    problem: &Problem,
+    mech: &Mechanism,
+) -> Result<AnalysisRequest, ProblemError> {
     let path = &problem.path;
     let analysis = &problem.file.analysis;
     let mut centres = Vec::with_capacity(analysis.icr.len());

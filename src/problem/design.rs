@@ -87,4 +87,3 @@ pub(super) fn with_design(
         problem.path.display()
     ))
 }
-

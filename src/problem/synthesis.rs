@@ -32,7 +32,10 @@ pub(super) fn build(problem: &Problem) -> Result<SynthesisProblem, ProblemError>
         check.non_negative("[synthesis].constraint_weight", spec.constraint_weight)?;
     let far_distance = match spec.far_distance {
         Some(r) if !(r.is_finite() && r > 0.0) => {
-            return Err(check.err("[synthesis].far_distance", format!("must be positive, got {r}")))
+            return Err(check.err(
+                "[synthesis].far_distance",
+                format!("must be positive, got {r}"),
+            ))
         }
         Some(r) => r,
         None => 10.0 * length,
@@ -79,7 +82,11 @@ pub(super) fn optimizer_settings(problem: &Problem) -> Result<Settings, ProblemE
 
 fn section(problem: &Problem) -> Result<&SynthesisSpec, ProblemError> {
     problem.file.synthesis.as_ref().ok_or_else(|| {
-        ProblemError::invalid(&problem.path, "[synthesis]", "the file has no [synthesis] section")
+        ProblemError::invalid(
+            &problem.path,
+            "[synthesis]",
+            "the file has no [synthesis] section",
+        )
     })
 }
 
@@ -98,7 +105,10 @@ impl Checks<'_> {
         if !(b[0].is_finite() && b[1].is_finite()) {
             Err(self.err(entry, format!("bounds [{}, {}] must be finite", b[0], b[1])))
         } else if b[0] >= b[1] {
-            Err(self.err(entry, format!("bounds [{}, {}] are inverted or empty", b[0], b[1])))
+            Err(self.err(
+                entry,
+                format!("bounds [{}, {}] are inverted or empty", b[0], b[1]),
+            ))
         } else {
             Ok(b)
         }
@@ -168,7 +178,10 @@ fn free_variables(
         let entry = format!("[synthesis].bounds_for.\"{key}\"");
         let b = check.bounds(&entry, *b)?;
         let (p, c) = parse_coordinate(mech, key).ok_or_else(|| {
-            check.err(entry.clone(), format!("\"{key}\" is not a point or a coordinate"))
+            check.err(
+                entry.clone(),
+                format!("\"{key}\" is not a point or a coordinate"),
+            )
         })?;
         let mut hit = false;
         for v in variables.iter_mut() {
@@ -211,8 +224,11 @@ fn constraints(
     let mut c = Constraints {
         min_link_length: length("[synthesis].min_link_length", spec.min_link_length)?,
         max_link_length: length("[synthesis].max_link_length", spec.max_link_length)?,
-        min_ternary_angle: length("[synthesis].min_ternary_angle_deg", spec.min_ternary_angle_deg)?
-            .map(f64::to_radians),
+        min_ternary_angle: length(
+            "[synthesis].min_ternary_angle_deg",
+            spec.min_ternary_angle_deg,
+        )?
+        .map(f64::to_radians),
         pivot_region: spec
             .pivot_region
             .map(|r| {
@@ -264,7 +280,13 @@ fn transmission_joints(mech: &Mechanism) -> Vec<(usize, usize, usize)> {
             .filter(|&b| b != mech.ground && mech.bodies[b].points.len() == 2)
             .collect();
         if j.bodies.len() == 2 && binaries.len() == 2 {
-            let other = |b: usize| mech.bodies[b].points.iter().copied().find(|&p| p != j.point);
+            let other = |b: usize| {
+                mech.bodies[b]
+                    .points
+                    .iter()
+                    .copied()
+                    .find(|&p| p != j.point)
+            };
             if let (Some(a), Some(b)) = (other(binaries[0]), other(binaries[1])) {
                 out.push((j.point, a, b));
             }
@@ -330,7 +352,10 @@ fn target_follows(
     };
     match ts.kind {
         TargetKind::Icr => {
-            let (b, r) = (body(&ts.body, "body")?, body(&ts.relative_to, "relative_to")?);
+            let (b, r) = (
+                body(&ts.body, "body")?,
+                body(&ts.relative_to, "relative_to")?,
+            );
             let (bn, rn) = (&mech.bodies[b].name, &mech.bodies[r].name);
             if b == r {
                 return Err(err("a body has no centre relative to itself".into()));
@@ -369,8 +394,8 @@ fn target_rows(
     ts: &TargetSpec,
     err: &impl Fn(String) -> ProblemError,
 ) -> Result<Vec<Vec<f64>>, ProblemError> {
-    let needs_input = ts.timing == Timing::Prescribed
-        || (ts.timing == Timing::Offset && ts.input_step.is_none());
+    let needs_input =
+        ts.timing == Timing::Prescribed || (ts.timing == Timing::Offset && ts.input_step.is_none());
     let rows = match (&ts.file, &ts.points) {
         (Some(f), None) => {
             let p = problem.dir().join(f);
@@ -585,4 +610,3 @@ fn read_csv(
     }
     Ok(rows)
 }
-

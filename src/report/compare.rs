@@ -173,4 +173,3 @@ pub fn convergence_plot(
     }
     Ok(svg)
 }
-

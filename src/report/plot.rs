@@ -265,7 +265,11 @@ pub fn analysis_plot(
 }
 
 /// The synthesis plot: targets, achieved points and trajectories, the mechanism.
-pub fn synthesis_plot(sp: &SynthesisProblem, z: &[f64], report: &SynthReport) -> Result<String, String> {
+pub fn synthesis_plot(
+    sp: &SynthesisProblem,
+    z: &[f64],
+    report: &SynthReport,
+) -> Result<String, String> {
     let mut ev = Evaluator::new(sp);
     let mut series = Vec::new();
     for (t, tr) in sp.targets.iter().zip(&report.targets) {
@@ -315,4 +319,3 @@ pub fn synthesis_plot(sp: &SynthesisProblem, z: &[f64], report: &SynthReport) ->
     );
     mechanism_plot(&title, &sp.mech, &x0, &series, &[]).map_err(|e| format!("plotting: {e}"))
 }
-

@@ -18,10 +18,10 @@
 pub mod objective;
 pub mod optimize;
 pub mod problem;
-mod residuals;
 pub mod report;
+mod residuals;
 
 pub use objective::{Evaluator, PointResult};
 pub use optimize::{measure_gradient_cost, objectives, with_threads};
 pub use problem::SynthesisProblem;
-pub use report::{SynthReport, synthesize, SynthOptions};
+pub use report::{synthesize, SynthOptions, SynthReport};

@@ -14,9 +14,9 @@
 
 use crate::kinematics::constraints::ConstraintSet;
 use crate::kinematics::icr::IcrSolver;
+use crate::kinematics::sweep::{Sweep, Sweeper};
 use crate::numeric::lu::lu_solve_transpose;
 use crate::numeric::planar::{point, Vec2, Vec3};
-use crate::kinematics::sweep::{Sweep, Sweeper};
 use crate::synthesis::problem::{Follows, InputModel, SynthesisProblem, VariableKind};
 
 /// Smooth bounded squared distance between the homogeneous centre h (units of `length`) and
@@ -315,7 +315,12 @@ impl<'a> Evaluator<'a> {
     }
 
     /// F(z) (`penalize`) or f(z), and its gradient if asked.
-    pub(crate) fn evaluate(&mut self, z: &[f64], mut grad: Option<&mut [f64]>, penalize: bool) -> f64 {
+    pub(crate) fn evaluate(
+        &mut self,
+        z: &[f64],
+        mut grad: Option<&mut [f64]>,
+        penalize: bool,
+    ) -> f64 {
         self.penalize = penalize;
         let p = self.problem;
         let want = grad.is_some();

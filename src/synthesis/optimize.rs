@@ -48,19 +48,19 @@ impl Gradient for Evaluator<'_> {
 
 impl LeastSquares for Evaluator<'_> {
     fn n_residuals(&self) -> usize {
-        Evaluator::n_residuals(self, false)
+        Evaluator::residual_len(self, false)
     }
     fn residuals(&mut self, z: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) -> f64 {
-        Evaluator::residuals(self, z, r, jac, false)
+        Evaluator::residual_vector(self, z, r, jac, false)
     }
 }
 
 impl Constrained for Evaluator<'_> {
     fn n_constraints(&self) -> usize {
-        Evaluator::n_constraints(self)
+        Evaluator::constraint_count(self)
     }
     fn constraints(&mut self, z: &[f64], g: &mut [f64], jac: &mut [f64]) {
-        Evaluator::constraints(self, z, g, jac)
+        Evaluator::constraint_values(self, z, g, jac)
     }
     fn penalty(&self, g: &[f64]) -> f64 {
         g.iter()
@@ -77,10 +77,10 @@ impl Penalty for Evaluator<'_> {
         self.evaluate(z, Some(grad), true)
     }
     fn n_penalized_residuals(&self) -> usize {
-        Evaluator::n_residuals(self, true)
+        Evaluator::residual_len(self, true)
     }
     fn penalized_residuals(&mut self, z: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) -> f64 {
-        Evaluator::residuals(self, z, r, jac, true)
+        Evaluator::residual_vector(self, z, r, jac, true)
     }
 }
 
@@ -121,4 +121,3 @@ pub fn measure_gradient_cost(sp: &SynthesisProblem) -> f64 {
     let (tf, tg) = (tf / nf as f64, tg / ng as f64);
     (tg / tf.max(1e-12)).max(1.0)
 }
-

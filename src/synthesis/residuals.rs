@@ -11,8 +11,8 @@
 //! constraints, sqrt(rho) max(0, g).
 
 use crate::numeric::planar::{point, Vec2, Vec3};
-use crate::synthesis::problem::{Follows, InputModel, VariableKind};
 use crate::synthesis::objective::Evaluator;
+use crate::synthesis::problem::{Follows, InputModel, VariableKind};
 
 impl Evaluator<'_> {
     /// Number of transmission-angle conditions per input (two per joint).
@@ -45,13 +45,13 @@ impl Evaluator<'_> {
 
     /// Number of constraints g(z) <= 0: the geometric ones and the transmission-angle window
     /// at every target input.
-    pub(crate) fn n_constraints(&self) -> usize {
+    pub(crate) fn constraint_count(&self) -> usize {
         let inputs: usize = self.problem.targets.iter().map(|t| t.n_inputs()).sum();
         self.n_geometric() + self.n_transmission_conditions() * inputs
     }
 
     /// Length m of the residual vector of F (`penalize`) or f.
-    pub(crate) fn n_residuals(&self, penalize: bool) -> usize {
+    pub(crate) fn residual_len(&self, penalize: bool) -> usize {
         let nt = self.n_transmission(penalize);
         let mut m = 0;
         for t in &self.problem.targets {
@@ -218,7 +218,7 @@ impl Evaluator<'_> {
 
     /// r(z) of F (`penalize`) or f into `r` (length `n_residuals(penalize)`) and, if given,
     /// the row-major Jacobian dr/dz (m x n). Returns |r|^2, which equals F (or f).
-    pub(crate) fn residuals(
+    pub(crate) fn residual_vector(
         &mut self,
         z: &[f64],
         r: &mut [f64],
@@ -385,7 +385,7 @@ impl Evaluator<'_> {
     }
 
     /// Geometric constraints g(z) <= 0 into `g` and their Jacobian dg/dz (row-major) into `jac`.
-    pub(crate) fn constraints(&mut self, z: &[f64], g: &mut [f64], jac: &mut [f64]) {
+    pub(crate) fn constraint_values(&mut self, z: &[f64], g: &mut [f64], jac: &mut [f64]) {
         let p = self.problem;
         let n = p.n();
         p.initial_coordinates(z, &mut self.x0);

@@ -84,7 +84,10 @@ pub(super) fn run<P: Problem>(
     };
     let Ok(solver) = solver() else {
         // Validated settings are accepted by argmin; this is a safeguard.
-        return (StopReason::SolverFailed, vec![swarm.tracker.into_inner().best_z.clone()]);
+        return (
+            StopReason::SolverFailed,
+            vec![swarm.tracker.into_inner().best_z.clone()],
+        );
     };
     let iters = share / particles as u64 + 1;
     let result = Executor::new(&swarm, solver)

@@ -110,7 +110,9 @@ pub(super) fn run<P: Problem>(
                 .configure(|s| s.param(u0).max_iters(settings.max_iters))
                 .run();
             let exhausted = op.state.borrow().exhausted;
-            argmin_stop(exhausted, &result, |r| r.state().get_termination_status().clone())
+            argmin_stop(exhausted, &result, |r| {
+                r.state().get_termination_status().clone()
+            })
         }
         Err(_) => StopReason::SolverFailed,
     };

@@ -57,7 +57,12 @@ pub(super) fn run<P: Problem>(
     }
     let op = Unconstrained {
         map,
-        eval: RefCell::new(Counted::new(Penalized(problem.evaluator()), z_start, cap, budget)),
+        eval: RefCell::new(Counted::new(
+            Penalized(problem.evaluator()),
+            z_start,
+            cap,
+            budget,
+        )),
         z: RefCell::new(vec![0.0; n]),
         exhausted: RefCell::new(None),
     };
@@ -67,7 +72,9 @@ pub(super) fn run<P: Problem>(
                 .configure(|s| s.max_iters(cap))
                 .run();
             let exhausted = *op.exhausted.borrow();
-            argmin_stop(exhausted, &result, |r| r.state().get_termination_status().clone())
+            argmin_stop(exhausted, &result, |r| {
+                r.state().get_termination_status().clone()
+            })
         }
         Err(_) => StopReason::SolverFailed,
     };

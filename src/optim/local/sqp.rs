@@ -137,8 +137,7 @@ pub(super) fn run<P: Problem>(
             }
             let amat = CscMatrix::new_from_triplets(row, nv, ai, aj, av);
             let cones = [NonnegativeConeT(row)];
-            let Ok(mut qp) =
-                DefaultSolver::new(&pmat, &q, &amat, &b, &cones, qp_settings.clone())
+            let Ok(mut qp) = DefaultSolver::new(&pmat, &q, &amat, &b, &cones, qp_settings.clone())
             else {
                 break 'outer StopReason::SolverFailed;
             };

@@ -75,8 +75,7 @@ pub fn command(file: &Path) -> Result<()> {
         cs.n_body_equations(),
         cs.n_rows
     );
-    let mut solver =
-        PositionSolver::new(&cs, mech.length_scale(), Default::default());
+    let mut solver = PositionSolver::new(&cs, mech.length_scale(), Default::default());
     let x0 = mech.initial_coordinates();
     let mut xdot = vec![0.0; mech.n_x()];
     match solver.velocity(&cs, &x0, &x0, 0.0, &mut xdot) {
