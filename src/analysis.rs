@@ -96,22 +96,26 @@ pub fn analyze(mech: &Mechanism, request: &AnalysisRequest) -> Analysis {
 /// A contiguous run of assembled inputs, in degrees.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Range {
+    /// First input of the run, degrees.
     pub from_deg: f64,
+    /// Last input of the run, degrees.
     pub to_deg: f64,
 }
 
 /// What a sweep found, for the command-line summary.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
+    /// Inputs swept.
     pub inputs: usize,
+    /// Inputs where the mechanism assembles.
     pub assembled: usize,
     /// Assembled runs of inputs, in increasing input order.
     pub assembled_ranges: Vec<Range>,
     /// Largest residual 1/2 |Phi|^2 and the input (degrees) where it occurs.
     pub largest_residual: (f64, f64),
-    /// Per requested centre: inputs (degrees) where it is at infinity, and where undefined
-    /// although assembled.
+    /// Per requested centre: inputs (degrees) where it is at infinity.
     pub at_infinity: Vec<Vec<f64>>,
+    /// Per requested centre: inputs (degrees) where it is undefined although assembled.
     pub undefined: Vec<Vec<f64>>,
 }
 

@@ -34,15 +34,28 @@ pub enum MechanismError {
 pub enum ProblemError {
     /// The file cannot be read.
     #[error("{}: cannot read: {message}", path.display())]
-    Io { path: PathBuf, message: String },
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's reason.
+        message: String,
+    },
     /// TOML syntax or type error; the message carries line and column.
     #[error("{}: {message}", path.display())]
-    Syntax { path: PathBuf, message: String },
+    Syntax {
+        /// The file.
+        path: PathBuf,
+        /// The parser's message, with line and column.
+        message: String,
+    },
     /// An entry whose value is wrong.
     #[error("{}: {entry}: {message}", path.display())]
     Invalid {
+        /// The file.
         path: PathBuf,
+        /// The entry, such as `[bodies].link3`.
         entry: String,
+        /// What is wrong with it.
         message: String,
     },
     /// The mechanism does not have exactly one degree of freedom.
@@ -51,9 +64,13 @@ pub enum ProblemError {
         path.display()
     )]
     Mobility {
+        /// The file.
         path: PathBuf,
+        /// Degrees of freedom: coordinates less equations.
         dof: i64,
+        /// Moving coordinates (two per moving point).
         coordinates: usize,
+        /// Independent rigid-body equations.
         equations: usize,
     },
 }

@@ -58,6 +58,9 @@
 //! ```
 
 #![warn(missing_docs)]
+// The kernels index several arrays with the subscripts of their equations, in the operation
+// order that keeps batch and step-by-step results identical bit for bit.
+#![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
 pub mod error;

@@ -11,7 +11,7 @@ use centrode::synthesis::SynthesisProblem;
 
 #[path = "../benches/fixtures.rs"]
 mod fixtures;
-pub use fixtures::{candidates, mechanism_and_centres, revolution};
+pub use fixtures::{mechanism_and_centres, revolution};
 
 /// Path of a file in `problems/`.
 pub fn problem_path(name: &str) -> PathBuf {

@@ -1,5 +1,8 @@
 //! One integration-test binary (short link times on small machines); one module per subject.
 
+// Tests index poses and inputs by the subscripts of the equations they check.
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 mod alloc_free;

@@ -3,7 +3,7 @@
 
 use centrode::optim::testfns::Rosenbrock;
 use centrode::optim::{self, Budget, Method, Settings};
-use centrode::synthesis::{objectives, with_threads, Evaluator};
+use centrode::synthesis::{with_threads, Evaluator};
 
 use crate::common::synthesis;
 

@@ -26,16 +26,37 @@ use crate::numeric::planar::{cross, perp, point, rotate, Vec2};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Equation {
     /// |x_j - x_i|^2 - |x0_j - x0_i|^2 = 0.
-    Distance { i: usize, j: usize },
+    Distance {
+        /// First point.
+        i: usize,
+        /// Second point.
+        j: usize,
+    },
     /// (x_p - x_a) * (x0_b - x0_a) - (x0_p - x0_a) * (x_b - x_a) = 0 (complex products).
-    Attach { a: usize, b: usize, p: usize },
+    Attach {
+        /// Base point of the body.
+        a: usize,
+        /// Second base point.
+        b: usize,
+        /// The attached point.
+        p: usize,
+    },
     /// x_j - x_i - R(phi) (x0_j - x0_i) = 0.
-    SegmentRotation { i: usize, j: usize },
+    SegmentRotation {
+        /// The segment's first point.
+        i: usize,
+        /// Its second point.
+        j: usize,
+    },
     /// (R(phi) u0) x u / |u0| = 0 with u = e_b * conj(e_r).
     RelativeAngle {
+        /// Base pair of the driven body.
         b0: usize,
+        /// Its second point.
         b1: usize,
+        /// Base pair of the body it turns against.
         r0: usize,
+        /// Its second point.
         r1: usize,
     },
 }
@@ -171,12 +192,19 @@ fn cmul(a: Vec2, b: Vec2) -> Vec2 {
 /// `g0[row][k]` d(row)/d(x0 of `pts[k]`), `gphi[row]` d(row)/d(phi).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Local {
+    /// Rows of the equation (1 or 2).
     pub rows: usize,
+    /// Value of each row.
     pub val: [f64; 2],
+    /// Points the equation involves.
     pub npts: usize,
+    /// Their indices (the first `npts`).
     pub pts: [usize; 4],
+    /// d(row)/d(x of each point), per row.
     pub gx: [[[f64; 2]; 4]; 2],
+    /// d(row)/d(x0 of each point), per row.
     pub g0: [[[f64; 2]; 4]; 2],
+    /// d(row)/dphi.
     pub gphi: [f64; 2],
 }
 
@@ -190,6 +218,7 @@ impl Local {
 /// The constraint equations of a mechanism.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ConstraintSet {
+    /// The equations, driver last.
     pub equations: Vec<Equation>,
     /// First row of each equation.
     pub first_row: Vec<usize>,
@@ -201,7 +230,9 @@ pub struct ConstraintSet {
     pub slot: Vec<Option<usize>>,
     /// Whether each point is fixed.
     pub fixed: Vec<bool>,
+    /// Moving coordinates.
     pub n_q: usize,
+    /// Point coordinates (two per point).
     pub n_x: usize,
 }
 

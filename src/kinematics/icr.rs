@@ -31,7 +31,10 @@ pub enum Icr {
     Finite(Vec2),
     /// The relative motion is a translation perpendicular to `direction` (unit vector);
     /// the centre lies at infinity along `direction`.
-    AtInfinity { direction: Vec2 },
+    AtInfinity {
+        /// Unit direction of the centre: the relative motion is a translation across it.
+        direction: Vec2,
+    },
     /// The two bodies are momentarily at rest relative to each other, or the configuration is
     /// singular: no centre is defined.
     Undefined,
@@ -76,14 +79,18 @@ fn pair(n: usize, i: usize, j: usize) -> usize {
 /// One secondary centre: I_ik from the lines (I_im, I_mk) for the candidate bodies m.
 #[derive(Debug, Clone, PartialEq)]
 pub struct KennedyStep {
+    /// The pair (i, k) whose centre this step finds.
     pub i: usize,
+    /// Second body of the pair.
     pub k: usize,
+    /// The third bodies j whose known centres (i, j), (j, k) give lines through it.
     pub candidates: Vec<usize>,
 }
 
 /// The order in which Kennedy's theorem finds the centres of a topology.
 #[derive(Debug, Clone, PartialEq)]
 pub struct KennedyPlan {
+    /// Number of bodies.
     pub n_bodies: usize,
     /// Primary centres: (i, j, point index).
     pub primary: Vec<(usize, usize, usize)>,
@@ -185,6 +192,7 @@ impl KennedyPlan {
 /// Kennedy and velocity centres of one mechanism, on reusable buffers.
 #[derive(Debug, Clone)]
 pub struct IcrSolver {
+    /// The order in which Kennedy's theorem finds the centres.
     pub plan: KennedyPlan,
     base: Vec<(usize, usize)>,
     ground: usize,
@@ -238,6 +246,7 @@ const NOT_PRIMARY: usize = usize::MAX;
 const DEGENERATE: f64 = 1e-12;
 
 impl IcrSolver {
+    /// A solver for the centres of every pair of bodies.
     pub fn new(mech: &Mechanism) -> IcrSolver {
         Self::with_plan(mech, KennedyPlan::new(mech), None)
     }
@@ -523,7 +532,7 @@ impl IcrSolver {
     /// of `poses` (rows of n_x coordinates) into `out`: `out[k * pairs.len() + p]` (`out` holds
     /// one entry per pose and pair), None where not found. The same values, bit for bit, as
     /// [`IcrSolver::kennedy`] at each pose followed by [`IcrSolver::kennedy_homogeneous`]:
-    /// computed [`LANES`] poses at a time by the same operations (the plan's steps with two
+    /// computed four poses at a time by the same operations (the plan's steps with two
     /// candidate lines each, found in every lane), pose by pose where a line is degenerate in
     /// some lane or a step must rank more candidates. Afterwards the single-pose results
     /// ([`IcrSolver::kennedy_centre`]) are not defined.

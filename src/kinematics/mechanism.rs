@@ -13,15 +13,20 @@ use crate::numeric::planar::Vec2;
 /// A named point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Point {
+    /// Its name in the problem file.
     pub name: String,
+    /// Initial coordinates x0.
     pub initial: Vec2,
+    /// Whether it is fixed to the ground.
     pub fixed: bool,
 }
 
 /// A rigid body: a name and its point indices, in file order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Body {
+    /// Its name in the problem file.
     pub name: String,
+    /// Its points (indices), in file order.
     pub points: Vec<usize>,
 }
 
@@ -29,26 +34,43 @@ pub struct Body {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Driver {
     /// Absolute rotation phi of the segment `from -> to` (two points of body `body`).
-    Segment { from: usize, to: usize, body: usize },
+    Segment {
+        /// First point of the segment.
+        from: usize,
+        /// Second point.
+        to: usize,
+        /// The body holding both.
+        body: usize,
+    },
     /// Rotation phi of body `body` relative to body `relative_to` (neither may be the ground's
     /// twin; relative to the ground it is the segment driver on the body's base pair).
-    Relative { body: usize, relative_to: usize },
+    Relative {
+        /// The driven body.
+        body: usize,
+        /// The body it turns against.
+        relative_to: usize,
+    },
 }
 
 /// A revolute joint: a point shared by two or more bodies (the ground counts for fixed points).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Joint {
+    /// The shared point.
     pub point: usize,
+    /// The bodies joined there.
     pub bodies: Vec<usize>,
 }
 
 /// A validated mechanism.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mechanism {
+    /// The points, in file order.
     pub points: Vec<Point>,
+    /// The bodies, in file order.
     pub bodies: Vec<Body>,
     /// Index of the ground body.
     pub ground: usize,
+    /// The input.
     pub driver: Driver,
     /// Point index of each moving coordinate pair, in q order.
     pub moving: Vec<usize>,

@@ -3,7 +3,7 @@
 //! a design cannot assemble, closed-form dyads), sweeps over the input, and instant centres.
 //!
 //! Data flow: [`MechanismBuilder`] -> [`Mechanism`] -> [`ConstraintSet`] -> [`position`] and
-//! [`dyads`] -> [`Sweeper`] -> [`IcrSolver`].
+//! closed-form dyads -> [`Sweeper`] -> [`IcrSolver`].
 
 pub mod builder;
 pub mod constraints;

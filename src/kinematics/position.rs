@@ -66,7 +66,9 @@ pub enum LmStop {
 pub struct LmOutcome {
     /// 1/2 |Phi|^2 at the returned configuration.
     pub residual: f64,
+    /// Iterations made.
     pub iterations: usize,
+    /// Why it stopped.
     pub stop: LmStop,
 }
 
@@ -80,7 +82,9 @@ impl LmOutcome {
 /// Result of a Newton solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NewtonOutcome {
+    /// Whether |Phi| fell below the tolerance.
     pub converged: bool,
+    /// Iterations made.
     pub iterations: usize,
     /// Whether every correction was at most half the previous one (no wandering).
     pub contracting: bool,
@@ -89,6 +93,7 @@ pub struct NewtonOutcome {
 /// Reusable buffers for the position and velocity solves of one mechanism.
 #[derive(Debug, Clone)]
 pub struct PositionSolver {
+    /// Tolerances and iteration limits.
     pub settings: SolverSettings,
     n: usize,
     n_x: usize,
@@ -105,8 +110,9 @@ pub struct PositionSolver {
     h: Vec<f64>,
     x_trial: Vec<f64>,
     phi_trial: Vec<f64>,
-    /// Levenberg-Marquardt calls and iterations so far (statistics).
+    /// Levenberg-Marquardt calls so far (statistics).
     pub lm_calls: u64,
+    /// Levenberg-Marquardt iterations so far (all solves).
     pub lm_iterations: u64,
     /// Calls that ran out of iterations.
     pub lm_exhausted: u64,

@@ -11,7 +11,7 @@
 //! reported as not assembled, with the residual 1/2 |Phi|^2 of the closest configuration that
 //! Levenberg-Marquardt finds, itself continued input by input from the branch end.
 //!
-//! Where the topology has a closed-form plan ([`crate::kinematics::dyads`]) a step is first tried in closed
+//! Where the topology has a closed-form plan (closed-form dyads) a step is first tried in closed
 //! form (away from limit positions, with the same limit on the motion per step); without a loop
 //! closure every input is evaluated up front and the poses are accepted in order under the same
 //! conditions (`Sweeper::batch_closed_form`); with one, the plan's virtual input is predicted
@@ -122,8 +122,11 @@ impl Sweep {
 /// the buffers have grown to the number of inputs).
 #[derive(Debug, Clone)]
 pub struct Sweeper {
+    /// The constraint equations.
     pub cs: ConstraintSet,
+    /// The position solver (its workspace reused from input to input).
     pub solver: PositionSolver,
+    /// Continuation settings.
     pub settings: SweepSettings,
     /// Initial coordinates of the current design.
     pub x0: Vec<f64>,
@@ -158,7 +161,9 @@ pub struct Sweeper {
     /// Statistics of the last sweep: internal steps taken (and of them in closed form) and
     /// rejected.
     pub steps: usize,
+    /// Steps of the last sweep solved in closed form.
     pub closed_form_steps: usize,
+    /// Steps of the last sweep rejected (a closed-form step that failed its check).
     pub rejected: usize,
 }
 

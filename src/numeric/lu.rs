@@ -55,6 +55,7 @@ fn factor(a: &mut [f64], piv: &mut [usize], n: usize) -> Result<(), Singular> {
                 p = i;
             }
         }
+        #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN pivot counts as singular
         if !(best > tiny) {
             return Err(Singular { column: k });
         }
@@ -240,6 +241,7 @@ mod tests {
                     p = i;
                 }
             }
+            #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN pivot counts as singular
             if !(a[p * n + k].abs() > tiny) {
                 return false;
             }

@@ -12,21 +12,35 @@ use super::{Method, OptimResult, StopReason};
 /// One optimizer's row of the table.
 #[derive(Debug, Clone, Serialize)]
 pub struct Row {
+    /// The optimizer.
     pub optimizer: String,
+    /// `gradient`, `derivative-free` or `hybrid`.
     pub family: String,
+    /// Runs made.
     pub runs: usize,
+    /// Best objective over the runs.
     pub best: f64,
+    /// Median of the runs' best objectives.
     pub median: f64,
+    /// Worst of the runs' best objectives.
     pub worst: f64,
+    /// Runs that reached the tolerance.
     pub successes: usize,
+    /// Median evaluations to reach the tolerance, over the successful runs.
     pub median_evaluations_to_success: Option<f64>,
+    /// Median seconds to reach the tolerance, over the successful runs.
     pub median_seconds_to_success: Option<f64>,
+    /// Median objective evaluations.
     pub median_evaluations: f64,
+    /// Median evaluations with gradient.
     pub median_gradient_evaluations: f64,
+    /// Median cost in objective-evaluation equivalents.
     pub median_cost: f64,
+    /// Median wall-clock seconds.
     pub median_seconds: f64,
 }
 
+/// The family of a method: `gradient`, `derivative-free` or `hybrid`.
 pub fn family(m: &Method) -> &'static str {
     match m {
         Method::Multistart(l) if l.uses_gradients() => "gradient",

@@ -3,17 +3,24 @@
 /// Local methods (run from a start; multi-start from many).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Local {
+    /// L-BFGS with the More-Thuente line search (`lbfgs`).
     Lbfgs,
+    /// Levenberg-Marquardt on the residual vector (`lm`).
     Lm,
+    /// Trust-region SQP with clarabel (`sqp`).
     Sqp,
+    /// Nelder-Mead (`nelder-mead`).
     NelderMead,
 }
 
 /// Global methods (population based).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Global {
+    /// Differential evolution (`de`).
     De,
+    /// Particle swarm (`pso`).
     Pso,
+    /// CMA-ES with IPOP restarts (`cmaes`).
     Cmaes,
 }
 
@@ -21,13 +28,18 @@ pub enum Global {
 /// a local one.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
+    /// A local method from many starts.
     Multistart(Local),
+    /// A global method alone.
     Global(Global),
+    /// A global method, then a local one from its best designs (`de+lbfgs`).
     Hybrid(Global, Local),
 }
 
 impl Local {
+    /// Every local method.
     pub const ALL: [Local; 4] = [Local::Lbfgs, Local::Lm, Local::Sqp, Local::NelderMead];
+    /// The name on the command line.
     pub fn name(&self) -> &'static str {
         match self {
             Local::Lbfgs => "lbfgs",
@@ -43,7 +55,9 @@ impl Local {
 }
 
 impl Global {
+    /// Every global method.
     pub const ALL: [Global; 3] = [Global::De, Global::Pso, Global::Cmaes];
+    /// The name on the command line.
     pub fn name(&self) -> &'static str {
         match self {
             Global::De => "de",
@@ -66,6 +80,7 @@ impl Method {
         v
     }
 
+    /// The name on the command line (`lbfgs`, `de+lbfgs`).
     pub fn name(&self) -> String {
         match self {
             Method::Multistart(l) => l.name().to_string(),

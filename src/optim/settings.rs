@@ -378,7 +378,7 @@ impl DeSettings {
 
 /// Particle swarm (argmin); factors left unset keep argmin's defaults (inertia 1/(2 ln 2),
 /// cognitive and social 1/2 + ln 2).
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PsoSettings {
     /// Particles (0, default: 10 per variable, between 30 and 200; at least 4).
@@ -392,17 +392,6 @@ pub struct PsoSettings {
     /// Attraction to the swarm's best.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub social: Option<f64>,
-}
-
-impl Default for PsoSettings {
-    fn default() -> Self {
-        PsoSettings {
-            particles: 0,
-            inertia: None,
-            cognitive: None,
-            social: None,
-        }
-    }
 }
 
 impl PsoSettings {

@@ -78,7 +78,7 @@ impl RosenbrockEvaluator {
             let g = self.violation(z);
             let m = 2 * (n - 1);
             r[m] = RHO.sqrt() * g.max(0.0);
-            if let Some(j) = jac.as_deref_mut() {
+            if let Some(j) = jac {
                 for v in 0..n {
                     j[m * n + v] = if g > 0.0 { RHO.sqrt() } else { 0.0 };
                 }

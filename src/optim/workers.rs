@@ -17,10 +17,13 @@ pub fn batch_values<P: Problem>(problem: &P, candidates: &[Vec<f64>]) -> Vec<f64
 /// no evaluator, and each thread keeps its own warm buffers. A worker is made by the thread
 /// that first runs it (its buffers come from that thread's allocations) and sits on cache lines
 /// of its own, so that two threads never write to one line.
+/// A worker's place: its own cache lines, a lock for the job that uses it, made when first used.
+type Slot<E> = CachePadded<Mutex<Option<E>>>;
+
 /// Batches are evaluated by the penalized objective F ([`Penalized`]).
 pub struct Workers<'a, P: Problem + 'a> {
     problem: &'a P,
-    slots: Vec<CachePadded<Mutex<Option<Penalized<P::Evaluator<'a>>>>>>,
+    slots: Vec<Slot<Penalized<P::Evaluator<'a>>>>,
 }
 
 impl<'a, P: Problem> Workers<'a, P> {

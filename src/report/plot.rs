@@ -12,15 +12,20 @@ use crate::synthesis::{Evaluator, SynthReport, SynthesisProblem};
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Style {
+    /// A polyline, broken where a value is missing.
     Line,
+    /// Markers.
     Dots,
 }
 
 /// A named series of polylines (broken where the data is missing).
 #[derive(Debug, Clone)]
 pub struct Series {
+    /// Legend text (empty: no entry).
     pub label: String,
+    /// How it is drawn.
     pub style: Style,
+    /// Its unbroken runs of points.
     pub pieces: Vec<Vec<(f64, f64)>>,
 }
 

@@ -55,6 +55,7 @@ pub(crate) fn transmission_cos(x: &[f64], j: usize, a: usize, b: usize) -> (f64,
 /// What one target point achieved, for reports.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PointResult {
+    /// The target point.
     pub target: Vec2,
     /// Input phi (radians) at which it was matched.
     pub phi: f64,
@@ -62,11 +63,13 @@ pub struct PointResult {
     pub achieved: Option<Vec2>,
     /// Euclidean error (None when not assembled or at infinity).
     pub error: Option<f64>,
+    /// Whether the design assembles at that input.
     pub assembled: bool,
 }
 
 /// Evaluates designs of one synthesis problem on its own reusable buffers.
 pub struct Evaluator<'a> {
+    /// The problem evaluated.
     pub problem: &'a SynthesisProblem,
     pub(crate) sweeper: Sweeper,
     pub(crate) icr: IcrSolver,
@@ -101,6 +104,7 @@ pub struct Evaluator<'a> {
 }
 
 impl<'a> Evaluator<'a> {
+    /// An evaluator with buffers sized for `problem`.
     pub fn new(problem: &'a SynthesisProblem) -> Evaluator<'a> {
         let mech = &problem.mech;
         let cs = ConstraintSet::new(mech);
@@ -315,12 +319,7 @@ impl<'a> Evaluator<'a> {
     }
 
     /// F(z) (`penalize`) or f(z), and its gradient if asked.
-    pub(crate) fn evaluate(
-        &mut self,
-        z: &[f64],
-        mut grad: Option<&mut [f64]>,
-        penalize: bool,
-    ) -> f64 {
+    pub(crate) fn evaluate(&mut self, z: &[f64], grad: Option<&mut [f64]>, penalize: bool) -> f64 {
         self.penalize = penalize;
         let p = self.problem;
         let want = grad.is_some();
@@ -415,7 +414,7 @@ impl<'a> Evaluator<'a> {
                 }
             }
         });
-        if let Some(grad) = grad.as_deref_mut() {
+        if let Some(grad) = grad {
             // Chain phi derivatives into timing variables and the initial driver angle.
             grad.fill(0.0);
             let (_, dtheta) = p.driver_angle(&x0);

@@ -13,18 +13,30 @@ pub enum VariableKind {
     /// Initial coordinate `x0[index]`.
     Coordinate(usize),
     /// The free input offset (or start) of target `target`.
-    Offset { target: usize },
+    Offset {
+        /// The target.
+        target: usize,
+    },
     /// Free timing of target `target`: the first input (`index = 0`) or the step to point
     /// `index` from the one before.
-    FreeInput { target: usize, index: usize },
+    FreeInput {
+        /// The target.
+        target: usize,
+        /// The point.
+        index: usize,
+    },
 }
 
 /// A design variable with its name and bounds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Variable {
+    /// Its name: `P.x`, `target1.offset`, ...
     pub name: String,
+    /// Lower bound.
     pub lower: f64,
+    /// Upper bound.
     pub upper: f64,
+    /// What it is.
     pub kind: VariableKind,
 }
 
@@ -32,31 +44,60 @@ pub struct Variable {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Follows {
     /// Centre of body `body` relative to body `relative_to`.
-    Icr { body: usize, relative_to: usize },
+    Icr {
+        /// The body.
+        body: usize,
+        /// The body it is relative to.
+        relative_to: usize,
+    },
     /// Path of point `point`.
-    Path { point: usize },
+    Path {
+        /// The point.
+        point: usize,
+    },
 }
 
 /// How the target points get their inputs (radians of phi unless `absolute`).
 #[derive(Debug, Clone, PartialEq)]
 pub enum InputModel {
     /// phi_i = base_i.
-    Prescribed { base: Vec<f64> },
+    Prescribed {
+        /// The inputs.
+        base: Vec<f64>,
+    },
     /// `phi_i = base_i + z[var]`.
-    Offset { base: Vec<f64>, var: usize },
+    Offset {
+        /// The inputs less the offset.
+        base: Vec<f64>,
+        /// The offset's design variable.
+        var: usize,
+    },
     /// `phi_1 = z[first]`, `phi_i = phi_(i-1) + direction * z[first + i - 1]`.
-    Free { first: usize, direction: f64 },
+    Free {
+        /// The first of the target's design variables (first input, then steps).
+        first: usize,
+        /// +1 or -1: the sense in which the inputs advance.
+        direction: f64,
+    },
     /// Nearest point of the trajectory swept over `grid`.
-    Nearest { grid: Vec<f64> },
+    Nearest {
+        /// The inputs swept.
+        grid: Vec<f64>,
+    },
 }
 
 /// A validated target.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Target {
+    /// What it follows, for reports.
     pub name: String,
+    /// What it follows.
     pub follows: Follows,
+    /// Weight w of its terms.
     pub weight: f64,
+    /// The target points.
     pub points: Vec<Vec2>,
+    /// How the points get their inputs.
     pub inputs: InputModel,
     /// Inputs are driver angles: phi = input - initial driver angle (which depends on x0).
     pub absolute: bool,
@@ -75,10 +116,13 @@ impl Target {
 /// Geometric and kinematic constraints g(z) <= 0 of the problem file.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Constraints {
+    /// Shortest distance between two points of a body.
     pub min_link_length: Option<f64>,
+    /// Longest distance between two points of a body.
     pub max_link_length: Option<f64>,
     /// Radians.
     pub min_ternary_angle: Option<f64>,
+    /// Box ([x lo, x hi], [y lo, y hi]) of the fixed pivots.
     pub pivot_region: Option<([f64; 2], [f64; 2])>,
     /// Radians, [min, max].
     pub transmission_angle: Option<[f64; 2]>,
@@ -92,10 +136,13 @@ pub struct Constraints {
 pub struct SynthesisProblem {
     /// Free text shown in reports.
     pub title: String,
+    /// The mechanism, as written.
     pub mech: Mechanism,
     /// Initial coordinates as written (the fixed part of x0).
     pub x0_base: Vec<f64>,
+    /// The design variables, in z order.
     pub variables: Vec<Variable>,
+    /// The targets.
     pub targets: Vec<Target>,
     /// Weight mu of the assembly penalty mu * (1/2 |Phi|^2) / L^2.
     pub penalty_weight: f64,
@@ -103,8 +150,11 @@ pub struct SynthesisProblem {
     pub far_distance: f64,
     /// Length scale L of the design as written (penalty units).
     pub length: f64,
+    /// The constraints g(z) <= 0.
     pub constraints: Constraints,
+    /// Weight rho of the constraint penalty rho max(0, g)^2.
     pub constraint_weight: f64,
+    /// Objective counted as a success in comparisons.
     pub tolerance: Option<f64>,
 }
 

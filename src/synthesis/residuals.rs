@@ -65,7 +65,7 @@ impl Evaluator<'_> {
     }
 
     /// Turns dT/dx0 (in `dx0`) and dT/dphi of input i of target t into the row dT/dz.
-    fn to_design(&mut self, t: usize, i: usize, dphi: f64, row: &mut [f64]) {
+    fn chain_to_design(&mut self, t: usize, i: usize, dphi: f64, row: &mut [f64]) {
         let p = self.problem;
         row.fill(0.0);
         if dphi != 0.0 {
@@ -89,7 +89,7 @@ impl Evaluator<'_> {
     fn pose_row(&mut self, t: usize, i: usize, k: usize, row: &mut [f64]) {
         self.dx0.fill(0.0);
         let dphi = self.adjoint(k);
-        self.to_design(t, i, dphi, row);
+        self.chain_to_design(t, i, dphi, row);
     }
 
     /// sqrt(base + scale 1/2|Phi|^2) at non-assembled entry k, and its row.
@@ -107,7 +107,7 @@ impl Evaluator<'_> {
         if let Some(row) = row {
             self.dx0.fill(0.0);
             let dphi = self.penalty_gradient(k, scale);
-            self.to_design(t, i, dphi, row);
+            self.chain_to_design(t, i, dphi, row);
             let f = if r > 0.0 { 0.5 / r } else { 0.0 };
             for v in row.iter_mut() {
                 *v *= f;

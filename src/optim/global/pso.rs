@@ -23,7 +23,7 @@ impl<P: Problem> CostFunction for &Swarm<'_, '_, '_, P> {
     type Param = Vec<f64>;
     type Output = f64;
     fn cost(&self, z: &Vec<f64>) -> Result<f64, Error> {
-        Ok(self.bulk_cost(&[z.clone()])?[0])
+        Ok(self.bulk_cost(std::slice::from_ref(z))?[0])
     }
 
     fn bulk_cost<Q>(&self, params: &[Q]) -> Result<Vec<f64>, Error>

@@ -88,7 +88,7 @@ pub(super) fn run<P: Problem>(
     let (lo, hi) = problem.bounds();
     let map = BoxMap { lo, hi };
     let n = z_start.len();
-    let u0 = map.from_box(z_start);
+    let u0 = map.to_unconstrained(z_start);
     let op = Unconstrained {
         map,
         state: RefCell::new(Cache {

@@ -83,7 +83,7 @@ impl BoxMap {
         (self.hi[i] - self.lo[i]) * 0.5 * u[i].cos()
     }
 
-    fn from_box(&self, z: &[f64]) -> Vec<f64> {
+    fn to_unconstrained(&self, z: &[f64]) -> Vec<f64> {
         (0..z.len())
             .map(|i| {
                 (2.0 * (z[i] - self.lo[i]) / (self.hi[i] - self.lo[i]) - 1.0)

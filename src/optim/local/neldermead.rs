@@ -48,7 +48,7 @@ pub(super) fn run<P: Problem>(
     let (lo, hi) = problem.bounds();
     let map = BoxMap { lo, hi };
     let n = z_start.len();
-    let u0 = map.from_box(z_start);
+    let u0 = map.to_unconstrained(z_start);
     let mut simplex = vec![u0.clone()];
     for i in 0..n {
         let mut u = u0.clone();

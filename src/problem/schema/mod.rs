@@ -34,9 +34,12 @@ pub struct ProblemFile {
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PointSpec {
+    /// Initial x.
     pub x: f64,
+    /// Initial y.
     pub y: f64,
     #[serde(default, skip_serializing_if = "is_false")]
+    /// Whether the point is fixed to the ground (default false).
     pub fixed: bool,
 }
 
@@ -50,10 +53,13 @@ fn is_false(b: &bool) -> bool {
 #[serde(deny_unknown_fields)]
 pub struct DriverSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Two point names: the segment whose absolute rotation is the input.
     pub segment: Option<Vec<String>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// The driven body.
     pub body: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// The body it turns against.
     pub relative_to: Option<String>,
 }
 
@@ -93,7 +99,9 @@ fn default_phi() -> PhiSpec {
     expecting = "a range `{ from = .., to = .., step = .. }` or a list of angles in degrees"
 )]
 pub enum PhiSpec {
+    /// Explicit values, degrees.
     List(Vec<f64>),
+    /// A range, degrees.
     Range(RangeSpec),
 }
 
@@ -101,8 +109,11 @@ pub enum PhiSpec {
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RangeSpec {
+    /// First value.
     pub from: f64,
+    /// Last value (included when a whole number of steps away).
     pub to: f64,
+    /// Step, with the sign of `to - from`.
     pub step: f64,
 }
 

@@ -52,14 +52,19 @@ pub struct SynthesisSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tolerance: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Shortest distance allowed between two points of a body.
     pub min_link_length: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Longest distance allowed between two points of a body.
     pub max_link_length: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Smallest interior angle of a body of three or more points, degrees.
     pub min_ternary_angle_deg: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Box the fixed pivots must stay in.
     pub pivot_region: Option<Region>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Window [min, max] of the transmission angles at every target input, degrees.
     pub transmission_angle_deg: Option<[f64; 2]>,
     /// Weight of the constraint penalty rho * max(0, g)^2 used by unconstrained optimizers.
     #[serde(default = "constraint_weight")]
@@ -84,7 +89,9 @@ fn constraint_weight() -> f64 {
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Region {
+    /// x range [lo, hi].
     pub x: [f64; 2],
+    /// y range [lo, hi].
     pub y: [f64; 2],
 }
 
@@ -116,7 +123,9 @@ pub enum Timing {
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum Units {
+    /// Degrees.
     Deg,
+    /// Radians.
     Rad,
 }
 
@@ -135,14 +144,19 @@ pub enum Reference {
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct TargetSpec {
+    /// What the target follows.
     pub kind: TargetKind,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Icr target: the body whose centre is followed.
     pub body: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Icr target: the body it is relative to.
     pub relative_to: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Path target: the moving point followed.
     pub point: Option<String>,
     #[serde(default = "one")]
+    /// Weight w of the target's terms (default 1).
     pub weight: f64,
     /// CSV file beside the problem file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -153,14 +167,19 @@ pub struct TargetSpec {
     /// Inline points `[x, y]` or `[x, y, input]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub points: Option<Vec<Vec<f64>>>,
+    /// How points are matched to inputs.
     pub timing: Timing,
     #[serde(default = "one")]
+    /// phi = input_scale * input + input_offset (default 1).
     pub input_scale: f64,
     #[serde(default)]
+    /// Offset of the input map (default 0).
     pub input_offset: f64,
     #[serde(default = "deg")]
+    /// Units of the input values (default degrees).
     pub input_units: Units,
     #[serde(default = "initial")]
+    /// What the input values measure (default `initial`).
     pub input_reference: Reference,
     /// Offset timing without an input column: the step between consecutive points.
     #[serde(default, skip_serializing_if = "Option::is_none")]

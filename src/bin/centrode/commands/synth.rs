@@ -35,7 +35,7 @@ pub fn command(a: &Args) -> Result<()> {
         anyhow::bail!("--budget must be at least 1");
     }
     if let Some(s) = a.seconds {
-        if !(s > 0.0) {
+        if !(s > 0.0 && s.is_finite()) {
             anyhow::bail!("--seconds must be positive, got {s}");
         }
     }
