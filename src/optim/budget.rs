@@ -141,13 +141,14 @@ impl<'a> Tracker<'a> {
 
     /// Records one evaluated design.
     pub fn record(&mut self, z: &[f64], f: f64, gradient: bool) {
-        self.evaluations += 1;
-        if gradient {
-            self.gradients += 1;
-        }
-        if f < self.best_f {
-            self.best_f = f;
-            self.best_z.copy_from_slice(z);
+        let counters = (&mut self.evaluations, &mut self.gradients);
+        if count_and_keep_best(
+            counters,
+            (&mut self.best_f, &mut self.best_z),
+            z,
+            f,
+            gradient,
+        ) {
             self.best_local_stop = None;
             self.history.push((self.evaluations, f, self.elapsed()));
         }
@@ -214,6 +215,27 @@ impl<'a> Tracker<'a> {
             history: self.history,
         }
     }
+}
+
+/// Counts an evaluation (and a gradient evaluation) and keeps (f, z) if f is below the best;
+/// true when it is.
+fn count_and_keep_best(
+    (evaluations, gradients): (&mut u64, &mut u64),
+    (best_f, best_z): (&mut f64, &mut Vec<f64>),
+    z: &[f64],
+    f: f64,
+    gradient: bool,
+) -> bool {
+    *evaluations += 1;
+    if gradient {
+        *gradients += 1;
+    }
+    let better = f < *best_f;
+    if better {
+        *best_f = f;
+        best_z.copy_from_slice(z);
+    }
+    better
 }
 
 /// Outcome of one local run on its own evaluator.
@@ -293,13 +315,8 @@ impl<'b, E> Counted<'b, E> {
     /// Records an evaluation of `z` with objective `f` (made outside the wrappers below).
     pub fn record(&mut self, z: &[f64], f: f64, gradient: bool) {
         let run = &mut self.run;
-        run.evaluations += 1;
-        if gradient {
-            run.gradients += 1;
-        }
-        if f < run.best_f {
-            run.best_f = f;
-            run.best_z.copy_from_slice(z);
+        let counters = (&mut run.evaluations, &mut run.gradients);
+        if count_and_keep_best(counters, (&mut run.best_f, &mut run.best_z), z, f, gradient) {
             run.history.push((run.evaluations, f));
         }
     }

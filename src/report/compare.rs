@@ -5,6 +5,7 @@ use plotters::prelude::*;
 
 use crate::optim::compare::{best_at, median, Row};
 use crate::optim::{Method, OptimResult};
+use crate::report::plot::{legend_and_present, TAB10};
 
 /// What a comparison ran, for the table's heading.
 #[derive(Debug, Clone)]
@@ -129,18 +130,7 @@ pub fn convergence_plot(
             .y_desc("best objective")
             .draw()
             .map_err(|x| e(&x))?;
-        let palette = [
-            RGBColor(31, 119, 180),
-            RGBColor(255, 127, 14),
-            RGBColor(44, 160, 44),
-            RGBColor(214, 39, 40),
-            RGBColor(148, 103, 189),
-            RGBColor(140, 86, 75),
-            RGBColor(227, 119, 194),
-            RGBColor(127, 127, 127),
-            RGBColor(188, 189, 34),
-            RGBColor(23, 190, 207),
-        ];
+        let palette = TAB10;
         for (k, (name, pts)) in curves.iter().enumerate() {
             if pts.is_empty() {
                 continue;
@@ -162,14 +152,7 @@ pub fn convergence_plot(
                     PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
                 });
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(|x| e(&x))?;
-        root.present().map_err(|x| e(&x))?;
+        legend_and_present(&mut chart, &root)?;
     }
     Ok(svg)
 }

@@ -56,16 +56,46 @@ impl Series {
     }
 }
 
-const PALETTE: [RGBColor; 8] = [
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
+/// Ten distinct colours (the tab10 palette), in their usual order.
+pub(crate) const TAB10: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
     RGBColor(148, 103, 189),
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
     RGBColor(23, 190, 207),
 ];
+
+/// Colours of the series of a mechanism plot (red first: the first centre stands out).
+const PALETTE: [RGBColor; 8] = [
+    TAB10[3], TAB10[2], TAB10[0], TAB10[1], TAB10[4], TAB10[5], TAB10[6], TAB10[9],
+];
+
+/// Draws the legend (upper right, on a light box) and writes the picture.
+pub(crate) fn legend_and_present<'a, DB, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+    X: Ranged,
+    Y: Ranged,
+{
+    let e = |x: &dyn std::fmt::Display| format!("plotting: {x}");
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|x| e(&x))?;
+    root.present().map_err(|x| e(&x))
+}
 
 /// Draws the mechanism at pose `x` (bodies in grey, fixed points as triangles) together with
 /// `series` (points farther than `clip` times the mechanism's size are left out) and returns
@@ -209,14 +239,7 @@ pub fn mechanism_plot(
                 )))
                 .map_err(|x| e(&x))?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(|x| e(&x))?;
-        root.present().map_err(|x| e(&x))?;
+        legend_and_present(&mut chart, &root)?;
     }
     Ok(svg)
 }

@@ -17,7 +17,7 @@ use crate::kinematics::icr::IcrSolver;
 use crate::kinematics::sweep::{Sweep, Sweeper};
 use crate::numeric::lu::lu_solve_transpose;
 use crate::numeric::planar::{point, Vec2, Vec3};
-use crate::synthesis::problem::{Follows, InputModel, SynthesisProblem, VariableKind};
+use crate::synthesis::problem::{Follows, InputModel, SynthesisProblem};
 
 /// Smooth bounded squared distance between the homogeneous centre h (units of `length`) and
 /// the target t: d^2 = R^2 |D|^2 / (R^2 h_w^2 + |D|^2) with D = L h_xy - h_w t, and its
@@ -50,6 +50,23 @@ pub(crate) fn transmission_cos(x: &[f64], j: usize, a: usize, b: usize) -> (f64,
     let gu = v / (nu * nv) - c * u / (nu * nu);
     let gv = u / (nu * nv) - c * v / (nv * nv);
     (c, [-(gu + gv), gu, gv])
+}
+
+/// The sample k of `range` with the least value `f(k)` (samples where `f` gives None are
+/// skipped; the first of equal values wins), and that value.
+pub(crate) fn nearest_sample(
+    range: std::ops::Range<usize>,
+    mut f: impl FnMut(usize) -> Option<f64>,
+) -> Option<(f64, usize)> {
+    let mut best: Option<(f64, usize)> = None;
+    for k in range {
+        if let Some(v) = f(k) {
+            if best.is_none_or(|(b, _)| v < b) {
+                best = Some((v, k));
+            }
+        }
+    }
+    best
 }
 
 /// What one target point achieved, for reports.
@@ -340,14 +357,8 @@ impl<'a> Evaluator<'a> {
             match &tg.inputs {
                 InputModel::Nearest { .. } => {
                     for i in 0..tg.points.len() {
-                        let mut best: Option<(f64, usize)> = None;
-                        for k in s0..s1 {
-                            if let Some(v) = self.point_term(t, k, tg.points[i], false) {
-                                if best.is_none_or(|(b, _)| v < b) {
-                                    best = Some((v, k));
-                                }
-                            }
-                        }
+                        let best =
+                            nearest_sample(s0..s1, |k| self.point_term(t, k, tg.points[i], false));
                         match best {
                             Some((v, k)) => {
                                 f += v;
@@ -417,27 +428,12 @@ impl<'a> Evaluator<'a> {
         if let Some(grad) = grad {
             // Chain phi derivatives into timing variables and the initial driver angle.
             grad.fill(0.0);
-            let (_, dtheta) = p.driver_angle(&x0);
             for t in 0..p.targets.len() {
                 for (i, k) in (self.starts[t]..self.starts[t + 1]).enumerate() {
-                    let d = self.dphi[k];
-                    if d == 0.0 {
-                        continue;
-                    }
-                    p.input_derivatives(t, i, |v, dv| grad[v] += d * dv);
-                    if p.targets[t].absolute {
-                        for (pt, g) in dtheta {
-                            self.dx0[2 * pt] -= d * g.x;
-                            self.dx0[2 * pt + 1] -= d * g.y;
-                        }
-                    }
+                    p.chain_input(t, i, self.dphi[k], &x0, &mut self.dx0, grad);
                 }
             }
-            for (v, var) in p.variables.iter().enumerate() {
-                if let VariableKind::Coordinate(c) = var.kind {
-                    grad[v] += self.dx0[c];
-                }
-            }
+            p.chain_coordinates(&self.dx0, grad);
         }
         self.x0 = x0;
         if f.is_finite() {
@@ -455,39 +451,17 @@ impl<'a> Evaluator<'a> {
         let mut out = Vec::new();
         for (t, tg) in p.targets.iter().enumerate() {
             let (s0, s1) = (self.starts[t], self.starts[t + 1]);
-            let achieved = |k: usize, this: &mut Self| -> Option<Vec2> {
-                if !this.sweep.assembled[k] {
-                    return None;
-                }
-                let x = &this.sweep.x[k * this.sweep.n_x..(k + 1) * this.sweep.n_x];
-                match tg.follows {
-                    Follows::Path { point: pi } => Some(point(x, pi)),
-                    Follows::Icr { body, relative_to } => {
-                        this.icr.kennedy(x, length);
-                        this.icr
-                            .kennedy_centre(body, relative_to, length)
-                            .and_then(|c| c.finite())
-                    }
-                }
-            };
             let mut rows = Vec::new();
             for (i, &tp) in tg.points.iter().enumerate() {
                 let k = match tg.inputs {
-                    InputModel::Nearest { .. } => {
-                        let mut best: Option<(f64, usize)> = None;
-                        for k in s0..s1 {
-                            if let Some(a) = achieved(k, self) {
-                                let d = (a - tp).norm();
-                                if best.is_none_or(|(b, _)| d < b) {
-                                    best = Some((d, k));
-                                }
-                            }
-                        }
-                        best.map_or(s0, |(_, k)| k)
-                    }
+                    InputModel::Nearest { .. } => nearest_sample(s0..s1, |k| {
+                        self.achieved(tg.follows, k, length)
+                            .map(|a| (a - tp).norm())
+                    })
+                    .map_or(s0, |(_, k)| k),
                     _ => s0 + i,
                 };
-                let a = achieved(k, self);
+                let a = self.achieved(tg.follows, k, length);
                 rows.push(PointResult {
                     target: tp,
                     phi: self.sweep.phi[k],
@@ -510,22 +484,26 @@ impl<'a> Evaluator<'a> {
         self.sweeper.run(phis, &mut self.sweep);
         let length = self.sweeper.solver.length;
         (0..phis.len())
-            .map(|k| {
-                if !self.sweep.assembled[k] {
-                    return None;
-                }
-                let x = self.sweep.pose(k);
-                match p.targets[t].follows {
-                    Follows::Path { point: pi } => Some(point(x, pi)),
-                    Follows::Icr { body, relative_to } => {
-                        self.icr.kennedy(x, length);
-                        self.icr
-                            .kennedy_centre(body, relative_to, length)
-                            .and_then(|c| c.finite())
-                    }
-                }
-            })
+            .map(|k| self.achieved(p.targets[t].follows, k, length))
             .collect()
+    }
+
+    /// The point or centre `follows` names at sweep entry k; None where not assembled or at
+    /// infinity.
+    fn achieved(&mut self, follows: Follows, k: usize, length: f64) -> Option<Vec2> {
+        if !self.sweep.assembled[k] {
+            return None;
+        }
+        let x = self.sweep.pose(k);
+        match follows {
+            Follows::Path { point: pi } => Some(point(x, pi)),
+            Follows::Icr { body, relative_to } => {
+                self.icr.kennedy(x, length);
+                self.icr
+                    .kennedy_centre(body, relative_to, length)
+                    .and_then(|c| c.finite())
+            }
+        }
     }
 
     /// Whether every closest configuration of the last evaluation was converged (so the

@@ -375,6 +375,40 @@ impl SynthesisProblem {
 }
 
 impl SynthesisProblem {
+    /// Chains dT/dphi = `dphi` of input i of target t into `grad` (the target's timing
+    /// variables, by [`SynthesisProblem::input_derivatives`]) and, for absolute inputs
+    /// (phi = input - theta0(x0)), into `dx0` (-dphi dtheta0/dx0).
+    pub(crate) fn chain_input(
+        &self,
+        t: usize,
+        i: usize,
+        dphi: f64,
+        x0: &[f64],
+        dx0: &mut [f64],
+        grad: &mut [f64],
+    ) {
+        if dphi == 0.0 {
+            return;
+        }
+        self.input_derivatives(t, i, |v, dv| grad[v] += dphi * dv);
+        if self.targets[t].absolute {
+            let (_, dtheta) = self.driver_angle(x0);
+            for (pt, g) in dtheta {
+                dx0[2 * pt] -= dphi * g.x;
+                dx0[2 * pt + 1] -= dphi * g.y;
+            }
+        }
+    }
+
+    /// Adds dT/dx0 (in `dx0`) into `grad` at the coordinate variables.
+    pub(crate) fn chain_coordinates(&self, dx0: &[f64], grad: &mut [f64]) {
+        for (v, var) in self.variables.iter().enumerate() {
+            if let VariableKind::Coordinate(c) = var.kind {
+                grad[v] += dx0[c];
+            }
+        }
+    }
+
     /// `n` designs around the initial one: each variable moved by up to `share` of its range
     /// (uniform, from a xorshift generator seeded by `seed`), clamped to the bounds.
     pub fn perturbed_designs(&self, n: usize, share: f64, seed: u64) -> Vec<Vec<f64>> {

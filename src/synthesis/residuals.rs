@@ -11,7 +11,7 @@
 //! constraints, sqrt(rho) max(0, g).
 
 use crate::numeric::planar::{point, Vec2, Vec3};
-use crate::synthesis::objective::Evaluator;
+use crate::synthesis::objective::{nearest_sample, Evaluator};
 use crate::synthesis::problem::{Follows, InputModel, VariableKind};
 
 impl Evaluator<'_> {
@@ -68,21 +68,8 @@ impl Evaluator<'_> {
     fn chain_to_design(&mut self, t: usize, i: usize, dphi: f64, row: &mut [f64]) {
         let p = self.problem;
         row.fill(0.0);
-        if dphi != 0.0 {
-            p.input_derivatives(t, i, |v, dv| row[v] += dphi * dv);
-            if p.targets[t].absolute {
-                let (_, dtheta) = p.driver_angle(&self.x0);
-                for (pt, g) in dtheta {
-                    self.dx0[2 * pt] -= dphi * g.x;
-                    self.dx0[2 * pt + 1] -= dphi * g.y;
-                }
-            }
-        }
-        for (v, var) in p.variables.iter().enumerate() {
-            if let VariableKind::Coordinate(c) = var.kind {
-                row[v] += self.dx0[c];
-            }
-        }
+        p.chain_input(t, i, dphi, &self.x0, &mut self.dx0, row);
+        p.chain_coordinates(&self.dx0, row);
     }
 
     /// Row of a pose scalar whose pose gradient is in `gx`, at assembled entry k.
@@ -260,16 +247,12 @@ impl Evaluator<'_> {
             for i in 0..tg.points.len() {
                 let target = tg.points[i];
                 let k = if nearest {
-                    let mut best: Option<(f64, usize)> = None;
-                    for k in s0..s1 {
-                        if self.sweep.assembled[k] {
+                    let best = nearest_sample(s0..s1, |k| {
+                        self.sweep.assembled[k].then(|| {
                             let e = self.point_entries(t, k, target, None);
-                            let d = e[0] * e[0] + e[1] * e[1];
-                            if best.is_none_or(|(b, _)| d < b) {
-                                best = Some((d, k));
-                            }
-                        }
-                    }
+                            e[0] * e[0] + e[1] * e[1]
+                        })
+                    });
                     match best {
                         Some((_, k)) => Some(k),
                         None => {

@@ -72,6 +72,12 @@ struct BoxMap {
 }
 
 impl BoxMap {
+    /// The map of `problem`'s bounds.
+    fn of<P: Problem>(problem: &P) -> BoxMap {
+        let (lo, hi) = problem.bounds();
+        BoxMap { lo, hi }
+    }
+
     fn to_box(&self, u: &[f64], z: &mut [f64]) {
         for i in 0..u.len() {
             z[i] = self.lo[i] + (self.hi[i] - self.lo[i]) * 0.5 * (1.0 + u[i].sin());

@@ -45,8 +45,7 @@ pub(super) fn run<P: Problem>(
     cap: u64,
     budget: &Budget,
 ) -> LocalRun {
-    let (lo, hi) = problem.bounds();
-    let map = BoxMap { lo, hi };
+    let map = BoxMap::of(problem);
     let n = z_start.len();
     let u0 = map.to_unconstrained(z_start);
     let mut simplex = vec![u0.clone()];

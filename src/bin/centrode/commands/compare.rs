@@ -36,17 +36,36 @@ struct CompareOptions {
 }
 
 /// The command line of `compare`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct Args {
+    /// Problem file (TOML) with a [synthesis] section.
     pub file: PathBuf,
+    /// Comma-separated optimizers (default: all single methods and the hybrids with L-BFGS).
+    #[arg(long, value_delimiter = ',')]
     pub optimizers: Option<Vec<String>>,
+    /// Runs per optimizer (seeds S, S+1, ...).
+    #[arg(long, default_value_t = 5)]
     pub runs: usize,
+    /// Objective evaluations per run.
+    #[arg(long, default_value_t = 5_000)]
     pub budget: u64,
+    /// First seed.
+    #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Objective counted as success (default: the problem file's tolerance).
+    #[arg(long)]
     pub tolerance: Option<f64>,
+    /// Cost of an evaluation with gradient in objective evaluations (default: measured).
+    #[arg(long)]
     pub gradient_cost: Option<f64>,
+    /// Output directory.
+    #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// No progress display.
+    #[arg(long)]
     pub quiet: bool,
 }
 

@@ -14,17 +14,39 @@ use centrode::synthesis::{synthesize, SynthOptions};
 use super::{interrupt_flag, parse_method, title_or};
 
 /// The command line of `synth`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct Args {
+    /// Problem file (TOML) with a [synthesis] section.
     pub file: PathBuf,
+    /// Optimizer: lbfgs, lm, sqp, nelder-mead (multi-start local methods), de, pso, cmaes
+    /// (global), or GLOBAL+LOCAL such as de+lbfgs (global search, then local polish).
+    #[arg(long, default_value = "lbfgs")]
     pub optimizer: String,
+    /// Starts of a multi-start local method (the file's design is the first; 0: as many
+    /// as the budget allows) [default: the file's [synthesis.optimizer.multistart], else 0].
+    #[arg(long)]
     pub starts: Option<usize>,
+    /// Population of DE, PSO and CMA-ES (0: each method's automatic size) [default: the
+    /// file's [synthesis.optimizer] tables, else 0].
+    #[arg(long)]
     pub population: Option<usize>,
+    /// Seed of every random choice [default: the file's [synthesis.optimizer].seed, else 1].
+    #[arg(long)]
     pub seed: Option<u64>,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Objective evaluations allowed.
+    #[arg(long, default_value_t = 20_000)]
     pub budget: u64,
+    /// Wall-clock limit in seconds.
+    #[arg(long)]
     pub seconds: Option<f64>,
+    /// Output directory.
+    #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
     pub quiet: bool,
 }
 
