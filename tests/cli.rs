@@ -114,6 +114,12 @@ fn bench_prints_every_case_its_speed_ups_and_the_machine_ceiling() {
     if std::path::Path::new("/proc/stat").exists() {
         assert!(out.contains("(steal time): "), "{out}");
     }
+    let (ok, _, err) = centrode(&["bench", "--problems", "/nonexistent", "--seconds", "0.001"]);
+    assert!(
+        !ok && err.contains("/nonexistent/paper_fourbar.toml is missing")
+            && err.contains("--problems"),
+        "{err}"
+    );
     let (ok, _, err) = centrode(&["bench", "--threads", "0"]);
     assert!(!ok && err.contains("--threads must be at least 1"), "{err}");
 }

@@ -239,6 +239,11 @@ fn bad_synthesis_input_is_reported_with_its_entry() {
         &["[synthesis].free[1]", "\"Q\""],
     );
     synth_fails(
+        &format!("{good}\n[synthesis.optimizer.cmaes]\nsigma0 = -1.0\n"),
+        None,
+        &["[synthesis.optimizer.cmaes].sigma0", "positive", "-1"],
+    );
+    synth_fails(
         &good.replace("bounds = [-10.0, 10.0]", "bounds = [10.0, -10.0]"),
         None,
         &["[synthesis].bounds", "inverted"],

@@ -1,0 +1,363 @@
+//! The library without the command line: building a mechanism in code, analysis requests,
+//! the optimizer core (penalized objective, budget wrapper, stop reasons, settings) and the
+//! optimizer settings of a problem file.
+
+use std::path::Path;
+
+use centrode::analysis::{analyze, AnalysisRequest};
+use centrode::error::MechanismError;
+use centrode::kinematics::{DriverByName, MechanismBuilder};
+use centrode::optim::{
+    self, Budget, Constrained, Cost, Gradient, LeastSquares, Method, Penalized, Penalty, Problem,
+    Settings, StopReason,
+};
+use centrode::problem::Problem as ProblemFile;
+use centrode::synthesis::Evaluator;
+
+use crate::common::{load_request, problem_path, synthesis};
+
+fn crank_rocker() -> MechanismBuilder {
+    MechanismBuilder::new()
+        .fixed("A", 0.0, 0.0)
+        .fixed("D", 4.0, 0.0)
+        .point("B", 0.0, 1.0)
+        .point("C", 3.5, 3.0)
+        .body("ground", ["A", "D"])
+        .body("crank", ["A", "B"])
+        .body("coupler", ["B", "C"])
+        .body("rocker", ["D", "C"])
+        .drive_relative("crank", "ground")
+}
+
+#[test]
+fn a_mechanism_built_in_code_equals_the_same_problem_file() {
+    let text = r#"
+[points]
+A = { x = 0.0, y = 0.0, fixed = true }
+D = { x = 4.0, y = 0.0, fixed = true }
+B = { x = 0.0, y = 1.0 }
+C = { x = 3.5, y = 3.0 }
+[bodies]
+ground = ["A", "D"]
+crank = ["A", "B"]
+coupler = ["B", "C"]
+rocker = ["D", "C"]
+[driver]
+body = "crank"
+relative_to = "ground"
+[analysis]
+phi_deg = { from = 0.0, to = 360.0, step = 10.0 }
+icr = [["coupler", "ground"]]
+"#;
+    let p = ProblemFile::parse(Path::new("m.toml"), text).unwrap();
+    let from_file = p.mechanism().unwrap();
+    let in_code = crank_rocker().build().unwrap();
+    assert_eq!(from_file, in_code);
+    let req_file = p.analysis_request(&from_file).unwrap();
+    let req_code = AnalysisRequest::degrees(0.0, 360.0, 10.0).with_centre(2, 0);
+    assert_eq!(req_file.phi, req_code.phi);
+    assert_eq!(req_file.centres, req_code.centres);
+    let a = analyze(&in_code, &req_code);
+    assert_eq!(a.summary().assembled, 37);
+    assert_eq!(a.pairs, vec![(2, 0)]);
+}
+
+#[test]
+fn builder_errors_name_the_entry() {
+    let e = crank_rocker()
+        .body("extra", ["B", "Q"])
+        .build()
+        .unwrap_err();
+    assert_eq!(
+        e,
+        MechanismError::Invalid {
+            entry: "[bodies].extra".into(),
+            message: "unknown point \"Q\"".into()
+        }
+    );
+    let e = crank_rocker().point("A", 1.0, 1.0).build().unwrap_err();
+    assert!(e.to_string().contains("[points].A") && e.to_string().contains("twice"));
+    let e = crank_rocker()
+        .point("E", 1.0, 5.0)
+        .body("free", ["C", "E"])
+        .build();
+    assert!(
+        matches!(e, Err(MechanismError::Mobility { dof: 2, .. })),
+        "{e:?}"
+    );
+    let e = crank_rocker()
+        .driver(DriverByName::Invalid)
+        .build()
+        .unwrap_err();
+    assert!(e.to_string().starts_with("[driver]:"), "{e}");
+    let e = crank_rocker()
+        .drive_segment("A", "C")
+        .build()
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no moving body holds both"), "{e}");
+}
+
+#[test]
+fn one_mechanism_serves_several_analysis_requests() {
+    let (m, req) = load_request("paper_fourbar.toml");
+    let full = analyze(&m, &req);
+    let part = analyze(
+        &m,
+        &AnalysisRequest {
+            title: String::new(),
+            phi: req.phi[..10].to_vec(),
+            centres: Vec::new(),
+        },
+    );
+    assert_eq!(part.sweep.len(), 10);
+    assert!(part.centres.iter().all(Vec::is_empty));
+    assert_eq!(&full.sweep.x[..10 * full.sweep.n_x], &part.sweep.x[..]);
+}
+
+#[test]
+fn the_penalized_wrapper_is_the_objective_and_f_plus_the_penalty() {
+    let base = std::fs::read_to_string(problem_path("knee_fourbar.toml")).unwrap();
+    let text = base.replace(
+        "tolerance = 1.0",
+        "tolerance = 1.0\nmax_link_length = 30.0\ntransmission_angle_deg = [60.0, 120.0]",
+    );
+    let sp = ProblemFile::parse(&problem_path("knee_fourbar.toml"), &text)
+        .unwrap()
+        .synthesis()
+        .unwrap();
+    let z = sp.initial_design();
+    let mut ev = Evaluator::new(&sp);
+    let big_f = ev.objective(&z);
+    let mut pen = Penalized(Evaluator::new(&sp));
+    assert_eq!(pen.cost(&z).to_bits(), big_f.to_bits());
+    let mut g = vec![0.0; sp.n()];
+    assert_eq!(pen.cost_and_gradient(&z, &mut g).to_bits(), big_f.to_bits());
+    let m = pen.n_residuals();
+    let mut r = vec![0.0; m];
+    let fr = pen.residuals(&z, &mut r, None);
+    assert!((fr - big_f).abs() <= 1e-12 * big_f, "{fr} vs {big_f}");
+    // f and g apart: F = f + P(g), with a penalty that bites (the constraints are violated).
+    let small_f = ev.cost(&z);
+    let nc = ev.n_constraints();
+    let (mut gv, mut gj) = (vec![0.0; nc], vec![0.0; nc * sp.n()]);
+    ev.constraints(&z, &mut gv, &mut gj);
+    let p = ev.penalty(&gv);
+    assert!(p > 0.0, "the tight constraints are violated at the design");
+    assert!(
+        (small_f + p - big_f).abs() <= 1e-9 * big_f,
+        "{small_f} + {p} vs {big_f}"
+    );
+    assert!(ev.n_residuals() < ev.n_penalized_residuals());
+    assert_eq!(ev.penalized_cost(&z).to_bits(), big_f.to_bits());
+}
+
+/// A smooth bowl whose gradient is off by a factor: the line search cannot satisfy the
+/// curvature and decrease conditions along a direction that is not one of descent.
+struct WrongGradient;
+
+struct WrongGradientEvaluator;
+
+impl Problem for WrongGradient {
+    type Evaluator<'a> = WrongGradientEvaluator;
+    fn dim(&self) -> usize {
+        2
+    }
+    fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        (vec![-2.0; 2], vec![2.0; 2])
+    }
+    fn initial(&self) -> Vec<f64> {
+        vec![1.0, 1.0]
+    }
+    fn evaluator(&self) -> WrongGradientEvaluator {
+        WrongGradientEvaluator
+    }
+}
+
+impl Cost for WrongGradientEvaluator {
+    fn cost(&mut self, z: &[f64]) -> f64 {
+        z[0] * z[0] + z[1] * z[1]
+    }
+}
+
+impl Gradient for WrongGradientEvaluator {
+    fn cost_and_gradient(&mut self, z: &[f64], grad: &mut [f64]) -> f64 {
+        // The negative of the true gradient: every "descent" direction climbs.
+        grad[0] = -2.0 * z[0];
+        grad[1] = -2.0 * z[1];
+        self.cost(z)
+    }
+}
+
+impl LeastSquares for WrongGradientEvaluator {
+    fn n_residuals(&self) -> usize {
+        2
+    }
+    fn residuals(&mut self, z: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) -> f64 {
+        r.copy_from_slice(z);
+        if let Some(j) = jac {
+            j.copy_from_slice(&[1.0, 0.0, 0.0, 1.0]);
+        }
+        self.cost(z)
+    }
+}
+
+impl Constrained for WrongGradientEvaluator {}
+
+impl Penalty for WrongGradientEvaluator {
+    fn penalized_cost(&mut self, z: &[f64]) -> f64 {
+        self.cost(z)
+    }
+    fn penalized_cost_and_gradient(&mut self, z: &[f64], grad: &mut [f64]) -> f64 {
+        self.cost_and_gradient(z, grad)
+    }
+    fn n_penalized_residuals(&self) -> usize {
+        2
+    }
+    fn penalized_residuals(&mut self, z: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) -> f64 {
+        self.residuals(z, r, jac)
+    }
+}
+
+#[test]
+fn a_failed_line_search_is_reported_as_such_not_as_convergence() {
+    let mut settings = Settings::default();
+    settings.multistart.starts = 1;
+    let r = optim::run(
+        Method::parse("lbfgs").unwrap(),
+        &WrongGradient,
+        &settings,
+        &Budget::evaluations(500),
+        None,
+    )
+    .unwrap();
+    assert_eq!(r.stop, StopReason::LineSearchFailed, "{:?}", r.local_stops);
+    assert_eq!(r.local_stops.get(&StopReason::LineSearchFailed), Some(&1));
+    // Levenberg-Marquardt uses the residual Jacobian, which is right: it converges.
+    let r = optim::run(
+        Method::parse("lm").unwrap(),
+        &WrongGradient,
+        &settings,
+        &Budget::evaluations(500),
+        None,
+    )
+    .unwrap();
+    assert_eq!(r.stop, StopReason::Converged, "{:?}", r.local_stops);
+    assert!(r.best_f < 1e-20, "{}", r.best_f);
+}
+
+#[test]
+fn every_local_run_is_held_to_its_share_of_evaluations() {
+    let sp = synthesis("knee_fourbar.toml");
+    for name in ["lbfgs", "lm", "sqp", "nelder-mead"] {
+        let mut settings = Settings::default();
+        settings.multistart.start_cap = 50;
+        let r = optim::run(
+            Method::parse(name).unwrap(),
+            &sp,
+            &settings,
+            &Budget::evaluations(400),
+            None,
+        )
+        .unwrap();
+        let runs: u64 = r.local_stops.values().sum();
+        // The design itself, then rounds of four starts of at most 50 evaluations.
+        assert!(
+            r.evaluations <= 1 + runs * 50,
+            "{name}: {} > 1 + {runs} * 50",
+            r.evaluations
+        );
+        assert!(runs >= 8, "{name}: {runs} runs within 400 evaluations");
+        assert!(
+            r.local_stops.contains_key(&StopReason::EvaluationCap),
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn settings_are_validated_with_the_entry_named() {
+    let mut s = Settings::default();
+    s.de.cr = 1.5;
+    let e = s.validate().unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "[synthesis.optimizer.de].cr: must lie in [0, 1], got 1.5"
+    );
+    let sp = synthesis("knee_fourbar.toml");
+    let r = optim::run(
+        Method::parse("de").unwrap(),
+        &sp,
+        &s,
+        &Budget::evaluations(100),
+        None,
+    );
+    assert!(r.is_err(), "a run refuses invalid settings");
+    let mut s = Settings::default();
+    s.lbfgs.memory = 0;
+    assert!(s
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("lbfgs].memory"));
+    let mut s = Settings::default();
+    s.hybrid.global_share = -0.1;
+    assert!(s.validate().is_err());
+}
+
+#[test]
+fn optimizer_settings_come_from_the_problem_file_and_change_the_run() {
+    let path = problem_path("knee_fourbar.toml");
+    let base = std::fs::read_to_string(&path).unwrap();
+    let with = |table: &str| ProblemFile::parse(&path, &format!("{base}\n{table}")).unwrap();
+    let p = with(
+        "[synthesis.optimizer]\nseed = 7\n[synthesis.optimizer.de]\ncr = 0.3\npopulation = 40\n",
+    );
+    let s = p.optimizer_settings().unwrap();
+    assert_eq!((s.seed, s.de.cr, s.de.population), (7, 0.3, 40));
+    assert_eq!(
+        s.lbfgs,
+        Settings::default().lbfgs,
+        "the rest keeps its defaults"
+    );
+    let sp = p.synthesis().unwrap();
+    let run = |s: &Settings| {
+        optim::run(
+            Method::parse("de").unwrap(),
+            &sp,
+            s,
+            &Budget::evaluations(400),
+            None,
+        )
+        .unwrap()
+    };
+    let (a, b) = (
+        run(&s),
+        run(&Settings {
+            seed: 7,
+            ..Settings::default()
+        }),
+    );
+    assert_ne!(
+        a.best_z, b.best_z,
+        "CR and the population change DE's search"
+    );
+    let e = with("[synthesis.optimizer.de]\ncr = 2.0\n")
+        .optimizer_settings()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("knee_fourbar.toml") && e.contains("[synthesis.optimizer.de].cr"),
+        "{e}"
+    );
+    let e = ProblemFile::parse(
+        &path,
+        &format!("{base}\n[synthesis.optimizer.de]\ncrossover = 0.5\n"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("unknown field") && e.contains("crossover"),
+        "{e}"
+    );
+}
