@@ -361,3 +361,18 @@ fn optimizer_settings_come_from_the_problem_file_and_change_the_run() {
         "{e}"
     );
 }
+
+#[test]
+fn the_documented_optimizer_settings_are_the_defaults() {
+    let doc = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/problem-files.md"),
+    )
+    .unwrap();
+    let start = doc.find("```toml\n[synthesis.optimizer]").expect("the settings block");
+    let block = &doc[start + 8..];
+    let block = &block[..block.find("```").unwrap()];
+    let path = problem_path("knee_fourbar.toml");
+    let base = std::fs::read_to_string(&path).unwrap();
+    let p = ProblemFile::parse(&path, &format!("{base}\n{block}")).unwrap();
+    assert_eq!(p.optimizer_settings().unwrap(), Settings::default());
+}
