@@ -368,7 +368,9 @@ fn the_documented_optimizer_settings_are_the_defaults() {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/problem-files.md"),
     )
     .unwrap();
-    let start = doc.find("```toml\n[synthesis.optimizer]").expect("the settings block");
+    let start = doc
+        .find("```toml\n[synthesis.optimizer]")
+        .expect("the settings block");
     let block = &doc[start + 8..];
     let block = &block[..block.find("```").unwrap()];
     let path = problem_path("knee_fourbar.toml");
