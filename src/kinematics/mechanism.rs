@@ -174,3 +174,147 @@ pub fn length_scale(x: &[f64]) -> f64 {
         .map(|p| ((p[0] - cx).powi(2) + (p[1] - cy).powi(2)).sqrt())
         .fold(1e-300, f64::max)
 }
+
+/// A closed loop of four bodies joined at four distinct points: a four-bar loop.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FourBarLoop {
+    /// The bodies in loop order; the ground first where it is in the loop.
+    pub bodies: [usize; 4],
+    /// The joint between body k and body k+1 (mod 4).
+    pub joints: [usize; 4],
+}
+
+/// Grashof's classification of a four-bar loop by its link lengths s <= p <= q <= l.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Grashof {
+    /// s + l < p + q, the shortest link is the ground: both links at the ground turn fully.
+    DoubleCrank,
+    /// s + l < p + q, the shortest link is next to the ground: it turns fully, its opposite
+    /// rocks.
+    CrankRocker,
+    /// s + l < p + q, the shortest link is opposite the ground: the coupler turns fully
+    /// relative to the others, the links at the ground rock.
+    DoubleRocker,
+    /// s + l < p + q in a loop without the ground.
+    Grashof,
+    /// s + l = p + q: the loop passes a flat position where it may change branch.
+    ChangePoint,
+    /// s + l > p + q: no link turns fully (triple rocker).
+    NonGrashof,
+}
+
+impl Mechanism {
+    /// The four-bar loops of the topology (each once).
+    pub fn four_bar_loops(&self) -> Vec<FourBarLoop> {
+        let nb = self.bodies.len();
+        let joints = self.joints();
+        // The points where two bodies meet.
+        let shared = |a: usize, b: usize| {
+            joints
+                .iter()
+                .filter(|j| j.bodies.contains(&a) && j.bodies.contains(&b))
+                .map(|j| j.point)
+                .next()
+        };
+        let mut out: Vec<FourBarLoop> = Vec::new();
+        for b0 in 0..nb {
+            for b1 in 0..nb {
+                for b2 in 0..nb {
+                    for b3 in 0..nb {
+                        let bs = [b0, b1, b2, b3];
+                        if (0..4).any(|i| (i + 1..4).any(|k| bs[i] == bs[k])) {
+                            continue;
+                        }
+                        let js: Vec<Option<usize>> =
+                            (0..4).map(|k| shared(bs[k], bs[(k + 1) % 4])).collect();
+                        let Some(js) = js.into_iter().collect::<Option<Vec<usize>>>() else {
+                            continue;
+                        };
+                        if (0..4).any(|i| (i + 1..4).any(|k| js[i] == js[k])) {
+                            continue;
+                        }
+                        let mut sorted = bs;
+                        sorted.sort_unstable();
+                        if out.iter().any(|l| {
+                            let mut s = l.bodies;
+                            s.sort_unstable();
+                            s == sorted
+                        }) {
+                            continue;
+                        }
+                        // Rotate so the ground (or the lowest body) comes first.
+                        let first = bs
+                            .iter()
+                            .position(|&b| b == self.ground)
+                            .unwrap_or_else(|| (0..4).min_by_key(|&k| bs[k]).unwrap_or(0));
+                        out.push(FourBarLoop {
+                            bodies: std::array::from_fn(|k| bs[(first + k) % 4]),
+                            joints: std::array::from_fn(|k| js[(first + k) % 4]),
+                        });
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Length of each link of a loop at coordinates `x`: body k spans joints k-1 and k.
+    pub fn loop_lengths(&self, l: &FourBarLoop, x: &[f64]) -> [f64; 4] {
+        std::array::from_fn(|k| {
+            let (a, b) = (l.joints[(k + 3) % 4], l.joints[k]);
+            (crate::numeric::planar::point(x, a) - crate::numeric::planar::point(x, b)).norm()
+        })
+    }
+
+    /// Grashof's class of a loop at coordinates `x`; equality within `1e-9` of the longest
+    /// link is a change point.
+    pub fn grashof(&self, l: &FourBarLoop, x: &[f64]) -> Grashof {
+        let len = self.loop_lengths(l, x);
+        let mut order = [0usize, 1, 2, 3];
+        order.sort_by(|&a, &b| len[a].total_cmp(&len[b]));
+        let (s, p, q, lg) = (len[order[0]], len[order[1]], len[order[2]], len[order[3]]);
+        let slack = (p + q) - (s + lg);
+        if slack.abs() <= 1e-9 * lg {
+            return Grashof::ChangePoint;
+        }
+        if slack < 0.0 {
+            return Grashof::NonGrashof;
+        }
+        if l.bodies[0] != self.ground {
+            return Grashof::Grashof;
+        }
+        match order[0] {
+            0 => Grashof::DoubleCrank,
+            1 | 3 => Grashof::CrankRocker,
+            _ => Grashof::DoubleRocker,
+        }
+    }
+
+    /// Joints of exactly two moving binary links, where a transmission angle is defined:
+    /// (joint, other point of the first link, other point of the second).
+    pub fn transmission_joints(&self) -> Vec<(usize, usize, usize)> {
+        let mut out = Vec::new();
+        for j in self.joints() {
+            let binaries: Vec<usize> = j
+                .bodies
+                .iter()
+                .copied()
+                .filter(|&b| b != self.ground && self.bodies[b].points.len() == 2)
+                .collect();
+            if j.bodies.len() == 2 && binaries.len() == 2 {
+                let other = |b: usize| {
+                    self.bodies[b]
+                        .points
+                        .iter()
+                        .copied()
+                        .find(|&p| p != j.point)
+                };
+                if let (Some(a), Some(b)) = (other(binaries[0]), other(binaries[1])) {
+                    out.push((j.point, a, b));
+                }
+            }
+        }
+        out
+    }
+}

@@ -16,5 +16,5 @@ pub mod sweep;
 pub use builder::{DriverByName, MechanismBuilder};
 pub use constraints::ConstraintSet;
 pub use icr::{Icr, IcrSolver};
-pub use mechanism::{Body, Driver, Joint, Mechanism, Point};
+pub use mechanism::{Body, Driver, FourBarLoop, Grashof, Joint, Mechanism, Point};
 pub use sweep::{Sweep, Sweeper};

@@ -67,6 +67,9 @@ pub enum StopReason {
     LineSearchFailed,
     /// The method could not go on (a subproblem without solution, a singular system).
     SolverFailed,
+    /// `auto`: the best value did not improve over the last share of the work
+    /// (`stall_share`).
+    Stalled,
 }
 
 /// Best design found and the counters of a run.
@@ -88,8 +91,21 @@ pub struct OptimResult {
     pub stop: StopReason,
     /// How the local runs ended (reason -> count); empty for a global method alone.
     pub local_stops: BTreeMap<StopReason, u64>,
+    /// `auto`: the distinct local minima found, best first.
+    pub basins: Vec<Basin>,
     /// (evaluations, best objective, seconds) after each improvement.
     pub history: Vec<(u64, f64, f64)>,
+}
+
+/// A local minimum and how many local runs ended in it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Basin {
+    /// Its penalized objective (the best of the runs that found it).
+    pub objective: f64,
+    /// Local runs that ended in it.
+    pub count: u64,
+    /// Its design.
+    pub design: Vec<f64>,
 }
 
 /// Counts a run's evaluations, keeps the best design, checks the budget and reports progress.
@@ -109,6 +125,8 @@ pub struct Tracker<'a> {
     pub best_local_stop: Option<StopReason>,
     /// How the local runs ended.
     pub local_stops: BTreeMap<StopReason, u64>,
+    /// The distinct local minima found (`auto`).
+    pub basins: Vec<Basin>,
     /// (evaluations, best objective, seconds) after each improvement.
     pub history: Vec<(u64, f64, f64)>,
     progress: Option<&'a (dyn Fn(u64, f64) + Sync)>,
@@ -130,6 +148,7 @@ impl<'a> Tracker<'a> {
             best_z: vec![0.0; n],
             best_local_stop: None,
             local_stops: BTreeMap::new(),
+            basins: Vec::new(),
             history: Vec::new(),
             progress,
         }
@@ -181,6 +200,20 @@ impl<'a> Tracker<'a> {
         }
     }
 
+    /// Replaces the best design by `z` with objective `f` (a constrained polish whose feasible
+    /// result is the answer even where a penalized design scored lower).
+    pub fn replace_best(&mut self, z: &[f64], f: f64) {
+        self.best_f = f;
+        self.best_z.copy_from_slice(z);
+        let t = self.elapsed();
+        self.history.push((self.evaluations, f, t));
+    }
+
+    /// Seconds since the run started.
+    pub fn seconds(&self) -> f64 {
+        self.elapsed()
+    }
+
     /// Evaluations left in the budget.
     pub fn remaining(&self) -> u64 {
         self.budget.max_evaluations.saturating_sub(self.evaluations)
@@ -212,6 +245,7 @@ impl<'a> Tracker<'a> {
             seconds: self.start.elapsed().as_secs_f64(),
             stop,
             local_stops: self.local_stops,
+            basins: self.basins,
             history: self.history,
         }
     }
@@ -253,6 +287,9 @@ pub struct LocalRun {
     pub history: Vec<(u64, f64)>,
     /// Why it stopped.
     pub stop: StopReason,
+    /// The last iterate the method accepted (its answer; SQP's may be feasible where the
+    /// best by F is not).
+    pub last_z: Vec<f64>,
 }
 
 /// A local run's evaluations or the interrupt are used up: stop with this reason.
@@ -276,6 +313,7 @@ pub struct Counted<'b, E> {
     cap: u64,
     budget: &'b Budget,
     run: LocalRun,
+    accepted: bool,
 }
 
 impl<'b, E> Counted<'b, E> {
@@ -285,6 +323,7 @@ impl<'b, E> Counted<'b, E> {
             inner,
             cap,
             budget,
+            accepted: false,
             run: LocalRun {
                 best_z: z_start.to_vec(),
                 best_f: f64::INFINITY,
@@ -292,6 +331,7 @@ impl<'b, E> Counted<'b, E> {
                 gradients: 0,
                 history: Vec::new(),
                 stop: StopReason::Converged,
+                last_z: z_start.to_vec(),
             },
         }
     }
@@ -321,9 +361,19 @@ impl<'b, E> Counted<'b, E> {
         }
     }
 
-    /// The run's outcome, stopped for `stop`.
+    /// Marks `z` as the method's current iterate.
+    pub fn accept(&mut self, z: &[f64]) {
+        self.run.last_z.copy_from_slice(z);
+        self.accepted = true;
+    }
+
+    /// The run's outcome, stopped for `stop`. A method that never called `accept` answers its
+    /// best design.
     pub fn finish(mut self, stop: StopReason) -> LocalRun {
         self.run.stop = stop;
+        if !self.accepted {
+            self.run.last_z.copy_from_slice(&self.run.best_z);
+        }
         self.run
     }
 }

@@ -40,9 +40,10 @@ pub struct Row {
     pub median_seconds: f64,
 }
 
-/// The family of a method: `gradient`, `derivative-free` or `hybrid`.
+/// The family of a method: `auto`, `gradient`, `derivative-free` or `hybrid`.
 pub fn family(m: &Method) -> &'static str {
     match m {
+        Method::Auto => "auto",
         Method::Multistart(l) if l.uses_gradients() => "gradient",
         Method::Multistart(_) | Method::Global(_) => "derivative-free",
         Method::Hybrid(..) => "hybrid",

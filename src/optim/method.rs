@@ -28,6 +28,9 @@ pub enum Global {
 /// a local one.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
+    /// Exploration, raced Levenberg-Marquardt solves, a stopping rule and a constrained
+    /// polish (`auto`, the default; see [`crate::optim::auto`]).
+    Auto,
     /// A local method from many starts.
     Multistart(Local),
     /// A global method alone.
@@ -68,9 +71,10 @@ impl Global {
 }
 
 impl Method {
-    /// Every single method and the hybrids of every global method with L-BFGS.
+    /// `auto`, every single method and the hybrids of every global method with L-BFGS.
     pub fn all() -> Vec<Method> {
-        let mut v: Vec<Method> = Local::ALL.into_iter().map(Method::Multistart).collect();
+        let mut v = vec![Method::Auto];
+        v.extend(Local::ALL.into_iter().map(Method::Multistart));
         v.extend(Global::ALL.into_iter().map(Method::Global));
         v.extend(
             Global::ALL
@@ -83,6 +87,7 @@ impl Method {
     /// The name on the command line (`lbfgs`, `de+lbfgs`).
     pub fn name(&self) -> String {
         match self {
+            Method::Auto => "auto".to_string(),
             Method::Multistart(l) => l.name().to_string(),
             Method::Global(g) => g.name().to_string(),
             Method::Hybrid(g, l) => format!("{}+{}", g.name(), l.name()),
@@ -95,6 +100,7 @@ impl Method {
         let global = |s: &str| Global::ALL.into_iter().find(|g| g.name() == s);
         match s.split_once('+') {
             Some((g, l)) => Some(Method::Hybrid(global(g)?, local(l)?)),
+            None if s == "auto" => Some(Method::Auto),
             None => local(s)
                 .map(Method::Multistart)
                 .or_else(|| global(s).map(Method::Global)),
@@ -103,7 +109,8 @@ impl Method {
 
     /// The names `parse` accepts, for messages.
     pub fn names() -> String {
-        let mut v: Vec<String> = Local::ALL.iter().map(|l| l.name().to_string()).collect();
+        let mut v = vec!["auto".to_string()];
+        v.extend(Local::ALL.iter().map(|l| l.name().to_string()));
         v.extend(Global::ALL.iter().map(|g| g.name().to_string()));
         v.push("GLOBAL+LOCAL (e.g. de+lbfgs, cmaes+sqp)".into());
         v.join(", ")

@@ -15,6 +15,7 @@
 //! global method on a share of the budget and polishes its best designs with the local one.
 //! Each method's settings are in [`settings`], with their defaults.
 
+pub mod auto;
 pub mod budget;
 pub mod compare;
 mod global;
@@ -27,7 +28,7 @@ pub mod settings;
 pub mod testfns;
 mod workers;
 
-pub use budget::{Budget, LocalRun, OptimResult, StopReason, Tracker};
+pub use budget::{Basin, Budget, LocalRun, OptimResult, StopReason, Tracker};
 pub use method::{Global, Local, Method};
 pub use problem::{Constrained, Cost, Gradient, LeastSquares, Penalized, Penalty, Problem};
 pub use settings::{Settings, SettingsError};
@@ -51,6 +52,7 @@ pub fn run<P: Problem>(
     let f0 = Penalized(problem.evaluator()).cost(&z0);
     tracker.record(&z0, f0, false);
     let stop = match method {
+        Method::Auto => auto::run(problem, settings, budget, &mut tracker),
         Method::Multistart(l) => multistart::run(l, problem, settings, budget, &mut tracker),
         Method::Global(g) => {
             global::run(g, problem, settings, budget.max_evaluations, &mut tracker).0

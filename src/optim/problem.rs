@@ -65,6 +65,10 @@ pub trait Constrained {
     fn penalty(&self, _g: &[f64]) -> f64 {
         0.0
     }
+    /// The largest g counted as satisfied (default 1e-9).
+    fn feasibility_tolerance(&self) -> f64 {
+        1e-9
+    }
 }
 
 /// The penalized objective F = f + P(g(z)) in the forms of [`Cost`], [`Gradient`] and

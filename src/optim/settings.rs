@@ -58,6 +58,8 @@ fn unit(method: &'static str, setting: &'static str, v: f64) -> Result<(), Setti
 pub struct Settings {
     /// Seed of every random choice (default 1).
     pub seed: u64,
+    /// The `auto` strategy.
+    pub auto: AutoSettings,
     /// Multi-start of the local methods.
     pub multistart: MultistartSettings,
     /// Global search followed by local polish (`de+lbfgs`).
@@ -82,6 +84,7 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             seed: 1,
+            auto: AutoSettings::default(),
             multistart: MultistartSettings::default(),
             hybrid: HybridSettings::default(),
             lbfgs: LbfgsSettings::default(),
@@ -98,6 +101,7 @@ impl Default for Settings {
 impl Settings {
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), SettingsError> {
+        self.auto.validate()?;
         self.multistart.validate()?;
         self.hybrid.validate()?;
         self.lbfgs.validate()?;
@@ -115,6 +119,77 @@ impl Settings {
         self.pso.particles = population;
         self.cmaes.population = population;
         self
+    }
+}
+
+/// `auto`: exploration, raced Levenberg-Marquardt solves, a stopping rule and a constrained
+/// polish (see [`crate::optim::Method::Auto`]).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AutoSettings {
+    /// Exploration sample per variable (default 20; 32 to 4096 in all).
+    pub samples_per_variable: usize,
+    /// Starts raced together (default 8).
+    pub race_width: usize,
+    /// Evaluations of a race's first stage (default 40); the second gets 4 times as many.
+    pub probe: u64,
+    /// Evaluations a start may use in all (default 3000).
+    pub start_cap: u64,
+    /// Independent starts that must find the best minimum (default 3).
+    pub confirmations: usize,
+    /// Stop when the best value did not improve over this share of the evaluations made
+    /// (default 0.5).
+    pub stall_share: f64,
+    /// Objectives closer than this are one minimum (with designs within 1e-4 of each range;
+    /// default 1e-20).
+    pub basin_floor: f64,
+}
+
+impl Default for AutoSettings {
+    fn default() -> Self {
+        AutoSettings {
+            samples_per_variable: 20,
+            race_width: 8,
+            probe: 40,
+            start_cap: 3000,
+            confirmations: 3,
+            stall_share: 0.5,
+            basin_floor: 1e-20,
+        }
+    }
+}
+
+impl AutoSettings {
+    fn validate(&self) -> Result<(), SettingsError> {
+        let at_least_one = |key: &'static str, v: u64| {
+            check(v >= 1, "auto", key, format!("must be at least 1, got {v}"))
+        };
+        at_least_one("samples_per_variable", self.samples_per_variable as u64)?;
+        at_least_one("race_width", self.race_width as u64)?;
+        at_least_one("probe", self.probe)?;
+        at_least_one("confirmations", self.confirmations as u64)?;
+        check(
+            self.start_cap >= 5 * self.probe,
+            "auto",
+            "start_cap",
+            format!(
+                "must be at least 5 probe = {}, got {}",
+                5 * self.probe,
+                self.start_cap
+            ),
+        )?;
+        check(
+            self.stall_share > 0.0 && self.stall_share <= 1.0,
+            "auto",
+            "stall_share",
+            format!("must lie in (0, 1], got {}", self.stall_share),
+        )?;
+        check(
+            self.basin_floor.is_finite() && self.basin_floor >= 0.0,
+            "auto",
+            "basin_floor",
+            format!("must be finite and non-negative, got {}", self.basin_floor),
+        )
     }
 }
 
@@ -218,12 +293,21 @@ impl LbfgsSettings {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LmSettings {
-    /// Initial damping lambda, relative to diag(J^T J) (default 1e-3).
+    /// Initial damping lambda, relative to diag(J^T J) (default 1e-3); then Nielsen's update:
+    /// lambda times max(1/3, 1 - (2 rho - 1)^3) on a step with gain ratio rho, times 2, 4, 8,
+    /// ... on steps in a row that do not descend.
     pub initial_damping: f64,
-    /// Factor lambda moves by on good and poor steps (default 10).
+    /// Factor lambda grows by where the damped normal equations are singular (default 10).
     pub damping_factor: f64,
     /// The run stops when lambda exceeds this without a descent (default 1e16).
     pub max_damping: f64,
+    /// Converged when an accepted step lowers F by at most this share of F (default 1e-10;
+    /// a zero-residual problem still converges to rounding, its steps lower F by orders of
+    /// magnitude).
+    pub ftol: f64,
+    /// Converged when an accepted step moves no variable by more than this, relative to
+    /// 1 + |z| (default 1e-13).
+    pub xtol: f64,
 }
 
 impl Default for LmSettings {
@@ -232,6 +316,8 @@ impl Default for LmSettings {
             initial_damping: 1e-3,
             damping_factor: 10.0,
             max_damping: 1e16,
+            ftol: 1e-10,
+            xtol: 1e-13,
         }
     }
 }
@@ -239,6 +325,8 @@ impl Default for LmSettings {
 impl LmSettings {
     fn validate(&self) -> Result<(), SettingsError> {
         positive("lm", "initial_damping", self.initial_damping)?;
+        positive("lm", "ftol", self.ftol)?;
+        positive("lm", "xtol", self.xtol)?;
         check(
             self.damping_factor.is_finite() && self.damping_factor > 1.0,
             "lm",

@@ -1,12 +1,13 @@
 //! The optimized mechanism as a problem file (`best.toml`).
 
-use crate::problem::schema::{PhiSpec, PointSpec, RangeSpec, Timing, Units};
+use crate::problem::schema::{PointSpec, Timing, Units};
 use crate::problem::Problem;
 use crate::synthesis::problem::{Follows, InputModel};
 use crate::synthesis::{SynthReport, SynthesisProblem};
 
 /// The optimized mechanism as a problem file: points moved to the design, targets inline,
-/// the analysis range covering the target inputs and the target centres requested.
+/// the file's `[analysis]` kept with the target centres added to its centres, and the design
+/// report as a comment header.
 pub(super) fn with_design(
     problem: &Problem,
     sp: &SynthesisProblem,
@@ -27,33 +28,17 @@ pub(super) fn with_design(
         "{} (optimized by centrode synth, objective {:.6e})",
         sp.title, report.objective
     );
-    let mut lo = f64::INFINITY;
-    let mut hi = f64::NEG_INFINITY;
-    for t in &report.targets {
-        for p in &t.points {
-            lo = lo.min(p.input_deg);
-            hi = hi.max(p.input_deg);
-        }
-    }
-    if lo.is_finite() && hi.is_finite() {
-        let (from, to) = (lo.floor(), hi.ceil().max(lo.floor() + 1.0));
-        file.analysis.phi_deg = PhiSpec::Range(RangeSpec {
-            from,
-            to,
-            step: 1.0,
-        });
-    }
-    file.analysis.icr = sp
-        .targets
-        .iter()
-        .filter_map(|t| match t.follows {
-            Follows::Icr { body, relative_to } => Some(vec![
+    for t in &sp.targets {
+        if let Follows::Icr { body, relative_to } = t.follows {
+            let pair = vec![
                 sp.mech.bodies[body].name.clone(),
                 sp.mech.bodies[relative_to].name.clone(),
-            ]),
-            Follows::Path { .. } => None,
-        })
-        .collect();
+            ];
+            if !file.analysis.icr.contains(&pair) {
+                file.analysis.icr.push(pair);
+            }
+        }
+    }
     if let Some(spec) = file.synthesis.as_mut() {
         for (ts, t) in spec.target.iter_mut().zip(&sp.targets) {
             // Inline points so the file stands alone; prescribed inputs back in file units.
@@ -82,8 +67,12 @@ pub(super) fn with_design(
         }
     }
     let text = toml::to_string(&file)?;
+    let header: String = crate::synthesis::report::summary_lines(report)
+        .iter()
+        .map(|l| format!("# {l}\n"))
+        .collect();
     Ok(format!(
-        "# Written by centrode synth from {}\n{text}",
+        "# Written by centrode synth from {}\n{header}{text}",
         problem.path.display()
     ))
 }

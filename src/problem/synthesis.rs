@@ -53,6 +53,7 @@ pub(super) fn build(problem: &Problem) -> Result<SynthesisProblem, ProblemError>
     let constraints = constraints(&check, &mech, spec)?;
     Ok(SynthesisProblem {
         title: problem.file.title.clone(),
+        units: problem.file.units.clone().unwrap_or_default(),
         mech,
         x0_base,
         variables,
@@ -257,7 +258,7 @@ fn constraints(
         }
     }
     if c.transmission_angle.is_some() {
-        c.transmission_joints = transmission_joints(mech);
+        c.transmission_joints = mech.transmission_joints();
         if c.transmission_joints.is_empty() {
             return Err(check.err(
                 "[synthesis].transmission_angle_deg",
@@ -266,33 +267,6 @@ fn constraints(
         }
     }
     Ok(c)
-}
-
-/// Joints of exactly two moving binary links: (joint, other point of the first link, other
-/// point of the second).
-fn transmission_joints(mech: &Mechanism) -> Vec<(usize, usize, usize)> {
-    let mut out = Vec::new();
-    for j in mech.joints() {
-        let binaries: Vec<usize> = j
-            .bodies
-            .iter()
-            .copied()
-            .filter(|&b| b != mech.ground && mech.bodies[b].points.len() == 2)
-            .collect();
-        if j.bodies.len() == 2 && binaries.len() == 2 {
-            let other = |b: usize| {
-                mech.bodies[b]
-                    .points
-                    .iter()
-                    .copied()
-                    .find(|&p| p != j.point)
-            };
-            if let (Some(a), Some(b)) = (other(binaries[0]), other(binaries[1])) {
-                out.push((j.point, a, b));
-            }
-        }
-    }
-    out
 }
 
 /// One `[[synthesis.target]]`: what it follows, its points and how they get their inputs.
@@ -333,6 +307,7 @@ fn target(
         points,
         inputs,
         absolute,
+        degrees: ts.input_units == Units::Deg,
     })
 }
 

@@ -415,7 +415,7 @@ impl<'a> Evaluator<'a> {
         let x0 = std::mem::take(&mut self.x0);
         let dx0 = &mut self.dx0;
         let geometric = self.penalize;
-        p.geometric_constraints(&x0, |g, grad_g| {
+        p.geometric_constraints(&x0, |g, grad_g, _| {
             if geometric && g > 0.0 {
                 f += rho * g * g;
                 if want {
@@ -504,6 +504,28 @@ impl<'a> Evaluator<'a> {
                     .and_then(|c| c.finite())
             }
         }
+    }
+
+    /// Smallest and largest transmission angle (radians) at `joints` over the assembled
+    /// entries of the last sweep; None without joints or assembled entries.
+    pub(crate) fn transmission_range(
+        &self,
+        joints: &[(usize, usize, usize)],
+    ) -> Option<(f64, f64)> {
+        let mut range: Option<(f64, f64)> = None;
+        for k in 0..self.sweep.len() {
+            if !self.sweep.assembled[k] {
+                continue;
+            }
+            for &(j, a, b) in joints {
+                let mu = transmission_cos(self.sweep.pose(k), j, a, b)
+                    .0
+                    .clamp(-1.0, 1.0)
+                    .acos();
+                range = Some(range.map_or((mu, mu), |(lo, hi)| (lo.min(mu), hi.max(mu))));
+            }
+        }
+        range
     }
 
     /// Whether every closest configuration of the last evaluation was converged (so the

@@ -67,6 +67,11 @@ impl Constrained for Evaluator<'_> {
             .map(|v| self.problem.constraint_weight * v.max(0.0).powi(2))
             .sum()
     }
+    /// 1e-9 of the design's length scale (lengths) or 1e-9 (angles, cosines), whichever is
+    /// larger.
+    fn feasibility_tolerance(&self) -> f64 {
+        1e-9 * self.problem.length.max(1.0)
+    }
 }
 
 impl Penalty for Evaluator<'_> {

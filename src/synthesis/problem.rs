@@ -101,6 +101,8 @@ pub struct Target {
     pub inputs: InputModel,
     /// Inputs are driver angles: phi = input - initial driver angle (which depends on x0).
     pub absolute: bool,
+    /// The file gives its inputs in degrees (else radians): reports use the same unit.
+    pub degrees: bool,
 }
 
 impl Target {
@@ -131,11 +133,50 @@ pub struct Constraints {
     pub transmission_joints: Vec<(usize, usize, usize)>,
 }
 
+/// Which geometric constraint a value of [`SynthesisProblem::geometric_constraints`] is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Geometric {
+    /// min_link_length - |x_b - x_a| <= 0 for two points of a body.
+    MinLength {
+        /// First point.
+        a: usize,
+        /// Second point.
+        b: usize,
+    },
+    /// |x_b - x_a| - max_link_length <= 0.
+    MaxLength {
+        /// First point.
+        a: usize,
+        /// Second point.
+        b: usize,
+    },
+    /// min_ternary_angle - angle(q - at, r - at) <= 0 in a body of three or more points.
+    TernaryAngle {
+        /// The vertex.
+        at: usize,
+        /// One side's point.
+        q: usize,
+        /// The other side's point.
+        r: usize,
+    },
+    /// A fixed pivot's coordinate against a side of the pivot region.
+    PivotRegion {
+        /// The pivot.
+        point: usize,
+        /// 0: x, 1: y.
+        coordinate: usize,
+        /// The upper side (else the lower).
+        upper: bool,
+    },
+}
+
 /// A validated synthesis problem.
 #[derive(Debug, Clone)]
 pub struct SynthesisProblem {
     /// Free text shown in reports.
     pub title: String,
+    /// Unit of length (empty where the file names none).
+    pub units: String,
     /// The mechanism, as written.
     pub mech: Mechanism,
     /// Initial coordinates as written (the fixed part of x0).
@@ -296,7 +337,11 @@ impl SynthesisProblem {
 
     /// Geometric constraint values g(x0) <= 0 (link lengths, ternary angles, pivot region),
     /// with their gradients with respect to x0 as sparse (coordinate, value) lists.
-    pub fn geometric_constraints(&self, x0: &[f64], mut f: impl FnMut(f64, &[(usize, f64)])) {
+    pub fn geometric_constraints(
+        &self,
+        x0: &[f64],
+        mut f: impl FnMut(f64, &[(usize, f64)], Geometric),
+    ) {
         let c = &self.constraints;
         let m = &self.mech;
         if c.min_link_length.is_some() || c.max_link_length.is_some() {
@@ -315,10 +360,10 @@ impl SynthesisProblem {
                         ];
                         if let Some(lmin) = c.min_link_length {
                             let neg = grad.map(|(i, v)| (i, -v));
-                            f(lmin - len, &neg);
+                            f(lmin - len, &neg, Geometric::MinLength { a: pa, b: pb });
                         }
                         if let Some(lmax) = c.max_link_length {
-                            f(len - lmax, &grad);
+                            f(len - lmax, &grad, Geometric::MaxLength { a: pa, b: pb });
                         }
                     }
                 }
@@ -353,7 +398,7 @@ impl SynthesisProblem {
                                     (2 * r, -ga_w.x),
                                     (2 * r + 1, -ga_w.y),
                                 ];
-                                f(amin - ang, &grad);
+                                f(amin - ang, &grad, Geometric::TernaryAngle { at: p, q, r });
                             }
                         }
                     }
@@ -365,10 +410,15 @@ impl SynthesisProblem {
                 if !p.fixed {
                     continue;
                 }
-                f(rx[0] - x0[2 * i], &[(2 * i, -1.0)]);
-                f(x0[2 * i] - rx[1], &[(2 * i, 1.0)]);
-                f(ry[0] - x0[2 * i + 1], &[(2 * i + 1, -1.0)]);
-                f(x0[2 * i + 1] - ry[1], &[(2 * i + 1, 1.0)]);
+                let side = |coordinate, upper| Geometric::PivotRegion {
+                    point: i,
+                    coordinate,
+                    upper,
+                };
+                f(rx[0] - x0[2 * i], &[(2 * i, -1.0)], side(0, false));
+                f(x0[2 * i] - rx[1], &[(2 * i, 1.0)], side(0, true));
+                f(ry[0] - x0[2 * i + 1], &[(2 * i + 1, -1.0)], side(1, false));
+                f(x0[2 * i + 1] - ry[1], &[(2 * i + 1, 1.0)], side(1, true));
             }
         }
     }
@@ -428,5 +478,59 @@ impl SynthesisProblem {
                     .collect()
             })
             .collect()
+    }
+}
+
+impl SynthesisProblem {
+    /// Names of the constraints g(z) <= 0 in the order of the evaluator's constraint values:
+    /// the geometric ones, then the transmission-angle window (two per joint) at every target
+    /// input.
+    pub fn constraint_names(&self) -> Vec<String> {
+        let name = |p: usize| self.mech.points[p].name.as_str();
+        let mut out = Vec::new();
+        self.geometric_constraints(&self.x0_base, |_, _, what| {
+            out.push(match what {
+                Geometric::MinLength { a, b } => {
+                    format!("min_link_length {}-{}", name(a), name(b))
+                }
+                Geometric::MaxLength { a, b } => {
+                    format!("max_link_length {}-{}", name(a), name(b))
+                }
+                Geometric::TernaryAngle { at, q, r } => format!(
+                    "min_ternary_angle at {} ({}-{}-{})",
+                    name(at),
+                    name(q),
+                    name(at),
+                    name(r)
+                ),
+                Geometric::PivotRegion {
+                    point,
+                    coordinate,
+                    upper,
+                } => format!(
+                    "pivot_region {}.{} {}",
+                    name(point),
+                    ["x", "y"][coordinate],
+                    if upper { "upper" } else { "lower" }
+                ),
+            })
+        });
+        if self.constraints.transmission_angle.is_some() {
+            for (t, tg) in self.targets.iter().enumerate() {
+                for i in 0..tg.n_inputs() {
+                    for &(j, _, _) in &self.constraints.transmission_joints {
+                        for side in ["lower", "upper"] {
+                            out.push(format!(
+                                "transmission_angle {side} at {}, target {} input {}",
+                                name(j),
+                                t + 1,
+                                i + 1
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+        out
     }
 }

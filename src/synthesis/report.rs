@@ -5,8 +5,13 @@
 use indexmap::IndexMap;
 use serde::Serialize;
 
-use crate::optim::{self, Budget, Method, OptimResult, Settings, SettingsError, StopReason};
+use crate::analysis::{analyze, AnalysisRequest};
+use crate::kinematics::Grashof;
+use crate::optim::{
+    self, Budget, Constrained, Method, OptimResult, Settings, SettingsError, StopReason,
+};
 use crate::synthesis::objective::PointResult;
+use crate::synthesis::problem::VariableKind;
 use crate::synthesis::{with_threads, Evaluator, SynthesisProblem};
 
 /// What a synthesis run is: the method, its settings, the threads and the limits.
@@ -52,6 +57,68 @@ pub struct TargetReport {
     pub points: Vec<PointReport>,
 }
 
+/// A distinct local minimum of an `auto` run.
+#[derive(Debug, Clone, Serialize)]
+pub struct BasinReport {
+    /// Its penalized objective.
+    pub objective: f64,
+    /// Local runs that ended in it.
+    pub count: u64,
+}
+
+/// One constraint g <= 0 at the design.
+#[derive(Debug, Clone, Serialize)]
+pub struct ConstraintReport {
+    /// What it is (`min_link_length A-B`, `pivot_region B.x lower`, ...).
+    pub name: String,
+    /// g at the design: its distance from the bound, negative inside (lengths in the
+    /// problem's unit, angles in radians, transmission conditions as cosines).
+    pub value: f64,
+    /// Whether the design lies on its bound (|g| within 1e-6 of the length scale).
+    pub active: bool,
+    /// Whether the design breaks it (g above the feasibility tolerance).
+    pub violated: bool,
+}
+
+/// A link: the distance between two points of a body.
+#[derive(Debug, Clone, Serialize)]
+pub struct LinkReport {
+    /// The body.
+    pub body: String,
+    /// Its two points.
+    pub points: [String; 2],
+    /// The distance, in the problem's unit.
+    pub length: f64,
+}
+
+/// A four-bar loop of the design.
+#[derive(Debug, Clone, Serialize)]
+pub struct LoopReport {
+    /// Its bodies in loop order, the ground first where it is in the loop.
+    pub bodies: Vec<String>,
+    /// Their lengths between the loop's joints.
+    pub lengths: Vec<f64>,
+    /// Grashof's class.
+    pub grashof: Grashof,
+}
+
+/// The design as a mechanism.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignReport {
+    /// The unit of length (empty where the file names none).
+    pub units: String,
+    /// Every pair of points of every body.
+    pub links: Vec<LinkReport>,
+    /// The four-bar loops and their Grashof class.
+    pub four_bar_loops: Vec<LoopReport>,
+    /// Runs of the input phi (degrees, from -180 to 180 in steps of 1) over which the design
+    /// assembles on the branch of its initial pose.
+    pub assembled_input_deg: Vec<[f64; 2]>,
+    /// Smallest and largest transmission angle (degrees) over the target inputs, at the
+    /// joints of two moving binary links.
+    pub transmission_angle_deg: Option<[f64; 2]>,
+}
+
 /// The report of a synthesis run (`result.json`).
 #[derive(Debug, Clone, Serialize)]
 pub struct SynthReport {
@@ -67,8 +134,11 @@ pub struct SynthReport {
     pub threads: usize,
     /// Evaluations allowed.
     pub budget_evaluations: u64,
-    /// The best design by variable name.
+    /// The best design by variable name, in the file's units (coordinates in its unit of
+    /// length, inputs in its angle unit).
     pub design: IndexMap<String, f64>,
+    /// The unit of each design variable (empty where the file names no unit of length).
+    pub design_units: IndexMap<String, String>,
     /// Its penalized objective F.
     pub objective: f64,
     /// RMS point error over all assembled target points.
@@ -93,6 +163,14 @@ pub struct SynthReport {
     pub stop: StopReason,
     /// How the local runs ended.
     pub local_stops: std::collections::BTreeMap<StopReason, u64>,
+    /// `auto`: the distinct local minima found, best first, with how many runs ended in each.
+    pub basins: Vec<BasinReport>,
+    /// Whether the design satisfies every constraint (bounds hold by construction).
+    pub feasible: bool,
+    /// The constraints at the design.
+    pub constraints: Vec<ConstraintReport>,
+    /// The design as a mechanism.
+    pub mechanism: DesignReport,
     /// (evaluations, best objective, seconds) after each improvement.
     pub history: Vec<(u64, f64, f64)>,
 }
@@ -137,6 +215,9 @@ pub fn report(
         })
         .collect();
     let assembled = unassembled == 0;
+    let mechanism = design_report(sp, &mut ev, &result.best_z);
+    let constraints = constraint_report(sp, &mut ev, &result.best_z);
+    let feasible = constraints.iter().all(|c| !c.violated);
     SynthReport {
         problem: problem_path.to_string(),
         title: sp.title.clone(),
@@ -148,7 +229,12 @@ pub fn report(
             .variables
             .iter()
             .zip(&result.best_z)
-            .map(|(v, &z)| (v.name.clone(), z))
+            .map(|(v, &z)| (v.name.clone(), in_file_units(sp, v.kind, z)))
+            .collect(),
+        design_units: sp
+            .variables
+            .iter()
+            .map(|v| (v.name.clone(), unit_of(sp, v.kind).to_string()))
             .collect(),
         objective: f,
         rms_error: rms(&all_err),
@@ -164,8 +250,126 @@ pub fn report(
         wall_seconds: result.seconds,
         stop: result.stop,
         local_stops: result.local_stops.clone(),
+        basins: result
+            .basins
+            .iter()
+            .map(|b| BasinReport {
+                objective: b.objective,
+                count: b.count,
+            })
+            .collect(),
+        feasible,
+        constraints,
+        mechanism,
         history: result.history.clone(),
     }
+}
+
+/// A design variable's value in the file's units: coordinates as they are, inputs in the
+/// target's angle unit.
+pub fn in_file_units(sp: &SynthesisProblem, kind: VariableKind, z: f64) -> f64 {
+    match kind {
+        VariableKind::Coordinate(_) => z,
+        VariableKind::Offset { target } | VariableKind::FreeInput { target, .. } => {
+            if sp.targets[target].degrees {
+                z.to_degrees()
+            } else {
+                z
+            }
+        }
+    }
+}
+
+/// The unit of a design variable: the unit of length, or the target's angle unit.
+fn unit_of(sp: &SynthesisProblem, kind: VariableKind) -> &str {
+    match kind {
+        VariableKind::Coordinate(_) => &sp.units,
+        VariableKind::Offset { target } | VariableKind::FreeInput { target, .. } => {
+            if sp.targets[target].degrees {
+                "deg"
+            } else {
+                "rad"
+            }
+        }
+    }
+}
+
+/// Links, four-bar loops, the assembled input range and the transmission angles of design z
+/// (`ev` holds the sweep of its last evaluation of z).
+fn design_report(sp: &SynthesisProblem, ev: &mut Evaluator, z: &[f64]) -> DesignReport {
+    let mut x0 = vec![0.0; sp.mech.n_x()];
+    sp.initial_coordinates(z, &mut x0);
+    let m = &sp.mech;
+    let name = |p: usize| m.points[p].name.clone();
+    let mut links = Vec::new();
+    for body in &m.bodies {
+        for i in 0..body.points.len() {
+            for k in i + 1..body.points.len() {
+                let (p, q) = (body.points[i], body.points[k]);
+                let d =
+                    crate::numeric::planar::point(&x0, p) - crate::numeric::planar::point(&x0, q);
+                links.push(LinkReport {
+                    body: body.name.clone(),
+                    points: [name(p), name(q)],
+                    length: d.norm(),
+                });
+            }
+        }
+    }
+    let four_bar_loops = m
+        .four_bar_loops()
+        .iter()
+        .map(|l| LoopReport {
+            bodies: l.bodies.iter().map(|&b| m.bodies[b].name.clone()).collect(),
+            lengths: m.loop_lengths(l, &x0).to_vec(),
+            grashof: m.grashof(l, &x0),
+        })
+        .collect();
+    let transmission_angle_deg = ev
+        .transmission_range(&m.transmission_joints())
+        .map(|(lo, hi)| [lo.to_degrees(), hi.to_degrees()]);
+    let mut design = m.clone();
+    design.set_initial_coordinates(&x0);
+    let sweep = analyze(&design, &AnalysisRequest::degrees(-180.0, 180.0, 1.0));
+    let assembled_input_deg = sweep
+        .summary()
+        .assembled_ranges
+        .iter()
+        .map(|r| [r.from_deg.round(), r.to_deg.round()])
+        .collect();
+    DesignReport {
+        units: sp.units.clone(),
+        links,
+        four_bar_loops,
+        assembled_input_deg,
+        transmission_angle_deg,
+    }
+}
+
+/// Every constraint at design z, named, with its margin.
+fn constraint_report(
+    sp: &SynthesisProblem,
+    ev: &mut Evaluator,
+    z: &[f64],
+) -> Vec<ConstraintReport> {
+    let nc = ev.n_constraints();
+    if nc == 0 {
+        return Vec::new();
+    }
+    let (mut g, mut jac) = (vec![0.0; nc], vec![0.0; nc * z.len()]);
+    ev.constraints(z, &mut g, &mut jac);
+    let tol = ev.feasibility_tolerance();
+    let active = 1e-6 * sp.length.max(1.0);
+    sp.constraint_names()
+        .into_iter()
+        .zip(g)
+        .map(|(name, value)| ConstraintReport {
+            name,
+            value,
+            active: value.abs() <= active,
+            violated: value > tol,
+        })
+        .collect()
 }
 
 /// Root mean square (None for no values).
@@ -180,5 +384,143 @@ fn point_report(r: &PointResult) -> PointReport {
         achieved: r.achieved.map(|a| [a.x, a.y]),
         error: r.error,
         assembled: r.assembled,
+    }
+}
+
+/// Number with the unit of length, if any.
+fn with_unit(v: f64, units: &str) -> String {
+    if units.is_empty() {
+        format!("{v:.6}")
+    } else {
+        format!("{v:.6} {units}")
+    }
+}
+
+/// The report for a reader, line by line: the outcome, how sure it is, the design as a
+/// mechanism and its constraints (the summary of `synth` and the header of `best.toml`).
+pub fn summary_lines(rep: &SynthReport) -> Vec<String> {
+    let u = &rep.mechanism.units;
+    let mut out = Vec::new();
+    let fmt = |v: Option<f64>| v.map_or("-".to_string(), |v| with_unit(v, u));
+    out.push(format!(
+        "optimizer {} (seed {}): objective {:.6e} after {} evaluations ({} with gradient) in {:.1} s, stopped: {}",
+        rep.optimizer,
+        rep.settings.seed,
+        rep.objective,
+        rep.evaluations,
+        rep.gradient_evaluations,
+        rep.wall_seconds,
+        stop_text(rep.stop)
+    ));
+    if let Some(best) = rep.basins.first() {
+        let runs: u64 = rep.basins.iter().map(|b| b.count).sum();
+        out.push(format!(
+            "{} of {} finished local runs reached the best minimum; {} distinct minima ({})",
+            best.count,
+            runs,
+            rep.basins.len(),
+            rep.basins
+                .iter()
+                .take(4)
+                .map(|b| format!("{:.4e} x{}", b.objective, b.count))
+                .collect::<Vec<_>>()
+                .join(", ")
+                + if rep.basins.len() > 4 { ", ..." } else { "" }
+        ));
+    }
+    out.push(format!(
+        "point error: RMS {}, max {}",
+        fmt(rep.rms_error),
+        fmt(rep.max_error)
+    ));
+    if rep.assembled_at_every_target {
+        out.push("assembled at every target point".into());
+    } else {
+        out.push(format!(
+            "NOT assembled at {} target point(s)",
+            rep.unassembled_points
+        ));
+    }
+    for l in &rep.mechanism.links {
+        out.push(format!(
+            "link {} {}-{}: {}",
+            l.body,
+            l.points[0],
+            l.points[1],
+            with_unit(l.length, u)
+        ));
+    }
+    for l in &rep.mechanism.four_bar_loops {
+        out.push(format!(
+            "four-bar loop {}: {}",
+            l.bodies.join(", "),
+            serde_json::to_value(l.grashof)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_default()
+        ));
+    }
+    let ranges: Vec<String> = rep
+        .mechanism
+        .assembled_input_deg
+        .iter()
+        .map(|r| format!("{} to {} deg", r[0], r[1]))
+        .collect();
+    out.push(format!(
+        "assembles on its branch for the input phi from {}",
+        if ranges.is_empty() {
+            "nowhere in -180 to 180 deg".to_string()
+        } else {
+            ranges.join(" and ")
+        }
+    ));
+    if let Some([lo, hi]) = rep.mechanism.transmission_angle_deg {
+        out.push(format!(
+            "transmission angle over the target inputs: {lo:.2} to {hi:.2} deg"
+        ));
+    }
+    if !rep.constraints.is_empty() {
+        let violated: Vec<String> = rep
+            .constraints
+            .iter()
+            .filter(|c| c.violated)
+            .map(|c| format!("{} by {:.3e}", c.name, c.value))
+            .collect();
+        let active: Vec<&str> = rep
+            .constraints
+            .iter()
+            .filter(|c| c.active && !c.violated)
+            .map(|c| c.name.as_str())
+            .collect();
+        if violated.is_empty() {
+            out.push(format!(
+                "all {} constraints hold{}",
+                rep.constraints.len(),
+                if active.is_empty() {
+                    String::new()
+                } else {
+                    format!("; on their bound: {}", active.join(", "))
+                }
+            ));
+        } else {
+            out.push(format!("CONSTRAINTS VIOLATED: {}", violated.join(", ")));
+        }
+    }
+    out
+}
+
+/// A stop reason for a reader.
+pub fn stop_text(s: StopReason) -> &'static str {
+    match s {
+        StopReason::Converged => "converged",
+        StopReason::EvaluationBudget => "evaluation budget used",
+        StopReason::TimeBudget => "time limit reached",
+        StopReason::TargetReached => "target reached",
+        StopReason::Interrupted => "interrupted",
+        StopReason::EvaluationCap => "a local run used its evaluations",
+        StopReason::IterationLimit => "iteration limit",
+        StopReason::LineSearchFailed => "line search failed",
+        StopReason::SolverFailed => "the solver could not go on",
+        StopReason::Stalled => "no improvement over the last half of the work",
     }
 }

@@ -39,7 +39,7 @@ impl Evaluator<'_> {
     fn n_geometric(&self) -> usize {
         let mut n = 0;
         self.problem
-            .geometric_constraints(&self.problem.x0_base, |_, _| n += 1);
+            .geometric_constraints(&self.problem.x0_base, |_, _, _| n += 1);
         n
     }
 
@@ -312,7 +312,7 @@ impl Evaluator<'_> {
             let mut x0 = std::mem::take(&mut self.x0);
             p.initial_coordinates(z, &mut x0);
             let vars = &p.variables;
-            p.geometric_constraints(&x0, |g, grad_g| {
+            p.geometric_constraints(&x0, |g, grad_g, _| {
                 row.fill(0.0);
                 if g > 0.0 && want {
                     for &(c, v) in grad_g {
@@ -375,7 +375,7 @@ impl Evaluator<'_> {
         jac.fill(0.0);
         let mut k = 0;
         let vars = &p.variables;
-        p.geometric_constraints(&self.x0, |v, grad_g| {
+        p.geometric_constraints(&self.x0, |v, grad_g, _| {
             g[k] = v;
             for &(c, d) in grad_g {
                 for (vi, var) in vars.iter().enumerate() {

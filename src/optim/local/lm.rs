@@ -2,9 +2,11 @@
 //! project's own; bounds by projection).
 //!
 //! With r(z), J = dr/dz and F = |r|^2: solve (J^T J + lambda diag(J^T J)) s = -J^T r, try
-//! z' = P(z + s) (P the projection on the box), accept when F decreases; lambda moves by
-//! `damping_factor` by the gain ratio (actual against predicted decrease). Stops on a small
-//! projected step, a vanishing gradient, a lambda without descent, or the evaluation cap.
+//! z' = P(z + s) (P the projection on the box), accept when F decreases; lambda follows
+//! Nielsen's update by the gain ratio rho (actual against predicted decrease): times
+//! max(1/3, 1 - (2 rho - 1)^3) on success, times 2, 4, 8, ... on failures in a row. Stops on a
+//! small step or decrease (`xtol`, `ftol`), a vanishing gradient, a lambda without descent, or
+//! the evaluation cap.
 
 use super::clamp_into;
 use crate::numeric::lu::{lu_factor, lu_solve};
@@ -36,6 +38,7 @@ pub(super) fn run<P: Problem>(
     let mut piv = vec![0; n];
     let (factor, max_damping) = (settings.damping_factor, settings.max_damping);
     let mut lambda = settings.initial_damping;
+    let mut nu = 2.0;
     let stop = 'outer: loop {
         let f = match w.residuals(&z, &mut r, Some(&mut jac)) {
             Ok(f) => f,
@@ -98,18 +101,17 @@ pub(super) fn run<P: Problem>(
             }
             if ft < f {
                 let rho = if pred > 0.0 { (f - ft) / pred } else { 1.0 };
-                if rho > 0.75 {
-                    lambda = (lambda / factor).max(1e-12);
-                } else if rho < 0.25 {
-                    lambda *= factor;
-                }
+                // Nielsen's update: shrink smoothly with the gain ratio, restart the growth.
+                lambda = (lambda * (1.0 / 3.0f64).max(1.0 - (2.0 * rho - 1.0).powi(3))).max(1e-12);
+                nu = 2.0;
                 z.copy_from_slice(&zt);
-                if step <= 1e-13 || f - ft <= 1e-15 * f {
+                if step <= settings.xtol || f - ft <= settings.ftol * f {
                     break 'outer StopReason::Converged;
                 }
                 break;
             }
-            lambda *= factor;
+            lambda *= nu;
+            nu *= 2.0;
             if lambda > max_damping || step <= 1e-15 {
                 break 'outer StopReason::Converged;
             }

@@ -40,6 +40,7 @@ pub(super) fn run<P: Problem>(
     let m = w.inner.n_residuals();
     let nc = w.inner.n_constraints();
     let mut z = clamp_into(z_start, &lo, &hi);
+    w.accept(&z);
     let (mut r, mut jac) = (vec![0.0; m], vec![0.0; m * n]);
     let (mut c, mut a) = (vec![0.0; nc], vec![0.0; nc * n]);
     let (mut ct, mut at) = (vec![0.0; nc], vec![0.0; nc * n]);
@@ -185,6 +186,7 @@ pub(super) fn run<P: Problem>(
             }
             if rho > 0.1 {
                 z = zt;
+                w.accept(&z);
                 break;
             }
         }

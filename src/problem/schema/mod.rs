@@ -16,6 +16,9 @@ pub struct ProblemFile {
     /// Free text shown in reports.
     #[serde(default)]
     pub title: String,
+    /// The unit of length of the coordinates (`"mm"`), shown with every length reported.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub units: Option<String>,
     /// Named points with their initial coordinates, in file order.
     pub points: IndexMap<String, PointSpec>,
     /// Named rigid bodies, each a list of point names, in file order.

@@ -5,10 +5,11 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 
-use centrode::optim::Budget;
+use centrode::optim::settings::AutoSettings;
+use centrode::optim::{Budget, Method};
 use centrode::problem::Problem;
 use centrode::report::{plot, write_atomic};
-use centrode::synthesis::report::report;
+use centrode::synthesis::report::{report, summary_lines};
 use centrode::synthesis::{synthesize, SynthOptions};
 
 use super::{interrupt_flag, parse_method, title_or};
@@ -18,9 +19,10 @@ use super::{interrupt_flag, parse_method, title_or};
 pub struct Args {
     /// Problem file (TOML) with a [synthesis] section.
     pub file: PathBuf,
-    /// Optimizer: lbfgs, lm, sqp, nelder-mead (multi-start local methods), de, pso, cmaes
+    /// Optimizer: auto (exploration, raced Levenberg-Marquardt, a stopping rule, a constrained
+    /// polish), lbfgs, lm, sqp, nelder-mead (multi-start local methods), de, pso, cmaes
     /// (global), or GLOBAL+LOCAL such as de+lbfgs (global search, then local polish).
-    #[arg(long, default_value = "lbfgs")]
+    #[arg(long, default_value = "auto")]
     pub optimizer: String,
     /// Starts of a multi-start local method (the file's design is the first; 0: as many
     /// as the budget allows) [default: the file's [synthesis.optimizer.multistart], else 0].
@@ -36,9 +38,10 @@ pub struct Args {
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    /// Objective evaluations allowed.
-    #[arg(long, default_value_t = 20_000)]
-    pub budget: u64,
+    /// Objective evaluations allowed, an upper bound [default: 250000 for auto, which stops
+    /// by its own rule, 20000 for the others].
+    #[arg(long)]
+    pub budget: Option<u64>,
     /// Wall-clock limit in seconds.
     #[arg(long)]
     pub seconds: Option<f64>,
@@ -53,7 +56,11 @@ pub struct Args {
 /// `centrode synth FILE ...`.
 pub fn command(a: &Args) -> Result<()> {
     let method = parse_method("--optimizer", &a.optimizer)?;
-    if a.budget == 0 {
+    let max_evaluations = a.budget.unwrap_or(match method {
+        Method::Auto => AutoSettings::DEFAULT_BUDGET,
+        _ => 20_000,
+    });
+    if max_evaluations == 0 {
         anyhow::bail!("--budget must be at least 1");
     }
     if let Some(s) = a.seconds {
@@ -79,14 +86,14 @@ pub fn command(a: &Args) -> Result<()> {
         settings,
         threads: a.threads,
         budget: Budget {
-            max_evaluations: a.budget,
+            max_evaluations,
             max_seconds: a.seconds.unwrap_or(f64::INFINITY),
             target: None,
             interrupt,
         },
     };
     let bar = (!a.quiet).then(|| {
-        let b = indicatif::ProgressBar::new(a.budget);
+        let b = indicatif::ProgressBar::new(max_evaluations);
         if let Ok(style) = indicatif::ProgressStyle::with_template(
             "{spinner} {prefix} [{bar:30}] {pos}/{len} evaluations, {elapsed} | best {msg}",
         ) {
@@ -97,7 +104,7 @@ pub fn command(a: &Args) -> Result<()> {
     });
     let progress = |evals: u64, best: f64| {
         if let Some(b) = &bar {
-            b.set_position(evals.min(a.budget));
+            b.set_position(evals.min(max_evaluations));
             b.set_message(format!("{best:.6e}"));
         }
     };
@@ -120,32 +127,20 @@ pub fn command(a: &Args) -> Result<()> {
         let p = a.out.join(name);
         write_atomic(&p, bytes).with_context(|| format!("writing {}", p.display()))?;
     }
-    print_summary(&a.file, &a.out, &rep, opts.settings.seed);
+    print_summary(&a.file, &a.out, &rep);
     Ok(())
 }
 
-fn print_summary(file: &Path, out: &Path, rep: &centrode::synthesis::SynthReport, seed: u64) {
+fn print_summary(file: &Path, out: &Path, rep: &centrode::synthesis::SynthReport) {
     say!("{}", title_or(&rep.title, file));
-    say!(
-        "  optimizer {} (seed {}): objective {:.6e} after {} evaluations ({} with gradient) in {:.1} s, stopped: {:?}",
-        rep.optimizer, seed, rep.objective, rep.evaluations, rep.gradient_evaluations, rep.wall_seconds, rep.stop
-    );
-    let fmt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
-    say!(
-        "  point error: RMS {}, max {}",
-        fmt(rep.rms_error),
-        fmt(rep.max_error)
-    );
-    if rep.assembled_at_every_target {
-        say!("  assembled at every target point");
-    } else {
-        say!(
-            "  NOT assembled at {} target point(s)",
-            rep.unassembled_points
-        );
+    for l in summary_lines(rep) {
+        say!("  {l}");
     }
+    let names: Vec<&String> = rep.design.keys().collect();
+    let width = names.iter().map(|n| n.len()).max().unwrap_or(0);
     for (name, v) in &rep.design {
-        say!("  {name:<12} {v:.6}");
+        let unit = rep.design_units.get(name).map_or("", String::as_str);
+        say!("  {}", format!("{name:<width$} {v:.6} {unit}").trim_end());
     }
     say!(
         "  wrote {}/result.json, best.toml and synthesis.svg",

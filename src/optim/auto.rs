@@ -1,0 +1,253 @@
+//! `auto`: a strategy that uses the problem's structure and stops when the answer is
+//! confirmed.
+//!
+//! 1. **Exploration**: a Latin-hypercube sample of the box (half in the problem's start box,
+//!    half over the bounds, and the problem's own design), evaluated as one parallel batch and
+//!    ranked by F.
+//! 2. **Raced local solves**: Levenberg-Marquardt on the residual vector of F (every problem
+//!    of this crate is a sum of squares, where Gauss-Newton steps converge fast, quadratically
+//!    at a zero residual), from the best samples, in races of `race_width` starts: each stage
+//!    gives the runs still in the race a larger share of evaluations (`probe`, then 4 `probe`,
+//!    then `start_cap`), and after each stage only the better half, and any run at least as
+//!    good as the best minimum so far, goes on; a run that converges leaves the race with its
+//!    minimum. A sample used up, the next race starts from the next best; when all are used,
+//!    a new sample is drawn.
+//! 3. **Stopping rule**: the run stops when the best minimum has been found by `confirmations`
+//!    independent starts (`converged`), when the best value has not improved over the last
+//!    `stall_share` of the evaluations made (`stalled`), or at the budget, the time limit, the
+//!    target or an interrupt; the budget and the time limit are upper bounds.
+//! 4. **Constrained polish**: with constraints g <= 0, SQP from the best design, whose last
+//!    iterate holds the linearised constraints; it replaces the best design when it is feasible
+//!    (max g within [`Constrained::feasibility_tolerance`]) and the best one is not, or when it
+//!    is feasible and no worse.
+//!
+//! Minima are told apart by value (relative 1e-8, absolute `basin_floor`) and design (1e-4 of
+//! each variable's range); the distinct minima with their counts are the run's `basins`.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use super::budget::Basin;
+use super::settings::AutoSettings;
+use super::{
+    local, sampling, Budget, Constrained, Cost, Local, LocalRun, Penalized, Problem, Settings,
+    StopReason, Tracker, Workers,
+};
+
+/// Runs `auto`; returns why it stopped.
+pub(super) fn run<P: Problem>(
+    problem: &P,
+    settings: &Settings,
+    budget: &Budget,
+    tracker: &mut Tracker,
+) -> StopReason {
+    let a = &settings.auto;
+    let n = problem.dim();
+    let (lo, hi) = problem.bounds();
+    let (tlo, thi) = problem.start_box();
+    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
+    let workers = Workers::new(problem);
+    let sample_size = (a.samples_per_variable * n).clamp(32, 4096);
+    let mut queue: Vec<Vec<f64>> = Vec::new();
+    let mut first_sample = true;
+    let mut last_improvement = (tracker.evaluations, tracker.best_f);
+    let stop = loop {
+        if let Some(s) = tracker.should_stop() {
+            break s;
+        }
+        if queue.is_empty() {
+            // Exploration: a new sample, ranked by F.
+            let mut zs = sampling::latin_hypercube(sample_size / 2, &tlo, &thi, &mut rng);
+            zs.extend(sampling::latin_hypercube(
+                sample_size - sample_size / 2,
+                &lo,
+                &hi,
+                &mut rng,
+            ));
+            if first_sample {
+                zs[0] = problem.initial();
+                first_sample = false;
+            }
+            let take = (tracker.remaining() as usize).min(zs.len());
+            zs.truncate(take);
+            let fs = workers.values(&zs);
+            for (z, &f) in zs.iter().zip(&fs) {
+                tracker.record(z, f, false);
+            }
+            tracker.report();
+            let mut order: Vec<usize> = (0..zs.len()).collect();
+            order.sort_by(|&i, &j| fs[j].total_cmp(&fs[i]));
+            // Best last, so that `pop` takes the best.
+            queue = order.into_iter().map(|i| zs[i].clone()).collect();
+            continue;
+        }
+        let width = a.race_width.min(queue.len());
+        let starts: Vec<Vec<f64>> = (0..width).filter_map(|_| queue.pop()).collect();
+        if let Some(s) = race(problem, settings, budget, tracker, starts) {
+            break s;
+        }
+        if tracker.best_f < last_improvement.1 - 1e-9 * last_improvement.1.abs() {
+            last_improvement = (tracker.evaluations, tracker.best_f);
+        }
+        if let Some(best) = tracker.basins.first() {
+            if best.count >= a.confirmations as u64 && best.objective <= tracker.best_f {
+                break StopReason::Converged;
+            }
+        }
+        let since = tracker.evaluations - last_improvement.0;
+        if since as f64 >= a.stall_share * tracker.evaluations as f64
+            && tracker.local_stops.values().sum::<u64>() >= 2 * a.race_width as u64
+        {
+            break StopReason::Stalled;
+        }
+    };
+    if matches!(stop, StopReason::Interrupted) {
+        return stop;
+    }
+    polish(problem, settings, budget, tracker);
+    stop
+}
+
+/// One race of local solves from `starts`; Some(reason) if the run must stop.
+fn race<P: Problem>(
+    problem: &P,
+    settings: &Settings,
+    budget: &Budget,
+    tracker: &mut Tracker,
+    starts: Vec<Vec<f64>>,
+) -> Option<StopReason> {
+    let a = &settings.auto;
+    let caps = [a.probe, 4 * a.probe, a.start_cap];
+    let mut runners: Vec<Vec<f64>> = starts;
+    for (stage, &cap) in caps.iter().enumerate() {
+        if let Some(s) = tracker.should_stop() {
+            return Some(s);
+        }
+        let remaining = tracker.remaining();
+        let width = runners.len() as u64;
+        // Each runner's cap, within what is left of the budget.
+        let cap = cap.min((remaining / width.max(1)).max(1));
+        let runs: Vec<LocalRun> = runners
+            .par_iter()
+            .with_max_len(1)
+            .map(|z| local::run(Local::Lm, problem, settings, z, cap, budget))
+            .collect();
+        let last = stage + 1 == caps.len();
+        let mut going: Vec<(f64, Vec<f64>)> = Vec::new();
+        for r in &runs {
+            if r.stop == StopReason::Interrupted {
+                tracker.absorb(r);
+                return Some(StopReason::Interrupted);
+            }
+            // A probe that ran out of its stage's share is still racing: its counters go to
+            // the tracker, but not its stop reason, unless it is the last stage.
+            let finished = r.stop != StopReason::EvaluationCap || last;
+            if finished {
+                tracker.absorb(r);
+                note_minimum(problem, settings, tracker, r);
+            } else {
+                absorb_unfinished(tracker, r);
+                going.push((r.best_f, r.best_z.clone()));
+            }
+        }
+        tracker.report();
+        if going.is_empty() {
+            return None;
+        }
+        going.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let best_minimum = tracker
+            .basins
+            .first()
+            .map_or(f64::INFINITY, |b| b.objective);
+        let keep = going.len().div_ceil(2);
+        runners = going
+            .into_iter()
+            .enumerate()
+            .filter(|(i, (f, _))| *i < keep || *f <= best_minimum)
+            .map(|(_, (_, z))| z)
+            .collect();
+    }
+    None
+}
+
+/// Counts a run that goes on in the next stage: evaluations and best design, not its stop.
+fn absorb_unfinished(tracker: &mut Tracker, r: &LocalRun) {
+    let mut partial = r.clone();
+    partial.stop = StopReason::EvaluationCap;
+    let before = tracker.local_stops.clone();
+    tracker.absorb(&partial);
+    tracker.local_stops = before;
+}
+
+/// Files a finished run's end point under its basin.
+fn note_minimum<P: Problem>(problem: &P, settings: &Settings, tracker: &mut Tracker, r: &LocalRun) {
+    let (lo, hi) = problem.bounds();
+    let floor = settings.auto.basin_floor;
+    let same = |b: &Basin| {
+        let close_f =
+            (b.objective - r.best_f).abs() <= 1e-8 * b.objective.abs().max(r.best_f.abs()) + floor;
+        let close_z = b
+            .design
+            .iter()
+            .zip(&r.best_z)
+            .enumerate()
+            .all(|(i, (x, y))| (x - y).abs() <= 1e-4 * (hi[i] - lo[i]));
+        close_f && close_z
+    };
+    match tracker.basins.iter_mut().find(|b| same(b)) {
+        Some(b) => {
+            b.count += 1;
+            if r.best_f < b.objective {
+                b.objective = r.best_f;
+                b.design.copy_from_slice(&r.best_z);
+            }
+        }
+        None => tracker.basins.push(Basin {
+            objective: r.best_f,
+            count: 1,
+            design: r.best_z.clone(),
+        }),
+    }
+    tracker
+        .basins
+        .sort_by(|x, y| x.objective.total_cmp(&y.objective));
+}
+
+/// Largest constraint value at `z` (-inf without constraints).
+pub(crate) fn max_violation<E: Constrained>(ev: &mut E, z: &[f64]) -> f64 {
+    let nc = ev.n_constraints();
+    if nc == 0 {
+        return f64::NEG_INFINITY;
+    }
+    let (mut g, mut jac) = (vec![0.0; nc], vec![0.0; nc * z.len()]);
+    ev.constraints(z, &mut g, &mut jac);
+    g.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// SQP from the best design; its last iterate replaces the best design when it is feasible
+/// and the best is not, or when it is feasible and no worse.
+fn polish<P: Problem>(problem: &P, settings: &Settings, budget: &Budget, tracker: &mut Tracker) {
+    let mut ev = problem.evaluator();
+    if ev.n_constraints() == 0 {
+        return;
+    }
+    let tol = ev.feasibility_tolerance();
+    let best = tracker.best_z.clone();
+    let cap = settings.auto.start_cap.min(tracker.remaining().max(1));
+    let r = local::run(Local::Sqp, problem, settings, &best, cap, budget);
+    tracker.absorb(&r);
+    let best_feasible = max_violation(&mut ev, &best) <= tol;
+    if max_violation(&mut ev, &r.last_z) <= tol {
+        let f_last = Penalized(problem.evaluator()).cost(&r.last_z);
+        if !best_feasible || f_last <= tracker.best_f {
+            tracker.replace_best(&r.last_z, f_last);
+        }
+    }
+}
+
+impl AutoSettings {
+    /// Budget the CLI gives `auto` when none is named: an upper bound, the stopping rule ends
+    /// the run sooner.
+    pub const DEFAULT_BUDGET: u64 = 250_000;
+}
