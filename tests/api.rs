@@ -546,3 +546,56 @@ fn auto_returns_a_design_inside_the_pivot_region() {
     assert_eq!(rep.mechanism.four_bar_loops.len(), 1);
     assert_eq!(rep.mechanism.links.len(), 4);
 }
+
+#[test]
+fn grashof_class_and_assembly_range_are_constraints_that_hold() {
+    use centrode::kinematics::Grashof;
+    let path = problem_path("knee_fourbar.toml");
+    let base = std::fs::read_to_string(&path).unwrap();
+    let with = |extra: &str| {
+        ProblemFile::parse(
+            &path,
+            &base.replace("tolerance = 1.0", &format!("tolerance = 1.0\n{extra}")),
+        )
+        .unwrap()
+    };
+    let p = with("assemble_over = [-130.0, 10.0]\ngrashof = \"double-rocker\"");
+    let sp = p.synthesis().unwrap();
+    let opts = centrode::synthesis::SynthOptions {
+        method: Method::Auto,
+        settings: Settings::default(),
+        threads: 2,
+        budget: Budget::evaluations(60_000),
+    };
+    let r = centrode::synthesis::synthesize(&sp, &opts, None).unwrap();
+    let rep = centrode::synthesis::report::report("knee", &sp, &r, &opts);
+    assert!(rep.feasible);
+    let class = rep.mechanism.four_bar_loops[0].grashof;
+    assert!(
+        matches!(class, Grashof::DoubleRocker | Grashof::ChangePoint),
+        "{class:?}"
+    );
+    assert!(
+        rep.mechanism
+            .assembled_input_deg
+            .iter()
+            .any(|r| r[0] <= -130.0 && r[1] >= 10.0),
+        "{:?}",
+        rep.mechanism.assembled_input_deg
+    );
+    assert_eq!(
+        rep.targets.len(),
+        1,
+        "the assembly range is no target of the report"
+    );
+    let grashof = rep
+        .constraints
+        .iter()
+        .filter(|c| c.name.starts_with("grashof"))
+        .count();
+    assert_eq!(grashof, 3);
+    let err = |extra: &str| with(extra).synthesis().unwrap_err().to_string();
+    assert!(err("grashof = \"crank-rocker\"").contains("the driver on a link at the ground"));
+    assert!(err("grashof = \"rocking\"").contains("unknown class"));
+    assert!(err("assemble_over = [10.0, 20.0]").contains("must contain 0"));
+}

@@ -4,13 +4,17 @@
 //! 1. **Exploration**: a Latin-hypercube sample of the box (half in the problem's start box,
 //!    half over the bounds, and the problem's own design), evaluated as one parallel batch and
 //!    ranked by F.
-//! 2. **Raced local solves**: Levenberg-Marquardt on the residual vector of F (every problem
-//!    of this crate is a sum of squares, where Gauss-Newton steps converge fast, quadratically
-//!    at a zero residual), from the best samples, in races of `race_width` starts: each stage
-//!    gives the runs still in the race a larger share of evaluations (`probe`, then 4 `probe`,
-//!    then `start_cap`), and after each stage only the better half, and any run at least as
-//!    good as the best minimum so far, goes on; a run that converges leaves the race with its
-//!    minimum. A sample used up, the next race starts from the next best; when all are used,
+//! 2. **Raced local solves** on the residual vector of F (every problem of this crate is a sum
+//!    of squares, where Gauss-Newton steps converge fast, quadratically at a zero residual),
+//!    from the best samples, in races of `race_width` starts: each stage gives the runs still
+//!    in the race a larger share of evaluations (`probe`, then 4 `probe`, then `start_cap`);
+//!    the better half goes on after the first stage, the best one after the second (with any
+//!    run at least as good as the best minimum so far); a run that converges leaves the race
+//!    with its minimum. The first two stages are Levenberg-Marquardt (cheap steps), the last
+//!    SQP, a Gauss-Newton trust region whose quadratic programs keep the bounds and the
+//!    linearised constraints, which converges in far fewer evaluations on the knee problems,
+//!    finished by a short Levenberg-Marquardt run (4 `probe`), which converges quadratically
+//!    where the residual vanishes, beyond the accuracy of SQP's quadratic programs. A sample used up, the next race starts from the next best; when all are used,
 //!    a new sample is drawn.
 //! 3. **Stopping rule**: the run stops when the best minimum has been found by `confirmations`
 //!    independent starts (`converged`), when the best value has not improved over the last
@@ -21,7 +25,7 @@
 //!    (max g within [`Constrained::feasibility_tolerance`]) and the best one is not, or when it
 //!    is feasible and no worse.
 //!
-//! Minima are told apart by value (relative 1e-8, absolute `basin_floor`) and design (1e-4 of
+//! Minima are told apart by value (relative 1e-6, absolute `basin_floor`) and design (1e-3 of
 //! each variable's range); the distinct minima with their counts are the run's `basins`.
 
 use rand::SeedableRng;
@@ -87,7 +91,7 @@ pub(super) fn run<P: Problem>(
         if let Some(s) = race(problem, settings, budget, tracker, starts) {
             break s;
         }
-        if tracker.best_f < last_improvement.1 - 1e-9 * last_improvement.1.abs() {
+        if tracker.best_f < last_improvement.1 - a.improvement * last_improvement.1.abs() {
             last_improvement = (tracker.evaluations, tracker.best_f);
         }
         if let Some(best) = tracker.basins.first() {
@@ -108,6 +112,9 @@ pub(super) fn run<P: Problem>(
     polish(problem, settings, budget, tracker);
     stop
 }
+
+/// The local method of each stage of a race.
+const METHODS: [Local; 3] = [Local::Lm, Local::Lm, Local::Sqp];
 
 /// One race of local solves from `starts`; Some(reason) if the run must stop.
 fn race<P: Problem>(
@@ -131,7 +138,19 @@ fn race<P: Problem>(
         let runs: Vec<LocalRun> = runners
             .par_iter()
             .with_max_len(1)
-            .map(|z| local::run(Local::Lm, problem, settings, z, cap, budget))
+            .map(|z| {
+                let r = local::run(METHODS[stage], problem, settings, z, cap, budget);
+                if METHODS[stage] == Local::Sqp && r.stop != StopReason::Interrupted {
+                    // SQP's steps are as accurate as its quadratic programs (about 1e-8
+                    // relative): Levenberg-Marquardt finishes, quadratically at a zero
+                    // residual.
+                    let polish =
+                        local::run(Local::Lm, problem, settings, &r.best_z, 4 * a.probe, budget);
+                    chain(r, polish)
+                } else {
+                    r
+                }
+            })
             .collect();
         let last = stage + 1 == caps.len();
         let mut going: Vec<(f64, Vec<f64>)> = Vec::new();
@@ -160,7 +179,12 @@ fn race<P: Problem>(
             .basins
             .first()
             .map_or(f64::INFINITY, |b| b.objective);
-        let keep = going.len().div_ceil(2);
+        // Half the runners go on after the first stage, the best one after the second.
+        let keep = if stage == 0 {
+            going.len().div_ceil(2)
+        } else {
+            1
+        };
         runners = going
             .into_iter()
             .enumerate()
@@ -169,6 +193,29 @@ fn race<P: Problem>(
             .collect();
     }
     None
+}
+
+/// Run `first` followed by `then` from its best design, as one run: counters and history in
+/// sequence, the better best design, `first`'s stop reason unless `then` was interrupted.
+fn chain(first: LocalRun, then: LocalRun) -> LocalRun {
+    let mut r = first;
+    let base = r.evaluations;
+    r.evaluations += then.evaluations;
+    r.gradients += then.gradients;
+    for &(e, f) in &then.history {
+        if r.history.last().is_none_or(|&(_, b)| f < b) {
+            r.history.push((base + e, f));
+        }
+    }
+    if then.best_f < r.best_f {
+        r.best_f = then.best_f;
+        r.best_z = then.best_z;
+        r.last_z = then.last_z;
+    }
+    if then.stop == StopReason::Interrupted {
+        r.stop = StopReason::Interrupted;
+    }
+    r
 }
 
 /// Counts a run that goes on in the next stage: evaluations and best design, not its stop.
@@ -186,13 +233,13 @@ fn note_minimum<P: Problem>(problem: &P, settings: &Settings, tracker: &mut Trac
     let floor = settings.auto.basin_floor;
     let same = |b: &Basin| {
         let close_f =
-            (b.objective - r.best_f).abs() <= 1e-8 * b.objective.abs().max(r.best_f.abs()) + floor;
+            (b.objective - r.best_f).abs() <= 1e-6 * b.objective.abs().max(r.best_f.abs()) + floor;
         let close_z = b
             .design
             .iter()
             .zip(&r.best_z)
             .enumerate()
-            .all(|(i, (x, y))| (x - y).abs() <= 1e-4 * (hi[i] - lo[i]));
+            .all(|(i, (x, y))| (x - y).abs() <= 1e-3 * (hi[i] - lo[i]));
         close_f && close_z
     };
     match tracker.basins.iter_mut().find(|b| same(b)) {
@@ -249,5 +296,5 @@ fn polish<P: Problem>(problem: &P, settings: &Settings, budget: &Budget, tracker
 impl AutoSettings {
     /// Budget the CLI gives `auto` when none is named: an upper bound, the stopping rule ends
     /// the run sooner.
-    pub const DEFAULT_BUDGET: u64 = 250_000;
+    pub const DEFAULT_BUDGET: u64 = 75_000;
 }

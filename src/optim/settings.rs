@@ -140,6 +140,9 @@ pub struct AutoSettings {
     /// Stop when the best value did not improve over this share of the evaluations made
     /// (default 0.5).
     pub stall_share: f64,
+    /// What counts as an improvement: the best value lower by this share of it (default
+    /// 1e-3).
+    pub improvement: f64,
     /// Objectives closer than this are one minimum (with designs within 1e-4 of each range;
     /// default 1e-20).
     pub basin_floor: f64,
@@ -154,6 +157,7 @@ impl Default for AutoSettings {
             start_cap: 3000,
             confirmations: 3,
             stall_share: 0.5,
+            improvement: 1e-3,
             basin_floor: 1e-20,
         }
     }
@@ -183,6 +187,12 @@ impl AutoSettings {
             "auto",
             "stall_share",
             format!("must lie in (0, 1], got {}", self.stall_share),
+        )?;
+        check(
+            self.improvement > 0.0 && self.improvement < 1.0,
+            "auto",
+            "improvement",
+            format!("must lie in (0, 1), got {}", self.improvement),
         )?;
         check(
             self.basin_floor.is_finite() && self.basin_floor >= 0.0,

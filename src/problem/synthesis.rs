@@ -6,7 +6,7 @@ use std::path::Path;
 
 use crate::error::ProblemError;
 use crate::kinematics::icr::KennedyPlan;
-use crate::kinematics::Mechanism;
+use crate::kinematics::{Driver, FourBarLoop, Mechanism};
 use crate::numeric::planar::Vec2;
 use crate::optim::Settings;
 use crate::problem::schema::{
@@ -49,6 +49,9 @@ pub(super) fn build(problem: &Problem) -> Result<SynthesisProblem, ProblemError>
     let mut targets = Vec::new();
     for (t, ts) in spec.target.iter().enumerate() {
         targets.push(target(problem, &mech, t, ts, &mut variables)?);
+    }
+    if let Some(range) = spec.assemble_over {
+        targets.push(assemble_over(&check, &mech, range)?);
     }
     let constraints = constraints(&check, &mech, spec)?;
     Ok(SynthesisProblem {
@@ -215,6 +218,100 @@ fn free_variables(
     Ok(variables)
 }
 
+/// `assemble_over = [from, to]`: a target without points whose inputs, every 2 degrees from
+/// `from` to `to`, add the assembly penalty where the design does not assemble.
+fn assemble_over(
+    check: &Checks,
+    mech: &Mechanism,
+    range: [f64; 2],
+) -> Result<Target, ProblemError> {
+    let entry = "[synthesis].assemble_over";
+    if !(range[0].is_finite() && range[1].is_finite()) || range[0] >= range[1] {
+        return Err(check.err(
+            entry,
+            format!(
+                "[{}, {}] must be finite and increasing (degrees)",
+                range[0], range[1]
+            ),
+        ));
+    }
+    if range[0] > 0.0 || range[1] < 0.0 {
+        return Err(check.err(
+            entry,
+            format!(
+                "[{}, {}] must contain 0, the initial pose, from which the branch is followed",
+                range[0], range[1]
+            ),
+        ));
+    }
+    let n = ((range[1] - range[0]) / 2.0).ceil().max(1.0) as usize;
+    let grid = (0..=n)
+        .map(|k| (range[0] + (range[1] - range[0]) * k as f64 / n as f64).to_radians())
+        .collect();
+    Ok(Target {
+        name: format!("assembly over {} to {} deg", range[0], range[1]),
+        follows: Follows::Path {
+            point: mech.moving[0],
+        },
+        weight: 0.0,
+        points: Vec::new(),
+        inputs: InputModel::Nearest { grid },
+        absolute: false,
+        degrees: true,
+        assembly_only: true,
+    })
+}
+
+/// `grashof = "..."`: the four-bar loop with the ground and the link of it that must be the
+/// shortest.
+fn grashof(
+    check: &Checks,
+    mech: &Mechanism,
+    class: &str,
+) -> Result<(FourBarLoop, usize, String), ProblemError> {
+    let entry = "[synthesis].grashof";
+    let loops: Vec<FourBarLoop> = mech
+        .four_bar_loops()
+        .into_iter()
+        .filter(|l| l.bodies[0] == mech.ground)
+        .collect();
+    let [l] = loops.as_slice() else {
+        return Err(check.err(
+            entry,
+            format!(
+                "needs exactly one four-bar loop with the ground; this mechanism has {}",
+                loops.len()
+            ),
+        ));
+    };
+    let driven = match mech.driver {
+        Driver::Segment { body, .. } => body,
+        Driver::Relative { body, .. } => body,
+    };
+    let shortest = match class {
+        "double-crank" => 0,
+        "double-rocker" => 2,
+        "crank-rocker" => match l.bodies.iter().position(|&b| b == driven) {
+            Some(k @ (1 | 3)) => k,
+            _ => {
+                return Err(check.err(
+                    entry,
+                    "\"crank-rocker\" needs the driver on a link at the ground (the crank)",
+                ))
+            }
+        },
+        other => {
+            return Err(check.err(
+                entry,
+                format!(
+                "unknown class \"{other}\" (choose crank-rocker, double-crank or double-rocker)"
+            ),
+            ))
+        }
+    };
+    Ok((l.clone(), shortest, class.to_string()))
+}
+
 /// The geometric and kinematic constraints, in radians where the file gives degrees.
 fn constraints(
     check: &Checks,
@@ -248,6 +345,11 @@ fn constraints(
             })
             .transpose()?,
         transmission_joints: Vec::new(),
+        grashof: spec
+            .grashof
+            .as_deref()
+            .map(|g| grashof(check, mech, g))
+            .transpose()?,
     };
     if let (Some(a), Some(b)) = (c.min_link_length, c.max_link_length) {
         if a >= b {
@@ -308,6 +410,7 @@ fn target(
         inputs,
         absolute,
         degrees: ts.input_units == Units::Deg,
+        assembly_only: false,
     })
 }
 

@@ -4,7 +4,7 @@
 //! then the free input values of the timing modes. [`SynthesisProblem::initial_coordinates`]
 //! maps z to x0 and [`SynthesisProblem::target_inputs`] gives every target point's input phi.
 
-use crate::kinematics::mechanism::{Driver, Mechanism};
+use crate::kinematics::mechanism::{Driver, FourBarLoop, Mechanism};
 use crate::numeric::planar::{cross, point, Vec2};
 
 /// What a design variable is.
@@ -103,6 +103,8 @@ pub struct Target {
     pub absolute: bool,
     /// The file gives its inputs in degrees (else radians): reports use the same unit.
     pub degrees: bool,
+    /// No points: the inputs of `assemble_over`, where only the assembly penalty counts.
+    pub assembly_only: bool,
 }
 
 impl Target {
@@ -131,6 +133,9 @@ pub struct Constraints {
     /// Joints where the transmission angle is measured: (joint point, other point of the
     /// first binary link, other point of the second).
     pub transmission_joints: Vec<(usize, usize, usize)>,
+    /// Grashof class required of a four-bar loop: the loop, the position in it of the link
+    /// that must be the shortest, and the class's name.
+    pub grashof: Option<(FourBarLoop, usize, String)>,
 }
 
 /// Which geometric constraint a value of [`SynthesisProblem::geometric_constraints`] is.
@@ -158,6 +163,12 @@ pub enum Geometric {
         q: usize,
         /// The other side's point.
         r: usize,
+    },
+    /// Grashof's condition of the required class: s + a - b - c <= 0 for the link s that must
+    /// be the shortest of the loop and a the loop's other link at `other` (b, c the rest).
+    Grashof {
+        /// The other link's position in the loop.
+        other: usize,
     },
     /// A fixed pivot's coordinate against a side of the pivot region.
     PivotRegion {
@@ -405,6 +416,29 @@ impl SynthesisProblem {
                 }
             }
         }
+        if let Some((l, s, _)) = &c.grashof {
+            // Length of loop link k: between joints k-1 and k.
+            let link = |k: usize| {
+                let (a, b) = (l.joints[(k + 3) % 4], l.joints[k]);
+                let d = point(x0, b) - point(x0, a);
+                let len = d.norm().max(1e-300);
+                (len, a, b, d / len)
+            };
+            let links: [(f64, usize, usize, Vec2); 4] = std::array::from_fn(link);
+            for other in (0..4).filter(|&k| k != *s) {
+                let mut g = 0.0;
+                let mut grad = [(0, 0.0); 16];
+                for (k, &(len, a, b, u)) in links.iter().enumerate() {
+                    let sign = if k == *s || k == other { 1.0 } else { -1.0 };
+                    g += sign * len;
+                    grad[4 * k] = (2 * a, -sign * u.x);
+                    grad[4 * k + 1] = (2 * a + 1, -sign * u.y);
+                    grad[4 * k + 2] = (2 * b, sign * u.x);
+                    grad[4 * k + 3] = (2 * b + 1, sign * u.y);
+                }
+                f(g, &grad, Geometric::Grashof { other });
+            }
+        }
         if let Some((rx, ry)) = c.pivot_region {
             for (i, p) in m.points.iter().enumerate() {
                 if !p.fixed {
@@ -503,6 +537,21 @@ impl SynthesisProblem {
                     name(at),
                     name(r)
                 ),
+                Geometric::Grashof { other } => {
+                    let (l, s, class) = self.constraints.grashof.as_ref().expect("set");
+                    let body = |k: usize| self.mech.bodies[l.bodies[k]].name.as_str();
+                    let rest: Vec<&str> = (0..4)
+                        .filter(|&k| k != *s && k != other)
+                        .map(body)
+                        .collect();
+                    format!(
+                        "grashof {class}: {} + {} <= {} + {}",
+                        body(*s),
+                        body(other),
+                        rest[0],
+                        rest[1]
+                    )
+                }
                 Geometric::PivotRegion {
                     point,
                     coordinate,

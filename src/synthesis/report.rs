@@ -201,6 +201,7 @@ pub fn report(
         .targets
         .iter()
         .zip(&points)
+        .filter(|(t, _)| !t.assembly_only)
         .map(|(t, rows)| {
             let errs: Vec<f64> = rows.iter().filter_map(|r| r.error).collect();
             unassembled += rows.iter().filter(|r| !r.assembled).count();

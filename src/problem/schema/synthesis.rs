@@ -13,6 +13,8 @@
 //! min_ternary_angle_deg = 15.0
 //! pivot_region = { x = [-60.0, 60.0], y = [-60.0, 60.0] }
 //! transmission_angle_deg = [30.0, 150.0]
+//! assemble_over = [-130.0, 10.0]    # the input must turn through this range (degrees)
+//! grashof = "crank-rocker"           # or "double-crank", "double-rocker"
 //!
 //! [[synthesis.target]]
 //! kind = "icr"                       # or "path" with point = "C"
@@ -66,6 +68,13 @@ pub struct SynthesisSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     /// Window [min, max] of the transmission angles at every target input, degrees.
     pub transmission_angle_deg: Option<[f64; 2]>,
+    /// The input phi must turn through [from, to] (degrees) on the branch of the initial pose.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub assemble_over: Option<[f64; 2]>,
+    /// Grashof class of the four-bar loop with the ground: `"crank-rocker"` (the driven link
+    /// at the ground turns fully), `"double-crank"` or `"double-rocker"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub grashof: Option<String>,
     /// Weight of the constraint penalty rho * max(0, g)^2 used by unconstrained optimizers.
     #[serde(default = "constraint_weight")]
     pub constraint_weight: f64,

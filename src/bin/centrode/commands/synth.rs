@@ -38,7 +38,7 @@ pub struct Args {
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    /// Objective evaluations allowed, an upper bound [default: 250000 for auto, which stops
+    /// Objective evaluations allowed, an upper bound [default: 75000 for auto, which stops
     /// by its own rule, 20000 for the others].
     #[arg(long)]
     pub budget: Option<u64>,
