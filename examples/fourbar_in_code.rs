@@ -7,6 +7,8 @@ use centrode::analysis::{analyze, AnalysisRequest};
 use centrode::kinematics::MechanismBuilder;
 use centrode::optim::{Budget, Method, Settings};
 use centrode::problem::Problem;
+use centrode::synthesis::problem::VariableKind;
+use centrode::synthesis::report::in_file_units;
 use centrode::synthesis::{synthesize, SynthOptions};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -99,11 +101,20 @@ points = [{}]
     };
     let result = synthesize(&sp, &opts, None)?;
     println!(
-        "synthesis ({}): objective {:.3e} mm^2 after {} evaluations, stopped: {:?}",
-        result.optimizer, result.best_f, result.evaluations, result.stop
+        "synthesis ({}): objective {:.3e} mm^2 after {} evaluations, stopped: {}",
+        result.optimizer,
+        result.best_f,
+        result.evaluations,
+        centrode::synthesis::report::stop_text(result.stop)
     );
-    for (v, z) in sp.variables.iter().zip(&result.best_z) {
-        println!("  {:<14} {z:.4}", v.name);
+    // The design in the file's units: coordinates in mm, the free inputs in degrees.
+    for (v, &z) in sp.variables.iter().zip(&result.best_z) {
+        let value = in_file_units(&sp, v.kind, z);
+        let unit = match v.kind {
+            VariableKind::Coordinate(_) => "mm",
+            _ => "deg",
+        };
+        println!("  {:<14} {value:.4} {unit}", v.name);
     }
     Ok(())
 }
