@@ -123,3 +123,46 @@ fn bench_prints_every_case_its_speed_ups_and_the_machine_ceiling() {
     let (ok, _, err) = centrode(&["bench", "--threads", "0"]);
     assert!(!ok && err.contains("--threads must be at least 1"), "{err}");
 }
+
+#[test]
+fn synth_reports_the_design_as_a_mechanism_and_how_sure_it_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let file = crate::common::problem_path("knee_fourbar.toml");
+    let (ok, text, err) = centrode(&[
+        "synth",
+        file.to_str().unwrap(),
+        "--quiet",
+        "--threads",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    for line in [
+        "optimizer auto (seed 1)",
+        "stopped: converged",
+        "finished local runs reached the best minimum",
+        "point error: RMS 0.113567 mm",
+        "link thigh A-B: 10.000000 mm",
+        "four-bar loop thigh, link_a, shank, link_b: non-grashof",
+        "assembles on its branch for the input phi from",
+        "transmission angle over the target inputs",
+        "all 4 constraints hold; on their bound: min_link_length A-B",
+    ] {
+        assert!(text.contains(line), "{line:?} missing in:\n{text}");
+    }
+    let best = std::fs::read_to_string(out.join("best.toml")).unwrap();
+    assert!(best.contains("# all 4 constraints hold"), "{best}");
+    let p = centrode::problem::Problem::load(&out.join("best.toml")).unwrap();
+    let original = centrode::problem::Problem::load(&file).unwrap();
+    assert_eq!(
+        p.file.analysis.phi_deg, original.file.analysis.phi_deg,
+        "best.toml keeps the file's [analysis]"
+    );
+    let rep: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
+    assert_eq!(rep["feasible"], true);
+    assert!(rep["basins"][0]["count"].as_u64().unwrap() >= 3);
+    assert_eq!(rep["mechanism"]["units"], "mm");
+}
