@@ -528,6 +528,13 @@ impl<'a> Evaluator<'a> {
         range
     }
 
+    /// Statistics of the position solver's Levenberg-Marquardt over this evaluator's life:
+    /// (calls, iterations, calls that ran out of iterations).
+    pub fn lm_statistics(&self) -> (u64, u64, u64) {
+        let s = &self.sweeper.solver;
+        (s.lm_calls, s.lm_iterations, s.lm_exhausted)
+    }
+
     /// Whether every closest configuration of the last evaluation was converged (so the
     /// penalty gradient Phi_x0^T Phi is exact); false when one ran out of iterations.
     pub fn closest_converged(&self) -> bool {
