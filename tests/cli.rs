@@ -166,3 +166,38 @@ fn synth_reports_the_design_as_a_mechanism_and_how_sure_it_is() {
     assert!(rep["basins"][0]["count"].as_u64().unwrap() >= 3);
     assert_eq!(rep["mechanism"]["units"], "mm");
 }
+
+#[test]
+fn the_readme_walkthrough_is_what_the_program_does() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let file = std::fs::read_to_string(root.join("problems/crank_rocker.toml")).unwrap();
+    // The problem shown is the shipped file, comments of its header aside.
+    let body = &file[file.find("title = ").unwrap()..];
+    assert!(
+        readme.contains(body.trim_end()),
+        "README's crank-rocker differs from the file"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let (ok, text, err) = centrode(&[
+        "analyze",
+        root.join("problems/crank_rocker.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    for line in text.lines().filter(|l| !l.contains("wrote")) {
+        assert!(
+            readme.contains(line),
+            "README lacks the output line {line:?}"
+        );
+    }
+    let csv = std::fs::read_to_string(out.join("analysis.csv")).unwrap();
+    for row in csv
+        .lines()
+        .filter(|l| l.starts_with("phi_deg") || l.starts_with("0.0,") || l.starts_with("90.0,"))
+    {
+        assert!(readme.contains(row), "README lacks the CSV row {row:?}");
+    }
+}
