@@ -23,7 +23,8 @@
 //! 4. **Constrained polish**: with constraints g <= 0, SQP from the best design, whose last
 //!    iterate holds the linearised constraints; it replaces the best design when it is feasible
 //!    (max g within [`Constrained::feasibility_tolerance`]) and the best one is not, or when it
-//!    is feasible and no worse.
+//!    is feasible and no worse. It uses what is left of the budget, and does not run after an
+//!    interrupt or the time limit (the report then says which constraints are broken).
 //!
 //! Minima are told apart by value (relative 1e-6, absolute `basin_floor`) and design (1e-3 of
 //! each variable's range); the distinct minima with their counts are the run's `basins`.
@@ -106,10 +107,12 @@ pub(super) fn run<P: Problem>(
             break StopReason::Stalled;
         }
     };
-    if matches!(stop, StopReason::Interrupted) {
-        return stop;
+    // The polish stays within the budget: not after an interrupt, the time limit or the last
+    // evaluation.
+    if !matches!(stop, StopReason::Interrupted | StopReason::TimeBudget) && tracker.remaining() > 0
+    {
+        polish(problem, settings, budget, tracker);
     }
-    polish(problem, settings, budget, tracker);
     stop
 }
 
@@ -281,7 +284,7 @@ fn polish<P: Problem>(problem: &P, settings: &Settings, budget: &Budget, tracker
     }
     let tol = ev.feasibility_tolerance();
     let best = tracker.best_z.clone();
-    let cap = settings.auto.start_cap.min(tracker.remaining().max(1));
+    let cap = settings.auto.start_cap.min(tracker.remaining());
     let r = local::run(Local::Sqp, problem, settings, &best, cap, budget);
     tracker.absorb(&r);
     let best_feasible = max_violation(&mut ev, &best) <= tol;
