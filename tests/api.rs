@@ -598,3 +598,24 @@ fn grashof_class_and_assembly_range_are_constraints_that_hold() {
     assert!(err("grashof = \"rocking\"").contains("unknown class"));
     assert!(err("assemble_over = [10.0, 20.0]").contains("must contain 0"));
 }
+
+#[test]
+fn auto_keeps_to_its_budget() {
+    let sp = synthesis("knee_fourbar.toml");
+    for budget in [1, 7, 100, 1_000, 5_000] {
+        let r = optim::run(
+            Method::Auto,
+            &sp,
+            &Settings::default(),
+            &Budget::evaluations(budget),
+            None,
+        )
+        .unwrap();
+        assert!(
+            r.evaluations <= budget,
+            "{} evaluations for a budget of {budget}",
+            r.evaluations
+        );
+        assert!(r.best_f.is_finite());
+    }
+}

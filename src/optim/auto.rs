@@ -135,24 +135,28 @@ fn race<P: Problem>(
             return Some(s);
         }
         let remaining = tracker.remaining();
+        // Each runner's cap, within what is left of the budget (fewer runners where less
+        // than one evaluation each is left).
+        runners.truncate(remaining.min(runners.len() as u64) as usize);
         let width = runners.len() as u64;
-        // Each runner's cap, within what is left of the budget.
-        let cap = cap.min((remaining / width.max(1)).max(1));
+        let cap = cap.min(remaining / width.max(1));
         let runs: Vec<LocalRun> = runners
             .par_iter()
             .with_max_len(1)
             .map(|z| {
-                let r = local::run(METHODS[stage], problem, settings, z, cap, budget);
-                if METHODS[stage] == Local::Sqp && r.stop != StopReason::Interrupted {
-                    // SQP's steps are as accurate as its quadratic programs (about 1e-8
-                    // relative): Levenberg-Marquardt finishes, quadratically at a zero
-                    // residual.
-                    let polish =
-                        local::run(Local::Lm, problem, settings, &r.best_z, 4 * a.probe, budget);
-                    chain(r, polish)
-                } else {
-                    r
+                if METHODS[stage] != Local::Sqp {
+                    return local::run(METHODS[stage], problem, settings, z, cap, budget);
                 }
+                // SQP's steps are as accurate as its quadratic programs (about 1e-8
+                // relative): Levenberg-Marquardt finishes, quadratically at a zero residual.
+                // The two share the stage's cap.
+                let finish = (4 * a.probe).min(cap / 4);
+                let r = local::run(Local::Sqp, problem, settings, z, cap - finish, budget);
+                if r.stop == StopReason::Interrupted || finish == 0 {
+                    return r;
+                }
+                let polish = local::run(Local::Lm, problem, settings, &r.best_z, finish, budget);
+                chain(r, polish)
             })
             .collect();
         let last = stage + 1 == caps.len();
