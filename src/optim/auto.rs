@@ -139,7 +139,10 @@ fn race<P: Problem>(
         // than one evaluation each is left).
         runners.truncate(remaining.min(runners.len() as u64) as usize);
         let width = runners.len() as u64;
-        let cap = cap.min(remaining / width.max(1));
+        let share = remaining / width.max(1);
+        // Where the budget limits the stage, SQP and its finish share what is left.
+        let limited = share < cap + 4 * a.probe;
+        let cap = cap.min(share);
         let runs: Vec<LocalRun> = runners
             .par_iter()
             .with_max_len(1)
@@ -149,9 +152,9 @@ fn race<P: Problem>(
                 }
                 // SQP's steps are as accurate as its quadratic programs (about 1e-8
                 // relative): Levenberg-Marquardt finishes, quadratically at a zero residual.
-                // The two share the stage's cap.
                 let finish = (4 * a.probe).min(cap / 4);
-                let r = local::run(Local::Sqp, problem, settings, z, cap - finish, budget);
+                let sqp_cap = if limited { cap - finish } else { cap };
+                let r = local::run(Local::Sqp, problem, settings, z, sqp_cap, budget);
                 if r.stop == StopReason::Interrupted || finish == 0 {
                     return r;
                 }
