@@ -209,11 +209,6 @@ impl<'a> Tracker<'a> {
         self.history.push((self.evaluations, f, t));
     }
 
-    /// Seconds since the run started.
-    pub fn seconds(&self) -> f64 {
-        self.elapsed()
-    }
-
     /// Evaluations left in the budget.
     pub fn remaining(&self) -> u64 {
         self.budget.max_evaluations.saturating_sub(self.evaluations)
