@@ -21,7 +21,7 @@ impl AnalysisRequest {
     /// Inputs from `from` to `to` degrees in steps of `step` degrees (both ends included when
     /// the span is a whole number of steps), with no centres.
     pub fn degrees(from: f64, to: f64, step: f64) -> AnalysisRequest {
-        let n = ((to - from) / step + 1e-9).floor().max(0.0) as usize;
+        let n = range_steps(from, to, step).max(0.0) as usize;
         AnalysisRequest {
             title: String::new(),
             phi: (0..=n)
@@ -36,6 +36,12 @@ impl AnalysisRequest {
         self.centres.push((body, relative_to));
         self
     }
+}
+
+/// Steps of `step` from `from` that stay within `to` (a rounding of 1e-9 of a step allowed),
+/// so that the range from, from + step, ... holds `to` when it is a whole number of steps away.
+pub fn range_steps(from: f64, to: f64, step: f64) -> f64 {
+    ((to - from) / step + 1e-9).floor()
 }
 
 /// Result of [`analyze`].

@@ -204,6 +204,20 @@ pub enum Grashof {
     NonGrashof,
 }
 
+impl Grashof {
+    /// The class's name, as in a problem file's `grashof` key (`crank-rocker`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Grashof::DoubleCrank => "double-crank",
+            Grashof::CrankRocker => "crank-rocker",
+            Grashof::DoubleRocker => "double-rocker",
+            Grashof::Grashof => "grashof",
+            Grashof::ChangePoint => "change-point",
+            Grashof::NonGrashof => "non-grashof",
+        }
+    }
+}
+
 impl Mechanism {
     /// The four-bar loops of the topology (each once).
     pub fn four_bar_loops(&self) -> Vec<FourBarLoop> {

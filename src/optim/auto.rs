@@ -176,7 +176,7 @@ fn race<P: Problem>(
                 tracker.absorb(r);
                 note_minimum(problem, settings, tracker, r);
             } else {
-                absorb_unfinished(tracker, r);
+                tracker.absorb_progress(r);
                 going.push((r.best_f, r.best_z.clone()));
             }
         }
@@ -226,15 +226,6 @@ fn chain(first: LocalRun, then: LocalRun) -> LocalRun {
         r.stop = StopReason::Interrupted;
     }
     r
-}
-
-/// Counts a run that goes on in the next stage: evaluations and best design, not its stop.
-fn absorb_unfinished(tracker: &mut Tracker, r: &LocalRun) {
-    let mut partial = r.clone();
-    partial.stop = StopReason::EvaluationCap;
-    let before = tracker.local_stops.clone();
-    tracker.absorb(&partial);
-    tracker.local_stops = before;
 }
 
 /// Files a finished run's end point under its basin.

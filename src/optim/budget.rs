@@ -176,10 +176,16 @@ impl<'a> Tracker<'a> {
     /// Merges a local run made on its own evaluator: counters, best design, history and how
     /// it ended.
     pub fn absorb(&mut self, run: &LocalRun) {
+        *self.local_stops.entry(run.stop).or_insert(0) += 1;
+        self.absorb_progress(run);
+    }
+
+    /// Merges the counters, best design and history of a local run that is not over (it
+    /// goes on from its best design), leaving its stop uncounted.
+    pub fn absorb_progress(&mut self, run: &LocalRun) {
         let base = self.evaluations;
         self.evaluations += run.evaluations;
         self.gradients += run.gradients;
-        *self.local_stops.entry(run.stop).or_insert(0) += 1;
         if run.best_f < self.best_f {
             self.best_f = run.best_f;
             self.best_z.copy_from_slice(&run.best_z);

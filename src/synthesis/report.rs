@@ -455,10 +455,7 @@ pub fn summary_lines(rep: &SynthReport) -> Vec<String> {
         out.push(format!(
             "four-bar loop {}: {}",
             l.bodies.join(", "),
-            serde_json::to_value(l.grashof)
-                .ok()
-                .and_then(|v| v.as_str().map(str::to_string))
-                .unwrap_or_default()
+            l.grashof.name()
         ));
     }
     let ranges: Vec<String> = rep

@@ -151,7 +151,7 @@ impl PhiSpec {
                         "step = {step} goes away from `to` (from = {from}, to = {to})"
                     ));
                 }
-                let n = (span / step + 1e-9).floor();
+                let n = crate::analysis::range_steps(*from, *to, *step);
                 if n >= MAX_INPUTS as f64 {
                     return Err(format!("the range has more than {MAX_INPUTS} values"));
                 }
