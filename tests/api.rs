@@ -619,3 +619,30 @@ fn auto_keeps_to_its_budget() {
         assert!(r.best_f.is_finite());
     }
 }
+
+#[test]
+fn every_constraint_has_its_name() {
+    let path = problem_path("knee_fourbar.toml");
+    let text = std::fs::read_to_string(&path).unwrap().replace(
+        "tolerance = 1.0",
+        "tolerance = 1.0\nmax_link_length = 45.0\nmin_ternary_angle_deg = 5.0\npivot_region = { x = [-60.0, 60.0], y = [-30.0, 60.0] }\ntransmission_angle_deg = [30.0, 150.0]\nassemble_over = [-130.0, 10.0]\ngrashof = \"double-rocker\"",
+    );
+    let sp = ProblemFile::parse(&path, &text)
+        .unwrap()
+        .synthesis()
+        .unwrap();
+    let names = sp.constraint_names();
+    assert_eq!(names.len(), Evaluator::new(&sp).n_constraints());
+    for kind in [
+        "min_link_length",
+        "max_link_length",
+        "pivot_region",
+        "transmission_angle",
+        "grashof",
+    ] {
+        assert!(
+            names.iter().any(|n| n.starts_with(kind)),
+            "no {kind} in {names:?}"
+        );
+    }
+}
