@@ -10,7 +10,9 @@
 //! by the design's length scale L, so a design in millimetres behaves like one in metres.
 
 use crate::kinematics::constraints::ConstraintSet;
-use crate::numeric::lu::{lu_factor, lu_solve, normal_equations, Singular};
+use crate::numeric::lu::{
+    cholesky_factor, cholesky_solve, lu_factor, lu_solve, normal_equations, Singular,
+};
 use crate::numeric::planar::max_abs;
 
 /// Solver settings (defaults suit double precision and designs of any size).
@@ -368,12 +370,14 @@ impl PositionSolver {
                 self.lu[i * n + i] += lambda;
                 self.dq[i] = -self.grad[i];
             }
-            if lu_factor(&mut self.lu, n, &mut self.piv).is_err() {
+            // H + lambda I must be positive definite for the step to descend (H with the
+            // second-order term need not be): otherwise more damping.
+            if cholesky_factor(&mut self.lu, n).is_err() {
                 lambda *= 10.0;
                 need_jacobian = false;
                 continue;
             }
-            lu_solve(&self.lu, n, &self.piv, &mut self.dq);
+            cholesky_solve(&self.lu, n, &mut self.dq);
             self.x_trial.copy_from_slice(x);
             Self::apply(cs, &mut self.x_trial, &self.dq, 1.0);
             cs.residual(&self.x_trial, x0, phi, &mut self.phi_trial);

@@ -129,6 +129,63 @@ fn solve_transpose(a: &[f64], piv: &[usize], b: &mut [f64], n: usize) {
     }
 }
 
+/// Factorises the symmetric row-major n x n matrix `a` in place as L L^T (L in the lower
+/// triangle, the upper triangle left as it was); fails at the first non-positive pivot, so
+/// it also tests positive definiteness (a damped Newton matrix that is not is no model of a
+/// minimum).
+pub fn cholesky_factor(a: &mut [f64], n: usize) -> Result<(), Singular> {
+    with_small_size!(n, cholesky(a))
+}
+
+#[inline(always)]
+fn cholesky(a: &mut [f64], n: usize) -> Result<(), Singular> {
+    debug_assert!(a.len() >= n * n);
+    let scale = (0..n).fold(0.0f64, |m, i| m.max(a[i * n + i].abs()));
+    let tiny = scale * 1e-14;
+    for j in 0..n {
+        let row_j = &mut a[j * n..j * n + n];
+        let d = row_j[j] - row_j[..j].iter().map(|v| v * v).sum::<f64>();
+        #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN pivot fails too
+        if !(d > tiny) {
+            return Err(Singular { column: j });
+        }
+        let d = d.sqrt();
+        row_j[j] = d;
+        for i in j + 1..n {
+            let (upper, lower) = a.split_at_mut(i * n);
+            let row_j = &upper[j * n..j * n + j + 1];
+            let row_i = &mut lower[..n];
+            let s: f64 = row_i[..j].iter().zip(&row_j[..j]).map(|(x, y)| x * y).sum();
+            row_i[j] = (row_i[j] - s) / row_j[j];
+        }
+    }
+    Ok(())
+}
+
+/// Solves A x = b in place (`b` becomes x) with the factor of [`cholesky_factor`].
+pub fn cholesky_solve(a: &[f64], n: usize, b: &mut [f64]) {
+    with_small_size!(n, cholesky_solve_of(a, b))
+}
+
+#[inline(always)]
+fn cholesky_solve_of(a: &[f64], b: &mut [f64], n: usize) {
+    for i in 0..n {
+        let s: f64 = a[i * n..i * n + i]
+            .iter()
+            .zip(&b[..i])
+            .map(|(l, x)| l * x)
+            .sum();
+        b[i] = (b[i] - s) / a[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= a[k * n + i] * b[k];
+        }
+        b[i] = s / a[i * n + i];
+    }
+}
+
 /// The normal equations of least squares: g = J^T r and H = J^T J for the row-major n x n
 /// matrix J, row by row over the nonzero entries of each row (a constraint row touches a few
 /// points only: O(n k^2) for k nonzeros per row instead of O(n^3)). Each entry is summed over
@@ -225,6 +282,63 @@ mod tests {
                     let hab = (0..n).fold(0.0, |s, i| s + jac[i * n + a] * jac[i * n + b]);
                     prop_assert_eq!(h[a * n + b].to_bits(), hab.to_bits(), "h[{}][{}]", a, b);
                 }
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(128))]
+
+        #[test]
+        fn cholesky_solves_positive_definite_systems_and_rejects_indefinite_ones(
+            n in 1usize..18,
+            seed in any::<u64>(),
+            shift in -2.0f64..2.0,
+        ) {
+            // A = B^T B + shift * I: positive definite for shift > 0, indefinite when shift
+            // is below -(smallest eigenvalue of B^T B).
+            let mut rng = Rng(seed | 1);
+            let b: Vec<f64> = (0..n * n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            let mut a = vec![0.0; n * n];
+            for i in 0..n {
+                for j in 0..n {
+                    a[i * n + j] = (0..n).map(|k| b[k * n + i] * b[k * n + j]).sum::<f64>();
+                }
+                a[i * n + i] += shift;
+            }
+            let rhs: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            let mut l = a.clone();
+            let factored = cholesky_factor(&mut l, n).is_ok();
+            // The reference: positive definite iff every leading minor's LU pivot (no
+            // pivoting) is positive.
+            let mut u = a.clone();
+            let mut pd = true;
+            for k in 0..n {
+                if u[k * n + k] <= 1e-14 * n as f64 {
+                    pd = false;
+                    break;
+                }
+                for i in k + 1..n {
+                    let f = u[i * n + k] / u[k * n + k];
+                    for j in k..n {
+                        u[i * n + j] -= f * u[k * n + j];
+                    }
+                }
+            }
+            if shift > 1e-6 {
+                prop_assert!(factored);
+            }
+            if factored {
+                prop_assert!(pd || shift.abs() < 1e-6);
+                let mut x = rhs.clone();
+                cholesky_solve(&l, n, &mut x);
+                for i in 0..n {
+                    let ax: f64 = (0..n).map(|j| a[i * n + j] * x[j]).sum();
+                    let scale = 1.0 + (0..n).map(|j| (a[i * n + j] * x[j]).abs()).sum::<f64>();
+                    prop_assert!((ax - rhs[i]).abs() <= 1e-9 * scale, "row {}: {} vs {}", i, ax, rhs[i]);
+                }
+            } else {
+                prop_assert!(!pd || shift < 1e-6);
             }
         }
     }
