@@ -44,6 +44,19 @@ pub fn range_steps(from: f64, to: f64, step: f64) -> f64 {
     ((to - from) / step + 1e-9).floor()
 }
 
+/// An input in degrees as the user wrote it: radians converted back, rounded to 1e-9 degree
+/// (the inputs are given in degrees; the round trip through radians leaves noise in the last
+/// digit, 59.99999999999999 for 60).
+pub fn input_degrees(phi: f64) -> f64 {
+    let d = phi.to_degrees();
+    let r = (d * 1e9).round() / 1e9;
+    if r.is_finite() && (r - d).abs() <= 1e-12 * d.abs().max(1.0) {
+        r
+    } else {
+        d
+    }
+}
+
 /// Result of [`analyze`].
 #[derive(Debug, Clone)]
 pub struct Analysis {
@@ -134,7 +147,7 @@ impl Analysis {
         let mut ranges: Vec<Range> = Vec::new();
         let mut open = false;
         for &k in &order {
-            let d = s.phi[k].to_degrees();
+            let d = input_degrees(s.phi[k]);
             if s.assembled[k] {
                 match (open, ranges.last_mut()) {
                     (true, Some(r)) => r.to_deg = d,
@@ -151,7 +164,7 @@ impl Analysis {
         let mut largest = (0.0, 0.0);
         for k in 0..s.len() {
             if s.residual[k] > largest.0 || k == 0 {
-                largest = (s.residual[k], s.phi[k].to_degrees());
+                largest = (s.residual[k], input_degrees(s.phi[k]));
             }
         }
         let n_req = self.centres.first().map_or(0, Vec::len);
@@ -163,8 +176,8 @@ impl Analysis {
             }
             for (r, c) in self.centres[k].iter().enumerate() {
                 match c {
-                    Icr::AtInfinity { .. } => at_infinity[r].push(s.phi[k].to_degrees()),
-                    Icr::Undefined => undefined[r].push(s.phi[k].to_degrees()),
+                    Icr::AtInfinity { .. } => at_infinity[r].push(input_degrees(s.phi[k])),
+                    Icr::Undefined => undefined[r].push(input_degrees(s.phi[k])),
                     Icr::Finite(_) => {}
                 }
             }

@@ -14,4 +14,5 @@ mod icr;
 mod jacobians;
 mod kinematics;
 mod optimizers;
+mod straight_line;
 mod synthesis;

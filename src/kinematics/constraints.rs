@@ -5,10 +5,13 @@
 //! Notation: `x_i` is the current position of point i, `x0_i` its initial position, `d = x_j - x_i`.
 //! Each body with base pair (b0, b1) (see [`Mechanism::base_pair`]) and further points p gives
 //! - distance (paper, Eq. 3-4 and 21): |x_b1 - x_b0|^2 - |x0_b1 - x0_b0|^2 = 0;
-//! - for its third point, two distances to b0 and b1 (the paper's ternary links);
-//! - for a fourth and later point p, with u = x_p - x_b0, e = x_b1 - x_b0 and the same with
+//! - for every further point p, with u = x_p - x_b0, e = x_b1 - x_b0 and the same with
 //!   initial coordinates, the complex-product rigidity u * e0 - u0 * e = 0 (two equations:
-//!   u / e = u0 / e0 as complex numbers, so p keeps its place in the body, with no mirror image).
+//!   u / e = u0 / e0 as complex numbers, so p keeps its place in the body, with no mirror
+//!   image). The equations are linear in x_p with the invertible block M(e0), so the Jacobian
+//!   stays regular for any placement of p: on the line b0-b1 (a straight-line linkage's
+//!   tracer), near it, or at a joint. (The paper's two distances from p to b0 and b1 lose
+//!   rank when the three points are collinear.)
 //!
 //! The driver adds
 //! - segment (paper, Eq. 6-7): x_to - x_from - R(phi) (x0_to - x0_from) = 0 (replacing the
@@ -215,6 +218,16 @@ impl Local {
     }
 }
 
+/// The points of one moving body, as the closed-form planner sees it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyPoints {
+    /// The body's points, its base pair first.
+    pub points: Vec<usize>,
+    /// Whether it is the driven segment's body (its base pair is then held by
+    /// [`Equation::SegmentRotation`], not by a distance).
+    pub driven: bool,
+}
+
 /// The constraint equations of a mechanism.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ConstraintSet {
@@ -226,6 +239,8 @@ pub struct ConstraintSet {
     pub n_rows: usize,
     /// Rows added by the driver, net of the distance it replaces (1).
     driver_rows: usize,
+    /// The moving bodies (the ground left out), each with its base pair first.
+    pub bodies: Vec<BodyPoints>,
     /// q column of each point coordinate pair (None for fixed points).
     pub slot: Vec<Option<usize>>,
     /// Whether each point is fixed.
@@ -242,6 +257,7 @@ impl ConstraintSet {
         let fixed: Vec<bool> = mech.points.iter().map(|p| p.fixed).collect();
         let all_fixed = |ps: &[usize]| ps.iter().all(|&p| fixed[p]);
         let mut eqs = Vec::new();
+        let mut bodies = Vec::new();
         let driven_segment = match mech.driver {
             Driver::Segment { from, to, body } => Some((body, from, to)),
             Driver::Relative { .. } => None,
@@ -267,17 +283,17 @@ impl ConstraintSet {
                     }
                 }
             }
-            for (k, &p) in rest.iter().enumerate() {
-                if k == 0 {
-                    for base in [b0, b1] {
-                        if !all_fixed(&[base, p]) {
-                            eqs.push(Equation::Distance { i: base, j: p });
-                        }
-                    }
-                } else if !all_fixed(&[b0, b1, p]) {
+            for &p in &rest {
+                if !all_fixed(&[b0, b1, p]) {
                     eqs.push(Equation::Attach { a: b0, b: b1, p });
                 }
             }
+            let mut points = vec![b0, b1];
+            points.extend_from_slice(&rest);
+            bodies.push(BodyPoints {
+                points,
+                driven: driven_segment.is_some_and(|(db, _, _)| db == b),
+            });
         }
         if let Driver::Relative { body, relative_to } = mech.driver {
             let (b0, b1) = mech.base_pair(body);
@@ -295,6 +311,7 @@ impl ConstraintSet {
             first_row,
             n_rows,
             driver_rows: 1,
+            bodies,
             slot: mech.slot.clone(),
             fixed,
             n_q: mech.n_q(),

@@ -104,138 +104,240 @@ const CLOSURE_ITERATIONS: usize = 8;
 /// paper's six-bar; with the septic predictor most steps still converge in one pass).
 const CLOSURE_STEP: f64 = 2e-12;
 
-/// The decomposition in progress: which points are known and which equations are used.
+/// How far the decomposition has got with one moving body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum BodyState {
+    /// At most one point known (the anchor, once there is one).
+    Open(Option<usize>),
+    /// A group has placed `second` using the body's own condition from `anchor` (its distance,
+    /// or the driven segment): the pair holds the body, every other point follows.
+    Held(usize, usize),
+    /// Every point known and the body's rigidity accounted for.
+    Done,
+}
+
+/// The decomposition in progress, body by body. A body's rigidity (2k - 3 conditions for k
+/// points) is used exactly once: one distance from its first known point (by a dyad or a
+/// virtual input) or its driven segment, then every other point by attachment to the pair.
+/// Where other groups place two points of a body first, the distance between them is a
+/// condition no group accounts for (a leftover: at most one, the loop closure's).
 #[derive(Clone)]
 struct Decomposition {
     known: Vec<bool>,
-    used: Vec<bool>,
+    bodies: Vec<BodyState>,
     groups: Vec<Group>,
+    leftover: Vec<Equation>,
+    /// A body determined twice over (no closed form describes it).
+    failed: bool,
 }
 
 impl Decomposition {
-    /// Unused distances from p to known points: (equation, other point).
-    fn distances(&self, cs: &ConstraintSet, p: usize) -> Vec<(usize, usize)> {
-        cs.equations
-            .iter()
-            .enumerate()
-            .filter(|(e, _)| !self.used[*e])
-            .filter_map(|(e, eq)| match *eq {
-                Equation::Distance { i, j } if i == p && self.known[j] => Some((e, j)),
-                Equation::Distance { i, j } if j == p && self.known[i] => Some((e, i)),
-                _ => None,
-            })
+    fn new(cs: &ConstraintSet) -> Decomposition {
+        let mut d = Decomposition {
+            known: cs.fixed.clone(),
+            bodies: vec![BodyState::Open(None); cs.bodies.len()],
+            groups: Vec::new(),
+            leftover: Vec::new(),
+            failed: false,
+        };
+        d.settle(cs);
+        d
+    }
+
+    /// The anchor of body `b` when exactly one of its points is known and its own condition
+    /// is still free (not the driven body, whose condition is its segment).
+    fn source(&self, cs: &ConstraintSet, b: usize) -> Option<usize> {
+        match self.bodies[b] {
+            BodyState::Open(Some(a)) if !cs.bodies[b].driven => Some(a),
+            _ => None,
+        }
+    }
+
+    /// Bodies of `p` that can give a distance from their anchor to `p`: (body, anchor).
+    fn sources(&self, cs: &ConstraintSet, p: usize) -> Vec<(usize, usize)> {
+        (0..cs.bodies.len())
+            .filter(|&b| cs.bodies[b].points.contains(&p))
+            .filter_map(|b| self.source(cs, b).map(|a| (b, a)))
             .collect()
+    }
+
+    /// Completes every body with two points known (attachments to the pair that holds it) and
+    /// records the anchor of every body with one, until nothing changes.
+    fn settle(&mut self, cs: &ConstraintSet) {
+        loop {
+            let mut progress = false;
+            for (b, body) in cs.bodies.iter().enumerate() {
+                if self.bodies[b] == BodyState::Done {
+                    continue;
+                }
+                let known: Vec<usize> = body
+                    .points
+                    .iter()
+                    .copied()
+                    .filter(|&p| self.known[p])
+                    .collect();
+                let (a, s) = match self.bodies[b] {
+                    BodyState::Held(a, s) => (a, s),
+                    _ if known.len() >= 2 => {
+                        let (a, s) = (known[0], known[1]);
+                        if !(cs.fixed[a] && cs.fixed[s]) {
+                            // The driven segment (two rows) placed by others is no leftover a
+                            // closure can take.
+                            self.failed |= body.driven;
+                            self.leftover.push(Equation::Distance { i: a, j: s });
+                        }
+                        (a, s)
+                    }
+                    _ => {
+                        self.bodies[b] = BodyState::Open(known.first().copied());
+                        continue;
+                    }
+                };
+                // A known point beyond the pair (not fixed with it) was placed twice.
+                let all_fixed = cs.fixed[a] && cs.fixed[s];
+                if known
+                    .iter()
+                    .any(|&c| c != a && c != s && !(all_fixed && cs.fixed[c]))
+                {
+                    self.failed = true;
+                }
+                for &p in &body.points {
+                    if !self.known[p] {
+                        self.groups.push(Group::Attach {
+                            p,
+                            a,
+                            b: s,
+                            c: Vec2::zeros(),
+                        });
+                        self.known[p] = true;
+                    }
+                }
+                self.bodies[b] = BodyState::Done;
+                progress = true;
+            }
+            if !progress {
+                return;
+            }
+        }
     }
 
     /// Adds groups until every point is known (true) or no group applies (false).
     fn run(&mut self, cs: &ConstraintSet) -> bool {
-        let np = cs.fixed.len();
         loop {
+            if self.failed {
+                return false;
+            }
             if self.known.iter().all(|&k| k) {
                 return true;
             }
-            if self.explicit(cs) || self.dyad(cs, np) || self.driven_dyad(cs) {
+            if self.driven(cs) || self.dyad(cs) || self.driven_dyad(cs) {
+                self.settle(cs);
                 continue;
             }
             return false;
         }
     }
 
-    /// Driven segments with a known end and attachments to two known points.
-    fn explicit(&mut self, cs: &ConstraintSet) -> bool {
-        let mut progress = false;
-        for (e, eq) in cs.equations.iter().enumerate() {
-            if self.used[e] {
-                continue;
-            }
-            match *eq {
-                Equation::SegmentRotation { i, j } if self.known[i] != self.known[j] => {
-                    let (from, to) = if self.known[i] { (i, j) } else { (j, i) };
-                    self.groups.push(Group::Driven {
-                        from,
-                        to,
-                        d0: Vec2::zeros(),
-                    });
-                    self.used[e] = true;
-                    self.known[to] = true;
-                    progress = true;
-                }
-                Equation::Attach { a, b, p }
-                    if self.known[a] && self.known[b] && !self.known[p] =>
-                {
-                    self.groups.push(Group::Attach {
-                        p,
-                        a,
-                        b,
-                        c: Vec2::zeros(),
-                    });
-                    self.used[e] = true;
-                    self.known[p] = true;
-                    progress = true;
-                }
-                _ => {}
-            }
-        }
-        progress
+    /// The driven segment (from -> to) and its body.
+    fn segment(cs: &ConstraintSet) -> Option<(usize, usize, usize)> {
+        let b = cs.bodies.iter().position(|b| b.driven)?;
+        cs.equations.iter().find_map(|e| match *e {
+            Equation::SegmentRotation { i, j } => Some((b, i, j)),
+            _ => None,
+        })
     }
 
-    /// One point at two known distances.
-    fn dyad(&mut self, cs: &ConstraintSet, np: usize) -> bool {
-        for p in 0..np {
+    /// The driven segment with one end known.
+    fn driven(&mut self, cs: &ConstraintSet) -> bool {
+        let Some((b, i, j)) = Self::segment(cs) else {
+            return false;
+        };
+        if self.known[i] == self.known[j] || self.bodies[b] == BodyState::Done {
+            return false;
+        }
+        let (from, to) = if self.known[i] { (i, j) } else { (j, i) };
+        self.groups.push(Group::Driven {
+            from,
+            to,
+            d0: Vec2::zeros(),
+        });
+        self.known[to] = true;
+        self.bodies[b] = BodyState::Held(from, to);
+        true
+    }
+
+    /// One point at known distances from the anchors of two of its bodies.
+    fn dyad(&mut self, cs: &ConstraintSet) -> bool {
+        for p in 0..self.known.len() {
             if self.known[p] {
                 continue;
             }
-            let d = self.distances(cs, p);
-            if d.len() >= 2 {
-                let ((e1, a), (e2, b)) = (d[0], d[1]);
+            if let [(b1, a1), (b2, a2), ..] = self.sources(cs, p)[..] {
                 self.groups.push(Group::Dyad {
                     p,
-                    a,
-                    b,
+                    a: a1,
+                    b: a2,
                     side: 1.0,
                     ra2: 0.0,
                     rb2: 0.0,
                     inv_rmin2: 0.0,
                 });
-                self.used[e1] = true;
-                self.used[e2] = true;
                 self.known[p] = true;
+                self.bodies[b1] = BodyState::Held(a1, p);
+                self.bodies[b2] = BodyState::Held(a2, p);
                 return true;
             }
         }
         false
     }
 
-    /// A driven segment whose ends are each at a known distance from a known point.
+    /// The driven segment, no point of its body known, with each end at a known distance from
+    /// the anchor of another body.
     fn driven_dyad(&mut self, cs: &ConstraintSet) -> bool {
-        for (e, eq) in cs.equations.iter().enumerate() {
-            if let (false, Equation::SegmentRotation { i, j }) = (self.used[e], *eq) {
-                if self.known[i] || self.known[j] {
-                    continue;
-                }
-                let (di, dj) = (self.distances(cs, i), self.distances(cs, j));
-                if let (Some(&(ei, a)), Some(&(ej, b))) = (di.first(), dj.first()) {
-                    self.groups.push(Group::DrivenDyad {
-                        i,
-                        j,
-                        a,
-                        b,
-                        side: 1.0,
-                        ra2: 0.0,
-                        rb2: 0.0,
-                        inv_rmin2: 0.0,
-                        d0: Vec2::zeros(),
-                    });
-                    for u in [e, ei, ej] {
-                        self.used[u] = true;
-                    }
-                    self.known[i] = true;
-                    self.known[j] = true;
-                    return true;
-                }
-            }
+        let Some((db, i, j)) = Self::segment(cs) else {
+            return false;
+        };
+        if self.bodies[db] != BodyState::Open(None) {
+            return false;
         }
-        false
+        let (si, sj) = (self.sources(cs, i), self.sources(cs, j));
+        let pick = si.iter().find_map(|&(bi, a)| {
+            sj.iter()
+                .find(|&&(bj, _)| bj != bi)
+                .map(|&(bj, b)| (bi, a, bj, b))
+        });
+        let Some((bi, a, bj, b)) = pick else {
+            return false;
+        };
+        self.groups.push(Group::DrivenDyad {
+            i,
+            j,
+            a,
+            b,
+            side: 1.0,
+            ra2: 0.0,
+            rb2: 0.0,
+            inv_rmin2: 0.0,
+            d0: Vec2::zeros(),
+        });
+        self.known[i] = true;
+        self.known[j] = true;
+        self.bodies[bi] = BodyState::Held(a, i);
+        self.bodies[bj] = BodyState::Held(b, j);
+        self.bodies[db] = BodyState::Held(i, j);
+        true
+    }
+
+    /// The conditions no group accounts for: the leftovers and a relative driver's equation.
+    fn left(&self, cs: &ConstraintSet) -> Vec<Equation> {
+        let mut left = self.leftover.clone();
+        left.extend(
+            cs.equations
+                .iter()
+                .filter(|e| matches!(e, Equation::RelativeAngle { .. }))
+                .copied(),
+        );
+        left
     }
 }
 
@@ -309,51 +411,43 @@ impl DyadPlan {
     /// the rest (their dyads align at different inputs, so where one plan must hand over to the
     /// general solver another may not); none when the topology needs the general solver.
     pub fn alternatives(cs: &ConstraintSet, x0: &[f64]) -> Vec<DyadPlan> {
-        let mut d = Decomposition {
-            known: cs.fixed.clone(),
-            used: vec![false; cs.equations.len()],
-            groups: Vec::new(),
-        };
+        let mut d = Decomposition::new(cs);
         let complete = d.run(cs);
-        let unused = |d: &Decomposition| -> Vec<usize> {
-            (0..cs.equations.len()).filter(|&e| !d.used[e]).collect()
-        };
         let mut plans = if complete {
-            // Every equation must be accounted for (else the groups do not describe it).
-            if !unused(&d).is_empty() {
+            // Every condition must be accounted for (else the groups do not describe it).
+            if !d.left(cs).is_empty() {
                 return Vec::new();
             }
             vec![DyadPlan {
                 groups: d.groups,
                 closure: None,
             }]
+        } else if d.failed {
+            Vec::new()
         } else {
-            // A virtual input at each distance from a known point that closes the rest.
-            (0..cs.equations.len())
-                .filter_map(|e| {
-                    let Equation::Distance { i, j } = cs.equations[e] else {
-                        return None;
-                    };
-                    if d.used[e] || d.known[i] == d.known[j] {
-                        return None;
-                    }
-                    let (a, p) = if d.known[i] { (i, j) } else { (j, i) };
+            // A virtual input at each body with one known point (a rotation about it) that
+            // closes the rest, with one condition left over.
+            (0..cs.bodies.len())
+                .filter_map(|b| {
+                    let a = d.source(cs, b)?;
+                    let p = cs.bodies[b].points.iter().copied().find(|&p| !d.known[p])?;
                     let mut t = d.clone();
                     t.groups.push(Group::Rotated {
                         p,
                         a,
                         d0: Vec2::zeros(),
                     });
-                    t.used[e] = true;
                     t.known[p] = true;
+                    t.bodies[b] = BodyState::Held(a, p);
+                    t.settle(cs);
                     if !t.run(cs) {
                         return None;
                     }
-                    match unused(&t)[..] {
-                        [left] if cs.equations[left].rows() == 1 => Some(DyadPlan {
+                    match t.left(cs)[..] {
+                        [left] if left.rows() == 1 => Some(DyadPlan {
                             groups: t.groups,
                             closure: Some(Closure {
-                                eq: cs.equations[left],
+                                eq: left,
                                 length2: 0.0,
                             }),
                         }),

@@ -69,7 +69,7 @@ pub fn analysis_csv(mech: &Mechanism, analysis: &Analysis, velocities: bool) -> 
         }
     };
     for k in 0..s.len() {
-        let mut row = vec![num(s.phi[k].to_degrees())];
+        let mut row = vec![num(crate::analysis::input_degrees(s.phi[k]))];
         let x = s.pose(k);
         for &p in &mech.moving {
             row.push(num(x[2 * p]));
