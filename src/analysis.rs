@@ -3,7 +3,11 @@
 
 use crate::kinematics::icr::{Icr, IcrSolver};
 use crate::kinematics::mechanism::Mechanism;
+use crate::kinematics::motion::{
+    angular_acceleration, angular_rate, base_direction, rotation, transmission_angle,
+};
 use crate::kinematics::sweep::{Sweep, Sweeper};
+use crate::numeric::planar::{point, rotate, Vec2};
 
 /// What to analyse: the inputs to sweep and the centres to report. Kept apart from the
 /// mechanism, so one mechanism serves many requests.
@@ -15,6 +19,25 @@ pub struct AnalysisRequest {
     pub phi: Vec<f64>,
     /// Centres `(body, relative_to)` by body index.
     pub centres: Vec<(usize, usize)>,
+    /// Per centre, the body in whose frame (as it stood at the initial pose) the centre is
+    /// expressed; None: the ground's (the fixed centrode when `relative_to` is the ground; the
+    /// body itself gives the moving centrode). Empty means None for every centre.
+    pub frames: Vec<Option<usize>>,
+    /// Whether to compute accelerations per unit input (d^2 x / d phi^2).
+    pub accelerations: bool,
+    /// The input's speed (rad/s) and acceleration (rad/s^2) that turn the derivatives per
+    /// unit input into time derivatives; None: per unit input.
+    pub input_speed: Option<InputSpeed>,
+}
+
+/// A constant input speed or a speeding-up input at one instant: phi' = `speed` rad/s and
+/// phi'' = `acceleration` rad/s^2, so that v = x_phi phi' and a = x_phiphi phi'^2 + x_phi phi''.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InputSpeed {
+    /// rad/s.
+    pub speed: f64,
+    /// rad/s^2.
+    pub acceleration: f64,
 }
 
 impl AnalysisRequest {
@@ -27,14 +50,39 @@ impl AnalysisRequest {
             phi: (0..=n)
                 .map(|k| (from + k as f64 * step).to_radians())
                 .collect(),
-            centres: Vec::new(),
+            ..AnalysisRequest::default()
         }
     }
 
-    /// Adds the centre of `body` relative to `relative_to` (body indices).
-    pub fn with_centre(mut self, body: usize, relative_to: usize) -> AnalysisRequest {
+    /// Adds the centre of `body` relative to `relative_to` (body indices), in the ground's
+    /// frame.
+    pub fn with_centre(self, body: usize, relative_to: usize) -> AnalysisRequest {
+        self.with_centre_in(body, relative_to, None)
+    }
+
+    /// Adds the centre of `body` relative to `relative_to` expressed in the frame of body
+    /// `frame` as it stood at the initial pose (None: the ground's).
+    pub fn with_centre_in(
+        mut self,
+        body: usize,
+        relative_to: usize,
+        frame: Option<usize>,
+    ) -> AnalysisRequest {
+        self.frames.resize(self.centres.len(), None);
         self.centres.push((body, relative_to));
+        self.frames.push(frame);
         self
+    }
+
+    /// Adds accelerations per unit input.
+    pub fn with_accelerations(mut self) -> AnalysisRequest {
+        self.accelerations = true;
+        self
+    }
+
+    /// The frame of centre r (None: the ground's).
+    pub fn frame(&self, r: usize) -> Option<usize> {
+        self.frames.get(r).copied().flatten()
     }
 }
 
@@ -66,8 +114,38 @@ pub struct Analysis {
     pub pairs: Vec<(usize, usize)>,
     /// `centres[k][r]`: requested centre r at input k (Undefined where not assembled).
     pub centres: Vec<Vec<Icr>>,
+    /// Per centre, the frame it is expressed in (None: the ground's).
+    pub frames: Vec<Option<usize>>,
+    /// Accelerations per unit input, `n_x` per input (empty unless requested; zero where not
+    /// available).
+    pub xddot: Vec<f64>,
+    /// Whether entry k of `xddot` holds an acceleration (requested, assembled, Phi_q regular).
+    pub has_acceleration: Vec<bool>,
     /// Length scale used for the tolerances.
     pub length: f64,
+}
+
+/// A body's rotation from its initial pose and its rates, per input of an analysis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyMotion {
+    /// The body (index).
+    pub body: usize,
+    /// Rotation from the initial pose, radians, continued along the inputs from phi = 0 (so a
+    /// crank that turns once reaches 2 pi).
+    pub angle: Vec<f64>,
+    /// Angular velocity per unit input, d theta / d phi (None where there is no velocity).
+    pub omega: Vec<Option<f64>>,
+    /// Angular acceleration per unit input, d^2 theta / d phi^2 (None where there is none).
+    pub alpha: Vec<Option<f64>>,
+}
+
+/// The transmission angle at a joint of two moving binary links, per input.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Transmission {
+    /// The joint (point index) and the other points of its two links.
+    pub joint: (usize, usize, usize),
+    /// Radians in [0, pi], per input (None where not assembled).
+    pub angle: Vec<Option<f64>>,
 }
 
 /// Sweeps the request's inputs on the branch of the initial configuration and evaluates the
@@ -87,6 +165,30 @@ pub fn analyze(mech: &Mechanism, request: &AnalysisRequest) -> Analysis {
         }
     }
     let length = sweeper.solver.length;
+    let n_x = sweep.n_x;
+    let (mut xddot, mut has_acceleration) = (Vec::new(), Vec::new());
+    if request.accelerations {
+        xddot.resize(sweep.len() * n_x, 0.0);
+        has_acceleration.resize(sweep.len(), false);
+        for k in 0..sweep.len() {
+            if sweep.has_velocity[k] {
+                let row = k * n_x..(k + 1) * n_x;
+                has_acceleration[k] = sweeper
+                    .solver
+                    .acceleration(
+                        &sweeper.cs,
+                        sweep.pose(k),
+                        &sweeper.x0,
+                        sweep.phi[k],
+                        sweep.velocity(k),
+                        &mut xddot[row],
+                    )
+                    .is_ok();
+            }
+        }
+    }
+    let frames: Vec<Option<usize>> = (0..pairs.len()).map(|r| request.frame(r)).collect();
+    let x0 = mech.initial_coordinates();
     let mut icr = IcrSolver::for_pairs(mech, pairs);
     let mut centres = Vec::with_capacity(sweep.len());
     for k in 0..sweep.len() {
@@ -100,7 +202,14 @@ pub fn analyze(mech: &Mechanism, request: &AnalysisRequest) -> Analysis {
         centres.push(
             pairs
                 .iter()
-                .map(|&(i, j)| icr.centre(i, j, x, xdot, length))
+                .zip(&frames)
+                .map(|(&(i, j), &f)| {
+                    let c = icr.centre(i, j, x, xdot, length);
+                    match f {
+                        Some(f) => in_frame(mech, f, &x0, x, c),
+                        None => c,
+                    }
+                })
                 .collect(),
         );
     }
@@ -108,8 +217,130 @@ pub fn analyze(mech: &Mechanism, request: &AnalysisRequest) -> Analysis {
         sweep,
         pairs: pairs.clone(),
         centres,
+        frames,
+        xddot,
+        has_acceleration,
         length,
     }
+}
+
+/// A centre found in the ground's coordinates at pose `x`, expressed in the coordinates of
+/// body `frame` as it stood at the initial pose `x0`: with b0 the frame's first base point and
+/// theta its rotation from the initial pose, p_F = x0_b0 + R(-theta) (p - x_b0); a direction at
+/// infinity turns by -theta.
+pub fn in_frame(mech: &Mechanism, frame: usize, x0: &[f64], x: &[f64], c: Icr) -> Icr {
+    let (b0, _) = mech.base_pair(frame);
+    let theta = rotation(
+        base_direction(mech, frame, x0),
+        base_direction(mech, frame, x),
+    );
+    match c {
+        Icr::Finite(p) => Icr::Finite(point(x0, b0) + rotate(-theta, p - point(x, b0))),
+        Icr::AtInfinity { direction } => Icr::AtInfinity {
+            direction: rotate(-theta, direction),
+        },
+        Icr::Undefined => Icr::Undefined,
+    }
+}
+
+impl Analysis {
+    /// The acceleration per unit input of entry k (None unless requested and available).
+    pub fn acceleration(&self, k: usize) -> Option<&[f64]> {
+        let n_x = self.sweep.n_x;
+        (self.has_acceleration.get(k) == Some(&true)).then(|| &self.xddot[k * n_x..(k + 1) * n_x])
+    }
+
+    /// Rotation, angular velocity and angular acceleration per unit input of every moving
+    /// body (file order), relative to the ground.
+    pub fn body_motion(&self, mech: &Mechanism) -> Vec<BodyMotion> {
+        let s = &self.sweep;
+        let x0 = mech.initial_coordinates();
+        // Inputs in increasing order, continued outwards from the one nearest phi = 0.
+        let mut order: Vec<usize> = (0..s.len()).collect();
+        order.sort_by(|&a, &b| s.phi[a].total_cmp(&s.phi[b]));
+        let start = order.partition_point(|&k| s.phi[k] < 0.0);
+        (0..mech.bodies.len())
+            .filter(|&b| b != mech.ground)
+            .map(|b| {
+                let e0 = base_direction(mech, b, &x0);
+                let principal: Vec<f64> = (0..s.len())
+                    .map(|k| rotation(e0, base_direction(mech, b, s.pose(k))))
+                    .collect();
+                let mut angle = principal.clone();
+                let tau = std::f64::consts::TAU;
+                let mut continue_from = |ks: &mut dyn Iterator<Item = &usize>| {
+                    let mut prev: Option<f64> = None;
+                    for &k in ks {
+                        let a = principal[k];
+                        angle[k] = match prev {
+                            None => a,
+                            Some(p) => a + tau * ((p - a) / tau).round(),
+                        };
+                        prev = Some(angle[k]);
+                    }
+                };
+                continue_from(&mut order[start..].iter());
+                // Downwards from the first input below zero, continuing the first at or above.
+                let mut down: Vec<usize> = order[..start].iter().rev().copied().collect();
+                if let Some(&first) = order.get(start) {
+                    down.insert(0, first);
+                }
+                continue_from(&mut down.iter());
+                let omega = (0..s.len())
+                    .map(|k| {
+                        s.has_velocity[k].then(|| {
+                            let e = base_direction(mech, b, s.pose(k));
+                            angular_rate(e, base_direction(mech, b, s.velocity(k)))
+                        })
+                    })
+                    .collect();
+                let alpha = (0..s.len())
+                    .map(|k| {
+                        self.acceleration(k).map(|a| {
+                            let e = base_direction(mech, b, s.pose(k));
+                            let de = base_direction(mech, b, s.velocity(k));
+                            angular_acceleration(e, de, base_direction(mech, b, a))
+                        })
+                    })
+                    .collect();
+                BodyMotion {
+                    body: b,
+                    angle,
+                    omega,
+                    alpha,
+                }
+            })
+            .collect()
+    }
+
+    /// The transmission angle at every joint of two moving binary links
+    /// ([`Mechanism::transmission_joints`]), per input.
+    pub fn transmission(&self, mech: &Mechanism) -> Vec<Transmission> {
+        let s = &self.sweep;
+        mech.transmission_joints()
+            .into_iter()
+            .map(|(j, a, b)| Transmission {
+                joint: (j, a, b),
+                angle: (0..s.len())
+                    .map(|k| s.assembled[k].then(|| transmission_angle(s.pose(k), j, a, b)))
+                    .collect(),
+            })
+            .collect()
+    }
+}
+
+/// A point's velocity and acceleration in time from those per unit input at an input speed:
+/// v = x' phi', a = x'' phi'^2 + x' phi''.
+pub fn in_time(
+    speed: InputSpeed,
+    per_input_velocity: Vec2,
+    per_input_acceleration: Vec2,
+) -> (Vec2, Vec2) {
+    let w = speed.speed;
+    (
+        per_input_velocity * w,
+        per_input_acceleration * (w * w) + per_input_velocity * speed.acceleration,
+    )
 }
 
 /// A contiguous run of assembled inputs, in degrees.

@@ -118,7 +118,7 @@ fn one_mechanism_serves_several_analysis_requests() {
         &AnalysisRequest {
             title: String::new(),
             phi: req.phi[..10].to_vec(),
-            centres: Vec::new(),
+            ..AnalysisRequest::default()
         },
     );
     assert_eq!(part.sweep.len(), 10);

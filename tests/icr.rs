@@ -188,7 +188,13 @@ icr = [["coupler", "ground"]]
         }
     }
     let a = centrode::analysis::analyze(&m, &req);
-    let csv = String::from_utf8(centrode::report::analysis_csv(&m, &a, false)).unwrap();
+    let csv = String::from_utf8(centrode::report::analysis_csv(
+        &m,
+        &req,
+        &a,
+        Default::default(),
+    ))
+    .unwrap();
     for line in csv.lines().skip(1) {
         assert!(
             line.contains(",,"),

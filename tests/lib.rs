@@ -14,5 +14,6 @@ mod icr;
 mod jacobians;
 mod kinematics;
 mod optimizers;
+mod second_order;
 mod straight_line;
 mod synthesis;

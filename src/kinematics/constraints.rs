@@ -412,6 +412,63 @@ impl ConstraintSet {
         }
     }
 
+    /// The second derivative of Phi along the motion with the accelerations left out,
+    /// gamma = d^2 Phi / d phi^2 - Phi_q q'' at (x, phi) with velocities per unit input `xdot`,
+    /// into `out`: the accelerations then solve Phi_q q'' = -gamma. Per equation, with
+    /// v = xdot:
+    /// - distance: 2 |v_j - v_i|^2;
+    /// - attachment: 0 (linear in x);
+    /// - driven segment, Phi = d - R(phi) d0: + R(phi) d0;
+    /// - relative angle g = w x u, w = R(phi) u0 / |u0| (w' = J w, w'' = -w), u = U(e_b, e_r)
+    ///   bilinear: -w x u + 2 (J w) x u' + 2 w x U(e_b', e_r'), u' = U(e_b', e_r) + U(e_b, e_r').
+    pub fn acceleration_terms(
+        &self,
+        x: &[f64],
+        x0: &[f64],
+        phi: f64,
+        xdot: &[f64],
+        out: &mut [f64],
+    ) {
+        // U(a, b) = (a . b, b x a), the product a * conj(b) of complex numbers.
+        let u_of = |a: Vec2, b: Vec2| Vec2::new(a.dot(&b), cross(b, a));
+        for (e, &r0) in self.equations.iter().zip(&self.first_row) {
+            match *e {
+                Equation::Distance { i, j } => {
+                    let dv = point(xdot, j) - point(xdot, i);
+                    out[r0] = 2.0 * dv.norm_squared();
+                }
+                Equation::Attach { .. } => {
+                    out[r0] = 0.0;
+                    out[r0 + 1] = 0.0;
+                }
+                Equation::SegmentRotation { i, j } => {
+                    let rd0 = rotate(phi, point(x0, j) - point(x0, i));
+                    out[r0] = rd0.x;
+                    out[r0 + 1] = rd0.y;
+                }
+                Equation::RelativeAngle {
+                    b0,
+                    b1,
+                    r0: q0,
+                    r1: q1,
+                } => {
+                    let eb = point(x, b1) - point(x, b0);
+                    let er = point(x, q1) - point(x, q0);
+                    let vb = point(xdot, b1) - point(xdot, b0);
+                    let vr = point(xdot, q1) - point(xdot, q0);
+                    let eb0 = point(x0, b1) - point(x0, b0);
+                    let er0 = point(x0, q1) - point(x0, q0);
+                    let u0 = u_of(eb0, er0);
+                    let w = rotate(phi, u0) / u0.norm();
+                    let u = u_of(eb, er);
+                    let du = u_of(vb, er) + u_of(eb, vr);
+                    out[r0] =
+                        -cross(w, u) + 2.0 * cross(perp(w), du) + 2.0 * cross(w, u_of(vb, vr));
+                }
+            }
+        }
+    }
+
     /// Phi_phi, the derivative of the constraints with respect to the input, into `out`.
     pub fn jacobian_phi(&self, x: &[f64], x0: &[f64], phi: f64, out: &mut [f64]) {
         let sc = phi.sin_cos();

@@ -1,6 +1,7 @@
 //! Kinematics in nodal coordinates: the mechanism and its topology, the constraint equations
 //! with their Jacobians, position analysis (Newton with continuation, Levenberg-Marquardt where
-//! a design cannot assemble, closed-form dyads), sweeps over the input, and instant centres.
+//! a design cannot assemble, closed-form dyads), sweeps over the input, body angles and their
+//! rates ([`motion`]), and instant centres.
 //!
 //! Data flow: [`MechanismBuilder`] -> [`Mechanism`] -> [`ConstraintSet`] -> [`position`] and
 //! closed-form dyads -> [`Sweeper`] -> [`IcrSolver`].
@@ -10,6 +11,7 @@ pub mod constraints;
 pub(crate) mod dyads;
 pub mod icr;
 pub mod mechanism;
+pub mod motion;
 pub mod position;
 pub mod sweep;
 

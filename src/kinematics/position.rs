@@ -459,6 +459,33 @@ impl PositionSolver {
         Ok(())
     }
 
+    /// Acceleration analysis per unit input at an assembled configuration with velocities
+    /// `xdot`: solves Phi_q q'' = -gamma ([`ConstraintSet::acceleration_terms`]) and writes
+    /// d^2 x / d phi^2 of every point into `xddot` (zero for fixed points). The factors of
+    /// Phi_q at x stay in the workspace.
+    pub fn acceleration(
+        &mut self,
+        cs: &ConstraintSet,
+        x: &[f64],
+        x0: &[f64],
+        phi: f64,
+        xdot: &[f64],
+        xddot: &mut [f64],
+    ) -> Result<(), Singular> {
+        cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
+        self.lu_valid = false;
+        self.factor_jacobian()?;
+        self.lu_valid = true;
+        cs.acceleration_terms(x, x0, phi, xdot, &mut self.dq);
+        for v in self.dq.iter_mut() {
+            *v = -*v;
+        }
+        lu_solve(&self.lu, self.n, &self.piv, &mut self.dq);
+        xddot[..self.n_x].fill(0.0);
+        Self::apply(cs, xddot, &self.dq, 1.0);
+        Ok(())
+    }
+
     /// The factors of Phi_q from the last successful [`PositionSolver::velocity`] call.
     pub fn factors(&self) -> Option<(&[f64], &[usize])> {
         self.lu_valid.then_some((&self.lu[..], &self.piv[..]))

@@ -1,8 +1,9 @@
 //! `[analysis]` -> [`AnalysisRequest`].
 
-use crate::analysis::AnalysisRequest;
+use crate::analysis::{AnalysisRequest, InputSpeed};
 use crate::error::ProblemError;
 use crate::kinematics::Mechanism;
+use crate::problem::schema::IcrSpec;
 use crate::problem::Problem;
 
 /// The input values (degrees in the file, radians in the request) and the requested centres.
@@ -13,21 +14,31 @@ pub(super) fn request(
     let path = &problem.path;
     let analysis = &problem.file.analysis;
     let mut centres = Vec::with_capacity(analysis.icr.len());
-    for (k, pair) in analysis.icr.iter().enumerate() {
+    let mut frames = Vec::with_capacity(analysis.icr.len());
+    for (k, spec) in analysis.icr.iter().enumerate() {
         let entry = format!("[analysis].icr[{}]", k + 1);
-        if pair.len() != 2 {
-            return Err(ProblemError::invalid(
-                path,
-                entry,
-                format!("a centre is [body, relative_to], got {} names", pair.len()),
-            ));
-        }
+        let (first, second, frame) = match spec {
+            IcrSpec::Pair(pair) if pair.len() == 2 => (&pair[0], &pair[1], None),
+            IcrSpec::Pair(pair) => {
+                return Err(ProblemError::invalid(
+                    path,
+                    entry,
+                    format!("a centre is [body, relative_to], got {} names", pair.len()),
+                ))
+            }
+            IcrSpec::Table(t) => (&t.body, &t.relative_to, t.frame.as_ref()),
+        };
         let body = |name: &str| {
             mech.body_index(name).ok_or_else(|| {
                 ProblemError::invalid(path, entry.clone(), format!("unknown body \"{name}\""))
             })
         };
-        let (a, b) = (body(&pair[0])?, body(&pair[1])?);
+        let (a, b) = (body(first)?, body(second)?);
+        let frame = match frame {
+            Some(f) => Some(body(f)?).filter(|&f| f != mech.ground),
+            None => None,
+        };
+        frames.push(frame);
         if a == b {
             return Err(ProblemError::invalid(
                 path,
@@ -37,6 +48,30 @@ pub(super) fn request(
         }
         centres.push((a, b));
     }
+    let finite = |key: &str, v: Option<f64>| match v {
+        Some(v) if !v.is_finite() => Err(ProblemError::invalid(
+            path,
+            format!("[analysis].{key}"),
+            format!("must be a finite number, got {v}"),
+        )),
+        _ => Ok(v),
+    };
+    let speed = finite("input_speed", analysis.input_speed)?;
+    let acceleration = finite("input_acceleration", analysis.input_acceleration)?;
+    let input_speed = match (speed, acceleration) {
+        (Some(speed), a) => Some(InputSpeed {
+            speed,
+            acceleration: a.unwrap_or(0.0),
+        }),
+        (None, Some(_)) => {
+            return Err(ProblemError::invalid(
+                path,
+                "[analysis].input_acceleration",
+                "needs input_speed (rad/s) as well",
+            ))
+        }
+        (None, None) => None,
+    };
     let phi = analysis
         .phi_deg
         .values()
@@ -48,5 +83,8 @@ pub(super) fn request(
         title: problem.file.title.clone(),
         phi,
         centres,
+        frames,
+        accelerations: false,
+        input_speed,
     })
 }

@@ -30,10 +30,10 @@ pub(super) fn with_design(
     );
     for t in &sp.targets {
         if let Follows::Icr { body, relative_to } = t.follows {
-            let pair = vec![
+            let pair = crate::problem::schema::IcrSpec::Pair(vec![
                 sp.mech.bodies[body].name.clone(),
                 sp.mech.bodies[relative_to].name.clone(),
-            ];
+            ]);
             if !file.analysis.icr.contains(&pair) {
                 file.analysis.icr.push(pair);
             }

@@ -12,7 +12,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use crate::analysis::Analysis;
+use crate::analysis::{Analysis, AnalysisRequest};
 use crate::kinematics::icr::Icr;
 use crate::kinematics::mechanism::Mechanism;
 
@@ -34,28 +34,84 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     })
 }
 
-/// The analysis table as CSV: `phi_deg`, the moving points' coordinates (file order), their
-/// velocities per unit input when `velocities` is set, the requested centres, `residual` and
-/// `assembled`. A centre at infinity or undefined leaves its two fields empty.
-pub fn analysis_csv(mech: &Mechanism, analysis: &Analysis, velocities: bool) -> Vec<u8> {
+/// Optional columns of the analysis CSV.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CsvColumns {
+    /// Each moving point's velocity (`<P>_vx`, `<P>_vy`) and, with `angles`, each body's
+    /// angular velocity (`omega_<body>`).
+    pub velocities: bool,
+    /// Each moving body's rotation from its initial pose (`angle_<body>`, degrees) and the
+    /// transmission angle of every joint of two moving binary links (`transmission_<joint>`,
+    /// degrees).
+    pub angles: bool,
+}
+
+/// The analysis table as CSV: `phi_deg`, the moving points' coordinates (file order), the
+/// optional columns of `columns`, the accelerations when the analysis has them (`<P>_ax`,
+/// `<P>_ay` and, with angles, `alpha_<body>`), the requested centres (`icr_<body>_<relative_to>`
+/// or, in another body's frame, `icr_<body>_<relative_to>_in_<frame>`), `residual` and
+/// `assembled`. Derivatives are per unit input (length/rad, length/rad^2, rad/rad, 1/rad), or
+/// in time at the request's input speed (length/s, length/s^2, rad/s, rad/s^2). A value that
+/// is not available (a centre at infinity or undefined, a derivative where not assembled or
+/// singular) leaves its field empty.
+pub fn analysis_csv(
+    mech: &Mechanism,
+    request: &AnalysisRequest,
+    analysis: &Analysis,
+    columns: CsvColumns,
+) -> Vec<u8> {
     let mut w = csv::Writer::from_writer(Vec::new());
+    let accelerations = !analysis.xddot.is_empty();
+    let velocities = columns.velocities || accelerations;
+    let bodies = if columns.angles {
+        analysis.body_motion(mech)
+    } else {
+        Vec::new()
+    };
+    let transmissions = if columns.angles {
+        analysis.transmission(mech)
+    } else {
+        Vec::new()
+    };
     let mut header = vec!["phi_deg".to_string()];
-    for &p in &mech.moving {
-        let n = &mech.points[p].name;
-        header.push(format!("{n}_x"));
-        header.push(format!("{n}_y"));
-    }
-    if velocities {
+    let per_point = |header: &mut Vec<String>, suffix: [&str; 2]| {
         for &p in &mech.moving {
             let n = &mech.points[p].name;
-            header.push(format!("{n}_vx"));
-            header.push(format!("{n}_vy"));
+            header.push(format!("{n}_{}", suffix[0]));
+            header.push(format!("{n}_{}", suffix[1]));
+        }
+    };
+    per_point(&mut header, ["x", "y"]);
+    if velocities {
+        per_point(&mut header, ["vx", "vy"]);
+    }
+    if accelerations {
+        per_point(&mut header, ["ax", "ay"]);
+    }
+    for m in &bodies {
+        header.push(format!("angle_{}", mech.bodies[m.body].name));
+    }
+    if velocities {
+        for m in &bodies {
+            header.push(format!("omega_{}", mech.bodies[m.body].name));
         }
     }
-    for &(i, j) in &analysis.pairs {
+    if accelerations {
+        for m in &bodies {
+            header.push(format!("alpha_{}", mech.bodies[m.body].name));
+        }
+    }
+    for t in &transmissions {
+        header.push(format!("transmission_{}", mech.points[t.joint.0].name));
+    }
+    for (r, &(i, j)) in analysis.pairs.iter().enumerate() {
         let (a, b) = (&mech.bodies[i].name, &mech.bodies[j].name);
-        header.push(format!("icr_{a}_{b}_x"));
-        header.push(format!("icr_{a}_{b}_y"));
+        let name = match analysis.frames.get(r).copied().flatten() {
+            Some(f) => format!("icr_{a}_{b}_in_{}", mech.bodies[f].name),
+            None => format!("icr_{a}_{b}"),
+        };
+        header.push(format!("{name}_x"));
+        header.push(format!("{name}_y"));
     }
     header.push("residual".into());
     header.push("assembled".into());
@@ -68,6 +124,12 @@ pub fn analysis_csv(mech: &Mechanism, analysis: &Analysis, velocities: bool) -> 
             String::new()
         }
     };
+    let opt = |v: Option<f64>| v.map_or(String::new(), num);
+    // Time derivatives at the input speed: v = x' w, a = x'' w^2 + x' w'.
+    let (w1, w2, dw) = match request.input_speed {
+        Some(sp) => (sp.speed, sp.speed * sp.speed, sp.acceleration),
+        None => (1.0, 1.0, 0.0),
+    };
     for k in 0..s.len() {
         let mut row = vec![num(crate::analysis::input_degrees(s.phi[k]))];
         let x = s.pose(k);
@@ -75,17 +137,43 @@ pub fn analysis_csv(mech: &Mechanism, analysis: &Analysis, velocities: bool) -> 
             row.push(num(x[2 * p]));
             row.push(num(x[2 * p + 1]));
         }
+        let v = s.velocity(k);
         if velocities {
-            let v = s.velocity(k);
             for &p in &mech.moving {
-                if s.has_velocity[k] {
-                    row.push(num(v[2 * p]));
-                    row.push(num(v[2 * p + 1]));
-                } else {
-                    row.push(String::new());
-                    row.push(String::new());
+                for c in 0..2 {
+                    row.push(if s.has_velocity[k] {
+                        num(v[2 * p + c] * w1)
+                    } else {
+                        String::new()
+                    });
                 }
             }
+        }
+        if accelerations {
+            let a = analysis.acceleration(k);
+            for &p in &mech.moving {
+                for c in 0..2 {
+                    row.push(opt(a.map(|a| a[2 * p + c] * w2 + v[2 * p + c] * dw)));
+                }
+            }
+        }
+        for m in &bodies {
+            row.push(num(m.angle[k].to_degrees()));
+        }
+        if velocities {
+            for m in &bodies {
+                row.push(opt(m.omega[k].map(|o| o * w1)));
+            }
+        }
+        if accelerations {
+            for m in &bodies {
+                row.push(opt(m.alpha[k]
+                    .zip(m.omega[k])
+                    .map(|(al, o)| al * w2 + o * dw)));
+            }
+        }
+        for t in &transmissions {
+            row.push(opt(t.angle[k].map(f64::to_degrees)));
         }
         for c in &analysis.centres[k] {
             match c {

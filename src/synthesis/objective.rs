@@ -14,6 +14,7 @@
 
 use crate::kinematics::constraints::ConstraintSet;
 use crate::kinematics::icr::IcrSolver;
+use crate::kinematics::motion::transmission_cos;
 use crate::kinematics::sweep::{Sweep, Sweeper};
 use crate::numeric::lu::lu_solve_transpose;
 use crate::numeric::planar::{point, Vec2, Vec3};
@@ -40,16 +41,6 @@ pub fn centre_distance2(h: Vec3, length: f64, t: Vec2, far: f64) -> (f64, Vec3) 
         da * (-2.0 * d.dot(&t)) + db * 2.0 * far * far * h.z,
     );
     (d2, g)
-}
-
-/// Cosine of the transmission angle at joint j between links to a and b, and its gradient.
-pub(crate) fn transmission_cos(x: &[f64], j: usize, a: usize, b: usize) -> (f64, [Vec2; 3]) {
-    let (u, v) = (point(x, a) - point(x, j), point(x, b) - point(x, j));
-    let (nu, nv) = (u.norm().max(1e-300), v.norm().max(1e-300));
-    let c = u.dot(&v) / (nu * nv);
-    let gu = v / (nu * nv) - c * u / (nu * nu);
-    let gv = u / (nu * nv) - c * v / (nv * nv);
-    (c, [-(gu + gv), gu, gv])
 }
 
 /// The sample k of `range` with the least value `f(k)` (samples where `f` gives None are

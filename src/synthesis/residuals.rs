@@ -404,7 +404,7 @@ impl Evaluator<'_> {
                         continue;
                     }
                     let nx = self.sweep.n_x;
-                    let (c, grads) = crate::synthesis::objective::transmission_cos(
+                    let (c, grads) = crate::kinematics::motion::transmission_cos(
                         &self.sweep.x[e * nx..(e + 1) * nx],
                         j,
                         a,

@@ -28,9 +28,20 @@ enum Command {
         /// Output directory.
         #[arg(long, default_value = "out")]
         out: PathBuf,
-        /// Add each moving point's velocity per unit input (<point>_vx, <point>_vy).
+        /// Add each moving point's velocity (<point>_vx, <point>_vy) and, with --angles, each
+        /// body's angular velocity (omega_<body>): per unit input, or in time at the file's
+        /// [analysis].input_speed.
         #[arg(long)]
         velocities: bool,
+        /// Add accelerations (<point>_ax, <point>_ay; alpha_<body> with --angles) and the
+        /// velocities.
+        #[arg(long)]
+        accelerations: bool,
+        /// Add each moving body's rotation from its initial pose (angle_<body>, deg) and the
+        /// transmission angle of each joint of two moving binary links (transmission_<joint>,
+        /// deg).
+        #[arg(long)]
+        angles: bool,
     },
     /// Optimize the design of a problem file's [synthesis] section (writes result.json,
     /// best.toml and synthesis.svg).
@@ -65,7 +76,14 @@ fn main() -> ExitCode {
             file,
             out,
             velocities,
-        } => commands::analyze::command(&file, &out, velocities),
+            accelerations,
+            angles,
+        } => commands::analyze::command(
+            &file,
+            &out,
+            centrode::report::CsvColumns { velocities, angles },
+            accelerations,
+        ),
         Command::Check { file } => commands::check::command(&file),
         Command::Bench {
             threads,

@@ -73,9 +73,42 @@ pub struct AnalysisSpec {
     /// Input values in degrees; phi = 0 is the initial configuration.
     #[serde(default = "default_phi")]
     pub phi_deg: PhiSpec,
-    /// Requested centres: `[body, relative_to]` pairs.
+    /// Requested centres: `[body, relative_to]` pairs or `{ body, relative_to, frame }`.
     #[serde(default)]
-    pub icr: Vec<Vec<String>>,
+    pub icr: Vec<IcrSpec>,
+    /// Input speed, rad/s: velocities and accelerations in time instead of per unit input.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input_speed: Option<f64>,
+    /// Input acceleration, rad/s^2 (with `input_speed`; default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input_acceleration: Option<f64>,
+}
+
+/// One requested centre.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(
+    untagged,
+    expecting = "a centre `[body, relative_to]` or `{ body = .., relative_to = .., frame = .. }`"
+)]
+pub enum IcrSpec {
+    /// `[body, relative_to]`, in the ground's frame.
+    Pair(Vec<String>),
+    /// `{ body, relative_to, frame }`: expressed in `frame`'s coordinates as it stood at the
+    /// initial pose (frame = body: the moving centrode).
+    Table(IcrTable),
+}
+
+/// `{ body, relative_to, frame }`.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct IcrTable {
+    /// The moving body.
+    pub body: String,
+    /// The body it moves relative to.
+    pub relative_to: String,
+    /// The body whose frame the centre is expressed in (default: the ground).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame: Option<String>,
 }
 
 impl Default for AnalysisSpec {
@@ -83,6 +116,8 @@ impl Default for AnalysisSpec {
         AnalysisSpec {
             phi_deg: default_phi(),
             icr: Vec::new(),
+            input_speed: None,
+            input_acceleration: None,
         }
     }
 }

@@ -11,13 +11,19 @@ use centrode::report::{self, plot};
 
 use super::{degrees, title_or};
 
-/// `centrode analyze FILE --out DIR [--velocities]`.
-pub fn command(file: &Path, out: &Path, velocities: bool) -> Result<()> {
+/// `centrode analyze FILE --out DIR [--velocities] [--accelerations] [--angles]`.
+pub fn command(
+    file: &Path,
+    out: &Path,
+    columns: report::CsvColumns,
+    accelerations: bool,
+) -> Result<()> {
     let problem = Problem::load(file)?;
     let mech = problem.mechanism()?;
-    let request = problem.analysis_request(&mech)?;
+    let mut request = problem.analysis_request(&mech)?;
+    request.accelerations = accelerations;
     let analysis = analyze(&mech, &request);
-    let csv = report::analysis_csv(&mech, &analysis, velocities);
+    let csv = report::analysis_csv(&mech, &request, &analysis, columns);
     let svg = plot::analysis_plot(&mech, &request, &analysis)
         .map_err(|e| anyhow::anyhow!("plotting: {e}"))?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
