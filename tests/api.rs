@@ -646,3 +646,82 @@ fn every_constraint_has_its_name() {
         );
     }
 }
+
+#[test]
+fn auto_recovers_a_knee_four_bar_from_its_fixed_and_moving_centrodes() {
+    // Both centrodes of the shipped knee four-bar at flexion 0 to 80 deg: the fixed one in the
+    // thigh (the ground) and the moving one in the shank's frame, which depends on the
+    // design's own initial pose. The search starts 2 mm away from it.
+    let text = std::fs::read_to_string(problem_path("knee_fourbar.toml")).unwrap();
+    let p = ProblemFile::parse(Path::new("knee.toml"), &text).unwrap();
+    let m = p.mechanism().unwrap();
+    let (shank, thigh) = (
+        m.body_index("shank").unwrap(),
+        m.body_index("thigh").unwrap(),
+    );
+    let mut req = centrode::analysis::AnalysisRequest::default()
+        .with_centre(shank, thigh)
+        .with_centre_in(shank, thigh, Some(shank));
+    req.phi = (0..=8).map(|k| -(10.0 * k as f64).to_radians()).collect();
+    let a = centrode::analysis::analyze(&m, &req);
+    let rows = |r: usize| -> String {
+        (0..req.phi.len())
+            .map(|k| {
+                let c = a.centres[k][r].finite().expect("finite centres");
+                format!("[{:.15}, {:.15}, {}]", c.x, c.y, 10 * k)
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let head = &text[..text.find("[[synthesis.target]]").unwrap()];
+    let head = head
+        .replace("A  = { x = 15.0, y = 20.0", "A  = { x = 16.0, y = 21.0")
+        .replace(
+            "P1 = { x = -10.0, y = -25.0 }",
+            "P1 = { x = -11.0, y = -24.0 }",
+        )
+        .replace(
+            "P2 = { x = 12.0, y = -25.0 }",
+            "P2 = { x = 13.0, y = -26.5 }",
+        );
+    let target = |frame: &str, pts: String| {
+        format!("[[synthesis.target]]\nkind = \"icr\"\nbody = \"shank\"\nrelative_to = \"thigh\"\n{frame}points = [{pts}]\ntiming = \"prescribed\"\ninput_scale = -1.0\n\n")
+    };
+    let problem = format!(
+        "{head}{}{}",
+        target("", rows(0)),
+        target("frame = \"shank\"\n", rows(1))
+    );
+    let sp = ProblemFile::parse(Path::new("generated.toml"), &problem)
+        .unwrap()
+        .synthesis()
+        .unwrap();
+    let r = centrode::synthesis::with_threads(2, || {
+        optim::run(
+            Method::Auto,
+            &sp,
+            &Settings::default(),
+            &Budget::evaluations(200_000),
+            None,
+        )
+    })
+    .unwrap();
+    assert!(r.best_f <= 1e-20, "F = {:e} ({:?})", r.best_f, r.stop);
+}
+
+#[test]
+fn auto_recovers_the_motion_generation_four_bar() {
+    let sp = crate::common::synthesis("motion_fourbar.toml");
+    let r = centrode::synthesis::with_threads(2, || {
+        optim::run(
+            Method::Auto,
+            &sp,
+            &Settings::default(),
+            &Budget::evaluations(100_000),
+            None,
+        )
+    })
+    .unwrap();
+    // The poses are rounded to 1e-10 mm and deg: F at the known design is about 1e-21.
+    assert!(r.best_f <= 1e-19, "F = {:e} ({:?})", r.best_f, r.stop);
+}

@@ -291,3 +291,32 @@ fn separated_constraints_and_their_jacobian_match_the_penalised_objective() {
     }
     assert!(checked > 500, "checked {checked}");
 }
+
+/// The knee four-bar with a moving-centrode target (the centre in the shank's frame, which
+/// depends on the design's initial pose) beside the fixed one.
+fn moving_centrode_problem() -> SynthesisProblem {
+    let base = std::fs::read_to_string(problem_path("knee_fourbar.toml")).unwrap();
+    let head = &base[..base.find("[[synthesis.target]]").unwrap()];
+    let text = format!(
+        "{head}[[synthesis.target]]\nkind = \"icr\"\nbody = \"shank\"\nrelative_to = \"thigh\"\npoints = [[3.9, -7.3, 0.0], [4.5, -5.2, -20.0], [5.5, -3.2, -40.0]]\ntiming = \"prescribed\"\n\n[[synthesis.target]]\nkind = \"icr\"\nbody = \"shank\"\nrelative_to = \"thigh\"\nframe = \"shank\"\npoints = [[3.0, -8.0, 0.0], [4.0, -6.0, -20.0], [4.5, -4.0, -40.0], [5.0, -2.0, -60.0]]\ntiming = \"offset\"\n"
+    );
+    synthesis_text(&text)
+}
+
+#[test]
+fn pose_angle_and_moving_centrode_gradients_match_finite_differences() {
+    let (cm, ..) = check(&synthesis("motion_fourbar.toml"), 10, 0.02, 53);
+    let (cf, ..) = check(&synthesis("function_fourbar.toml"), 10, 0.05, 59);
+    let (cc, ..) = check(&moving_centrode_problem(), 10, 0.1, 61);
+    assert!(
+        cm > 60 && cf > 20 && cc > 40,
+        "compared {cm}, {cf} and {cc}"
+    );
+}
+
+#[test]
+fn pose_angle_and_moving_centrode_residuals_agree_with_the_objective() {
+    check_residuals(&synthesis("motion_fourbar.toml"), 6, 0.02, 67);
+    check_residuals(&synthesis("function_fourbar.toml"), 6, 0.05, 71);
+    check_residuals(&moving_centrode_problem(), 6, 0.1, 73);
+}

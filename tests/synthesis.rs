@@ -295,6 +295,59 @@ fn bad_synthesis_input_is_reported_with_its_entry() {
         None,
         &["missing.csv", "cannot read"],
     );
+    // Pose and angle targets.
+    let motion =
+        std::fs::read_to_string(crate::common::problem_path("motion_fourbar.toml")).unwrap();
+    synth_fails(
+        &motion.replace("segment = [\"B\", \"C\"]", "segment = [\"A\", \"C\"]"),
+        None,
+        &["[[synthesis.target]] 1", "two points of one moving body"],
+    );
+    synth_fails(
+        &motion.replace("segment = [\"B\", \"C\"]", "segment = [\"B\"]"),
+        None,
+        &[
+            "[[synthesis.target]] 1",
+            "`segment` names two points, got 1",
+        ],
+    );
+    synth_fails(
+        &motion.replace("segment = [\"B\", \"C\"]          # the coupler's direction, degrees from the x axis\n", ""),
+        None,
+        &["[[synthesis.target]] 1", "a pose target needs `segment"],
+    );
+    synth_fails(
+        &motion.replace("angle_length = 10.0", "angle_length = -1.0"),
+        None,
+        &["[[synthesis.target]] 1", "angle_length must be positive"],
+    );
+    synth_fails(
+        &motion.replace(
+            "[4.5842274490, 21.6019305173, 53.9262096141]",
+            "[4.5842274490, 21.6019305173]",
+        ),
+        None,
+        &["[[synthesis.target]] 1", "point 5 has 2 values", "needs 3"],
+    );
+    synth_fails(
+        &motion.replace("kind = \"pose\"", "kind = \"path\""),
+        None,
+        &[
+            "[[synthesis.target]] 1",
+            "`segment` does not apply to a path target",
+        ],
+    );
+    synth_fails(
+        &good.replace(
+            "relative_to = \"link1\"",
+            "relative_to = \"link1\"\nframe = \"link9\"",
+        ),
+        None,
+        &[
+            "[[synthesis.target]] 1",
+            "unknown body \"link9\" in `frame`",
+        ],
+    );
     synth_fails(
         &good.replace("timing = \"prescribed\"\n[[", "timing = \"sometimes\"\n[["),
         None,

@@ -29,11 +29,25 @@ pub(super) fn with_design(
         sp.title, report.objective
     );
     for t in &sp.targets {
-        if let Follows::Icr { body, relative_to } = t.follows {
-            let pair = crate::problem::schema::IcrSpec::Pair(vec![
-                sp.mech.bodies[body].name.clone(),
-                sp.mech.bodies[relative_to].name.clone(),
-            ]);
+        if let Follows::Icr {
+            body,
+            relative_to,
+            frame,
+        } = t.follows
+        {
+            let names = |b: usize| sp.mech.bodies[b].name.clone();
+            let pair = match frame {
+                None => {
+                    crate::problem::schema::IcrSpec::Pair(vec![names(body), names(relative_to)])
+                }
+                Some(f) => {
+                    crate::problem::schema::IcrSpec::Table(crate::problem::schema::IcrTable {
+                        body: names(body),
+                        relative_to: names(relative_to),
+                        frame: Some(names(f)),
+                    })
+                }
+            };
             if !file.analysis.icr.contains(&pair) {
                 file.analysis.icr.push(pair);
             }

@@ -255,6 +255,7 @@ fn assemble_over(
         },
         weight: 0.0,
         points: Vec::new(),
+        angles: Vec::new(),
         inputs: InputModel::Nearest { grid },
         absolute: false,
         degrees: true,
@@ -394,7 +395,24 @@ fn target(
         ));
     }
     let rows = target_rows(problem, &entry, ts, &err)?;
-    let points: Vec<Vec2> = rows.iter().map(|r| Vec2::new(r[0], r[1])).collect();
+    let to_rad = |v: f64| match ts.input_units {
+        Units::Deg => v.to_radians(),
+        Units::Rad => v,
+    };
+    let (points, angles): (Vec<Vec2>, Vec<f64>) = match ts.kind {
+        TargetKind::Icr | TargetKind::Path => (
+            rows.iter().map(|r| Vec2::new(r[0], r[1])).collect(),
+            Vec::new(),
+        ),
+        TargetKind::Pose => (
+            rows.iter().map(|r| Vec2::new(r[0], r[1])).collect(),
+            rows.iter().map(|r| to_rad(r[2])).collect(),
+        ),
+        TargetKind::Angle => (
+            vec![Vec2::zeros(); rows.len()],
+            rows.iter().map(|r| to_rad(r[0])).collect(),
+        ),
+    };
     let inputs = input_model(t, ts, &rows, variables, &err)?;
     let absolute = ts.input_reference == Reference::Absolute;
     if absolute && ts.timing == Timing::None {
@@ -407,6 +425,7 @@ fn target(
         follows,
         weight: ts.weight,
         points,
+        angles,
         inputs,
         absolute,
         degrees: ts.input_units == Units::Deg,
@@ -428,6 +447,97 @@ fn target_follows(
         mech.body_index(n)
             .ok_or_else(|| err(format!("unknown body \"{n}\" in `{key}`")))
     };
+    let kind = match ts.kind {
+        TargetKind::Icr => "icr",
+        TargetKind::Path => "path",
+        TargetKind::Pose => "pose",
+        TargetKind::Angle => "angle",
+    };
+    // Keys that belong to other kinds are mistakes, not options.
+    let misplaced = [
+        (
+            "body",
+            ts.body.is_some(),
+            matches!(ts.kind, TargetKind::Icr),
+        ),
+        (
+            "relative_to",
+            ts.relative_to.is_some(),
+            matches!(ts.kind, TargetKind::Icr),
+        ),
+        (
+            "frame",
+            ts.frame.is_some(),
+            matches!(ts.kind, TargetKind::Icr),
+        ),
+        (
+            "point",
+            ts.point.is_some(),
+            matches!(ts.kind, TargetKind::Path | TargetKind::Pose),
+        ),
+        (
+            "segment",
+            ts.segment.is_some(),
+            matches!(ts.kind, TargetKind::Pose | TargetKind::Angle),
+        ),
+        (
+            "angle_length",
+            ts.angle_length.is_some(),
+            matches!(ts.kind, TargetKind::Pose | TargetKind::Angle),
+        ),
+    ];
+    if let Some((key, ..)) = misplaced
+        .iter()
+        .find(|(_, given, allowed)| *given && !allowed)
+    {
+        return Err(err(format!("`{key}` does not apply to a {kind} target")));
+    }
+    let moving_point = |n: &str| -> Result<usize, ProblemError> {
+        let p = mech
+            .point_index(n)
+            .ok_or_else(|| err(format!("unknown point \"{n}\"")))?;
+        if mech.points[p].fixed {
+            return Err(err(format!("point \"{n}\" is fixed; its path is a point")));
+        }
+        Ok(p)
+    };
+    // A segment of two points of one moving body, and the length weighing its angle.
+    let segment = || -> Result<(usize, usize, f64), ProblemError> {
+        let names = ts.segment.as_ref().ok_or_else(|| {
+            err(format!(
+                "a {kind} target needs `segment = [\"P\", \"Q\"]`, two points of one body"
+            ))
+        })?;
+        let [a, b] = names.as_slice() else {
+            return Err(err(format!(
+                "`segment` names two points, got {}",
+                names.len()
+            )));
+        };
+        let idx = |n: &String| {
+            mech.point_index(n)
+                .ok_or_else(|| err(format!("unknown point \"{n}\" in `segment`")))
+        };
+        let (pa, pb) = (idx(a)?, idx(b)?);
+        if pa == pb {
+            return Err(err(format!("`segment` names \"{a}\" twice")));
+        }
+        let shared = mech.bodies.iter().enumerate().any(|(i, body)| {
+            i != mech.ground && body.points.contains(&pa) && body.points.contains(&pb)
+        });
+        if !shared {
+            return Err(err(format!(
+                "`segment` [\"{a}\", \"{b}\"] must be two points of one moving body"
+            )));
+        }
+        let length = ts.angle_length.unwrap_or_else(|| mech.length_scale());
+        if !(length.is_finite() && length > 0.0) {
+            return Err(err(format!(
+                "angle_length must be positive and finite, got {length}"
+            )));
+        }
+        Ok((pa, pb, length))
+    };
     match ts.kind {
         TargetKind::Icr => {
             let (b, r) = (
@@ -443,24 +553,60 @@ fn target_follows(
                     "the centre of {bn} relative to {rn} is not reachable by Kennedy's theorem, which synthesis needs for exact gradients"
                 )));
             }
+            let frame = match &ts.frame {
+                Some(_) => Some(body(&ts.frame, "frame")?).filter(|&f| f != mech.ground),
+                None => None,
+            };
             let follows = Follows::Icr {
                 body: b,
                 relative_to: r,
+                frame,
             };
-            Ok((follows, format!("centre of {bn} relative to {rn}")))
+            let name = match frame {
+                Some(f) => format!(
+                    "centre of {bn} relative to {rn} in the frame of {}",
+                    mech.bodies[f].name
+                ),
+                None => format!("centre of {bn} relative to {rn}"),
+            };
+            Ok((follows, name))
         }
         TargetKind::Path => {
             let n = ts
                 .point
                 .as_ref()
                 .ok_or_else(|| err("a path target needs `point`".into()))?;
-            let p = mech
-                .point_index(n)
-                .ok_or_else(|| err(format!("unknown point \"{n}\"")))?;
-            if mech.points[p].fixed {
-                return Err(err(format!("point \"{n}\" is fixed; its path is a point")));
-            }
+            let p = moving_point(n)?;
             Ok((Follows::Path { point: p }, format!("path of {n}")))
+        }
+        TargetKind::Pose => {
+            let n = ts
+                .point
+                .as_ref()
+                .ok_or_else(|| err("a pose target needs `point`".into()))?;
+            let p = moving_point(n)?;
+            let (a, b, length) = segment()?;
+            let name = format!(
+                "pose of {n} and {}-{}",
+                mech.points[a].name, mech.points[b].name
+            );
+            Ok((
+                Follows::Pose {
+                    point: p,
+                    a,
+                    b,
+                    length,
+                },
+                name,
+            ))
+        }
+        TargetKind::Angle => {
+            let (a, b, length) = segment()?;
+            let name = format!(
+                "rotation of {}-{}",
+                mech.points[a].name, mech.points[b].name
+            );
+            Ok((Follows::Angle { a, b, length }, name))
         }
     }
 }
@@ -474,20 +620,23 @@ fn target_rows(
 ) -> Result<Vec<Vec<f64>>, ProblemError> {
     let needs_input =
         ts.timing == Timing::Prescribed || (ts.timing == Timing::Offset && ts.input_step.is_none());
+    let values = ts.kind.values();
     let rows = match (&ts.file, &ts.points) {
         (Some(f), None) => {
             let p = problem.dir().join(f);
-            read_csv(&p, entry, ts.columns.as_deref(), needs_input).map_err(|e| match e {
-                ProblemError::Invalid { entry, message, .. } => ProblemError::Invalid {
-                    path: problem.path.clone(),
-                    entry,
-                    message: format!("{}: {message}", p.display()),
+            read_csv(&p, entry, ts.columns.as_deref(), values, needs_input).map_err(
+                |e| match e {
+                    ProblemError::Invalid { entry, message, .. } => ProblemError::Invalid {
+                        path: problem.path.clone(),
+                        entry,
+                        message: format!("{}: {message}", p.display()),
+                    },
+                    e => e,
                 },
-                e => e,
-            })?
+            )?
         }
         (None, Some(pts)) => {
-            let want = if needs_input { 3 } else { 2 };
+            let want = values + needs_input as usize;
             for (i, r) in pts.iter().enumerate() {
                 if r.len() < want {
                     return Err(err(format!(
@@ -545,14 +694,14 @@ fn input_model(
     let pi = std::f64::consts::PI;
     Ok(match ts.timing {
         Timing::Prescribed => InputModel::Prescribed {
-            base: rows.iter().map(|r| mapped(r[2])).collect(),
+            base: rows.iter().map(|r| mapped(r[ts.kind.values()])).collect(),
         },
         Timing::Offset => {
             let base: Vec<f64> = match ts.input_step {
                 Some(step) => (0..rows.len())
                     .map(|i| to_rad(ts.input_scale * step * i as f64))
                     .collect(),
-                None => rows.iter().map(|r| mapped(r[2])).collect(),
+                None => rows.iter().map(|r| mapped(r[ts.kind.values()])).collect(),
             };
             let b = offset_bounds([-pi, pi])?;
             variables.push(Variable {
@@ -620,6 +769,7 @@ fn read_csv(
     path: &Path,
     entry: &str,
     columns: Option<&[String]>,
+    values: usize,
     want_input: bool,
 ) -> Result<Vec<Vec<f64>>, ProblemError> {
     let bad = |m: String| ProblemError::invalid(path, entry, m);
@@ -642,7 +792,7 @@ fn read_csv(
         .headers()
         .map_err(|e| bad(format!("malformed CSV header: {e}")))?
         .clone();
-    let want = if want_input { 3 } else { 2 };
+    let want = values + want_input as usize;
     let idx: Vec<usize> = match columns {
         Some(cols) => cols
             .iter()
@@ -659,7 +809,8 @@ fn read_csv(
     };
     if idx.len() < want {
         return Err(bad(format!(
-            "timing needs {want} columns (x, y{}), the file gives {}",
+            "this target needs {want} columns ({}{}), the file gives {}",
+            ["angle", "x, y", "x, y, angle"][values.clamp(1, 3) - 1],
             if want_input { ", input" } else { "" },
             idx.len()
         )));

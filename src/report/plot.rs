@@ -300,7 +300,13 @@ pub fn synthesis_plot(
 ) -> Result<String, String> {
     let mut ev = Evaluator::new(sp);
     let mut series = Vec::new();
-    for (t, tr) in sp.targets.iter().zip(&report.targets) {
+    // Angle targets (function generation) have no point to draw.
+    for (t, tr) in sp
+        .targets
+        .iter()
+        .zip(&report.targets)
+        .filter(|(t, _)| t.follows.has_position())
+    {
         series.push(Series::from_points(
             format!("target: {}", t.name),
             Style::Dots,

@@ -20,6 +20,7 @@ pub mod optimize;
 pub mod problem;
 pub mod report;
 mod residuals;
+pub mod targets;
 
 pub use objective::{Evaluator, PointResult};
 pub use optimize::{measure_gradient_cost, objectives, with_threads};

@@ -19,6 +19,9 @@ use crate::kinematics::sweep::{Sweep, Sweeper};
 use crate::numeric::lu::lu_solve_transpose;
 use crate::numeric::planar::{point, Vec2, Vec3};
 use crate::synthesis::problem::{Follows, InputModel, SynthesisProblem};
+use crate::synthesis::targets::{
+    add_frame_gradient, add_pair, frame_target, segment_angle, segment_rotation, wrap,
+};
 
 /// Smooth bounded squared distance between the homogeneous centre h (units of `length`) and
 /// the target t: d^2 = R^2 |D|^2 / (R^2 h_w^2 + |D|^2) with D = L h_xy - h_w t, and its
@@ -43,6 +46,18 @@ pub fn centre_distance2(h: Vec3, length: f64, t: Vec2, far: f64) -> (f64, Vec3) 
     (d2, g)
 }
 
+/// d (d^2) / d t of [`centre_distance2`]: -2 h_w D R^2 b / s^2 (the target moves D by -h_w).
+pub fn centre_distance2_target_gradient(h: Vec3, length: f64, t: Vec2, far: f64) -> Vec2 {
+    let d = Vec2::new(length * h.x - h.z * t.x, length * h.y - h.z * t.y);
+    let a = d.norm_squared();
+    let b = far * far * h.z * h.z;
+    let s = a + b;
+    if s <= 0.0 {
+        return Vec2::zeros();
+    }
+    d * (-2.0 * h.z * far * far * b / (s * s))
+}
+
 /// The sample k of `range` with the least value `f(k)` (samples where `f` gives None are
 /// skipped; the first of equal values wins), and that value.
 pub(crate) fn nearest_sample(
@@ -63,8 +78,16 @@ pub(crate) fn nearest_sample(
 /// What one target point achieved, for reports.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PointResult {
-    /// The target point.
+    /// The target point (zero for an angle target).
     pub target: Vec2,
+    /// Whether the target has a point (all kinds but angle).
+    pub has_position: bool,
+    /// The target angle of a pose or angle target, radians.
+    pub target_angle: Option<f64>,
+    /// The achieved angle (None where not assembled).
+    pub achieved_angle: Option<f64>,
+    /// Achieved less target angle, wrapped into (-pi, pi].
+    pub angle_error: Option<f64>,
     /// Input phi (radians) at which it was matched.
     pub phi: f64,
     /// The achieved point (None when not assembled, or the centre is at infinity).
@@ -90,6 +113,9 @@ pub struct Evaluator<'a> {
     /// each sweep; None for path targets.
     pub(crate) centres: Vec<Option<Vec3>>,
     pub(crate) gx: Vec<f64>,
+    /// Explicit dT/dx0 of a term that depends on the initial pose itself (a centre in a moving
+    /// frame, a rotation from the initial pose); consumed (and cleared) by the adjoint.
+    pub(crate) gx0: Vec<f64>,
     pub(crate) gq: Vec<f64>,
     pub(crate) jz: Vec<f64>,
     pub(crate) jphi: Vec<f64>,
@@ -126,8 +152,10 @@ impl<'a> Evaluator<'a> {
                     .targets
                     .iter()
                     .filter_map(|t| match t.follows {
-                        Follows::Icr { body, relative_to } => Some((body, relative_to)),
-                        Follows::Path { .. } => None,
+                        Follows::Icr {
+                            body, relative_to, ..
+                        } => Some((body, relative_to)),
+                        _ => None,
                     })
                     .collect::<Vec<_>>(),
             ),
@@ -137,6 +165,7 @@ impl<'a> Evaluator<'a> {
             sweep: Sweep::default(),
             centres: Vec::new(),
             gx: vec![0.0; nx],
+            gx0: vec![0.0; nx],
             gq: vec![0.0; nq],
             jz: vec![0.0; nq * nx],
             jphi: vec![0.0; nq],
@@ -173,7 +202,10 @@ impl<'a> Evaluator<'a> {
         self.centres.resize(self.phis.len(), None);
         let (nx, length) = (self.sweep.n_x, self.sweeper.solver.length);
         for (t, tg) in p.targets.iter().enumerate() {
-            if let Follows::Icr { body, relative_to } = tg.follows {
+            if let Follows::Icr {
+                body, relative_to, ..
+            } = tg.follows
+            {
                 let (s0, s1) = (self.starts[t], self.starts[t + 1]);
                 self.icr.kennedy_poses(
                     &self.sweep.x[s0 * nx..s1 * nx],
@@ -196,32 +228,33 @@ impl<'a> Evaluator<'a> {
         self.evaluate(z, Some(grad), true)
     }
 
-    /// Term of target t at sweep entry k and its pose gradient (added into `gx` if wanted);
-    /// None when the design is not assembled there.
-    pub(crate) fn point_term(
-        &mut self,
-        t: usize,
-        k: usize,
-        target: Vec2,
-        want: bool,
-    ) -> Option<f64> {
+    /// Term of point i of target t at sweep entry k and its pose gradient (added into `gx`,
+    /// an explicit initial-pose gradient into `gx0`, if wanted); None when the design is not
+    /// assembled there.
+    pub(crate) fn point_term(&mut self, t: usize, k: usize, i: usize, want: bool) -> Option<f64> {
         let p = self.problem;
         if !self.sweep.assembled[k] {
             return None;
         }
         let tg = &p.targets[t];
+        let target = tg.points[i];
         let x = &self.sweep.x[k * self.sweep.n_x..(k + 1) * self.sweep.n_x];
         let far = p.far_distance;
+        let w = tg.weight;
         match tg.follows {
             Follows::Path { point: pi } => {
                 let e = point(x, pi) - target;
                 if want {
-                    self.gx[2 * pi] += tg.weight * 2.0 * e.x;
-                    self.gx[2 * pi + 1] += tg.weight * 2.0 * e.y;
+                    self.gx[2 * pi] += w * 2.0 * e.x;
+                    self.gx[2 * pi + 1] += w * 2.0 * e.y;
                 }
-                Some(tg.weight * e.norm_squared())
+                Some(w * e.norm_squared())
             }
-            Follows::Icr { body, relative_to } => {
+            Follows::Icr {
+                body,
+                relative_to,
+                frame,
+            } => {
                 let length = self.sweeper.solver.length;
                 let h = if want {
                     self.icr.kennedy_with_jacobian(x, length);
@@ -230,18 +263,55 @@ impl<'a> Evaluator<'a> {
                     self.centres[k]
                 };
                 let Some(h) = h else {
-                    return Some(tg.weight * far * far);
+                    return Some(w * far * far);
                 };
-                let (d2, gh) = centre_distance2(h, length, target, far);
+                // A centre in a moving frame: the target carried into the ground.
+                let carried = frame.map(|f| {
+                    let pair = p.mech.base_pair(f);
+                    (pair, frame_target(x, &self.x0, pair.0, pair.1, target))
+                });
+                let tt = carried.map_or(target, |(_, (tt, _))| tt);
+                let (d2, gh) = centre_distance2(h, length, tt, far);
                 if want {
                     let jac = self.icr.kennedy_jacobian(body, relative_to);
                     let nx = self.gx.len();
                     for c in 0..nx {
-                        self.gx[c] += tg.weight
-                            * (gh.x * jac[c] + gh.y * jac[nx + c] + gh.z * jac[2 * nx + c]);
+                        self.gx[c] +=
+                            w * (gh.x * jac[c] + gh.y * jac[nx + c] + gh.z * jac[2 * nx + c]);
+                    }
+                    if let Some((pair, (_, mult))) = carried {
+                        let gt = centre_distance2_target_gradient(h, length, tt, far);
+                        add_frame_gradient(&mut self.gx, &mut self.gx0, pair, mult, gt, w);
                     }
                 }
-                Some(tg.weight * d2)
+                Some(w * d2)
+            }
+            Follows::Pose {
+                point: pi,
+                a,
+                b,
+                length,
+            } => {
+                let e = point(x, pi) - target;
+                let (theta, dtheta) = segment_angle(x, a, b);
+                let da = wrap(theta - tg.angles[i]);
+                let l2 = length * length;
+                if want {
+                    self.gx[2 * pi] += w * 2.0 * e.x;
+                    self.gx[2 * pi + 1] += w * 2.0 * e.y;
+                    add_pair(&mut self.gx, a, b, dtheta, w * l2 * 2.0 * da);
+                }
+                Some(w * (e.norm_squared() + l2 * da * da))
+            }
+            Follows::Angle { a, b, length } => {
+                let (theta, de, de0) = segment_rotation(x, &self.x0, a, b);
+                let da = wrap(theta - tg.angles[i]);
+                let l2 = length * length;
+                if want {
+                    add_pair(&mut self.gx, a, b, de, w * l2 * 2.0 * da);
+                    add_pair(&mut self.gx0, a, b, de0, w * l2 * 2.0 * da);
+                }
+                Some(w * l2 * da * da)
             }
         }
     }
@@ -290,6 +360,7 @@ impl<'a> Evaluator<'a> {
             .velocity(cs, x, &self.x0, phi, &mut self.xdot)
             .is_err()
         {
+            self.gx0.fill(0.0);
             return 0.0; // singular pose: no sensitivity (measure zero)
         }
         let (lu, piv) = self.sweeper.solver.factors().expect("factored by velocity");
@@ -303,7 +374,8 @@ impl<'a> Evaluator<'a> {
             for r in 0..nq {
                 s -= self.jz[r * nx + c] * self.gq[r];
             }
-            self.dx0[c] += s;
+            self.dx0[c] += s + self.gx0[c];
+            self.gx0[c] = 0.0;
         }
         -(0..nq).map(|r| self.jphi[r] * self.gq[r]).sum::<f64>()
     }
@@ -348,14 +420,13 @@ impl<'a> Evaluator<'a> {
             match &tg.inputs {
                 InputModel::Nearest { .. } => {
                     for i in 0..tg.points.len() {
-                        let best =
-                            nearest_sample(s0..s1, |k| self.point_term(t, k, tg.points[i], false));
+                        let best = nearest_sample(s0..s1, |k| self.point_term(t, k, i, false));
                         match best {
                             Some((v, k)) => {
                                 f += v;
                                 if want {
                                     self.gx.fill(0.0);
-                                    self.point_term(t, k, tg.points[i], true);
+                                    self.point_term(t, k, i, true);
                                     self.adjoint(k);
                                 }
                             }
@@ -383,7 +454,7 @@ impl<'a> Evaluator<'a> {
                         if want {
                             self.gx.fill(0.0);
                         }
-                        match self.point_term(t, k, tg.points[i], want) {
+                        match self.point_term(t, k, i, want) {
                             Some(v) => {
                                 f += v + self.transmission_term(k, want);
                                 if want {
@@ -445,16 +516,21 @@ impl<'a> Evaluator<'a> {
             let mut rows = Vec::new();
             for (i, &tp) in tg.points.iter().enumerate() {
                 let k = match tg.inputs {
-                    InputModel::Nearest { .. } => nearest_sample(s0..s1, |k| {
-                        self.achieved(tg.follows, k, length)
-                            .map(|a| (a - tp).norm())
-                    })
-                    .map_or(s0, |(_, k)| k),
+                    InputModel::Nearest { .. } => {
+                        nearest_sample(s0..s1, |k| self.point_term(t, k, i, false))
+                            .map_or(s0, |(_, k)| k)
+                    }
                     _ => s0 + i,
                 };
                 let a = self.achieved(tg.follows, k, length);
+                let angle = self.achieved_angle(tg.follows, k);
+                let target_angle = tg.angles.get(i).copied();
                 rows.push(PointResult {
                     target: tp,
+                    has_position: tg.follows.has_position(),
+                    target_angle,
+                    achieved_angle: angle,
+                    angle_error: angle.zip(target_angle).map(|(a, t)| wrap(a - t)),
                     phi: self.sweep.phi[k],
                     achieved: a,
                     error: a.map(|a| (a - tp).norm()),
@@ -467,7 +543,7 @@ impl<'a> Evaluator<'a> {
     }
 
     /// Trajectory of target t's quantity over `phis` for design z (plots): None where not
-    /// assembled or at infinity.
+    /// assembled or at infinity (or for an angle target, which has no point).
     pub fn trajectory(&mut self, z: &[f64], t: usize, phis: &[f64]) -> Vec<Option<Vec2>> {
         let p = self.problem;
         p.initial_coordinates(z, &mut self.x0);
@@ -479,21 +555,43 @@ impl<'a> Evaluator<'a> {
             .collect()
     }
 
-    /// The point or centre `follows` names at sweep entry k; None where not assembled or at
-    /// infinity.
+    /// The point or centre `follows` names at sweep entry k (a centre in its frame); None
+    /// where not assembled, at infinity or for an angle target.
     fn achieved(&mut self, follows: Follows, k: usize, length: f64) -> Option<Vec2> {
         if !self.sweep.assembled[k] {
             return None;
         }
         let x = self.sweep.pose(k);
         match follows {
-            Follows::Path { point: pi } => Some(point(x, pi)),
-            Follows::Icr { body, relative_to } => {
+            Follows::Path { point: pi } | Follows::Pose { point: pi, .. } => Some(point(x, pi)),
+            Follows::Icr {
+                body,
+                relative_to,
+                frame,
+            } => {
                 self.icr.kennedy(x, length);
-                self.icr
-                    .kennedy_centre(body, relative_to, length)
-                    .and_then(|c| c.finite())
+                let c = self.icr.kennedy_centre(body, relative_to, length)?;
+                let c = match frame {
+                    Some(f) => crate::analysis::in_frame(&self.problem.mech, f, &self.x0, x, c),
+                    None => c,
+                };
+                c.finite()
             }
+            Follows::Angle { .. } => None,
+        }
+    }
+
+    /// The angle a pose or angle target follows at sweep entry k (radians; None where not
+    /// assembled or for the other kinds).
+    fn achieved_angle(&self, follows: Follows, k: usize) -> Option<f64> {
+        if !self.sweep.assembled[k] {
+            return None;
+        }
+        let x = self.sweep.pose(k);
+        match follows {
+            Follows::Pose { a, b, .. } => Some(segment_angle(x, a, b).0),
+            Follows::Angle { a, b, .. } => Some(segment_rotation(x, &self.x0, a, b).0),
+            _ => None,
         }
     }
 

@@ -41,20 +41,67 @@ pub struct Variable {
 }
 
 /// What a target follows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Follows {
-    /// Centre of body `body` relative to body `relative_to`.
+    /// Centre of body `body` relative to body `relative_to`, in the frame of body `frame` as
+    /// it stood at the initial pose (None: the ground's; `frame = body`: the moving centrode).
     Icr {
         /// The body.
         body: usize,
         /// The body it is relative to.
         relative_to: usize,
+        /// The frame the centre is expressed in.
+        frame: Option<usize>,
     },
     /// Path of point `point`.
     Path {
         /// The point.
         point: usize,
     },
+    /// Motion generation: the position of `point` and the absolute direction of the segment
+    /// `a` -> `b` of one body (radians from the x axis); the angle error counts as `length`
+    /// times the angle.
+    Pose {
+        /// The point.
+        point: usize,
+        /// The segment's first point.
+        a: usize,
+        /// Its second point.
+        b: usize,
+        /// Length that weighs the angle error (problem units).
+        length: f64,
+    },
+    /// Function generation: the rotation of the segment `a` -> `b` from its initial pose
+    /// against the input; the error counts as `length` times the angle.
+    Angle {
+        /// The segment's first point.
+        a: usize,
+        /// Its second point.
+        b: usize,
+        /// Length that weighs the angle error (problem units).
+        length: f64,
+    },
+}
+
+impl Follows {
+    /// Residual entries per target point: 2 (a point or centre), 3 (pose), 1 (angle).
+    pub fn entries(&self) -> usize {
+        match self {
+            Follows::Icr { .. } | Follows::Path { .. } => 2,
+            Follows::Pose { .. } => 3,
+            Follows::Angle { .. } => 1,
+        }
+    }
+
+    /// Whether the target has a position part (all but `Angle`).
+    pub fn has_position(&self) -> bool {
+        !matches!(self, Follows::Angle { .. })
+    }
+
+    /// Whether the target has an angle part (`Pose` and `Angle`).
+    pub fn has_angle(&self) -> bool {
+        matches!(self, Follows::Pose { .. } | Follows::Angle { .. })
+    }
 }
 
 /// How the target points get their inputs (radians of phi unless `absolute`).
@@ -95,8 +142,10 @@ pub struct Target {
     pub follows: Follows,
     /// Weight w of its terms.
     pub weight: f64,
-    /// The target points.
+    /// The target points (zero for an angle target, which has none).
     pub points: Vec<Vec2>,
+    /// The target angles of a pose or angle target, radians (empty otherwise).
+    pub angles: Vec<f64>,
     /// How the points get their inputs.
     pub inputs: InputModel,
     /// Inputs are driver angles: phi = input - initial driver angle (which depends on x0).
@@ -238,6 +287,7 @@ impl SynthesisProblem {
         let pts: Vec<Vec2> = self
             .targets
             .iter()
+            .filter(|t| t.follows.has_position())
             .flat_map(|t| t.points.iter().copied())
             .collect();
         let (mut a, mut b) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));

@@ -30,14 +30,24 @@ pub struct SynthOptions {
 /// One target point in the report.
 #[derive(Debug, Clone, Serialize)]
 pub struct PointReport {
-    /// The target point, in the problem's length unit.
-    pub target: [f64; 2],
+    /// The target point, in the problem's length unit (none for an angle target).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target: Option<[f64; 2]>,
     /// The input at which it was matched, degrees.
     pub input_deg: f64,
     /// The achieved point (None where not assembled or at infinity).
     pub achieved: Option<[f64; 2]>,
     /// Distance from target to achieved point.
     pub error: Option<f64>,
+    /// Pose and angle targets: the target angle, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target_angle_deg: Option<f64>,
+    /// The achieved angle, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub achieved_angle_deg: Option<f64>,
+    /// Achieved less target angle, degrees in (-180, 180].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub angle_error_deg: Option<f64>,
     /// Whether the design assembles at that input.
     pub assembled: bool,
 }
@@ -53,6 +63,12 @@ pub struct TargetReport {
     pub rms_error: Option<f64>,
     /// Largest point error where assembled.
     pub max_error: Option<f64>,
+    /// Pose and angle targets: RMS of the angle errors where assembled, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rms_angle_error_deg: Option<f64>,
+    /// Largest angle error where assembled, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_angle_error_deg: Option<f64>,
     /// Every point.
     pub points: Vec<PointReport>,
 }
@@ -145,6 +161,12 @@ pub struct SynthReport {
     pub rms_error: Option<f64>,
     /// Largest point error over all assembled target points.
     pub max_error: Option<f64>,
+    /// RMS angle error over the assembled points of pose and angle targets, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rms_angle_error_deg: Option<f64>,
+    /// Largest angle error over them, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_angle_error_deg: Option<f64>,
     /// Whether the design assembles at every target point.
     pub assembled_at_every_target: bool,
     /// Target points where it does not.
@@ -196,6 +218,7 @@ pub fn report(
     let mut ev = Evaluator::new(sp);
     let (f, points) = ev.report(&result.best_z);
     let mut all_err = Vec::new();
+    let mut all_angle = Vec::new();
     let mut unassembled = 0;
     let targets: Vec<TargetReport> = sp
         .targets
@@ -204,13 +227,20 @@ pub fn report(
         .filter(|(t, _)| !t.assembly_only)
         .map(|(t, rows)| {
             let errs: Vec<f64> = rows.iter().filter_map(|r| r.error).collect();
+            let angle_errs: Vec<f64> = rows
+                .iter()
+                .filter_map(|r| r.angle_error.map(|a| a.abs().to_degrees()))
+                .collect();
             unassembled += rows.iter().filter(|r| !r.assembled).count();
             all_err.extend(&errs);
+            all_angle.extend(&angle_errs);
             TargetReport {
                 name: t.name.clone(),
                 weight: t.weight,
                 rms_error: rms(&errs),
                 max_error: errs.iter().copied().reduce(f64::max),
+                rms_angle_error_deg: rms(&angle_errs),
+                max_angle_error_deg: angle_errs.iter().copied().reduce(f64::max),
                 points: rows.iter().map(point_report).collect(),
             }
         })
@@ -240,6 +270,8 @@ pub fn report(
         objective: f,
         rms_error: rms(&all_err),
         max_error: all_err.iter().copied().reduce(f64::max),
+        rms_angle_error_deg: rms(&all_angle),
+        max_angle_error_deg: all_angle.iter().copied().reduce(f64::max),
         assembled_at_every_target: assembled,
         unassembled_points: unassembled,
         note: (!assembled).then(|| {
@@ -380,10 +412,13 @@ pub(crate) fn rms(v: &[f64]) -> Option<f64> {
 
 fn point_report(r: &PointResult) -> PointReport {
     PointReport {
-        target: [r.target.x, r.target.y],
+        target: r.has_position.then_some([r.target.x, r.target.y]),
         input_deg: r.phi.to_degrees(),
         achieved: r.achieved.map(|a| [a.x, a.y]),
         error: r.error,
+        target_angle_deg: r.target_angle.map(f64::to_degrees),
+        achieved_angle_deg: r.achieved_angle.map(f64::to_degrees),
+        angle_error_deg: r.angle_error.map(f64::to_degrees),
         assembled: r.assembled,
     }
 }
@@ -429,11 +464,16 @@ pub fn summary_lines(rep: &SynthReport) -> Vec<String> {
                 + if rep.basins.len() > 4 { ", ..." } else { "" }
         ));
     }
-    out.push(format!(
-        "point error: RMS {}, max {}",
-        fmt(rep.rms_error),
-        fmt(rep.max_error)
-    ));
+    if rep.rms_error.is_some() || rep.rms_angle_error_deg.is_none() {
+        out.push(format!(
+            "point error: RMS {}, max {}",
+            fmt(rep.rms_error),
+            fmt(rep.max_error)
+        ));
+    }
+    if let (Some(r), Some(m)) = (rep.rms_angle_error_deg, rep.max_angle_error_deg) {
+        out.push(format!("angle error: RMS {r:.6} deg, max {m:.6} deg"));
+    }
     if rep.assembled_at_every_target {
         out.push("assembled at every target point".into());
     } else {

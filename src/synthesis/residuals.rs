@@ -2,10 +2,11 @@
 //! Gauss-Newton and Levenberg-Marquardt type optimizers), and the geometric constraints
 //! g(z) <= 0 with their Jacobian (for SQP).
 //!
-//! Layout of r, per target: for every target point two entries, sqrt(w) (achieved - target)
+//! Layout of r, per target: for every target point its entries, sqrt(w) (achieved - target)
 //! (a centre uses the bounded error sqrt(w) R D / s, D = L h_xy - h_w t, s^2 = R^2 h_w^2 + |D|^2,
-//! whose square is the bounded distance) or, where the design does not assemble,
-//! (sqrt(w R^2 + mu r / L^2), 0); then two transmission-angle entries per joint and input.
+//! whose square is the bounded distance; a pose adds sqrt(w) l (theta - theta_t); an angle
+//! target has that one entry) or, where the design does not assemble,
+//! (sqrt(w R^2 + mu r / L^2), 0, ...); then two transmission-angle entries per joint and input.
 //! A target without timing (`none`) has two entries per target point (its nearest sample) and,
 //! per swept input, one penalty entry and the transmission entries. Last come the geometric
 //! constraints, sqrt(rho) max(0, g).
@@ -13,6 +14,9 @@
 use crate::numeric::planar::{point, Vec2, Vec3};
 use crate::synthesis::objective::{nearest_sample, Evaluator};
 use crate::synthesis::problem::{Follows, InputModel, VariableKind};
+use crate::synthesis::targets::{
+    add_frame_gradient, add_pair, frame_target, segment_angle, segment_rotation, wrap,
+};
 
 impl Evaluator<'_> {
     /// Number of transmission-angle conditions per input (two per joint).
@@ -55,7 +59,7 @@ impl Evaluator<'_> {
         let nt = self.n_transmission(penalize);
         let mut m = 0;
         for t in &self.problem.targets {
-            m += 2 * t.points.len();
+            m += t.follows.entries() * t.points.len();
             m += match &t.inputs {
                 InputModel::Nearest { grid } => grid.len() * (1 + nt),
                 _ => t.points.len() * nt,
@@ -103,30 +107,58 @@ impl Evaluator<'_> {
         r
     }
 
-    /// The two residual entries of a target point at assembled entry k and, if `rows`, their
-    /// pose gradients (left in `gx` for entry c when `which = Some(c)`).
-    fn point_entries(
-        &mut self,
-        t: usize,
-        k: usize,
-        target: Vec2,
-        which: Option<usize>,
-    ) -> [f64; 2] {
+    /// The residual entries of point i of target t at assembled entry k (their number is
+    /// the target's [`Follows::entries`]) and, with `which = Some(c)`, entry c's pose gradient
+    /// in `gx` (and its explicit initial-pose gradient in `gx0`).
+    fn point_entries(&mut self, t: usize, k: usize, i: usize, which: Option<usize>) -> [f64; 3] {
         let p = self.problem;
         let tg = &p.targets[t];
+        let target = tg.points[i];
         let sw = tg.weight.sqrt();
         let nx = self.sweep.n_x;
         let x = &self.sweep.x[k * nx..(k + 1) * nx];
+        if which.is_some() {
+            self.gx.fill(0.0);
+            self.gx0.fill(0.0);
+        }
         match tg.follows {
             Follows::Path { point: pi } => {
                 let e = point(x, pi) - target;
                 if let Some(c) = which {
-                    self.gx.fill(0.0);
                     self.gx[2 * pi + c] = sw;
                 }
-                [sw * e.x, sw * e.y]
+                [sw * e.x, sw * e.y, 0.0]
             }
-            Follows::Icr { body, relative_to } => {
+            Follows::Pose {
+                point: pi,
+                a,
+                b,
+                length,
+            } => {
+                let e = point(x, pi) - target;
+                let (theta, dtheta) = segment_angle(x, a, b);
+                let da = wrap(theta - tg.angles[i]);
+                match which {
+                    Some(c @ (0 | 1)) => self.gx[2 * pi + c] = sw,
+                    Some(_) => add_pair(&mut self.gx, a, b, dtheta, sw * length),
+                    None => {}
+                }
+                [sw * e.x, sw * e.y, sw * length * da]
+            }
+            Follows::Angle { a, b, length } => {
+                let (theta, de, de0) = segment_rotation(x, &self.x0, a, b);
+                let da = wrap(theta - tg.angles[i]);
+                if which.is_some() {
+                    add_pair(&mut self.gx, a, b, de, sw * length);
+                    add_pair(&mut self.gx0, a, b, de0, sw * length);
+                }
+                [sw * length * da, 0.0, 0.0]
+            }
+            Follows::Icr {
+                body,
+                relative_to,
+                frame,
+            } => {
                 let length = self.sweeper.solver.length;
                 let far = p.far_distance;
                 let h = if which.is_some() {
@@ -136,16 +168,18 @@ impl Evaluator<'_> {
                     self.centres[k]
                 };
                 let Some(h) = h else {
-                    if which.is_some() {
-                        self.gx.fill(0.0);
-                    }
-                    return [sw * far, 0.0];
+                    return [sw * far, 0.0, 0.0];
                 };
+                let carried = frame.map(|f| {
+                    let pair = p.mech.base_pair(f);
+                    (pair, frame_target(x, &self.x0, pair.0, pair.1, target))
+                });
+                let target = carried.map_or(target, |(_, (tt, _))| tt);
                 let d = Vec2::new(length * h.x - h.z * target.x, length * h.y - h.z * target.y);
                 let s = (far * far * h.z * h.z + d.norm_squared()).sqrt();
                 let sign = if h.z < 0.0 { -1.0 } else { 1.0 };
                 if s == 0.0 {
-                    return [0.0, 0.0];
+                    return [0.0, 0.0, 0.0];
                 }
                 let e = d * (sign * far / s);
                 if let Some(c) = which {
@@ -164,8 +198,15 @@ impl Evaluator<'_> {
                         self.gx[col] =
                             ge.x * jac[col] + ge.y * jac[nx + col] + ge.z * jac[2 * nx + col];
                     }
+                    if let Some((pair, (_, mult))) = carried {
+                        // de_c/dT_j = -sign R sw h_w (delta_cj / s - D_c D_j / s^3).
+                        let mut gt = -d * (d[c] / (s * s * s));
+                        gt[c] += 1.0 / s;
+                        let gt = gt * (-sign * far * sw * h.z);
+                        add_frame_gradient(&mut self.gx, &mut self.gx0, pair, mult, gt, 1.0);
+                    }
                 }
-                [sw * e.x, sw * e.y]
+                [sw * e.x, sw * e.y, 0.0]
             }
         }
     }
@@ -244,13 +285,13 @@ impl Evaluator<'_> {
             let tg = &p.targets[t];
             let (s0, s1) = (self.starts[t], self.starts[t + 1]);
             let nearest = matches!(tg.inputs, InputModel::Nearest { .. });
+            let ne = tg.follows.entries();
             for i in 0..tg.points.len() {
-                let target = tg.points[i];
                 let k = if nearest {
                     let best = nearest_sample(s0..s1, |k| {
                         self.sweep.assembled[k].then(|| {
-                            let e = self.point_entries(t, k, target, None);
-                            e[0] * e[0] + e[1] * e[1]
+                            let e = self.point_entries(t, k, i, None);
+                            e.iter().map(|v| v * v).sum::<f64>()
                         })
                     });
                     match best {
@@ -258,7 +299,9 @@ impl Evaluator<'_> {
                         None => {
                             row.fill(0.0);
                             put(&mut m, &mut jac, &row, tg.weight.sqrt() * p.far_distance, r);
-                            put(&mut m, &mut jac, &row, 0.0, r);
+                            for _ in 1..ne {
+                                put(&mut m, &mut jac, &row, 0.0, r);
+                            }
                             continue;
                         }
                     }
@@ -267,10 +310,10 @@ impl Evaluator<'_> {
                 };
                 let k = k.expect("set above");
                 if self.sweep.assembled[k] {
-                    let e = self.point_entries(t, k, target, None);
-                    for (c, &ec) in e.iter().enumerate() {
+                    let e = self.point_entries(t, k, i, None);
+                    for (c, &ec) in e[..ne].iter().enumerate() {
                         if want {
-                            self.point_entries(t, k, target, Some(c));
+                            self.point_entries(t, k, i, Some(c));
                             self.pose_row(t, i, k, &mut row);
                         }
                         put(&mut m, &mut jac, &row, ec, r);
@@ -286,7 +329,9 @@ impl Evaluator<'_> {
                     );
                     put(&mut m, &mut jac, &row, v, r);
                     row.fill(0.0);
-                    put(&mut m, &mut jac, &row, 0.0, r);
+                    for _ in 1..ne {
+                        put(&mut m, &mut jac, &row, 0.0, r);
+                    }
                 }
                 if !nearest && nt > 0 {
                     self.inputs_transmission(t, i, k, tbuf, &mut row, &mut m, r, &mut jac, n);

@@ -108,10 +108,26 @@ pub struct Region {
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum TargetKind {
-    /// The instant centre of `body` relative to `relative_to`.
+    /// The instant centre of `body` relative to `relative_to` (in `frame`'s coordinates).
     Icr,
     /// The path of `point`.
     Path,
+    /// Motion generation: the position of `point` and the direction of `segment`.
+    Pose,
+    /// Function generation: the rotation of `segment` from its initial pose.
+    Angle,
+}
+
+impl TargetKind {
+    /// Values per target row before its input: x, y (icr, path), x, y, angle (pose) or the
+    /// angle alone.
+    pub fn values(self) -> usize {
+        match self {
+            TargetKind::Icr | TargetKind::Path => 2,
+            TargetKind::Pose => 3,
+            TargetKind::Angle => 1,
+        }
+    }
 }
 
 /// How target points are matched to inputs.
@@ -162,8 +178,18 @@ pub struct TargetSpec {
     /// Icr target: the body it is relative to.
     pub relative_to: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    /// Path target: the moving point followed.
+    /// Icr target: the body whose frame the centre is given in (default: the ground).
+    pub frame: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Path and pose targets: the moving point followed.
     pub point: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Pose and angle targets: two points of one body whose direction is followed.
+    pub segment: Option<Vec<String>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Pose and angle targets: the length (problem units) that weighs the angle error
+    /// (default: the mechanism's length scale).
+    pub angle_length: Option<f64>,
     #[serde(default = "one")]
     /// Weight w of the target's terms (default 1).
     pub weight: f64,
