@@ -1,5 +1,6 @@
 //! The results table of `docs/results.md`: every shipped synthesis problem, seeds 1 to 10,
-//! the default optimizer (`auto`) and budget, on 2 threads.
+//! the default optimizer (`auto`) and budget, on 2 threads. The error is the RMS point error
+//! (in the problem's unit) or, for a problem with angle targets only, the RMS angle error.
 //!
 //! Run with `cargo run --release --example results_table [PROBLEM.toml ...]` from the
 //! repository (default: the shipped synthesis problems).
@@ -16,10 +17,17 @@ use centrode::synthesis::{synthesize, SynthOptions};
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut files: Vec<String> = std::env::args().skip(1).collect();
     if files.is_empty() {
-        files = ["path_case2", "path_case3", "knee_fourbar", "knee_sixbar"]
-            .iter()
-            .map(|n| format!("problems/{n}.toml"))
-            .collect();
+        files = [
+            "path_case2",
+            "path_case3",
+            "knee_fourbar",
+            "knee_sixbar",
+            "motion_fourbar",
+            "function_fourbar",
+        ]
+        .iter()
+        .map(|n| format!("problems/{n}.toml"))
+        .collect();
     }
     println!("| problem | runs | objective best / median / worst | RMS error best / median / worst | runs in the best basin | stops | wall time per run |");
     println!("|---|---|---|---|---|---|---|");
@@ -43,7 +51,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let in_best = rep.basins.first().map_or(0, |b| b.count);
             rows.push((
                 rep.objective,
-                rep.rms_error.unwrap_or(f64::NAN),
+                // A function generator has angle errors only.
+                rep.rms_error
+                    .or(rep.rms_angle_error_deg)
+                    .unwrap_or(f64::NAN),
                 in_best,
                 rep.stop,
                 seconds,
@@ -62,7 +73,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .collect();
         stops.sort();
         stops.dedup();
-        let units = if sp.units.is_empty() {
+        let angles_only = sp.targets.iter().all(|t| !t.follows.has_position());
+        let units = if angles_only {
+            " deg".to_string()
+        } else if sp.units.is_empty() {
             String::new()
         } else {
             format!(" {}", sp.units)

@@ -201,3 +201,54 @@ fn the_readme_walkthrough_is_what_the_program_does() {
         assert!(readme.contains(row), "README lacks the CSV row {row:?}");
     }
 }
+
+#[test]
+fn the_html_viewer_is_one_self_contained_page_with_the_sweep() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let problem = root.join("problems/paper_sixbar.toml");
+    let (ok, text, err) = centrode(&[
+        "analyze",
+        problem.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--html",
+    ]);
+    assert!(ok, "{err}");
+    assert!(text.contains("analysis.html"), "{text}");
+    let page = std::fs::read_to_string(out.join("analysis.html")).unwrap();
+    assert!(page.len() < 1_000_000, "{} bytes", page.len());
+    // Nothing to fetch: no external scripts, styles, fonts or images (the SVG namespace is a
+    // name, not an address that is loaded).
+    let outside = page
+        .replace("http://www.w3.org/2000/svg", "")
+        .matches("http")
+        .count();
+    assert_eq!(outside, 0, "the page refers to the network");
+    for tag in ["<script src", "<link", "@import", "url("] {
+        assert!(!page.contains(tag), "{tag}");
+    }
+    // The embedded sweep: every input of the CSV, in order, with the same poses.
+    let start = page.find("type=\"application/json\">").unwrap() + 24;
+    let end = start + page[start..].find("</script>").unwrap();
+    let view: serde_json::Value =
+        serde_json::from_str(&page[start..end].replace("<\\/", "</")).unwrap();
+    let csv = std::fs::read_to_string(out.join("analysis.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(view["phi_deg"].as_array().unwrap().len(), rows.len());
+    assert_eq!(view["centres"].as_array().unwrap().len(), 3);
+    let first: Vec<f64> = rows[0]
+        .split(',')
+        .take(3)
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(view["phi_deg"][0].as_f64().unwrap(), first[0]);
+    // `view` writes the same kind of page next to a problem file.
+    let copy = dir.path().join("six.toml");
+    std::fs::copy(&problem, &copy).unwrap();
+    let (ok, _, err) = centrode(&["view", copy.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    let viewed = std::fs::read_to_string(dir.path().join("six.html")).unwrap();
+    assert!(viewed.contains("centrodeViewer"));
+}

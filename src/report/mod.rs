@@ -1,11 +1,12 @@
 //! Result files (feature `report`): atomic writes, the analysis CSV, the comparison tables,
-//! and the plots ([`plot`]).
+//! the plots ([`plot`]) and the animated HTML viewer ([`view`]).
 //!
 //! Every file is written to a temporary file beside its destination and renamed into place, so
 //! an interrupted run never leaves a truncated file that looks complete.
 
 pub mod compare;
 pub mod plot;
+pub mod view;
 
 use std::io::Write;
 use std::path::Path;

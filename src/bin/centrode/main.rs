@@ -42,6 +42,19 @@ enum Command {
         /// deg).
         #[arg(long)]
         angles: bool,
+        /// Also write analysis.html: the mechanism animated over the sweep (one
+        /// self-contained page).
+        #[arg(long)]
+        html: bool,
+    },
+    /// Write the animated HTML viewer of a problem file's analysis (a best.toml of synth
+    /// included) without the CSV and plot.
+    View {
+        /// Problem file (TOML).
+        file: PathBuf,
+        /// The page to write [default: FILE with the extension .html].
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Optimize the design of a problem file's [synthesis] section (writes result.json,
     /// best.toml and synthesis.svg).
@@ -78,12 +91,15 @@ fn main() -> ExitCode {
             velocities,
             accelerations,
             angles,
+            html,
         } => commands::analyze::command(
             &file,
             &out,
             centrode::report::CsvColumns { velocities, angles },
             accelerations,
+            html,
         ),
+        Command::View { file, out } => commands::analyze::view(&file, out.as_deref()),
         Command::Check { file } => commands::check::command(&file),
         Command::Bench {
             threads,

@@ -7,6 +7,7 @@ use anyhow::{Context, Result};
 
 use centrode::analysis::analyze;
 use centrode::problem::Problem;
+use centrode::report::view::View;
 use centrode::report::{self, plot};
 
 use super::{degrees, title_or};
@@ -17,6 +18,7 @@ pub fn command(
     out: &Path,
     columns: report::CsvColumns,
     accelerations: bool,
+    html: bool,
 ) -> Result<()> {
     let problem = Problem::load(file)?;
     let mech = problem.mechanism()?;
@@ -33,6 +35,12 @@ pub fn command(
         .with_context(|| format!("writing {}", csv_path.display()))?;
     report::write_atomic(&svg_path, svg.as_bytes())
         .with_context(|| format!("writing {}", svg_path.display()))?;
+    let html_path = out.join("analysis.html");
+    if html {
+        let page = viewer_page(&problem, &mech, &request, &analysis);
+        report::write_atomic(&html_path, page.as_bytes())
+            .with_context(|| format!("writing {}", html_path.display()))?;
+    }
 
     let s = analysis.summary();
     say!("{}", title_or(&request.title, file));
@@ -72,7 +80,51 @@ pub fn command(
             );
         }
     }
-    say!("  wrote {} and {}", csv_path.display(), svg_path.display());
+    if html {
+        say!(
+            "  wrote {}, {} and {}",
+            csv_path.display(),
+            svg_path.display(),
+            html_path.display()
+        );
+    } else {
+        say!("  wrote {} and {}", csv_path.display(), svg_path.display());
+    }
+    Ok(())
+}
+
+/// The viewer page of an analysis (centres swept again in the ground's frame if the request
+/// gives one in another: the page shows both centrodes of every centre).
+pub fn viewer_page(
+    problem: &Problem,
+    mech: &centrode::Mechanism,
+    request: &centrode::analysis::AnalysisRequest,
+    analysis: &centrode::analysis::Analysis,
+) -> String {
+    let units = problem.file.units.as_deref().unwrap_or("");
+    if request.frames.iter().all(Option::is_none) {
+        return View::of_analysis(mech, units, request, analysis).html();
+    }
+    let mut ground = request.clone();
+    ground.frames.clear();
+    let a = analyze(mech, &ground);
+    View::of_analysis(mech, units, &ground, &a).html()
+}
+
+/// `centrode view FILE [--out PAGE]`.
+pub fn view(file: &Path, out: Option<&Path>) -> Result<()> {
+    let problem = Problem::load(file)?;
+    let mech = problem.mechanism()?;
+    let request = problem.analysis_request(&mech)?;
+    let analysis = analyze(&mech, &request);
+    let page = viewer_page(&problem, &mech, &request, &analysis);
+    let path = out.map_or_else(|| file.with_extension("html"), Path::to_path_buf);
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    report::write_atomic(&path, page.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))?;
+    say!("wrote {}", path.display());
     Ok(())
 }
 

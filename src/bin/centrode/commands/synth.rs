@@ -8,6 +8,7 @@ use anyhow::{Context, Result};
 use centrode::optim::settings::AutoSettings;
 use centrode::optim::{Budget, Method};
 use centrode::problem::Problem;
+use centrode::report::view::View;
 use centrode::report::{plot, write_atomic};
 use centrode::synthesis::report::{report, summary_lines};
 use centrode::synthesis::{synthesize, SynthOptions};
@@ -51,6 +52,10 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Also write synthesis.html: the optimized mechanism animated over the target inputs,
+    /// with the targets and the achieved points (one self-contained page).
+    #[arg(long)]
+    pub html: bool,
 }
 
 /// `centrode synth FILE ...`.
@@ -117,21 +122,74 @@ pub fn command(a: &Args) -> Result<()> {
         .with_design(&sp, &result.best_z, &rep)
         .context("writing best.toml")?;
     let svg = plot::synthesis_plot(&sp, &result.best_z, &rep).map_err(anyhow::Error::msg)?;
+    let page = if a.html {
+        Some(viewer_page(&a.out.join("best.toml"), &best, &sp, &rep)?)
+    } else {
+        None
+    };
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let json = serde_json::to_string_pretty(&rep).context("serialising result.json")?;
-    for (name, bytes) in [
+    let mut files = vec![
         ("result.json", json.as_bytes()),
         ("best.toml", best.as_bytes()),
         ("synthesis.svg", svg.as_bytes()),
-    ] {
+    ];
+    if let Some(p) = &page {
+        files.push(("synthesis.html", p.as_bytes()));
+    }
+    for (name, bytes) in files {
         let p = a.out.join(name);
         write_atomic(&p, bytes).with_context(|| format!("writing {}", p.display()))?;
     }
-    print_summary(&a.file, &a.out, &rep);
+    print_summary(&a.file, &a.out, &rep, page.is_some());
     Ok(())
 }
 
-fn print_summary(file: &Path, out: &Path, rep: &centrode::synthesis::SynthReport) {
+/// The viewer page of the optimized mechanism (`best`, the text of best.toml): swept over the
+/// target inputs and a tenth of their span beyond (at most 361 inputs), with every centre a
+/// target follows and the targets themselves.
+fn viewer_page(
+    path: &Path,
+    best: &str,
+    sp: &centrode::synthesis::SynthesisProblem,
+    rep: &centrode::synthesis::SynthReport,
+) -> Result<String> {
+    use centrode::synthesis::problem::Follows;
+    let problem = Problem::parse(path, best).context("reading back best.toml")?;
+    let mech = problem.mechanism()?;
+    let inputs = rep
+        .targets
+        .iter()
+        .flat_map(|t| t.points.iter().map(|p| p.input_deg));
+    let (lo, hi) = inputs.fold((0.0f64, 0.0f64), |(a, b), d| (a.min(d), b.max(d)));
+    let margin = 0.1 * (hi - lo).max(10.0);
+    let (lo, hi) = (lo - margin, hi + margin);
+    let steps = 360usize;
+    let mut request = centrode::analysis::AnalysisRequest {
+        title: rep.title.clone(),
+        phi: (0..=steps)
+            .map(|k| (lo + (hi - lo) * k as f64 / steps as f64).to_radians())
+            .collect(),
+        ..Default::default()
+    };
+    for t in &sp.targets {
+        if let Follows::Icr {
+            body, relative_to, ..
+        } = t.follows
+        {
+            if !request.centres.contains(&(body, relative_to)) {
+                request = request.with_centre(body, relative_to);
+            }
+        }
+    }
+    let analysis = centrode::analysis::analyze(&mech, &request);
+    let units = problem.file.units.as_deref().unwrap_or("");
+    Ok(View::of_analysis(&mech, units, &request, &analysis)
+        .with_targets(sp, rep)
+        .html())
+}
+
+fn print_summary(file: &Path, out: &Path, rep: &centrode::synthesis::SynthReport, html: bool) {
     say!("{}", title_or(&rep.title, file));
     for l in summary_lines(rep) {
         say!("  {l}");
@@ -143,7 +201,8 @@ fn print_summary(file: &Path, out: &Path, rep: &centrode::synthesis::SynthReport
         say!("  {}", format!("{name:<width$} {v:.6} {unit}").trim_end());
     }
     say!(
-        "  wrote {}/result.json, best.toml and synthesis.svg",
-        out.display()
+        "  wrote {}/result.json, best.toml, synthesis.svg{}",
+        out.display(),
+        if html { " and synthesis.html" } else { "" }
     );
 }

@@ -1,0 +1,248 @@
+//! The animated viewer: one self-contained HTML page (inline SVG, a little hand-written
+//! JavaScript, the sweep as embedded JSON; nothing fetched from anywhere) that draws the
+//! mechanism at every input of a sweep, with a slider, play and pause, zoom and pan, the
+//! points' paths, the fixed and moving centrodes, synthesis targets with lines to the achieved
+//! points, and a readout of the current input.
+//!
+//! A centre of body i relative to body j is embedded twice: in j's frame (the fixed centrode,
+//! carried by j) and in i's (the moving centrode, carried by i), both as the bodies stood at the
+//! initial pose. The page carries a frame-F point p_F to the ground at input k as
+//! x_k(f0) + (e_k / e_0) (p_F - x0(f0)), complex numbers, e the base direction f0 -> f1: the
+//! moving centrode then rolls on the fixed one as the slider moves.
+
+use serde::Serialize;
+
+use crate::analysis::{in_frame, Analysis, AnalysisRequest};
+use crate::kinematics::icr::Icr;
+use crate::kinematics::mechanism::Mechanism;
+
+/// A point of the viewer.
+#[derive(Debug, Clone, Serialize)]
+pub struct ViewPoint {
+    /// Its name.
+    pub name: String,
+    /// Whether it is a fixed pivot.
+    pub fixed: bool,
+}
+
+/// A body of the viewer.
+#[derive(Debug, Clone, Serialize)]
+pub struct ViewBody {
+    /// Its name.
+    pub name: String,
+    /// Its points (indices).
+    pub points: Vec<usize>,
+    /// Whether it is the ground (drawn as pivot symbols, not as bars).
+    pub ground: bool,
+    /// Its base pair, which carries points given in its frame.
+    pub base: [usize; 2],
+}
+
+/// A requested centre, per frame of the viewer: in the frame of `relative_to` (the fixed
+/// centrode) and of `body` (the moving centrode), None where undefined or at infinity.
+#[derive(Debug, Clone, Serialize)]
+pub struct ViewCentre {
+    /// `coupler relative to ground`.
+    pub name: String,
+    /// The moving body.
+    pub body: usize,
+    /// The body it moves relative to.
+    pub relative_to: usize,
+    /// The centre in `relative_to`'s initial frame.
+    pub fixed: Vec<Option<[f64; 2]>>,
+    /// The centre in `body`'s initial frame.
+    pub moving: Vec<Option<[f64; 2]>>,
+    /// Where the centre is at infinity, its direction in the ground.
+    pub at_infinity: Vec<Option<[f64; 2]>>,
+}
+
+/// A synthesis target: its points, the achieved points and the inputs where they were matched.
+#[derive(Debug, Clone, Serialize)]
+pub struct ViewTarget {
+    /// What it follows.
+    pub name: String,
+    /// The body whose initial frame the points are given in (None: the ground).
+    pub frame: Option<usize>,
+    /// Target points.
+    pub points: Vec<[f64; 2]>,
+    /// Achieved points (None where not assembled or at infinity).
+    pub achieved: Vec<Option<[f64; 2]>>,
+    /// The input of each point, degrees.
+    pub input_deg: Vec<f64>,
+}
+
+/// Everything the page draws.
+#[derive(Debug, Clone, Serialize)]
+pub struct View {
+    /// Title.
+    pub title: String,
+    /// Unit of length (may be empty).
+    pub units: String,
+    /// Points, file order.
+    pub points: Vec<ViewPoint>,
+    /// Bodies, file order.
+    pub bodies: Vec<ViewBody>,
+    /// Initial coordinates.
+    pub x0: Vec<f64>,
+    /// Inputs of the frames, degrees, increasing.
+    pub phi_deg: Vec<f64>,
+    /// Coordinates of every point per frame (the closest configuration where not assembled).
+    pub x: Vec<Vec<f64>>,
+    /// Whether each frame is on the branch of the initial pose.
+    pub assembled: Vec<bool>,
+    /// 1/2 |Phi|^2 per frame.
+    pub residual: Vec<f64>,
+    /// Requested centres.
+    pub centres: Vec<ViewCentre>,
+    /// Synthesis targets (none for an analysis).
+    pub targets: Vec<ViewTarget>,
+}
+
+impl View {
+    /// The view of an analysis: `analysis` must come from `request` with centres in the
+    /// ground's frame (frames are the viewer's own business: every centre is shown as both
+    /// centrodes).
+    pub fn of_analysis(
+        mech: &Mechanism,
+        units: &str,
+        request: &AnalysisRequest,
+        analysis: &Analysis,
+    ) -> View {
+        let s = &analysis.sweep;
+        let mut order: Vec<usize> = (0..s.len()).collect();
+        order.sort_by(|&a, &b| s.phi[a].total_cmp(&s.phi[b]));
+        order.dedup_by(|a, b| s.phi[*a] == s.phi[*b]);
+        let x0 = mech.initial_coordinates();
+        let pair = |v: crate::numeric::planar::Vec2| [v.x, v.y];
+        let centres = analysis
+            .pairs
+            .iter()
+            .enumerate()
+            .map(|(r, &(i, j))| {
+                let global = |k: usize| {
+                    // `analysis` may hold a centre in a frame: back to the ground first.
+                    let c = analysis.centres[k][r];
+                    match analysis.frames.get(r).copied().flatten() {
+                        None => c,
+                        Some(_) => Icr::Undefined,
+                    }
+                };
+                let in_body = |b: usize, k: usize| {
+                    if b == mech.ground {
+                        global(k).finite().map(pair)
+                    } else {
+                        in_frame(mech, b, &x0, s.pose(k), global(k))
+                            .finite()
+                            .map(pair)
+                    }
+                };
+                ViewCentre {
+                    name: format!(
+                        "{} relative to {}",
+                        mech.bodies[i].name, mech.bodies[j].name
+                    ),
+                    body: i,
+                    relative_to: j,
+                    fixed: order.iter().map(|&k| in_body(j, k)).collect(),
+                    moving: order.iter().map(|&k| in_body(i, k)).collect(),
+                    at_infinity: order
+                        .iter()
+                        .map(|&k| match global(k) {
+                            Icr::AtInfinity { direction } => Some(pair(direction)),
+                            _ => None,
+                        })
+                        .collect(),
+                }
+            })
+            .collect();
+        View {
+            title: request.title.clone(),
+            units: units.to_string(),
+            points: mech
+                .points
+                .iter()
+                .map(|p| ViewPoint {
+                    name: p.name.clone(),
+                    fixed: p.fixed,
+                })
+                .collect(),
+            bodies: mech
+                .bodies
+                .iter()
+                .enumerate()
+                .map(|(b, body)| {
+                    let (b0, b1) = mech.base_pair(b);
+                    ViewBody {
+                        name: body.name.clone(),
+                        points: body.points.clone(),
+                        ground: b == mech.ground,
+                        base: [b0, b1],
+                    }
+                })
+                .collect(),
+            x0,
+            phi_deg: order
+                .iter()
+                .map(|&k| crate::analysis::input_degrees(s.phi[k]))
+                .collect(),
+            x: order.iter().map(|&k| s.pose(k).to_vec()).collect(),
+            assembled: order.iter().map(|&k| s.assembled[k]).collect(),
+            residual: order.iter().map(|&k| s.residual[k]).collect(),
+            centres,
+            targets: Vec::new(),
+        }
+    }
+
+    /// Adds the targets of a synthesis report (centre targets in a moving frame keep it).
+    pub fn with_targets(
+        mut self,
+        sp: &crate::synthesis::SynthesisProblem,
+        report: &crate::synthesis::SynthReport,
+    ) -> View {
+        use crate::synthesis::problem::Follows;
+        let targets = sp.targets.iter().filter(|t| !t.assembly_only);
+        for (t, tr) in targets.zip(&report.targets) {
+            if !t.follows.has_position() {
+                continue;
+            }
+            let frame = match t.follows {
+                Follows::Icr { frame, .. } => frame,
+                _ => None,
+            };
+            self.targets.push(ViewTarget {
+                name: t.name.clone(),
+                frame,
+                points: tr.points.iter().filter_map(|p| p.target).collect(),
+                achieved: tr.points.iter().map(|p| p.achieved).collect(),
+                input_deg: tr.points.iter().map(|p| p.input_deg).collect(),
+            });
+        }
+        self
+    }
+
+    /// The page: the viewer's script and style with this view embedded as JSON.
+    pub fn html(&self) -> String {
+        let json = serde_json::to_string(self).expect("a view serialises");
+        // JSON inside <script>: "</" must not close the element.
+        let json = json.replace("</", "<\\/");
+        let title = html_escape(if self.title.is_empty() {
+            "centrode"
+        } else {
+            &self.title
+        });
+        format!(
+            "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>{title}</title>\n<style>\n{}</style>\n</head>\n<body>\n{}\n<script id=\"view-data\" type=\"application/json\">{json}</script>\n<script>\n{}</script>\n</body>\n</html>\n",
+            include_str!("viewer/viewer.css"),
+            include_str!("viewer/body.html"),
+            include_str!("viewer/viewer.js"),
+        )
+    }
+}
+
+/// Escapes text for HTML.
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}

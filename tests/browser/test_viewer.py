@@ -1,0 +1,182 @@
+"""The HTML viewer in a real browser: Debian's Chromium, headless, driven by Playwright.
+
+The page is loaded from disk; the test moves the slider to given inputs and checks that the
+drawn joints are where the analysis CSV puts them, presses play and checks that the frame
+advances, measures the frame rate while playing, and saves screenshots to
+target/browser/. It fails on any console error, page error or request leaving the page.
+
+Run by `.ci/run` (and `scripts/test.sh`) with the release binary built:
+    python3 -m pytest tests/browser
+"""
+
+import csv
+import json
+import os
+import subprocess
+import tempfile
+from pathlib import Path
+
+import pytest
+from playwright.sync_api import sync_playwright
+
+ROOT = Path(__file__).resolve().parents[2]
+BINARY = Path(os.environ.get("CENTRODE_BIN", ROOT / "target" / "release" / "centrode"))
+SHOTS = ROOT / "target" / "browser"
+CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
+FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+
+
+def centrode(*args):
+    done = subprocess.run([str(BINARY), *args], capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+@pytest.fixture(scope="module")
+def browser_context():
+    with tempfile.TemporaryDirectory() as profile, sync_playwright() as p:
+        context = p.chromium.launch_persistent_context(
+            profile,
+            executable_path=CHROMIUM,
+            headless=True,
+            args=FLAGS,
+            viewport={"width": 1280, "height": 800},
+        )
+        yield context
+        context.close()
+
+
+class Page:
+    """A viewer page with every console error, page error and outside request recorded."""
+
+    def __init__(self, context, html):
+        self.problems = []
+        self.page = context.new_page()
+        self.page.on(
+            "console",
+            lambda m: m.type in ("error", "warning") and self.problems.append(f"console {m.type}: {m.text}"),
+        )
+        self.page.on("pageerror", lambda e: self.problems.append(f"page error: {e}"))
+        self.page.on(
+            "request",
+            lambda r: r.url.startswith("file://") or self.problems.append(f"request: {r.url}"),
+        )
+        self.page.goto(html.as_uri())
+        self.page.wait_for_function("window.centrodeViewer !== undefined")
+
+    def joints(self):
+        return self.page.evaluate(
+            """() => Object.fromEntries([...document.querySelectorAll('circle[data-point]')]
+                 .map(e => [e.dataset.point, window.centrodeViewer.worldOf(e)]))"""
+        )
+
+    def close(self):
+        self.page.close()
+        assert not self.problems, self.problems
+
+
+def analysis(problem, out):
+    centrode("analyze", str(ROOT / "problems" / problem), "--out", str(out), "--html")
+    with open(out / "analysis.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    return out / "analysis.html", rows
+
+
+def test_the_slider_puts_the_joints_where_the_analysis_does(browser_context, tmp_path):
+    html, rows = analysis("paper_sixbar.toml", tmp_path)
+    assert html.stat().st_size < 1_000_000, "the 361-input page must stay under 1 MB"
+    by_phi = {round(float(r["phi_deg"]), 9): r for r in rows}
+    view = Page(browser_context, html)
+    n = view.page.evaluate("window.centrodeViewer.frames")
+    assert n == len(rows)
+    scale = max(abs(float(v)) for r in rows for k, v in r.items() if k.endswith(("_x", "_y")) and v)
+    for k in [0, 45, 180, 181, 300, n - 1]:
+        view.page.locator("#slider").fill(str(k))
+        assert view.page.evaluate("window.centrodeViewer.frame()") == k
+        phi = round(view.page.evaluate(f"window.centrodeViewer.phiDeg({k})"), 9)
+        row = by_phi[phi]
+        joints = view.joints()
+        assert joints, "no joints drawn"
+        for name, (x, y) in joints.items():
+            assert abs(x - float(row[f"{name}_x"])) <= 1e-6 * scale, (k, name, x, row[f"{name}_x"])
+            assert abs(y - float(row[f"{name}_y"])) <= 1e-6 * scale, (k, name, y, row[f"{name}_y"])
+        readout = view.page.inner_text("#readout")
+        assert "deg" in readout
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    view.page.locator("#slider").fill("60")
+    view.page.screenshot(path=str(SHOTS / "viewer_paper_sixbar.png"))
+    view.close()
+
+
+def test_play_advances_the_frame_smoothly(browser_context, tmp_path):
+    html, _ = analysis("paper_sixbar.toml", tmp_path)
+    view = Page(browser_context, html)
+    start = view.page.evaluate("window.centrodeViewer.frame()")
+    view.page.click("#play")
+    assert view.page.evaluate("window.centrodeViewer.playing()")
+    # Frames painted per second while playing, over two seconds.
+    fps = view.page.evaluate(
+        """() => new Promise(done => {
+             let frames = 0; const t0 = performance.now();
+             function tick(now) {
+               frames++;
+               if (now - t0 < 2000) requestAnimationFrame(tick);
+               else done(frames * 1000 / (now - t0));
+             }
+             requestAnimationFrame(tick);
+           })"""
+    )
+    later = view.page.evaluate("window.centrodeViewer.frame()")
+    assert later != start, "play must advance the frame"
+    view.page.click("#play")
+    assert not view.page.evaluate("window.centrodeViewer.playing()")
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    (SHOTS / "fps.json").write_text(json.dumps({"paper_sixbar_fps": fps}))
+    print(f"frames per second while playing the paper six-bar: {fps:.1f}")
+    assert fps >= 20, f"{fps:.1f} frames per second"
+    view.close()
+
+
+def test_inputs_that_do_not_assemble_show_the_closest_configuration(browser_context, tmp_path):
+    # The Watt linkage swept beyond its limit positions.
+    text = (ROOT / "problems" / "watt.toml").read_text()
+    text = text.replace("phi_deg = { from = -29.0, to = 57.0, step = 1.0 }", "phi_deg = { from = -60.0, to = 80.0, step = 1.0 }")
+    problem = tmp_path / "watt_wide.toml"
+    problem.write_text(text)
+    centrode("analyze", str(problem), "--out", str(tmp_path / "out"), "--html")
+    view = Page(browser_context, tmp_path / "out" / "analysis.html")
+    view.page.locator("#slider").fill("0")
+    assert "not assembled" in view.page.inner_text("#readout")
+    assert view.page.get_attribute("#links", "class") == "closest"
+    assert view.page.locator("#ticks rect").count() > 0, "non-assembled inputs marked on the slider"
+    view.page.locator("#slider").fill("60")
+    assert "not assembled" not in view.page.inner_text("#readout")
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    view.page.locator("#slider").fill("2")
+    view.page.screenshot(path=str(SHOTS / "viewer_not_assembled.png"))
+    view.close()
+
+
+def test_a_synthesis_page_shows_targets_and_both_centrodes(browser_context, tmp_path):
+    out = tmp_path / "synth"
+    centrode("synth", str(ROOT / "problems" / "knee_fourbar.toml"), "--out", str(out), "--quiet", "--html", "--budget", "3000")
+    view = Page(browser_context, out / "synthesis.html")
+    assert view.page.locator("#targets circle.target").count() > 0
+    assert view.page.locator("#centrodes polyline.moving-centrode").count() > 0
+    assert view.page.locator("#centrodes polyline.fixed-centrode").count() > 0
+    legend = view.page.inner_text("#legend")
+    for item in ["target point", "fixed centrode", "moving centrode"]:
+        assert item in legend
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    n = view.page.evaluate("window.centrodeViewer.frames")
+    view.page.locator("#slider").fill(str(n // 2))
+    view.page.screenshot(path=str(SHOTS / "viewer_knee_synthesis.png"))
+    view.close()
