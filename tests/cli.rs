@@ -252,3 +252,55 @@ fn the_html_viewer_is_one_self_contained_page_with_the_sweep() {
     let viewed = std::fs::read_to_string(dir.path().join("six.html")).unwrap();
     assert!(viewed.contains("centrodeViewer"));
 }
+
+#[test]
+fn plots_have_axis_titles_a_legend_and_a_png() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let (ok, text, err) = centrode(&[
+        "analyze",
+        root.join("problems/crank_rocker.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--png",
+    ]);
+    assert!(ok, "{err}");
+    assert!(text.contains("analysis.png"), "{text}");
+    let svg = std::fs::read_to_string(out.join("analysis.svg")).unwrap();
+    for s in [
+        "x (mm)",
+        "y (mm)",
+        "coupler curve of P",
+        "paths of the joints",
+        "fixed pivot (ground)",
+        "centre of coupler relative to ground",
+        "assembled at 73 of 73 inputs",
+    ] {
+        assert!(svg.contains(s), "the analysis plot lacks {s:?}");
+    }
+    // A PNG of twice the SVG's size (1250 x 900).
+    let png = std::fs::read(out.join("analysis.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let be = |b: &[u8]| u32::from_be_bytes([b[0], b[1], b[2], b[3]]);
+    assert_eq!((be(&png[16..20]), be(&png[20..24])), (2500, 1800));
+    // A double rocker beyond its range: the branch ends are marked.
+    let watt = std::fs::read_to_string(root.join("problems/watt.toml"))
+        .unwrap()
+        .replace(
+            "phi_deg = { from = -29.0, to = 57.0, step = 1.0 }",
+            "phi_deg = { from = -60.0, to = 80.0, step = 1.0 }",
+        );
+    let file = dir.path().join("watt.toml");
+    std::fs::write(&file, watt).unwrap();
+    let (ok, _, err) = centrode(&[
+        "analyze",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let svg = std::fs::read_to_string(out.join("analysis.svg")).unwrap();
+    assert!(svg.contains("end of the assembled branch"));
+    assert!(svg.contains("assembled at 87 of 141 inputs"));
+}

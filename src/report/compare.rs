@@ -5,7 +5,7 @@ use plotters::prelude::*;
 
 use crate::optim::compare::{best_at, median, Row};
 use crate::optim::{Method, OptimResult};
-use crate::report::plot::{legend_and_present, TAB10};
+use crate::report::plot::TAB10;
 
 /// What a comparison ran, for the table's heading.
 #[derive(Debug, Clone)]
@@ -65,12 +65,14 @@ pub fn markdown(
     s
 }
 
-/// convergence.svg: median best objective against evaluations (log scales), with the band
-/// between the runs' best and worst, one colour per optimizer.
+/// The convergence plot: per optimizer, the median over runs of the best objective after each
+/// number of evaluations (log-log), with the band from the best to the worst run; distinct
+/// colours and markers, the tolerance as a dashed line, the legend beside the data.
 pub fn convergence_plot(
     title: &str,
     results: &[(Method, Vec<OptimResult>)],
     budget: u64,
+    tolerance: Option<f64>,
 ) -> Result<String, String> {
     let grid: Vec<u64> = {
         let mut g: Vec<u64> = (0..=80)
@@ -101,24 +103,29 @@ pub fn convergence_plot(
         }
         curves.push((m.name(), pts));
     }
+    if let Some(t) = tolerance.filter(|t| *t > 0.0 && t.is_finite()) {
+        ylo = ylo.min(t);
+        yhi = yhi.max(t);
+    }
     if !(ylo.is_finite() && yhi.is_finite()) {
         ylo = 1e-12;
         yhi = 1.0;
     }
     let (ylo, yhi) = (ylo / 2.0, yhi * 2.0);
+    let e = |x: &dyn std::fmt::Display| format!("plotting: {x}");
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (1000, 700)).into_drawing_area();
-        let e = |x: &dyn std::fmt::Display| format!("plotting: {x}");
+        let root = SVGBackend::with_string(&mut svg, (1250, 700)).into_drawing_area();
         root.fill(&WHITE).map_err(|x| e(&x))?;
-        let mut chart = ChartBuilder::on(&root)
+        let (data, side) = root.split_horizontally(950);
+        let mut chart = ChartBuilder::on(&data)
             .caption(
-                format!("{title}: best objective (median, band = best to worst run)"),
-                ("sans-serif", 20),
+                format!("{title}: best objective (median over runs, band: best to worst run)"),
+                ("sans-serif", 18),
             )
             .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(80)
+            .x_label_area_size(50)
+            .y_label_area_size(85)
             .build_cartesian_2d(
                 (1f64..budget.max(2) as f64).log_scale(),
                 (ylo..yhi).log_scale(),
@@ -127,32 +134,122 @@ pub fn convergence_plot(
         chart
             .configure_mesh()
             .x_desc("objective evaluations")
-            .y_desc("best objective")
+            .y_desc("best objective F")
+            .label_style(("sans-serif", 13))
+            .axis_desc_style(("sans-serif", 15))
             .draw()
             .map_err(|x| e(&x))?;
-        let palette = TAB10;
+        let mut keys: Vec<(String, RGBColor, usize)> = Vec::new();
         for (k, (name, pts)) in curves.iter().enumerate() {
             if pts.is_empty() {
                 continue;
             }
-            let c = palette[k % palette.len()];
+            let c = TAB10[k % TAB10.len()];
             let mut band: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.3)).collect();
             band.extend(pts.iter().rev().map(|p| (p.0, p.2)));
             chart
-                .draw_series(std::iter::once(Polygon::new(band, c.mix(0.15).filled())))
+                .draw_series(std::iter::once(Polygon::new(band, c.mix(0.12).filled())))
                 .map_err(|x| e(&x))?;
             chart
                 .draw_series(LineSeries::new(
                     pts.iter().map(|p| (p.0, p.1)),
                     c.stroke_width(2),
                 ))
-                .map_err(|x| e(&x))?
-                .label(name.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
+                .map_err(|x| e(&x))?;
+            // A marker every eighth grid point, a different shape per optimizer.
+            let every = (pts.len() / 8).max(1);
+            for p in pts.iter().skip(k % every).step_by(every) {
+                draw_marker(&mut chart, (p.0, p.1), k, c).map_err(|x| e(&x))?;
+            }
+            keys.push((name.clone(), c, k));
         }
-        legend_and_present(&mut chart, &root)?;
+        let tol = tolerance.filter(|t| *t > 0.0 && t.is_finite());
+        if let Some(t) = tol {
+            let dash: Vec<(f64, f64)> = (0..40)
+                .flat_map(|i| {
+                    let a = (budget.max(2) as f64).powf(i as f64 / 40.0);
+                    let b = (budget.max(2) as f64).powf((i as f64 + 0.5) / 40.0);
+                    [(a, t), (b, t)]
+                })
+                .collect();
+            for seg in dash.chunks(2) {
+                chart
+                    .draw_series(LineSeries::new(seg.iter().copied(), BLACK.stroke_width(1)))
+                    .map_err(|x| e(&x))?;
+            }
+        }
+        // The legend beside the data.
+        let mut y = 70;
+        for (name, c, k) in &keys {
+            side.draw(&PathElement::new(
+                vec![(10, y + 8), (40, y + 8)],
+                c.stroke_width(2),
+            ))
+            .map_err(|x| e(&x))?;
+            draw_marker_px(&side, (25, y + 8), *k, *c).map_err(|x| e(&x))?;
+            side.draw(&Text::new(name.clone(), (50, y), ("sans-serif", 14)))
+                .map_err(|x| e(&x))?;
+            y += 22;
+        }
+        if let Some(t) = tol {
+            for i in 0..3 {
+                side.draw(&PathElement::new(
+                    vec![(10 + 11 * i, y + 8), (16 + 11 * i, y + 8)],
+                    BLACK.stroke_width(1),
+                ))
+                .map_err(|x| e(&x))?;
+            }
+            side.draw(&Text::new(
+                format!("tolerance {t:.3e}"),
+                (50, y),
+                ("sans-serif", 14),
+            ))
+            .map_err(|x| e(&x))?;
+        }
+        root.present().map_err(|x| e(&x))?;
     }
     Ok(svg)
+}
+
+/// Marker shape k (circle, triangle, cross, square, repeating) at a data point.
+fn draw_marker<DB: DrawingBackend, X: Ranged<ValueType = f64>, Y: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
+    p: (f64, f64),
+    k: usize,
+    c: RGBColor,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    match k % 4 {
+        0 => chart
+            .draw_series(std::iter::once(Circle::new(p, 4, c.filled())))
+            .map(|_| ()),
+        1 => chart
+            .draw_series(std::iter::once(TriangleMarker::new(p, 6, c.filled())))
+            .map(|_| ()),
+        2 => chart
+            .draw_series(std::iter::once(Cross::new(p, 5, c.stroke_width(2))))
+            .map(|_| ()),
+        _ => chart
+            .draw_series(std::iter::once(
+                EmptyElement::at(p) + Rectangle::new([(-4, -4), (4, 4)], c.filled()),
+            ))
+            .map(|_| ()),
+    }
+}
+
+/// The same marker at a pixel position of the legend.
+fn draw_marker_px<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    p: (i32, i32),
+    k: usize,
+    c: RGBColor,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    match k % 4 {
+        0 => area.draw(&Circle::new(p, 4, c.filled())),
+        1 => area.draw(&TriangleMarker::new(p, 6, c.filled())),
+        2 => area.draw(&Cross::new(p, 5, c.stroke_width(2))),
+        _ => area.draw(&Rectangle::new(
+            [(p.0 - 4, p.1 - 4), (p.0 + 4, p.1 + 4)],
+            c.filled(),
+        )),
+    }
 }

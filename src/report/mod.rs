@@ -6,6 +6,7 @@
 
 pub mod compare;
 pub mod plot;
+pub mod png;
 pub mod view;
 
 use std::io::Write;

@@ -5,6 +5,7 @@ use plotters::prelude::*;
 use crate::analysis::{Analysis, AnalysisRequest};
 use crate::kinematics::icr::Icr;
 use crate::kinematics::mechanism::Mechanism;
+use crate::kinematics::sweep::{Sweep, Sweeper};
 use crate::numeric::planar::point;
 use crate::synthesis::problem::InputModel;
 use crate::synthesis::{Evaluator, SynthReport, SynthesisProblem};
@@ -75,205 +76,547 @@ const PALETTE: [RGBColor; 8] = [
     TAB10[3], TAB10[2], TAB10[0], TAB10[1], TAB10[4], TAB10[5], TAB10[6], TAB10[9],
 ];
 
-/// Draws the legend (upper right, on a light box) and writes the picture.
-pub(crate) fn legend_and_present<'a, DB, X, Y>(
-    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
-    root: &DrawingArea<DB, plotters::coord::Shift>,
-) -> Result<(), String>
-where
-    DB: DrawingBackend + 'a,
-    DB::ErrorType: 'static,
-    X: Ranged,
-    Y: Ranged,
-{
-    let e = |x: &dyn std::fmt::Display| format!("plotting: {x}");
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(|x| e(&x))?;
-    root.present().map_err(|x| e(&x))
+/// How a legend entry is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Key {
+    Line(RGBColor, u32),
+    Dashed(RGBColor),
+    Dot(RGBColor),
+    Cross(RGBColor),
+    Pivot,
+    Joint,
+    Region,
 }
 
-/// Draws the mechanism at pose `x` (bodies in grey, fixed points as triangles) together with
-/// `series` (points farther than `clip` times the mechanism's size are left out) and returns
-/// the SVG text.
-pub fn mechanism_plot(
-    title: &str,
-    mech: &Mechanism,
-    x: &[f64],
-    series: &[Series],
-    faint: &[Series],
-) -> Result<String, String> {
-    // View: the mechanism and the series, clipped to a box around the mechanism.
-    let mut lo = (f64::INFINITY, f64::INFINITY);
-    let mut hi = (f64::NEG_INFINITY, f64::NEG_INFINITY);
-    let grow = |p: (f64, f64), lo: &mut (f64, f64), hi: &mut (f64, f64)| {
-        lo.0 = lo.0.min(p.0);
-        lo.1 = lo.1.min(p.1);
-        hi.0 = hi.0.max(p.0);
-        hi.1 = hi.1.max(p.1);
-    };
-    for i in 0..mech.points.len() {
-        let p = point(x, i);
-        grow((p.x, p.y), &mut lo, &mut hi);
-    }
-    let size = (hi.0 - lo.0).max(hi.1 - lo.1).max(1e-9);
-    let centre = ((lo.0 + hi.0) / 2.0, (lo.1 + hi.1) / 2.0);
-    let clip = 2.5 * size;
-    let inside = |p: &(f64, f64)| (p.0 - centre.0).abs() <= clip && (p.1 - centre.1).abs() <= clip;
-    let clipped: Vec<Series> = series
-        .iter()
-        .chain(faint.iter())
-        .map(|s| {
-            Series::from_points(
-                s.label.clone(),
-                s.style,
-                s.pieces.iter().flat_map(|pc| {
-                    pc.iter()
-                        .map(|p| inside(p).then_some(*p))
-                        .chain(std::iter::once(None))
-                }),
-            )
-        })
-        .collect();
-    for s in &clipped {
-        for p in s.pieces.iter().flatten() {
-            grow(*p, &mut lo, &mut hi);
-        }
-    }
-    let half = 0.55 * (hi.0 - lo.0).max(hi.1 - lo.1).max(1e-9);
-    let c = ((lo.0 + hi.0) / 2.0, (lo.1 + hi.1) / 2.0);
-    let (xr, yr) = ((c.0 - half)..(c.0 + half), (c.1 - half)..(c.1 + half));
+/// A mechanism figure: the mechanism at one pose over the paths of its points, centres,
+/// targets and regions, in the problem's length unit, with the legend beside the data.
+#[derive(Debug, Clone, Default)]
+pub struct Figure {
+    /// Title (first line of the caption).
+    pub title: String,
+    /// Second line of the caption (the pose drawn, what is not assembled, ...).
+    pub note: String,
+    /// Unit of length for the axis titles (may be empty).
+    pub units: String,
+    /// The pose drawn.
+    pub pose: Vec<f64>,
+    /// Paths of the joints (grey, one legend entry).
+    pub paths: Vec<Series>,
+    /// Paths of tracer points (points on one body only: coupler curves), labelled.
+    pub curves: Vec<Series>,
+    /// Coloured series: centres (lines with markers), achieved trajectories, targets (dots).
+    pub series: Vec<Series>,
+    /// Lines from target points to achieved points.
+    pub errors: Vec<((f64, f64), (f64, f64))>,
+    /// Rectangles (pivot regions): ((x lo, y lo), (x hi, y hi)).
+    pub regions: Vec<((f64, f64), (f64, f64))>,
+    /// Poses of points at the ends of the assembled branch (crosses).
+    pub branch_ends: Vec<(f64, f64)>,
+    /// Draw a zoomed inset of the target region (the series with `Style::Dots` and the errors).
+    pub inset: bool,
+}
 
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (900, 900)).into_drawing_area();
-        let e = |e: &dyn std::fmt::Display| e.to_string();
-        root.fill(&WHITE).map_err(|x| e(&x))?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 22))
-            .margin(15)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(xr, yr)
-            .map_err(|x| e(&x))?;
-        chart
-            .configure_mesh()
-            .light_line_style(WHITE.mix(0.0))
-            .draw()
-            .map_err(|x| e(&x))?;
-        let n_main = series.len();
-        for (k, s) in clipped.iter().enumerate() {
-            let is_faint = k >= n_main;
-            let color = if is_faint {
-                RGBColor(170, 170, 170)
-            } else {
-                PALETTE[k % PALETTE.len()]
-            };
-            let mut first = true;
-            for piece in &s.pieces {
-                let labelled = first && !s.label.is_empty();
-                first = false;
-                match s.style {
-                    Style::Line => {
-                        let a = chart
-                            .draw_series(LineSeries::new(
-                                piece.iter().copied(),
-                                color.stroke_width(2),
-                            ))
-                            .map_err(|x| e(&x))?;
-                        if labelled {
-                            a.label(s.label.clone()).legend(move |(x, y)| {
-                                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                            });
+/// The plot's pixel layout: the data area on the left, the legend (and inset) on the right.
+const WIDTH: u32 = 1250;
+const HEIGHT: u32 = 900;
+const DATA: u32 = 900;
+
+impl Figure {
+    /// The SVG of the figure.
+    pub fn svg(&self, mech: &Mechanism) -> Result<String, String> {
+        let e = |x: &dyn std::fmt::Display| format!("plotting: {x}");
+        let x = &self.pose;
+        // The view: the mechanism at its pose and the paths of its points, and the series
+        // that lie near it; points farther out are clipped (and counted in the legend).
+        let mut bb = Bounds::default();
+        for i in 0..mech.points.len() {
+            let p = point(x, i);
+            bb.grow((p.x, p.y));
+        }
+        for s in self.paths.iter().chain(&self.curves) {
+            for p in s.pieces.iter().flatten() {
+                bb.grow(*p);
+            }
+        }
+        for s in self.series.iter().filter(|s| s.style == Style::Dots) {
+            for p in s.pieces.iter().flatten() {
+                bb.grow(*p);
+            }
+        }
+        for (a, b) in &self.regions {
+            bb.grow(*a);
+            bb.grow(*b);
+        }
+        let size = bb.size();
+        let mid = bb.mid();
+        let clip = 1.5 * size;
+        let inside = |p: &(f64, f64)| (p.0 - mid.0).abs() <= clip && (p.1 - mid.1).abs() <= clip;
+        let mut clipped_counts = Vec::new();
+        let series: Vec<Series> = self
+            .series
+            .iter()
+            .map(|s| {
+                let out = s.pieces.iter().flatten().filter(|p| !inside(p)).count();
+                clipped_counts.push(out);
+                Series::from_points(
+                    s.label.clone(),
+                    s.style,
+                    s.pieces.iter().flat_map(|pc| {
+                        pc.iter()
+                            .map(|p| inside(p).then_some(*p))
+                            .chain(std::iter::once(None))
+                    }),
+                )
+            })
+            .collect();
+        for s in &series {
+            for p in s.pieces.iter().flatten() {
+                bb.grow(*p);
+            }
+        }
+        // Square data units: the spans follow the plotting area's aspect.
+        // Margins and label areas of the data chart (pixels).
+        let (top, bottom, side_pad, x_labels, y_labels) = (60u32, 10u32, 10u32, 50u32, 70u32);
+        let (pw, ph) = (
+            (DATA - 2 * side_pad - y_labels) as f64,
+            (HEIGHT - top - bottom - x_labels) as f64,
+        );
+        let half = 0.53 * (bb.hi.0 - bb.lo.0).max(bb.hi.1 - bb.lo.1).max(1e-9);
+        let c = bb.mid();
+        let (hx, hy) = if pw >= ph {
+            (half * pw / ph, half)
+        } else {
+            (half, half * ph / pw)
+        };
+        let (xr, yr) = ((c.0 - hx)..(c.0 + hx), (c.1 - hy)..(c.1 + hy));
+        let unit = if self.units.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", self.units)
+        };
+        let label_offset = 0.012 * 2.0 * half;
+
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, (WIDTH, HEIGHT)).into_drawing_area();
+            root.fill(&WHITE).map_err(|x| e(&x))?;
+            root.draw(&Text::new(self.title.clone(), (20, 12), ("sans-serif", 22)))
+                .map_err(|x| e(&x))?;
+            if !self.note.is_empty() {
+                root.draw(&Text::new(
+                    self.note.clone(),
+                    (20, 40),
+                    ("sans-serif", 15).into_font().color(&RGBColor(80, 80, 80)),
+                ))
+                .map_err(|x| e(&x))?;
+            }
+            let (data, side) = root.split_horizontally(DATA);
+            let data = data.margin(top, bottom, side_pad, side_pad);
+            let mut chart = ChartBuilder::on(&data)
+                .x_label_area_size(x_labels)
+                .y_label_area_size(y_labels)
+                .build_cartesian_2d(xr.clone(), yr.clone())
+                .map_err(|x| e(&x))?;
+            chart
+                .configure_mesh()
+                .light_line_style(WHITE.mix(0.0))
+                .bold_line_style(RGBColor(235, 235, 235))
+                .x_desc(format!("x{unit}"))
+                .y_desc(format!("y{unit}"))
+                .label_style(("sans-serif", 13))
+                .axis_desc_style(("sans-serif", 15))
+                .draw()
+                .map_err(|x| e(&x))?;
+            let mut keys: Vec<(String, Key)> = Vec::new();
+            // Regions.
+            for (a, b) in &self.regions {
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [*a, *b],
+                        RGBColor(44, 160, 44).mix(0.08).filled(),
+                    )))
+                    .map_err(|x| e(&x))?;
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [*a, *b],
+                        RGBColor(44, 160, 44).stroke_width(1),
+                    )))
+                    .map_err(|x| e(&x))?;
+            }
+            if !self.regions.is_empty() {
+                keys.push(("pivot region".into(), Key::Region));
+            }
+            // Paths: joints grey, tracer points' coupler curves in colour.
+            let grey = RGBColor(175, 175, 175);
+            for s in &self.paths {
+                for piece in &s.pieces {
+                    chart
+                        .draw_series(LineSeries::new(piece.iter().copied(), grey.stroke_width(1)))
+                        .map_err(|x| e(&x))?;
+                }
+            }
+            if self.paths.iter().any(|s| !s.pieces.is_empty()) {
+                keys.push(("paths of the joints".into(), Key::Line(grey, 1)));
+            }
+            let curve_colour = RGBColor(31, 119, 180);
+            for s in &self.curves {
+                for piece in &s.pieces {
+                    chart
+                        .draw_series(LineSeries::new(
+                            piece.iter().copied(),
+                            curve_colour.stroke_width(2),
+                        ))
+                        .map_err(|x| e(&x))?;
+                }
+                if !s.pieces.is_empty() {
+                    keys.push((s.label.clone(), Key::Line(curve_colour, 2)));
+                }
+            }
+            // Error lines.
+            for (a, b) in &self.errors {
+                chart
+                    .draw_series(LineSeries::new(
+                        [*a, *b],
+                        RGBColor(60, 60, 60).stroke_width(1),
+                    ))
+                    .map_err(|x| e(&x))?;
+            }
+            // The mechanism: moving bodies as bars or outlines, the ground as pivot symbols.
+            for (b, body) in mech.bodies.iter().enumerate() {
+                if b == mech.ground {
+                    continue;
+                }
+                let mut pts: Vec<(f64, f64)> = body
+                    .points
+                    .iter()
+                    .map(|&p| (x[2 * p], x[2 * p + 1]))
+                    .collect();
+                if pts.len() > 2 {
+                    pts.push(pts[0]);
+                    chart
+                        .draw_series(std::iter::once(Polygon::new(
+                            pts.clone(),
+                            RGBColor(122, 166, 214).mix(0.2).filled(),
+                        )))
+                        .map_err(|x| e(&x))?;
+                }
+                chart
+                    .draw_series(LineSeries::new(pts, BLACK.stroke_width(3)))
+                    .map_err(|x| e(&x))?;
+            }
+            // Coloured series on top of the mechanism, so a centre at a pivot stays visible.
+            for (colour_index, (s, out)) in series.iter().zip(&clipped_counts).enumerate() {
+                let colour = PALETTE[colour_index % PALETTE.len()];
+                let mut label = s.label.clone();
+                if *out > 0 {
+                    label.push_str(&format!(" ({out} beyond the view)"));
+                }
+                for piece in &s.pieces {
+                    match s.style {
+                        Style::Line => {
+                            chart
+                                .draw_series(LineSeries::new(
+                                    piece.iter().copied(),
+                                    colour.stroke_width(2),
+                                ))
+                                .map_err(|x| e(&x))?;
+                            // Small markers: a trajectory that stays at one point shows.
+                            chart
+                                .draw_series(
+                                    piece
+                                        .iter()
+                                        .step_by((piece.len() / 40).max(1))
+                                        .map(|p| Circle::new(*p, 2, colour.filled())),
+                                )
+                                .map_err(|x| e(&x))?;
+                        }
+                        Style::Dots => {
+                            chart
+                                .draw_series(
+                                    piece.iter().map(|p| Circle::new(*p, 4, colour.filled())),
+                                )
+                                .map_err(|x| e(&x))?;
                         }
                     }
-                    Style::Dots => {
-                        let a = chart
-                            .draw_series(piece.iter().map(|p| Circle::new(*p, 3, color.filled())))
-                            .map_err(|x| e(&x))?;
-                        if labelled {
-                            a.label(s.label.clone())
-                                .legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled()));
+                }
+                if !label.is_empty() && !s.pieces.is_empty() {
+                    keys.push((
+                        label,
+                        match s.style {
+                            Style::Line => Key::Line(colour, 2),
+                            Style::Dots => Key::Dot(colour),
+                        },
+                    ));
+                } else if !label.is_empty() {
+                    keys.push((format!("{label}: nothing in the view"), Key::Dashed(colour)));
+                }
+            }
+            if !self.errors.is_empty() {
+                keys.push((
+                    "error: target to achieved point".into(),
+                    Key::Line(RGBColor(60, 60, 60), 1),
+                ));
+            }
+            for p in &self.branch_ends {
+                chart
+                    .draw_series(std::iter::once(Cross::new(
+                        *p,
+                        6,
+                        RGBColor(176, 0, 32).stroke_width(2),
+                    )))
+                    .map_err(|x| e(&x))?;
+            }
+            if !self.branch_ends.is_empty() {
+                keys.push((
+                    "end of the assembled branch (limit position)".into(),
+                    Key::Cross(RGBColor(176, 0, 32)),
+                ));
+            }
+            for (i, p) in mech.points.iter().enumerate() {
+                let q = (x[2 * i], x[2 * i + 1]);
+                if p.fixed {
+                    chart
+                        .draw_series(std::iter::once(TriangleMarker::new(q, 9, BLACK.filled())))
+                        .map_err(|x| e(&x))?;
+                    // Hatching under the pivot: the ground.
+                    let d = label_offset * 0.9;
+                    chart
+                        .draw_series(LineSeries::new(
+                            [(q.0 - d, q.1 - 0.9 * d), (q.0 + d, q.1 - 0.9 * d)],
+                            BLACK.stroke_width(2),
+                        ))
+                        .map_err(|x| e(&x))?;
+                } else {
+                    chart
+                        .draw_series(std::iter::once(Circle::new(q, 4, WHITE.filled())))
+                        .map_err(|x| e(&x))?;
+                    chart
+                        .draw_series(std::iter::once(Circle::new(q, 4, BLACK.stroke_width(2))))
+                        .map_err(|x| e(&x))?;
+                }
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        p.name.clone(),
+                        (q.0 + label_offset, q.1 + 1.6 * label_offset),
+                        ("sans-serif", 15),
+                    )))
+                    .map_err(|x| e(&x))?;
+            }
+            keys.insert(0, ("moving joint".into(), Key::Joint));
+            keys.insert(0, ("fixed pivot (ground)".into(), Key::Pivot));
+            keys.insert(0, ("body".into(), Key::Line(BLACK, 3)));
+            // The legend beside the data.
+            draw_keys(&side, &keys)?;
+            // The inset: the targets close up.
+            if self.inset {
+                let mut tb = Bounds::default();
+                for s in series.iter().filter(|s| s.style == Style::Dots) {
+                    for p in s.pieces.iter().flatten() {
+                        tb.grow(*p);
+                    }
+                }
+                for (a, b) in &self.errors {
+                    tb.grow(*a);
+                    tb.grow(*b);
+                }
+                if tb.size() > 0.0 && tb.size() < 0.35 * 2.0 * half {
+                    let h = 0.6 * tb.size().max(1e-9);
+                    let m = tb.mid();
+                    let inset = side.margin(HEIGHT - 330, 20, 10, 20);
+                    inset.fill(&WHITE).map_err(|x| e(&x))?;
+                    let mut ic = ChartBuilder::on(&inset)
+                        .caption("targets, close up", ("sans-serif", 14))
+                        .x_label_area_size(25)
+                        .y_label_area_size(45)
+                        .build_cartesian_2d((m.0 - h)..(m.0 + h), (m.1 - h)..(m.1 + h))
+                        .map_err(|x| e(&x))?;
+                    ic.configure_mesh()
+                        .light_line_style(WHITE.mix(0.0))
+                        .bold_line_style(RGBColor(235, 235, 235))
+                        .label_style(("sans-serif", 11))
+                        .draw()
+                        .map_err(|x| e(&x))?;
+                    for (a, b) in &self.errors {
+                        ic.draw_series(LineSeries::new(
+                            [*a, *b],
+                            RGBColor(60, 60, 60).stroke_width(1),
+                        ))
+                        .map_err(|x| e(&x))?;
+                    }
+                    for (k, s) in series.iter().enumerate() {
+                        let colour = PALETTE[k % PALETTE.len()];
+                        for piece in &s.pieces {
+                            match s.style {
+                                Style::Line => {
+                                    ic.draw_series(LineSeries::new(
+                                        piece.iter().copied(),
+                                        colour.stroke_width(2),
+                                    ))
+                                    .map_err(|x| e(&x))?;
+                                }
+                                Style::Dots => {
+                                    ic.draw_series(
+                                        piece.iter().map(|p| Circle::new(*p, 3, colour.filled())),
+                                    )
+                                    .map_err(|x| e(&x))?;
+                                }
+                            }
                         }
                     }
                 }
             }
+            root.present().map_err(|x| e(&x))?;
         }
-        // The mechanism.
-        for body in &mech.bodies {
-            let mut pts: Vec<(f64, f64)> = body
-                .points
-                .iter()
-                .map(|&p| (x[2 * p], x[2 * p + 1]))
-                .collect();
-            if pts.len() > 2 {
-                pts.push(pts[0]);
-            }
-            chart
-                .draw_series(LineSeries::new(pts, BLACK.stroke_width(3)))
-                .map_err(|x| e(&x))?;
-        }
-        for (i, p) in mech.points.iter().enumerate() {
-            let q = (x[2 * i], x[2 * i + 1]);
-            if p.fixed {
-                chart
-                    .draw_series(std::iter::once(TriangleMarker::new(q, 9, BLACK.filled())))
-                    .map_err(|x| e(&x))?;
-            } else {
-                chart
-                    .draw_series(std::iter::once(Circle::new(q, 4, WHITE.filled())))
-                    .map_err(|x| e(&x))?;
-                chart
-                    .draw_series(std::iter::once(Circle::new(q, 4, BLACK.stroke_width(2))))
-                    .map_err(|x| e(&x))?;
-            }
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    p.name.clone(),
-                    (q.0, q.1),
-                    ("sans-serif", 15),
-                )))
-                .map_err(|x| e(&x))?;
-        }
-        legend_and_present(&mut chart, &root)?;
+        Ok(svg)
     }
-    Ok(svg)
 }
 
-/// The analysis plot: initial pose, joint paths (grey) and centre trajectories (colours).
+/// The legend: one line per entry, a sample and the text, top to bottom.
+fn draw_keys<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    keys: &[(String, Key)],
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |x: &dyn std::fmt::Display| format!("plotting: {x}");
+    let (x0, mut y) = (10i32, 80i32);
+    for (text, key) in keys {
+        let (sx, sy) = (x0, y + 8);
+        match *key {
+            Key::Line(c, w) => area.draw(&PathElement::new(
+                vec![(sx, sy), (sx + 28, sy)],
+                c.stroke_width(w),
+            )),
+            Key::Dashed(c) => area.draw(&PathElement::new(
+                vec![(sx, sy), (sx + 10, sy)],
+                c.stroke_width(2),
+            )),
+            Key::Dot(c) => area.draw(&Circle::new((sx + 14, sy), 4, c.filled())),
+            Key::Cross(c) => area.draw(&Cross::new((sx + 14, sy), 6, c.stroke_width(2))),
+            Key::Pivot => area.draw(&TriangleMarker::new((sx + 14, sy), 9, BLACK.filled())),
+            Key::Joint => area.draw(&Circle::new((sx + 14, sy), 4, BLACK.stroke_width(2))),
+            Key::Region => area.draw(&Rectangle::new(
+                [(sx + 2, sy - 6), (sx + 26, sy + 6)],
+                RGBColor(44, 160, 44).stroke_width(1),
+            )),
+        }
+        .map_err(|x| e(&x))?;
+        // Long entries wrap at about 42 characters.
+        let mut line = String::new();
+        let mut lines = Vec::new();
+        for word in text.split(' ') {
+            if !line.is_empty() && line.len() + word.len() > 42 {
+                lines.push(std::mem::take(&mut line));
+            }
+            if !line.is_empty() {
+                line.push(' ');
+            }
+            line.push_str(word);
+        }
+        lines.push(line);
+        for (i, l) in lines.iter().enumerate() {
+            area.draw(&Text::new(
+                l.clone(),
+                (sx + 36, y + 1 + 17 * i as i32),
+                ("sans-serif", 14),
+            ))
+            .map_err(|x| e(&x))?;
+        }
+        y += 17 * lines.len() as i32 + 6;
+    }
+    Ok(())
+}
+
+/// A bounding box.
+#[derive(Debug, Clone, Copy)]
+struct Bounds {
+    lo: (f64, f64),
+    hi: (f64, f64),
+}
+
+impl Default for Bounds {
+    fn default() -> Self {
+        Bounds {
+            lo: (f64::INFINITY, f64::INFINITY),
+            hi: (f64::NEG_INFINITY, f64::NEG_INFINITY),
+        }
+    }
+}
+
+impl Bounds {
+    fn grow(&mut self, p: (f64, f64)) {
+        if p.0.is_finite() && p.1.is_finite() {
+            self.lo = (self.lo.0.min(p.0), self.lo.1.min(p.1));
+            self.hi = (self.hi.0.max(p.0), self.hi.1.max(p.1));
+        }
+    }
+    fn size(&self) -> f64 {
+        if self.lo.0.is_finite() {
+            (self.hi.0 - self.lo.0).max(self.hi.1 - self.lo.1)
+        } else {
+            0.0
+        }
+    }
+    fn mid(&self) -> (f64, f64) {
+        if self.lo.0.is_finite() {
+            ((self.lo.0 + self.hi.0) / 2.0, (self.lo.1 + self.hi.1) / 2.0)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+}
+
+/// Paths of the moving points over the sorted entries `order` of a sweep (assembled only),
+/// split into joints' paths and tracer points' coupler curves.
+fn point_paths(
+    mech: &Mechanism,
+    sweep: &crate::kinematics::sweep::Sweep,
+    order: &[usize],
+) -> (Vec<Series>, Vec<Series>) {
+    let joints: Vec<usize> = mech.joints().iter().map(|j| j.point).collect();
+    let (mut paths, mut curves) = (Vec::new(), Vec::new());
+    for &p in &mech.moving {
+        let pts = order
+            .iter()
+            .map(|&k| sweep.assembled[k].then(|| (sweep.pose(k)[2 * p], sweep.pose(k)[2 * p + 1])));
+        if joints.contains(&p) {
+            paths.push(Series::from_points(String::new(), Style::Line, pts));
+        } else {
+            curves.push(Series::from_points(
+                format!("coupler curve of {}", mech.points[p].name),
+                Style::Line,
+                pts,
+            ));
+        }
+    }
+    (paths, curves)
+}
+
+/// The analysis plot: the initial pose, the joints' paths (grey), coupler curves (blue), the
+/// centres' trajectories and the ends of the assembled branch.
 pub fn analysis_plot(
     mech: &Mechanism,
+    units: &str,
     request: &AnalysisRequest,
     analysis: &Analysis,
 ) -> Result<String, String> {
     let s = &analysis.sweep;
     let mut order: Vec<usize> = (0..s.len()).collect();
     order.sort_by(|&a, &b| s.phi[a].total_cmp(&s.phi[b]));
-    let paths: Vec<Series> = mech
-        .moving
-        .iter()
-        .map(|&p| {
-            Series::from_points(
-                String::new(),
-                Style::Line,
-                order
-                    .iter()
-                    .map(|&k| s.assembled[k].then(|| (s.pose(k)[2 * p], s.pose(k)[2 * p + 1]))),
-            )
-        })
-        .collect();
-    let centres: Vec<Series> = analysis
+    let (paths, curves) = point_paths(mech, s, &order);
+    let series: Vec<Series> = analysis
         .pairs
         .iter()
         .enumerate()
         .map(|(r, &(i, j))| {
+            let frame = match analysis.frames.get(r).copied().flatten() {
+                Some(f) => format!(" in the frame of {}", mech.bodies[f].name),
+                None => String::new(),
+            };
             Series::from_points(
                 format!(
-                    "centre of {} relative to {}",
+                    "centre of {} relative to {}{frame}",
                     mech.bodies[i].name, mech.bodies[j].name
                 ),
                 Style::Line,
@@ -284,15 +627,54 @@ pub fn analysis_plot(
             )
         })
         .collect();
-    let title = if request.title.is_empty() {
-        "centrode analysis".to_string()
-    } else {
-        request.title.clone()
-    };
-    mechanism_plot(&title, mech, &mech.initial_coordinates(), &centres, &paths)
+    // Ends of the branch: the last assembled pose next to an input that does not assemble.
+    let mut branch_ends = Vec::new();
+    for w in order.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        if s.assembled[a] != s.assembled[b] {
+            let k = if s.assembled[a] { a } else { b };
+            for &p in &mech.moving {
+                branch_ends.push((s.pose(k)[2 * p], s.pose(k)[2 * p + 1]));
+            }
+        }
+    }
+    let assembled = s.assembled.iter().filter(|&&a| a).count();
+    let summary = analysis.summary();
+    let ranges: Vec<String> = summary
+        .assembled_ranges
+        .iter()
+        .map(|r| format!("{} to {} deg", r.from_deg, r.to_deg))
+        .collect();
+    let note = format!(
+        "initial pose (phi = 0); assembled at {assembled} of {} inputs{}",
+        s.len(),
+        if ranges.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", ranges.join(", "))
+        }
+    );
+    Figure {
+        title: if request.title.is_empty() {
+            "centrode analysis".to_string()
+        } else {
+            request.title.clone()
+        },
+        note,
+        units: units.to_string(),
+        pose: mech.initial_coordinates(),
+        paths,
+        curves,
+        series,
+        branch_ends,
+        ..Figure::default()
+    }
+    .svg(mech)
 }
 
-/// The synthesis plot: targets, achieved points and trajectories, the mechanism.
+/// The synthesis plot: the optimized mechanism drawn at the input of its first target point,
+/// the targets, the achieved trajectories and points with the error lines, the pivot region,
+/// an inset on the targets, the RMS error in the title.
 pub fn synthesis_plot(
     sp: &SynthesisProblem,
     z: &[f64],
@@ -300,6 +682,7 @@ pub fn synthesis_plot(
 ) -> Result<String, String> {
     let mut ev = Evaluator::new(sp);
     let mut series = Vec::new();
+    let mut errors = Vec::new();
     // Angle targets (function generation) have no point to draw.
     for (t, tr) in sp
         .targets
@@ -312,6 +695,11 @@ pub fn synthesis_plot(
             Style::Dots,
             t.points.iter().map(|p| Some((p.x, p.y))),
         ));
+        for p in &tr.points {
+            if let (Some(a), Some(b)) = (p.target, p.achieved) {
+                errors.push(((a[0], a[1]), (b[0], b[1])));
+            }
+        }
         let (lo, hi) = tr
             .points
             .iter()
@@ -342,14 +730,94 @@ pub fn synthesis_plot(
     }
     let mut x0 = vec![0.0; sp.mech.n_x()];
     sp.initial_coordinates(z, &mut x0);
+    // The pose drawn: at the first assembled target point, so the mechanism sits on its task.
+    let at = report
+        .targets
+        .iter()
+        .flat_map(|t| t.points.iter())
+        .find(|p| p.assembled)
+        .map(|p| p.input_deg);
+    let mut sweeper = Sweeper::new(&sp.mech);
+    sweeper.set_design(&x0);
+    let inputs: Vec<f64> = report
+        .targets
+        .iter()
+        .flat_map(|t| t.points.iter().map(|p| p.input_deg))
+        .collect();
+    let (lo, hi) = inputs
+        .iter()
+        .fold((0.0f64, 0.0f64), |(a, b), &d| (a.min(d), b.max(d)));
+    let n = 360;
+    let mut phis: Vec<f64> = (0..=n)
+        .map(|k| (lo + (hi - lo) * k as f64 / n as f64).to_radians())
+        .collect();
+    if let Some(a) = at {
+        phis.push(a.to_radians());
+    }
+    let mut sweep = Sweep::default();
+    sweeper.run(&phis, &mut sweep);
+    let order: Vec<usize> = (0..=n).collect();
+    let (paths, curves) = point_paths(&sp.mech, &sweep, &order);
+    let pose = match at {
+        Some(_) if sweep.assembled[n + 1] => sweep.pose(n + 1).to_vec(),
+        _ => x0.clone(),
+    };
+    let units = if sp.units.is_empty() {
+        String::new()
+    } else {
+        format!(" {}", sp.units)
+    };
     let title = format!(
-        "{}: objective {:.4e}",
+        "{}: {}",
         if sp.title.is_empty() {
             "synthesis"
         } else {
             &sp.title
         },
-        report.objective
+        match (report.rms_error, report.rms_angle_error_deg) {
+            (Some(r), _) => format!("RMS error {r:.4}{units}"),
+            (None, Some(a)) => format!("RMS angle error {a:.4} deg"),
+            _ => format!("objective {:.4e}", report.objective),
+        }
     );
-    mechanism_plot(&title, &sp.mech, &x0, &series, &[]).map_err(|e| format!("plotting: {e}"))
+    let note = match at {
+        Some(a) if sweep.assembled[n + 1] => format!(
+            "drawn at phi = {} deg (the first target point); objective {:.4e}",
+            crate::report::plot::degrees_text(a),
+            report.objective
+        ),
+        _ => format!(
+            "drawn at its initial pose; objective {:.4e}",
+            report.objective
+        ),
+    };
+    let regions = sp
+        .constraints
+        .pivot_region
+        .map(|(x, y)| vec![((x[0], y[0]), (x[1], y[1]))])
+        .unwrap_or_default();
+    Figure {
+        title,
+        note,
+        units: sp.units.clone(),
+        pose,
+        paths,
+        curves,
+        series,
+        errors,
+        regions,
+        inset: true,
+        ..Figure::default()
+    }
+    .svg(&sp.mech)
+}
+
+/// An input in degrees for a caption, without floating-point noise.
+pub(crate) fn degrees_text(d: f64) -> String {
+    let r = (d * 1e6).round() / 1e6;
+    if r == r.trunc() {
+        format!("{r:.0}")
+    } else {
+        format!("{r}")
+    }
 }

@@ -46,6 +46,9 @@ enum Command {
         /// self-contained page).
         #[arg(long)]
         html: bool,
+        /// Also write analysis.png (the plot rendered by resvg).
+        #[arg(long)]
+        png: bool,
     },
     /// Write the animated HTML viewer of a problem file's analysis (a best.toml of synth
     /// included) without the CSV and plot.
@@ -92,12 +95,13 @@ fn main() -> ExitCode {
             accelerations,
             angles,
             html,
+            png,
         } => commands::analyze::command(
             &file,
             &out,
             centrode::report::CsvColumns { velocities, angles },
             accelerations,
-            html,
+            commands::analyze::Pages { html, png },
         ),
         Command::View { file, out } => commands::analyze::view(&file, out.as_deref()),
         Command::Check { file } => commands::check::command(&file),

@@ -12,21 +12,33 @@ use centrode::report::{self, plot};
 
 use super::{degrees, title_or};
 
-/// `centrode analyze FILE --out DIR [--velocities] [--accelerations] [--angles]`.
+/// Which extra files `analyze` writes.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Pages {
+    /// analysis.html, the animated viewer.
+    pub html: bool,
+    /// analysis.png, the plot as a picture.
+    pub png: bool,
+}
+
+/// `centrode analyze FILE --out DIR [--velocities] [--accelerations] [--angles] [--html]
+/// [--png]`.
 pub fn command(
     file: &Path,
     out: &Path,
     columns: report::CsvColumns,
     accelerations: bool,
-    html: bool,
+    pages: Pages,
 ) -> Result<()> {
+    let html = pages.html;
     let problem = Problem::load(file)?;
     let mech = problem.mechanism()?;
     let mut request = problem.analysis_request(&mech)?;
     request.accelerations = accelerations;
     let analysis = analyze(&mech, &request);
     let csv = report::analysis_csv(&mech, &request, &analysis, columns);
-    let svg = plot::analysis_plot(&mech, &request, &analysis)
+    let units = problem.file.units.as_deref().unwrap_or("");
+    let svg = plot::analysis_plot(&mech, units, &request, &analysis)
         .map_err(|e| anyhow::anyhow!("plotting: {e}"))?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let csv_path = out.join("analysis.csv");
@@ -35,6 +47,16 @@ pub fn command(
         .with_context(|| format!("writing {}", csv_path.display()))?;
     report::write_atomic(&svg_path, svg.as_bytes())
         .with_context(|| format!("writing {}", svg_path.display()))?;
+    let mut wrote = vec![
+        csv_path.display().to_string(),
+        svg_path.display().to_string(),
+    ];
+    if pages.png {
+        let (name, bytes) = super::png_of("analysis.svg", &svg)?;
+        let p = out.join(name);
+        report::write_atomic(&p, &bytes).with_context(|| format!("writing {}", p.display()))?;
+        wrote.push(p.display().to_string());
+    }
     let html_path = out.join("analysis.html");
     if html {
         let page = viewer_page(&problem, &mech, &request, &analysis);
@@ -81,15 +103,10 @@ pub fn command(
         }
     }
     if html {
-        say!(
-            "  wrote {}, {} and {}",
-            csv_path.display(),
-            svg_path.display(),
-            html_path.display()
-        );
-    } else {
-        say!("  wrote {} and {}", csv_path.display(), svg_path.display());
+        wrote.push(html_path.display().to_string());
     }
+    let last = wrote.pop().unwrap_or_default();
+    say!("  wrote {} and {last}", wrote.join(", "));
     Ok(())
 }
 

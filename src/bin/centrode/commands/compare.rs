@@ -33,6 +33,7 @@ struct CompareOptions {
     gradient_cost: Option<f64>,
     out: PathBuf,
     progress: bool,
+    png: bool,
 }
 
 /// The command line of `compare`.
@@ -67,6 +68,9 @@ pub struct Args {
     /// No progress display.
     #[arg(long)]
     pub quiet: bool,
+    /// Also write convergence.png (the plot rendered by resvg).
+    #[arg(long)]
+    pub png: bool,
 }
 
 /// `centrode compare FILE ...`.
@@ -101,6 +105,7 @@ pub fn command(a: &Args) -> Result<()> {
         gradient_cost: a.gradient_cost,
         out: a.out.clone(),
         progress: !a.quiet,
+        png: a.png,
     };
     let rows = run(&a.file, &opts)?;
     let md = std::fs::read_to_string(a.out.join("compare.md")).unwrap_or_default();
@@ -215,13 +220,16 @@ fn run(file: &Path, opts: &CompareOptions) -> Result<Vec<Row>> {
             });
         }
     }
-    let svg = convergence_plot(&title, &results, opts.budget).map_err(anyhow::Error::msg)?;
-    let writes: Vec<(String, Vec<u8>)> = vec![
+    let svg = convergence_plot(&title, &results, opts.budget, tol).map_err(anyhow::Error::msg)?;
+    let mut writes: Vec<(String, Vec<u8>)> = vec![
         ("compare.md".into(), md.into_bytes()),
         ("compare.csv".into(), csv_of(&rows)?),
         ("runs.csv".into(), csv_of(&run_rows)?),
-        ("convergence.svg".into(), svg.into_bytes()),
     ];
+    if opts.png {
+        writes.push(super::png_of("convergence.svg", &svg)?);
+    }
+    writes.push(("convergence.svg".into(), svg.into_bytes()));
     for (name, bytes) in writes {
         let p = opts.out.join(&name);
         write_atomic(&p, &bytes).with_context(|| format!("writing {}", p.display()))?;

@@ -35,6 +35,17 @@ pub fn interrupt_flag() -> Arc<AtomicBool> {
     .clone()
 }
 
+/// The PNG of an SVG plot (`--png`), twice its size; warns when no font was found for the
+/// text.
+pub fn png_of(name: &str, svg: &str) -> anyhow::Result<(String, Vec<u8>)> {
+    let png = centrode::report::png::render(svg, 2.0)
+        .map_err(|e| anyhow::anyhow!("rendering {name}: {e}"))?;
+    if !png.fonts {
+        eprintln!("warning: no system font found: {name} is drawn without its text");
+    }
+    Ok((name.replace(".svg", ".png"), png.bytes))
+}
+
 /// Parses an optimizer name, with the list of names in the error.
 pub fn parse_method(option: &str, name: &str) -> anyhow::Result<Method> {
     Method::parse(name.trim()).ok_or_else(|| {

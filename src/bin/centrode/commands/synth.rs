@@ -56,6 +56,9 @@ pub struct Args {
     /// with the targets and the achieved points (one self-contained page).
     #[arg(long)]
     pub html: bool,
+    /// Also write synthesis.png (the plot rendered by resvg).
+    #[arg(long)]
+    pub png: bool,
 }
 
 /// `centrode synth FILE ...`.
@@ -129,19 +132,23 @@ pub fn command(a: &Args) -> Result<()> {
     };
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let json = serde_json::to_string_pretty(&rep).context("serialising result.json")?;
-    let mut files = vec![
-        ("result.json", json.as_bytes()),
-        ("best.toml", best.as_bytes()),
-        ("synthesis.svg", svg.as_bytes()),
+    let mut files: Vec<(String, Vec<u8>)> = vec![
+        ("result.json".into(), json.into_bytes()),
+        ("best.toml".into(), best.into_bytes()),
     ];
-    if let Some(p) = &page {
-        files.push(("synthesis.html", p.as_bytes()));
+    if a.png {
+        files.push(super::png_of("synthesis.svg", &svg)?);
     }
-    for (name, bytes) in files {
+    files.push(("synthesis.svg".into(), svg.into_bytes()));
+    if let Some(p) = page {
+        files.push(("synthesis.html".into(), p.into_bytes()));
+    }
+    for (name, bytes) in &files {
         let p = a.out.join(name);
         write_atomic(&p, bytes).with_context(|| format!("writing {}", p.display()))?;
     }
-    print_summary(&a.file, &a.out, &rep, page.is_some());
+    let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
+    print_summary(&a.file, &a.out, &rep, &names);
     Ok(())
 }
 
@@ -189,7 +196,7 @@ fn viewer_page(
         .html())
 }
 
-fn print_summary(file: &Path, out: &Path, rep: &centrode::synthesis::SynthReport, html: bool) {
+fn print_summary(file: &Path, out: &Path, rep: &centrode::synthesis::SynthReport, files: &[&str]) {
     say!("{}", title_or(&rep.title, file));
     for l in summary_lines(rep) {
         say!("  {l}");
@@ -200,9 +207,6 @@ fn print_summary(file: &Path, out: &Path, rep: &centrode::synthesis::SynthReport
         let unit = rep.design_units.get(name).map_or("", String::as_str);
         say!("  {}", format!("{name:<width$} {v:.6} {unit}").trim_end());
     }
-    say!(
-        "  wrote {}/result.json, best.toml, synthesis.svg{}",
-        out.display(),
-        if html { " and synthesis.html" } else { "" }
-    );
+    let (last, rest) = files.split_last().map_or(("", &[][..]), |(l, r)| (*l, r));
+    say!("  wrote {}/{} and {last}", out.display(), rest.join(", "));
 }
