@@ -436,7 +436,10 @@ fn synth_writes_result_best_problem_and_plot() {
     );
     let svg = std::fs::read_to_string(out.join("synthesis.svg")).unwrap();
     assert!(svg.contains("target: centre of shank relative to thigh"));
-    assert!(svg.contains("RMS error") && svg.contains(" mm"), "the title gives the RMS error in mm");
+    assert!(
+        svg.contains("RMS error") && svg.contains(" mm"),
+        "the title gives the RMS error in mm"
+    );
     assert!(svg.contains("error: target to achieved point"));
 }
 
