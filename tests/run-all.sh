@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# The whole test suite: the Rust tests, then the HTML viewer in a real browser (headless
-# Chromium driven by Playwright; tests/browser/setup.sh installs both when missing).
+# The whole test suite: the Rust tests, then the Python package's tests and the HTML viewer
+# in a real browser (headless Chromium driven by Playwright). tests/setup.sh installs what the
+# Python side needs when it is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --locked
 cargo test --release --locked
-bash tests/browser/setup.sh
-CENTRODE_BIN="$PWD/target/release/centrode" target/venv/bin/python -m pytest -q tests/browser
+bash tests/setup.sh
+CENTRODE_BIN="$PWD/target/release/centrode" target/venv/bin/python -m pytest -q python/tests tests/browser

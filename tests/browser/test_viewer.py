@@ -5,7 +5,7 @@ drawn joints are where the analysis CSV puts them, presses play and checks that 
 advances, measures the frame rate while playing, and saves screenshots to
 target/browser/. It fails on any console error, page error or request leaving the page.
 
-Run by `.ci/run` (and `scripts/test.sh`) with the release binary built:
+Run by `tests/run-all.sh` (which `.ci/run` runs) with the release binary built:
     python3 -m pytest tests/browser
 """
 

@@ -1,0 +1,47 @@
+"""centrode: planar mechanism analysis and synthesis in nodal coordinates.
+
+The compiled core is ``centrode._centrode`` (Rust, built by maturin). The main entry points:
+
+- :class:`Problem` -- a problem file (``Problem.load(path)`` or ``Problem.from_toml(text)``);
+- :class:`Mechanism` -- ``problem.mechanism()`` or ``Mechanism.from_dicts(points, bodies, driver)``,
+  with ``analyze(phi_deg, centres=..., accelerations=...)`` returning numpy arrays;
+- :class:`SynthesisProblem` -- ``problem.synthesis()``: ``names``, ``bounds``, ``x0``,
+  ``objective``, ``gradient``, ``residuals``, ``jacobian``, ``constraints``,
+  ``constraint_jacobian`` and ``objectives(Z)`` for a batch evaluated in parallel;
+- :func:`synthesize` -- run an optimizer, get a :class:`SynthesisResult`;
+- :class:`CentrodeError` -- bad input, with the same message as the command line.
+"""
+
+from ._centrode import (
+    CentrodeError,
+    Mechanism,
+    Problem,
+    SynthesisProblem,
+    SynthesisResult,
+    __version__,
+)
+
+__all__ = [
+    "CentrodeError",
+    "Mechanism",
+    "Problem",
+    "SynthesisProblem",
+    "SynthesisResult",
+    "synthesize",
+    "__version__",
+]
+
+
+def synthesize(problem, optimizer="auto", seed=None, budget=None, seconds=None, threads=0):
+    """Optimizes a synthesis problem's design.
+
+    ``problem`` is a :class:`SynthesisProblem` or a :class:`Problem` with a ``[synthesis]``
+    section. ``optimizer`` names a method as the command line's ``--optimizer`` does
+    (``"auto"``, ``"lbfgs"``, ``"lm"``, ``"sqp"``, ``"nelder-mead"``, ``"de"``, ``"pso"``,
+    ``"cmaes"`` or ``"de+lbfgs"`` and the like); ``budget`` bounds the objective evaluations
+    (default 75 000 for ``auto``, 20 000 for the others), ``seconds`` the wall-clock time.
+    Ctrl-C stops the run (``KeyboardInterrupt``).
+    """
+    if isinstance(problem, Problem):
+        problem = problem.synthesis()
+    return problem.synthesize(optimizer, seed, budget, seconds, threads)

@@ -1,0 +1,718 @@
+//! Python bindings of centrode: problems, mechanisms and their analysis as numpy arrays, the
+//! synthesis objective with its gradient, residuals, Jacobian and constraints, parallel batch
+//! evaluation with the GIL released, and the optimizers. Built by maturin into the package
+//! `centrode` (see `python/pyproject.toml` and the stub `python/centrode/_centrode.pyi`).
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
+};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use centrode::analysis::{analyze, AnalysisRequest};
+use centrode::kinematics::{DriverByName, Icr, MechanismBuilder};
+use centrode::optim::settings::AutoSettings;
+use centrode::optim::{Budget, Constrained, Method, Penalty};
+use centrode::synthesis::report::report;
+use centrode::synthesis::{Evaluator, SynthOptions};
+
+create_exception!(
+    _centrode,
+    CentrodeError,
+    PyValueError,
+    "A problem file, a mechanism or an argument that centrode cannot use; the message names \
+     the file, the entry and what is wrong, as the command line does."
+);
+
+fn err(e: impl std::fmt::Display) -> PyErr {
+    CentrodeError::new_err(e.to_string())
+}
+
+/// A problem file: a mechanism, what to analyse and, optionally, what to synthesise.
+#[pyclass(module = "centrode._centrode", frozen)]
+struct Problem {
+    inner: centrode::problem::Problem,
+}
+
+#[pymethods]
+impl Problem {
+    /// Reads and validates a problem file (TOML).
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Problem> {
+        centrode::problem::Problem::load(&path)
+            .map(|inner| Problem { inner })
+            .map_err(err)
+    }
+
+    /// Parses a problem from TOML text; `path` names it in messages and resolves the target
+    /// files it refers to (default: `problem.toml` in the working directory).
+    #[staticmethod]
+    #[pyo3(signature = (text, path = None))]
+    fn from_toml(text: &str, path: Option<PathBuf>) -> PyResult<Problem> {
+        let path = path.unwrap_or_else(|| PathBuf::from("problem.toml"));
+        centrode::problem::Problem::parse(&path, text)
+            .map(|inner| Problem { inner })
+            .map_err(err)
+    }
+
+    /// The problem's title.
+    #[getter]
+    fn title(&self) -> String {
+        self.inner.file.title.clone()
+    }
+
+    /// The unit of length the file names ("" where none).
+    #[getter]
+    fn units(&self) -> String {
+        self.inner.file.units.clone().unwrap_or_default()
+    }
+
+    /// The mechanism.
+    fn mechanism(&self) -> PyResult<Mechanism> {
+        self.inner
+            .mechanism()
+            .map(|inner| Mechanism { inner })
+            .map_err(err)
+    }
+
+    /// The file's [analysis]: the sweep over its inputs with its centres, as
+    /// :meth:`Mechanism.analyze` returns it.
+    #[pyo3(signature = (accelerations = false))]
+    fn analyze<'py>(&self, py: Python<'py>, accelerations: bool) -> PyResult<Bound<'py, PyDict>> {
+        let mech = self.inner.mechanism().map_err(err)?;
+        let mut request = self.inner.analysis_request(&mech).map_err(err)?;
+        request.accelerations = accelerations;
+        analysis_dict(py, &mech, &request)
+    }
+
+    /// The [synthesis] section as a synthesis problem.
+    fn synthesis(&self) -> PyResult<SynthesisProblem> {
+        let sp = self.inner.synthesis().map_err(err)?;
+        SynthesisProblem::new(self.inner.clone(), sp)
+    }
+}
+
+/// A mechanism: named points, rigid bodies, one driver.
+#[pyclass(module = "centrode._centrode", frozen)]
+struct Mechanism {
+    inner: centrode::Mechanism,
+}
+
+#[pymethods]
+impl Mechanism {
+    /// Builds a mechanism from `points` (name -> (x, y) or (x, y, fixed)), `bodies`
+    /// (name -> list of point names) and `driver` ({"segment": [from, to]} or
+    /// {"body": name, "relative_to": name}); checked as a problem file is.
+    #[staticmethod]
+    fn from_dicts(
+        points: &Bound<'_, PyDict>,
+        bodies: &Bound<'_, PyDict>,
+        driver: std::collections::HashMap<String, Bound<'_, PyAny>>,
+    ) -> PyResult<Mechanism> {
+        let mut b = MechanismBuilder::new();
+        // Dicts keep their insertion order: the file order of points and bodies.
+        for (name, v) in points.iter() {
+            let name: String = name.extract()?;
+            let v: Vec<f64> = v.extract().map_err(|_| {
+                err(format!(
+                    "point \"{name}\": give (x, y) or (x, y, fixed) as numbers"
+                ))
+            })?;
+            let fixed = match v.len() {
+                2 => false,
+                3 => v[2] != 0.0,
+                n => {
+                    return Err(err(format!(
+                        "point \"{name}\": give (x, y) or (x, y, fixed), got {n} values"
+                    )))
+                }
+            };
+            b = b.with_point(name, v[0], v[1], fixed);
+        }
+        for (name, pts) in bodies.iter() {
+            let name: String = name.extract()?;
+            let pts: Vec<String> = pts
+                .extract()
+                .map_err(|_| err(format!("body \"{name}\": give a list of point names")))?;
+            b = b.body(name, pts);
+        }
+        let driver = if let Some(seg) = driver.get("segment") {
+            DriverByName::Segment(seg.extract::<Vec<String>>()?)
+        } else {
+            match (driver.get("body"), driver.get("relative_to")) {
+                (Some(a), Some(r)) => DriverByName::Relative {
+                    body: a.extract()?,
+                    relative_to: r.extract()?,
+                },
+                _ => return Err(err(
+                    "driver: give {\"segment\": [from, to]} or {\"body\": .., \"relative_to\": ..}",
+                )),
+            }
+        };
+        b.driver(driver)
+            .build()
+            .map(|inner| Mechanism { inner })
+            .map_err(err)
+    }
+
+    /// Point names, file order.
+    #[getter]
+    fn points(&self) -> Vec<String> {
+        self.inner.points.iter().map(|p| p.name.clone()).collect()
+    }
+
+    /// Body names, file order.
+    #[getter]
+    fn bodies(&self) -> Vec<String> {
+        self.inner.bodies.iter().map(|b| b.name.clone()).collect()
+    }
+
+    /// Initial coordinates, shape (points, 2).
+    fn initial_coordinates<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let x = self.inner.initial_coordinates();
+        rows(py, &x, 2)
+    }
+
+    /// Sweeps the inputs `phi_deg` (degrees from the initial pose) on the branch of the
+    /// initial pose; `centres` lists (body, relative_to) names. Returns a dict of numpy
+    /// arrays, see the module documentation.
+    #[pyo3(signature = (phi_deg, centres = None, accelerations = false))]
+    fn analyze<'py>(
+        &self,
+        py: Python<'py>,
+        phi_deg: PyReadonlyArray1<'py, f64>,
+        centres: Option<Vec<(String, String)>>,
+        accelerations: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let phi = phi_deg.as_slice()?;
+        if let Some(v) = phi.iter().find(|v| !v.is_finite()) {
+            return Err(err(format!("phi_deg: every input must be finite, got {v}")));
+        }
+        let mut request = AnalysisRequest {
+            phi: phi.iter().map(|d| d.to_radians()).collect(),
+            accelerations,
+            ..AnalysisRequest::default()
+        };
+        for (a, r) in centres.unwrap_or_default() {
+            let idx = |n: &str| {
+                self.inner
+                    .body_index(n)
+                    .ok_or_else(|| err(format!("centres: unknown body \"{n}\"")))
+            };
+            let (ia, ir) = (idx(&a)?, idx(&r)?);
+            if ia == ir {
+                return Err(err(format!(
+                    "centres: \"{a}\" has no centre relative to itself"
+                )));
+            }
+            request = request.with_centre(ia, ir);
+        }
+        analysis_dict(py, &self.inner, &request)
+    }
+}
+
+/// An (n * width) slice as an (n, width) array.
+fn rows<'py>(py: Python<'py>, v: &[f64], width: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = v.len() / width.max(1);
+    let a = v.to_vec().into_pyarray(py);
+    a.reshape([n, width])
+}
+
+/// The analysis as a dict of arrays: phi_deg (n,), positions, velocities and accelerations
+/// (n, points, 2; NaN where not available), residual (n,), assembled and has_velocity (n,)
+/// booleans, centres (n, centres, 2: +-inf along the direction of a centre at infinity, NaN
+/// where undefined) and centre_names.
+fn analysis_dict<'py>(
+    py: Python<'py>,
+    mech: &centrode::Mechanism,
+    request: &AnalysisRequest,
+) -> PyResult<Bound<'py, PyDict>> {
+    let a = py.detach(|| analyze(mech, request));
+    let s = &a.sweep;
+    let (n, np) = (s.len(), mech.points.len());
+    let d = PyDict::new(py);
+    let with_nan = |v: &[f64], ok: &[bool]| -> Vec<f64> {
+        v.chunks(2 * np)
+            .zip(ok)
+            .flat_map(|(row, &k)| row.iter().map(move |&x| if k { x } else { f64::NAN }))
+            .collect()
+    };
+    let shape = [n, np, 2];
+    d.set_item(
+        "phi_deg",
+        s.phi
+            .iter()
+            .map(|p| centrode::analysis::input_degrees(*p))
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
+    d.set_item("positions", s.x.clone().into_pyarray(py).reshape(shape)?)?;
+    d.set_item(
+        "velocities",
+        with_nan(&s.xdot, &s.has_velocity)
+            .into_pyarray(py)
+            .reshape(shape)?,
+    )?;
+    if request.accelerations {
+        d.set_item(
+            "accelerations",
+            with_nan(&a.xddot, &a.has_acceleration)
+                .into_pyarray(py)
+                .reshape(shape)?,
+        )?;
+    }
+    d.set_item("residual", s.residual.clone().into_pyarray(py))?;
+    d.set_item("assembled", s.assembled.clone().into_pyarray(py))?;
+    d.set_item("has_velocity", s.has_velocity.clone().into_pyarray(py))?;
+    let nc = a.pairs.len();
+    let mut c = Vec::with_capacity(n * nc * 2);
+    for k in 0..n {
+        for icr in &a.centres[k] {
+            match *icr {
+                Icr::Finite(p) => c.extend([p.x, p.y]),
+                Icr::AtInfinity { direction } => c.extend([
+                    f64::INFINITY.copysign(direction.x),
+                    f64::INFINITY.copysign(direction.y),
+                ]),
+                Icr::Undefined => c.extend([f64::NAN, f64::NAN]),
+            }
+        }
+    }
+    let c: Bound<'py, PyArray3<f64>> = c.into_pyarray(py).reshape([n, nc, 2])?;
+    d.set_item("centres", c)?;
+    d.set_item(
+        "centre_names",
+        a.pairs
+            .iter()
+            .map(|&(i, j)| {
+                format!(
+                    "{} relative to {}",
+                    mech.bodies[i].name, mech.bodies[j].name
+                )
+            })
+            .collect::<Vec<_>>(),
+    )?;
+    d.set_item(
+        "point_names",
+        mech.points
+            .iter()
+            .map(|p| p.name.clone())
+            .collect::<Vec<_>>(),
+    )?;
+    Ok(d)
+}
+
+self_cell::self_cell!(
+    /// A synthesis problem with its evaluator (reusable buffers, no allocation per call).
+    struct EvalCell {
+        owner: Arc<centrode::synthesis::SynthesisProblem>,
+        #[not_covariant]
+        dependent: Evaluator,
+    }
+);
+
+/// A synthesis problem: design vector z, penalized objective F(z), its exact gradient, the
+/// residual vector r(z) with |r|^2 = F and its Jacobian, the constraints g(z) <= 0.
+#[pyclass(module = "centrode._centrode", frozen)]
+struct SynthesisProblem {
+    problem: centrode::problem::Problem,
+    sp: Arc<centrode::synthesis::SynthesisProblem>,
+    eval: Mutex<EvalCell>,
+}
+
+impl SynthesisProblem {
+    fn new(
+        problem: centrode::problem::Problem,
+        sp: centrode::synthesis::SynthesisProblem,
+    ) -> PyResult<SynthesisProblem> {
+        let sp = Arc::new(sp);
+        let eval = EvalCell::new(sp.clone(), |p| Evaluator::new(p));
+        Ok(SynthesisProblem {
+            problem,
+            sp,
+            eval: Mutex::new(eval),
+        })
+    }
+
+    fn design<'a>(&self, z: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
+        let z = z.as_slice()?;
+        if z.len() != self.sp.n() {
+            return Err(err(format!(
+                "z has {} values; the design vector has {} ({})",
+                z.len(),
+                self.sp.n(),
+                self.sp
+                    .variables
+                    .iter()
+                    .map(|v| v.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+        if let Some(v) = z.iter().find(|v| !v.is_finite()) {
+            return Err(err(format!("z: every value must be finite, got {v}")));
+        }
+        Ok(z)
+    }
+
+    fn with_eval<R>(&self, f: impl FnOnce(&mut Evaluator<'_>) -> R) -> R {
+        let mut cell = self.eval.lock().unwrap_or_else(|p| p.into_inner());
+        cell.with_dependent_mut(|_, ev| f(ev))
+    }
+}
+
+#[pymethods]
+impl SynthesisProblem {
+    /// The design variables' names, in z order.
+    #[getter]
+    fn names(&self) -> Vec<String> {
+        self.sp.variables.iter().map(|v| v.name.clone()).collect()
+    }
+
+    /// Lower and upper bounds of z.
+    #[getter]
+    fn bounds<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        let (lo, hi) = self.sp.bounds();
+        (lo.into_pyarray(py), hi.into_pyarray(py))
+    }
+
+    /// The file's design.
+    #[getter]
+    fn x0<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.sp.initial_design().into_pyarray(py)
+    }
+
+    /// The names of the constraints g(z) <= 0, in order.
+    #[getter]
+    fn constraint_names(&self) -> Vec<String> {
+        self.sp.constraint_names()
+    }
+
+    /// `n` designs around the file's: each variable moved by up to `share` of its range,
+    /// uniformly (xorshift seeded by `seed`), clamped to the bounds; shape (n, variables).
+    #[pyo3(signature = (n, share = 0.02, seed = 1))]
+    fn perturbed_designs<'py>(
+        &self,
+        py: Python<'py>,
+        n: usize,
+        share: f64,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        if !(share.is_finite() && share >= 0.0) {
+            return Err(err(format!(
+                "share must be finite and non-negative, got {share}"
+            )));
+        }
+        let d = self.sp.perturbed_designs(n, share, seed);
+        rows(py, &d.concat(), self.sp.n())
+    }
+
+    /// F(z): the penalized objective every optimizer ranks by.
+    fn objective(&self, py: Python<'_>, z: PyReadonlyArray1<'_, f64>) -> PyResult<f64> {
+        let z = self.design(&z)?;
+        // A call of microseconds keeps the GIL (releasing it would cost a good part of that).
+        let _ = py;
+        Ok(self.with_eval(|ev| ev.objective(z)))
+    }
+
+    /// The exact gradient dF/dz.
+    fn gradient<'py>(
+        &self,
+        py: Python<'py>,
+        z: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let z = self.design(&z)?;
+        let mut g = vec![0.0; z.len()];
+        self.with_eval(|ev| ev.objective_and_gradient(z, &mut g));
+        Ok(g.into_pyarray(py))
+    }
+
+    /// F(z) and its gradient in one evaluation.
+    fn objective_and_gradient<'py>(
+        &self,
+        py: Python<'py>,
+        z: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<(f64, Bound<'py, PyArray1<f64>>)> {
+        let z = self.design(&z)?;
+        let mut g = vec![0.0; z.len()];
+        let f = self.with_eval(|ev| ev.objective_and_gradient(z, &mut g));
+        Ok((f, g.into_pyarray(py)))
+    }
+
+    /// The residual vector r(z), |r|^2 = F(z).
+    fn residuals<'py>(
+        &self,
+        py: Python<'py>,
+        z: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let z = self.design(&z)?;
+        let r = py.detach(|| {
+            self.with_eval(|ev| {
+                let mut r = vec![0.0; ev.n_penalized_residuals()];
+                ev.penalized_residuals(z, &mut r, None);
+                r
+            })
+        });
+        Ok(r.into_pyarray(py))
+    }
+
+    /// The Jacobian dr/dz, shape (residuals, variables).
+    fn jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        z: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let z = self.design(&z)?;
+        let n = z.len();
+        let j = py.detach(|| {
+            self.with_eval(|ev| {
+                let m = ev.n_penalized_residuals();
+                let (mut r, mut j) = (vec![0.0; m], vec![0.0; m * n]);
+                ev.penalized_residuals(z, &mut r, Some(&mut j));
+                j
+            })
+        });
+        rows(py, &j, n)
+    }
+
+    /// The constraint values g(z) (feasible where every one is <= 0).
+    fn constraints<'py>(
+        &self,
+        py: Python<'py>,
+        z: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let z = self.design(&z)?;
+        let n = z.len();
+        let g = py.detach(|| {
+            self.with_eval(|ev| {
+                let m = ev.n_constraints();
+                let (mut g, mut j) = (vec![0.0; m], vec![0.0; m * n]);
+                ev.constraints(z, &mut g, &mut j);
+                g
+            })
+        });
+        Ok(g.into_pyarray(py))
+    }
+
+    /// The constraints' Jacobian dg/dz, shape (constraints, variables).
+    fn constraint_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        z: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let z = self.design(&z)?;
+        let n = z.len();
+        let j = py.detach(|| {
+            self.with_eval(|ev| {
+                let m = ev.n_constraints();
+                let (mut g, mut j) = (vec![0.0; m], vec![0.0; m * n]);
+                ev.constraints(z, &mut g, &mut j);
+                j
+            })
+        });
+        rows(py, &j, n)
+    }
+
+    /// F for every row of the 2-D array `candidates`, in parallel on `threads` threads (0:
+    /// one per core) with the GIL released; each value depends on its row only, so the result
+    /// is the same for any thread count.
+    #[pyo3(signature = (candidates, threads = 0))]
+    fn objectives<'py>(
+        &self,
+        py: Python<'py>,
+        candidates: PyReadonlyArray2<'py, f64>,
+        threads: usize,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let a = candidates.as_array();
+        let n = self.sp.n();
+        if a.ncols() != n {
+            return Err(err(format!(
+                "candidates have {} columns; the design vector has {n}",
+                a.ncols()
+            )));
+        }
+        let rows: Vec<Vec<f64>> = a.rows().into_iter().map(|r| r.to_vec()).collect();
+        if rows.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(err("candidates: every value must be finite"));
+        }
+        let sp = &*self.sp;
+        let f = py.detach(|| {
+            centrode::synthesis::with_threads(threads, || {
+                centrode::synthesis::objectives(sp, &rows)
+            })
+        });
+        Ok(f.into_pyarray(py))
+    }
+
+    /// Runs an optimizer (see :func:`centrode.synthesize`).
+    #[pyo3(signature = (optimizer = "auto", seed = None, budget = None, seconds = None, threads = 0))]
+    fn synthesize(
+        &self,
+        py: Python<'_>,
+        optimizer: &str,
+        seed: Option<u64>,
+        budget: Option<u64>,
+        seconds: Option<f64>,
+        threads: usize,
+    ) -> PyResult<SynthesisResult> {
+        let method = Method::parse(optimizer.trim()).ok_or_else(|| {
+            err(format!(
+                "optimizer: unknown optimizer \"{optimizer}\" (choose one of {})",
+                Method::names()
+            ))
+        })?;
+        let max_evaluations = budget.unwrap_or(match method {
+            Method::Auto => AutoSettings::DEFAULT_BUDGET,
+            _ => 20_000,
+        });
+        if max_evaluations == 0 {
+            return Err(err("budget must be at least 1"));
+        }
+        if let Some(s) = seconds {
+            if !(s > 0.0 && s.is_finite()) {
+                return Err(err(format!("seconds must be positive, got {s}")));
+            }
+        }
+        let mut settings = self.problem.optimizer_settings().map_err(err)?;
+        if let Some(s) = seed {
+            settings.seed = s;
+        }
+        let interrupt = Arc::new(AtomicBool::new(false));
+        let opts = SynthOptions {
+            method,
+            settings,
+            threads,
+            budget: Budget {
+                max_evaluations,
+                max_seconds: seconds.unwrap_or(f64::INFINITY),
+                target: None,
+                interrupt: interrupt.clone(),
+            },
+        };
+        // The run goes on in its own thread without the GIL; this thread checks for Ctrl-C
+        // (Python's signal handlers run here) and turns it into the interrupt flag.
+        let sp = self.sp.clone();
+        let run_opts = opts.clone();
+        let handle =
+            std::thread::spawn(move || centrode::synthesis::synthesize(&sp, &run_opts, None));
+        let mut interrupted = false;
+        while !handle.is_finished() {
+            py.detach(|| std::thread::sleep(Duration::from_millis(20)));
+            if py.check_signals().is_err() {
+                interrupt.store(true, Ordering::Relaxed);
+                interrupted = true;
+            }
+        }
+        let result = handle
+            .join()
+            .map_err(|_| err("the optimizer stopped unexpectedly"))?
+            .map_err(err)?;
+        if interrupted {
+            return Err(PyKeyboardInterrupt::new_err(format!(
+                "synthesis interrupted after {} evaluations (best objective {:e})",
+                result.evaluations, result.best_f
+            )));
+        }
+        let path = self.problem.path.display().to_string();
+        let rep = report(&path, &self.sp, &result, &opts);
+        let toml = self
+            .problem
+            .with_design(&self.sp, &result.best_z, &rep)
+            .map_err(err)?;
+        let json = serde_json::to_string(&rep).map_err(err)?;
+        Ok(SynthesisResult {
+            design: result.best_z.clone(),
+            names: self.names(),
+            objective: result.best_f,
+            rms_error: rep.rms_error,
+            feasible: rep.feasible,
+            summary: centrode::synthesis::report::summary_lines(&rep),
+            report_json: json,
+            toml,
+        })
+    }
+}
+
+/// The result of a synthesis run.
+#[pyclass(module = "centrode._centrode", frozen)]
+struct SynthesisResult {
+    design: Vec<f64>,
+    names: Vec<String>,
+    #[pyo3(get)]
+    objective: f64,
+    #[pyo3(get)]
+    rms_error: Option<f64>,
+    #[pyo3(get)]
+    feasible: bool,
+    #[pyo3(get)]
+    summary: Vec<String>,
+    report_json: String,
+    toml: String,
+}
+
+#[pymethods]
+impl SynthesisResult {
+    /// The best design z.
+    #[getter]
+    fn z<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.design.clone().into_pyarray(py)
+    }
+
+    /// The best design by variable name (in the solver's units: radians for inputs).
+    #[getter]
+    fn design(&self) -> Vec<(String, f64)> {
+        self.names
+            .iter()
+            .cloned()
+            .zip(self.design.iter().copied())
+            .collect()
+    }
+
+    /// The report (as `result.json` of the command line), parsed.
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        py.import("json")?
+            .call_method1("loads", (self.report_json.as_str(),))
+    }
+
+    /// The optimized mechanism as a problem file (`best.toml` of the command line).
+    fn to_toml(&self) -> String {
+        self.toml.clone()
+    }
+
+    /// The optimized mechanism.
+    fn mechanism(&self) -> PyResult<Mechanism> {
+        let p =
+            centrode::problem::Problem::parse(Path::new("best.toml"), &self.toml).map_err(err)?;
+        p.mechanism().map(|inner| Mechanism { inner }).map_err(err)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "SynthesisResult(objective={:e}, rms_error={}, feasible={})",
+            self.objective,
+            self.rms_error.map_or("None".to_string(), |r| r.to_string()),
+            if self.feasible { "True" } else { "False" }
+        )
+    }
+}
+
+#[pymodule]
+fn _centrode(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Problem>()?;
+    m.add_class::<Mechanism>()?;
+    m.add_class::<SynthesisProblem>()?;
+    m.add_class::<SynthesisResult>()?;
+    m.add("CentrodeError", m.py().get_type::<CentrodeError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

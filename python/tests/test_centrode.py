@@ -1,0 +1,190 @@
+"""The Python package against the Rust library and the command line: every function, the
+exceptions, shapes and dtypes, bit-for-bit agreement with the program's results, the gradient
+against finite differences, the batch against single calls, and Ctrl-C."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import centrode
+
+ROOT = Path(__file__).resolve().parents[2]
+PROBLEMS = ROOT / "problems"
+BINARY = Path(os.environ.get("CENTRODE_BIN", ROOT / "target" / "release" / "centrode"))
+
+
+def program(*args):
+    done = subprocess.run([str(BINARY), *args], capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+@pytest.fixture(scope="module")
+def knee():
+    return centrode.Problem.load(PROBLEMS / "knee_fourbar.toml")
+
+
+def test_problem_loads_from_a_path_and_from_text(knee):
+    assert knee.title.startswith("Knee four-bar")
+    assert knee.units == "mm"
+    text = (PROBLEMS / "crank_rocker.toml").read_text()
+    p = centrode.Problem.from_toml(text, PROBLEMS / "crank_rocker.toml")
+    assert p.mechanism().points == ["A", "D", "B", "C", "P"]
+    assert p.mechanism().bodies == ["ground", "crank", "coupler", "rocker"]
+
+
+def test_errors_carry_the_messages_of_the_command_line(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text((PROBLEMS / "crank_rocker.toml").read_text().replace('"B", "C", "P"]', '"B", "C", "Q"]'))
+    with pytest.raises(centrode.CentrodeError) as e:
+        centrode.Problem.load(bad).mechanism()
+    done = subprocess.run([str(BINARY), "check", str(bad)], capture_output=True, text=True)
+    assert done.returncode != 0
+    message = str(e.value)
+    assert "bad.toml" in message and "[bodies].coupler" in message and '"Q"' in message
+    assert message.splitlines()[0] in done.stderr
+    assert issubclass(centrode.CentrodeError, ValueError)
+    with pytest.raises(centrode.CentrodeError, match="missing.toml"):
+        centrode.Problem.load(tmp_path / "missing.toml")
+    with pytest.raises(centrode.CentrodeError, match="no \\[synthesis\\]|synthesis"):
+        centrode.Problem.load(PROBLEMS / "crank_rocker.toml").synthesis()
+
+
+def test_analysis_arrays_have_their_shapes_and_match_the_program_bit_for_bit(tmp_path):
+    p = centrode.Problem.load(PROBLEMS / "crank_rocker.toml")
+    a = p.analyze()
+    n = len(a["phi_deg"])
+    assert a["phi_deg"].dtype == np.float64 and a["phi_deg"].shape == (n,)
+    assert a["positions"].shape == (n, 5, 2) and a["positions"].dtype == np.float64
+    assert a["velocities"].shape == (n, 5, 2)
+    assert a["residual"].shape == (n,)
+    assert a["assembled"].dtype == np.bool_ and a["assembled"].all()
+    assert a["centres"].shape == (n, 1, 2)
+    assert a["centre_names"] == ["coupler relative to ground"]
+    program("analyze", str(PROBLEMS / "crank_rocker.toml"), "--out", str(tmp_path), "--velocities")
+    with open(tmp_path / "analysis.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    names = a["point_names"]
+    for k, row in enumerate(rows):
+        assert float(row["phi_deg"]) == a["phi_deg"][k]
+        for name in ["B", "C", "P"]:
+            i = names.index(name)
+            assert float(row[f"{name}_x"]) == a["positions"][k, i, 0]
+            assert float(row[f"{name}_vy"]) == a["velocities"][k, i, 1]
+        if row["icr_coupler_ground_x"]:
+            assert float(row["icr_coupler_ground_x"]) == a["centres"][k, 0, 0]
+
+
+def test_accelerations_and_centres_at_infinity():
+    p = centrode.Problem.load(PROBLEMS / "hoeken.toml")
+    m = p.mechanism()
+    a = m.analyze(np.array([0.0, 90.0, 180.0]), centres=[("coupler", "ground")], accelerations=True)
+    assert a["accelerations"].shape == (3, 5, 2)
+    # At 0 deg the coupler's centre is at infinity (crank and rocker parallel).
+    assert np.isinf(a["centres"][0, 0]).any()
+    # The crank pin turns at unit rate about A: x'' = -(x_P1 - x_A).
+    i, o = m.points.index("P1"), m.points.index("A")
+    assert np.allclose(a["accelerations"][:, i], -(a["positions"][:, i] - a["positions"][:, o]), atol=1e-12)
+
+
+def test_a_mechanism_from_dicts_matches_its_file():
+    m = centrode.Mechanism.from_dicts(
+        points={"A": (0.0, 0.0, True), "D": (40.0, 0.0, True), "B": (0.0, 10.0), "C": (35.0, 30.0), "P": (20.0, 35.0)},
+        bodies={"ground": ["A", "D"], "crank": ["A", "B"], "coupler": ["B", "C", "P"], "rocker": ["D", "C"]},
+        driver={"body": "crank", "relative_to": "ground"},
+    )
+    f = centrode.Problem.load(PROBLEMS / "crank_rocker.toml").mechanism()
+    phi = np.arange(0.0, 361.0, 5.0)
+    a, b = m.analyze(phi), f.analyze(phi)
+    assert np.array_equal(a["positions"], b["positions"])
+    with pytest.raises(centrode.CentrodeError, match="unknown point"):
+        centrode.Mechanism.from_dicts({"A": (0, 0, 1)}, {"g": ["A", "Z"]}, {"segment": ["A", "Z"]})
+    with pytest.raises(centrode.CentrodeError, match="driver"):
+        centrode.Mechanism.from_dicts({"A": (0, 0, 1)}, {"g": ["A"]}, {})
+    with pytest.raises(centrode.CentrodeError, match="finite"):
+        f.analyze(np.array([np.nan]))
+
+
+def test_the_synthesis_problem_exposes_its_design_and_bounds(knee):
+    sp = knee.synthesis()
+    assert sp.names == ["A.x", "A.y", "B.x", "B.y", "P1.x", "P1.y", "P2.x", "P2.y"]
+    lo, hi = sp.bounds
+    assert lo.shape == hi.shape == (8,) and (lo < hi).all()
+    assert sp.x0.dtype == np.float64 and sp.x0.shape == (8,)
+    assert len(sp.constraint_names) == sp.constraints(sp.x0).shape[0]
+    with pytest.raises(centrode.CentrodeError, match="8"):
+        sp.objective(np.zeros(3))
+    with pytest.raises(centrode.CentrodeError, match="finite"):
+        sp.objective(np.full(8, np.inf))
+
+
+def test_gradient_matches_finite_differences_and_residuals_the_objective(knee):
+    sp = knee.synthesis()
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        z = sp.x0 + rng.uniform(-1.0, 1.0, 8)
+        f, g = sp.objective_and_gradient(z)
+        # The gradient's pass evaluates the centres with their Jacobian: the same value to
+        # rounding.
+        assert f == pytest.approx(sp.objective(z), rel=1e-13)
+        assert np.array_equal(g, sp.gradient(z))
+        for i in range(8):
+            h = 1e-6 * (1.0 + abs(z[i]))
+            zp, zm = z.copy(), z.copy()
+            zp[i] += h
+            zm[i] -= h
+            fd = (sp.objective(zp) - sp.objective(zm)) / (2 * h)
+            assert abs(fd - g[i]) <= 1e-4 * (1.0 + abs(fd)), (i, fd, g[i])
+        r, j = sp.residuals(z), sp.jacobian(z)
+        assert j.shape == (r.shape[0], 8)
+        assert abs(r @ r - f) <= 1e-10 * (1.0 + f)
+        assert np.allclose(2 * j.T @ r, g, rtol=1e-7, atol=1e-7)
+    g, jg = sp.constraints(sp.x0), sp.constraint_jacobian(sp.x0)
+    assert jg.shape == (g.shape[0], 8)
+
+
+def test_the_batch_equals_single_calls_for_any_thread_count(knee):
+    sp = knee.synthesis()
+    rng = np.random.default_rng(5)
+    lo, hi = sp.bounds
+    Z = lo + (hi - lo) * rng.random((64, 8))
+    one = np.array([sp.objective(z) for z in Z])
+    for threads in (1, 2, 0):
+        assert np.array_equal(sp.objectives(Z, threads=threads), one)
+    with pytest.raises(centrode.CentrodeError, match="columns"):
+        sp.objectives(np.zeros((3, 5)))
+
+
+def test_synthesize_gives_the_program_s_result_bit_for_bit(knee, tmp_path):
+    r = centrode.synthesize(knee, optimizer="auto", seed=2, budget=20000)
+    program("synth", str(PROBLEMS / "knee_fourbar.toml"), "--out", str(tmp_path), "--seed", "2", "--budget", "20000", "--quiet")
+    cli = json.loads((tmp_path / "result.json").read_text())
+    rep = r.report()
+    assert rep["objective"] == cli["objective"] == r.objective
+    assert rep["design"] == cli["design"]
+    assert r.feasible and r.rms_error == pytest.approx(0.1136, abs=1e-4)
+    assert r.z.shape == (8,) and [n for n, _ in r.design] == knee.synthesis().names
+    toml = r.to_toml()
+    assert "optimized by centrode synth" in toml
+    again = centrode.Problem.from_toml(toml, PROBLEMS / "best.toml").synthesis()
+    assert again.objective(again.x0) == pytest.approx(r.objective, rel=1e-9)
+    assert r.mechanism().points == ["A", "B", "P1", "P2"]
+    assert "SynthesisResult(objective=" in repr(r)
+    with pytest.raises(centrode.CentrodeError, match="unknown optimizer"):
+        centrode.synthesize(knee, optimizer="simplex")
+
+
+def test_ctrl_c_interrupts_a_long_run():
+    sp = centrode.Problem.load(PROBLEMS / "knee_sixbar.toml").synthesis()
+    timer = threading.Timer(0.5, lambda: signal.raise_signal(signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt, match="interrupted"):
+        sp.synthesize("de", seed=1, budget=10_000_000, seconds=60)
+    timer.cancel()
