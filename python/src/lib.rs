@@ -362,6 +362,31 @@ impl SynthesisProblem {
         Ok(z)
     }
 
+    /// r(z) and, if `jacobian`, dr/dz (row-major; empty otherwise).
+    fn residuals_of(&self, z: &[f64], jacobian: bool) -> (Vec<f64>, Vec<f64>) {
+        self.with_eval(|ev| {
+            let m = ev.n_penalized_residuals();
+            let mut r = vec![0.0; m];
+            let mut j = if jacobian {
+                vec![0.0; m * z.len()]
+            } else {
+                Vec::new()
+            };
+            ev.penalized_residuals(z, &mut r, jacobian.then_some(&mut j[..]));
+            (r, j)
+        })
+    }
+
+    /// g(z) and dg/dz (row-major).
+    fn constraints_of(&self, z: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        self.with_eval(|ev| {
+            let m = ev.n_constraints();
+            let (mut g, mut j) = (vec![0.0; m], vec![0.0; m * z.len()]);
+            ev.constraints(z, &mut g, &mut j);
+            (g, j)
+        })
+    }
+
     fn with_eval<R>(&self, f: impl FnOnce(&mut Evaluator<'_>) -> R) -> R {
         let mut cell = self.eval.lock().unwrap_or_else(|p| p.into_inner());
         cell.with_dependent_mut(|_, ev| f(ev))
@@ -456,13 +481,7 @@ impl SynthesisProblem {
         z: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let z = self.design(&z)?;
-        let r = py.detach(|| {
-            self.with_eval(|ev| {
-                let mut r = vec![0.0; ev.n_penalized_residuals()];
-                ev.penalized_residuals(z, &mut r, None);
-                r
-            })
-        });
+        let (r, _) = py.detach(|| self.residuals_of(z, false));
         Ok(r.into_pyarray(py))
     }
 
@@ -473,16 +492,8 @@ impl SynthesisProblem {
         z: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let z = self.design(&z)?;
-        let n = z.len();
-        let j = py.detach(|| {
-            self.with_eval(|ev| {
-                let m = ev.n_penalized_residuals();
-                let (mut r, mut j) = (vec![0.0; m], vec![0.0; m * n]);
-                ev.penalized_residuals(z, &mut r, Some(&mut j));
-                j
-            })
-        });
-        rows(py, &j, n)
+        let (_, j) = py.detach(|| self.residuals_of(z, true));
+        rows(py, &j, z.len())
     }
 
     /// The constraint values g(z) (feasible where every one is <= 0).
@@ -492,15 +503,7 @@ impl SynthesisProblem {
         z: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let z = self.design(&z)?;
-        let n = z.len();
-        let g = py.detach(|| {
-            self.with_eval(|ev| {
-                let m = ev.n_constraints();
-                let (mut g, mut j) = (vec![0.0; m], vec![0.0; m * n]);
-                ev.constraints(z, &mut g, &mut j);
-                g
-            })
-        });
+        let (g, _) = py.detach(|| self.constraints_of(z));
         Ok(g.into_pyarray(py))
     }
 
@@ -511,16 +514,8 @@ impl SynthesisProblem {
         z: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let z = self.design(&z)?;
-        let n = z.len();
-        let j = py.detach(|| {
-            self.with_eval(|ev| {
-                let m = ev.n_constraints();
-                let (mut g, mut j) = (vec![0.0; m], vec![0.0; m * n]);
-                ev.constraints(z, &mut g, &mut j);
-                j
-            })
-        });
-        rows(py, &j, n)
+        let (_, j) = py.detach(|| self.constraints_of(z));
+        rows(py, &j, z.len())
     }
 
     /// F for every row of the 2-D array `candidates`, in parallel on `threads` threads (0:
