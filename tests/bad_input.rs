@@ -200,3 +200,30 @@ fn missing_file() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("no/such/file.toml"));
 }
+
+#[test]
+fn magnitudes_that_would_overflow_or_hang_are_refused_with_their_limit() {
+    // Coordinates whose squares overflow.
+    fails(
+        &good().replace("P1 = { x = 0.0, y = 2.5 }", "P1 = { x = 1e154, y = 2.5 }"),
+        &["[points].P1", "beyond 1e50", "larger unit"],
+    );
+    // Inputs a billion turns away: the sweep would walk there.
+    fails(
+        &fourbar_with_b(3.0, "[1e20]"),
+        &["[analysis].phi_deg", "360000"],
+    );
+    // Range values that are not distinct in floating point.
+    fails(
+        &fourbar_with_b(3.0, "{ from = 1e17, to = 1.00000000000001e17, step = 1.0 }"),
+        &["[analysis].phi_deg", "360000"],
+    );
+    fails(
+        &fourbar_with_b(3.0, "{ from = 100.0, to = 100.0000000001, step = 1e-12 }"),
+        &["[analysis].phi_deg", "not be distinct"],
+    );
+    fails(
+        &fourbar_with_b(3.0, "{ from = -1e300, to = 1e300, step = 1e299 }"),
+        &["[analysis].phi_deg", "360000"],
+    );
+}

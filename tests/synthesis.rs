@@ -572,3 +572,26 @@ fn compare_writes_its_tables_plot_and_best_designs_reproducibly() {
         p.mechanism().unwrap();
     }
 }
+
+#[test]
+fn synthesis_magnitudes_are_bounded() {
+    let good = PAPER_FOURBAR_SYNTH;
+    synth_fails(
+        &good.replace("bounds = [-10.0, 10.0]", "bounds = [-1e308, 1e308]"),
+        None,
+        &["[synthesis].bounds", "beyond 1e50"],
+    );
+    synth_fails(
+        &good.replace("weight = 2.0", "weight = 1e300"),
+        None,
+        &["[[synthesis.target]] 2", "at most 1e12"],
+    );
+    synth_fails(
+        &good.replace(
+            "points = [[2.0, 2.5, 10.0]]",
+            "points = [[1e308, 2.5, 10.0]]",
+        ),
+        None,
+        &["[[synthesis.target]] 2", "beyond 1e50"],
+    );
+}

@@ -30,6 +30,10 @@ use crate::kinematics::constraints::ConstraintSet;
 use crate::kinematics::mechanism::{base_pair, Body, Driver, Mechanism, Point};
 use crate::numeric::planar::Vec2;
 
+/// Largest coordinate magnitude a mechanism may use (in its own unit): the constraint
+/// residuals and tolerances involve the fourth power of lengths, which must stay finite.
+pub const MAX_COORDINATE: f64 = 1e50;
+
 /// The input of a mechanism under construction, by names.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DriverByName {
@@ -139,7 +143,7 @@ impl MechanismBuilder {
         Ok(mech)
     }
 
-    /// `[points]`: at least one, with finite coordinates.
+    /// `[points]`: at least one, with finite coordinates within [`MAX_COORDINATE`].
     fn validate_points(&self) -> Result<Vec<Point>, MechanismError> {
         if self.points.is_empty() {
             return Err(invalid("[points]", "no points are given"));
@@ -150,6 +154,15 @@ impl MechanismBuilder {
                 return Err(invalid(
                     format!("[points].{name}"),
                     format!("coordinates must be finite (x = {}, y = {})", p.x, p.y),
+                ));
+            }
+            if p.x.abs().max(p.y.abs()) > MAX_COORDINATE {
+                return Err(invalid(
+                    format!("[points].{name}"),
+                    format!(
+                        "coordinates beyond {MAX_COORDINATE:e} (x = {:e}, y = {:e}): their squares and products would overflow; choose a larger unit",
+                        p.x, p.y
+                    ),
                 ));
             }
             if points.iter().any(|q: &Point| &q.name == name) {

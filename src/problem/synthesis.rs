@@ -31,10 +31,15 @@ pub(super) fn build(problem: &Problem) -> Result<SynthesisProblem, ProblemError>
     let constraint_weight =
         check.non_negative("[synthesis].constraint_weight", spec.constraint_weight)?;
     let far_distance = match spec.far_distance {
-        Some(r) if !(r.is_finite() && r > 0.0) => {
+        Some(r)
+            if !(r.is_finite() && r > 0.0 && r <= crate::kinematics::builder::MAX_COORDINATE) =>
+        {
             return Err(check.err(
                 "[synthesis].far_distance",
-                format!("must be positive, got {r}"),
+                format!(
+                    "must be positive and at most {:e}, got {r}",
+                    crate::kinematics::builder::MAX_COORDINATE
+                ),
             ))
         }
         Some(r) => r,
@@ -99,15 +104,28 @@ struct Checks<'a> {
     path: &'a Path,
 }
 
+/// Largest weight (of a target, the assembly penalty, the constraints): the objective's terms
+/// stay far from overflow and its relative changes meaningful.
+pub const MAX_WEIGHT: f64 = 1e12;
+
 impl Checks<'_> {
     fn err(&self, entry: impl Into<String>, message: impl Into<String>) -> ProblemError {
         ProblemError::invalid(self.path, entry, message)
     }
 
-    /// `[lo, hi]`, finite and increasing.
+    /// `[lo, hi]`, finite, within the coordinate limit and increasing.
     fn bounds(&self, entry: &str, b: [f64; 2]) -> Result<[f64; 2], ProblemError> {
+        let limit = crate::kinematics::builder::MAX_COORDINATE;
         if !(b[0].is_finite() && b[1].is_finite()) {
             Err(self.err(entry, format!("bounds [{}, {}] must be finite", b[0], b[1])))
+        } else if b[0].abs().max(b[1].abs()) > limit {
+            Err(self.err(
+                entry,
+                format!(
+                    "bounds [{:e}, {:e}] reach beyond {limit:e}, the largest coordinate a mechanism may use",
+                    b[0], b[1]
+                ),
+            ))
         } else if b[0] >= b[1] {
             Err(self.err(
                 entry,
@@ -118,12 +136,15 @@ impl Checks<'_> {
         }
     }
 
-    /// A finite value >= 0.
+    /// A finite value >= 0 and at most [`MAX_WEIGHT`].
     fn non_negative(&self, entry: &str, v: f64) -> Result<f64, ProblemError> {
-        if v.is_finite() && v >= 0.0 {
+        if v.is_finite() && v >= 0.0 && v <= MAX_WEIGHT {
             Ok(v)
         } else {
-            Err(self.err(entry, format!("must be finite and non-negative, got {v}")))
+            Err(self.err(
+                entry,
+                format!("must be finite, non-negative and at most {MAX_WEIGHT:e}, got {v}"),
+            ))
         }
     }
 }
@@ -383,9 +404,9 @@ fn target(
     let entry = format!("[[synthesis.target]] {}", t + 1);
     let err = |m: String| ProblemError::invalid(&problem.path, entry.clone(), m);
     let (follows, name) = target_follows(mech, ts, &err)?;
-    if !(ts.weight.is_finite() && ts.weight >= 0.0) {
+    if !(ts.weight.is_finite() && ts.weight >= 0.0 && ts.weight <= MAX_WEIGHT) {
         return Err(err(format!(
-            "weight must be finite and non-negative, got {}",
+            "weight must be finite, non-negative and at most {MAX_WEIGHT:e}, got {}",
             ts.weight
         )));
     }
@@ -649,6 +670,15 @@ fn target_rows(
                 if r.iter().any(|v| !v.is_finite()) {
                     return Err(err(format!("point {} is not finite", i + 1)));
                 }
+                if r.iter()
+                    .any(|v| v.abs() > crate::kinematics::builder::MAX_COORDINATE)
+                {
+                    return Err(err(format!(
+                        "point {} has a value beyond {:e}, the largest coordinate a mechanism may use",
+                        i + 1,
+                        crate::kinematics::builder::MAX_COORDINATE
+                    )));
+                }
             }
             pts.clone()
         }
@@ -829,6 +859,12 @@ fn read_csv(
                 .map_err(|_| bad(format!("line {line}: \"{s}\" is not a number")))?;
             if !v.is_finite() {
                 return Err(bad(format!("line {line}: {v} is not finite")));
+            }
+            if v.abs() > crate::kinematics::builder::MAX_COORDINATE {
+                return Err(bad(format!(
+                    "line {line}: {v} is beyond {:e}, the largest value a target may use",
+                    crate::kinematics::builder::MAX_COORDINATE
+                )));
             }
             row.push(v);
         }

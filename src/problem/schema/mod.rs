@@ -158,6 +158,23 @@ pub struct RangeSpec {
 /// Largest number of input values a range may expand to.
 pub const MAX_INPUTS: usize = 10_000_000;
 
+/// Largest input value, degrees (a thousand turns either way from the initial pose): the sweep
+/// walks to every input, so its work grows with the angle.
+pub const MAX_INPUT_DEG: f64 = 360_000.0;
+
+/// Checks that an input value is finite and within [`MAX_INPUT_DEG`].
+fn input_in_range(what: &str, v: f64) -> Result<(), String> {
+    if !v.is_finite() {
+        return Err(format!("{what} ({v}) is not finite"));
+    }
+    if v.abs() > MAX_INPUT_DEG {
+        return Err(format!(
+            "{what} ({v:e} deg) is beyond {MAX_INPUT_DEG} deg (a thousand turns) from the initial pose"
+        ));
+    }
+    Ok(())
+}
+
 impl PhiSpec {
     /// The input values in degrees, validated (finite, step of the right sign).
     pub fn values(&self) -> Result<Vec<f64>, String> {
@@ -166,8 +183,8 @@ impl PhiSpec {
                 if v.is_empty() {
                     return Err("the list of input values is empty".into());
                 }
-                if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-                    return Err(format!("value {} ({x}) is not finite", i + 1));
+                for (i, x) in v.iter().enumerate() {
+                    input_in_range(&format!("value {}", i + 1), *x)?;
                 }
                 Ok(v.clone())
             }
@@ -177,8 +194,18 @@ impl PhiSpec {
                         "from = {from}, to = {to}, step = {step}: all must be finite"
                     ));
                 }
+                input_in_range("from", *from)?;
+                input_in_range("to", *to)?;
                 if *step == 0.0 {
                     return Err("step is zero".into());
+                }
+                // Consecutive values must differ in floating point (and by more than the
+                // rounding of the values themselves).
+                if step.abs() <= 1e-9 * from.abs().max(to.abs()) {
+                    return Err(format!(
+                        "step = {step} is too small for values near {}: consecutive inputs would not be distinct",
+                        from.abs().max(to.abs())
+                    ));
                 }
                 let span = to - from;
                 if span != 0.0 && span.signum() != step.signum() {
