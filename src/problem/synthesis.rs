@@ -138,7 +138,7 @@ impl Checks<'_> {
 
     /// A finite value >= 0 and at most [`MAX_WEIGHT`].
     fn non_negative(&self, entry: &str, v: f64) -> Result<f64, ProblemError> {
-        if v.is_finite() && v >= 0.0 && v <= MAX_WEIGHT {
+        if (0.0..=MAX_WEIGHT).contains(&v) {
             Ok(v)
         } else {
             Err(self.err(
@@ -404,7 +404,7 @@ fn target(
     let entry = format!("[[synthesis.target]] {}", t + 1);
     let err = |m: String| ProblemError::invalid(&problem.path, entry.clone(), m);
     let (follows, name) = target_follows(mech, ts, &err)?;
-    if !(ts.weight.is_finite() && ts.weight >= 0.0 && ts.weight <= MAX_WEIGHT) {
+    if !(0.0..=MAX_WEIGHT).contains(&ts.weight) {
         return Err(err(format!(
             "weight must be finite, non-negative and at most {MAX_WEIGHT:e}, got {}",
             ts.weight
