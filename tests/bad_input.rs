@@ -227,3 +227,54 @@ fn magnitudes_that_would_overflow_or_hang_are_refused_with_their_limit() {
         &["[analysis].phi_deg", "360000"],
     );
 }
+
+#[test]
+fn check_validates_the_synthesis_section_and_names_a_segment_of_one_point() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let knee = std::fs::read_to_string(root.join("problems/knee_fourbar.toml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("data")).unwrap();
+    std::fs::copy(
+        root.join("problems/data/knee_centrode_walker1988.csv"),
+        dir.path().join("data/knee_centrode_walker1988.csv"),
+    )
+    .unwrap();
+    let check = |text: &str| {
+        let file = dir.path().join("bad.toml");
+        std::fs::write(&file, text).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_centrode"))
+            .arg("check")
+            .arg(&file)
+            .output()
+            .unwrap();
+        (
+            o.status.success(),
+            String::from_utf8_lossy(&o.stderr).to_string(),
+        )
+    };
+    let (ok, _) = check(&knee);
+    assert!(ok);
+    for (text, expect) in [
+        (
+            knee.replace(
+                "free = [\"A\", \"B\", \"P1\", \"P2\"]",
+                "free = [\"A\", \"Q9\"]",
+            ),
+            "[synthesis].free[2]",
+        ),
+        (
+            knee.replace("bounds = [-60.0, 60.0]", "bounds = [60.0, -60.0]"),
+            "[synthesis].bounds",
+        ),
+        (
+            knee.replace("data/knee_centrode_walker1988.csv", "data/missing.csv"),
+            "missing.csv",
+        ),
+    ] {
+        let (ok, err) = check(&text);
+        assert!(!ok, "check must refuse: {expect}");
+        assert!(err.contains(expect) && err.contains("bad.toml"), "{err}");
+    }
+    let seg = good().replace("segment = [\"P1\", \"P2\"]", "segment = [\"P1\", \"P1\"]");
+    fails(&seg, &["[driver].segment", "names \"P1\" twice"]);
+}

@@ -276,7 +276,10 @@ fn bad_synthesis_input_is_reported_with_its_entry() {
     synth_fails(
         &good.replace("points = [[2.0, 2.5, 10.0]]", "points = [[2.0, 2.5]]"),
         None,
-        &["[[synthesis.target]] 2", "needs 3"],
+        &[
+            "[[synthesis.target]] 2",
+            "timing \"prescribed\" needs 3 (x, y, input)",
+        ],
     );
     let with_file = good.replace("points = [[2.0, 2.5, 10.0]]", "file = \"t.csv\"");
     synth_fails(&with_file, Some("x,y,phi\n"), &["t.csv", "no data rows"]);

@@ -256,6 +256,15 @@ impl MechanismBuilder {
                         .ok_or_else(|| invalid(entry, format!("unknown point \"{name}\"")))
                 };
                 let (from, to) = (find(&seg[0])?, find(&seg[1])?);
+                if from == to {
+                    return Err(invalid(
+                        entry,
+                        format!(
+                            "names \"{}\" twice; a segment joins two distinct points of one body",
+                            seg[0]
+                        ),
+                    ));
+                }
                 let body = (0..bodies.len())
                     .find(|&b| {
                         b != ground && bodies[b].points.contains(&from) && bodies[b].points.contains(&to)

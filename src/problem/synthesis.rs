@@ -104,6 +104,16 @@ struct Checks<'a> {
     path: &'a Path,
 }
 
+/// The file's name of a timing mode.
+fn timing_name(t: Timing) -> &'static str {
+    match t {
+        Timing::Prescribed => "prescribed",
+        Timing::Offset => "offset",
+        Timing::Free => "free",
+        Timing::None => "none",
+    }
+}
+
 /// Largest weight (of a target, the assembly penalty, the constraints): the objective's terms
 /// stay far from overflow and its relative changes meaningful.
 pub const MAX_WEIGHT: f64 = 1e12;
@@ -660,11 +670,13 @@ fn target_rows(
             let want = values + needs_input as usize;
             for (i, r) in pts.iter().enumerate() {
                 if r.len() < want {
+                    let names = ["angle", "x, y", "x, y, angle"][values.clamp(1, 3) - 1];
                     return Err(err(format!(
-                        "point {} has {} values; timing {:?} needs {want}",
+                        "point {} has {} values; this target with timing \"{}\" needs {want} ({names}{})",
                         i + 1,
                         r.len(),
-                        ts.timing
+                        timing_name(ts.timing),
+                        if needs_input { ", input" } else { "" }
                     )));
                 }
                 if r.iter().any(|v| !v.is_finite()) {

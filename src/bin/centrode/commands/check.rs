@@ -14,6 +14,15 @@ pub fn command(file: &Path) -> Result<()> {
     let problem = Problem::load(file)?;
     let mech = problem.mechanism()?;
     let request = problem.analysis_request(&mech)?;
+    // The [synthesis] section and its target files, as synth would read them (no sweep).
+    let synthesis = match problem.file.synthesis {
+        Some(_) => {
+            let sp = problem.synthesis()?;
+            problem.optimizer_settings()?;
+            Some(sp)
+        }
+        None => None,
+    };
     say!("{}: valid", file.display());
     if !request.title.is_empty() {
         say!("title: {}", request.title);
@@ -98,5 +107,14 @@ pub fn command(file: &Path) -> Result<()> {
         request.phi.len(),
         request.centres.len()
     );
+    if let Some(sp) = synthesis {
+        let points: usize = sp.targets.iter().map(|t| t.points.len()).sum();
+        say!(
+            "synthesis: {} design variable(s), {} target(s) with {points} point(s), {} constraint(s)",
+            sp.n(),
+            sp.targets.iter().filter(|t| !t.assembly_only).count(),
+            sp.constraint_names().len()
+        );
+    }
     Ok(())
 }
