@@ -598,3 +598,73 @@ fn synthesis_magnitudes_are_bounded() {
         &["[[synthesis.target]] 2", "beyond 1e50"],
     );
 }
+
+#[test]
+fn best_toml_of_pose_and_angle_targets_reproduces_the_objective() {
+    // The rows of a pose (x, y, angle) and an angle target (angle, input) go back into
+    // best.toml in the file's units: the optimized file evaluates to the reported objective.
+    for name in ["motion_fourbar.toml", "function_fourbar.toml"] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        let file = crate::common::problem_path(name);
+        let o = Command::new(env!("CARGO_BIN_EXE_centrode"))
+            .args([
+                "synth",
+                file.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .args(["--quiet", "--budget", "3000", "--seed", "3"])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let rep: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap())
+                .unwrap();
+        let objective = rep["objective"].as_f64().unwrap();
+        let bsp = Problem::load(&out.join("best.toml"))
+            .unwrap()
+            .synthesis()
+            .unwrap();
+        let original = crate::common::synthesis(name);
+        assert_eq!(
+            bsp.targets[0].angles.len(),
+            original.targets[0].angles.len()
+        );
+        for (a, b) in bsp.targets[0]
+            .angles
+            .iter()
+            .zip(&original.targets[0].angles)
+        {
+            assert!((a - b).abs() <= 1e-12, "{name}: target angle {a} vs {b}");
+        }
+        // The design of result.json (coordinates in mm, free inputs in degrees): best.toml
+        // holds the coordinates, the free timing stays a design variable.
+        let z: Vec<f64> = bsp
+            .variables
+            .iter()
+            .map(|v| {
+                let d = rep["design"][&v.name].as_f64().unwrap();
+                match v.kind {
+                    centrode::synthesis::problem::VariableKind::Coordinate(_) => d,
+                    _ => d.to_radians(),
+                }
+            })
+            .collect();
+        let x0 = bsp.initial_design();
+        for (v, (a, b)) in bsp.variables.iter().zip(z.iter().zip(&x0)) {
+            if let centrode::synthesis::problem::VariableKind::Coordinate(_) = v.kind {
+                assert!(
+                    (a - b).abs() <= 1e-9 * (1.0 + a.abs()),
+                    "{name}: {} {a} vs {b}",
+                    v.name
+                );
+            }
+        }
+        let f = Evaluator::new(&bsp).objective(&z);
+        assert!(
+            (f - objective).abs() <= 1e-6 * (1.0 + objective),
+            "{name}: {f} vs {objective}"
+        );
+    }
+}

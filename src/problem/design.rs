@@ -60,20 +60,31 @@ pub(super) fn with_design(
                 Units::Deg => phi.to_degrees(),
                 Units::Rad => phi,
             };
+            // Each row: the target's values (x, y; x, y, angle; or the angle, angles in the
+            // file's angle unit) and, where the timing carries it, the input.
+            let values = |i: usize| -> Vec<f64> {
+                let p = t.points[i];
+                match t.follows {
+                    Follows::Pose { .. } => vec![p.x, p.y, to_units(t.angles[i])],
+                    Follows::Angle { .. } => vec![to_units(t.angles[i])],
+                    Follows::Icr { .. } | Follows::Path { .. } => vec![p.x, p.y],
+                }
+            };
+            let with_input = |base: &[f64]| -> Vec<Vec<f64>> {
+                (0..t.points.len())
+                    .map(|i| {
+                        let mut row = values(i);
+                        row.push((to_units(base[i]) - ts.input_offset) / ts.input_scale);
+                        row
+                    })
+                    .collect()
+            };
             let pts: Vec<Vec<f64>> = match (&t.inputs, ts.timing) {
-                (InputModel::Prescribed { base }, Timing::Prescribed) => t
-                    .points
-                    .iter()
-                    .zip(base)
-                    .map(|(p, b)| vec![p.x, p.y, (to_units(*b) - ts.input_offset) / ts.input_scale])
-                    .collect(),
-                (InputModel::Offset { base, .. }, Timing::Offset) if ts.input_step.is_none() => t
-                    .points
-                    .iter()
-                    .zip(base)
-                    .map(|(p, b)| vec![p.x, p.y, (to_units(*b) - ts.input_offset) / ts.input_scale])
-                    .collect(),
-                _ => t.points.iter().map(|p| vec![p.x, p.y]).collect(),
+                (InputModel::Prescribed { base }, Timing::Prescribed) => with_input(base),
+                (InputModel::Offset { base, .. }, Timing::Offset) if ts.input_step.is_none() => {
+                    with_input(base)
+                }
+                _ => (0..t.points.len()).map(values).collect(),
             };
             ts.points = Some(pts);
             ts.file = None;
