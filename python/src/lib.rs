@@ -325,6 +325,9 @@ struct SynthesisProblem {
     problem: centrode::problem::Problem,
     sp: Arc<centrode::synthesis::SynthesisProblem>,
     eval: Mutex<EvalCell>,
+    /// The thread pool of the last batch and its size, kept for the next (starting threads
+    /// costs more than a small batch).
+    pool: Mutex<Option<(usize, Arc<rayon::ThreadPool>)>>,
 }
 
 impl SynthesisProblem {
@@ -338,6 +341,7 @@ impl SynthesisProblem {
             problem,
             sp,
             eval: Mutex::new(eval),
+            pool: Mutex::new(None),
         })
     }
 
@@ -385,6 +389,24 @@ impl SynthesisProblem {
             ev.constraints(z, &mut g, &mut j);
             (g, j)
         })
+    }
+
+    /// The pool of `threads` threads (0: one per core), made once and kept.
+    fn pool(&self, threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+        let mut slot = self.pool.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some((n, pool)) = slot.as_ref() {
+            if *n == threads {
+                return Ok(pool.clone());
+            }
+        }
+        let pool = Arc::new(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| err(format!("threads: {e}")))?,
+        );
+        *slot = Some((threads, pool.clone()));
+        Ok(pool)
     }
 
     fn with_eval<R>(&self, f: impl FnOnce(&mut Evaluator<'_>) -> R) -> R {
@@ -541,11 +563,8 @@ impl SynthesisProblem {
             return Err(err("candidates: every value must be finite"));
         }
         let sp = &*self.sp;
-        let f = py.detach(|| {
-            centrode::synthesis::with_threads(threads, || {
-                centrode::synthesis::objectives(sp, &rows)
-            })
-        });
+        let pool = self.pool(threads)?;
+        let f = py.detach(|| pool.install(|| centrode::synthesis::objectives(sp, &rows)));
         Ok(f.into_pyarray(py))
     }
 
