@@ -668,3 +668,53 @@ fn best_toml_of_pose_and_angle_targets_reproduces_the_objective() {
         );
     }
 }
+
+#[test]
+fn best_toml_stays_valid_for_a_problem_path_with_a_newline() {
+    let dir = tempfile::tempdir().unwrap();
+    let odd = dir.path().join("two\nlines");
+    std::fs::create_dir_all(&odd).unwrap();
+    let file = odd.join("p.toml");
+    std::fs::write(&file, PAPER_FOURBAR_SYNTH).unwrap();
+    let out = dir.path().join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_centrode"))
+        .args([
+            "synth",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args(["--quiet", "--budget", "200"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let best = std::fs::read_to_string(out.join("best.toml")).unwrap();
+    assert!(
+        best.lines().next().unwrap().contains("two\\u{a}lines"),
+        "{best}"
+    );
+    Problem::parse(&out.join("best.toml"), &best).expect("best.toml is valid TOML");
+}
+
+#[test]
+fn best_toml_gives_the_inputs_back_as_the_file_gave_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let file = crate::common::problem_path("function_fourbar.toml");
+    let o = Command::new(env!("CARGO_BIN_EXE_centrode"))
+        .args([
+            "synth",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args(["--quiet", "--budget", "300"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let best = std::fs::read_to_string(out.join("best.toml")).unwrap();
+    for row in ["[0.0, 0.0]", "[13.3435452802, 10.0]", "[60.0, 60.0]"] {
+        assert!(best.contains(row), "best.toml lacks {row}: {best}");
+    }
+    assert!(!best.contains("[-0.0,"), "{best}");
+}
