@@ -7,7 +7,7 @@ use crate::kinematics::motion::{
     angular_acceleration, angular_rate, base_direction, rotation, transmission_angle,
 };
 use crate::kinematics::sweep::{Sweep, Sweeper};
-use crate::numeric::planar::{point, rotate, Vec2};
+use crate::numeric::planar::{point, rotate};
 
 /// What to analyse: the inputs to sweep and the centres to report. Kept apart from the
 /// mechanism, so one mechanism serves many requests.
@@ -96,12 +96,22 @@ pub fn range_steps(from: f64, to: f64, step: f64) -> f64 {
 /// (the inputs are given in degrees; the round trip through radians leaves noise in the last
 /// digit, 59.99999999999999 for 60).
 pub fn input_degrees(phi: f64) -> f64 {
-    let d = phi.to_degrees();
-    let r = (d * 1e9).round() / 1e9;
-    if r.is_finite() && (r - d).abs() <= 1e-12 * d.abs().max(1.0) {
+    as_given(phi.to_degrees())
+}
+
+/// A value the user gave, back from a round trip through another unit: rounded to 1e-9
+/// where that changes it by no more than rounding (14.999999999999998 -> 15), -0 as 0.
+pub fn as_given(v: f64) -> f64 {
+    let r = (v * 1e9).round() / 1e9;
+    let v = if r.is_finite() && (r - v).abs() <= 1e-12 * v.abs().max(1.0) {
         r
     } else {
-        d
+        v
+    };
+    if v == 0.0 {
+        0.0
+    } else {
+        v
     }
 }
 
@@ -327,20 +337,6 @@ impl Analysis {
             })
             .collect()
     }
-}
-
-/// A point's velocity and acceleration in time from those per unit input at an input speed:
-/// v = x' phi', a = x'' phi'^2 + x' phi''.
-pub fn in_time(
-    speed: InputSpeed,
-    per_input_velocity: Vec2,
-    per_input_acceleration: Vec2,
-) -> (Vec2, Vec2) {
-    let w = speed.speed;
-    (
-        per_input_velocity * w,
-        per_input_acceleration * (w * w) + per_input_velocity * speed.acceleration,
-    )
 }
 
 /// A contiguous run of assembled inputs, in degrees.

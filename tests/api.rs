@@ -477,16 +477,7 @@ fn auto_recovers_a_known_four_bar_from_its_path() {
         let p = ProblemFile::parse(Path::new("generated.toml"), &generated_path_problem(timing))
             .unwrap();
         let sp = p.synthesis().unwrap();
-        let r = centrode::synthesis::with_threads(2, || {
-            optim::run(
-                Method::Auto,
-                &sp,
-                &Settings::default(),
-                &Budget::evaluations(300_000),
-                None,
-            )
-        })
-        .unwrap();
+        let r = auto_on_two_threads(&sp, 300_000);
         assert!(
             r.best_f <= 1e-20,
             "{timing}: F = {:e} ({:?})",
@@ -696,32 +687,31 @@ fn auto_recovers_a_knee_four_bar_from_its_fixed_and_moving_centrodes() {
         .unwrap()
         .synthesis()
         .unwrap();
-    let r = centrode::synthesis::with_threads(2, || {
-        optim::run(
-            Method::Auto,
-            &sp,
-            &Settings::default(),
-            &Budget::evaluations(200_000),
-            None,
-        )
-    })
-    .unwrap();
+    let r = auto_on_two_threads(&sp, 200_000);
     assert!(r.best_f <= 1e-20, "F = {:e} ({:?})", r.best_f, r.stop);
 }
 
 #[test]
 fn auto_recovers_the_motion_generation_four_bar() {
     let sp = crate::common::synthesis("motion_fourbar.toml");
-    let r = centrode::synthesis::with_threads(2, || {
+    let r = auto_on_two_threads(&sp, 100_000);
+    // The poses are rounded to 1e-10 mm and deg: F at the known design is about 1e-21.
+    assert!(r.best_f <= 1e-19, "F = {:e} ({:?})", r.best_f, r.stop);
+}
+
+/// The default optimizer on 2 threads with `budget` evaluations.
+fn auto_on_two_threads(
+    sp: &centrode::synthesis::SynthesisProblem,
+    budget: u64,
+) -> centrode::optim::OptimResult {
+    centrode::synthesis::with_threads(2, || {
         optim::run(
             Method::Auto,
-            &sp,
+            sp,
             &Settings::default(),
-            &Budget::evaluations(100_000),
+            &Budget::evaluations(budget),
             None,
         )
     })
-    .unwrap();
-    // The poses are rounded to 1e-10 mm and deg: F at the known design is about 1e-21.
-    assert!(r.best_f <= 1e-19, "F = {:e} ({:?})", r.best_f, r.stop);
+    .unwrap()
 }

@@ -2,7 +2,6 @@
 //! derivatives at an input speed, and centres in a moving body's frame (the moving centrode).
 
 use centrode::analysis::{analyze, Analysis, AnalysisRequest, InputSpeed};
-use centrode::kinematics::Icr;
 use centrode::numeric::planar::point;
 use centrode::Mechanism;
 
@@ -278,7 +277,6 @@ fn fixed_and_moving_centrodes_roll_on_each_other_without_slipping() {
         let carried = point(x, b0) + ratio.0 * e + ratio.1 * centrode::numeric::planar::perp(e);
         assert!((carried - f).norm() <= 1e-9 * m.length_scale(), "input {k}");
     }
-    let _ = Icr::Undefined;
 }
 
 #[test]

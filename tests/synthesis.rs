@@ -607,17 +607,7 @@ fn best_toml_of_pose_and_angle_targets_reproduces_the_objective() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("out");
         let file = crate::common::problem_path(name);
-        let o = Command::new(env!("CARGO_BIN_EXE_centrode"))
-            .args([
-                "synth",
-                file.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-            ])
-            .args(["--quiet", "--budget", "3000", "--seed", "3"])
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        synth_quietly(&file, &out, &["--budget", "3000", "--seed", "3"]);
         let rep: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap())
                 .unwrap();
@@ -677,17 +667,7 @@ fn best_toml_stays_valid_for_a_problem_path_with_a_newline() {
     let file = odd.join("p.toml");
     std::fs::write(&file, PAPER_FOURBAR_SYNTH).unwrap();
     let out = dir.path().join("out");
-    let o = Command::new(env!("CARGO_BIN_EXE_centrode"))
-        .args([
-            "synth",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .args(["--quiet", "--budget", "200"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    synth_quietly(&file, &out, &["--budget", "200"]);
     let best = std::fs::read_to_string(out.join("best.toml")).unwrap();
     assert!(
         best.lines().next().unwrap().contains("two\\u{a}lines"),
@@ -701,20 +681,27 @@ fn best_toml_gives_the_inputs_back_as_the_file_gave_them() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let file = crate::common::problem_path("function_fourbar.toml");
+    synth_quietly(&file, &out, &["--budget", "300"]);
+    let best = std::fs::read_to_string(out.join("best.toml")).unwrap();
+    for row in ["[0.0, 0.0]", "[13.3435452802, 10.0]", "[60.0, 60.0]"] {
+        assert!(best.contains(row), "best.toml lacks {row}: {best}");
+    }
+    assert!(!best.contains("[-0.0,"), "{best}");
+}
+
+/// Runs `centrode synth FILE --out OUT --quiet` with `extra` arguments; panics with its error
+/// output if it fails.
+fn synth_quietly(file: &std::path::Path, out: &std::path::Path, extra: &[&str]) {
     let o = Command::new(env!("CARGO_BIN_EXE_centrode"))
         .args([
             "synth",
             file.to_str().unwrap(),
             "--out",
             out.to_str().unwrap(),
+            "--quiet",
         ])
-        .args(["--quiet", "--budget", "300"])
+        .args(extra)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let best = std::fs::read_to_string(out.join("best.toml")).unwrap();
-    for row in ["[0.0, 0.0]", "[13.3435452802, 10.0]", "[60.0, 60.0]"] {
-        assert!(best.contains(row), "best.toml lacks {row}: {best}");
-    }
-    assert!(!best.contains("[-0.0,"), "{best}");
 }

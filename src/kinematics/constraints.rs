@@ -185,6 +185,26 @@ impl Equation {
     }
 }
 
+/// U(a, b) = (a . b, b x a): the complex product a * conj(b), the relative direction of two
+/// base directions.
+#[inline]
+fn conj_product(a: Vec2, b: Vec2) -> Vec2 {
+    Vec2::new(a.dot(&b), cross(b, a))
+}
+
+/// The relative angle's reference w = R(phi) u0 / |u0|, u0 = U(e_b0, e_r0) of the two base
+/// directions at the initial pose.
+#[inline]
+fn relative_reference(
+    x0: &[f64],
+    (b0, b1): (usize, usize),
+    (r0, r1): (usize, usize),
+    phi: f64,
+) -> Vec2 {
+    let u0 = conj_product(point(x0, b1) - point(x0, b0), point(x0, r1) - point(x0, r0));
+    rotate(phi, u0) / u0.norm()
+}
+
 /// Complex product of two planar vectors.
 #[inline]
 fn cmul(a: Vec2, b: Vec2) -> Vec2 {
@@ -389,10 +409,7 @@ impl ConstraintSet {
                     r0: q0,
                     r1: q1,
                 } => {
-                    let eb0 = point(x0, b1) - point(x0, b0);
-                    let er0 = point(x0, q1) - point(x0, q0);
-                    let u0 = Vec2::new(eb0.dot(&er0), cross(er0, eb0));
-                    let wv = rotate(phi, u0) / u0.norm();
+                    let wv = relative_reference(x0, (b0, b1), (q0, q1), phi);
                     let (al, be) = (-wv.y, wv.x);
                     let m = [[al, -be], [be, al]];
                     for (p, sp) in [(b0, -1.0), (b1, 1.0)] {
@@ -429,8 +446,6 @@ impl ConstraintSet {
         xdot: &[f64],
         out: &mut [f64],
     ) {
-        // U(a, b) = (a . b, b x a), the product a * conj(b) of complex numbers.
-        let u_of = |a: Vec2, b: Vec2| Vec2::new(a.dot(&b), cross(b, a));
         for (e, &r0) in self.equations.iter().zip(&self.first_row) {
             match *e {
                 Equation::Distance { i, j } => {
@@ -456,14 +471,12 @@ impl ConstraintSet {
                     let er = point(x, q1) - point(x, q0);
                     let vb = point(xdot, b1) - point(xdot, b0);
                     let vr = point(xdot, q1) - point(xdot, q0);
-                    let eb0 = point(x0, b1) - point(x0, b0);
-                    let er0 = point(x0, q1) - point(x0, q0);
-                    let u0 = u_of(eb0, er0);
-                    let w = rotate(phi, u0) / u0.norm();
-                    let u = u_of(eb, er);
-                    let du = u_of(vb, er) + u_of(eb, vr);
-                    out[r0] =
-                        -cross(w, u) + 2.0 * cross(perp(w), du) + 2.0 * cross(w, u_of(vb, vr));
+                    let w = relative_reference(x0, (b0, b1), (q0, q1), phi);
+                    let u = conj_product(eb, er);
+                    let du = conj_product(vb, er) + conj_product(eb, vr);
+                    out[r0] = -cross(w, u)
+                        + 2.0 * cross(perp(w), du)
+                        + 2.0 * cross(w, conj_product(vb, vr));
                 }
             }
         }

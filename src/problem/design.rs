@@ -65,8 +65,10 @@ pub(super) fn with_design(
             let values = |i: usize| -> Vec<f64> {
                 let p = t.points[i];
                 match t.follows {
-                    Follows::Pose { .. } => vec![p.x, p.y, as_given(to_units(t.angles[i]))],
-                    Follows::Angle { .. } => vec![as_given(to_units(t.angles[i]))],
+                    Follows::Pose { .. } => {
+                        vec![p.x, p.y, crate::analysis::as_given(to_units(t.angles[i]))]
+                    }
+                    Follows::Angle { .. } => vec![crate::analysis::as_given(to_units(t.angles[i]))],
                     Follows::Icr { .. } | Follows::Path { .. } => vec![p.x, p.y],
                 }
             };
@@ -74,7 +76,7 @@ pub(super) fn with_design(
                 (0..t.points.len())
                     .map(|i| {
                         let mut row = values(i);
-                        row.push(as_given(
+                        row.push(crate::analysis::as_given(
                             (to_units(base[i]) - ts.input_offset) / ts.input_scale,
                         ));
                         row
@@ -102,23 +104,6 @@ pub(super) fn with_design(
         "# Written by centrode synth from {}\n{header}{text}",
         comment_text(&problem.path.display().to_string())
     ))
-}
-
-/// An input carried back to the file's unit, as the file gave it: the round trip through
-/// radians and the input map leaves noise in the last digits (14.999999999999998 for 15), and
-/// -0 reads as 0.
-fn as_given(v: f64) -> f64 {
-    let r = (v * 1e9).round() / 1e9;
-    let v = if (r - v).abs() <= 1e-12 * v.abs().max(1.0) {
-        r
-    } else {
-        v
-    };
-    if v == 0.0 {
-        0.0
-    } else {
-        v
-    }
 }
 
 /// Text for one TOML comment line: control characters (a newline in a path, say) escaped as

@@ -783,7 +783,7 @@ pub fn synthesis_plot(
     let note = match at {
         Some(a) if sweep.assembled[n + 1] => format!(
             "drawn at phi = {} deg (the first target point); objective {:.4e}",
-            crate::report::plot::degrees_text(a),
+            crate::analysis::as_given(a),
             report.objective
         ),
         _ => format!(
@@ -810,14 +810,4 @@ pub fn synthesis_plot(
         ..Figure::default()
     }
     .svg(&sp.mech)
-}
-
-/// An input in degrees for a caption, without floating-point noise.
-pub(crate) fn degrees_text(d: f64) -> String {
-    let r = (d * 1e6).round() / 1e6;
-    if r == r.trunc() {
-        format!("{r:.0}")
-    } else {
-        format!("{r}")
-    }
 }

@@ -68,10 +68,5 @@ pub fn title_or(title: &str, file: &std::path::Path) -> String {
 /// Degrees for display: rounded to 1e-9 deg, so that 118 does not print as
 /// 118.00000000000001.
 pub fn degrees(d: f64) -> f64 {
-    let r = (d * 1e9).round() / 1e9;
-    if r == 0.0 {
-        0.0
-    } else {
-        r
-    }
+    centrode::analysis::as_given(d)
 }
