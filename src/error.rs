@@ -110,3 +110,66 @@ impl ProblemError {
         }
     }
 }
+
+/// The message for an unknown name: `unknown point "P3"`, then the nearest known names when
+/// they are close (`did you mean "P1" or "P2"?`: by Damerau-Levenshtein distance ignoring case,
+/// at most one edit per four characters, at least one for names of two or more) or, when there
+/// are few, the known names.
+pub fn unknown_name<'a>(
+    kind: &str,
+    name: &str,
+    known: impl IntoIterator<Item = &'a str>,
+) -> String {
+    let known: Vec<&str> = known.into_iter().collect();
+    let lower = name.to_lowercase();
+    let len = name.chars().count();
+    let threshold = if len <= 1 { 0 } else { 1.max(len / 4) };
+    let distances: Vec<usize> = known
+        .iter()
+        .map(|k| strsim::damerau_levenshtein(&lower, &k.to_lowercase()))
+        .collect();
+    let best = distances.iter().copied().min().unwrap_or(usize::MAX);
+    let quote = |k: &&str| format!("\"{k}\"");
+    let mut text = format!("unknown {kind} \"{}\"", name.escape_debug());
+    if best <= threshold {
+        let near: Vec<String> = known
+            .iter()
+            .zip(&distances)
+            .filter(|(_, &d)| d == best)
+            .map(|(k, _)| quote(k))
+            .take(3)
+            .collect();
+        text.push_str(&format!("; did you mean {}?", near.join(" or ")));
+    } else if !known.is_empty() && known.len() <= 12 {
+        let list: Vec<String> = known.iter().map(quote).collect();
+        text.push_str(&format!(" (the {kind}s are {})", list.join(", ")));
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::unknown_name;
+
+    #[test]
+    fn unknown_names_get_the_nearest_known_ones_or_the_list() {
+        let known = ["A", "B", "P1", "P2", "shank", "thigh"];
+        assert_eq!(
+            unknown_name("body", "Shnak", known),
+            "unknown body \"Shnak\"; did you mean \"shank\"?"
+        );
+        assert_eq!(
+            unknown_name("point", "p3", known),
+            "unknown point \"p3\"; did you mean \"P1\" or \"P2\"?"
+        );
+        assert_eq!(
+            unknown_name("point", "a", known),
+            "unknown point \"a\"; did you mean \"A\"?"
+        );
+        assert_eq!(
+            unknown_name("point", "Q", ["A", "B7"]),
+            "unknown point \"Q\" (the points are \"A\", \"B7\")"
+        );
+        assert_eq!(unknown_name("point", "a\nb", []), "unknown point \"a\\nb\"");
+    }
+}

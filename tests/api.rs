@@ -83,7 +83,7 @@ fn builder_errors_name_the_entry() {
         e,
         MechanismError::Invalid {
             entry: "[bodies].extra".into(),
-            message: "unknown point \"Q\"".into()
+            message: "unknown point \"Q\" (the points are \"A\", \"D\", \"B\", \"C\")".into()
         }
     );
     let e = crank_rocker().point("A", 1.0, 1.0).build().unwrap_err();

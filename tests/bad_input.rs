@@ -278,3 +278,64 @@ fn check_validates_the_synthesis_section_and_names_a_segment_of_one_point() {
     let seg = good().replace("segment = [\"P1\", \"P2\"]", "segment = [\"P1\", \"P1\"]");
     fails(&seg, &["[driver].segment", "names \"P1\" twice"]);
 }
+
+#[test]
+fn unknown_names_and_keys_get_a_suggestion() {
+    fails(
+        &good().replace("link3 = [\"P1\", \"P2\"]", "link3 = [\"P1\", \"p2\"]"),
+        &[
+            "[bodies].link3",
+            "unknown point \"p2\"",
+            "did you mean \"P2\"?",
+        ],
+    );
+    fails(
+        &good().replace(
+            "icr = [[\"link3\", \"link1\"]]",
+            "icr = [[\"link3\", \"lnik1\"]]",
+        ),
+        &["unknown body \"lnik1\"", "did you mean \"link1\"?"],
+    );
+    fails(
+        &good().replace(
+            "A  = { x = 0.0, y = 0.0, fixed = true }",
+            "A  = { x = 0.0, y = 0.0, fixd = true }",
+        ),
+        &["unknown field `fixd`", "did you mean `fixed`?"],
+    );
+    // Far from every known name: the known names are listed instead.
+    fails(
+        &good().replace("link3 = [\"P1\", \"P2\"]", "link3 = [\"P1\", \"Q77\"]"),
+        &["unknown point \"Q77\" (the points are \"A\", \"B\", \"P1\", \"P2\")"],
+    );
+}
+
+#[test]
+fn a_missing_section_is_named_not_blamed_on_line_one() {
+    let text = good().replace("[driver]\nsegment = [\"P1\", \"P2\"]\n", "");
+    let e = fails(&text, &["the file has no [driver] section"]);
+    assert!(!e.contains("line 1"), "{e}");
+}
+
+#[test]
+fn names_with_control_characters_are_refused() {
+    fails(
+        &good()
+            .replace("P1 = {", "\"P\\n1\" = {")
+            .replace("\"P1\"", "\"P\\n1\""),
+        &["[points].P\\n1", "control character U+000A"],
+    );
+    fails(
+        &good().replace("link2 = [", "\"link\\t2\" = ["),
+        &["[bodies].link\\t2", "control character U+0009"],
+    );
+}
+
+#[test]
+fn a_mechanism_too_small_for_its_squares_is_refused() {
+    let tiny = good()
+        .replace("x = 2.0, y = 2.5", "x = 2e-60, y = 2.5e-60")
+        .replace("x = 0.0, y = 2.5", "x = 0.0, y = 2.5e-60")
+        .replace("x = 3.0, y = 0.0", "x = 3e-60, y = 0.0");
+    fails(&tiny, &["[points]", "below 1e-50"]);
+}

@@ -17,3 +17,4 @@ mod optimizers;
 mod second_order;
 mod straight_line;
 mod synthesis;
+mod units;

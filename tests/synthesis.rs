@@ -348,7 +348,7 @@ fn bad_synthesis_input_is_reported_with_its_entry() {
         None,
         &[
             "[[synthesis.target]] 1",
-            "unknown body \"link9\" in `frame`",
+            "`frame`: unknown body \"link9\"; did you mean \"link1\" or \"link2\" or \"link3\"?",
         ],
     );
     synth_fails(

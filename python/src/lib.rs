@@ -611,6 +611,7 @@ impl SynthesisProblem {
                 max_seconds: seconds.unwrap_or(f64::INFINITY),
                 target: None,
                 interrupt: interrupt.clone(),
+                started: std::time::Instant::now(),
             },
         };
         // The run goes on in its own thread without the GIL; this thread checks for Ctrl-C

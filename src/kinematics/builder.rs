@@ -25,7 +25,7 @@
 //! assert_eq!(mech.n_q(), 4);
 //! ```
 
-use crate::error::MechanismError;
+use crate::error::{unknown_name, MechanismError};
 use crate::kinematics::constraints::ConstraintSet;
 use crate::kinematics::mechanism::{base_pair, Body, Driver, Mechanism, Point};
 use crate::numeric::planar::Vec2;
@@ -33,6 +33,10 @@ use crate::numeric::planar::Vec2;
 /// Largest coordinate magnitude a mechanism may use (in its own unit): the constraint
 /// residuals and tolerances involve the fourth power of lengths, which must stay finite.
 pub const MAX_COORDINATE: f64 = 1e50;
+
+/// Smallest span of a mechanism's points (its length scale L): below it, squares and products
+/// of lengths (L^4 in 1/2 |Phi|^2) would underflow.
+pub const MIN_SIZE: f64 = 1e-50;
 
 /// The input of a mechanism under construction, by names.
 #[derive(Debug, Clone, PartialEq)]
@@ -143,13 +147,15 @@ impl MechanismBuilder {
         Ok(mech)
     }
 
-    /// `[points]`: at least one, with finite coordinates within [`MAX_COORDINATE`].
+    /// `[points]`: at least one, named (see [`check_name`]), with finite coordinates within
+    /// [`MAX_COORDINATE`].
     fn validate_points(&self) -> Result<Vec<Point>, MechanismError> {
         if self.points.is_empty() {
             return Err(invalid("[points]", "no points are given"));
         }
         let mut points = Vec::with_capacity(self.points.len());
         for (name, p, fixed) in &self.points {
+            check_name("[points]", name)?;
             if !(p.x.is_finite() && p.y.is_finite()) {
                 return Err(invalid(
                     format!("[points].{name}"),
@@ -177,13 +183,37 @@ impl MechanismBuilder {
                 fixed: *fixed,
             });
         }
+        let x0: Vec<f64> = points
+            .iter()
+            .flat_map(|p| [p.initial.x, p.initial.y])
+            .collect();
+        let size = crate::kinematics::mechanism::length_scale(&x0);
+        if points.len() > 1 && size < MIN_SIZE {
+            return Err(invalid(
+                "[points]",
+                if size <= 1e-300 {
+                    "all points are at one place".to_string()
+                } else {
+                    format!(
+                        "the points span {size:e}, below {MIN_SIZE:e}: their squares and products would underflow; choose a smaller unit"
+                    )
+                },
+            ));
+        }
         Ok(points)
     }
 
     /// `[bodies]`: each at least two known, distinct points that do not coincide.
     fn validate_bodies(&self, points: &[Point]) -> Result<Vec<Body>, MechanismError> {
+        // Points closer than 1e-12 of the mechanism's size coincide, whatever the unit.
+        let x0: Vec<f64> = points
+            .iter()
+            .flat_map(|p| [p.initial.x, p.initial.y])
+            .collect();
+        let size = crate::kinematics::mechanism::length_scale(&x0);
         let mut bodies: Vec<Body> = Vec::with_capacity(self.bodies.len());
         for (name, list) in &self.bodies {
+            check_name("[bodies]", name)?;
             let entry = format!("[bodies].{name}");
             if bodies.iter().any(|b| &b.name == name) {
                 return Err(invalid(entry, "the name is given twice"));
@@ -196,8 +226,12 @@ impl MechanismBuilder {
             }
             let mut idx = Vec::with_capacity(list.len());
             for pname in list {
-                let i = point_index(points, pname)
-                    .ok_or_else(|| invalid(entry.clone(), format!("unknown point \"{pname}\"")))?;
+                let i = point_index(points, pname).ok_or_else(|| {
+                    invalid(
+                        entry.clone(),
+                        unknown_name("point", pname, point_names(points)),
+                    )
+                })?;
                 if idx.contains(&i) {
                     return Err(invalid(entry, format!("point \"{pname}\" is listed twice")));
                 }
@@ -207,7 +241,7 @@ impl MechanismBuilder {
                 for b in a + 1..idx.len() {
                     let (pa, pb) = (&points[idx[a]], &points[idx[b]]);
                     let d = (pa.initial - pb.initial).norm();
-                    if d <= 1e-12 * (1.0 + pa.initial.norm().max(pb.initial.norm())) {
+                    if d <= 1e-12 * size {
                         return Err(invalid(
                             entry,
                             format!(
@@ -237,10 +271,10 @@ impl MechanismBuilder {
         ground: usize,
     ) -> Result<Driver, MechanismError> {
         let body_index = |entry: &str, name: &str| {
-            bodies
-                .iter()
-                .position(|b| b.name == name)
-                .ok_or_else(|| invalid(entry, format!("unknown body \"{name}\"")))
+            bodies.iter().position(|b| b.name == name).ok_or_else(|| {
+                let names = bodies.iter().map(|b| b.name.as_str());
+                invalid(entry, unknown_name("body", name, names))
+            })
         };
         match &self.driver {
             Some(DriverByName::Segment(seg)) => {
@@ -253,7 +287,7 @@ impl MechanismBuilder {
                 }
                 let find = |name: &str| {
                     point_index(points, name)
-                        .ok_or_else(|| invalid(entry, format!("unknown point \"{name}\"")))
+                        .ok_or_else(|| invalid(entry, unknown_name("point", name, point_names(points))))
                 };
                 let (from, to) = (find(&seg[0])?, find(&seg[1])?);
                 if from == to {
@@ -309,6 +343,10 @@ fn invalid(entry: impl Into<String>, message: impl Into<String>) -> MechanismErr
         entry: entry.into(),
         message: message.into(),
     }
+}
+
+fn point_names(points: &[Point]) -> impl Iterator<Item = &str> {
+    points.iter().map(|p| p.name.as_str())
 }
 
 fn point_index(points: &[Point], name: &str) -> Option<usize> {
@@ -380,6 +418,24 @@ fn check_mobility(mech: &Mechanism) -> Result<(), MechanismError> {
             coordinates,
             equations,
         });
+    }
+    Ok(())
+}
+
+/// A point's or body's name: not empty and without control characters (a newline or tab in a
+/// name would break every line-based output: the summary, plot labels, CSV readers).
+fn check_name(section: &str, name: &str) -> Result<(), MechanismError> {
+    if name.is_empty() {
+        return Err(invalid(section, "a name is empty"));
+    }
+    if let Some(c) = name.chars().find(|c| c.is_control()) {
+        return Err(invalid(
+            format!("{section}.{}", name.escape_debug()),
+            format!(
+                "the name holds the control character U+{:04X}; use letters, digits and punctuation",
+                c as u32
+            ),
+        ));
     }
     Ok(())
 }

@@ -14,11 +14,17 @@
 //!   rank when the three points are collinear.)
 //!
 //! The driver adds
-//! - segment (paper, Eq. 6-7): x_to - x_from - R(phi) (x0_to - x0_from) = 0 (replacing the
-//!   segment's own distance equation);
+//! - segment (paper, Eq. 6-7, times the segment's initial length s0 = |x0_to - x0_from|):
+//!   s0 (x_to - x_from - R(phi) (x0_to - x0_from)) = 0 (replacing the segment's own distance
+//!   equation);
 //! - relative rotation of body b against body r with base directions e_b, e_r: writing
 //!   u = e_b * conj(e_r) = (e_b . e_r, e_r x e_b) and u0 likewise,
 //!   (R(phi) u0) x u / |u0| = 0, one equation.
+//!
+//! Every equation is homogeneous of degree 2 in length (the paper's driver, of degree 1, is
+//! scaled by s0): the rows of Phi_q share one scale, so pivoting and every tolerance (relative
+//! to L or L^2) behave alike whether a mechanism is written in metres or micrometres, and
+//! 1/2 |Phi|^2 of a design that does not assemble scales as L^4 whatever the unit.
 //!
 //! Equations between fixed points only are identities and are left out.
 
@@ -44,7 +50,7 @@ pub enum Equation {
         /// The attached point.
         p: usize,
     },
-    /// x_j - x_i - R(phi) (x0_j - x0_i) = 0.
+    /// s0 (x_j - x_i - R(phi) (x0_j - x0_i)) = 0 with s0 = |x0_j - x0_i|.
     SegmentRotation {
         /// The segment's first point.
         i: usize,
@@ -124,22 +130,27 @@ impl Equation {
                 let d0 = point(x0, j) - point(x0, i);
                 let (s, c) = sc;
                 let rd0 = Vec2::new(c * d0.x - s * d0.y, s * d0.x + c * d0.y);
+                let s0 = d0.norm();
+                let v = d - rd0;
                 l.rows = 2;
-                l.val = [d.x - rd0.x, d.y - rd0.y];
+                l.val = [s0 * v.x, s0 * v.y];
                 l.set_points(&[i, j]);
                 let rm = [[c, -s], [s, c]];
+                // d(s0 v)/dx0_j = v (d0 / s0)^T - s0 R, and the opposite for x0_i.
+                let (vv, u0) = ([v.x, v.y], [d0.x / s0, d0.y / s0]);
                 for r in 0..2 {
                     for k in 0..2 {
-                        let id = if r == k { 1.0 } else { 0.0 };
+                        let id = if r == k { s0 } else { 0.0 };
                         l.gx[r][0][k] = -id;
                         l.gx[r][1][k] = id;
                         if with_x0 {
-                            l.g0[r][0][k] = rm[r][k];
-                            l.g0[r][1][k] = -rm[r][k];
+                            let g = s0 * rm[r][k] - vv[r] * u0[k];
+                            l.g0[r][0][k] = g;
+                            l.g0[r][1][k] = -g;
                         }
                     }
                 }
-                let jr = perp(rd0);
+                let jr = perp(rd0) * s0;
                 l.gphi = [-jr.x, -jr.y];
             }
             Equation::RelativeAngle { b0, b1, r0, r1 } => {
@@ -435,7 +446,7 @@ impl ConstraintSet {
     /// v = xdot:
     /// - distance: 2 |v_j - v_i|^2;
     /// - attachment: 0 (linear in x);
-    /// - driven segment, Phi = d - R(phi) d0: + R(phi) d0;
+    /// - driven segment, Phi = s0 (d - R(phi) d0): + s0 R(phi) d0;
     /// - relative angle g = w x u, w = R(phi) u0 / |u0| (w' = J w, w'' = -w), u = U(e_b, e_r)
     ///   bilinear: -w x u + 2 (J w) x u' + 2 w x U(e_b', e_r'), u' = U(e_b', e_r) + U(e_b, e_r').
     pub fn acceleration_terms(
@@ -457,7 +468,8 @@ impl ConstraintSet {
                     out[r0 + 1] = 0.0;
                 }
                 Equation::SegmentRotation { i, j } => {
-                    let rd0 = rotate(phi, point(x0, j) - point(x0, i));
+                    let d0 = point(x0, j) - point(x0, i);
+                    let rd0 = rotate(phi, d0) * d0.norm();
                     out[r0] = rd0.x;
                     out[r0 + 1] = rd0.y;
                 }

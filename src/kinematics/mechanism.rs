@@ -151,6 +151,16 @@ impl Mechanism {
     pub fn body_index(&self, name: &str) -> Option<usize> {
         self.bodies.iter().position(|b| b.name == name)
     }
+
+    /// The points' names, in file order.
+    pub fn point_names(&self) -> impl Iterator<Item = &str> {
+        self.points.iter().map(|p| p.name.as_str())
+    }
+
+    /// The bodies' names, in file order.
+    pub fn body_names(&self) -> impl Iterator<Item = &str> {
+        self.bodies.iter().map(|b| b.name.as_str())
+    }
 }
 
 /// Fixed points first (they give linear equations), then file order.

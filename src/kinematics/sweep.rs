@@ -23,7 +23,7 @@ use crate::kinematics::dyads::DyadPlan;
 use crate::kinematics::mechanism::Mechanism;
 use crate::kinematics::position::{PositionSolver, SolverSettings};
 use crate::numeric::lanes::{F64s, LANES, V2};
-use crate::numeric::planar::{hermite_extrapolate, max_abs, max_abs_diff};
+use crate::numeric::planar::{hermite_extrapolate, max_abs, max_abs_diff, null_direction};
 
 /// Closed-form steps are taken only where every dyad's height is at least this share of its
 /// shorter side: nearer a limit position the predictor-corrector locates the limit.
@@ -137,6 +137,9 @@ pub struct Sweeper {
     xdot_p: Vec<f64>,
     /// d x / d theta of a closed-form loop closure, and theta with its rate at the current pose.
     xt: Vec<f64>,
+    /// The pose and velocity off a singular start (see [`Sweeper::leave_singular`]).
+    x_off: Vec<f64>,
+    xdot_off: Vec<f64>,
     theta: f64,
     theta_rate: f64,
     /// theta and its rate at the previous three poses and the input steps from there (the
@@ -190,6 +193,8 @@ impl Sweeper {
             xp: vec![0.0; n_x],
             xdot_p: vec![0.0; n_x],
             xt: vec![0.0; n_x],
+            x_off: vec![0.0; n_x],
+            xdot_off: vec![0.0; n_x],
             theta: 0.0,
             theta_rate: 0.0,
             theta_history: [None; 3],
@@ -556,7 +561,11 @@ impl Sweeper {
         let l = self.solver.length;
         while *phi_c != target {
             if !*regular {
-                return false;
+                if !self.leave_singular(phi_c, target) {
+                    return false;
+                }
+                *regular = true;
+                continue;
             }
             let remaining = target - *phi_c;
             let mut step = remaining.abs().min(*h);
@@ -643,6 +652,75 @@ impl Sweeper {
             }
         }
         true
+    }
+
+    /// Leaves a singular start towards `target`: at a limit or dead-centre pose Phi_q has no
+    /// inverse and the tangent predictor is undefined, and the branches through the pose leave
+    /// it along the null direction n of Phi_q, x ~ x_c +- a n with a of order sqrt(|dphi|) L.
+    /// Levenberg-Marquardt is started from both sides at an input step dphi (the largest
+    /// step, then 1/8 and 1/64 of it); a start counts when it assembles with a regular Phi_q,
+    /// and of two the one nearer x_c is followed (the one on +n, n's largest entry positive,
+    /// when equally near). False when none does: on this side of the start the design does
+    /// not move (the branch ends at the start).
+    fn leave_singular(&mut self, phi_c: &mut f64, target: f64) -> bool {
+        let l = self.solver.length;
+        let n_q = self.cs.n_q;
+        let remaining = target - *phi_c;
+        if n_q == 0 || remaining == 0.0 {
+            return false;
+        }
+        self.cs.residual_and_jacobian(
+            &self.xc,
+            &self.x0,
+            *phi_c,
+            &mut self.solver.phi,
+            &mut self.solver.jac,
+        );
+        let (dir, _) = null_direction(&self.solver.jac, n_q);
+        let first = remaining.abs().min(self.settings.max_step);
+        for delta in [first, first / 8.0, first / 64.0] {
+            let phi_n = *phi_c + delta.copysign(remaining);
+            let a = delta.sqrt() * l;
+            let mut best = f64::INFINITY;
+            for sign in [1.0, -1.0] {
+                self.xp.copy_from_slice(&self.xc);
+                for (p, s) in self.cs.slot.iter().enumerate() {
+                    if let Some(s) = *s {
+                        self.xp[2 * p] += sign * a * dir[2 * s];
+                        self.xp[2 * p + 1] += sign * a * dir[2 * s + 1];
+                    }
+                }
+                let assembled = self
+                    .solver
+                    .levenberg_marquardt(&self.cs, &mut self.xp, &self.x0, phi_n)
+                    .assembled();
+                if !assembled
+                    || self
+                        .solver
+                        .velocity(&self.cs, &self.xp, &self.x0, phi_n, &mut self.xdot_p)
+                        .is_err()
+                {
+                    continue;
+                }
+                let distance = max_abs_diff(&self.xp, &self.xc);
+                if distance < best {
+                    best = distance;
+                    self.x_off.copy_from_slice(&self.xp);
+                    self.xdot_off.copy_from_slice(&self.xdot_p);
+                }
+            }
+            if best.is_finite() {
+                self.xc.copy_from_slice(&self.x_off);
+                self.xdot_c.copy_from_slice(&self.xdot_off);
+                self.solver.lu_valid = false;
+                let step = phi_n - *phi_c;
+                *phi_c = phi_n;
+                self.steps += 1;
+                self.update_closed_form(step);
+                return true;
+            }
+        }
+        false
     }
 
     /// Levenberg-Marquardt continued from (phi_c, xc) to `target`; returns the residual.

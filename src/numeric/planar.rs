@@ -33,6 +33,35 @@ pub fn point(x: &[f64], i: usize) -> Vec2 {
     Vec2::new(x[2 * i], x[2 * i + 1])
 }
 
+/// The right singular vector of the smallest singular value of the row-major n x n matrix
+/// `a` (unit length, its largest entry positive) and that singular value relative to the
+/// largest: the direction of the null space of a (nearly) singular Jacobian. Allocates (an
+/// SVD): for rare events, not for hot loops.
+pub(crate) fn null_direction(a: &[f64], n: usize) -> (DVector<f64>, f64) {
+    let m = DMatrix::from_row_slice(n, n, &a[..n * n]);
+    let svd = m.svd(false, true);
+    let Some(v_t) = svd.v_t else {
+        return (DVector::zeros(n), 0.0);
+    };
+    let (k, smin) =
+        svd.singular_values
+            .iter()
+            .enumerate()
+            .fold(
+                (0, f64::INFINITY),
+                |b, (i, &s)| if s < b.1 { (i, s) } else { b },
+            );
+    let smax = svd.singular_values.max();
+    let mut v: DVector<f64> = v_t.row(k).transpose();
+    let big = v
+        .iter()
+        .fold(0.0f64, |b, &x| if x.abs() > b.abs() { x } else { b });
+    if big < 0.0 {
+        v = -v;
+    }
+    (v, if smax > 0.0 { smin / smax } else { 0.0 })
+}
+
 /// Largest absolute entry of a slice (0 for an empty one; NaN entries are passed over).
 #[inline]
 pub(crate) fn max_abs(v: &[f64]) -> f64 {

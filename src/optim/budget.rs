@@ -25,6 +25,8 @@ pub struct Budget {
     pub target: Option<f64>,
     /// Set (for example by a Ctrl-C handler of the application) to stop as soon as possible.
     pub interrupt: Arc<AtomicBool>,
+    /// When the clock of `max_seconds` started (normally when the budget was made).
+    pub started: Instant,
 }
 
 impl Budget {
@@ -35,12 +37,30 @@ impl Budget {
             max_seconds: f64::INFINITY,
             target: None,
             interrupt: Arc::new(AtomicBool::new(false)),
+            started: Instant::now(),
         }
     }
 
     /// Whether the interrupt flag is set.
     pub fn interrupted(&self) -> bool {
         self.interrupt.load(Ordering::Relaxed)
+    }
+
+    /// Whether `max_seconds` have passed since `started`.
+    pub fn time_up(&self) -> bool {
+        self.max_seconds.is_finite() && self.started.elapsed().as_secs_f64() >= self.max_seconds
+    }
+
+    /// The interrupt or the clock, if either says stop (checked before every evaluation, and
+    /// by methods that may loop without evaluating).
+    pub fn halt(&self) -> Option<StopReason> {
+        if self.interrupted() {
+            Some(StopReason::Interrupted)
+        } else if self.time_up() {
+            Some(StopReason::TimeBudget)
+        } else {
+            None
+        }
     }
 }
 
@@ -228,7 +248,7 @@ impl<'a> Tracker<'a> {
             Some(StopReason::TargetReached)
         } else if self.evaluations >= self.budget.max_evaluations {
             Some(StopReason::EvaluationBudget)
-        } else if self.elapsed() >= self.budget.max_seconds {
+        } else if self.budget.time_up() {
             Some(StopReason::TimeBudget)
         } else {
             None
@@ -337,14 +357,20 @@ impl<'b, E> Counted<'b, E> {
         }
     }
 
-    /// Whether another evaluation may be made.
+    /// Whether another evaluation may be made: the run's cap, the interrupt and the clock.
     pub fn admit(&self) -> Result<(), Exhausted> {
         if self.run.evaluations >= self.cap {
             Err(Exhausted(StopReason::EvaluationCap))
-        } else if self.budget.interrupted() {
-            Err(Exhausted(StopReason::Interrupted))
         } else {
-            Ok(())
+            self.halt()
+        }
+    }
+
+    /// The interrupt and the clock only (for a method answering from a cache).
+    pub fn halt(&self) -> Result<(), Exhausted> {
+        match self.budget.halt() {
+            Some(reason) => Err(Exhausted(reason)),
+            None => Ok(()),
         }
     }
 

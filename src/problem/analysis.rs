@@ -1,7 +1,7 @@
 //! `[analysis]` -> [`AnalysisRequest`].
 
 use crate::analysis::{AnalysisRequest, InputSpeed};
-use crate::error::ProblemError;
+use crate::error::{unknown_name, ProblemError};
 use crate::kinematics::Mechanism;
 use crate::problem::schema::IcrSpec;
 use crate::problem::Problem;
@@ -30,7 +30,8 @@ pub(super) fn request(
         };
         let body = |name: &str| {
             mech.body_index(name).ok_or_else(|| {
-                ProblemError::invalid(path, entry.clone(), format!("unknown body \"{name}\""))
+                let names = mech.bodies.iter().map(|b| b.name.as_str());
+                ProblemError::invalid(path, entry.clone(), unknown_name("body", name, names))
             })
         };
         let (a, b) = (body(first)?, body(second)?);

@@ -45,7 +45,7 @@ impl Problem {
     pub fn parse(path: &Path, text: &str) -> Result<Problem, ProblemError> {
         let file: ProblemFile = toml::from_str(text).map_err(|e| ProblemError::Syntax {
             path: path.to_path_buf(),
-            message: e.to_string().trim_end().to_string(),
+            message: syntax_message(&e),
         })?;
         Ok(Problem {
             path: path.to_path_buf(),
@@ -93,4 +93,38 @@ impl Problem {
     pub fn optimizer_settings(&self) -> Result<Settings, ProblemError> {
         synthesis::optimizer_settings(self)
     }
+}
+
+/// The parser's message made plainer: a section missing from the file is named as such
+/// (not blamed on line 1, column 1), and an unknown key gets the nearest allowed one.
+fn syntax_message(e: &toml::de::Error) -> String {
+    let text = e.to_string().trim_end().to_string();
+    let message = e.message();
+    let at_top = e.span().is_none_or(|s| s.start == 0);
+    if let Some(field) = message
+        .strip_prefix("missing field `")
+        .and_then(|m| m.split('`').next())
+    {
+        if at_top {
+            return format!(
+                "the file has no [{field}] section (a problem needs [points], [bodies] and [driver])"
+            );
+        }
+    }
+    if let Some(rest) = message.strip_prefix("unknown field `") {
+        let mut parts = rest.split('`');
+        let key = parts.next().unwrap_or_default();
+        // "..., expected one of `a`, `b`" or "expected `a`": the names between backquotes.
+        let allowed: Vec<&str> = parts.skip(1).step_by(2).collect();
+        let near = allowed
+            .iter()
+            .map(|k| (strsim::damerau_levenshtein(key, k), *k))
+            .min_by_key(|&(d, _)| d);
+        if let Some((d, k)) = near {
+            if d <= 1.max(key.chars().count() / 3) {
+                return format!("{text}\n(did you mean `{k}`?)");
+            }
+        }
+    }
+    text
 }

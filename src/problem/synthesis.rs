@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use crate::error::ProblemError;
+use crate::error::{unknown_name, ProblemError};
 use crate::kinematics::icr::KennedyPlan;
 use crate::kinematics::{Driver, FourBarLoop, Mechanism};
 use crate::numeric::planar::Vec2;
@@ -475,8 +475,12 @@ fn target_follows(
         let n = name
             .as_ref()
             .ok_or_else(|| err(format!("an icr target needs `{key}`")))?;
-        mech.body_index(n)
-            .ok_or_else(|| err(format!("unknown body \"{n}\" in `{key}`")))
+        mech.body_index(n).ok_or_else(|| {
+            err(format!(
+                "`{key}`: {}",
+                unknown_name("body", n, mech.body_names())
+            ))
+        })
     };
     let kind = match ts.kind {
         TargetKind::Icr => "icr",
@@ -526,7 +530,7 @@ fn target_follows(
     let moving_point = |n: &str| -> Result<usize, ProblemError> {
         let p = mech
             .point_index(n)
-            .ok_or_else(|| err(format!("unknown point \"{n}\"")))?;
+            .ok_or_else(|| err(unknown_name("point", n, mech.point_names())))?;
         if mech.points[p].fixed {
             return Err(err(format!("point \"{n}\" is fixed; its path is a point")));
         }
@@ -546,8 +550,12 @@ fn target_follows(
             )));
         };
         let idx = |n: &String| {
-            mech.point_index(n)
-                .ok_or_else(|| err(format!("unknown point \"{n}\" in `segment`")))
+            mech.point_index(n).ok_or_else(|| {
+                err(format!(
+                    "`segment`: {}",
+                    unknown_name("point", n, mech.point_names())
+                ))
+            })
         };
         let (pa, pb) = (idx(a)?, idx(b)?);
         if pa == pb {

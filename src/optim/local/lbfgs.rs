@@ -38,7 +38,12 @@ impl<E: Gradient> Unconstrained<'_, E> {
         let mut st = self.state.borrow_mut();
         let st = &mut *st;
         if st.key.as_slice() == u && st.eval.evaluations() > 0 {
-            return Ok(());
+            // No evaluation, but the line search may ask for the same point again and again:
+            // the interrupt and the clock are checked here too.
+            return st.eval.halt().map_err(|e| {
+                st.exhausted = Some(e.0);
+                e.into()
+            });
         }
         self.map.to_box(u, &mut st.z);
         match st.eval.cost_and_gradient(&st.z, &mut st.grad_z) {

@@ -158,6 +158,7 @@ fn run(file: &Path, opts: &CompareOptions) -> Result<Vec<Row>> {
                 max_seconds: f64::INFINITY,
                 target: None,
                 interrupt: interrupt.clone(),
+                started: std::time::Instant::now(),
             };
             let settings = Settings {
                 seed: opts.seed + k as u64,
@@ -255,7 +256,15 @@ fn run(file: &Path, opts: &CompareOptions) -> Result<Vec<Row>> {
         let p = opts
             .out
             .join(format!("best_{}.toml", m.name().replace('+', "_")));
-        write_atomic(&p, text.as_bytes()).with_context(|| format!("writing {}", p.display()))?;
+        match super::loadable(&p, &text) {
+            Ok(()) => write_atomic(&p, text.as_bytes())
+                .with_context(|| format!("writing {}", p.display()))?,
+            Err(why) => eprintln!(
+                "warning: the design of {} is degenerate, {} is not written: {why}",
+                m.name(),
+                p.display()
+            ),
+        }
     }
     Ok(rows)
 }

@@ -17,6 +17,7 @@ pub mod check;
 pub mod compare;
 pub mod synth;
 
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 
@@ -33,6 +34,19 @@ pub fn interrupt_flag() -> Arc<AtomicBool> {
         flag
     })
     .clone()
+}
+
+/// Whether `text`, a problem file written as `path` (best.toml), loads as `centrode check`
+/// would load it: its mechanism, analysis and synthesis sections. The optimizers can propose
+/// a degenerate design (two points of a body driven together); such a file is not written.
+pub fn loadable(path: &Path, text: &str) -> Result<(), String> {
+    let p = centrode::Problem::parse(path, text).map_err(|e| e.to_string())?;
+    let m = p.mechanism().map_err(|e| e.to_string())?;
+    p.analysis_request(&m).map_err(|e| e.to_string())?;
+    if p.file.synthesis.is_some() {
+        p.synthesis().map_err(|e| e.to_string())?;
+    }
+    Ok(())
 }
 
 /// The PNG of an SVG plot (`--png`), twice its size; warns when no font was found for the

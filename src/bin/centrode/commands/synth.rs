@@ -98,6 +98,7 @@ pub fn command(a: &Args) -> Result<()> {
             max_seconds: a.seconds.unwrap_or(f64::INFINITY),
             target: None,
             interrupt,
+            started: std::time::Instant::now(),
         },
     };
     let bar = (!a.quiet).then(|| {
@@ -120,22 +121,35 @@ pub fn command(a: &Args) -> Result<()> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let rep = report(&a.file.display().to_string(), &sp, &result, &opts);
+    let mut rep = report(&a.file.display().to_string(), &sp, &result, &opts);
     let best = problem
         .with_design(&sp, &result.best_z, &rep)
         .context("writing best.toml")?;
+    // A design that does not load (two points of a body driven together) is a result, said
+    // so, but not written as a problem file.
+    let best = match super::loadable(&a.out.join("best.toml"), &best) {
+        Ok(()) => Some(best),
+        Err(why) => {
+            let say = format!("the design is degenerate, best.toml is not written: {why}");
+            eprintln!("warning: {say}");
+            rep.note = Some(match rep.note.take() {
+                Some(n) => format!("{n}; {say}"),
+                None => say,
+            });
+            None
+        }
+    };
     let svg = plot::synthesis_plot(&sp, &result.best_z, &rep).map_err(anyhow::Error::msg)?;
-    let page = if a.html {
-        Some(viewer_page(&a.out.join("best.toml"), &best, &sp, &rep)?)
-    } else {
-        None
+    let page = match (&best, a.html) {
+        (Some(best), true) => Some(viewer_page(&a.out.join("best.toml"), best, &sp, &rep)?),
+        _ => None,
     };
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let json = serde_json::to_string_pretty(&rep).context("serialising result.json")?;
-    let mut files: Vec<(String, Vec<u8>)> = vec![
-        ("result.json".into(), json.into_bytes()),
-        ("best.toml".into(), best.into_bytes()),
-    ];
+    let mut files: Vec<(String, Vec<u8>)> = vec![("result.json".into(), json.into_bytes())];
+    if let Some(best) = best {
+        files.push(("best.toml".into(), best.into_bytes()));
+    }
     if a.png {
         files.push(super::png_of("synthesis.svg", &svg)?);
     }
@@ -146,6 +160,14 @@ pub fn command(a: &Args) -> Result<()> {
     for (name, bytes) in &files {
         let p = a.out.join(name);
         write_atomic(&p, bytes).with_context(|| format!("writing {}", p.display()))?;
+    }
+    // No file of an earlier run left beside this run's as if it were part of the set.
+    for stale in ["best.toml", "synthesis.html", "synthesis.png"] {
+        let p = a.out.join(stale);
+        if !files.iter().any(|(n, _)| n == stale) && p.exists() {
+            std::fs::remove_file(&p)
+                .with_context(|| format!("removing the stale {}", p.display()))?;
+        }
     }
     let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
     print_summary(&a.file, &a.out, &rep, &names);

@@ -1,0 +1,166 @@
+//! Answers that do not depend on the unit of length, and sweeps that start at a singular pose.
+//!
+//! Every equation is homogeneous of degree 2 in length and every tolerance is relative to the
+//! mechanism's length scale, so a mechanism written in metres, millimetres or micrometres must
+//! assemble at the same inputs with poses that scale with it.
+
+use std::path::Path;
+
+use centrode::analysis::{analyze, Analysis, AnalysisRequest};
+use centrode::kinematics::Mechanism;
+
+use crate::common::{load_request, mech_request};
+
+/// The mechanism with every initial coordinate multiplied by `k`.
+fn scaled(m: &Mechanism, k: f64) -> Mechanism {
+    let mut m = m.clone();
+    for p in &mut m.points {
+        p.initial *= k;
+    }
+    m
+}
+
+/// Asserts that `b` is `a` scaled by `k`: the same assembled inputs, poses to `tol` of the
+/// length scale, residuals of the closest configurations scaled by k^4.
+fn assert_scales(name: &str, a: &Analysis, b: &Analysis, k: f64, tol: f64) {
+    assert_eq!(
+        a.sweep.assembled, b.sweep.assembled,
+        "{name} scaled by {k:e}: not assembled at the same inputs"
+    );
+    let l = a.length;
+    for i in 0..a.sweep.len() {
+        let (pa, pb) = (a.sweep.pose(i), b.sweep.pose(i));
+        if a.sweep.assembled[i] {
+            let err = pa
+                .iter()
+                .zip(pb)
+                .map(|(u, v)| (v / k - u).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                err <= tol * l,
+                "{name} scaled by {k:e}, input {i}: poses differ by {err:e} of {l}"
+            );
+        } else {
+            let (ra, rb) = (a.sweep.residual[i], b.sweep.residual[i] / k.powi(4));
+            assert!(
+                (ra - rb).abs() <= 1e-6 * ra.max(1e-20 * l.powi(4)),
+                "{name} scaled by {k:e}, input {i}: residual {ra:e} vs {rb:e} scaled"
+            );
+        }
+    }
+}
+
+fn shipped() -> Vec<String> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems");
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("problems/ is readable")
+        .filter_map(|e| {
+            let name = e.ok()?.file_name().into_string().ok()?;
+            name.ends_with(".toml").then_some(name)
+        })
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn every_shipped_problem_gives_the_same_answer_in_any_unit_of_length() {
+    let names = shipped();
+    assert!(names.len() >= 10, "shipped problems: {names:?}");
+    for name in &names {
+        let (m, r) = load_request(name);
+        let base = analyze(&m, &r);
+        for k in [1e-9, 1e9] {
+            let other = analyze(&scaled(&m, k), &r);
+            assert_scales(name, &base, &other, k, 1e-12);
+        }
+    }
+}
+
+fn parallelogram(b: (f64, f64), c: (f64, f64), phi: &str) -> (Mechanism, AnalysisRequest) {
+    mech_request(&format!(
+        r#"
+[points]
+A = {{ x = 0.0, y = 0.0, fixed = true }}
+D = {{ x = 4.0, y = 0.0, fixed = true }}
+B = {{ x = {:?}, y = {:?} }}
+C = {{ x = {:?}, y = {:?} }}
+[bodies]
+ground = ["A", "D"]
+crank = ["A", "B"]
+coupler = ["B", "C"]
+rocker = ["D", "C"]
+[driver]
+segment = ["A", "B"]
+[analysis]
+phi_deg = {phi}
+"#,
+        b.0, b.1, c.0, c.1
+    ))
+}
+
+#[test]
+fn a_parallelogram_turns_through_its_flat_poses_at_every_scale() {
+    let full = "{ from = -180.0, to = 180.0, step = 1.0 }";
+    // Upright at the start, and flat at the start (all four links on one line).
+    for (b, c) in [((0.0, 2.0), (4.0, 2.0)), ((2.0, 0.0), (6.0, 0.0))] {
+        let (m, r) = parallelogram(b, c, full);
+        let base = analyze(&m, &r);
+        let n = base.sweep.assembled.iter().filter(|&&a| a).count();
+        assert_eq!(n, 361, "start {b:?} {c:?}: assembled at {n} of 361");
+        for k in [1e-9, 1e9, 1e12] {
+            let other = analyze(&scaled(&m, k), &r);
+            assert_scales("parallelogram", &base, &other, k, 1e-9);
+        }
+    }
+}
+
+#[test]
+fn a_sweep_from_a_toggle_leaves_it_on_the_side_where_the_design_moves() {
+    // Crank A-B (1), coupler B-C (3) and A collinear: the driven rocker D-C (|DC| = sqrt(12.8))
+    // starts at its limit. Turning it on (positive phi) reaches the other limit, where
+    // |AC| = 2: the rocker's direction there is 150.05 deg against 116.57 at the start.
+    let (m, r) = mech_request(
+        r#"
+[points]
+A = { x = 0.0, y = 0.0, fixed = true }
+D = { x = 4.0, y = 0.0, fixed = true }
+B = { x = 0.6, y = 0.8 }
+C = { x = 2.4, y = 3.2 }
+[bodies]
+ground = ["A", "D"]
+crank = ["A", "B"]
+coupler = ["B", "C"]
+rocker = ["D", "C"]
+[driver]
+segment = ["D", "C"]
+[analysis]
+phi_deg = { from = -20.0, to = 40.0, step = 2.0 }
+"#,
+    );
+    let limit = (1.786f64).atan2(-3.1).to_degrees() - (3.2f64).atan2(-1.6).to_degrees();
+    assert!((33.0..34.0).contains(&limit), "{limit}");
+    for k in [1.0, 1e-9, 1e9] {
+        let a = analyze(&scaled(&m, k), &r);
+        for i in 0..a.sweep.len() {
+            let deg = r.phi[i].to_degrees();
+            let inside = (-1e-9..limit).contains(&deg);
+            assert_eq!(
+                a.sweep.assembled[i], inside,
+                "scale {k:e}: input {deg} deg assembled = {}",
+                a.sweep.assembled[i]
+            );
+            if inside {
+                // The crank keeps its length: the pose is a real one, not a closest one.
+                let x = a.sweep.pose(i);
+                let ab = ((x[4] - x[0]).powi(2) + (x[5] - x[1]).powi(2)).sqrt();
+                assert!(
+                    (ab - k).abs() <= 1e-9 * k,
+                    "scale {k:e}, {deg} deg: |AB| = {ab}"
+                );
+            } else {
+                assert!(a.sweep.residual[i] > 1e-6 * k.powi(4), "{deg} deg");
+            }
+        }
+    }
+}
