@@ -13,6 +13,7 @@ mod gradients;
 mod icr;
 mod jacobians;
 mod kinematics;
+mod mutants;
 mod optimizers;
 mod second_order;
 mod straight_line;
