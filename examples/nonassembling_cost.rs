@@ -38,26 +38,28 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         per(iterations),
         per(capped)
     );
-    // Three rounds of both, alternating, so that the machine's drift affects both alike.
+    // Seven rounds of both, alternating, so that the machine's drift affects both alike; the
+    // fastest round of each is the least disturbed.
     let mut sink = 0.0;
-    for round in 1..=3 {
+    let (mut best_candidate, mut best_assembling) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..7 {
         let t = Instant::now();
         for z in &candidates {
             sink += ev.objective(z);
         }
-        let candidate = t.elapsed().as_secs_f64() / candidates.len() as f64;
+        best_candidate = best_candidate.min(t.elapsed().as_secs_f64() / candidates.len() as f64);
         let t = Instant::now();
         for _ in 0..candidates.len() {
             sink += ev.objective(&z0);
         }
-        let assembling = t.elapsed().as_secs_f64() / candidates.len() as f64;
-        println!(
-            "round {round}: {:.1} us per candidate, {:.1} us per assembling evaluation, ratio {:.1}",
-            candidate * 1e6,
-            assembling * 1e6,
-            candidate / assembling
-        );
+        best_assembling = best_assembling.min(t.elapsed().as_secs_f64() / candidates.len() as f64);
     }
+    println!(
+        "fastest of 7 rounds: {:.1} us per candidate, {:.1} us per assembling evaluation, ratio {:.1}",
+        best_candidate * 1e6,
+        best_assembling * 1e6,
+        best_candidate / best_assembling
+    );
     std::hint::black_box(sink);
     Ok(())
 }

@@ -461,3 +461,67 @@ fn batch_closed_form_equals_the_step_by_step_sweep() {
     // The cases must exercise the hand-over to the general solver.
     assert!(handed_over >= 5, "{handed_over} sweeps handed over");
 }
+
+/// The crank-rocker A(0,0)-B-C-D(4,0) with crank 1, coupler 3 and rocker sqrt(12.8), driven
+/// by its rocker from the pose where crank and coupler are stretched out (B = (0.6, 0.8),
+/// C = (2.4, 3.2)); the other limit, folded (|AC| = 2), has C = (0.9, sqrt(3.19)) and
+/// B = -C / 2.
+const TOGGLE_ROCKER: &str = r#"
+[points]
+A = { x = 0.0, y = 0.0, fixed = true }
+D = { x = 4.0, y = 0.0, fixed = true }
+B = { x = 0.6, y = 0.8 }
+C = { x = 2.4, y = 3.2 }
+[bodies]
+ground = ["A", "D"]
+crank = ["A", "B"]
+coupler = ["B", "C"]
+rocker = ["D", "C"]
+[driver]
+segment = ["D", "C"]
+[analysis]
+phi_deg = [30.0]
+"#;
+
+#[test]
+fn the_fold_solver_finds_a_limit_position_from_a_pose_before_it() {
+    use centrode::kinematics::constraints::ConstraintSet;
+    use centrode::kinematics::fold::FoldSolver;
+    let m = mech(TOGGLE_ROCKER);
+    let c_fold = Vec2::new(0.9, 3.19f64.sqrt());
+    let limit = (c_fold.y.atan2(c_fold.x - 4.0) - 3.2f64.atan2(-1.6)).to_degrees();
+    let cs = ConstraintSet::new(&m);
+    let x0 = m.initial_coordinates();
+    for start_deg in [30.0, 33.0, 33.4] {
+        let s = sweep(&m, &[f64::to_radians(start_deg)]);
+        assert!(s.assembled[0]);
+        let mut x = s.pose(0).to_vec();
+        // The null direction estimated by the tangent, per moving coordinate.
+        let v0: Vec<f64> = m
+            .moving
+            .iter()
+            .flat_map(|&p| [s.velocity(0)[2 * p], s.velocity(0)[2 * p + 1]])
+            .collect();
+        let mut fold = FoldSolver::new(&cs);
+        let phi = fold
+            .locate(
+                &cs,
+                &x0,
+                &mut x,
+                start_deg.to_radians(),
+                &v0,
+                m.length_scale(),
+            )
+            .expect("the fold is found");
+        assert!(
+            (phi.to_degrees() - limit).abs() < 1e-9,
+            "from {start_deg}: {} vs {limit}",
+            phi.to_degrees()
+        );
+        let c = point(&x, 3);
+        let b = point(&x, 2);
+        assert!((c - c_fold).norm() < 1e-9, "C at the fold: {c:?}");
+        // Folded: the coupler over the crank, A between B and C at distance 1 from B.
+        assert!((b + c_fold / 2.0).norm() < 1e-9, "B at the fold: {b:?}");
+    }
+}

@@ -98,8 +98,11 @@ fn every_optimizer_finds_a_knee_fourbar_that_assembles_over_the_whole_range() {
         .unwrap();
         let mut ev = Evaluator::new(&sp);
         let (f, rows) = ev.report(&r.best_z);
+        // The optimizer's value may come from an evaluation with gradient, which computes the
+        // centres with their Jacobians (the same centres to rounding, amplified where a
+        // centre is far): equal to 1e-10.
         assert!(
-            (f - r.best_f).abs() <= 1e-12 * (1.0 + f),
+            (f - r.best_f).abs() <= 1e-10 * (1.0 + f),
             "{}: reported best {} is the best's objective {f}",
             method.name(),
             r.best_f

@@ -9,6 +9,7 @@
 pub mod builder;
 pub mod constraints;
 pub(crate) mod dyads;
+pub mod fold;
 pub mod icr;
 pub mod mechanism;
 pub mod motion;

@@ -20,6 +20,7 @@
 
 use crate::kinematics::constraints::ConstraintSet;
 use crate::kinematics::dyads::DyadPlan;
+use crate::kinematics::fold::FoldSolver;
 use crate::kinematics::mechanism::Mechanism;
 use crate::kinematics::position::{PositionSolver, SolverSettings};
 use crate::numeric::lanes::{F64s, LANES, V2};
@@ -137,6 +138,13 @@ pub struct Sweeper {
     xdot_p: Vec<f64>,
     /// d x / d theta of a closed-form loop closure, and theta with its rate at the current pose.
     xt: Vec<f64>,
+    /// The limit position ahead on the current walk (see [`Sweeper::locate_fold`]), its pose,
+    /// the attempts made to find it, the tangent it starts from and the solver.
+    fold: Option<f64>,
+    x_fold: Vec<f64>,
+    fold_attempts: u8,
+    v_fold: Vec<f64>,
+    fold_solver: FoldSolver,
     /// The pose and velocity off a singular start (see [`Sweeper::leave_singular`]).
     x_off: Vec<f64>,
     xdot_off: Vec<f64>,
@@ -179,6 +187,7 @@ impl Sweeper {
         let n_x = cs.n_x;
         let dyads = DyadPlan::alternatives(&cs, &x0);
         let fixed_points = (0..cs.fixed.len()).filter(|&p| cs.fixed[p]).collect();
+        let fold_solver = FoldSolver::new(&cs);
         Sweeper {
             dyads,
             active: 0,
@@ -193,6 +202,11 @@ impl Sweeper {
             xp: vec![0.0; n_x],
             xdot_p: vec![0.0; n_x],
             xt: vec![0.0; n_x],
+            fold: None,
+            x_fold: vec![0.0; n_x],
+            fold_attempts: 0,
+            v_fold: vec![0.0; n_x],
+            fold_solver,
             x_off: vec![0.0; n_x],
             xdot_off: vec![0.0; n_x],
             theta: 0.0,
@@ -437,9 +451,15 @@ impl Sweeper {
         batch: bool,
     ) {
         let mut regular = self.start();
+        self.fold = None;
+        self.fold_attempts = 0;
         let mut phi_c = 0.0;
         let mut h = self.settings.max_step;
         let mut on_branch = true;
+        // Beyond the branch end, whether the last closest configuration assembled with a
+        // regular Phi_q (and is followed by continuation), and that continuation's step.
+        let mut off_regular = false;
+        let mut h_off = self.settings.max_step;
         let n_x = self.n_x;
         let mut ks = ks.peekable();
         if batch && regular {
@@ -464,8 +484,23 @@ impl Sweeper {
                     out.xdot[row].fill(0.0);
                 }
             } else {
-                // Closest configuration, continued from the last one in steps of closest_step.
-                let residual = self.track_closest(&mut phi_c, target);
+                // Beyond the branch end: the closest configuration, continued from the last one.
+                // Where it assembles (the design assembles again beyond a gap, on this branch
+                // or another), continuation follows that pose, input by input, until it ends
+                // in turn: the same configurations Levenberg-Marquardt would find, for a
+                // fraction of the work. Either way the input is not on the followed branch.
+                let sc = self.input_sin_cos[k];
+                let followed = off_regular
+                    && self.continue_to(&mut phi_c, &mut h_off, &mut off_regular, target, sc);
+                let residual = if followed {
+                    self.solver
+                        .residual_value(&self.cs, &self.xc, &self.x0, target)
+                } else {
+                    let (residual, assembled) = self.track_closest(&mut phi_c, target);
+                    off_regular = assembled && self.resume_from(target);
+                    h_off = self.settings.max_step;
+                    residual
+                };
                 out.x[row.clone()].copy_from_slice(&self.xc);
                 out.xdot[row].fill(0.0);
                 out.residual[k] = residual;
@@ -568,6 +603,15 @@ impl Sweeper {
                 continue;
             }
             let remaining = target - *phi_c;
+            if let Some(fold) = self.fold {
+                let ahead = (fold - *phi_c) * remaining.signum();
+                if ahead > 0.0 && ahead < remaining.abs() {
+                    // The branch folds back before the target: it ends at the limit pose.
+                    self.xc.copy_from_slice(&self.x_fold);
+                    *phi_c = fold;
+                    return false;
+                }
+            }
             let mut step = remaining.abs().min(*h);
             let vmax = max_abs(&self.xdot_c);
             if vmax * step > self.settings.max_displacement * l {
@@ -646,12 +690,50 @@ impl Sweeper {
                 self.xp = xp;
                 self.rejected += 1;
                 *h = step.abs() * 0.5;
+                if self.fold.is_none() && self.fold_attempts < 2 {
+                    self.fold_attempts += 1;
+                    self.fold = self.locate_fold(*phi_c, step.signum());
+                    if self.fold.is_some() {
+                        continue;
+                    }
+                }
                 if *h < self.settings.min_step {
                     return false;
                 }
             }
         }
         true
+    }
+
+    /// Locates the limit position ahead of (phi_c, xc) in the direction `dir` directly
+    /// ([`FoldSolver`], from the tangent as the null direction), once continuation steps start
+    /// failing. The fold counts only if it is ahead, its pose is within the reach of the
+    /// branch (|x_f - x_c| <= 4 |phi_f - phi_c| |xdot_c|, the square-root motion near a fold
+    /// moving 2 |phi_f - phi_c| |xdot_c|) and its null direction is the tangent's (cosine at
+    /// least 0.9): a fold of another branch is not taken for this one's end. Leaves the pose
+    /// in `x_fold`.
+    fn locate_fold(&mut self, phi_c: f64, dir: f64) -> Option<f64> {
+        let n_q = self.cs.n_q;
+        for (p, s) in self.cs.slot.iter().enumerate() {
+            if let Some(s) = *s {
+                self.v_fold[2 * s] = self.xdot_c[2 * p];
+                self.v_fold[2 * s + 1] = self.xdot_c[2 * p + 1];
+            }
+        }
+        self.x_fold.copy_from_slice(&self.xc);
+        let l = self.solver.length;
+        let phi_f = self.fold_solver.locate(
+            &self.cs,
+            &self.x0,
+            &mut self.x_fold,
+            phi_c,
+            &self.v_fold[..n_q],
+            l,
+        )?;
+        let ahead = (phi_f - phi_c) * dir;
+        let reach = 4.0 * ahead * max_abs(&self.xdot_c) + 1e-9 * l;
+        let aligned = self.fold_solver.null_cosine(&self.v_fold[..n_q]) >= 0.9;
+        (ahead > 0.0 && max_abs_diff(&self.x_fold, &self.xc) <= reach && aligned).then_some(phi_f)
     }
 
     /// Leaves a singular start towards `target`: at a limit or dead-centre pose Phi_q has no
@@ -723,8 +805,25 @@ impl Sweeper {
         false
     }
 
-    /// Levenberg-Marquardt continued from (phi_c, xc) to `target`; returns the residual.
-    fn track_closest(&mut self, phi_c: &mut f64, target: f64) -> f64 {
+    /// Prepares continuation from an assembled pose xc at `phi` found by Levenberg-Marquardt:
+    /// its velocity, and the closed form's dyad sides and virtual input read from it (with no
+    /// history). False where Phi_q is singular there.
+    fn resume_from(&mut self, phi: f64) -> bool {
+        if self
+            .solver
+            .velocity(&self.cs, &self.xc, &self.x0, phi, &mut self.xdot_c)
+            .is_err()
+        {
+            return false;
+        }
+        self.update_closed_form(0.0);
+        self.theta_history = [None; 3];
+        true
+    }
+
+    /// Levenberg-Marquardt continued from (phi_c, xc) to `target`; returns the residual and
+    /// whether the configuration at `target` assembles.
+    fn track_closest(&mut self, phi_c: &mut f64, target: f64) -> (f64, bool) {
         loop {
             let remaining = target - *phi_c;
             let step = remaining
@@ -744,7 +843,7 @@ impl Sweeper {
             self.solver.settings.lm_max_iterations = budget;
             *phi_c = phi_n;
             if phi_n == target {
-                return outcome.residual;
+                return (outcome.residual, outcome.assembled());
             }
         }
     }
