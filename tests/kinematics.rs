@@ -525,3 +525,42 @@ fn the_fold_solver_finds_a_limit_position_from_a_pose_before_it() {
         assert!((b + c_fold / 2.0).norm() < 1e-9, "B at the fold: {b:?}");
     }
 }
+
+#[test]
+fn a_closest_configuration_continued_with_newton_steps_is_the_same_minimum_sooner() {
+    use centrode::kinematics::constraints::ConstraintSet;
+    use centrode::kinematics::position::{LmStart, PositionSolver, SolverSettings};
+    // The paper's four-bar with B at 8 (not Grashof: 2 + 8 > 2.5 + 6.5): turned by 150 to
+    // 170 degrees the coupler cannot assemble; the closest configuration moves with the input.
+    let m = mech(&fourbar_with_b(8.0, "[0.0]"));
+    let cs = ConstraintSet::new(&m);
+    let x0 = m.initial_coordinates();
+    let mut solver = PositionSolver::new(&cs, m.length_scale(), SolverSettings::default());
+    let mut x = x0.clone();
+    let first = solver.levenberg_marquardt(&cs, &mut x, &x0, 150f64.to_radians());
+    assert!(!first.assembled() && first.residual > 1e-3, "{first:?}");
+    let (mut plain_its, mut warm_its) = (0, 0);
+    let mut lambda = first.lambda;
+    let (mut xa, mut xb) = (x.clone(), x.clone());
+    for deg in [155.0, 160.0, 165.0, 170.0] {
+        let phi = f64::to_radians(deg);
+        let plain = solver.levenberg_marquardt(&cs, &mut xa, &x0, phi);
+        let start = LmStart {
+            second_order: true,
+            lambda: Some(lambda),
+        };
+        let warm = solver.levenberg_marquardt_from(&cs, &mut xb, &x0, phi, start);
+        lambda = warm.lambda;
+        assert!(!plain.assembled() && !warm.assembled());
+        assert!(
+            (plain.residual - warm.residual).abs() <= 1e-9 * plain.residual,
+            "{deg} deg: {plain:?} vs {warm:?}"
+        );
+        plain_its += plain.iterations;
+        warm_its += warm.iterations;
+    }
+    assert!(
+        warm_its < plain_its,
+        "warm {warm_its} vs plain {plain_its} iterations"
+    );
+}

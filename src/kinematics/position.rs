@@ -72,6 +72,23 @@ pub struct LmOutcome {
     pub iterations: usize,
     /// Why it stopped.
     pub stop: LmStop,
+    /// The damping at the end, relative to the mean diagonal of H (a warm start for a nearby
+    /// solve).
+    pub lambda: f64,
+}
+
+/// How a Levenberg-Marquardt solve starts: by default as Algorithm 1 (the Gauss-Newton
+/// matrix, `lambda_initial` times the mean diagonal of H). A solve continued from the
+/// closest configuration at a nearby input starts near a minimum with Phi != 0, where
+/// Gauss-Newton converges only linearly: it can take the second-order term and the last
+/// solve's damping from the first iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LmStart {
+    /// H = Phi_q^T Phi_q + sum_k Phi_k d^2 Phi_k / dq^2 from the first iteration.
+    pub second_order: bool,
+    /// The initial lambda relative to the mean diagonal of H (at least 1e-6 of
+    /// `lambda_initial`); None: `lambda_initial`.
+    pub lambda: Option<f64>,
 }
 
 impl LmOutcome {
@@ -323,19 +340,35 @@ impl PositionSolver {
         x0: &[f64],
         phi: f64,
     ) -> LmOutcome {
+        self.levenberg_marquardt_from(cs, x, x0, phi, LmStart::default())
+    }
+
+    /// [`PositionSolver::levenberg_marquardt`] from a chosen start (see [`LmStart`]).
+    pub fn levenberg_marquardt_from(
+        &mut self,
+        cs: &ConstraintSet,
+        x: &mut [f64],
+        x0: &[f64],
+        phi: f64,
+        start: LmStart,
+    ) -> LmOutcome {
         let n = self.n;
         let l = self.length;
         let tol_f = self.settings.residual_tolerance * l * l;
         let tol_g = self.settings.gradient_tolerance * l * l * l;
         let tol_x = self.settings.step_tolerance * l;
+        let relative_lambda = start.lambda.map_or(self.settings.lambda_initial, |r| {
+            r.max(1e-6 * self.settings.lambda_initial)
+        });
         let mut lambda = -1.0;
+        let mut mean_diag = 1.0;
         let mut f = 0.0;
         let mut stop = LmStop::MaxIterations;
         let mut iterations = 0;
         let mut need_jacobian = true;
         // Gauss-Newton converges slowly to a minimum with Phi != 0; once progress is slow, the
         // second-order term sum Phi_k d2Phi_k/dq2 is added to H (damped Newton).
-        let mut second_order = false;
+        let mut second_order = start.second_order;
         while iterations < self.settings.lm_max_iterations {
             iterations += 1;
             if need_jacobian {
@@ -360,9 +393,9 @@ impl PositionSolver {
                     break;
                 }
                 if lambda < 0.0 {
-                    let mean_diag =
-                        (0..n).map(|i| self.h[i * n + i]).sum::<f64>() / n.max(1) as f64;
-                    lambda = self.settings.lambda_initial * mean_diag.max(1e-300);
+                    mean_diag = ((0..n).map(|i| self.h[i * n + i]).sum::<f64>() / n.max(1) as f64)
+                        .max(1e-300);
+                    lambda = relative_lambda * mean_diag;
                 }
             }
             self.lu.copy_from_slice(&self.h);
@@ -417,6 +450,12 @@ impl PositionSolver {
                     break;
                 }
             } else {
+                // f unchanged to rounding by a step within sqrt(eps) L: the round-off floor of a
+                // minimum, which more damping cannot get below.
+                if fp - f <= 8.0 * f64::EPSILON * f && max_abs(&self.dq) <= 1e-7 * l {
+                    stop = LmStop::SmallStep;
+                    break;
+                }
                 lambda *= 10.0;
                 need_jacobian = false;
                 if lambda > 1e30 * l.powi(4) || max_abs(&self.dq) <= tol_x * 1e-3 {
@@ -437,6 +476,11 @@ impl PositionSolver {
             residual: f,
             iterations,
             stop,
+            lambda: if lambda < 0.0 {
+                relative_lambda
+            } else {
+                lambda / mean_diag
+            },
         }
     }
 

@@ -22,7 +22,7 @@ use crate::kinematics::constraints::ConstraintSet;
 use crate::kinematics::dyads::DyadPlan;
 use crate::kinematics::fold::FoldSolver;
 use crate::kinematics::mechanism::Mechanism;
-use crate::kinematics::position::{PositionSolver, SolverSettings};
+use crate::kinematics::position::{LmStart, PositionSolver, SolverSettings};
 use crate::numeric::lanes::{F64s, LANES, V2};
 use crate::numeric::planar::{hermite_extrapolate, max_abs, max_abs_diff, null_direction};
 
@@ -145,6 +145,8 @@ pub struct Sweeper {
     fold_attempts: u8,
     v_fold: Vec<f64>,
     fold_solver: FoldSolver,
+    /// The damping of the last closest configuration of this walk, where it did not assemble.
+    closest_lambda: Option<f64>,
     /// The pose and velocity off a singular start (see [`Sweeper::leave_singular`]).
     x_off: Vec<f64>,
     xdot_off: Vec<f64>,
@@ -202,6 +204,7 @@ impl Sweeper {
             xp: vec![0.0; n_x],
             xdot_p: vec![0.0; n_x],
             xt: vec![0.0; n_x],
+            closest_lambda: None,
             fold: None,
             x_fold: vec![0.0; n_x],
             fold_attempts: 0,
@@ -453,6 +456,7 @@ impl Sweeper {
         let mut regular = self.start();
         self.fold = None;
         self.fold_attempts = 0;
+        self.closest_lambda = None;
         let mut phi_c = 0.0;
         let mut h = self.settings.max_step;
         let mut on_branch = true;
@@ -837,9 +841,21 @@ impl Sweeper {
             };
             let budget = self.solver.settings.lm_max_iterations;
             self.solver.settings.lm_max_iterations = self.settings.closest_iterations;
-            let outcome = self
-                .solver
-                .levenberg_marquardt(&self.cs, &mut self.xc, &self.x0, phi_n);
+            let start = match self.closest_lambda {
+                Some(lambda) => LmStart {
+                    second_order: true,
+                    lambda: Some(lambda),
+                },
+                _ => LmStart::default(),
+            };
+            let outcome = self.solver.levenberg_marquardt_from(
+                &self.cs,
+                &mut self.xc,
+                &self.x0,
+                phi_n,
+                start,
+            );
+            self.closest_lambda = (!outcome.assembled()).then_some(outcome.lambda);
             self.solver.settings.lm_max_iterations = budget;
             *phi_c = phi_n;
             if phi_n == target {
