@@ -2,7 +2,9 @@
 //! the plots ([`plot`]) and the animated HTML viewer ([`view`]).
 //!
 //! Every file is written to a temporary file beside its destination and renamed into place, so
-//! an interrupted run never leaves a truncated file that looks complete.
+//! an interrupted run never leaves a truncated file that looks complete; a command's files are
+//! written as a set ([`write_set`]) whose `manifest.json`, written last, says which files belong
+//! to it.
 
 pub mod compare;
 pub mod plot;
@@ -34,6 +36,80 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     std::fs::rename(&tmp, path).inspect_err(|_| {
         let _ = std::fs::remove_file(&tmp);
     })
+}
+
+/// Name of the list of a result set's files, written last by [`write_set`].
+pub const MANIFEST: &str = "manifest.json";
+
+/// Writes a command's result files into `dir` as one set: every file to a temporary file
+/// first (`.<name>.tmp<pid>`; temporary files of an earlier run killed in its write are
+/// removed), then, once all are written, the old manifest removed, every file renamed into
+/// place and [`MANIFEST`] written last, naming the command and each file with its size. A set
+/// whose manifest is missing, or does not list a file, is not complete. On any failure no
+/// temporary file is left behind and the error is returned.
+pub fn write_set(dir: &Path, command: &str, files: &[(String, Vec<u8>)]) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    remove_stale_temporaries(dir, files.iter().map(|(n, _)| n.as_str()).chain([MANIFEST]));
+    let pid = std::process::id();
+    let temp = |name: &str| dir.join(format!(".{name}.tmp{pid}"));
+    let cleanup = |upto: usize| {
+        for (name, _) in &files[..upto] {
+            let _ = std::fs::remove_file(temp(name));
+        }
+    };
+    for (k, (name, bytes)) in files.iter().enumerate() {
+        let written = std::fs::File::create(temp(name)).and_then(|mut f| {
+            f.write_all(bytes)?;
+            f.sync_all()
+        });
+        if let Err(e) = written {
+            cleanup(k + 1);
+            return Err(e);
+        }
+    }
+    match std::fs::remove_file(dir.join(MANIFEST)) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            cleanup(files.len());
+            return Err(e);
+        }
+        _ => {}
+    }
+    for (k, (name, _)) in files.iter().enumerate() {
+        if let Err(e) = std::fs::rename(temp(name), dir.join(name)) {
+            for (rest, _) in &files[k..] {
+                let _ = std::fs::remove_file(temp(rest));
+            }
+            return Err(e);
+        }
+    }
+    let manifest = serde_json::json!({
+        "command": command,
+        "files": files
+            .iter()
+            .map(|(name, bytes)| serde_json::json!({ "name": name, "bytes": bytes.len() }))
+            .collect::<Vec<_>>(),
+    });
+    let text = serde_json::to_string_pretty(&manifest).map_err(std::io::Error::other)?;
+    write_atomic(&dir.join(MANIFEST), text.as_bytes())
+}
+
+/// Removes `.<name>.tmp<digits>` files of `names` in `dir` (left by a run killed while it wrote).
+fn remove_stale_temporaries<'a>(dir: &Path, names: impl Iterator<Item = &'a str>) {
+    let names: Vec<String> = names.map(|n| format!(".{n}.tmp")).collect();
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let Some(file) = file.to_str() else { continue };
+        let stale = names.iter().any(|prefix| {
+            file.strip_prefix(prefix.as_str())
+                .is_some_and(|pid| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()))
+        });
+        if stale {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
 }
 
 /// Optional columns of the analysis CSV.
@@ -203,4 +279,70 @@ pub fn csv_of<T: Serialize>(rows: &[T]) -> Result<Vec<u8>, csv::Error> {
         w.serialize(r)?;
     }
     w.into_inner().map_err(|e| e.into_error().into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{write_set, MANIFEST};
+
+    fn set(names: &[&str]) -> Vec<(String, Vec<u8>)> {
+        names
+            .iter()
+            .map(|n| (n.to_string(), format!("contents of {n}").into_bytes()))
+            .collect()
+    }
+
+    fn leftovers(dir: &std::path::Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|n| n.contains(".tmp"))
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_set_is_written_whole_with_its_manifest_last() {
+        let dir = tempfile::tempdir().unwrap();
+        // A temporary file of an earlier run killed while it wrote.
+        std::fs::write(dir.path().join(".a.csv.tmp12345"), b"half").unwrap();
+        write_set(dir.path(), "test", &set(&["a.csv", "b.svg"])).unwrap();
+        for n in ["a.csv", "b.svg"] {
+            let text = std::fs::read_to_string(dir.path().join(n)).unwrap();
+            assert_eq!(text, format!("contents of {n}"));
+        }
+        let manifest: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.path().join(MANIFEST)).unwrap())
+                .unwrap();
+        assert_eq!(manifest["command"], "test");
+        assert_eq!(manifest["files"][1]["name"], "b.svg");
+        assert_eq!(manifest["files"][1]["bytes"], "contents of b.svg".len());
+        assert!(
+            leftovers(dir.path()).is_empty(),
+            "{:?}",
+            leftovers(dir.path())
+        );
+    }
+
+    #[test]
+    fn a_set_that_cannot_be_completed_has_no_manifest_and_leaves_no_temporary_file() {
+        let dir = tempfile::tempdir().unwrap();
+        write_set(dir.path(), "test", &set(&["a.csv", "b.svg"])).unwrap();
+        // The second file of the next set cannot be renamed into place (a folder is there).
+        std::fs::create_dir(dir.path().join("c.json")).unwrap();
+        std::fs::write(dir.path().join("c.json").join("keep"), b"x").unwrap();
+        let e = write_set(dir.path(), "test", &set(&["a.csv", "c.json", "d.txt"]));
+        assert!(e.is_err());
+        assert!(
+            !dir.path().join(MANIFEST).exists(),
+            "an incomplete set has no manifest"
+        );
+        assert!(!dir.path().join("d.txt").exists());
+        assert!(
+            leftovers(dir.path()).is_empty(),
+            "{:?}",
+            leftovers(dir.path())
+        );
+    }
 }

@@ -40,30 +40,23 @@ pub fn command(
     let units = problem.file.units.as_deref().unwrap_or("");
     let svg = plot::analysis_plot(&mech, units, &request, &analysis)
         .map_err(|e| anyhow::anyhow!("plotting: {e}"))?;
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let csv_path = out.join("analysis.csv");
-    let svg_path = out.join("analysis.svg");
-    report::write_atomic(&csv_path, &csv)
-        .with_context(|| format!("writing {}", csv_path.display()))?;
-    report::write_atomic(&svg_path, svg.as_bytes())
-        .with_context(|| format!("writing {}", svg_path.display()))?;
-    let mut wrote = vec![
-        csv_path.display().to_string(),
-        svg_path.display().to_string(),
+    let mut files: Vec<(String, Vec<u8>)> = vec![
+        ("analysis.csv".into(), csv),
+        ("analysis.svg".into(), svg.clone().into_bytes()),
     ];
     if pages.png {
-        let (name, bytes) = super::png_of("analysis.svg", &svg)?;
-        let p = out.join(name);
-        report::write_atomic(&p, &bytes).with_context(|| format!("writing {}", p.display()))?;
-        wrote.push(p.display().to_string());
+        files.push(super::png_of("analysis.svg", &svg)?);
     }
-    let html_path = out.join("analysis.html");
     if html {
         let page = viewer_page(&problem, &mech, &request, &analysis);
-        report::write_atomic(&html_path, page.as_bytes())
-            .with_context(|| format!("writing {}", html_path.display()))?;
+        files.push(("analysis.html".into(), page.into_bytes()));
     }
-
+    report::write_set(out, "analyze", &files)
+        .with_context(|| format!("writing the results into {}", out.display()))?;
+    let mut wrote: Vec<String> = files
+        .iter()
+        .map(|(name, _)| out.join(name).display().to_string())
+        .collect();
     let s = analysis.summary();
     say!("{}", title_or(&request.title, file));
     say!("  inputs assembled: {} of {}", s.assembled, s.inputs);
@@ -101,9 +94,6 @@ pub fn command(
                 list_degrees(&s.undefined[r])
             );
         }
-    }
-    if html {
-        wrote.push(html_path.display().to_string());
     }
     let last = wrote.pop().unwrap_or_default();
     say!("  wrote {} and {last}", wrote.join(", "));

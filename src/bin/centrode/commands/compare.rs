@@ -15,7 +15,7 @@ use centrode::optim::compare::{summarise, Row, RunRow};
 use centrode::optim::{self, Budget, Method, OptimResult, Settings, StopReason};
 use centrode::problem::Problem;
 use centrode::report::compare::{convergence_plot, markdown, CompareSetup};
-use centrode::report::{csv_of, write_atomic};
+use centrode::report::{csv_of, write_set};
 use centrode::synthesis::report::report;
 use centrode::synthesis::{measure_gradient_cost, with_threads, SynthOptions};
 
@@ -196,8 +196,6 @@ fn run(file: &Path, opts: &CompareOptions) -> Result<Vec<Row>> {
         .iter()
         .map(|(m, runs)| summarise(m, runs, tol, gradient_cost))
         .collect();
-    std::fs::create_dir_all(&opts.out)
-        .with_context(|| format!("creating {}", opts.out.display()))?;
     let title = title_or(&sp.title, file);
     let setup = CompareSetup {
         runs: opts.runs,
@@ -231,10 +229,6 @@ fn run(file: &Path, opts: &CompareOptions) -> Result<Vec<Row>> {
         writes.push(super::png_of("convergence.svg", &svg)?);
     }
     writes.push(("convergence.svg".into(), svg.into_bytes()));
-    for (name, bytes) in writes {
-        let p = opts.out.join(&name);
-        write_atomic(&p, &bytes).with_context(|| format!("writing {}", p.display()))?;
-    }
     // Each optimizer's best design as a problem file.
     for (m, runs) in &results {
         let Some(best) = runs.iter().min_by(|a, b| a.best_f.total_cmp(&b.best_f)) else {
@@ -253,12 +247,10 @@ fn run(file: &Path, opts: &CompareOptions) -> Result<Vec<Row>> {
         let text = problem
             .with_design(&sp, &best.best_z, &rep)
             .context("writing best.toml")?;
-        let p = opts
-            .out
-            .join(format!("best_{}.toml", m.name().replace('+', "_")));
+        let name = format!("best_{}.toml", m.name().replace('+', "_"));
+        let p = opts.out.join(&name);
         match super::loadable(&p, &text) {
-            Ok(()) => write_atomic(&p, text.as_bytes())
-                .with_context(|| format!("writing {}", p.display()))?,
+            Ok(()) => writes.push((name, text.into_bytes())),
             Err(why) => eprintln!(
                 "warning: the design of {} is degenerate, {} is not written: {why}",
                 m.name(),
@@ -266,5 +258,7 @@ fn run(file: &Path, opts: &CompareOptions) -> Result<Vec<Row>> {
             ),
         }
     }
+    write_set(&opts.out, "compare", &writes)
+        .with_context(|| format!("writing the results into {}", opts.out.display()))?;
     Ok(rows)
 }

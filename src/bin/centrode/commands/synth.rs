@@ -9,7 +9,7 @@ use centrode::optim::settings::AutoSettings;
 use centrode::optim::{Budget, Method};
 use centrode::problem::Problem;
 use centrode::report::view::View;
-use centrode::report::{plot, write_atomic};
+use centrode::report::{plot, write_set};
 use centrode::synthesis::report::{report, summary_lines};
 use centrode::synthesis::{synthesize, SynthOptions};
 
@@ -144,7 +144,6 @@ pub fn command(a: &Args) -> Result<()> {
         (Some(best), true) => Some(viewer_page(&a.out.join("best.toml"), best, &sp, &rep)?),
         _ => None,
     };
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let json = serde_json::to_string_pretty(&rep).context("serialising result.json")?;
     let mut files: Vec<(String, Vec<u8>)> = vec![("result.json".into(), json.into_bytes())];
     if let Some(best) = best {
@@ -157,10 +156,8 @@ pub fn command(a: &Args) -> Result<()> {
     if let Some(p) = page {
         files.push(("synthesis.html".into(), p.into_bytes()));
     }
-    for (name, bytes) in &files {
-        let p = a.out.join(name);
-        write_atomic(&p, bytes).with_context(|| format!("writing {}", p.display()))?;
-    }
+    write_set(&a.out, "synth", &files)
+        .with_context(|| format!("writing the results into {}", a.out.display()))?;
     // No file of an earlier run left beside this run's as if it were part of the set.
     for stale in ["best.toml", "synthesis.html", "synthesis.png"] {
         let p = a.out.join(stale);
