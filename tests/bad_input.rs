@@ -339,3 +339,16 @@ fn a_mechanism_too_small_for_its_squares_is_refused() {
         .replace("x = 3.0, y = 0.0", "x = 3e-60, y = 0.0");
     fails(&tiny, &["[points]", "below 1e-50"]);
 }
+
+#[test]
+fn an_invalid_entry_is_named_with_its_line() {
+    // The text starts with an empty line: [bodies] is line 7, link3 line 10.
+    fails(
+        &good().replace("link3 = [\"P1\", \"P2\"]", "link3 = [\"P1\", \"P9\"]"),
+        &["[bodies].link3 (line 10): unknown point \"P9\""],
+    );
+    fails(
+        &good().replace("P2 = { x = 2.0, y = 2.5 }", "P2 = { x = inf, y = 2.5 }"),
+        &["[points].P2 (line 6): coordinates must be finite"],
+    );
+}

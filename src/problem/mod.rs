@@ -8,6 +8,7 @@
 
 mod analysis;
 mod design;
+mod locate;
 mod mechanism;
 pub mod schema;
 mod synthesis;
@@ -29,6 +30,8 @@ pub struct Problem {
     pub path: PathBuf,
     /// The parsed contents.
     pub file: ProblemFile,
+    /// The text it was parsed from (errors name the line of their entry).
+    text: String,
 }
 
 impl Problem {
@@ -50,6 +53,7 @@ impl Problem {
         Ok(Problem {
             path: path.to_path_buf(),
             file,
+            text: text.to_string(),
         })
     }
 
@@ -63,17 +67,17 @@ impl Problem {
 
     /// The mechanism of `[points]`, `[bodies]` and `[driver]`, validated.
     pub fn mechanism(&self) -> Result<Mechanism, ProblemError> {
-        mechanism::build(self)
+        mechanism::build(self).map_err(|e| self.at_line(e))
     }
 
     /// What `[analysis]` asks of `mech` (which must be this file's mechanism).
     pub fn analysis_request(&self, mech: &Mechanism) -> Result<AnalysisRequest, ProblemError> {
-        analysis::request(self, mech)
+        analysis::request(self, mech).map_err(|e| self.at_line(e))
     }
 
     /// The synthesis problem of `[synthesis]`, validated.
     pub fn synthesis(&self) -> Result<SynthesisProblem, ProblemError> {
-        synthesis::build(self)
+        synthesis::build(self).map_err(|e| self.at_line(e))
     }
 
     /// This file with the points moved to design `z` of `sp` (this file's synthesis problem),
@@ -91,7 +95,30 @@ impl Problem {
     /// The optimizer settings of `[synthesis.optimizer]` (the documented defaults where the
     /// file is silent), validated.
     pub fn optimizer_settings(&self) -> Result<Settings, ProblemError> {
-        synthesis::optimizer_settings(self)
+        synthesis::optimizer_settings(self).map_err(|e| self.at_line(e))
+    }
+
+    /// `e` with the line of its entry in this file added (`[bodies].link3 (line 9)`), where
+    /// the entry is this file's and the file holds it.
+    fn at_line(&self, e: ProblemError) -> ProblemError {
+        match e {
+            ProblemError::Invalid {
+                path,
+                entry,
+                message,
+            } if path == self.path && !entry.contains("(line ") => {
+                let entry = match locate::entry_line(&self.text, &entry) {
+                    Some(line) => format!("{entry} (line {line})"),
+                    None => entry,
+                };
+                ProblemError::Invalid {
+                    path,
+                    entry,
+                    message,
+                }
+            }
+            e => e,
+        }
     }
 }
 
