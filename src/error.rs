@@ -111,6 +111,17 @@ impl ProblemError {
     }
 }
 
+/// A number as a message shows it: as written for magnitudes from 1e-4 to 1e9 (`20`, `0.5`),
+/// in exponent form beyond (`1e308`, `1e-320`), `NaN` and `inf` as such.
+pub fn number(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || !a.is_finite() || (1e-4..1e9).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// The message for an unknown name: `unknown point "P3"`, then the nearest known names when
 /// they are close (`did you mean "P1" or "P2"?`: by Damerau-Levenshtein distance ignoring case,
 /// at most one edit per four characters, at least one for names of two or more) or, when there
@@ -171,5 +182,16 @@ mod tests {
             "unknown point \"Q\" (the points are \"A\", \"B7\")"
         );
         assert_eq!(unknown_name("point", "a\nb", []), "unknown point \"a\\nb\"");
+    }
+
+    #[test]
+    fn numbers_in_messages_are_readable() {
+        use super::number;
+        assert_eq!(number(20.0), "20");
+        assert_eq!(number(-0.5), "-0.5");
+        assert_eq!(number(1e308), "1e308");
+        assert_eq!(number(1e-320), "1e-320");
+        assert_eq!(number(f64::NAN), "NaN");
+        assert_eq!(number(f64::NEG_INFINITY), "-inf");
     }
 }

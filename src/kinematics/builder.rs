@@ -25,7 +25,7 @@
 //! assert_eq!(mech.n_q(), 4);
 //! ```
 
-use crate::error::{unknown_name, MechanismError};
+use crate::error::{number, unknown_name, MechanismError};
 use crate::kinematics::constraints::ConstraintSet;
 use crate::kinematics::mechanism::{base_pair, Body, Driver, Mechanism, Point};
 use crate::numeric::planar::Vec2;
@@ -166,8 +166,9 @@ impl MechanismBuilder {
                 return Err(invalid(
                     format!("[points].{name}"),
                     format!(
-                        "coordinates beyond {MAX_COORDINATE:e} (x = {:e}, y = {:e}): their squares and products would overflow; choose a larger unit",
-                        p.x, p.y
+                        "coordinates beyond {MAX_COORDINATE:e} (x = {}, y = {}): their squares and products would overflow; choose a larger unit",
+                        number(p.x),
+                        number(p.y)
                     ),
                 ));
             }

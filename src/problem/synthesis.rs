@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use crate::error::{unknown_name, ProblemError};
+use crate::error::{number, unknown_name, ProblemError};
 use crate::kinematics::icr::KennedyPlan;
 use crate::kinematics::{Driver, FourBarLoop, Mechanism};
 use crate::numeric::planar::Vec2;
@@ -132,8 +132,9 @@ impl Checks<'_> {
             Err(self.err(
                 entry,
                 format!(
-                    "bounds [{:e}, {:e}] reach beyond {limit:e}, the largest coordinate a mechanism may use",
-                    b[0], b[1]
+                    "bounds [{}, {}] reach beyond {limit:e}, the largest coordinate a mechanism may use",
+                    number(b[0]),
+                    number(b[1])
                 ),
             ))
         } else if b[0] >= b[1] {
@@ -153,7 +154,10 @@ impl Checks<'_> {
         } else {
             Err(self.err(
                 entry,
-                format!("must be finite, non-negative and at most {MAX_WEIGHT:e}, got {v}"),
+                format!(
+                    "must be finite, non-negative and at most {MAX_WEIGHT:e}, got {}",
+                    number(v)
+                ),
             ))
         }
     }
@@ -417,7 +421,7 @@ fn target(
     if !(0.0..=MAX_WEIGHT).contains(&ts.weight) {
         return Err(err(format!(
             "weight must be finite, non-negative and at most {MAX_WEIGHT:e}, got {}",
-            ts.weight
+            number(ts.weight)
         )));
     }
     if !(ts.input_scale.is_finite() && ts.input_offset.is_finite()) || ts.input_scale == 0.0 {
