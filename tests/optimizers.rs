@@ -145,3 +145,21 @@ fn an_interrupt_stops_every_optimizer_with_its_best_design_so_far() {
         assert_eq!(r.best_z.len(), sp.n());
     }
 }
+
+#[test]
+fn the_time_limit_stops_every_optimizer_within_an_evaluation() {
+    // Not a speed test: the limit must be checked inside every method (batches of the
+    // population methods and line searches included), so a run given 0.05 s stops long before
+    // its million evaluations.
+    let sp = synthesis("knee_sixbar.toml");
+    for method in Method::all() {
+        let budget = Budget {
+            max_seconds: 0.05,
+            ..Budget::evaluations(1_000_000)
+        };
+        let r = optim::run(method, &sp, &settings(1), &budget, None).unwrap();
+        assert_eq!(r.stop, optim::StopReason::TimeBudget, "{}", method.name());
+        assert!(r.seconds < 2.0, "{}: {} s", method.name(), r.seconds);
+        assert!(r.best_f.is_finite(), "{}", method.name());
+    }
+}

@@ -52,7 +52,7 @@ pub(super) fn run<P: Problem>(
     let (lo, hi) = problem.bounds();
     let (tlo, thi) = problem.start_box();
     let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
-    let workers = Workers::new(problem);
+    let workers = Workers::stopping(problem, budget);
     let sample_size = (a.samples_per_variable * n).clamp(32, 4096);
     let mut queue: Vec<Vec<f64>> = Vec::new();
     let mut first_sample = true;

@@ -180,6 +180,10 @@ impl<'a> Tracker<'a> {
 
     /// Records one evaluated design.
     pub fn record(&mut self, z: &[f64], f: f64, gradient: bool) {
+        if f == f64::INFINITY {
+            // A candidate of a batch stopped before it was evaluated (see `Workers::stopping`).
+            return;
+        }
         let counters = (&mut self.evaluations, &mut self.gradients);
         if count_and_keep_best(
             counters,

@@ -6,6 +6,7 @@ use std::sync::{Mutex, TryLockError};
 use crossbeam_utils::CachePadded;
 use rayon::prelude::*;
 
+use super::budget::Budget;
 use super::problem::{Cost, Penalized, Problem};
 
 /// F for every candidate, in parallel on the current rayon pool (see [`Workers::values`]).
@@ -24,6 +25,8 @@ type Slot<E> = CachePadded<Mutex<Option<E>>>;
 pub struct Workers<'a, P: Problem + 'a> {
     problem: &'a P,
     slots: Vec<Slot<Penalized<P::Evaluator<'a>>>>,
+    /// The run's budget, whose interrupt and clock are checked before every candidate.
+    budget: Option<&'a Budget>,
 }
 
 impl<'a, P: Problem> Workers<'a, P> {
@@ -32,7 +35,20 @@ impl<'a, P: Problem> Workers<'a, P> {
         let slots = (0..rayon::current_num_threads().max(1))
             .map(|_| CachePadded::new(Mutex::new(None)))
             .collect();
-        Workers { problem, slots }
+        Workers {
+            problem,
+            slots,
+            budget: None,
+        }
+    }
+
+    /// [`Workers::new`] for a run under `budget`: a batch stops evaluating at the interrupt or
+    /// the time limit (the candidates left get +inf, "not evaluated").
+    pub fn stopping(problem: &'a P, budget: &'a Budget) -> Workers<'a, P> {
+        Workers {
+            budget: Some(budget),
+            ..Workers::new(problem)
+        }
     }
 
     /// F for every candidate, in input order. One rayon job per worker claims runs of
@@ -55,8 +71,13 @@ impl<'a, P: Problem> Workers<'a, P> {
                 }
                 let take = |worker: &mut Penalized<P::Evaluator<'a>>| {
                     let mut mine = Vec::new();
-                    while let Some(run) = claim(&next, candidates.len(), n) {
+                    'claims: while let Some(run) = claim(&next, candidates.len(), n) {
                         for k in run {
+                            if self.budget.is_some_and(|b| b.halt().is_some()) {
+                                // Stopped: no further claims from this job either.
+                                next.store(candidates.len(), Ordering::Relaxed);
+                                break 'claims;
+                            }
                             mine.push((k, worker.cost(&candidates[k])));
                         }
                     }
@@ -75,7 +96,7 @@ impl<'a, P: Problem> Workers<'a, P> {
                 }
             })
             .collect();
-        let mut values = vec![0.0; candidates.len()];
+        let mut values = vec![f64::INFINITY; candidates.len()];
         for (k, v) in parts.into_iter().flatten() {
             values[k] = v;
         }

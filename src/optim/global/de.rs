@@ -23,7 +23,7 @@ pub(super) fn run<P: Problem>(
     tracker: &mut Tracker,
 ) -> (StopReason, Vec<Vec<f64>>) {
     let n = problem.dim();
-    let workers = Workers::new(problem);
+    let workers = Workers::stopping(problem, tracker.budget);
     let (lo, hi) = problem.bounds();
     let (tlo, thi) = problem.start_box();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);

@@ -62,8 +62,9 @@ pub(super) fn run<P: Problem>(
     let n = problem.dim();
     let particles = super::population(settings.particles, (10 * n).clamp(30, 200));
     let bounds = problem.bounds();
+    let budget = tracker.budget;
     let swarm = Swarm {
-        workers: Workers::new(problem),
+        workers: Workers::stopping(problem, budget),
         tracker: RefCell::new(tracker),
         share,
         stop: RefCell::new(None),
