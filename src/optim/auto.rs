@@ -1,6 +1,8 @@
 //! `auto`: a strategy that uses the problem's structure and stops when the answer is
 //! confirmed.
 //!
+//! 0. **The problem's own design** gets a full local solve first (SQP finished by
+//!    Levenberg-Marquardt): the designer's start, often near a solution.
 //! 1. **Exploration**: a Latin-hypercube sample of the box (half in the problem's start box,
 //!    half over the bounds, and the problem's own design), evaluated as one parallel batch and
 //!    ranked by F.
@@ -56,6 +58,9 @@ pub(super) fn run<P: Problem>(
     let sample_size = (a.samples_per_variable * n).clamp(32, 4096);
     let mut queue: Vec<Vec<f64>> = Vec::new();
     let mut first_sample = true;
+    if let Some(s) = own_design(problem, settings, budget, tracker) {
+        return s;
+    }
     let mut last_improvement = (tracker.evaluations, tracker.best_f);
     let stop = loop {
         if let Some(s) = tracker.should_stop() {
@@ -114,6 +119,40 @@ pub(super) fn run<P: Problem>(
         polish(problem, settings, budget, tracker);
     }
     stop
+}
+
+/// The problem's own design gets a full local solve before any race (SQP finished by
+/// Levenberg-Marquardt, as a race's last stage, with `start_cap` evaluations): a start the
+/// designer chose, often near a solution where it does not yet assemble, which the races'
+/// probes could lose to better-ranked samples. Some(reason) when the run must stop.
+fn own_design<P: Problem>(
+    problem: &P,
+    settings: &Settings,
+    budget: &Budget,
+    tracker: &mut Tracker,
+) -> Option<StopReason> {
+    let a = &settings.auto;
+    let cap = a.start_cap.min(tracker.remaining());
+    if let Some(s) = tracker.should_stop() {
+        return Some(s);
+    }
+    if cap == 0 {
+        return None;
+    }
+    let z0 = problem.initial();
+    let finish = (4 * a.probe).min(cap / 4);
+    let mut r = local::run(Local::Sqp, problem, settings, &z0, cap - finish, budget);
+    if r.stop != StopReason::Interrupted && finish > 0 {
+        let polish = local::run(Local::Lm, problem, settings, &r.best_z, finish, budget);
+        r = chain(r, polish);
+    }
+    tracker.absorb(&r);
+    if r.stop == StopReason::Interrupted {
+        return Some(StopReason::Interrupted);
+    }
+    note_minimum(problem, settings, tracker, &r);
+    tracker.report();
+    None
 }
 
 /// The local method of each stage of a race.
