@@ -72,6 +72,30 @@ icr = [["link3", "link1"]]
     )
 }
 
+/// A four-bar on the ground pivots A (0, 0) and D (4, 0) with moving joints B and C, the
+/// segment `driver` driven.
+pub fn fourbar_ad(b: (f64, f64), c: (f64, f64), driver: [&str; 2], phi: &str) -> String {
+    format!(
+        r#"
+[points]
+A = {{ x = 0.0, y = 0.0, fixed = true }}
+D = {{ x = 4.0, y = 0.0, fixed = true }}
+B = {{ x = {:?}, y = {:?} }}
+C = {{ x = {:?}, y = {:?} }}
+[bodies]
+ground = ["A", "D"]
+crank = ["A", "B"]
+coupler = ["B", "C"]
+rocker = ["D", "C"]
+[driver]
+segment = ["{}", "{}"]
+[analysis]
+phi_deg = {phi}
+"#,
+        b.0, b.1, c.0, c.1, driver[0], driver[1]
+    )
+}
+
 /// A small deterministic generator (xorshift) for random designs in tests.
 pub struct Rng(pub u64);
 

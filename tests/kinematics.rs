@@ -4,7 +4,7 @@
 use centrode::kinematics::sweep::{Sweep, Sweeper};
 use centrode::numeric::planar::{cross, point, rotate, Vec2};
 
-use crate::common::{fourbar_with_b, load, load_request, mech, mech_request, Rng};
+use crate::common::{fourbar_ad, fourbar_with_b, load, load_request, mech, mech_request, Rng};
 
 fn sweep(m: &centrode::Mechanism, phis: &[f64]) -> Sweep {
     let mut s = Sweeper::new(m);
@@ -466,28 +466,15 @@ fn batch_closed_form_equals_the_step_by_step_sweep() {
 /// by its rocker from the pose where crank and coupler are stretched out (B = (0.6, 0.8),
 /// C = (2.4, 3.2)); the other limit, folded (|AC| = 2), has C = (0.9, sqrt(3.19)) and
 /// B = -C / 2.
-const TOGGLE_ROCKER: &str = r#"
-[points]
-A = { x = 0.0, y = 0.0, fixed = true }
-D = { x = 4.0, y = 0.0, fixed = true }
-B = { x = 0.6, y = 0.8 }
-C = { x = 2.4, y = 3.2 }
-[bodies]
-ground = ["A", "D"]
-crank = ["A", "B"]
-coupler = ["B", "C"]
-rocker = ["D", "C"]
-[driver]
-segment = ["D", "C"]
-[analysis]
-phi_deg = [30.0]
-"#;
+fn toggle_rocker() -> String {
+    fourbar_ad((0.6, 0.8), (2.4, 3.2), ["D", "C"], "[30.0]")
+}
 
 #[test]
 fn the_fold_solver_finds_a_limit_position_from_a_pose_before_it() {
     use centrode::kinematics::constraints::ConstraintSet;
     use centrode::kinematics::fold::FoldSolver;
-    let m = mech(TOGGLE_ROCKER);
+    let m = mech(&toggle_rocker());
     let c_fold = Vec2::new(0.9, 3.19f64.sqrt());
     let limit = (c_fold.y.atan2(c_fold.x - 4.0) - 3.2f64.atan2(-1.6)).to_degrees();
     let cs = ConstraintSet::new(&m);

@@ -6,10 +6,10 @@
 
 use std::path::Path;
 
-use centrode::analysis::{analyze, Analysis, AnalysisRequest};
+use centrode::analysis::{analyze, Analysis};
 use centrode::kinematics::Mechanism;
 
-use crate::common::{load_request, mech_request};
+use crate::common::{fourbar_ad, load_request, mech_request};
 
 /// The mechanism with every initial coordinate multiplied by `k`.
 fn scaled(m: &Mechanism, k: f64) -> Mechanism {
@@ -77,41 +77,12 @@ fn every_shipped_problem_gives_the_same_answer_in_any_unit_of_length() {
     }
 }
 
-/// A four-bar on the ground pivots A (0, 0) and D (4, 0) with moving joints B and C, the
-/// segment `driver` driven.
-fn fourbar(
-    b: (f64, f64),
-    c: (f64, f64),
-    driver: [&str; 2],
-    phi: &str,
-) -> (Mechanism, AnalysisRequest) {
-    mech_request(&format!(
-        r#"
-[points]
-A = {{ x = 0.0, y = 0.0, fixed = true }}
-D = {{ x = 4.0, y = 0.0, fixed = true }}
-B = {{ x = {:?}, y = {:?} }}
-C = {{ x = {:?}, y = {:?} }}
-[bodies]
-ground = ["A", "D"]
-crank = ["A", "B"]
-coupler = ["B", "C"]
-rocker = ["D", "C"]
-[driver]
-segment = ["{}", "{}"]
-[analysis]
-phi_deg = {phi}
-"#,
-        b.0, b.1, c.0, c.1, driver[0], driver[1]
-    ))
-}
-
 #[test]
 fn a_parallelogram_turns_through_its_flat_poses_at_every_scale() {
     let full = "{ from = -180.0, to = 180.0, step = 1.0 }";
     // Upright at the start, and flat at the start (all four links on one line).
     for (b, c) in [((0.0, 2.0), (4.0, 2.0)), ((2.0, 0.0), (6.0, 0.0))] {
-        let (m, r) = fourbar(b, c, ["A", "B"], full);
+        let (m, r) = mech_request(&fourbar_ad(b, c, ["A", "B"], full));
         let base = analyze(&m, &r);
         let n = base.sweep.assembled.iter().filter(|&&a| a).count();
         assert_eq!(n, 361, "start {b:?} {c:?}: assembled at {n} of 361");
@@ -127,12 +98,12 @@ fn a_sweep_from_a_toggle_leaves_it_on_the_side_where_the_design_moves() {
     // Crank A-B (1), coupler B-C (3) and A collinear: the driven rocker D-C (|DC| = sqrt(12.8))
     // starts at its limit. Turning it on (positive phi) reaches the other limit, where
     // |AC| = 2: the rocker's direction there is 150.05 deg against 116.57 at the start.
-    let (m, r) = fourbar(
+    let (m, r) = mech_request(&fourbar_ad(
         (0.6, 0.8),
         (2.4, 3.2),
         ["D", "C"],
         "{ from = -20.0, to = 40.0, step = 2.0 }",
-    );
+    ));
     let limit = (1.786f64).atan2(-3.1).to_degrees() - (3.2f64).atan2(-1.6).to_degrees();
     assert!((33.0..34.0).contains(&limit), "{limit}");
     for k in [1.0, 1e-9, 1e9] {
