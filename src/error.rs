@@ -132,30 +132,39 @@ pub fn unknown_name<'a>(
     known: impl IntoIterator<Item = &'a str>,
 ) -> String {
     let known: Vec<&str> = known.into_iter().collect();
-    let lower = name.to_lowercase();
     let len = name.chars().count();
     let threshold = if len <= 1 { 0 } else { 1.max(len / 4) };
-    let distances: Vec<usize> = known
-        .iter()
-        .map(|k| strsim::damerau_levenshtein(&lower, &k.to_lowercase()))
-        .collect();
-    let best = distances.iter().copied().min().unwrap_or(usize::MAX);
     let quote = |k: &&str| format!("\"{k}\"");
     let mut text = format!("unknown {kind} \"{}\"", name.escape_debug());
-    if best <= threshold {
-        let near: Vec<String> = known
-            .iter()
-            .zip(&distances)
-            .filter(|(_, &d)| d == best)
-            .map(|(k, _)| quote(k))
-            .take(3)
-            .collect();
+    let near = nearest(name, &known, threshold);
+    if !near.is_empty() {
+        let near: Vec<String> = near.iter().take(3).map(quote).collect();
         text.push_str(&format!("; did you mean {}?", near.join(" or ")));
     } else if !known.is_empty() && known.len() <= 12 {
         let list: Vec<String> = known.iter().map(quote).collect();
         text.push_str(&format!(" (the {kind}s are {})", list.join(", ")));
     }
     text
+}
+
+/// The known names nearest to `name` by Damerau-Levenshtein distance ignoring case, in their
+/// order, when that distance is at most `threshold` (none otherwise).
+pub(crate) fn nearest<'a>(name: &str, known: &[&'a str], threshold: usize) -> Vec<&'a str> {
+    let lower = name.to_lowercase();
+    let distances: Vec<usize> = known
+        .iter()
+        .map(|k| strsim::damerau_levenshtein(&lower, &k.to_lowercase()))
+        .collect();
+    let best = distances.iter().copied().min().unwrap_or(usize::MAX);
+    if best > threshold {
+        return Vec::new();
+    }
+    known
+        .iter()
+        .zip(&distances)
+        .filter(|(_, &d)| d == best)
+        .map(|(k, _)| *k)
+        .collect()
 }
 
 #[cfg(test)]

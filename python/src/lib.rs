@@ -607,11 +607,9 @@ impl SynthesisProblem {
             settings,
             threads,
             budget: Budget {
-                max_evaluations,
                 max_seconds: seconds.unwrap_or(f64::INFINITY),
-                target: None,
                 interrupt: interrupt.clone(),
-                started: std::time::Instant::now(),
+                ..Budget::evaluations(max_evaluations)
             },
         };
         // The run goes on in its own thread without the GIL; this thread checks for Ctrl-C

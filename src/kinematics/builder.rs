@@ -125,8 +125,8 @@ impl MechanismBuilder {
 
     /// Validates the description and builds the mechanism.
     pub fn build(&self) -> Result<Mechanism, MechanismError> {
-        let points = self.validate_points()?;
-        let bodies = self.validate_bodies(&points)?;
+        let (points, size) = self.validate_points()?;
+        let bodies = self.validate_bodies(&points, size)?;
         let ground = find_ground(&bodies, &points)?;
         check_joints(&bodies, &points, ground)?;
         let driver = self.validate_driver(&bodies, &points, ground)?;
@@ -149,7 +149,8 @@ impl MechanismBuilder {
 
     /// `[points]`: at least one, named (see [`check_name`]), with finite coordinates within
     /// [`MAX_COORDINATE`].
-    fn validate_points(&self) -> Result<Vec<Point>, MechanismError> {
+    /// Returns the points and their span (their length scale).
+    fn validate_points(&self) -> Result<(Vec<Point>, f64), MechanismError> {
         if self.points.is_empty() {
             return Err(invalid("[points]", "no points are given"));
         }
@@ -184,11 +185,7 @@ impl MechanismBuilder {
                 fixed: *fixed,
             });
         }
-        let x0: Vec<f64> = points
-            .iter()
-            .flat_map(|p| [p.initial.x, p.initial.y])
-            .collect();
-        let size = crate::kinematics::mechanism::length_scale(&x0);
+        let size = span(&points);
         if points.len() > 1 && size < MIN_SIZE {
             return Err(invalid(
                 "[points]",
@@ -201,17 +198,12 @@ impl MechanismBuilder {
                 },
             ));
         }
-        Ok(points)
+        Ok((points, size))
     }
 
     /// `[bodies]`: each at least two known, distinct points that do not coincide.
-    fn validate_bodies(&self, points: &[Point]) -> Result<Vec<Body>, MechanismError> {
-        // Points closer than 1e-12 of the mechanism's size coincide, whatever the unit.
-        let x0: Vec<f64> = points
-            .iter()
-            .flat_map(|p| [p.initial.x, p.initial.y])
-            .collect();
-        let size = crate::kinematics::mechanism::length_scale(&x0);
+    /// Points closer than 1e-12 of the mechanism's `size` coincide, whatever the unit.
+    fn validate_bodies(&self, points: &[Point], size: f64) -> Result<Vec<Body>, MechanismError> {
         let mut bodies: Vec<Body> = Vec::with_capacity(self.bodies.len());
         for (name, list) in &self.bodies {
             check_name("[bodies]", name)?;
@@ -344,6 +336,15 @@ fn invalid(entry: impl Into<String>, message: impl Into<String>) -> MechanismErr
         entry: entry.into(),
         message: message.into(),
     }
+}
+
+/// The length scale of the points' initial coordinates (`mechanism::length_scale`).
+fn span(points: &[Point]) -> f64 {
+    let x0: Vec<f64> = points
+        .iter()
+        .flat_map(|p| [p.initial.x, p.initial.y])
+        .collect();
+    crate::kinematics::mechanism::length_scale(&x0)
 }
 
 fn point_names(points: &[Point]) -> impl Iterator<Item = &str> {

@@ -537,6 +537,17 @@ impl ConstraintSet {
         }
     }
 
+    /// x += scale dq on the moving entries of the full coordinate vector x (dq per moving
+    /// coordinate).
+    pub fn add_q(&self, x: &mut [f64], dq: &[f64], scale: f64) {
+        for (p, s) in self.slot.iter().enumerate() {
+            if let Some(s) = s {
+                x[2 * p] += scale * dq[2 * s];
+                x[2 * p + 1] += scale * dq[2 * s + 1];
+            }
+        }
+    }
+
     /// Reads q from the full coordinate vector x.
     pub fn gather_q(&self, x: &[f64], q: &mut [f64]) {
         for (p, s) in self.slot.iter().enumerate() {

@@ -144,12 +144,7 @@ impl FoldSolver {
                 return None;
             }
             lu_solve(big, m, &self.piv, &mut self.rhs);
-            for (p, s) in cs.slot.iter().enumerate() {
-                if let Some(s) = *s {
-                    x[2 * p] += l * self.rhs[2 * s];
-                    x[2 * p + 1] += l * self.rhs[2 * s + 1];
-                }
-            }
+            cs.add_q(x, &self.rhs[..n], l);
             for c in 0..n {
                 self.v[c] += self.rhs[n + c];
             }
@@ -187,12 +182,7 @@ impl FoldSolver {
     ) {
         let e = if plus { l } else { -l };
         self.x_shift.copy_from_slice(x);
-        for (p, s) in cs.slot.iter().enumerate() {
-            if let Some(s) = *s {
-                self.x_shift[2 * p] += e * self.v[2 * s];
-                self.x_shift[2 * p + 1] += e * self.v[2 * s + 1];
-            }
-        }
+        cs.add_q(&mut self.x_shift, &self.v, e);
         let out = if plus {
             &mut self.jac_plus
         } else {

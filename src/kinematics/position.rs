@@ -163,15 +163,6 @@ impl PositionSolver {
         }
     }
 
-    fn apply(cs: &ConstraintSet, x: &mut [f64], dq: &[f64], scale: f64) {
-        for (p, s) in cs.slot.iter().enumerate() {
-            if let Some(s) = s {
-                x[2 * p] += scale * dq[2 * s];
-                x[2 * p + 1] += scale * dq[2 * s + 1];
-            }
-        }
-    }
-
     /// Newton-Raphson from `x` at input `phi`; `x` is updated in place. Converged means the
     /// last correction was below the step tolerance (or Phi vanished to working precision) and
     /// Phi is below its tolerance; the LU factors of Phi_q at the converged x are then kept for
@@ -242,7 +233,7 @@ impl PositionSolver {
             *d = -p;
         }
         lu_solve(&self.lu, self.n, &self.piv, &mut self.dq);
-        Self::apply(cs, x, &self.dq, 1.0);
+        cs.add_q(x, &self.dq, 1.0);
         max_abs(&self.dq)
     }
 
@@ -328,7 +319,7 @@ impl PositionSolver {
         }
         lu_solve(&self.lu, self.n, &self.piv, &mut self.dq);
         xdot[..self.n_x].fill(0.0);
-        Self::apply(cs, xdot, &self.dq, 1.0);
+        cs.add_q(xdot, &self.dq, 1.0);
     }
 
     /// Levenberg-Marquardt (the paper's Algorithm 1 with stopping rules) from `x` at input `phi`;
@@ -412,7 +403,7 @@ impl PositionSolver {
             }
             cholesky_solve(&self.lu, n, &mut self.dq);
             self.x_trial.copy_from_slice(x);
-            Self::apply(cs, &mut self.x_trial, &self.dq, 1.0);
+            cs.add_q(&mut self.x_trial, &self.dq, 1.0);
             cs.residual(&self.x_trial, x0, phi, &mut self.phi_trial);
             let fp = 0.5 * self.phi_trial.iter().map(|v| v * v).sum::<f64>();
             if fp < f {
@@ -526,7 +517,7 @@ impl PositionSolver {
         }
         lu_solve(&self.lu, self.n, &self.piv, &mut self.dq);
         xddot[..self.n_x].fill(0.0);
-        Self::apply(cs, xddot, &self.dq, 1.0);
+        cs.add_q(xddot, &self.dq, 1.0);
         Ok(())
     }
 

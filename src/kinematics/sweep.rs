@@ -718,12 +718,7 @@ impl Sweeper {
     /// in `x_fold`.
     fn locate_fold(&mut self, phi_c: f64, dir: f64) -> Option<f64> {
         let n_q = self.cs.n_q;
-        for (p, s) in self.cs.slot.iter().enumerate() {
-            if let Some(s) = *s {
-                self.v_fold[2 * s] = self.xdot_c[2 * p];
-                self.v_fold[2 * s + 1] = self.xdot_c[2 * p + 1];
-            }
-        }
+        self.cs.gather_q(&self.xdot_c, &mut self.v_fold);
         self.x_fold.copy_from_slice(&self.xc);
         let l = self.solver.length;
         let phi_f = self.fold_solver.locate(
@@ -770,12 +765,7 @@ impl Sweeper {
             let mut best = f64::INFINITY;
             for sign in [1.0, -1.0] {
                 self.xp.copy_from_slice(&self.xc);
-                for (p, s) in self.cs.slot.iter().enumerate() {
-                    if let Some(s) = *s {
-                        self.xp[2 * p] += sign * a * dir[2 * s];
-                        self.xp[2 * p + 1] += sign * a * dir[2 * s + 1];
-                    }
-                }
+                self.cs.add_q(&mut self.xp, dir.as_slice(), sign * a);
                 let assembled = self
                     .solver
                     .levenberg_marquardt(&self.cs, &mut self.xp, &self.x0, phi_n)
@@ -841,13 +831,12 @@ impl Sweeper {
             };
             let budget = self.solver.settings.lm_max_iterations;
             self.solver.settings.lm_max_iterations = self.settings.closest_iterations;
-            let start = match self.closest_lambda {
-                Some(lambda) => LmStart {
+            let start = self
+                .closest_lambda
+                .map_or(LmStart::default(), |lambda| LmStart {
                     second_order: true,
                     lambda: Some(lambda),
-                },
-                _ => LmStart::default(),
-            };
+                });
             let outcome = self.solver.levenberg_marquardt_from(
                 &self.cs,
                 &mut self.xc,

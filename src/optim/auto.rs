@@ -139,13 +139,15 @@ fn own_design<P: Problem>(
     if cap == 0 {
         return None;
     }
-    let z0 = problem.initial();
     let finish = (4 * a.probe).min(cap / 4);
-    let mut r = local::run(Local::Sqp, problem, settings, &z0, cap - finish, budget);
-    if r.stop != StopReason::Interrupted && finish > 0 {
-        let polish = local::run(Local::Lm, problem, settings, &r.best_z, finish, budget);
-        r = chain(r, polish);
-    }
+    let r = sqp_finished(
+        problem,
+        settings,
+        &problem.initial(),
+        cap - finish,
+        finish,
+        budget,
+    );
     tracker.absorb(&r);
     if r.stop == StopReason::Interrupted {
         return Some(StopReason::Interrupted);
@@ -153,6 +155,25 @@ fn own_design<P: Problem>(
     note_minimum(problem, settings, tracker, &r);
     tracker.report();
     None
+}
+
+/// SQP from `z` with `cap` evaluations, then Levenberg-Marquardt with `finish` from its best:
+/// SQP's steps are as accurate as its quadratic programs (about 1e-8 relative), and
+/// Levenberg-Marquardt finishes quadratically at a zero residual.
+fn sqp_finished<P: Problem>(
+    problem: &P,
+    settings: &Settings,
+    z: &[f64],
+    cap: u64,
+    finish: u64,
+    budget: &Budget,
+) -> LocalRun {
+    let r = local::run(Local::Sqp, problem, settings, z, cap, budget);
+    if r.stop == StopReason::Interrupted || finish == 0 {
+        return r;
+    }
+    let polish = local::run(Local::Lm, problem, settings, &r.best_z, finish, budget);
+    chain(r, polish)
 }
 
 /// The local method of each stage of a race.
@@ -189,16 +210,9 @@ fn race<P: Problem>(
                 if METHODS[stage] != Local::Sqp {
                     return local::run(METHODS[stage], problem, settings, z, cap, budget);
                 }
-                // SQP's steps are as accurate as its quadratic programs (about 1e-8
-                // relative): Levenberg-Marquardt finishes, quadratically at a zero residual.
                 let finish = (4 * a.probe).min(cap / 4);
                 let sqp_cap = if limited { cap - finish } else { cap };
-                let r = local::run(Local::Sqp, problem, settings, z, sqp_cap, budget);
-                if r.stop == StopReason::Interrupted || finish == 0 {
-                    return r;
-                }
-                let polish = local::run(Local::Lm, problem, settings, &r.best_z, finish, budget);
-                chain(r, polish)
+                sqp_finished(problem, settings, z, sqp_cap, finish, budget)
             })
             .collect();
         let last = stage + 1 == caps.len();

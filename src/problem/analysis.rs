@@ -30,7 +30,7 @@ pub(super) fn request(
         };
         let body = |name: &str| {
             mech.body_index(name).ok_or_else(|| {
-                let names = mech.bodies.iter().map(|b| b.name.as_str());
+                let names = mech.body_names();
                 ProblemError::invalid(path, entry.clone(), unknown_name("body", name, names))
             })
         };

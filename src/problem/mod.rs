@@ -143,14 +143,9 @@ fn syntax_message(e: &toml::de::Error) -> String {
         let key = parts.next().unwrap_or_default();
         // "..., expected one of `a`, `b`" or "expected `a`": the names between backquotes.
         let allowed: Vec<&str> = parts.skip(1).step_by(2).collect();
-        let near = allowed
-            .iter()
-            .map(|k| (strsim::damerau_levenshtein(key, k), *k))
-            .min_by_key(|&(d, _)| d);
-        if let Some((d, k)) = near {
-            if d <= 1.max(key.chars().count() / 3) {
-                return format!("{text}\n(did you mean `{k}`?)");
-            }
+        let threshold = 1.max(key.chars().count() / 3);
+        if let Some(k) = crate::error::nearest(key, &allowed, threshold).first() {
+            return format!("{text}\n(did you mean `{k}`?)");
         }
     }
     text

@@ -154,11 +154,8 @@ fn run(file: &Path, opts: &CompareOptions) -> Result<Vec<Row>> {
         let mut runs = Vec::new();
         for k in 0..opts.runs {
             let budget = Budget {
-                max_evaluations: opts.budget,
-                max_seconds: f64::INFINITY,
-                target: None,
                 interrupt: interrupt.clone(),
-                started: std::time::Instant::now(),
+                ..Budget::evaluations(opts.budget)
             };
             let settings = Settings {
                 seed: opts.seed + k as u64,

@@ -94,11 +94,9 @@ pub fn command(a: &Args) -> Result<()> {
         settings,
         threads: a.threads,
         budget: Budget {
-            max_evaluations,
             max_seconds: a.seconds.unwrap_or(f64::INFINITY),
-            target: None,
             interrupt,
-            started: std::time::Instant::now(),
+            ..Budget::evaluations(max_evaluations)
         },
     };
     let bar = (!a.quiet).then(|| {
