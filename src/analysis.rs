@@ -167,11 +167,8 @@ pub fn analyze(mech: &Mechanism, request: &AnalysisRequest) -> Analysis {
     sweeper.run(&request.phi, &mut sweep);
     for k in 0..sweep.len() {
         if sweep.assembled[k] {
-            let x = sweep.pose(k).to_vec();
-            sweep.residual[k] =
-                sweeper
-                    .solver
-                    .residual_value(&sweeper.cs, &x, &sweeper.x0, sweep.phi[k]);
+            let x = &sweep.x[k * sweep.n_x..(k + 1) * sweep.n_x];
+            sweep.residual[k] = sweeper.residual_value(x, sweep.phi[k]);
         }
     }
     let length = sweeper.solver.length;
@@ -184,11 +181,8 @@ pub fn analyze(mech: &Mechanism, request: &AnalysisRequest) -> Analysis {
             if sweep.has_velocity[k] {
                 let row = k * n_x..(k + 1) * n_x;
                 has_acceleration[k] = sweeper
-                    .solver
                     .acceleration(
-                        &sweeper.cs,
                         sweep.pose(k),
-                        &sweeper.x0,
                         sweep.phi[k],
                         sweep.velocity(k),
                         &mut xddot[row],

@@ -108,7 +108,7 @@ fn knee_sixbar_gradient_matches_finite_differences() {
 #[test]
 fn path_gradients_with_absolute_and_offset_timing_match_finite_differences() {
     let (c2, ..) = check(&synthesis("path_case2.toml"), 10, 0.02, 3);
-    let (c3, ..) = check(&synthesis("path_case3.toml"), 10, 0.004, 7);
+    let (c3, ..) = check(&synthesis("path_case3.toml"), 14, 0.004, 7);
     assert!(c2 > 40 && c3 > 40, "compared {c2} and {c3}");
 }
 
@@ -319,4 +319,61 @@ fn pose_angle_and_moving_centrode_residuals_agree_with_the_objective() {
     check_residuals(&synthesis("motion_fourbar.toml"), 6, 0.02, 67);
     check_residuals(&synthesis("function_fourbar.toml"), 6, 0.05, 71);
     check_residuals(&moving_centrode_problem(), 6, 0.1, 73);
+}
+
+/// A body's passenger points (here 60 on the shank and 20 on a link, carried and joined to
+/// nothing) change neither the objective nor its gradient, but for the span that scales the
+/// penalty: the solver works on the mechanism without them, and the link constraints are
+/// between joints.
+#[test]
+fn passenger_points_leave_objective_and_gradient_unchanged() {
+    let base = std::fs::read_to_string(problem_path("knee_fourbar.toml")).unwrap();
+    let mut rng = Rng(41);
+    let mut extra = String::new();
+    let (mut shank, mut link) = (String::new(), String::new());
+    for i in 0..80 {
+        let (x, y) = (rng.uniform(-20.0, 20.0), rng.uniform(-50.0, 10.0));
+        extra.push_str(&format!("Q{i} = {{ x = {x}, y = {y} }}\n"));
+        let list = if i < 60 { &mut shank } else { &mut link };
+        list.push_str(&format!(", \"Q{i}\""));
+    }
+    let text = base
+        .replace("\n[bodies]", &format!("{extra}\n[bodies]"))
+        .replace(
+            "shank = [\"P1\", \"P2\"]",
+            &format!("shank = [\"P1\", \"P2\"{shank}]"),
+        )
+        .replace(
+            "link_a = [\"A\", \"P1\"]",
+            &format!("link_a = [\"A\", \"P1\"{link}]"),
+        );
+    assert!(text.contains("\"Q59\"]") && text.contains("\"Q79\"]"));
+    let mut with = synthesis_text(&text);
+    let without = synthesis("knee_fourbar.toml");
+    // The penalty is scaled by the file's span, which the extra points widen.
+    assert!(with.length > without.length);
+    with.length = without.length;
+    assert_eq!(with.n(), without.n());
+    let (mut ea, mut eb) = (Evaluator::new(&with), Evaluator::new(&without));
+    let (lo, hi) = without.bounds();
+    let z0 = without.initial_design();
+    let n = without.n();
+    let (mut ga, mut gb) = (vec![0.0; n], vec![0.0; n]);
+    let mut partly = 0;
+    for _ in 0..12 {
+        let z = perturbed(&z0, &lo, &hi, 0.25, &mut rng);
+        let fa = ea.objective_and_gradient(&z, &mut ga);
+        let fb = eb.objective_and_gradient(&z, &mut gb);
+        assert!((fa - fb).abs() <= 1e-9 * (1.0 + fb), "F {fa} vs {fb}");
+        for i in 0..n {
+            assert!(
+                (ga[i] - gb[i]).abs() <= 1e-7 * (1.0 + gb[i].abs()),
+                "dF/dz{i} {} vs {}",
+                ga[i],
+                gb[i]
+            );
+        }
+        partly += (fb > 1e3) as usize;
+    }
+    assert!(partly > 0, "some designs do not assemble everywhere");
 }

@@ -38,9 +38,7 @@ fn check_rigid_everywhere(name: &str, m: &Mechanism, s: &Sweep) {
             s.phi[k].to_degrees()
         );
         let x = s.pose(k).to_vec();
-        let r = sweeper
-            .solver
-            .residual_value(&sweeper.cs, &x, &x0, s.phi[k]);
+        let r = sweeper.residual_value(&x, s.phi[k]);
         assert!(
             r <= 1e-24 * l.powi(4),
             "{name}: residual {r:e} at {} deg",

@@ -13,6 +13,7 @@ pub mod fold;
 pub mod icr;
 pub mod mechanism;
 pub mod motion;
+pub mod passengers;
 pub mod position;
 pub mod sweep;
 

@@ -21,9 +21,11 @@
 use crate::kinematics::constraints::ConstraintSet;
 use crate::kinematics::dyads::DyadPlan;
 use crate::kinematics::fold::FoldSolver;
-use crate::kinematics::mechanism::Mechanism;
+use crate::kinematics::mechanism::{length_scale, Mechanism};
+use crate::kinematics::passengers::Passengers;
 use crate::kinematics::position::{LmStart, PositionSolver, SolverSettings};
 use crate::numeric::lanes::{F64s, LANES, V2};
+use crate::numeric::lu::{lu_solve_transpose, Singular};
 use crate::numeric::planar::{hermite_extrapolate, max_abs, max_abs_diff, null_direction};
 
 /// Closed-form steps are taken only where every dyad's height is at least this share of its
@@ -119,18 +121,49 @@ impl Sweep {
     }
 }
 
+/// The mechanism's coordinate of core coordinate c.
+#[inline]
+fn full_index(passengers: &Option<Passengers>, c: usize) -> usize {
+    match passengers {
+        Some(p) => 2 * p.core_points[c / 2] + c % 2,
+        None => c,
+    }
+}
+
 /// Sweeps one mechanism design after another on reusable buffers (no allocation per sweep once
 /// the buffers have grown to the number of inputs).
+///
+/// The equations solved are those of the mechanism without its passenger points (see
+/// [`crate::kinematics::passengers`]); the sweeps it writes, and every method taking a pose,
+/// use the coordinates of the whole mechanism.
 #[derive(Debug, Clone)]
 pub struct Sweeper {
-    /// The constraint equations.
+    /// The constraint equations solved: the mechanism's, without its passenger points.
     pub cs: ConstraintSet,
     /// The position solver (its workspace reused from input to input).
     pub solver: PositionSolver,
     /// Continuation settings.
     pub settings: SweepSettings,
-    /// Initial coordinates of the current design.
-    pub x0: Vec<f64>,
+    /// The passenger points, placed after each pose of the core (None: there are none).
+    passengers: Option<Passengers>,
+    /// The mechanism's own equations where it has passengers (for its residual).
+    full: Option<ConstraintSet>,
+    /// Initial coordinates of the current design: the core's (those of `cs`), and the whole
+    /// mechanism's.
+    x0: Vec<f64>,
+    full_x0: Vec<f64>,
+    /// The sweep of the core, where there are passengers.
+    core_sweep: Sweep,
+    /// Workspace of the sensitivities: a core pose, its gradient, its rate, the adjoint and
+    /// the Jacobians in x0 and phi, and the residual of the whole mechanism.
+    core_x: Vec<f64>,
+    core_g: Vec<f64>,
+    core_v: Vec<f64>,
+    core_a: Vec<f64>,
+    gq: Vec<f64>,
+    jz: Vec<f64>,
+    jphi: Vec<f64>,
+    res: Vec<f64>,
     n_x: usize,
     xc: Vec<f64>,
     xdot_c: Vec<f64>,
@@ -183,10 +216,15 @@ pub struct Sweeper {
 impl Sweeper {
     /// A sweeper for the mechanism as written in its problem file.
     pub fn new(mech: &Mechanism) -> Sweeper {
-        let cs = ConstraintSet::new(mech);
-        let x0 = mech.initial_coordinates();
+        let passengers = Passengers::of(mech);
+        let core = passengers.as_ref().map_or(mech, |p| &p.core);
+        let cs = ConstraintSet::new(core);
+        let full = passengers.as_ref().map(|_| ConstraintSet::new(mech));
+        let x0 = core.initial_coordinates();
+        // Tolerances are relative to the whole mechanism's span.
         let solver = PositionSolver::new(&cs, mech.length_scale(), SolverSettings::default());
         let n_x = cs.n_x;
+        let (n_q, full_rows) = (cs.n_q, full.as_ref().map_or(0, |f| f.n_rows));
         let dyads = DyadPlan::alternatives(&cs, &x0);
         let fixed_points = (0..cs.fixed.len()).filter(|&p| cs.fixed[p]).collect();
         let fold_solver = FoldSolver::new(&cs);
@@ -197,7 +235,19 @@ impl Sweeper {
             cs,
             solver,
             settings: SweepSettings::default(),
+            passengers,
+            full,
+            full_x0: mech.initial_coordinates(),
             x0,
+            core_sweep: Sweep::default(),
+            core_x: vec![0.0; n_x],
+            core_g: vec![0.0; n_x],
+            core_v: vec![0.0; n_x],
+            core_a: vec![0.0; n_x],
+            gq: vec![0.0; n_q],
+            jz: vec![0.0; n_q * n_x],
+            jphi: vec![0.0; n_q],
+            res: vec![0.0; full_rows.max(n_q)],
             n_x,
             xc: vec![0.0; n_x],
             xdot_c: vec![0.0; n_x],
@@ -227,17 +277,161 @@ impl Sweeper {
         }
     }
 
-    /// Replaces the initial coordinates (a new design of the same topology).
+    /// Replaces the initial coordinates (a new design of the same topology; the mechanism's
+    /// coordinates).
     pub fn set_design(&mut self, x0: &[f64]) {
-        self.x0.copy_from_slice(x0);
-        self.solver.length = crate::kinematics::mechanism::length_scale(x0);
-        for d in self.dyads.iter_mut() {
-            d.set_initial_pose(x0);
+        self.full_x0.copy_from_slice(x0);
+        match &mut self.passengers {
+            Some(p) => {
+                p.set_design(x0);
+                p.gather(x0, &mut self.x0);
+            }
+            None => self.x0.copy_from_slice(x0),
         }
+        self.solver.length = length_scale(x0);
+        for d in self.dyads.iter_mut() {
+            d.set_initial_pose(&self.x0);
+        }
+    }
+
+    /// The initial coordinates of the current design (the mechanism's).
+    pub fn initial_coordinates(&self) -> &[f64] {
+        &self.full_x0
     }
 
     /// Sweeps the inputs `phis` (radians, any order) and writes the result into `out`.
     pub fn run(&mut self, phis: &[f64], out: &mut Sweep) {
+        let Some(p) = self.passengers.take() else {
+            self.run_core(phis, out);
+            return;
+        };
+        let mut core = std::mem::take(&mut self.core_sweep);
+        self.run_core(phis, &mut core);
+        let n_x = self.full_x0.len();
+        out.reset(n_x, phis);
+        let nc = core.n_x;
+        for k in 0..core.len() {
+            let row = k * n_x..(k + 1) * n_x;
+            p.expand(&core.x[k * nc..(k + 1) * nc], &mut out.x[row.clone()]);
+            p.expand(&core.xdot[k * nc..(k + 1) * nc], &mut out.xdot[row]);
+        }
+        out.residual.copy_from_slice(&core.residual);
+        out.assembled.copy_from_slice(&core.assembled);
+        out.has_velocity.copy_from_slice(&core.has_velocity);
+        self.core_sweep = core;
+        self.passengers = Some(p);
+    }
+
+    /// The core's coordinates of the mechanism's `x`, into `core_x`.
+    fn gather_core(&mut self, x: &[f64]) {
+        match &self.passengers {
+            Some(p) => p.gather(x, &mut self.core_x),
+            None => self.core_x.copy_from_slice(x),
+        }
+    }
+
+    /// 1/2 |Phi|^2 of the mechanism (passengers included) at its pose `x` and input `phi`.
+    pub fn residual_value(&mut self, x: &[f64], phi: f64) -> f64 {
+        match &self.full {
+            Some(full) => {
+                let r = &mut self.res[..full.n_rows];
+                full.residual(x, &self.full_x0, phi, r);
+                0.5 * r.iter().map(|v| v * v).sum::<f64>()
+            }
+            None => self.solver.residual_value(&self.cs, x, &self.x0, phi),
+        }
+    }
+
+    /// Accelerations per unit input (d^2 x / d phi^2, the mechanism's coordinates) at an
+    /// assembled pose `x` with velocities `xdot` (see [`PositionSolver::acceleration`]).
+    pub fn acceleration(
+        &mut self,
+        x: &[f64],
+        phi: f64,
+        xdot: &[f64],
+        xddot: &mut [f64],
+    ) -> Result<(), Singular> {
+        let Some(p) = &self.passengers else {
+            return self
+                .solver
+                .acceleration(&self.cs, x, &self.x0, phi, xdot, xddot);
+        };
+        p.gather(x, &mut self.core_x);
+        p.gather(xdot, &mut self.core_v);
+        self.solver.acceleration(
+            &self.cs,
+            &self.core_x,
+            &self.x0,
+            phi,
+            &self.core_v,
+            &mut self.core_a,
+        )?;
+        p.expand(&self.core_a, xddot);
+        Ok(())
+    }
+
+    /// Total derivative of a pose term T(x) at the assembled pose `x` (input `phi`) with
+    /// respect to the design: given dT/dx in `gx` (the mechanism's coordinates; consumed),
+    /// adds dT/dx0 into `dx0` and returns dT/dphi. With the adjoint lambda of
+    /// Phi_q^T lambda = dT/dq, dT/dx0 = (dT/dx)_fixed - Phi_x0^T lambda and
+    /// dT/dphi = -lambda^T Phi_phi (passengers pulled back onto the core first). None (and
+    /// nothing added) where Phi_q is singular (a set of measure zero).
+    pub fn pose_gradient(
+        &mut self,
+        x: &[f64],
+        phi: f64,
+        gx: &mut [f64],
+        dx0: &mut [f64],
+    ) -> Option<f64> {
+        self.gather_core(x);
+        self.solver
+            .velocity(&self.cs, &self.core_x, &self.x0, phi, &mut self.core_v)
+            .ok()?;
+        match &self.passengers {
+            Some(p) => {
+                p.pull_back(x, gx, dx0);
+                p.gather(gx, &mut self.core_g);
+            }
+            None => self.core_g.copy_from_slice(gx),
+        }
+        let cs = &self.cs;
+        let (lu, piv) = self.solver.factors().expect("factored by velocity");
+        cs.gather_q(&self.core_g, &mut self.gq);
+        let (nq, nx) = (cs.n_q, cs.n_x);
+        lu_solve_transpose(lu, nq, piv, &mut self.gq);
+        cs.jacobian_x0(&self.core_x, &self.x0, phi, &mut self.jz);
+        cs.jacobian_phi(&self.core_x, &self.x0, phi, &mut self.jphi);
+        for c in 0..nx {
+            let mut s = if cs.fixed[c / 2] { self.core_g[c] } else { 0.0 };
+            for r in 0..nq {
+                s -= self.jz[r * nx + c] * self.gq[r];
+            }
+            dx0[full_index(&self.passengers, c)] += s;
+        }
+        Some(-(0..nq).map(|r| self.jphi[r] * self.gq[r]).sum::<f64>())
+    }
+
+    /// Derivative of `scale * 1/2 |Phi|^2` at a closest configuration `x` (input `phi`) with
+    /// respect to the design at fixed x (the configuration minimises it, so this is the total
+    /// derivative where it converged): adds `scale * Phi_x0^T Phi` into `dx0` and returns
+    /// `scale * Phi_phi^T Phi`. The passengers' rows vanish and contribute nothing.
+    pub fn residual_gradient(&mut self, x: &[f64], phi: f64, scale: f64, dx0: &mut [f64]) -> f64 {
+        self.gather_core(x);
+        let cs = &self.cs;
+        let (nq, nx) = (cs.n_q, cs.n_x);
+        let res = &mut self.res[..cs.n_rows];
+        cs.residual(&self.core_x, &self.x0, phi, res);
+        cs.jacobian_x0(&self.core_x, &self.x0, phi, &mut self.jz);
+        cs.jacobian_phi(&self.core_x, &self.x0, phi, &mut self.jphi);
+        for c in 0..nx {
+            let s: f64 = (0..nq).map(|r| self.jz[r * nx + c] * res[r]).sum();
+            dx0[full_index(&self.passengers, c)] += scale * s;
+        }
+        scale * (0..nq).map(|r| self.jphi[r] * res[r]).sum::<f64>()
+    }
+
+    /// [`Sweeper::run`] on the core.
+    fn run_core(&mut self, phis: &[f64], out: &mut Sweep) {
         out.reset(self.n_x, phis);
         self.steps = 0;
         self.closed_form_steps = 0;

@@ -380,6 +380,17 @@ fn constraints(
                     .map(|w| [w[0].to_radians(), w[1].to_radians()])
             })
             .transpose()?,
+        link_joints: mech
+            .bodies
+            .iter()
+            .map(|b| {
+                b.points
+                    .iter()
+                    .copied()
+                    .filter(|&p| mech.bodies_of_point(p).len() >= 2)
+                    .collect()
+            })
+            .collect(),
         transmission_joints: Vec::new(),
         grashof: spec
             .grashof

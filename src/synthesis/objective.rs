@@ -12,11 +12,9 @@
 //! systems differentiated in homogeneous coordinates. At a closest configuration (a stationary
 //! point of r), the envelope theorem gives dr/dx0 = Phi_x0^T Phi and dr/dphi = Phi_phi^T Phi.
 
-use crate::kinematics::constraints::ConstraintSet;
 use crate::kinematics::icr::IcrSolver;
 use crate::kinematics::motion::transmission_cos;
 use crate::kinematics::sweep::{Sweep, Sweeper};
-use crate::numeric::lu::lu_solve_transpose;
 use crate::numeric::planar::{point, Vec2, Vec3};
 use crate::synthesis::problem::{Follows, InputModel, SynthesisProblem};
 use crate::synthesis::targets::{
@@ -116,13 +114,8 @@ pub struct Evaluator<'a> {
     /// Explicit dT/dx0 of a term that depends on the initial pose itself (a centre in a moving
     /// frame, a rotation from the initial pose); consumed (and cleared) by the adjoint.
     pub(crate) gx0: Vec<f64>,
-    pub(crate) gq: Vec<f64>,
-    pub(crate) jz: Vec<f64>,
-    pub(crate) jphi: Vec<f64>,
-    pub(crate) res: Vec<f64>,
     pub(crate) dx0: Vec<f64>,
     pub(crate) dphi: Vec<f64>,
-    pub(crate) xdot: Vec<f64>,
     /// Objective evaluations so far.
     pub evaluations: u64,
     /// Gradient evaluations so far.
@@ -141,8 +134,7 @@ impl<'a> Evaluator<'a> {
     /// An evaluator with buffers sized for `problem`.
     pub fn new(problem: &'a SynthesisProblem) -> Evaluator<'a> {
         let mech = &problem.mech;
-        let cs = ConstraintSet::new(mech);
-        let (nq, nx) = (cs.n_q, cs.n_x);
+        let nx = mech.n_x();
         Evaluator {
             problem,
             sweeper: Sweeper::new(mech),
@@ -166,13 +158,8 @@ impl<'a> Evaluator<'a> {
             centres: Vec::new(),
             gx: vec![0.0; nx],
             gx0: vec![0.0; nx],
-            gq: vec![0.0; nq],
-            jz: vec![0.0; nq * nx],
-            jphi: vec![0.0; nq],
-            res: vec![0.0; nq],
             dx0: vec![0.0; nx],
             dphi: Vec::new(),
-            xdot: vec![0.0; nx],
             evaluations: 0,
             gradients: 0,
             exhausted_before: 0,
@@ -347,37 +334,22 @@ impl<'a> Evaluator<'a> {
         f
     }
 
-    /// Adds the total derivative of a pose term with pose gradient `gx` at assembled entry k:
-    /// into `dx0` and returns dT/dphi.
+    /// Adds the total derivative of a pose term with pose gradient `gx` (consumed) at
+    /// assembled entry k into `dx0` and returns dT/dphi (see [`Sweeper::pose_gradient`]).
     pub(crate) fn adjoint(&mut self, k: usize) -> f64 {
         let nx = self.sweep.n_x;
         let phi = self.sweep.phi[k];
         let x = &self.sweep.x[k * nx..(k + 1) * nx];
-        let cs = &self.sweeper.cs;
-        if self
+        let dphi = self
             .sweeper
-            .solver
-            .velocity(cs, x, &self.x0, phi, &mut self.xdot)
-            .is_err()
-        {
-            self.gx0.fill(0.0);
-            return 0.0; // singular pose: no sensitivity (measure zero)
-        }
-        let (lu, piv) = self.sweeper.solver.factors().expect("factored by velocity");
-        cs.gather_q(&self.gx, &mut self.gq);
-        let nq = cs.n_q;
-        lu_solve_transpose(lu, nq, piv, &mut self.gq);
-        cs.jacobian_x0(x, &self.x0, phi, &mut self.jz);
-        cs.jacobian_phi(x, &self.x0, phi, &mut self.jphi);
-        for c in 0..nx {
-            let mut s = if cs.fixed[c / 2] { self.gx[c] } else { 0.0 };
-            for r in 0..nq {
-                s -= self.jz[r * nx + c] * self.gq[r];
+            .pose_gradient(x, phi, &mut self.gx, &mut self.dx0);
+        if dphi.is_some() {
+            for (d, g) in self.dx0.iter_mut().zip(&self.gx0) {
+                *d += g;
             }
-            self.dx0[c] += s + self.gx0[c];
-            self.gx0[c] = 0.0;
         }
-        -(0..nq).map(|r| self.jphi[r] * self.gq[r]).sum::<f64>()
+        self.gx0.fill(0.0);
+        dphi.unwrap_or(0.0) // singular pose: no sensitivity (measure zero)
     }
 
     /// Adds the derivative of `scale * 1/2 |Phi|^2` at (non-assembled) entry k into `dx0`;
@@ -386,16 +358,7 @@ impl<'a> Evaluator<'a> {
         let nx = self.sweep.n_x;
         let phi = self.sweep.phi[k];
         let x = &self.sweep.x[k * nx..(k + 1) * nx];
-        let cs = &self.sweeper.cs;
-        let nq = cs.n_q;
-        cs.residual(x, &self.x0, phi, &mut self.res);
-        cs.jacobian_x0(x, &self.x0, phi, &mut self.jz);
-        cs.jacobian_phi(x, &self.x0, phi, &mut self.jphi);
-        for c in 0..nx {
-            let s: f64 = (0..nq).map(|r| self.jz[r * nx + c] * self.res[r]).sum();
-            self.dx0[c] += scale * s;
-        }
-        scale * (0..nq).map(|r| self.jphi[r] * self.res[r]).sum::<f64>()
+        self.sweeper.residual_gradient(x, phi, scale, &mut self.dx0)
     }
 
     /// F(z) (`penalize`) or f(z), and its gradient if asked.

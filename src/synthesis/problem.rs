@@ -169,12 +169,16 @@ impl Target {
 /// Geometric and kinematic constraints g(z) <= 0 of the problem file.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Constraints {
-    /// Shortest distance between two points of a body.
+    /// Shortest distance between two joints of a body.
     pub min_link_length: Option<f64>,
-    /// Longest distance between two points of a body.
+    /// Longest distance between two joints of a body.
     pub max_link_length: Option<f64>,
-    /// Radians.
+    /// Radians: the smallest angle of a triangle of three joints of a body.
     pub min_ternary_angle: Option<f64>,
+    /// Per body, its joints: the points it shares with another body (a fixed point joins the
+    /// ground). The link lengths and ternary angles are those between joints; points carried
+    /// by one body only (tracers, markers) are not part of a link's geometry.
+    pub link_joints: Vec<Vec<usize>>,
     /// Box ([x lo, x hi], [y lo, y hi]) of the fixed pivots.
     pub pivot_region: Option<([f64; 2], [f64; 2])>,
     /// Radians, [min, max].
@@ -190,7 +194,7 @@ pub struct Constraints {
 /// Which geometric constraint a value of [`SynthesisProblem::geometric_constraints`] is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Geometric {
-    /// min_link_length - |x_b - x_a| <= 0 for two points of a body.
+    /// min_link_length - |x_b - x_a| <= 0 for two joints of a body.
     MinLength {
         /// First point.
         a: usize,
@@ -204,7 +208,7 @@ pub enum Geometric {
         /// Second point.
         b: usize,
     },
-    /// min_ternary_angle - angle(q - at, r - at) <= 0 in a body of three or more points.
+    /// min_ternary_angle - angle(q - at, r - at) <= 0 in a body of three or more joints.
     TernaryAngle {
         /// The vertex.
         at: usize,
@@ -406,10 +410,10 @@ impl SynthesisProblem {
         let c = &self.constraints;
         let m = &self.mech;
         if c.min_link_length.is_some() || c.max_link_length.is_some() {
-            for body in &m.bodies {
-                for a in 0..body.points.len() {
-                    for b in a + 1..body.points.len() {
-                        let (pa, pb) = (body.points[a], body.points[b]);
+            for joints in &c.link_joints {
+                for a in 0..joints.len() {
+                    for b in a + 1..joints.len() {
+                        let (pa, pb) = (joints[a], joints[b]);
                         let d = point(x0, pb) - point(x0, pa);
                         let len = d.norm().max(1e-300);
                         let g = d / len;
@@ -431,12 +435,12 @@ impl SynthesisProblem {
             }
         }
         if let Some(amin) = c.min_ternary_angle {
-            for body in m.bodies.iter().filter(|b| b.points.len() >= 3) {
-                let n = body.points.len();
+            for joints in c.link_joints.iter().filter(|j| j.len() >= 3) {
+                let n = joints.len();
                 for a in 0..n {
                     for b in a + 1..n {
                         for cc in b + 1..n {
-                            let tri = [body.points[a], body.points[b], body.points[cc]];
+                            let tri = [joints[a], joints[b], joints[cc]];
                             for v in 0..3 {
                                 let (p, q, r) = (tri[v], tri[(v + 1) % 3], tri[(v + 2) % 3]);
                                 let (u, w) =

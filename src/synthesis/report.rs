@@ -123,7 +123,8 @@ pub struct LoopReport {
 pub struct DesignReport {
     /// The unit of length (empty where the file names none).
     pub units: String,
-    /// Every pair of points of every body.
+    /// Per body, the distances between its joints (and its base pair), and from each of its
+    /// other points to its base pair.
     pub links: Vec<LinkReport>,
     /// The four-bar loops and their Grashof class.
     pub four_bar_loops: Vec<LoopReport>,
@@ -334,18 +335,34 @@ fn design_report(sp: &SynthesisProblem, ev: &mut Evaluator, z: &[f64]) -> Design
     sp.initial_coordinates(z, &mut x0);
     let m = &sp.mech;
     let name = |p: usize| m.points[p].name.clone();
+    // The distances between each body's joints (and its base pair) first, then from every
+    // other point to its body's base pair, which fix its place in the body.
     let mut links = Vec::new();
-    for body in &m.bodies {
-        for i in 0..body.points.len() {
-            for k in i + 1..body.points.len() {
-                let (p, q) = (body.points[i], body.points[k]);
-                let d =
-                    crate::numeric::planar::point(&x0, p) - crate::numeric::planar::point(&x0, q);
-                links.push(LinkReport {
-                    body: body.name.clone(),
-                    points: [name(p), name(q)],
-                    length: d.norm(),
-                });
+    for joints_only in [true, false] {
+        for (bi, body) in m.bodies.iter().enumerate() {
+            let joints = &sp.constraints.link_joints[bi];
+            let (b0, b1) = m.base_pair(bi);
+            let base = |p: usize| p == b0 || p == b1;
+            let key = |p: usize| base(p) || joints.contains(&p);
+            for i in 0..body.points.len() {
+                for k in i + 1..body.points.len() {
+                    let (p, q) = (body.points[i], body.points[k]);
+                    let wanted = if joints_only {
+                        key(p) && key(q)
+                    } else {
+                        (base(p) && !key(q)) || (base(q) && !key(p))
+                    };
+                    if !wanted {
+                        continue;
+                    }
+                    let d = crate::numeric::planar::point(&x0, p)
+                        - crate::numeric::planar::point(&x0, q);
+                    links.push(LinkReport {
+                        body: body.name.clone(),
+                        points: [name(p), name(q)],
+                        length: d.norm(),
+                    });
+                }
             }
         }
     }
@@ -482,13 +499,19 @@ pub fn summary_lines(rep: &SynthReport) -> Vec<String> {
             rep.unassembled_points
         ));
     }
-    for l in &rep.mechanism.links {
+    for l in rep.mechanism.links.iter().take(SUMMARY_LINKS) {
         out.push(format!(
             "link {} {}-{}: {}",
             l.body,
             l.points[0],
             l.points[1],
             with_unit(l.length, u)
+        ));
+    }
+    if rep.mechanism.links.len() > SUMMARY_LINKS {
+        out.push(format!(
+            "... and {} more distances in result.json",
+            rep.mechanism.links.len() - SUMMARY_LINKS
         ));
     }
     for l in &rep.mechanism.four_bar_loops {
@@ -518,18 +541,23 @@ pub fn summary_lines(rep: &SynthReport) -> Vec<String> {
         ));
     }
     if !rep.constraints.is_empty() {
-        let violated: Vec<String> = rep
-            .constraints
-            .iter()
-            .filter(|c| c.violated)
-            .map(|c| format!("{} by {:.3e}", c.name, c.value))
-            .collect();
-        let active: Vec<&str> = rep
-            .constraints
-            .iter()
-            .filter(|c| c.active && !c.violated)
-            .map(|c| c.name.as_str())
-            .collect();
+        let mut worst: Vec<_> = rep.constraints.iter().filter(|c| c.violated).collect();
+        worst.sort_by(|a, b| b.value.total_cmp(&a.value));
+        let violated = listed(
+            worst
+                .iter()
+                .map(|c| format!("{} by {:.3e}", c.name, c.value))
+                .collect(),
+            "more (see result.json)",
+        );
+        let active = listed(
+            rep.constraints
+                .iter()
+                .filter(|c| c.active && !c.violated)
+                .map(|c| c.name.clone())
+                .collect(),
+            "more",
+        );
         if violated.is_empty() {
             out.push(format!(
                 "all {} constraints hold{}",
@@ -537,14 +565,34 @@ pub fn summary_lines(rep: &SynthReport) -> Vec<String> {
                 if active.is_empty() {
                     String::new()
                 } else {
-                    format!("; on their bound: {}", active.join(", "))
+                    format!("; on their bound: {active}")
                 }
             ));
         } else {
-            out.push(format!("CONSTRAINTS VIOLATED: {}", violated.join(", ")));
+            out.push(format!("CONSTRAINTS VIOLATED: {violated}"));
         }
     }
     out
+}
+
+/// Distances printed in a summary (all are in `result.json`).
+const SUMMARY_LINKS: usize = 24;
+
+/// Constraints named in one line of a summary.
+const SUMMARY_CONSTRAINTS: usize = 8;
+
+/// The first [`SUMMARY_CONSTRAINTS`] items joined by commas, then how many were left out.
+fn listed(items: Vec<String>, more: &str) -> String {
+    let n = items.len();
+    let mut s = items
+        .into_iter()
+        .take(SUMMARY_CONSTRAINTS)
+        .collect::<Vec<_>>()
+        .join(", ");
+    if n > SUMMARY_CONSTRAINTS {
+        s.push_str(&format!(" and {} {more}", n - SUMMARY_CONSTRAINTS));
+    }
+    s
 }
 
 /// A stop reason for a reader.
