@@ -41,13 +41,37 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// Name of the list of a result set's files, written last by [`write_set`].
 pub const MANIFEST: &str = "manifest.json";
 
+/// A function that streams a file's content into a writer.
+pub type StreamFn<'a> = Box<dyn Fn(&mut dyn Write) -> std::io::Result<()> + 'a>;
+
+/// The content of one file of a result set: its bytes, or a function that streams them into
+/// the file (a large table written row by row, never held in memory whole).
+pub enum Content<'a> {
+    /// The bytes.
+    Bytes(Vec<u8>),
+    /// Writes the content (through a buffer) into the file.
+    Stream(StreamFn<'a>),
+}
+
+impl From<Vec<u8>> for Content<'_> {
+    fn from(bytes: Vec<u8>) -> Self {
+        Content::Bytes(bytes)
+    }
+}
+
+impl From<String> for Content<'_> {
+    fn from(text: String) -> Self {
+        Content::Bytes(text.into_bytes())
+    }
+}
+
 /// Writes a command's result files into `dir` as one set: every file to a temporary file
 /// first (`.<name>.tmp<pid>`; temporary files of an earlier run killed in its write are
 /// removed), then, once all are written, the old manifest removed, every file renamed into
 /// place and [`MANIFEST`] written last, naming the command and each file with its size. A set
 /// whose manifest is missing, or does not list a file, is not complete. On any failure no
 /// temporary file is left behind and the error is returned.
-pub fn write_set(dir: &Path, command: &str, files: &[(String, Vec<u8>)]) -> std::io::Result<()> {
+pub fn write_set(dir: &Path, command: &str, files: &[(String, Content)]) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     remove_stale_temporaries(dir, files.iter().map(|(n, _)| n.as_str()).chain([MANIFEST]));
     let pid = std::process::id();
@@ -57,14 +81,24 @@ pub fn write_set(dir: &Path, command: &str, files: &[(String, Vec<u8>)]) -> std:
             let _ = std::fs::remove_file(temp(name));
         }
     };
-    for (k, (name, bytes)) in files.iter().enumerate() {
-        let written = std::fs::File::create(temp(name)).and_then(|mut f| {
-            f.write_all(bytes)?;
-            f.sync_all()
+    let mut sizes = Vec::with_capacity(files.len());
+    for (k, (name, content)) in files.iter().enumerate() {
+        let written = std::fs::File::create(temp(name)).and_then(|f| {
+            let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
+            match content {
+                Content::Bytes(bytes) => w.write_all(bytes)?,
+                Content::Stream(write) => write(&mut w)?,
+            }
+            let f = w.into_inner().map_err(|e| e.into_error())?;
+            f.sync_all()?;
+            f.metadata().map(|m| m.len())
         });
-        if let Err(e) = written {
-            cleanup(k + 1);
-            return Err(e);
+        match written {
+            Ok(size) => sizes.push(size),
+            Err(e) => {
+                cleanup(k + 1);
+                return Err(e);
+            }
         }
     }
     match std::fs::remove_file(dir.join(MANIFEST)) {
@@ -86,7 +120,8 @@ pub fn write_set(dir: &Path, command: &str, files: &[(String, Vec<u8>)]) -> std:
         "command": command,
         "files": files
             .iter()
-            .map(|(name, bytes)| serde_json::json!({ "name": name, "bytes": bytes.len() }))
+            .zip(&sizes)
+            .map(|((name, _), size)| serde_json::json!({ "name": name, "bytes": size }))
             .collect::<Vec<_>>(),
     });
     let text = serde_json::to_string_pretty(&manifest).map_err(std::io::Error::other)?;
@@ -138,7 +173,20 @@ pub fn analysis_csv(
     analysis: &Analysis,
     columns: CsvColumns,
 ) -> Vec<u8> {
-    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut bytes = Vec::new();
+    write_analysis_csv(&mut bytes, mech, request, analysis, columns).expect("writing to memory");
+    bytes
+}
+
+/// [`analysis_csv`] streamed into `out`, row by row.
+pub fn write_analysis_csv(
+    out: &mut dyn Write,
+    mech: &Mechanism,
+    request: &AnalysisRequest,
+    analysis: &Analysis,
+    columns: CsvColumns,
+) -> std::io::Result<()> {
+    let mut w = csv::Writer::from_writer(out);
     let accelerations = !analysis.xddot.is_empty();
     let velocities = columns.velocities || accelerations;
     let bodies = if columns.angles {
@@ -193,7 +241,7 @@ pub fn analysis_csv(
     }
     header.push("residual".into());
     header.push("assembled".into());
-    w.write_record(&header).expect("writing to memory");
+    w.write_record(&header)?;
     let s = &analysis.sweep;
     let num = |v: f64| {
         if v.is_finite() {
@@ -208,8 +256,10 @@ pub fn analysis_csv(
         Some(sp) => (sp.speed, sp.speed * sp.speed, sp.acceleration),
         None => (1.0, 1.0, 0.0),
     };
+    let mut row = Vec::with_capacity(header.len());
     for k in 0..s.len() {
-        let mut row = vec![num(crate::analysis::input_degrees(s.phi[k]))];
+        row.clear();
+        row.push(num(crate::analysis::input_degrees(s.phi[k])));
         let x = s.pose(k);
         for &p in &mech.moving {
             row.push(num(x[2 * p]));
@@ -267,9 +317,9 @@ pub fn analysis_csv(
         }
         row.push(num(s.residual[k]));
         row.push(s.assembled[k].to_string());
-        w.write_record(&row).expect("writing to memory");
+        w.write_record(&row)?;
     }
-    w.into_inner().expect("writing to memory")
+    w.flush()
 }
 
 /// Rows as CSV with a header from their field names.
@@ -283,12 +333,22 @@ pub fn csv_of<T: Serialize>(rows: &[T]) -> Result<Vec<u8>, csv::Error> {
 
 #[cfg(test)]
 mod tests {
-    use super::{write_set, MANIFEST};
+    use super::{write_set, Content, MANIFEST};
 
-    fn set(names: &[&str]) -> Vec<(String, Vec<u8>)> {
+    /// Files whose contents name them; every second one streamed.
+    fn set(names: &[&str]) -> Vec<(String, Content<'static>)> {
         names
             .iter()
-            .map(|n| (n.to_string(), format!("contents of {n}").into_bytes()))
+            .enumerate()
+            .map(|(k, n)| {
+                let text = format!("contents of {n}");
+                let content = if k % 2 == 0 {
+                    text.into()
+                } else {
+                    Content::Stream(Box::new(move |w| w.write_all(text.as_bytes())))
+                };
+                (n.to_string(), content)
+            })
             .collect()
     }
 

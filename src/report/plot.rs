@@ -593,6 +593,32 @@ fn point_paths(
     (paths, curves)
 }
 
+/// Inputs drawn per curve at most (a plot is some 1000 pixels wide).
+pub const MAX_DRAWN_INPUTS: usize = 4000;
+
+/// The inputs of `order` a plot draws: all of them up to [`MAX_DRAWN_INPUTS`]; beyond, every
+/// k-th (and the last) so that about that many remain, and both inputs of every neighbouring
+/// pair where `breaks` (a curve starts or ends there), so gaps and branch ends stay in place.
+fn drawn_inputs(order: &[usize], breaks: impl Fn(usize, usize) -> bool) -> Vec<usize> {
+    let n = order.len();
+    if n <= MAX_DRAWN_INPUTS {
+        return order.to_vec();
+    }
+    let stride = n.div_ceil(MAX_DRAWN_INPUTS);
+    let mut keep = vec![false; n];
+    for i in (0..n).step_by(stride) {
+        keep[i] = true;
+    }
+    keep[n - 1] = true;
+    for i in 1..n {
+        if breaks(order[i - 1], order[i]) {
+            keep[i - 1] = true;
+            keep[i] = true;
+        }
+    }
+    (0..n).filter(|&i| keep[i]).map(|i| order[i]).collect()
+}
+
 /// The analysis plot: the initial pose, the joints' paths (grey), coupler curves (blue), the
 /// centres' trajectories and the ends of the assembled branch.
 pub fn analysis_plot(
@@ -604,7 +630,14 @@ pub fn analysis_plot(
     let s = &analysis.sweep;
     let mut order: Vec<usize> = (0..s.len()).collect();
     order.sort_by(|&a, &b| s.phi[a].total_cmp(&s.phi[b]));
-    let (paths, curves) = point_paths(mech, s, &order);
+    let drawn = drawn_inputs(&order, |a, b| {
+        s.assembled[a] != s.assembled[b]
+            || analysis.centres[a]
+                .iter()
+                .zip(&analysis.centres[b])
+                .any(|(p, q)| matches!(p, Icr::Finite(_)) != matches!(q, Icr::Finite(_)))
+    });
+    let (paths, curves) = point_paths(mech, s, &drawn);
     let series: Vec<Series> = analysis
         .pairs
         .iter()
@@ -620,7 +653,7 @@ pub fn analysis_plot(
                     mech.bodies[i].name, mech.bodies[j].name
                 ),
                 Style::Line,
-                order.iter().map(|&k| match analysis.centres[k][r] {
+                drawn.iter().map(|&k| match analysis.centres[k][r] {
                     Icr::Finite(p) => Some((p.x, p.y)),
                     _ => None,
                 }),

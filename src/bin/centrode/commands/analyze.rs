@@ -36,20 +36,21 @@ pub fn command(
     let mut request = problem.analysis_request(&mech)?;
     request.accelerations = accelerations;
     let analysis = analyze(&mech, &request);
-    let csv = report::analysis_csv(&mech, &request, &analysis, columns);
+    let csv = report::Content::Stream(Box::new(|w| {
+        report::write_analysis_csv(w, &mech, &request, &analysis, columns)
+    }));
     let units = problem.file.units.as_deref().unwrap_or("");
     let svg = plot::analysis_plot(&mech, units, &request, &analysis)
         .map_err(|e| anyhow::anyhow!("plotting: {e}"))?;
-    let mut files: Vec<(String, Vec<u8>)> = vec![
-        ("analysis.csv".into(), csv),
-        ("analysis.svg".into(), svg.clone().into_bytes()),
-    ];
+    let mut files: Vec<(String, report::Content)> = vec![("analysis.csv".into(), csv)];
     if pages.png {
-        files.push(super::png_of("analysis.svg", &svg)?);
+        let (name, png) = super::png_of("analysis.svg", &svg)?;
+        files.push((name, png.into()));
     }
+    files.insert(1, ("analysis.svg".into(), svg.into()));
     if html {
         let page = viewer_page(&problem, &mech, &request, &analysis);
-        files.push(("analysis.html".into(), page.into_bytes()));
+        files.push(("analysis.html".into(), page.into()));
     }
     report::write_set(out, "analyze", &files)
         .with_context(|| format!("writing the results into {}", out.display()))?;

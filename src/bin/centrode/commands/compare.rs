@@ -255,7 +255,14 @@ fn run(file: &Path, opts: &CompareOptions) -> Result<Vec<Row>> {
             ),
         }
     }
-    write_set(&opts.out, "compare", &writes)
-        .with_context(|| format!("writing the results into {}", opts.out.display()))?;
+    write_set(
+        &opts.out,
+        "compare",
+        &writes
+            .into_iter()
+            .map(|(n, b)| (n, b.into()))
+            .collect::<Vec<_>>(),
+    )
+    .with_context(|| format!("writing the results into {}", opts.out.display()))?;
     Ok(rows)
 }

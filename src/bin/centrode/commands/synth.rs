@@ -9,7 +9,7 @@ use centrode::optim::settings::AutoSettings;
 use centrode::optim::{Budget, Method};
 use centrode::problem::Problem;
 use centrode::report::view::View;
-use centrode::report::{plot, write_set};
+use centrode::report::{plot, write_set, Content};
 use centrode::synthesis::report::{report, summary_lines};
 use centrode::synthesis::{synthesize, SynthOptions};
 
@@ -143,16 +143,17 @@ pub fn command(a: &Args) -> Result<()> {
         _ => None,
     };
     let json = serde_json::to_string_pretty(&rep).context("serialising result.json")?;
-    let mut files: Vec<(String, Vec<u8>)> = vec![("result.json".into(), json.into_bytes())];
+    let mut files: Vec<(String, Content)> = vec![("result.json".into(), json.into())];
     if let Some(best) = best {
-        files.push(("best.toml".into(), best.into_bytes()));
+        files.push(("best.toml".into(), best.into()));
     }
     if a.png {
-        files.push(super::png_of("synthesis.svg", &svg)?);
+        let (name, png) = super::png_of("synthesis.svg", &svg)?;
+        files.push((name, png.into()));
     }
-    files.push(("synthesis.svg".into(), svg.into_bytes()));
+    files.push(("synthesis.svg".into(), svg.into()));
     if let Some(p) = page {
-        files.push(("synthesis.html".into(), p.into_bytes()));
+        files.push(("synthesis.html".into(), p.into()));
     }
     write_set(&a.out, "synth", &files)
         .with_context(|| format!("writing the results into {}", a.out.display()))?;
