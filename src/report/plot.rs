@@ -844,3 +844,25 @@ pub fn synthesis_plot(
     }
     .svg(&sp.mech)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{drawn_inputs, MAX_DRAWN_INPUTS};
+
+    #[test]
+    fn long_sweeps_are_thinned_but_keep_every_gap() {
+        let short: Vec<usize> = (0..100).collect();
+        assert_eq!(drawn_inputs(&short, |_, _| false), short);
+        let n = 1_000_003;
+        let order: Vec<usize> = (0..n).rev().collect();
+        // Not assembled from 500 000 to 500 010 (indices into the sweep).
+        let gap = |k: usize| (500_000..=500_010).contains(&k);
+        let drawn = drawn_inputs(&order, |a, b| gap(a) != gap(b));
+        assert!(drawn.len() <= MAX_DRAWN_INPUTS + 5, "{}", drawn.len());
+        assert!(drawn.len() >= MAX_DRAWN_INPUTS / 2);
+        for k in [500_011, 500_010, 500_000, 499_999, 0, n - 1] {
+            assert!(drawn.contains(&k), "{k} drawn");
+        }
+        assert!(drawn.windows(2).all(|w| w[0] > w[1]), "in the sweep's order");
+    }
+}
