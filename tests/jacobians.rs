@@ -56,6 +56,30 @@ fn check(cs: &ConstraintSet, x: &[f64], x0: &[f64], phi: f64) -> Result<(), Test
     cs.jacobian_phi(x, x0, phi, &mut jphi);
     let mut jz = vec![0.0; n * nx];
     cs.jacobian_x0(x, x0, phi, &mut jz);
+    // The residual alone is the same, bit for bit, and Phi is a polynomial of degree 2 in x
+    // (Levenberg-Marquardt's line search relies on it): along any step its third difference
+    // vanishes.
+    let mut r = vec![0.0; n];
+    cs.residual(x, x0, phi, &mut r);
+    prop_assert!(r.iter().zip(&f).all(|(a, b)| a.to_bits() == b.to_bits()));
+    let step: Vec<f64> = (0..nx).map(|i| 0.1 * ((i * 7 % 5) as f64 - 2.0)).collect();
+    let at = |t: f64| {
+        let mut xt = x.to_vec();
+        cs.add_q(&mut xt, &step[..nq], t);
+        let mut out = vec![0.0; n];
+        cs.residual(&xt, x0, phi, &mut out);
+        out
+    };
+    let (r1, r2, r3) = (at(1.0), at(2.0), at(3.0));
+    for k in 0..n {
+        // The third difference of a quadratic vanishes.
+        let d3 = r3[k] - 3.0 * r2[k] + 3.0 * r1[k] - r[k];
+        let size = r3[k].abs() + r2[k].abs() + r1[k].abs() + r[k].abs();
+        prop_assert!(
+            d3.abs() <= 1e-12 * (1.0 + size),
+            "row {k}: third difference {d3}"
+        );
+    }
     let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
     let tol = |a: f64| 1e-6 * (1.0 + a.abs());
     // Phi_q: perturb the moving coordinates of x.

@@ -442,10 +442,38 @@ impl PositionSolver {
                 }
             } else {
                 // f unchanged to rounding by a step within sqrt(eps) L: the round-off floor of a
-                // minimum, which more damping cannot get below.
-                if fp - f <= 8.0 * f64::EPSILON * f && max_abs(&self.dq) <= 1e-7 * l {
+                // minimum, which more damping cannot get below. The terms of each row are of
+                // order L^2, so f = 1/2 |Phi|^2 is computed to about eps L^2 sum |Phi_k|.
+                let floor = f64::EPSILON
+                    * (8.0 * f + l * l * self.phi.iter().map(|v| v.abs()).sum::<f64>());
+                if fp - f <= floor && max_abs(&self.dq) <= 1e-7 * l {
                     stop = LmStop::SmallStep;
                     break;
+                }
+                // The step overshot. Phi is a polynomial of degree 2 in x, so along it
+                // Phi(x + t s) = Phi + t a + t^2 c exactly, with a = Phi_q s and c = Phi(x + s)
+                // - Phi - a: the quartic 1/2 |Phi(x + t s)|^2 has its first minimum at some t in
+                // (0, 1), where the iteration goes instead of being lost (in a curved valley
+                // every other step would otherwise be rejected). Then more damping.
+                if let Some(t) = self.quartic_minimum(n) {
+                    self.x_trial.copy_from_slice(x);
+                    cs.add_q(&mut self.x_trial, &self.dq, t);
+                    cs.residual(&self.x_trial, x0, phi, &mut self.phi_trial);
+                    let ft = 0.5 * self.phi_trial.iter().map(|v| v * v).sum::<f64>();
+                    if ft < f {
+                        x.copy_from_slice(&self.x_trial);
+                        lambda *= 10.0;
+                        need_jacobian = true;
+                        if ft > 0.25 * f && iterations >= 3 {
+                            second_order = true;
+                        }
+                        if t * max_abs(&self.dq) <= tol_x || f - ft <= 1e-15 * f {
+                            f = ft;
+                            stop = LmStop::SmallStep;
+                            break;
+                        }
+                        continue;
+                    }
                 }
                 lambda *= 10.0;
                 need_jacobian = false;
@@ -473,6 +501,47 @@ impl PositionSolver {
                 lambda / mean_diag
             },
         }
+    }
+
+    /// The first minimum in (0, 1) of f(t) = 1/2 |Phi + t a + t^2 c|^2 along the step s in `dq`
+    /// (a = Phi_q s with the Jacobian in `jac`, c = Phi(x + s) - Phi - a from the trial
+    /// residual in `phi_trial`), or None if f does not descend at 0. f'(t) is the cubic
+    /// Phi.a + (a.a + 2 Phi.c) t + 3 a.c t^2 + 2 c.c t^3; its first sign change from
+    /// negative is bracketed on a grid of eighths and bisected.
+    fn quartic_minimum(&self, n: usize) -> Option<f64> {
+        let (mut pa, mut aa, mut pc, mut ac, mut cc) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for r in 0..n {
+            let a: f64 = (0..n).map(|k| self.jac[r * n + k] * self.dq[k]).sum();
+            let c = self.phi_trial[r] - self.phi[r] - a;
+            pa += self.phi[r] * a;
+            aa += a * a;
+            pc += self.phi[r] * c;
+            ac += a * c;
+            cc += c * c;
+        }
+        let df = |t: f64| pa + t * ((aa + 2.0 * pc) + t * (3.0 * ac + t * 2.0 * cc));
+        #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN: no descent
+        if !(pa < 0.0) {
+            return None;
+        }
+        let mut lo = 0.0;
+        let mut hi = (1..=8).map(|k| k as f64 / 8.0).find(|&t| {
+            let up = df(t) >= 0.0;
+            if !up {
+                lo = t;
+            }
+            up
+        })?;
+        for _ in 0..30 {
+            let mid = 0.5 * (lo + hi);
+            if df(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let t = 0.5 * (lo + hi);
+        (t > 0.0 && t < 1.0).then_some(t)
     }
 
     /// Velocity analysis at an assembled configuration: solves Phi_q xdot_q = -Phi_phi and

@@ -180,6 +180,11 @@ pub struct Sweeper {
     fold_solver: FoldSolver,
     /// The damping of the last closest configuration of this walk, where it did not assemble.
     closest_lambda: Option<f64>,
+    /// The input of the closest configuration before the last one (in `x_closest_prev`) and
+    /// the secant prediction from the two.
+    closest_prev: Option<f64>,
+    x_closest_prev: Vec<f64>,
+    x_pred_closest: Vec<f64>,
     /// The pose and velocity off a singular start (see [`Sweeper::leave_singular`]).
     x_off: Vec<f64>,
     xdot_off: Vec<f64>,
@@ -255,6 +260,9 @@ impl Sweeper {
             xdot_p: vec![0.0; n_x],
             xt: vec![0.0; n_x],
             closest_lambda: None,
+            closest_prev: None,
+            x_closest_prev: vec![0.0; n_x],
+            x_pred_closest: vec![0.0; n_x],
             fold: None,
             x_fold: vec![0.0; n_x],
             fold_attempts: 0,
@@ -651,6 +659,7 @@ impl Sweeper {
         self.fold = None;
         self.fold_attempts = 0;
         self.closest_lambda = None;
+        self.closest_prev = None;
         let mut phi_c = 0.0;
         let mut h = self.settings.max_step;
         let mut on_branch = true;
@@ -1011,6 +1020,37 @@ impl Sweeper {
 
     /// Levenberg-Marquardt continued from (phi_c, xc) to `target`; returns the residual and
     /// whether the configuration at `target` assembles.
+    /// The start of the closest configuration at `phi_n` from the one at `phi_c` (in `xc`):
+    /// where the one before (at `closest_prev`) continues the same path of minima, their
+    /// secant extrapolated to `phi_n` if 1/2 |Phi|^2 is lower there than at `xc` (the minima
+    /// move smoothly with the input, and a start near the next one saves the damped Newton
+    /// iterations that a start at the last one spends following its valley). Leaves the
+    /// configuration at `phi_c` in `x_closest_prev`.
+    fn predict_closest(&mut self, phi_c: f64, phi_n: f64) {
+        let secant = self
+            .closest_prev
+            .filter(|_| self.closest_lambda.is_some())
+            .map(|phi_p| (phi_n - phi_c) / (phi_c - phi_p))
+            .filter(|t| t.is_finite() && t.abs() <= 4.0);
+        if let Some(t) = secant {
+            for i in 0..self.n_x {
+                self.x_pred_closest[i] = self.xc[i] + t * (self.xc[i] - self.x_closest_prev[i]);
+            }
+        }
+        self.x_closest_prev.copy_from_slice(&self.xc);
+        if secant.is_some() {
+            let at_last = self
+                .solver
+                .residual_value(&self.cs, &self.xc, &self.x0, phi_n);
+            let predicted =
+                self.solver
+                    .residual_value(&self.cs, &self.x_pred_closest, &self.x0, phi_n);
+            if predicted < at_last {
+                self.xc.copy_from_slice(&self.x_pred_closest);
+            }
+        }
+    }
+
     fn track_closest(&mut self, phi_c: &mut f64, target: f64) -> (f64, bool) {
         loop {
             let remaining = target - *phi_c;
@@ -1031,6 +1071,7 @@ impl Sweeper {
                     second_order: true,
                     lambda: Some(lambda),
                 });
+            self.predict_closest(*phi_c, phi_n);
             let outcome = self.solver.levenberg_marquardt_from(
                 &self.cs,
                 &mut self.xc,
@@ -1039,6 +1080,7 @@ impl Sweeper {
                 start,
             );
             self.closest_lambda = (!outcome.assembled()).then_some(outcome.lambda);
+            self.closest_prev = self.closest_lambda.map(|_| *phi_c);
             self.solver.settings.lm_max_iterations = budget;
             *phi_c = phi_n;
             if phi_n == target {

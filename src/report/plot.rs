@@ -863,6 +863,9 @@ mod tests {
         for k in [500_011, 500_010, 500_000, 499_999, 0, n - 1] {
             assert!(drawn.contains(&k), "{k} drawn");
         }
-        assert!(drawn.windows(2).all(|w| w[0] > w[1]), "in the sweep's order");
+        assert!(
+            drawn.windows(2).all(|w| w[0] > w[1]),
+            "in the sweep's order"
+        );
     }
 }
