@@ -247,16 +247,16 @@ fn conj_product(a: Vec2, b: Vec2) -> Vec2 {
 }
 
 /// The relative angle's reference w = R(phi) u0 / |u0|, u0 = U(e_b0, e_r0) of the two base
-/// directions at the initial pose.
+/// directions at the initial pose, given (sin phi, cos phi).
 #[inline]
 fn relative_reference(
     x0: &[f64],
     (b0, b1): (usize, usize),
     (r0, r1): (usize, usize),
-    phi: f64,
+    (s, c): (f64, f64),
 ) -> Vec2 {
     let u0 = conj_product(point(x0, b1) - point(x0, b0), point(x0, r1) - point(x0, r0));
-    rotate(phi, u0) / u0.norm()
+    Vec2::new(c * u0.x - s * u0.y, s * u0.x + c * u0.y) / u0.norm()
 }
 
 /// Complex product of two planar vectors.
@@ -400,7 +400,12 @@ impl ConstraintSet {
 
     /// Phi(x, x0, phi) into `out` (length `n_rows`).
     pub fn residual(&self, x: &[f64], x0: &[f64], phi: f64, out: &mut [f64]) {
-        let sc = phi.sin_cos();
+        self.residual_sc(x, x0, phi.sin_cos(), out);
+    }
+
+    /// [`ConstraintSet::residual`] given sc = (sin phi, cos phi) (for solvers that evaluate
+    /// many configurations at one input).
+    pub fn residual_sc(&self, x: &[f64], x0: &[f64], sc: (f64, f64), out: &mut [f64]) {
         for (e, &r0) in self.equations.iter().zip(&self.first_row) {
             let (val, rows) = e.value(x, x0, sc);
             out[r0..r0 + rows].copy_from_slice(&val[..rows]);
@@ -416,7 +421,18 @@ impl ConstraintSet {
         out: &mut [f64],
         jq: &mut [f64],
     ) {
-        let sc = phi.sin_cos();
+        self.residual_and_jacobian_sc(x, x0, phi.sin_cos(), out, jq);
+    }
+
+    /// [`ConstraintSet::residual_and_jacobian`] given sc = (sin phi, cos phi).
+    pub fn residual_and_jacobian_sc(
+        &self,
+        x: &[f64],
+        x0: &[f64],
+        sc: (f64, f64),
+        out: &mut [f64],
+        jq: &mut [f64],
+    ) {
         let n_q = self.n_q;
         jq[..self.n_rows * n_q].fill(0.0);
         for (e, &r0) in self.equations.iter().zip(&self.first_row) {
@@ -438,7 +454,19 @@ impl ConstraintSet {
     /// part of the Hessian of 1/2 |Phi|^2 when w = Phi). Distance equations have the constant
     /// Hessian 2 [[I, -I], [-I, I]]; the relative angle is bilinear in the two base directions;
     /// the other equations are linear in x.
-    pub fn add_second_order(&self, _x: &[f64], x0: &[f64], phi: f64, w: &[f64], h: &mut [f64]) {
+    pub fn add_second_order(&self, x: &[f64], x0: &[f64], phi: f64, w: &[f64], h: &mut [f64]) {
+        self.add_second_order_sc(x, x0, phi.sin_cos(), w, h);
+    }
+
+    /// [`ConstraintSet::add_second_order`] given sc = (sin phi, cos phi).
+    pub fn add_second_order_sc(
+        &self,
+        _x: &[f64],
+        x0: &[f64],
+        sc: (f64, f64),
+        w: &[f64],
+        h: &mut [f64],
+    ) {
         let n = self.n_q;
         let slot = |p: usize| self.slot[p];
         let mut add = |p: usize, a: usize, q: usize, b: usize, v: f64| {
@@ -463,7 +491,7 @@ impl ConstraintSet {
                     r0: q0,
                     r1: q1,
                 } => {
-                    let wv = relative_reference(x0, (b0, b1), (q0, q1), phi);
+                    let wv = relative_reference(x0, (b0, b1), (q0, q1), sc);
                     let (al, be) = (-wv.y, wv.x);
                     let m = [[al, -be], [be, al]];
                     for (p, sp) in [(b0, -1.0), (b1, 1.0)] {
@@ -526,7 +554,7 @@ impl ConstraintSet {
                     let er = point(x, q1) - point(x, q0);
                     let vb = point(xdot, b1) - point(xdot, b0);
                     let vr = point(xdot, q1) - point(xdot, q0);
-                    let w = relative_reference(x0, (b0, b1), (q0, q1), phi);
+                    let w = relative_reference(x0, (b0, b1), (q0, q1), phi.sin_cos());
                     let u = conj_product(eb, er);
                     let du = conj_product(vb, er) + conj_product(eb, vr);
                     out[r0] = -cross(w, u)

@@ -177,6 +177,7 @@ impl PositionSolver {
     ) -> NewtonOutcome {
         let tol_x = self.settings.step_tolerance * self.length;
         let tol_f = self.settings.residual_tolerance * self.length * self.length;
+        let sc = phi.sin_cos();
         let mut prev = f64::INFINITY;
         let mut last_step = f64::INFINITY;
         self.lu_valid = false;
@@ -186,7 +187,7 @@ impl PositionSolver {
             contracting,
         };
         for it in 0..=max_iterations {
-            cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
+            cs.residual_and_jacobian_sc(x, x0, sc, &mut self.phi, &mut self.jac);
             if !self.phi.iter().all(|v| v.is_finite()) {
                 return fail(it, false);
             }
@@ -259,9 +260,10 @@ impl PositionSolver {
         }
         let tol_x = self.settings.step_tolerance * self.length;
         let tol_f = self.settings.residual_tolerance * self.length * self.length;
+        let sc = phi.sin_cos();
         let mut prev = f64::INFINITY;
         for it in 1..=max_iterations {
-            cs.residual(x, x0, phi, &mut self.phi);
+            cs.residual_sc(x, x0, sc, &mut self.phi);
             if !self.phi.iter().all(|v| v.is_finite()) {
                 return fail(it);
             }
@@ -273,7 +275,7 @@ impl PositionSolver {
             prev = step;
             if step <= tol_x {
                 // Factor Phi_q at the converged pose (for the velocity) and check Phi.
-                cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
+                cs.residual_and_jacobian_sc(x, x0, sc, &mut self.phi, &mut self.jac);
                 self.lu_valid = self.factor_jacobian().is_ok();
                 let converged = self.lu_valid && max_abs(&self.phi) <= tol_f;
 
@@ -345,6 +347,7 @@ impl PositionSolver {
     ) -> LmOutcome {
         let n = self.n;
         let l = self.length;
+        let sc = phi.sin_cos();
         let tol_f = self.settings.residual_tolerance * l * l;
         let tol_g = self.settings.gradient_tolerance * l * l * l;
         let tol_x = self.settings.step_tolerance * l;
@@ -363,7 +366,7 @@ impl PositionSolver {
         while iterations < self.settings.lm_max_iterations {
             iterations += 1;
             if need_jacobian {
-                cs.residual_and_jacobian(x, x0, phi, &mut self.phi, &mut self.jac);
+                cs.residual_and_jacobian_sc(x, x0, sc, &mut self.phi, &mut self.jac);
                 f = 0.5 * self.phi.iter().map(|v| v * v).sum::<f64>();
                 if max_abs(&self.phi) <= tol_f {
                     stop = LmStop::Assembled;
@@ -371,7 +374,7 @@ impl PositionSolver {
                 }
                 normal_equations(&self.jac, &self.phi, n, &mut self.grad, &mut self.h);
                 if second_order {
-                    cs.add_second_order(x, x0, phi, &self.phi, &mut self.h);
+                    cs.add_second_order_sc(x, x0, sc, &self.phi, &mut self.h);
                 }
                 // Stationary: the gradient vanishes absolutely, or relative to |J| |Phi| (the
                 // residual is orthogonal to the range of J to working precision).
@@ -404,7 +407,7 @@ impl PositionSolver {
             cholesky_solve(&self.lu, n, &mut self.dq);
             self.x_trial.copy_from_slice(x);
             cs.add_q(&mut self.x_trial, &self.dq, 1.0);
-            cs.residual(&self.x_trial, x0, phi, &mut self.phi_trial);
+            cs.residual_sc(&self.x_trial, x0, sc, &mut self.phi_trial);
             let fp = 0.5 * self.phi_trial.iter().map(|v| v * v).sum::<f64>();
             if fp < f {
                 // Gain ratio rho = actual / predicted decrease, predicted = (lambda |s|^2 - g.s) / 2
@@ -431,7 +434,7 @@ impl PositionSolver {
                     second_order = true;
                 }
                 if max_abs(&self.dq) <= tol_x || stalled {
-                    cs.residual(x, x0, phi, &mut self.phi);
+                    cs.residual_sc(x, x0, sc, &mut self.phi);
                     f = fp;
                     stop = if max_abs(&self.phi) <= tol_f {
                         LmStop::Assembled
@@ -458,7 +461,7 @@ impl PositionSolver {
                 if let Some(t) = self.quartic_minimum(n) {
                     self.x_trial.copy_from_slice(x);
                     cs.add_q(&mut self.x_trial, &self.dq, t);
-                    cs.residual(&self.x_trial, x0, phi, &mut self.phi_trial);
+                    cs.residual_sc(&self.x_trial, x0, sc, &mut self.phi_trial);
                     let ft = 0.5 * self.phi_trial.iter().map(|v| v * v).sum::<f64>();
                     if ft < f {
                         x.copy_from_slice(&self.x_trial);
@@ -484,7 +487,7 @@ impl PositionSolver {
             }
         }
         if stop == LmStop::MaxIterations {
-            cs.residual(x, x0, phi, &mut self.phi);
+            cs.residual_sc(x, x0, sc, &mut self.phi);
             f = 0.5 * self.phi.iter().map(|v| v * v).sum::<f64>();
         }
         self.lu_valid = false;
