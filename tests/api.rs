@@ -538,6 +538,63 @@ fn auto_returns_a_design_inside_the_pivot_region() {
 }
 
 #[test]
+fn min_separation_keeps_every_moved_pair_of_a_body_apart() {
+    // A shank marker Q (a passenger point, free) must stay 12 mm from both shank joints, and
+    // the joints from each other; the plain optimum has the shank at 10.4 mm.
+    let path = problem_path("knee_fourbar.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace(
+            "P2 = { x = 12.0, y = -25.0 }",
+            "P2 = { x = 12.0, y = -25.0 }\nQ = { x = 0.0, y = -40.0 }",
+        )
+        .replace(
+            "shank = [\"P1\", \"P2\"]",
+            "shank = [\"P1\", \"P2\", \"Q\"]",
+        )
+        .replace(
+            "free = [\"A\", \"B\", \"P1\", \"P2\"]",
+            "free = [\"A\", \"B\", \"P1\", \"P2\", \"Q\"]",
+        )
+        .replace("tolerance = 1.0", "tolerance = 1.0\nmin_separation = 12.0");
+    let p = ProblemFile::parse(&path, &text).unwrap();
+    let sp = p.synthesis().unwrap();
+    let names = sp.constraint_names();
+    for pair in ["A-B", "A-P1", "P1-P2", "P1-Q", "P2-Q", "B-P2"] {
+        assert!(
+            names.contains(&format!("min_separation {pair}")),
+            "{pair} in {names:?}"
+        );
+    }
+    let opts = centrode::synthesis::SynthOptions {
+        method: Method::Auto,
+        settings: Settings::default(),
+        threads: 2,
+        budget: Budget::evaluations(40_000),
+    };
+    let r = centrode::synthesis::synthesize(&sp, &opts, None).unwrap();
+    let rep = centrode::synthesis::report::report("knee", &sp, &r, &opts);
+    assert!(
+        rep.feasible,
+        "violated: {:?}",
+        rep.constraints
+            .iter()
+            .filter(|c| c.violated)
+            .collect::<Vec<_>>()
+    );
+    let at = |n: &str| (rep.design[&format!("{n}.x")], rep.design[&format!("{n}.y")]);
+    for (a, b) in [("P1", "P2"), ("P1", "Q"), ("P2", "Q")] {
+        let ((xa, ya), (xb, yb)) = (at(a), at(b));
+        let d = (xa - xb).hypot(ya - yb);
+        assert!(d >= 12.0 - 1e-9 * sp.length, "{a}-{b} {d} mm");
+    }
+    assert!(rep
+        .constraints
+        .iter()
+        .any(|c| c.name == "min_separation P1-P2" && c.active));
+}
+
+#[test]
 fn grashof_class_and_assembly_range_are_constraints_that_hold() {
     use centrode::kinematics::Grashof;
     let path = problem_path("knee_fourbar.toml");

@@ -58,7 +58,25 @@ pub(super) fn build(problem: &Problem) -> Result<SynthesisProblem, ProblemError>
     if let Some(range) = spec.assemble_over {
         targets.push(assemble_over(&check, &mech, range)?);
     }
-    let constraints = constraints(&check, &mech, spec)?;
+    let mut constraints = constraints(&check, &mech, spec)?;
+    if constraints.min_separation.is_some() {
+        let free: Vec<bool> = (0..mech.points.len())
+            .map(|p| {
+                variables
+                    .iter()
+                    .any(|v| matches!(v.kind, VariableKind::Coordinate(i) if i / 2 == p))
+            })
+            .collect();
+        for body in &mech.bodies {
+            for (i, &a) in body.points.iter().enumerate() {
+                for &b in &body.points[i + 1..] {
+                    if free[a] || free[b] {
+                        constraints.separated.push((a, b));
+                    }
+                }
+            }
+        }
+    }
     Ok(SynthesisProblem {
         title: problem.file.title.clone(),
         units: problem.file.units.clone().unwrap_or_default(),
@@ -358,6 +376,8 @@ fn constraints(
     let mut c = Constraints {
         min_link_length: length("[synthesis].min_link_length", spec.min_link_length)?,
         max_link_length: length("[synthesis].max_link_length", spec.max_link_length)?,
+        min_separation: length("[synthesis].min_separation", spec.min_separation)?,
+        separated: Vec::new(),
         min_ternary_angle: length(
             "[synthesis].min_ternary_angle_deg",
             spec.min_ternary_angle_deg,

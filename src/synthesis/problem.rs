@@ -175,6 +175,12 @@ pub struct Constraints {
     pub max_link_length: Option<f64>,
     /// Radians: the smallest angle of a triangle of three joints of a body.
     pub min_ternary_angle: Option<f64>,
+    /// Shortest distance between two points of a body (joints or not) whose distance the
+    /// design changes: `separated` lists those pairs.
+    pub min_separation: Option<f64>,
+    /// The pairs of points of one body with a free initial coordinate between them (for
+    /// `min_separation`).
+    pub separated: Vec<(usize, usize)>,
     /// Per body, its joints: the points it shares with another body (a fixed point joins the
     /// ground). The link lengths and ternary angles are those between joints; points carried
     /// by one body only (tracers, markers) are not part of a link's geometry.
@@ -203,6 +209,13 @@ pub enum Geometric {
     },
     /// |x_b - x_a| - max_link_length <= 0.
     MaxLength {
+        /// First point.
+        a: usize,
+        /// Second point.
+        b: usize,
+    },
+    /// min_separation - |x_b - x_a| <= 0 for two points of a body.
+    Separation {
         /// First point.
         a: usize,
         /// Second point.
@@ -434,6 +447,20 @@ impl SynthesisProblem {
                 }
             }
         }
+        if let Some(smin) = c.min_separation {
+            for &(pa, pb) in &c.separated {
+                let d = point(x0, pb) - point(x0, pa);
+                let len = d.norm().max(1e-300);
+                let g = d / len;
+                let grad = [
+                    (2 * pa, g.x),
+                    (2 * pa + 1, g.y),
+                    (2 * pb, -g.x),
+                    (2 * pb + 1, -g.y),
+                ];
+                f(smin - len, &grad, Geometric::Separation { a: pa, b: pb });
+            }
+        }
         if let Some(amin) = c.min_ternary_angle {
             for joints in c.link_joints.iter().filter(|j| j.len() >= 3) {
                 let n = joints.len();
@@ -583,6 +610,9 @@ impl SynthesisProblem {
                 }
                 Geometric::MaxLength { a, b } => {
                     format!("max_link_length {}-{}", name(a), name(b))
+                }
+                Geometric::Separation { a, b } => {
+                    format!("min_separation {}-{}", name(a), name(b))
                 }
                 Geometric::TernaryAngle { at, q, r } => format!(
                     "min_ternary_angle at {} ({}-{}-{})",

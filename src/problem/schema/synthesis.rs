@@ -60,6 +60,9 @@ pub struct SynthesisSpec {
     /// Longest distance allowed between two points of a body.
     pub max_link_length: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Shortest distance allowed between any two points of a body that the design moves.
+    pub min_separation: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     /// Smallest interior angle of a body of three or more points, degrees.
     pub min_ternary_angle_deg: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
