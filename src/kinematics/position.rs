@@ -363,6 +363,7 @@ impl PositionSolver {
         // Gauss-Newton converges slowly to a minimum with Phi != 0; once progress is slow, the
         // second-order term sum Phi_k d2Phi_k/dq2 is added to H (damped Newton).
         let mut second_order = start.second_order;
+        let mut last_size = f64::INFINITY;
         while iterations < self.settings.lm_max_iterations {
             iterations += 1;
             if need_jacobian {
@@ -423,6 +424,17 @@ impl PositionSolver {
                     1.0
                 };
                 x.copy_from_slice(&self.x_trial);
+                // A Newton step (the second-order term in, next to no damping, the model
+                // right) that is small and a hundredth of the one before: the iteration
+                // converges quadratically, and the error left is of order |s|^2 / L, below
+                // the step tolerance, without another Jacobian to confirm it.
+                let size = max_abs(&self.dq);
+                let quadratic = second_order
+                    && lambda <= 1e-6 * mean_diag
+                    && rho > 0.75
+                    && size <= 1e-7 * l
+                    && size <= 0.01 * last_size;
+                last_size = size;
                 if rho > 0.75 {
                     lambda /= 10.0;
                 } else if rho < 0.25 {
@@ -433,7 +445,7 @@ impl PositionSolver {
                 if fp > 0.25 * f && iterations >= 3 {
                     second_order = true;
                 }
-                if max_abs(&self.dq) <= tol_x || stalled {
+                if size <= tol_x || stalled || quadratic {
                     cs.residual_sc(x, x0, sc, &mut self.phi);
                     f = fp;
                     stop = if max_abs(&self.phi) <= tol_f {
@@ -465,6 +477,7 @@ impl PositionSolver {
                     let ft = 0.5 * self.phi_trial.iter().map(|v| v * v).sum::<f64>();
                     if ft < f {
                         x.copy_from_slice(&self.x_trial);
+                        last_size = t * max_abs(&self.dq);
                         lambda *= 10.0;
                         need_jacobian = true;
                         if ft > 0.25 * f && iterations >= 3 {
