@@ -79,49 +79,6 @@ impl Equation {
         }
     }
 
-    /// The rows' values at (x, x0, phi), given sc = (sin phi, cos phi), and how many rows:
-    /// the same expressions as [`Equation::local`]'s values, bit for bit, without the
-    /// derivatives (for residuals alone, as in line searches and Newton correctors).
-    #[inline]
-    pub fn value(&self, x: &[f64], x0: &[f64], sc: (f64, f64)) -> ([f64; 2], usize) {
-        match *self {
-            Equation::Distance { i, j } => {
-                let d = point(x, j) - point(x, i);
-                let d0 = point(x0, j) - point(x0, i);
-                ([d.norm_squared() - d0.norm_squared(), 0.0], 1)
-            }
-            Equation::Attach { a, b, p } => {
-                let u = point(x, p) - point(x, a);
-                let e = point(x, b) - point(x, a);
-                let u0 = point(x0, p) - point(x0, a);
-                let e0 = point(x0, b) - point(x0, a);
-                let f = cmul(u, e0) - cmul(u0, e);
-                ([f.x, f.y], 2)
-            }
-            Equation::SegmentRotation { i, j } => {
-                let d = point(x, j) - point(x, i);
-                let d0 = point(x0, j) - point(x0, i);
-                let (s, c) = sc;
-                let rd0 = Vec2::new(c * d0.x - s * d0.y, s * d0.x + c * d0.y);
-                let s0 = d0.norm();
-                let v = d - rd0;
-                ([s0 * v.x, s0 * v.y], 2)
-            }
-            Equation::RelativeAngle { b0, b1, r0, r1 } => {
-                let eb = point(x, b1) - point(x, b0);
-                let er = point(x, r1) - point(x, r0);
-                let eb0 = point(x0, b1) - point(x0, b0);
-                let er0 = point(x0, r1) - point(x0, r0);
-                let u = Vec2::new(eb.dot(&er), cross(er, eb));
-                let u0 = Vec2::new(eb0.dot(&er0), cross(er0, eb0));
-                let n0 = u0.norm();
-                let (s, c) = sc;
-                let w = Vec2::new(c * u0.x - s * u0.y, s * u0.x + c * u0.y) / n0;
-                ([cross(w, u), 0.0], 1)
-            }
-        }
-    }
-
     /// Value and local derivatives at (x, x0, phi), given sc = (sin phi, cos phi); the derivatives with respect to x0 only
     /// when `with_x0` (the position solver does not need them).
     #[inline]
@@ -407,8 +364,8 @@ impl ConstraintSet {
     /// many configurations at one input).
     pub fn residual_sc(&self, x: &[f64], x0: &[f64], sc: (f64, f64), out: &mut [f64]) {
         for (e, &r0) in self.equations.iter().zip(&self.first_row) {
-            let (val, rows) = e.value(x, x0, sc);
-            out[r0..r0 + rows].copy_from_slice(&val[..rows]);
+            let l = e.local(x, x0, sc, false);
+            out[r0..r0 + l.rows].copy_from_slice(&l.val[..l.rows]);
         }
     }
 
