@@ -593,13 +593,13 @@ fn point_paths(
     (paths, curves)
 }
 
-/// Inputs drawn per curve at most (a plot is some 1000 pixels wide).
+/// Inputs drawn per curve at most (a plot is some 1000 pixels wide), and frames of the viewer.
 pub const MAX_DRAWN_INPUTS: usize = 4000;
 
 /// The inputs of `order` a plot draws: all of them up to [`MAX_DRAWN_INPUTS`]; beyond, every
 /// k-th (and the last) so that about that many remain, and both inputs of every neighbouring
 /// pair where `breaks` (a curve starts or ends there), so gaps and branch ends stay in place.
-fn drawn_inputs(order: &[usize], breaks: impl Fn(usize, usize) -> bool) -> Vec<usize> {
+pub(crate) fn drawn_inputs(order: &[usize], breaks: impl Fn(usize, usize) -> bool) -> Vec<usize> {
     let n = order.len();
     if n <= MAX_DRAWN_INPUTS {
         return order.to_vec();

@@ -84,6 +84,11 @@ pub struct View {
     pub bodies: Vec<ViewBody>,
     /// Initial coordinates.
     pub x0: Vec<f64>,
+    /// Distinct inputs of the sweep, and how many of them assemble (the frames are all of
+    /// them up to [`crate::report::plot::MAX_DRAWN_INPUTS`], a thinned selection beyond).
+    pub inputs: usize,
+    /// Of those, assembled on the branch of the initial pose.
+    pub inputs_assembled: usize,
     /// Inputs of the frames, degrees, increasing.
     pub phi_deg: Vec<f64>,
     /// Coordinates of every point per frame (the closest configuration where not assembled).
@@ -112,6 +117,16 @@ impl View {
         let mut order: Vec<usize> = (0..s.len()).collect();
         order.sort_by(|&a, &b| s.phi[a].total_cmp(&s.phi[b]));
         order.dedup_by(|a, b| s.phi[*a] == s.phi[*b]);
+        let inputs = order.len();
+        let inputs_assembled = order.iter().filter(|&&k| s.assembled[k]).count();
+        // At most MAX_DRAWN_INPUTS frames, both sides of every gap kept.
+        let order = crate::report::plot::drawn_inputs(&order, |a, b| {
+            s.assembled[a] != s.assembled[b]
+                || analysis.centres[a]
+                    .iter()
+                    .zip(&analysis.centres[b])
+                    .any(|(p, q)| std::mem::discriminant(p) != std::mem::discriminant(q))
+        });
         let x0 = mech.initial_coordinates();
         let pair = |v: crate::numeric::planar::Vec2| [v.x, v.y];
         let centres = analysis
@@ -181,6 +196,8 @@ impl View {
                 })
                 .collect(),
             x0,
+            inputs,
+            inputs_assembled,
             phi_deg: order
                 .iter()
                 .map(|&k| crate::analysis::input_degrees(s.phi[k]))

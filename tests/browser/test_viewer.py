@@ -165,6 +165,30 @@ def test_inputs_that_do_not_assemble_show_the_closest_configuration(browser_cont
     view.close()
 
 
+def test_a_long_sweep_is_shown_thinned_with_its_gaps(browser_context, tmp_path):
+    # The Watt linkage beyond its limits at 28 001 inputs: at most 4000 frames, the first and
+    # last assembled input among them, and the subtitle says how many of how many.
+    text = (ROOT / "problems" / "watt.toml").read_text()
+    text = text.replace("phi_deg = { from = -29.0, to = 57.0, step = 1.0 }", "phi_deg = { from = -60.0, to = 80.0, step = 0.005 }")
+    problem = tmp_path / "watt_long.toml"
+    problem.write_text(text)
+    out = tmp_path / "out"
+    centrode("analyze", str(problem), "--out", str(out), "--html")
+    with open(out / "analysis.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 28001
+    assert (out / "analysis.html").stat().st_size < 2_000_000
+    view = Page(browser_context, out / "analysis.html")
+    n = view.page.evaluate("window.centrodeViewer.frames")
+    assert 1000 <= n <= 4000 + 8, n
+    shown = {round(view.page.evaluate(f"window.centrodeViewer.phiDeg({k})"), 6) for k in range(n)}
+    assembled = [round(float(r["phi_deg"]), 6) for r in rows if r["assembled"] == "true"]
+    assert assembled[0] in shown and assembled[-1] in shown, "the branch ends are frames"
+    subtitle = view.page.inner_text("#subtitle")
+    assert "28001 inputs" in subtitle and f"{n} of them shown" in subtitle, subtitle
+    view.close()
+
+
 def test_a_synthesis_page_shows_targets_and_both_centrodes(browser_context, tmp_path):
     out = tmp_path / "synth"
     centrode("synth", str(ROOT / "problems" / "knee_fourbar.toml"), "--out", str(out), "--quiet", "--html", "--budget", "3000")

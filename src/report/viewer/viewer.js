@@ -310,9 +310,11 @@
   window.addEventListener("resize", fit);
 
   document.getElementById("title").textContent = V.title || "centrode";
-  const assembled = V.assembled.filter((a) => a).length;
+  const range = `from ${num(V.phi_deg[0])} to ${num(V.phi_deg[n - 1])} deg`;
   document.getElementById("subtitle").textContent =
-    `${n} inputs from ${num(V.phi_deg[0])} to ${num(V.phi_deg[n - 1])} deg, ${assembled} assembled` +
+    (V.inputs > n
+      ? `${V.inputs} inputs ${range}, ${V.inputs_assembled} assembled; ${n} of them shown`
+      : `${n} inputs ${range}, ${V.assembled.filter((a) => a).length} assembled`) +
     (V.units ? `; lengths in ${V.units}` : "");
   legend();
   ticks();
