@@ -493,6 +493,21 @@ fn auto_recovers_a_known_four_bar_from_its_path() {
     }
 }
 
+/// The report of the default optimizer (`auto`, 2 threads) on `sp` within `evaluations`.
+fn auto_report(
+    sp: &centrode::synthesis::SynthesisProblem,
+    evaluations: u64,
+) -> centrode::synthesis::SynthReport {
+    let opts = centrode::synthesis::SynthOptions {
+        method: Method::Auto,
+        settings: Settings::default(),
+        threads: 2,
+        budget: Budget::evaluations(evaluations),
+    };
+    let r = centrode::synthesis::synthesize(sp, &opts, None).unwrap();
+    centrode::synthesis::report::report("knee", sp, &r, &opts)
+}
+
 #[test]
 fn auto_returns_a_design_inside_the_pivot_region() {
     let path = problem_path("knee_fourbar.toml");
@@ -502,14 +517,7 @@ fn auto_returns_a_design_inside_the_pivot_region() {
     );
     let p = ProblemFile::parse(&path, &text).unwrap();
     let sp = p.synthesis().unwrap();
-    let opts = centrode::synthesis::SynthOptions {
-        method: Method::Auto,
-        settings: Settings::default(),
-        threads: 2,
-        budget: Budget::evaluations(60_000),
-    };
-    let r = centrode::synthesis::synthesize(&sp, &opts, None).unwrap();
-    let rep = centrode::synthesis::report::report("knee", &sp, &r, &opts);
+    let rep = auto_report(&sp, 60_000);
     assert!(
         rep.feasible,
         "{:?}",
@@ -566,14 +574,7 @@ fn min_separation_keeps_every_moved_pair_of_a_body_apart() {
             "{pair} in {names:?}"
         );
     }
-    let opts = centrode::synthesis::SynthOptions {
-        method: Method::Auto,
-        settings: Settings::default(),
-        threads: 2,
-        budget: Budget::evaluations(40_000),
-    };
-    let r = centrode::synthesis::synthesize(&sp, &opts, None).unwrap();
-    let rep = centrode::synthesis::report::report("knee", &sp, &r, &opts);
+    let rep = auto_report(&sp, 40_000);
     assert!(
         rep.feasible,
         "violated: {:?}",
@@ -608,14 +609,7 @@ fn grashof_class_and_assembly_range_are_constraints_that_hold() {
     };
     let p = with("assemble_over = [-130.0, 10.0]\ngrashof = \"double-rocker\"");
     let sp = p.synthesis().unwrap();
-    let opts = centrode::synthesis::SynthOptions {
-        method: Method::Auto,
-        settings: Settings::default(),
-        threads: 2,
-        budget: Budget::evaluations(60_000),
-    };
-    let r = centrode::synthesis::synthesize(&sp, &opts, None).unwrap();
-    let rep = centrode::synthesis::report::report("knee", &sp, &r, &opts);
+    let rep = auto_report(&sp, 60_000);
     assert!(rep.feasible);
     let class = rep.mechanism.four_bar_loops[0].grashof;
     assert!(

@@ -60,13 +60,12 @@ pub(super) fn build(problem: &Problem) -> Result<SynthesisProblem, ProblemError>
     }
     let mut constraints = constraints(&check, &mech, spec)?;
     if constraints.min_separation.is_some() {
-        let free: Vec<bool> = (0..mech.points.len())
-            .map(|p| {
-                variables
-                    .iter()
-                    .any(|v| matches!(v.kind, VariableKind::Coordinate(i) if i / 2 == p))
-            })
-            .collect();
+        let mut free = vec![false; mech.points.len()];
+        for v in &variables {
+            if let VariableKind::Coordinate(i) = v.kind {
+                free[i / 2] = true;
+            }
+        }
         for body in &mech.bodies {
             for (i, &a) in body.points.iter().enumerate() {
                 for &b in &body.points[i + 1..] {
