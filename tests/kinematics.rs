@@ -514,6 +514,112 @@ fn the_fold_solver_finds_a_limit_position_from_a_pose_before_it() {
 }
 
 #[test]
+fn the_closed_form_finds_a_dyad_limit_where_the_fold_solver_does() {
+    // The toggle rocker's folded limit (|AC| = 2, C and B known exactly), located by the
+    // plan's regula falsi on the dyad margin from poses before it.
+    let m = mech(&toggle_rocker());
+    let c_fold = Vec2::new(0.9, 3.19f64.sqrt());
+    let limit = (c_fold.y.atan2(c_fold.x - 4.0) - 3.2f64.atan2(-1.6)).to_degrees();
+    let plan = Sweeper::new(&m).dyads[0].clone();
+    assert!(!plan.has_closure());
+    for start_deg in [30.0, 33.0, 33.4] {
+        let s = sweep(&m, &[f64::to_radians(start_deg)]);
+        let mut x = s.pose(0).to_vec();
+        let reach = 10f64.to_radians();
+        let phi = plan
+            .dyad_limit(start_deg.to_radians(), reach, &mut x)
+            .expect("the limit is found");
+        assert!(
+            (phi.to_degrees() - limit).abs() < 1e-10,
+            "from {start_deg}: {} vs {limit}",
+            phi.to_degrees()
+        );
+        // The pose on the assembled side of the bracket: near a limit the pose moves with the
+        // square root of the input, so an input within 1e-14 places it within about 1e-7.
+        assert!(
+            (point(&x, 3) - c_fold).norm() < 1e-6,
+            "C: {:?}",
+            point(&x, 3)
+        );
+        assert!(
+            (point(&x, 2) + c_fold / 2.0).norm() < 1e-6,
+            "B: {:?}",
+            point(&x, 2)
+        );
+        // Not within a reach that ends before it, nor behind.
+        let short = (limit - start_deg - 0.01).to_radians();
+        assert_eq!(plan.dyad_limit(start_deg.to_radians(), short, &mut x), None);
+        assert_eq!(
+            plan.dyad_limit(start_deg.to_radians(), -reach, &mut x),
+            None
+        );
+    }
+}
+
+#[test]
+fn the_closed_form_finds_a_loop_closure_fold_where_the_fold_solver_does() {
+    // The paper's six-bar with P5 moved has limit positions, and its closed form a loop
+    // closure: at the last input before each gap of a 1-degree sweep, the fold of the plan
+    // in use (along its virtual input) must be the extended system's (Moore-Spence) fold.
+    use centrode::kinematics::constraints::ConstraintSet;
+    use centrode::kinematics::fold::FoldSolver;
+    let text = std::fs::read_to_string(crate::common::problem_path("paper_sixbar.toml"))
+        .unwrap()
+        .replace("P5 = { x = 25.37229,", "P5 = { x = 15.0,");
+    let m = mech(&text);
+    let phis = degrees(-180.0, 180.0, 1.0);
+    let s = sweep(&m, &phis);
+    let sweeper = Sweeper::new(&m);
+    let cs = ConstraintSet::new(&m);
+    let x0 = m.initial_coordinates();
+    let length = m.length_scale();
+    let mut found = 0;
+    for k in 0..phis.len() - 1 {
+        // The branch ends between input k and the next one in the walk's direction.
+        let dir = if phis[k] >= 0.0 { 1.0 } else { -1.0 };
+        let next = if dir > 0.0 { k + 1 } else { k.wrapping_sub(1) };
+        if next >= phis.len() || !s.assembled[k] || s.assembled[next] {
+            continue;
+        }
+        let v0: Vec<f64> = m
+            .moving
+            .iter()
+            .flat_map(|&p| [s.velocity(k)[2 * p], s.velocity(k)[2 * p + 1]])
+            .collect();
+        let mut x_ref = s.pose(k).to_vec();
+        let reference = FoldSolver::new(&cs)
+            .locate(&cs, &x0, &mut x_ref, phis[k], &v0, length)
+            .expect("the extended system finds the fold");
+        for plan in sweeper.dyads.iter().filter(|p| p.has_closure()) {
+            let mut plan = plan.clone();
+            plan.read_sides(s.pose(k));
+            let Some((theta, _)) = plan.parameter(s.pose(k), s.velocity(k), 0.0) else {
+                continue;
+            };
+            let mut x = s.pose(k).to_vec();
+            let (mut xp, mut xt) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+            let reach = dir * 2f64.to_radians();
+            let Some((phi_f, _)) =
+                plan.closure_fold(&x0, phis[k], theta, reach, length, &mut x, &mut xp, &mut xt)
+            else {
+                continue;
+            };
+            assert!(
+                (phi_f - reference).abs() < 1e-11,
+                "input {k}: {phi_f} vs {reference}"
+            );
+            let dx = x
+                .iter()
+                .zip(&x_ref)
+                .fold(0.0f64, |e, (a, b)| e.max((a - b).abs()));
+            assert!(dx < 1e-7 * length, "input {k}: poses differ by {dx}");
+            found += 1;
+        }
+    }
+    assert!(found >= 2, "{found} folds located in closed form");
+}
+
+#[test]
 fn a_closest_configuration_continued_with_newton_steps_is_the_same_minimum_sooner() {
     use centrode::kinematics::constraints::ConstraintSet;
     use centrode::kinematics::position::{LmStart, PositionSolver, SolverSettings};

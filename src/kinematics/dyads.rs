@@ -28,6 +28,8 @@
 
 use crate::kinematics::constraints::{ConstraintSet, Equation};
 use crate::numeric::lanes::{F64s, Points, Real, V2};
+use std::f64::consts::FRAC_PI_2;
+
 use crate::numeric::planar::{cross, max_abs, point, sin_cos_step, Vec2};
 
 /// One closed-form group.
@@ -97,6 +99,22 @@ pub struct DyadSolve {
 
 /// Newton iterations allowed for a loop closure.
 const CLOSURE_ITERATIONS: usize = 8;
+/// Evaluations allowed to bracket and to locate a limit position in closed form.
+const LIMIT_ITERATIONS: usize = 60;
+/// A limit's input is located to this width of its bracket (radians) ...
+const LIMIT_INPUT_TOLERANCE: f64 = 1e-14;
+/// ... or until the squared dyad margin at its assembled side is below this.
+const LIMIT_MARGIN2: f64 = 1e-20;
+/// A dyad's limit is confirmed this far beyond it (radians), where its squared margin must
+/// have fallen by at least this share of the slope it had on the way.
+const LIMIT_PROBE: f64 = 1e-6;
+const LIMIT_SLOPE_SHARE: f64 = 0.01;
+/// A closure's fold is located to this motion of the points across its bracket in theta
+/// (share of the length scale; phi is then exact to its square).
+const LIMIT_POSITION_TOLERANCE: f64 = 1e-9;
+/// A closure's fold is not looked for where a dyad of its plan comes this near its own limit
+/// (squared margin): the plan there may hand over to another.
+const LIMIT_DYAD_MARGIN2: f64 = 1e-6;
 /// A closure has converged when its Newton step moves no point by more than this share of the
 /// length scale: the step is then applied to first order (position error of its square) and
 /// the velocity is that of the pass before it (error of the order of the step, which the
@@ -546,8 +564,9 @@ impl DyadPlan {
 
     /// One pass through the groups at (phi, theta) given by their (sin, cos): positions, and
     /// the tangents d/dphi into `xp` when `PHI` and d/dtheta into `xt` when `THETA`. Returns
-    /// the smallest squared dyad margin; a single input stops with None where a dyad cannot
-    /// close, lanes go on with the margin -1 in the lanes that cannot.
+    /// the smallest squared dyad margin; a single input stops at a dyad that cannot close with
+    /// its (negative) squared margin K / (4 D^2 min(r_a, r_b)^2) as the error, lanes go on
+    /// with the margin -1 in the lanes that cannot.
     #[inline(always)]
     fn pass<S: Real, P: Points<S> + ?Sized, const PHI: bool, const THETA: bool>(
         &self,
@@ -556,7 +575,7 @@ impl DyadPlan {
         x: &mut P,
         xp: &mut P,
         xt: &mut P,
-    ) -> Option<S> {
+    ) -> Result<S, S> {
         let mut margin2 = S::splat(f64::INFINITY);
         for g in &self.groups {
             match *g {
@@ -601,7 +620,7 @@ impl DyadPlan {
                     let (pp, m2, u1, u2, inv_det, meet) =
                         circles(x.get(a), ra2, x.get(b), rb2, side, inv_rmin2);
                     if S::stop(meet) {
-                        return None;
+                        return Err(m2);
                     }
                     x.set(p, pp);
                     if PHI {
@@ -627,7 +646,7 @@ impl DyadPlan {
                     let (pi, m2, u1, u2, inv_det, meet) =
                         circles(x.get(a), ra2, x.get(b) - rd, rb2, side, inv_rmin2);
                     if S::stop(meet) {
-                        return None;
+                        return Err(m2);
                     }
                     x.set(i, pi);
                     x.set(j, pi + rd);
@@ -646,7 +665,7 @@ impl DyadPlan {
                 }
             }
         }
-        Some(margin2)
+        Ok(margin2)
     }
 
     /// [`DyadPlan::pass`] on one pose stored flat, `[x0, y0, x1, y1, ...]`.
@@ -658,7 +677,7 @@ impl DyadPlan {
         x: &mut [f64],
         xp: &mut [f64],
         xt: &mut [f64],
-    ) -> Option<f64> {
+    ) -> Result<f64, f64> {
         // Points as pairs: one bounds check per point.
         let (x, _) = x.as_chunks_mut::<2>();
         let (xp, _) = xp.as_chunks_mut::<2>();
@@ -673,6 +692,7 @@ impl DyadPlan {
     pub fn pass_margin2(&self, sc: (f64, f64), x: &mut [f64], xdot: &mut [f64]) -> Option<f64> {
         debug_assert!(self.closure.is_none());
         self.pass_pose::<true, false>(sc, (0.0, 1.0), x, xdot, &mut [])
+            .ok()
     }
 
     /// Without a loop closure: positions and velocities at `LANES` inputs at once, with
@@ -683,7 +703,7 @@ impl DyadPlan {
         debug_assert!(self.closure.is_none());
         let unit = (F64s::splat(0.0), F64s::splat(1.0));
         self.pass::<F64s, _, true, false>(sc, unit, x, xdot, &mut [])
-            .unwrap_or(F64s::splat(-1.0))
+            .unwrap_or_else(|_| F64s::splat(-1.0))
     }
 
     /// Positions `x` and velocities per unit input `xdot` at the input phi whose (sin, cos) is
@@ -707,7 +727,9 @@ impl DyadPlan {
         xt: &mut [f64],
     ) -> Option<DyadSolve> {
         let Some(closure) = self.closure else {
-            let margin2 = self.pass_pose::<true, false>(sc, (0.0, 1.0), x, xdot, xt)?;
+            let margin2 = self
+                .pass_pose::<true, false>(sc, (0.0, 1.0), x, xdot, xt)
+                .ok()?;
             return Some(DyadSolve {
                 margin: margin2.sqrt(),
                 theta: 0.0,
@@ -719,7 +741,7 @@ impl DyadPlan {
         let mut last = f64::INFINITY;
         let mut lever = 0.0;
         for it in 0..CLOSURE_ITERATIONS {
-            let margin2 = self.pass_pose::<true, true>(sc, tsc, x, xdot, xt)?;
+            let margin2 = self.pass_pose::<true, true>(sc, tsc, x, xdot, xt).ok()?;
             let (g, g_theta, g_phi, norms2) = closure.eval(x, x0, xt, xdot, sc);
             let step = g / g_theta;
             if !step.is_finite() || step.abs() >= 0.5 * last {
@@ -756,6 +778,185 @@ impl DyadPlan {
             last = step.abs();
         }
         None
+    }
+
+    /// Without a loop closure: the limit position of the branch ahead of an assembled input
+    /// `phi`, within the signed input distance `reach`, where a dyad's circles become tangent.
+    /// The squared margin F(phi) of the first dyad to fail (K / (4 D^2 r_min^2), positive
+    /// where every dyad closes, negative beyond) is smooth with a simple root at a limit, so
+    /// regula falsi (the Illinois variant) brackets it to rounding in a few passes. Leaves the
+    /// pose at the root's assembled side in `x` (positions only) and returns its input; None
+    /// when the plan still closes at `phi + reach` (no limit within reach) or not at `phi`, or
+    /// where the root is not simple (circles that touch and part again: no limit).
+    pub fn dyad_limit(&self, phi: f64, reach: f64, x: &mut [f64]) -> Option<f64> {
+        debug_assert!(self.closure.is_none());
+        let mut f = |p: f64| match self.pass_pose::<false, false>(
+            p.sin_cos(),
+            (0.0, 1.0),
+            x,
+            &mut [],
+            &mut [],
+        ) {
+            Ok(m2) | Err(m2) => m2,
+        };
+        let (mut a, mut fa) = (phi, f(phi));
+        let (mut b, mut fb) = (phi + reach, f(phi + reach));
+        if !(fa > 0.0 && fb <= 0.0) {
+            return None;
+        }
+        let f0 = fa;
+        // The end kept twice in a row has its value halved (Illinois), so that the bracket
+        // closes from both sides.
+        let mut kept = 0i8;
+        for _ in 0..LIMIT_ITERATIONS {
+            if (b - a).abs() <= LIMIT_INPUT_TOLERANCE || fa <= LIMIT_MARGIN2 {
+                break;
+            }
+            let mut c = b - fb * (b - a) / (fb - fa);
+            if !(c - a).is_finite() || (c - a) * (b - c) <= 0.0 {
+                c = 0.5 * (a + b);
+            }
+            let fc = f(c);
+            if fc > 0.0 {
+                (a, fa) = (c, fc);
+                if kept == 1 {
+                    fb *= 0.5;
+                }
+                kept = 1;
+            } else {
+                (b, fb) = (c, fc);
+                if kept == -1 {
+                    fa *= 0.5;
+                }
+                kept = -1;
+            }
+        }
+        // A limit is a simple root: beyond it F falls with the slope it had on the way
+        // (F(phi) / |phi_f - phi| over the bracket). Where the circles only touch and part
+        // again (a change point, where a parallelogram goes flat) F has a double root, is
+        // positive on both sides and the branch goes on: the general solver takes it through.
+        let delta = LIMIT_PROBE * reach.signum();
+        let slope = f0 / (a - phi).abs().max(LIMIT_PROBE);
+        let beyond = f(a + delta);
+        if beyond.is_nan() || beyond >= -LIMIT_SLOPE_SHARE * slope * LIMIT_PROBE {
+            return None;
+        }
+        // The assembled end, evaluated last so that `x` holds its pose.
+        (f(a) >= 0.0).then_some(a)
+    }
+
+    /// With a loop closure: the limit position (fold) of the branch through the assembled pose
+    /// at (`phi`, `theta`) ahead within the signed input distance `reach`. Along the branch
+    /// theta is a regular parameter where phi is not: phi(theta) solves g(theta, phi) = 0 (by
+    /// Newton in phi, g_phi != 0 at a regular fold), and the fold is the root of
+    /// r(theta) = d phi / d theta = -g_theta / g_phi, simple there (phi ~ phi_f - k (theta -
+    /// theta_f)^2). From r at the start the fold is expected at theta_f - theta = 2 (phi_f -
+    /// phi) / r; r is bracketed from there and its root found by regula falsi (Illinois).
+    /// Leaves the fold pose in `x` (`xp`, `xt` receive d x / d phi and d x / d theta at fixed
+    /// theta and phi, their fixed points zero) and returns (phi_f, theta_f); None when no fold
+    /// is found within reach or a dyad of the plan comes near its own limit on the way (the
+    /// branch may then go on with another plan: the general solver decides).
+    #[allow(clippy::too_many_arguments)]
+    pub fn closure_fold(
+        &self,
+        x0: &[f64],
+        phi: f64,
+        theta: f64,
+        reach: f64,
+        length: f64,
+        x: &mut [f64],
+        xp: &mut [f64],
+        xt: &mut [f64],
+    ) -> Option<(f64, f64)> {
+        let closure = self.closure?;
+        let tol = CLOSURE_STEP * length;
+        // phi(theta) by Newton from `guess`, with r = d phi / d theta and |x_theta| there.
+        let mut branch = |t: f64, guess: f64| -> Option<(f64, f64, f64)> {
+            let tsc = t.sin_cos();
+            let mut p = guess;
+            let mut last = f64::INFINITY;
+            for _ in 0..CLOSURE_ITERATIONS {
+                let sc = p.sin_cos();
+                let margin2 = self.pass_pose::<true, true>(sc, tsc, x, xp, xt).ok()?;
+                if margin2 < LIMIT_DYAD_MARGIN2 {
+                    return None;
+                }
+                let (g, gt, gp, _) = closure.eval(x, x0, xt, xp, sc);
+                let step = g / gp;
+                if !step.is_finite() || step.abs() >= 0.5 * last {
+                    return None;
+                }
+                p -= step;
+                if step.abs() * max_abs(xp) <= tol {
+                    for (q, v) in x.iter_mut().zip(xp.iter()) {
+                        *q -= step * v;
+                    }
+                    let r = -gt / gp;
+                    return r.is_finite().then_some((p, r, max_abs(xt)));
+                }
+                last = step.abs();
+            }
+            None
+        };
+        let (p0, r0, _) = branch(theta, phi)?;
+        if r0 == 0.0 {
+            return None;
+        }
+        let dir = reach.signum();
+        let ahead = |p: f64| (p - p0) * dir;
+        // Theta moves towards the fold as phi moves in `dir`.
+        let sign = dir * r0.signum();
+        let mut span = (2.0 * reach.abs() / r0.abs()).min(FRAC_PI_2);
+        // A bracket [ta, tb] of the root of r: r(ta) of r0's sign, r(tb) of the other.
+        let (ta, ra) = (theta, r0);
+        let mut far = None;
+        for _ in 0..LIMIT_ITERATIONS {
+            let t = theta + sign * span;
+            match branch(t, p0 + 0.5 * r0 * sign * span) {
+                Some((_, r, _)) if r * r0 <= 0.0 => {
+                    far = Some((t, r));
+                    break;
+                }
+                // Not yet past the fold: beyond reach means no fold within it.
+                Some((p, _, _)) if ahead(p) > reach.abs() => return None,
+                Some(_) => span *= 2.0,
+                None => span *= 0.5,
+            }
+            if span > FRAC_PI_2 || span * r0.abs() < LIMIT_INPUT_TOLERANCE {
+                return None;
+            }
+        }
+        let (mut ta, mut ra) = (ta, ra);
+        let (mut tb, mut rb) = far?;
+        let mut kept = 0i8;
+        let mut best = None;
+        for _ in 0..LIMIT_ITERATIONS {
+            let mut t = tb - rb * (tb - ta) / (rb - ra);
+            if !(t - ta).is_finite() || (t - ta) * (tb - t) <= 0.0 {
+                t = 0.5 * (ta + tb);
+            }
+            let guess = best.map_or(p0, |(p, _)| p);
+            let (p, r, lever) = branch(t, guess)?;
+            best = Some((p, t));
+            if (tb - ta).abs() * lever <= LIMIT_POSITION_TOLERANCE * length {
+                break;
+            }
+            if r * r0 > 0.0 {
+                (ta, ra) = (t, r);
+                if kept == 1 {
+                    rb *= 0.5;
+                }
+                kept = 1;
+            } else {
+                (tb, rb) = (t, r);
+                if kept == -1 {
+                    ra *= 0.5;
+                }
+                kept = -1;
+            }
+        }
+        let (p, t) = best?;
+        (ahead(p) > 0.0 && ahead(p) <= reach.abs()).then_some((p, t))
     }
 
     /// The virtual input theta and its rate at a pose found by the general solver (None

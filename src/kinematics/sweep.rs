@@ -16,7 +16,11 @@
 //! closure every input is evaluated up front and the poses are accepted in order under the same
 //! conditions (`Sweeper::batch_closed_form`); with one, the plan's virtual input is predicted
 //! by a septic Hermite polynomial through the last four poses, and where one plan's dyad aligns
-//! another plan is tried before the general solver.
+//! another plan is tried before the general solver. Where the closed form stops near a limit
+//! position, the plan locates the limit itself (a dyad's tangency by regula falsi on its
+//! margin, a loop closure's fold along its virtual input), and the branch ends there without
+//! the failed corrector runs and the extended-system solve ([`FoldSolver`]) that the general
+//! solver needs; where it finds none, the general solver goes on.
 
 use crate::kinematics::constraints::ConstraintSet;
 use crate::kinematics::dyads::DyadPlan;
@@ -176,6 +180,9 @@ pub struct Sweeper {
     fold: Option<f64>,
     x_fold: Vec<f64>,
     fold_attempts: u8,
+    /// Whether the last closed-form step failed in the active plan near a limit position
+    /// (its margin below [`CLOSED_FORM_MARGIN`], or no solution).
+    near_limit: bool,
     v_fold: Vec<f64>,
     fold_solver: FoldSolver,
     /// The damping of the last closest configuration of this walk, where it did not assemble.
@@ -266,6 +273,7 @@ impl Sweeper {
             fold: None,
             x_fold: vec![0.0; n_x],
             fold_attempts: 0,
+            near_limit: false,
             v_fold: vec![0.0; n_x],
             fold_solver,
             x_off: vec![0.0; n_x],
@@ -581,6 +589,7 @@ impl Sweeper {
             return false;
         }
         let dphi = phi_n - phi_c;
+        self.near_limit = false;
         for attempt in 0..n {
             let p = if self.active + attempt < n {
                 self.active + attempt
@@ -611,10 +620,15 @@ impl Sweeper {
                 &mut self.xdot_p,
                 &mut self.xt,
             ) else {
+                self.near_limit |= attempt == 0;
                 continue;
             };
             let moved = max_abs_diff(&self.xp, &self.xc);
-            if sol.margin < CLOSED_FORM_MARGIN || moved > 2.0 * self.settings.max_displacement * l {
+            if sol.margin < CLOSED_FORM_MARGIN {
+                self.near_limit |= attempt == 0;
+                continue;
+            }
+            if moved > 2.0 * self.settings.max_displacement * l {
                 continue;
             }
             std::mem::swap(&mut self.xc, &mut self.xp);
@@ -812,7 +826,7 @@ impl Sweeper {
             let remaining = target - *phi_c;
             if let Some(fold) = self.fold {
                 let ahead = (fold - *phi_c) * remaining.signum();
-                if ahead > 0.0 && ahead < remaining.abs() {
+                if ahead >= 0.0 && ahead < remaining.abs() {
                     // The branch folds back before the target: it ends at the limit pose.
                     self.xc.copy_from_slice(&self.x_fold);
                     *phi_c = fold;
@@ -835,6 +849,10 @@ impl Sweeper {
                 self.steps += 1;
                 self.closed_form_steps += 1;
                 *h = (*h * 2.0).min(self.settings.max_step);
+                continue;
+            }
+            if self.near_limit && self.closed_form_limit(*phi_c, remaining) {
+                // The branch ends before the target (at the top of the loop).
                 continue;
             }
             for i in 0..self.n_x {
@@ -897,7 +915,10 @@ impl Sweeper {
                 self.xp = xp;
                 self.rejected += 1;
                 *h = step.abs() * 0.5;
-                if self.fold.is_none() && self.fold_attempts < 2 {
+                let ahead_known = self
+                    .fold
+                    .is_some_and(|f| (f - *phi_c) * step.signum() > 0.0);
+                if !ahead_known && self.fold_attempts < 2 {
                     self.fold_attempts += 1;
                     self.fold = self.locate_fold(*phi_c, step.signum());
                     if self.fold.is_some() {
@@ -910,6 +931,49 @@ impl Sweeper {
             }
         }
         true
+    }
+
+    /// Locates the limit position ahead of (phi_c, xc) within the signed input distance
+    /// `reach` in closed form, with the active plan: where one of its dyads becomes tangent
+    /// ([`DyadPlan::dyad_limit`]) or its loop closure folds ([`DyadPlan::closure_fold`]).
+    /// Both follow the branch itself (its dyad sides, its virtual input), so a limit found is
+    /// this branch's end; it is recorded in (fold, x_fold) unless a limit ahead is already
+    /// known. False where none is found (the general solver's steps and [`FoldSolver`] then
+    /// decide).
+    fn closed_form_limit(&mut self, phi_c: f64, reach: f64) -> bool {
+        if self
+            .fold
+            .is_some_and(|f| (f - phi_c) * reach.signum() > 0.0)
+        {
+            return false;
+        }
+        let Some(plan) = self.dyads.get(self.active) else {
+            return false;
+        };
+        self.x_fold.copy_from_slice(&self.xc);
+        let found = if plan.has_closure() {
+            plan.closure_fold(
+                &self.x0,
+                phi_c,
+                self.theta,
+                reach,
+                self.solver.length,
+                &mut self.x_fold,
+                &mut self.xdot_p,
+                &mut self.xt,
+            )
+            .map(|(phi_f, _)| phi_f)
+        } else {
+            plan.dyad_limit(phi_c, reach, &mut self.x_fold)
+        };
+        // Ahead (or here: the pose is at its limit) and before the target.
+        match found {
+            Some(phi_f) if (0.0..reach.abs()).contains(&((phi_f - phi_c) * reach.signum())) => {
+                self.fold = Some(phi_f);
+                true
+            }
+            _ => false,
+        }
     }
 
     /// Locates the limit position ahead of (phi_c, xc) in the direction `dir` directly
@@ -1018,8 +1082,6 @@ impl Sweeper {
         true
     }
 
-    /// Levenberg-Marquardt continued from (phi_c, xc) to `target`; returns the residual and
-    /// whether the configuration at `target` assembles.
     /// The start of the closest configuration at `phi_n` from the one at `phi_c` (in `xc`):
     /// where the one before (at `closest_prev`) continues the same path of minima, their
     /// secant extrapolated to `phi_n` if 1/2 |Phi|^2 is lower there than at `xc` (the minima
@@ -1051,6 +1113,8 @@ impl Sweeper {
         }
     }
 
+    /// Levenberg-Marquardt continued from (phi_c, xc) to `target`; returns the residual and
+    /// whether the configuration at `target` assembles.
     fn track_closest(&mut self, phi_c: &mut f64, target: f64) -> (f64, bool) {
         loop {
             let remaining = target - *phi_c;
