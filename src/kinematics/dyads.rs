@@ -799,38 +799,21 @@ impl DyadPlan {
         ) {
             Ok(m2) | Err(m2) => m2,
         };
-        let (mut a, mut fa) = (phi, f(phi));
-        let (mut b, mut fb) = (phi + reach, f(phi + reach));
-        if !(fa > 0.0 && fb <= 0.0) {
+        let f0 = f(phi);
+        let mut bracket = Bracket::new((phi, f0), (phi + reach, f(phi + reach)));
+        if !(f0 > 0.0 && bracket.fb <= 0.0) {
             return None;
         }
-        let f0 = fa;
-        // The end kept twice in a row has its value halved (Illinois), so that the bracket
-        // closes from both sides.
-        let mut kept = 0i8;
         for _ in 0..LIMIT_ITERATIONS {
-            if (b - a).abs() <= LIMIT_INPUT_TOLERANCE || fa <= LIMIT_MARGIN2 {
+            if (bracket.b - bracket.a).abs() <= LIMIT_INPUT_TOLERANCE || bracket.fa <= LIMIT_MARGIN2
+            {
                 break;
             }
-            let mut c = b - fb * (b - a) / (fb - fa);
-            if !(c - a).is_finite() || (c - a) * (b - c) <= 0.0 {
-                c = 0.5 * (a + b);
-            }
+            let c = bracket.next();
             let fc = f(c);
-            if fc > 0.0 {
-                (a, fa) = (c, fc);
-                if kept == 1 {
-                    fb *= 0.5;
-                }
-                kept = 1;
-            } else {
-                (b, fb) = (c, fc);
-                if kept == -1 {
-                    fa *= 0.5;
-                }
-                kept = -1;
-            }
+            bracket.narrow(c, fc, fc > 0.0);
         }
+        let a = bracket.a;
         // A limit is a simple root: beyond it F falls with the slope it had on the way
         // (F(phi) / |phi_f - phi| over the bracket). Where the circles only touch and part
         // again (a change point, where a parallelogram goes flat) F has a double root, is
@@ -926,34 +909,17 @@ impl DyadPlan {
                 return None;
             }
         }
-        let (mut ta, mut ra) = (ta, ra);
-        let (mut tb, mut rb) = far?;
-        let mut kept = 0i8;
+        let mut bracket = Bracket::new((ta, ra), far?);
         let mut best = None;
         for _ in 0..LIMIT_ITERATIONS {
-            let mut t = tb - rb * (tb - ta) / (rb - ra);
-            if !(t - ta).is_finite() || (t - ta) * (tb - t) <= 0.0 {
-                t = 0.5 * (ta + tb);
-            }
+            let t = bracket.next();
             let guess = best.map_or(p0, |(p, _)| p);
             let (p, r, lever) = branch(t, guess)?;
             best = Some((p, t));
-            if (tb - ta).abs() * lever <= LIMIT_POSITION_TOLERANCE * length {
+            if (bracket.b - bracket.a).abs() * lever <= LIMIT_POSITION_TOLERANCE * length {
                 break;
             }
-            if r * r0 > 0.0 {
-                (ta, ra) = (t, r);
-                if kept == 1 {
-                    rb *= 0.5;
-                }
-                kept = 1;
-            } else {
-                (tb, rb) = (t, r);
-                if kept == -1 {
-                    ra *= 0.5;
-                }
-                kept = -1;
-            }
+            bracket.narrow(t, r, r * r0 > 0.0);
         }
         let (p, t) = best?;
         (ahead(p) > 0.0 && ahead(p) <= reach.abs()).then_some((p, t))
@@ -975,6 +941,58 @@ impl DyadPlan {
             }
             _ => None,
         })
+    }
+}
+
+/// A bracket [a, b] of a simple root of a scalar function, with its values there, narrowed by
+/// regula falsi (the Illinois variant: the end kept twice in a row has its value halved, so
+/// that the bracket closes from both sides, superlinearly).
+#[derive(Debug, Clone, Copy)]
+struct Bracket {
+    a: f64,
+    fa: f64,
+    b: f64,
+    fb: f64,
+    /// The end replaced last: +1 for a, -1 for b.
+    last: i8,
+}
+
+impl Bracket {
+    fn new((a, fa): (f64, f64), (b, fb): (f64, f64)) -> Bracket {
+        Bracket {
+            a,
+            fa,
+            b,
+            fb,
+            last: 0,
+        }
+    }
+
+    /// The next point: the secant's root, or the midpoint where that is not inside.
+    fn next(&self) -> f64 {
+        let c = self.b - self.fb * (self.b - self.a) / (self.fb - self.fa);
+        if (c - self.a).is_finite() && (c - self.a) * (self.b - c) > 0.0 {
+            c
+        } else {
+            0.5 * (self.a + self.b)
+        }
+    }
+
+    /// Replaces the end on c's side (`a_side`: the side of a) by (c, fc).
+    fn narrow(&mut self, c: f64, fc: f64, a_side: bool) {
+        if a_side {
+            (self.a, self.fa) = (c, fc);
+            if self.last == 1 {
+                self.fb *= 0.5;
+            }
+            self.last = 1;
+        } else {
+            (self.b, self.fb) = (c, fc);
+            if self.last == -1 {
+                self.fa *= 0.5;
+            }
+            self.last = -1;
+        }
     }
 }
 
