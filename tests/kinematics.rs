@@ -363,14 +363,20 @@ fn closed_form_dyads_agree_with_the_general_solver() {
     }
 }
 
+/// The paper's six-bar with P5 moved to x = 15: it no longer turns round, and has limit
+/// positions on both sides of its initial pose.
+fn limited_sixbar() -> centrode::Mechanism {
+    let text = std::fs::read_to_string(crate::common::problem_path("paper_sixbar.toml"))
+        .unwrap()
+        .replace("P5 = { x = 25.37229,", "P5 = { x = 15.0,");
+    mech(&text)
+}
+
 #[test]
 fn loop_closure_hands_over_at_the_limit_positions_of_a_six_bar() {
     // With P5 moved the paper's six-bar no longer turns round: the closed form must find
     // the same branch ends as the general solver and agree with it wherever it assembles.
-    let text = std::fs::read_to_string(crate::common::problem_path("paper_sixbar.toml"))
-        .unwrap()
-        .replace("P5 = { x = 25.37229,", "P5 = { x = 15.0,");
-    let m = mech(&text);
+    let m = limited_sixbar();
     let phis = degrees(-180.0, 180.0, 1.0);
     let mut fast = Sweeper::new(&m);
     let mut general = Sweeper::new(&m);
@@ -563,10 +569,7 @@ fn the_closed_form_finds_a_loop_closure_fold_where_the_fold_solver_does() {
     // in use (along its virtual input) must be the extended system's (Moore-Spence) fold.
     use centrode::kinematics::constraints::ConstraintSet;
     use centrode::kinematics::fold::FoldSolver;
-    let text = std::fs::read_to_string(crate::common::problem_path("paper_sixbar.toml"))
-        .unwrap()
-        .replace("P5 = { x = 25.37229,", "P5 = { x = 15.0,");
-    let m = mech(&text);
+    let m = limited_sixbar();
     let phis = degrees(-180.0, 180.0, 1.0);
     let s = sweep(&m, &phis);
     let sweeper = Sweeper::new(&m);
