@@ -508,6 +508,12 @@ fn auto_report(
     centrode::synthesis::report::report("knee", sp, &r, &opts)
 }
 
+/// The report says the design holds every constraint (naming the violated ones otherwise).
+fn assert_feasible(rep: &centrode::synthesis::SynthReport) {
+    let violated: Vec<_> = rep.constraints.iter().filter(|c| c.violated).collect();
+    assert!(rep.feasible, "violated: {violated:?}");
+}
+
 #[test]
 fn auto_returns_a_design_inside_the_pivot_region() {
     let path = problem_path("knee_fourbar.toml");
@@ -518,14 +524,7 @@ fn auto_returns_a_design_inside_the_pivot_region() {
     let p = ProblemFile::parse(&path, &text).unwrap();
     let sp = p.synthesis().unwrap();
     let rep = auto_report(&sp, 60_000);
-    assert!(
-        rep.feasible,
-        "{:?}",
-        rep.constraints
-            .iter()
-            .filter(|c| c.violated)
-            .collect::<Vec<_>>()
-    );
+    assert_feasible(&rep);
     for name in ["A", "B"] {
         let (x, y) = (
             rep.design[&format!("{name}.x")],
@@ -575,14 +574,7 @@ fn min_separation_keeps_every_moved_pair_of_a_body_apart() {
         );
     }
     let rep = auto_report(&sp, 40_000);
-    assert!(
-        rep.feasible,
-        "violated: {:?}",
-        rep.constraints
-            .iter()
-            .filter(|c| c.violated)
-            .collect::<Vec<_>>()
-    );
+    assert_feasible(&rep);
     let at = |n: &str| (rep.design[&format!("{n}.x")], rep.design[&format!("{n}.y")]);
     for (a, b) in [("P1", "P2"), ("P1", "Q"), ("P2", "Q")] {
         let ((xa, ya), (xb, yb)) = (at(a), at(b));

@@ -602,7 +602,7 @@ fn the_closed_form_finds_a_loop_closure_fold_where_the_fold_solver_does() {
             let mut x = s.pose(k).to_vec();
             let (mut xp, mut xt) = (vec![0.0; x.len()], vec![0.0; x.len()]);
             let reach = dir * 2f64.to_radians();
-            let Some((phi_f, _)) =
+            let Some(phi_f) =
                 plan.closure_fold(&x0, phis[k], theta, reach, length, &mut x, &mut xp, &mut xt)
             else {
                 continue;

@@ -836,7 +836,7 @@ impl DyadPlan {
     /// theta_f)^2). From r at the start the fold is expected at theta_f - theta = 2 (phi_f -
     /// phi) / r; r is bracketed from there and its root found by regula falsi (Illinois).
     /// Leaves the fold pose in `x` (`xp`, `xt` receive d x / d phi and d x / d theta at fixed
-    /// theta and phi, their fixed points zero) and returns (phi_f, theta_f); None when no fold
+    /// theta and phi, their fixed points zero) and returns its input phi_f; None when no fold
     /// is found within reach or a dyad of the plan comes near its own limit on the way (the
     /// branch may then go on with another plan: the general solver decides).
     #[allow(clippy::too_many_arguments)]
@@ -850,7 +850,7 @@ impl DyadPlan {
         x: &mut [f64],
         xp: &mut [f64],
         xt: &mut [f64],
-    ) -> Option<(f64, f64)> {
+    ) -> Option<f64> {
         let closure = self.closure?;
         let tol = CLOSURE_STEP * length;
         // phi(theta) by Newton from `guess`, with r = d phi / d theta and |x_theta| there.
@@ -890,8 +890,7 @@ impl DyadPlan {
         // Theta moves towards the fold as phi moves in `dir`.
         let sign = dir * r0.signum();
         let mut span = (2.0 * reach.abs() / r0.abs()).min(FRAC_PI_2);
-        // A bracket [ta, tb] of the root of r: r(ta) of r0's sign, r(tb) of the other.
-        let (ta, ra) = (theta, r0);
+        // The far end of a bracket of the root of r from (theta, r0): r of the other sign.
         let mut far = None;
         for _ in 0..LIMIT_ITERATIONS {
             let t = theta + sign * span;
@@ -909,20 +908,19 @@ impl DyadPlan {
                 return None;
             }
         }
-        let mut bracket = Bracket::new((ta, ra), far?);
+        let mut bracket = Bracket::new((theta, r0), far?);
         let mut best = None;
         for _ in 0..LIMIT_ITERATIONS {
             let t = bracket.next();
-            let guess = best.map_or(p0, |(p, _)| p);
-            let (p, r, lever) = branch(t, guess)?;
-            best = Some((p, t));
+            let (p, r, lever) = branch(t, best.unwrap_or(p0))?;
+            best = Some(p);
             if (bracket.b - bracket.a).abs() * lever <= LIMIT_POSITION_TOLERANCE * length {
                 break;
             }
             bracket.narrow(t, r, r * r0 > 0.0);
         }
-        let (p, t) = best?;
-        (ahead(p) > 0.0 && ahead(p) <= reach.abs()).then_some((p, t))
+        let p = best?;
+        (ahead(p) > 0.0 && ahead(p) <= reach.abs()).then_some(p)
     }
 
     /// The virtual input theta and its rate at a pose found by the general solver (None

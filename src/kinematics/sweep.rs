@@ -915,10 +915,7 @@ impl Sweeper {
                 self.xp = xp;
                 self.rejected += 1;
                 *h = step.abs() * 0.5;
-                let ahead_known = self
-                    .fold
-                    .is_some_and(|f| (f - *phi_c) * step.signum() > 0.0);
-                if !ahead_known && self.fold_attempts < 2 {
+                if !self.fold_ahead(*phi_c, step) && self.fold_attempts < 2 {
                     self.fold_attempts += 1;
                     self.fold = self.locate_fold(*phi_c, step.signum());
                     if self.fold.is_some() {
@@ -933,6 +930,11 @@ impl Sweeper {
         true
     }
 
+    /// Whether the recorded limit position lies ahead of `phi_c` in the direction of `dir`.
+    fn fold_ahead(&self, phi_c: f64, dir: f64) -> bool {
+        self.fold.is_some_and(|f| (f - phi_c) * dir.signum() > 0.0)
+    }
+
     /// Locates the limit position ahead of (phi_c, xc) within the signed input distance
     /// `reach` in closed form, with the active plan: where one of its dyads becomes tangent
     /// ([`DyadPlan::dyad_limit`]) or its loop closure folds ([`DyadPlan::closure_fold`]).
@@ -941,10 +943,7 @@ impl Sweeper {
     /// known. False where none is found (the general solver's steps and [`FoldSolver`] then
     /// decide).
     fn closed_form_limit(&mut self, phi_c: f64, reach: f64) -> bool {
-        if self
-            .fold
-            .is_some_and(|f| (f - phi_c) * reach.signum() > 0.0)
-        {
+        if self.fold_ahead(phi_c, reach) {
             return false;
         }
         let Some(plan) = self.dyads.get(self.active) else {
@@ -962,7 +961,6 @@ impl Sweeper {
                 &mut self.xdot_p,
                 &mut self.xt,
             )
-            .map(|(phi_f, _)| phi_f)
         } else {
             plan.dyad_limit(phi_c, reach, &mut self.x_fold)
         };
