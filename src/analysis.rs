@@ -1,12 +1,15 @@
 //! Analysis: sweep a mechanism over the requested inputs, evaluate the requested instant
-//! centres at every input and summarise what happened.
+//! centres at every input and summarise what happened; stored ([`analyze`]) or handed over
+//! input by input as the sweep goes ([`analyze_streamed`]).
+
+use std::ops::ControlFlow;
 
 use crate::kinematics::icr::{Icr, IcrSolver};
 use crate::kinematics::mechanism::Mechanism;
 use crate::kinematics::motion::{
     angular_acceleration, angular_rate, base_direction, rotation, transmission_angle,
 };
-use crate::kinematics::sweep::{Sweep, Sweeper};
+use crate::kinematics::sweep::{Sweep, SweepRow, Sweeper};
 use crate::numeric::planar::{point, rotate};
 
 /// What to analyse: the inputs to sweep and the centres to report. Kept apart from the
@@ -122,8 +125,12 @@ pub struct Analysis {
     pub sweep: Sweep,
     /// The centres evaluated, `(body, relative_to)`, in the order of `centres[k]`.
     pub pairs: Vec<(usize, usize)>,
-    /// `centres[k][r]`: requested centre r at input k (Undefined where not assembled).
+    /// `centres[k][r]`: requested centre r at input k, in its frame (Undefined where not
+    /// assembled).
     pub centres: Vec<Vec<Icr>>,
+    /// `ground_centres[k][r]`: the same centres in the ground's frame; empty where every centre
+    /// is in the ground's frame (they are then `centres`).
+    pub ground_centres: Vec<Vec<Icr>>,
     /// Per centre, the frame it is expressed in (None: the ground's).
     pub frames: Vec<Option<usize>>,
     /// Accelerations per unit input, `n_x` per input (empty unless requested; zero where not
@@ -131,6 +138,9 @@ pub struct Analysis {
     pub xddot: Vec<f64>,
     /// Whether entry k of `xddot` holds an acceleration (requested, assembled, Phi_q regular).
     pub has_acceleration: Vec<bool>,
+    /// Rotation of every moving body from its initial pose (see [`AnalysedRow::angles`]),
+    /// radians, [`Mechanism::moving_bodies`]`().len()` per input.
+    pub angles: Vec<f64>,
     /// Length scale used for the tolerances.
     pub length: f64,
 }
@@ -140,8 +150,7 @@ pub struct Analysis {
 pub struct BodyMotion {
     /// The body (index).
     pub body: usize,
-    /// Rotation from the initial pose, radians, continued along the inputs from phi = 0 (so a
-    /// crank that turns once reaches 2 pi).
+    /// Rotation from the initial pose, radians (see [`AnalysedRow::angles`]).
     pub angle: Vec<f64>,
     /// Angular velocity per unit input, d theta / d phi (None where there is no velocity).
     pub omega: Vec<Option<f64>>,
@@ -158,73 +167,236 @@ pub struct Transmission {
     pub angle: Vec<Option<f64>>,
 }
 
+/// One analysed input, as [`analyze_streamed`] hands it over (and [`Analysis::row`] reads it
+/// back): the whole mechanism's coordinates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AnalysedRow<'a> {
+    /// Index of the input in the request.
+    pub k: usize,
+    /// The input, radians.
+    pub phi: f64,
+    /// The pose (the closest configuration where not assembled).
+    pub x: &'a [f64],
+    /// Velocity per unit input (None where not assembled or Phi_q is singular).
+    pub xdot: Option<&'a [f64]>,
+    /// Acceleration per unit input (None unless requested and available).
+    pub xddot: Option<&'a [f64]>,
+    /// 1/2 |Phi|^2 at the pose.
+    pub residual: f64,
+    /// Whether the pose lies on the branch of the initial configuration.
+    pub assembled: bool,
+    /// The requested centres, each in its frame (Undefined where not assembled).
+    pub centres: &'a [Icr],
+    /// The same centres in the ground's frame.
+    pub ground_centres: &'a [Icr],
+    /// Rotation of every moving body ([`Mechanism::moving_bodies`] order) from its initial
+    /// pose, radians, continued from 0 at phi = 0 along each walk (upwards through the
+    /// inputs at or above 0, downwards through those below), so a crank that turns once
+    /// reaches 2 pi.
+    pub angles: &'a [f64],
+}
+
+/// The per-input work of an analysis: the residual, accelerations, centres and continued
+/// body rotations of each pose a sweep reached, on buffers reused from input to input.
+struct Analyser<'m> {
+    mech: &'m Mechanism,
+    /// Evaluates residuals and accelerations (not the one sweeping when streamed).
+    sweeper: Sweeper,
+    icr: IcrSolver,
+    pairs: Vec<(usize, usize)>,
+    frames: Vec<Option<usize>>,
+    framed: bool,
+    accelerations: bool,
+    x0: Vec<f64>,
+    length: f64,
+    /// The moving bodies and their base directions at the initial pose.
+    bodies: Vec<usize>,
+    e0: Vec<crate::numeric::planar::Vec2>,
+    xddot: Vec<f64>,
+    centres: Vec<Icr>,
+    ground: Vec<Icr>,
+    angles: Vec<f64>,
+}
+
+impl<'m> Analyser<'m> {
+    fn new(mech: &'m Mechanism, request: &AnalysisRequest, sweeper: Sweeper) -> Analyser<'m> {
+        let pairs = request.centres.clone();
+        let frames: Vec<Option<usize>> = (0..pairs.len()).map(|r| request.frame(r)).collect();
+        let x0 = mech.initial_coordinates();
+        let bodies = mech.moving_bodies();
+        let e0 = bodies
+            .iter()
+            .map(|&b| base_direction(mech, b, &x0))
+            .collect();
+        Analyser {
+            mech,
+            length: sweeper.solver.length,
+            sweeper,
+            icr: IcrSolver::for_pairs(mech, &pairs),
+            framed: frames.iter().any(Option::is_some),
+            frames,
+            accelerations: request.accelerations,
+            xddot: vec![0.0; x0.len()],
+            x0,
+            centres: vec![Icr::Undefined; pairs.len()],
+            ground: vec![Icr::Undefined; pairs.len()],
+            angles: vec![0.0; bodies.len()],
+            pairs,
+            bodies,
+            e0,
+        }
+    }
+
+    /// A walk starts from the initial pose: the rotations continue from 0.
+    fn start_walk(&mut self) {
+        self.angles.fill(0.0);
+    }
+
+    /// Analyses the sweep's row `r` (rows of a walk in its order).
+    fn row<'a>(&'a mut self, r: &SweepRow<'a>) -> AnalysedRow<'a> {
+        let residual = if r.assembled {
+            self.sweeper.residual_value(r.x, r.phi)
+        } else {
+            r.residual
+        };
+        let has_acceleration = match r.xdot {
+            Some(v) if self.accelerations => self
+                .sweeper
+                .acceleration(r.x, r.phi, v, &mut self.xddot)
+                .is_ok(),
+            _ => false,
+        };
+        let tau = std::f64::consts::TAU;
+        for ((angle, &b), &e0) in self.angles.iter_mut().zip(&self.bodies).zip(&self.e0) {
+            let a = rotation(e0, base_direction(self.mech, b, r.x));
+            *angle = a + tau * ((*angle - a) / tau).round();
+        }
+        if r.assembled {
+            self.icr.kennedy(r.x, self.length);
+            for (c, &(i, j)) in self.ground.iter_mut().zip(&self.pairs) {
+                *c = self.icr.centre(i, j, r.x, r.xdot, self.length);
+            }
+        } else {
+            self.ground.fill(Icr::Undefined);
+        }
+        for ((c, &g), &f) in self.centres.iter_mut().zip(&self.ground).zip(&self.frames) {
+            *c = match f {
+                Some(f) if r.assembled => in_frame(self.mech, f, &self.x0, r.x, g),
+                _ => g,
+            };
+        }
+        AnalysedRow {
+            k: r.k,
+            phi: r.phi,
+            x: r.x,
+            xdot: r.xdot,
+            xddot: has_acceleration.then_some(&self.xddot[..]),
+            residual,
+            assembled: r.assembled,
+            centres: &self.centres,
+            ground_centres: if self.framed {
+                &self.ground
+            } else {
+                &self.centres
+            },
+            angles: &self.angles,
+        }
+    }
+}
+
+/// The inputs of `phi` in the order of the walks of a sweep: those below 0 downwards, then
+/// those at or above 0 upwards (ties in the order given).
+pub fn walk_order(phi: &[f64]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..phi.len()).collect();
+    order.sort_by(|&a, &b| phi[a].total_cmp(&phi[b]));
+    let split = order.partition_point(|&k| phi[k] < 0.0);
+    order[..split].reverse();
+    order
+}
+
+/// Sweeps the request's inputs on the branch of the initial configuration, evaluates the
+/// requested centres and hands each input's analysis to `row` as the sweep reaches it,
+/// without storing the sweep: a sweep of any length runs in constant memory (beyond the
+/// inputs themselves). The rows come in the order of [`walk_order`]; stops, returning Break,
+/// when `row` does. The rows are those of [`analyze`], bit for bit.
+pub fn analyze_streamed(
+    mech: &Mechanism,
+    request: &AnalysisRequest,
+    mut row: impl FnMut(&AnalysedRow) -> ControlFlow<()>,
+) -> ControlFlow<()> {
+    let mut sweeper = Sweeper::new(mech);
+    let mut analyser = Analyser::new(mech, request, Sweeper::new(mech));
+    // Each walk (below 0, then at or above) starts from the initial pose.
+    let mut below = false;
+    analyser.start_walk();
+    sweeper.run_streamed(&request.phi, |r| {
+        if below != (r.phi < 0.0) {
+            analyser.start_walk();
+            below = !below;
+        }
+        row(&analyser.row(&r))
+    })
+}
+
 /// Sweeps the request's inputs on the branch of the initial configuration and evaluates the
 /// requested centres.
 pub fn analyze(mech: &Mechanism, request: &AnalysisRequest) -> Analysis {
-    let pairs = &request.centres;
     let mut sweeper = Sweeper::new(mech);
     let mut sweep = Sweep::default();
     sweeper.run(&request.phi, &mut sweep);
-    for k in 0..sweep.len() {
-        if sweep.assembled[k] {
-            let x = &sweep.x[k * sweep.n_x..(k + 1) * sweep.n_x];
-            sweep.residual[k] = sweeper.residual_value(x, sweep.phi[k]);
-        }
-    }
-    let length = sweeper.solver.length;
+    let n = sweep.len();
     let n_x = sweep.n_x;
+    let mut analyser = Analyser::new(mech, request, sweeper);
+    let n_pairs = analyser.pairs.len();
+    let n_bodies = analyser.bodies.len();
+    let mut centres = vec![Vec::new(); n];
+    let mut ground_centres = vec![Vec::new(); if analyser.framed { n } else { 0 }];
+    let mut angles = vec![0.0; n * n_bodies];
     let (mut xddot, mut has_acceleration) = (Vec::new(), Vec::new());
     if request.accelerations {
-        xddot.resize(sweep.len() * n_x, 0.0);
-        has_acceleration.resize(sweep.len(), false);
-        for k in 0..sweep.len() {
-            if sweep.has_velocity[k] {
-                let row = k * n_x..(k + 1) * n_x;
-                has_acceleration[k] = sweeper
-                    .acceleration(
-                        sweep.pose(k),
-                        sweep.phi[k],
-                        sweep.velocity(k),
-                        &mut xddot[row],
-                    )
-                    .is_ok();
-            }
-        }
+        xddot.resize(n * n_x, 0.0);
+        has_acceleration.resize(n, false);
     }
-    let frames: Vec<Option<usize>> = (0..pairs.len()).map(|r| request.frame(r)).collect();
-    let x0 = mech.initial_coordinates();
-    let mut icr = IcrSolver::for_pairs(mech, pairs);
-    let mut centres = Vec::with_capacity(sweep.len());
-    for k in 0..sweep.len() {
-        if !sweep.assembled[k] {
-            centres.push(vec![Icr::Undefined; pairs.len()]);
-            continue;
+    let mut below = false;
+    analyser.start_walk();
+    for k in walk_order(&request.phi) {
+        let phi = sweep.phi[k];
+        if below != (phi < 0.0) {
+            analyser.start_walk();
+            below = !below;
         }
-        let x = sweep.pose(k);
-        icr.kennedy(x, length);
-        let xdot = sweep.has_velocity[k].then(|| sweep.velocity(k));
-        centres.push(
-            pairs
-                .iter()
-                .zip(&frames)
-                .map(|(&(i, j), &f)| {
-                    let c = icr.centre(i, j, x, xdot, length);
-                    match f {
-                        Some(f) => in_frame(mech, f, &x0, x, c),
-                        None => c,
-                    }
-                })
-                .collect(),
-        );
+        let r = SweepRow {
+            k,
+            phi,
+            x: sweep.pose(k),
+            xdot: sweep.has_velocity[k].then(|| sweep.velocity(k)),
+            residual: sweep.residual[k],
+            assembled: sweep.assembled[k],
+        };
+        let a = analyser.row(&r);
+        let residual = a.residual;
+        if let Some(dd) = a.xddot {
+            xddot[k * n_x..(k + 1) * n_x].copy_from_slice(dd);
+            has_acceleration[k] = true;
+        }
+        centres[k] = a.centres.to_vec();
+        if !ground_centres.is_empty() {
+            ground_centres[k] = a.ground_centres.to_vec();
+        }
+        angles[k * n_bodies..(k + 1) * n_bodies].copy_from_slice(a.angles);
+        sweep.residual[k] = residual;
     }
+    debug_assert!(centres.iter().all(|c| c.len() == n_pairs));
     Analysis {
         sweep,
-        pairs: pairs.clone(),
+        pairs: analyser.pairs,
         centres,
-        frames,
+        ground_centres,
+        frames: analyser.frames,
         xddot,
         has_acceleration,
-        length,
+        angles,
+        length: analyser.length,
     }
 }
 
@@ -254,65 +426,45 @@ impl Analysis {
         (self.has_acceleration.get(k) == Some(&true)).then(|| &self.xddot[k * n_x..(k + 1) * n_x])
     }
 
+    /// Entry k as [`analyze_streamed`] hands it over.
+    pub fn row(&self, k: usize) -> AnalysedRow<'_> {
+        let s = &self.sweep;
+        let nb = self.angles.len() / s.len().max(1);
+        AnalysedRow {
+            k,
+            phi: s.phi[k],
+            x: s.pose(k),
+            xdot: s.has_velocity[k].then(|| s.velocity(k)),
+            xddot: self.acceleration(k),
+            residual: s.residual[k],
+            assembled: s.assembled[k],
+            centres: &self.centres[k],
+            ground_centres: self.ground_centres.get(k).unwrap_or(&self.centres[k]),
+            angles: &self.angles[k * nb..(k + 1) * nb],
+        }
+    }
+
     /// Rotation, angular velocity and angular acceleration per unit input of every moving
-    /// body (file order), relative to the ground.
+    /// body ([`Mechanism::moving_bodies`] order), relative to the ground.
     pub fn body_motion(&self, mech: &Mechanism) -> Vec<BodyMotion> {
         let s = &self.sweep;
-        let x0 = mech.initial_coordinates();
-        // Inputs in increasing order, continued outwards from the one nearest phi = 0.
-        let mut order: Vec<usize> = (0..s.len()).collect();
-        order.sort_by(|&a, &b| s.phi[a].total_cmp(&s.phi[b]));
-        let start = order.partition_point(|&k| s.phi[k] < 0.0);
-        (0..mech.bodies.len())
-            .filter(|&b| b != mech.ground)
-            .map(|b| {
-                let e0 = base_direction(mech, b, &x0);
-                let principal: Vec<f64> = (0..s.len())
-                    .map(|k| rotation(e0, base_direction(mech, b, s.pose(k))))
-                    .collect();
-                let mut angle = principal.clone();
-                let tau = std::f64::consts::TAU;
-                let mut continue_from = |ks: &mut dyn Iterator<Item = &usize>| {
-                    let mut prev: Option<f64> = None;
-                    for &k in ks {
-                        let a = principal[k];
-                        angle[k] = match prev {
-                            None => a,
-                            Some(p) => a + tau * ((p - a) / tau).round(),
-                        };
-                        prev = Some(angle[k]);
-                    }
-                };
-                continue_from(&mut order[start..].iter());
-                // Downwards from the first input below zero, continuing the first at or above.
-                let mut down: Vec<usize> = order[..start].iter().rev().copied().collect();
-                if let Some(&first) = order.get(start) {
-                    down.insert(0, first);
-                }
-                continue_from(&mut down.iter());
-                let omega = (0..s.len())
+        mech.moving_bodies()
+            .into_iter()
+            .enumerate()
+            .map(|(m, b)| BodyMotion {
+                body: b,
+                angle: (0..s.len()).map(|k| self.row(k).angles[m]).collect(),
+                omega: (0..s.len())
+                    .map(|k| self.row(k).xdot.map(|v| body_rate(mech, b, s.pose(k), v)))
+                    .collect(),
+                alpha: (0..s.len())
                     .map(|k| {
-                        s.has_velocity[k].then(|| {
-                            let e = base_direction(mech, b, s.pose(k));
-                            angular_rate(e, base_direction(mech, b, s.velocity(k)))
-                        })
+                        let r = self.row(k);
+                        r.xdot
+                            .zip(r.xddot)
+                            .map(|(v, a)| body_acceleration(mech, b, r.x, v, a))
                     })
-                    .collect();
-                let alpha = (0..s.len())
-                    .map(|k| {
-                        self.acceleration(k).map(|a| {
-                            let e = base_direction(mech, b, s.pose(k));
-                            let de = base_direction(mech, b, s.velocity(k));
-                            angular_acceleration(e, de, base_direction(mech, b, a))
-                        })
-                    })
-                    .collect();
-                BodyMotion {
-                    body: b,
-                    angle,
-                    omega,
-                    alpha,
-                }
+                    .collect(),
             })
             .collect()
     }
@@ -331,6 +483,36 @@ impl Analysis {
             })
             .collect()
     }
+
+    /// Summarises the sweep.
+    pub fn summary(&self) -> Summary {
+        let mut b = SummaryBuilder::new(self.sweep.len(), self.pairs.len());
+        for k in walk_order(&self.sweep.phi) {
+            b.add(&self.row(k));
+        }
+        b.finish()
+    }
+}
+
+/// Angular velocity per unit input of body `b` at pose `x` with velocity `xdot`.
+pub fn body_rate(mech: &Mechanism, b: usize, x: &[f64], xdot: &[f64]) -> f64 {
+    angular_rate(base_direction(mech, b, x), base_direction(mech, b, xdot))
+}
+
+/// Angular acceleration per unit input of body `b` at pose `x` with velocity `xdot` and
+/// acceleration `xddot`.
+pub fn body_acceleration(
+    mech: &Mechanism,
+    b: usize,
+    x: &[f64],
+    xdot: &[f64],
+    xddot: &[f64],
+) -> f64 {
+    angular_acceleration(
+        base_direction(mech, b, x),
+        base_direction(mech, b, xdot),
+        base_direction(mech, b, xddot),
+    )
 }
 
 /// A contiguous run of assembled inputs, in degrees.
@@ -351,65 +533,137 @@ pub struct Summary {
     pub assembled: usize,
     /// Assembled runs of inputs, in increasing input order.
     pub assembled_ranges: Vec<Range>,
-    /// Largest residual 1/2 |Phi|^2 and the input (degrees) where it occurs.
+    /// Largest residual 1/2 |Phi|^2 and the input (degrees) where it occurs (the first such
+    /// input in the request; (0, 0) for no input).
     pub largest_residual: (f64, f64),
-    /// Per requested centre: inputs (degrees) where it is at infinity.
+    /// Per requested centre: inputs (degrees, increasing) where it is at infinity.
     pub at_infinity: Vec<Vec<f64>>,
-    /// Per requested centre: inputs (degrees) where it is undefined although assembled.
+    /// Per requested centre: inputs (degrees, increasing) where it is undefined although
+    /// assembled.
     pub undefined: Vec<Vec<f64>>,
 }
 
-impl Analysis {
-    /// Summarises the sweep.
-    pub fn summary(&self) -> Summary {
-        let s = &self.sweep;
-        let mut order: Vec<usize> = (0..s.len()).collect();
-        order.sort_by(|&a, &b| s.phi[a].total_cmp(&s.phi[b]));
-        let mut ranges: Vec<Range> = Vec::new();
-        let mut open = false;
-        for &k in &order {
-            let d = input_degrees(s.phi[k]);
-            if s.assembled[k] {
-                match (open, ranges.last_mut()) {
-                    (true, Some(r)) => r.to_deg = d,
-                    _ => ranges.push(Range {
-                        from_deg: d,
-                        to_deg: d,
-                    }),
-                }
-                open = true;
-            } else {
-                open = false;
+/// What one walk of a sweep found, in its order.
+#[derive(Debug, Clone, Default)]
+struct WalkSummary {
+    /// Whether the first input of the walk (the one nearest 0) assembled.
+    first_assembled: Option<bool>,
+    open: bool,
+    ranges: Vec<Range>,
+    at_infinity: Vec<Vec<f64>>,
+    undefined: Vec<Vec<f64>>,
+}
+
+/// Builds a [`Summary`] from the rows of a sweep handed over in the order of [`walk_order`]
+/// (by [`analyze_streamed`], or replayed from an [`Analysis`]).
+#[derive(Debug, Clone)]
+pub struct SummaryBuilder {
+    inputs: usize,
+    assembled: usize,
+    /// The walk downwards (inputs below 0) and upwards.
+    down: WalkSummary,
+    up: WalkSummary,
+    /// Largest residual, its input's index and degrees.
+    largest: Option<(f64, usize, f64)>,
+}
+
+impl SummaryBuilder {
+    /// A summary of `inputs` inputs with `centres` requested centres.
+    pub fn new(inputs: usize, centres: usize) -> SummaryBuilder {
+        let walk = WalkSummary {
+            at_infinity: vec![Vec::new(); centres],
+            undefined: vec![Vec::new(); centres],
+            ..WalkSummary::default()
+        };
+        SummaryBuilder {
+            inputs,
+            assembled: 0,
+            down: walk.clone(),
+            up: walk,
+            largest: None,
+        }
+    }
+
+    /// The next row in walk order.
+    pub fn add(&mut self, row: &AnalysedRow) {
+        let d = input_degrees(row.phi);
+        let better = match self.largest {
+            None => true,
+            Some((r, k, _)) => row.residual > r || (row.residual == r && row.k < k),
+        };
+        if better {
+            self.largest = Some((row.residual, row.k, d));
+        }
+        let w = if row.phi < 0.0 {
+            &mut self.down
+        } else {
+            &mut self.up
+        };
+        w.first_assembled.get_or_insert(row.assembled);
+        if !row.assembled {
+            w.open = false;
+            return;
+        }
+        self.assembled += 1;
+        match (w.open, w.ranges.last_mut()) {
+            (true, Some(r)) => r.to_deg = d,
+            _ => w.ranges.push(Range {
+                from_deg: d,
+                to_deg: d,
+            }),
+        }
+        w.open = true;
+        for (r, c) in row.centres.iter().enumerate() {
+            match c {
+                Icr::AtInfinity { .. } => w.at_infinity[r].push(d),
+                Icr::Undefined => w.undefined[r].push(d),
+                Icr::Finite(_) => {}
             }
         }
-        let mut largest = (0.0, 0.0);
-        for k in 0..s.len() {
-            if s.residual[k] > largest.0 || k == 0 {
-                largest = (s.residual[k], input_degrees(s.phi[k]));
+    }
+
+    /// The summary: the walk downwards reversed, joined to the walk upwards.
+    pub fn finish(self) -> Summary {
+        let SummaryBuilder {
+            inputs,
+            assembled,
+            down,
+            up,
+            largest,
+        } = self;
+        let mut ranges: Vec<Range> = down
+            .ranges
+            .iter()
+            .rev()
+            .map(|r| Range {
+                from_deg: r.to_deg,
+                to_deg: r.from_deg,
+            })
+            .collect();
+        let mut up_ranges = up.ranges.into_iter();
+        if down.first_assembled == Some(true) && up.first_assembled == Some(true) {
+            if let (Some(last), Some(first)) = (ranges.last_mut(), up_ranges.next()) {
+                last.to_deg = first.to_deg;
             }
         }
-        let n_req = self.centres.first().map_or(0, Vec::len);
-        let mut at_infinity = vec![Vec::new(); n_req];
-        let mut undefined = vec![Vec::new(); n_req];
-        for &k in &order {
-            if !s.assembled[k] {
-                continue;
-            }
-            for (r, c) in self.centres[k].iter().enumerate() {
-                match c {
-                    Icr::AtInfinity { .. } => at_infinity[r].push(input_degrees(s.phi[k])),
-                    Icr::Undefined => undefined[r].push(input_degrees(s.phi[k])),
-                    Icr::Finite(_) => {}
-                }
-            }
-        }
+        ranges.extend(up_ranges);
+        let join = |down: Vec<Vec<f64>>, up: Vec<Vec<f64>>| -> Vec<Vec<f64>> {
+            down.into_iter()
+                .zip(up)
+                .map(|(mut d, u)| {
+                    d.reverse();
+                    d.extend(u);
+                    d
+                })
+                .collect()
+        };
         Summary {
-            inputs: s.len(),
-            assembled: s.assembled.iter().filter(|&&a| a).count(),
+            inputs,
+            assembled,
             assembled_ranges: ranges,
-            largest_residual: largest,
-            at_infinity,
-            undefined,
+            largest_residual: largest.map_or((0.0, 0.0), |(r, _, d)| (r, d)),
+            at_infinity: join(down.at_infinity, up.at_infinity),
+            undefined: join(down.undefined, up.undefined),
         }
     }
 }

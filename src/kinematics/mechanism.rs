@@ -131,6 +131,13 @@ impl Mechanism {
             .collect()
     }
 
+    /// The bodies other than the ground, in file order.
+    pub fn moving_bodies(&self) -> Vec<usize> {
+        (0..self.bodies.len())
+            .filter(|&b| b != self.ground)
+            .collect()
+    }
+
     /// The two points that define a body's orientation: the driver segment for the driven
     /// body, otherwise the body's fixed points first, then file order.
     pub fn base_pair(&self, body: usize) -> (usize, usize) {

@@ -22,6 +22,8 @@
 //! the failed corrector runs and the extended-system solve ([`FoldSolver`]) that the general
 //! solver needs; where it finds none, the general solver goes on.
 
+use std::ops::ControlFlow;
+
 use crate::kinematics::constraints::ConstraintSet;
 use crate::kinematics::dyads::DyadPlan;
 use crate::kinematics::fold::FoldSolver;
@@ -122,6 +124,114 @@ impl Sweep {
         self.residual.resize(n, 0.0);
         self.assembled.resize(n, false);
         self.has_velocity.resize(n, false);
+    }
+}
+
+/// One input of a streamed sweep ([`Sweeper::run_streamed`]), in the whole mechanism's
+/// coordinates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepRow<'a> {
+    /// Index of the input in the inputs given.
+    pub k: usize,
+    /// The input, radians.
+    pub phi: f64,
+    /// The pose reached (the closest configuration where not assembled).
+    pub x: &'a [f64],
+    /// Its velocity per unit input (None where not assembled or Phi_q is singular).
+    pub xdot: Option<&'a [f64]>,
+    /// 1/2 |Phi|^2 where not assembled (0 where assembled, as in [`Sweep::residual`]).
+    pub residual: f64,
+    /// Whether the pose lies on the branch of the initial configuration.
+    pub assembled: bool,
+}
+
+/// Where a walk puts what it reached at each input (of the core).
+trait WalkOut {
+    /// Entry `k`: the pose, its velocity where there is one, the residual, on the branch.
+    fn put(
+        &mut self,
+        k: usize,
+        x: &[f64],
+        xdot: Option<&[f64]>,
+        residual: f64,
+        assembled: bool,
+    ) -> ControlFlow<()>;
+
+    /// The rows the batch closed form writes into up front, if this output holds them.
+    fn rows(&mut self) -> Option<&mut Sweep> {
+        None
+    }
+}
+
+impl WalkOut for Sweep {
+    fn put(
+        &mut self,
+        k: usize,
+        x: &[f64],
+        xdot: Option<&[f64]>,
+        residual: f64,
+        assembled: bool,
+    ) -> ControlFlow<()> {
+        let row = k * self.n_x..(k + 1) * self.n_x;
+        self.x[row.clone()].copy_from_slice(x);
+        match xdot {
+            Some(v) => self.xdot[row].copy_from_slice(v),
+            None => self.xdot[row].fill(0.0),
+        }
+        self.residual[k] = residual;
+        self.assembled[k] = assembled;
+        self.has_velocity[k] = xdot.is_some();
+        ControlFlow::Continue(())
+    }
+
+    fn rows(&mut self) -> Option<&mut Sweep> {
+        Some(self)
+    }
+}
+
+/// The output of [`Sweeper::run_streamed`]: each core row expanded to the whole mechanism and
+/// handed on.
+struct Streamed<'a, F> {
+    passengers: Option<&'a Passengers>,
+    phis: &'a [f64],
+    x: Vec<f64>,
+    xdot: Vec<f64>,
+    row: F,
+}
+
+impl<F: FnMut(SweepRow) -> ControlFlow<()>> WalkOut for Streamed<'_, F> {
+    fn put(
+        &mut self,
+        k: usize,
+        x: &[f64],
+        xdot: Option<&[f64]>,
+        residual: f64,
+        assembled: bool,
+    ) -> ControlFlow<()> {
+        let phi = self.phis[k];
+        let Some(p) = self.passengers else {
+            return (self.row)(SweepRow {
+                k,
+                phi,
+                x,
+                xdot,
+                residual,
+                assembled,
+            });
+        };
+        p.expand(x, &mut self.x);
+        let xdot = xdot.map(|v| {
+            p.expand(v, &mut self.xdot);
+            &self.xdot[..]
+        });
+        (self.row)(SweepRow {
+            k,
+            phi,
+            x: &self.x,
+            xdot,
+            residual,
+            assembled,
+        })
     }
 }
 
@@ -338,6 +448,58 @@ impl Sweeper {
         self.passengers = Some(p);
     }
 
+    /// Sweeps the inputs `phis` (radians) as [`Sweeper::run`] does, but hands each input's
+    /// result to `row` as the sweep reaches it instead of storing it, so a sweep of any length
+    /// runs in constant memory (beyond the inputs themselves when they are not in ascending
+    /// order). Each walk starts from the initial pose: first the inputs below 0 in decreasing
+    /// order, then those at or above 0 in increasing order. The poses are those of
+    /// [`Sweeper::run`] (step by step, without its batch evaluation, which gives the same
+    /// poses). Stops, returning Break, when `row` does.
+    pub fn run_streamed(
+        &mut self,
+        phis: &[f64],
+        row: impl FnMut(SweepRow) -> ControlFlow<()>,
+    ) -> ControlFlow<()> {
+        self.steps = 0;
+        self.closed_form_steps = 0;
+        self.rejected = 0;
+        let passengers = self.passengers.take();
+        let n = self.full_x0.len();
+        let mut out = Streamed {
+            passengers: passengers.as_ref(),
+            phis,
+            x: vec![0.0; n],
+            xdot: vec![0.0; n],
+            row,
+        };
+        let flow = if phis.is_sorted_by(|a, b| a.total_cmp(b).is_le()) {
+            // The order is the inputs' own: no index, the (sin, cos) computed as reached.
+            self.inputs.clear();
+            self.order.clear();
+            self.input_sin_cos.clear();
+            let split = phis.partition_point(|&p| p < 0.0);
+            match self.walk((0..split).rev(), phis, &mut out, false) {
+                ControlFlow::Continue(()) => self.walk(split..phis.len(), phis, &mut out, false),
+                stop => stop,
+            }
+        } else {
+            self.prepare_inputs(phis);
+            let order = std::mem::take(&mut self.order);
+            let split = order.partition_point(|&k| phis[k] < 0.0);
+            let flow = match self.walk(order[..split].iter().rev().copied(), phis, &mut out, false)
+            {
+                ControlFlow::Continue(()) => {
+                    self.walk(order[split..].iter().copied(), phis, &mut out, false)
+                }
+                stop => stop,
+            };
+            self.order = order;
+            flow
+        };
+        self.passengers = passengers;
+        flow
+    }
+
     /// The core's coordinates of the mechanism's `x`, into `core_x`.
     fn gather_core(&mut self, x: &[f64]) {
         match &self.passengers {
@@ -452,8 +614,19 @@ impl Sweeper {
         self.steps = 0;
         self.closed_form_steps = 0;
         self.rejected = 0;
-        // Synthesis sweeps the same inputs for every design: their order and (sin, cos) are
-        // kept from the last sweep when the inputs are the same.
+        self.prepare_inputs(phis);
+        let order = std::mem::take(&mut self.order);
+        let split = order.partition_point(|&k| phis[k] < 0.0);
+        let batch = self.batch_closed_form(out);
+        // Upwards from phi = 0, then downwards.
+        let _ = self.walk(order[split..].iter().copied(), phis, out, batch);
+        let _ = self.walk(order[..split].iter().rev().copied(), phis, out, batch);
+        self.order = order;
+    }
+
+    /// The inputs' ascending order and (sin, cos). Synthesis sweeps the same inputs for every
+    /// design: both are kept from the last sweep when the inputs are the same.
+    fn prepare_inputs(&mut self, phis: &[f64]) {
         let same = self.inputs.len() == phis.len()
             && self
                 .inputs
@@ -469,13 +642,15 @@ impl Sweeper {
             self.input_sin_cos.clear();
             self.input_sin_cos.extend(phis.iter().map(|p| p.sin_cos()));
         }
-        let order = std::mem::take(&mut self.order);
-        let split = order.partition_point(|&k| phis[k] < 0.0);
-        let batch = self.batch_closed_form(out);
-        // Upwards from phi = 0, then downwards.
-        self.walk(order[split..].iter().copied(), phis, out, batch);
-        self.walk(order[..split].iter().rev().copied(), phis, out, batch);
-        self.order = order;
+    }
+
+    /// (sin, cos) of input k: kept by [`Sweeper::prepare_inputs`], or computed here.
+    #[inline]
+    fn input_sc(&self, phis: &[f64], k: usize) -> (f64, f64) {
+        match self.input_sin_cos.get(k) {
+            Some(&sc) => sc,
+            None => phis[k].sin_cos(),
+        }
     }
 
     /// Without a loop closure the closed-form pose at an input does not depend on the path
@@ -666,9 +841,9 @@ impl Sweeper {
         &mut self,
         ks: impl Iterator<Item = usize>,
         phis: &[f64],
-        out: &mut Sweep,
+        out: &mut impl WalkOut,
         batch: bool,
-    ) {
+    ) -> ControlFlow<()> {
         let mut regular = self.start();
         self.fold = None;
         self.fold_attempts = 0;
@@ -681,36 +856,29 @@ impl Sweeper {
         // regular Phi_q (and is followed by continuation), and that continuation's step.
         let mut off_regular = false;
         let mut h_off = self.settings.max_step;
-        let n_x = self.n_x;
         let mut ks = ks.peekable();
         if batch && regular {
-            self.accept_batch(&mut ks, &mut phi_c, &mut h, phis, out);
+            if let Some(rows) = out.rows() {
+                self.accept_batch(&mut ks, &mut phi_c, &mut h, phis, rows);
+            }
         }
         for k in ks {
             let target = phis[k];
             if on_branch {
-                let sc = self.input_sin_cos[k];
+                let sc = self.input_sc(phis, k);
                 on_branch = self.continue_to(&mut phi_c, &mut h, &mut regular, target, sc);
             }
-            let row = k * n_x..(k + 1) * n_x;
             if on_branch {
-                out.x[row.clone()].copy_from_slice(&self.xc);
-                // Within the solver's tolerance; `analysis` reports the exact value.
-                out.residual[k] = 0.0;
-                out.assembled[k] = true;
-                out.has_velocity[k] = regular;
-                if regular {
-                    out.xdot[row].copy_from_slice(&self.xdot_c);
-                } else {
-                    out.xdot[row].fill(0.0);
-                }
+                // Within the solver's tolerance (residual 0); `analysis` reports the exact value.
+                let xdot = regular.then_some(&self.xdot_c[..]);
+                out.put(k, &self.xc, xdot, 0.0, true)?;
             } else {
                 // Beyond the branch end: the closest configuration, continued from the last one.
                 // Where it assembles (the design assembles again beyond a gap, on this branch
                 // or another), continuation follows that pose, input by input, until it ends
                 // in turn: the same configurations Levenberg-Marquardt would find, for a
                 // fraction of the work. Either way the input is not on the followed branch.
-                let sc = self.input_sin_cos[k];
+                let sc = self.input_sc(phis, k);
                 let followed = off_regular
                     && self.continue_to(&mut phi_c, &mut h_off, &mut off_regular, target, sc);
                 let residual = if followed {
@@ -722,13 +890,10 @@ impl Sweeper {
                     h_off = self.settings.max_step;
                     residual
                 };
-                out.x[row.clone()].copy_from_slice(&self.xc);
-                out.xdot[row].fill(0.0);
-                out.residual[k] = residual;
-                out.assembled[k] = false;
-                out.has_velocity[k] = false;
+                out.put(k, &self.xc, None, residual, false)?;
             }
         }
+        ControlFlow::Continue(())
     }
 
     /// Accepts the batch poses (see [`Sweeper::batch_closed_form`]) along the walk `ks` from
