@@ -142,7 +142,11 @@ pub fn unknown_name<'a>(
         text.push_str(&format!("; did you mean {}?", near.join(" or ")));
     } else if !known.is_empty() && known.len() <= 12 {
         let list: Vec<String> = known.iter().map(quote).collect();
-        text.push_str(&format!(" (the {kind}s are {})", list.join(", ")));
+        let kinds = match kind.strip_suffix('y') {
+            Some(stem) => format!("{stem}ies"),
+            None => format!("{kind}s"),
+        };
+        text.push_str(&format!(" (the {kinds} are {})", list.join(", ")));
     }
     text
 }
@@ -191,6 +195,10 @@ mod tests {
             "unknown point \"Q\" (the points are \"A\", \"B7\")"
         );
         assert_eq!(unknown_name("point", "a\nb", []), "unknown point \"a\\nb\"");
+        assert_eq!(
+            unknown_name("body", "rod", ["link1", "link2"]),
+            "unknown body \"rod\" (the bodies are \"link1\", \"link2\")"
+        );
     }
 
     #[test]

@@ -17,5 +17,6 @@ mod mutants;
 mod optimizers;
 mod second_order;
 mod straight_line;
+mod streaming;
 mod synthesis;
 mod units;

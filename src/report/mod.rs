@@ -7,18 +7,25 @@
 //! to it.
 
 pub mod compare;
+pub mod drawn;
 pub mod plot;
 pub mod png;
+pub mod spool;
 pub mod view;
 
 use std::io::Write;
+use std::ops::ControlFlow;
 use std::path::Path;
 
 use serde::Serialize;
 
-use crate::analysis::{Analysis, AnalysisRequest};
-use crate::kinematics::icr::Icr;
+use crate::analysis::{
+    analyze_streamed, body_acceleration, body_rate, AnalysedRow, Analysis, AnalysisRequest,
+    Summary, SummaryBuilder,
+};
 use crate::kinematics::mechanism::Mechanism;
+use crate::kinematics::motion::transmission_angle;
+use drawn::{Drawn, DrawnBuilder};
 
 /// Writes `bytes` to `path` atomically (temporary file, then rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
@@ -65,67 +72,125 @@ impl From<String> for Content<'_> {
     }
 }
 
-/// Writes a command's result files into `dir` as one set: every file to a temporary file
-/// first (`.<name>.tmp<pid>`; temporary files of an earlier run killed in its write are
-/// removed), then, once all are written, the old manifest removed, every file renamed into
+/// A command's result files, written into a folder as one set: every file to a temporary
+/// file first (`.<name>.tmp<pid>`; temporary files of an earlier run killed in its write are
+/// removed), then, on [`ResultSet::commit`], the old manifest removed, every file renamed into
 /// place and [`MANIFEST`] written last, naming the command and each file with its size. A set
-/// whose manifest is missing, or does not list a file, is not complete. On any failure no
-/// temporary file is left behind and the error is returned.
-pub fn write_set(dir: &Path, command: &str, files: &[(String, Content)]) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    remove_stale_temporaries(dir, files.iter().map(|(n, _)| n.as_str()).chain([MANIFEST]));
-    let pid = std::process::id();
-    let temp = |name: &str| dir.join(format!(".{name}.tmp{pid}"));
-    let cleanup = |upto: usize| {
-        for (name, _) in &files[..upto] {
-            let _ = std::fs::remove_file(temp(name));
-        }
-    };
-    let mut sizes = Vec::with_capacity(files.len());
-    for (k, (name, content)) in files.iter().enumerate() {
-        let written = std::fs::File::create(temp(name)).and_then(|f| {
+/// whose manifest is missing, or does not list a file, is not complete. A set dropped before
+/// its commit, or whose commit fails, leaves no temporary file behind.
+pub struct ResultSet {
+    dir: std::path::PathBuf,
+    command: String,
+    /// The files written so far, with their sizes.
+    files: Vec<(String, u64)>,
+}
+
+impl ResultSet {
+    /// A set of `command`'s files in `dir` (created if missing).
+    pub fn create(dir: &Path, command: &str) -> std::io::Result<ResultSet> {
+        std::fs::create_dir_all(dir)?;
+        remove_stale_temporaries(dir, [MANIFEST].into_iter());
+        Ok(ResultSet {
+            dir: dir.to_path_buf(),
+            command: command.to_string(),
+            files: Vec::new(),
+        })
+    }
+
+    /// The folder of the set.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    fn temp(&self, name: &str) -> std::path::PathBuf {
+        self.dir.join(format!(".{name}.tmp{}", std::process::id()))
+    }
+
+    /// Writes file `name` of the set (to its temporary file) from what `write` streams into
+    /// it (through a buffer), and returns what `write` returns.
+    pub fn stream<T>(
+        &mut self,
+        name: &str,
+        write: impl FnOnce(&mut dyn Write) -> std::io::Result<T>,
+    ) -> std::io::Result<T> {
+        remove_stale_temporaries(&self.dir, [name].into_iter());
+        let temp = self.temp(name);
+        let written = std::fs::File::create(&temp).and_then(|f| {
             let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
-            match content {
-                Content::Bytes(bytes) => w.write_all(bytes)?,
-                Content::Stream(write) => write(&mut w)?,
-            }
+            let value = write(&mut w)?;
             let f = w.into_inner().map_err(|e| e.into_error())?;
             f.sync_all()?;
-            f.metadata().map(|m| m.len())
+            Ok((value, f.metadata()?.len()))
         });
         match written {
-            Ok(size) => sizes.push(size),
+            Ok((value, size)) => {
+                self.files.push((name.to_string(), size));
+                Ok(value)
+            }
             Err(e) => {
-                cleanup(k + 1);
+                let _ = std::fs::remove_file(&temp);
+                Err(e)
+            }
+        }
+    }
+
+    /// Writes file `name` of the set with `content`.
+    pub fn add(&mut self, name: &str, content: &Content) -> std::io::Result<()> {
+        self.stream(name, |w| match content {
+            Content::Bytes(bytes) => w.write_all(bytes),
+            Content::Stream(write) => write(w),
+        })
+    }
+
+    /// Moves the files into place and writes the manifest.
+    pub fn commit(mut self) -> std::io::Result<()> {
+        let files = std::mem::take(&mut self.files);
+        let cleanup = |from: usize| {
+            for (name, _) in &files[from..] {
+                let _ = std::fs::remove_file(self.temp(name));
+            }
+        };
+        match std::fs::remove_file(self.dir.join(MANIFEST)) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                cleanup(0);
+                return Err(e);
+            }
+            _ => {}
+        }
+        for (k, (name, _)) in files.iter().enumerate() {
+            if let Err(e) = std::fs::rename(self.temp(name), self.dir.join(name)) {
+                cleanup(k);
                 return Err(e);
             }
         }
+        let manifest = serde_json::json!({
+            "command": self.command,
+            "files": files
+                .iter()
+                .map(|(name, size)| serde_json::json!({ "name": name, "bytes": size }))
+                .collect::<Vec<_>>(),
+        });
+        let text = serde_json::to_string_pretty(&manifest).map_err(std::io::Error::other)?;
+        write_atomic(&self.dir.join(MANIFEST), text.as_bytes())
     }
-    match std::fs::remove_file(dir.join(MANIFEST)) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-            cleanup(files.len());
-            return Err(e);
+}
+
+impl Drop for ResultSet {
+    fn drop(&mut self) {
+        for (name, _) in &self.files {
+            let _ = std::fs::remove_file(self.temp(name));
         }
-        _ => {}
     }
-    for (k, (name, _)) in files.iter().enumerate() {
-        if let Err(e) = std::fs::rename(temp(name), dir.join(name)) {
-            for (rest, _) in &files[k..] {
-                let _ = std::fs::remove_file(temp(rest));
-            }
-            return Err(e);
-        }
+}
+
+/// Writes a command's result files into `dir` as one [`ResultSet`]. On any failure no
+/// temporary file is left behind and the error is returned.
+pub fn write_set(dir: &Path, command: &str, files: &[(String, Content)]) -> std::io::Result<()> {
+    let mut set = ResultSet::create(dir, command)?;
+    for (name, content) in files {
+        set.add(name, content)?;
     }
-    let manifest = serde_json::json!({
-        "command": command,
-        "files": files
-            .iter()
-            .zip(&sizes)
-            .map(|((name, _), size)| serde_json::json!({ "name": name, "bytes": size }))
-            .collect::<Vec<_>>(),
-    });
-    let text = serde_json::to_string_pretty(&manifest).map_err(std::io::Error::other)?;
-    write_atomic(&dir.join(MANIFEST), text.as_bytes())
+    set.commit()
 }
 
 /// Removes `.<name>.tmp<digits>` files of `names` in `dir` (left by a run killed while it wrote).
@@ -159,6 +224,182 @@ pub struct CsvColumns {
     pub angles: bool,
 }
 
+/// The rows of the analysis table (see [`analysis_csv`]): its header and, per analysed input,
+/// one line, formatted into a reused buffer.
+pub struct AnalysisCsv<'m> {
+    mech: &'m Mechanism,
+    velocities: bool,
+    accelerations: bool,
+    /// The moving bodies ([`Mechanism::moving_bodies`]) with angle columns (none without
+    /// `angles`), and the joints with transmission angles.
+    bodies: Vec<usize>,
+    transmissions: Vec<(usize, usize, usize)>,
+    /// Time derivatives at the input speed: v = x' w, a = x'' w^2 + x' w'.
+    w1: f64,
+    w2: f64,
+    dw: f64,
+}
+
+impl<'m> AnalysisCsv<'m> {
+    /// The table of `request`'s analysis of `mech` with `columns`.
+    pub fn new(mech: &'m Mechanism, request: &AnalysisRequest, columns: CsvColumns) -> Self {
+        let (w1, w2, dw) = match request.input_speed {
+            Some(sp) => (sp.speed, sp.speed * sp.speed, sp.acceleration),
+            None => (1.0, 1.0, 0.0),
+        };
+        AnalysisCsv {
+            mech,
+            velocities: columns.velocities || request.accelerations,
+            accelerations: request.accelerations,
+            bodies: if columns.angles {
+                mech.moving_bodies()
+            } else {
+                Vec::new()
+            },
+            transmissions: if columns.angles {
+                mech.transmission_joints()
+            } else {
+                Vec::new()
+            },
+            w1,
+            w2,
+            dw,
+        }
+    }
+
+    /// The column names.
+    pub fn header(&self, request: &AnalysisRequest) -> Vec<String> {
+        let mech = self.mech;
+        let mut header = vec!["phi_deg".to_string()];
+        let per_point = |header: &mut Vec<String>, suffix: [&str; 2]| {
+            for &p in &mech.moving {
+                let n = &mech.points[p].name;
+                header.push(format!("{n}_{}", suffix[0]));
+                header.push(format!("{n}_{}", suffix[1]));
+            }
+        };
+        per_point(&mut header, ["x", "y"]);
+        if self.velocities {
+            per_point(&mut header, ["vx", "vy"]);
+        }
+        if self.accelerations {
+            per_point(&mut header, ["ax", "ay"]);
+        }
+        let per_body = |header: &mut Vec<String>, prefix: &str| {
+            for &b in &self.bodies {
+                header.push(format!("{prefix}_{}", mech.bodies[b].name));
+            }
+        };
+        per_body(&mut header, "angle");
+        if self.velocities {
+            per_body(&mut header, "omega");
+        }
+        if self.accelerations {
+            per_body(&mut header, "alpha");
+        }
+        for &(j, _, _) in &self.transmissions {
+            header.push(format!("transmission_{}", mech.points[j].name));
+        }
+        for (r, &(i, j)) in request.centres.iter().enumerate() {
+            let (a, b) = (&mech.bodies[i].name, &mech.bodies[j].name);
+            let name = match request.frame(r) {
+                Some(f) => format!("icr_{a}_{b}_in_{}", mech.bodies[f].name),
+                None => format!("icr_{a}_{b}"),
+            };
+            header.push(format!("{name}_x"));
+            header.push(format!("{name}_y"));
+        }
+        header.push("residual".into());
+        header.push("assembled".into());
+        header
+    }
+
+    /// Writes the header line (names quoted where CSV needs it).
+    pub fn write_header(
+        &self,
+        out: &mut dyn Write,
+        request: &AnalysisRequest,
+    ) -> std::io::Result<()> {
+        let mut w = csv::Writer::from_writer(out);
+        w.write_record(self.header(request))?;
+        w.flush()
+    }
+
+    /// Appends the line of `row` to `line`: numbers in full precision (the shortest text that
+    /// reads back as the same f64), a field left empty where the value is not available (a
+    /// centre at infinity or undefined, a derivative where not assembled or singular), no field
+    /// that needs quoting.
+    pub fn line(&self, line: &mut Vec<u8>, row: &AnalysedRow) {
+        let mech = self.mech;
+        let mut first = true;
+        let mut field = |line: &mut Vec<u8>, v: Option<f64>| {
+            if !first {
+                line.push(b',');
+            }
+            first = false;
+            if let Some(v) = v.filter(|v| v.is_finite()) {
+                let _ = write!(line, "{v:?}");
+            }
+        };
+        field(line, Some(crate::analysis::input_degrees(row.phi)));
+        let x = row.x;
+        for &p in &mech.moving {
+            field(line, Some(x[2 * p]));
+            field(line, Some(x[2 * p + 1]));
+        }
+        let (w1, w2, dw) = (self.w1, self.w2, self.dw);
+        if self.velocities {
+            for &p in &mech.moving {
+                for c in 0..2 {
+                    field(line, row.xdot.map(|v| v[2 * p + c] * w1));
+                }
+            }
+        }
+        if self.accelerations {
+            for &p in &mech.moving {
+                for c in 0..2 {
+                    let a = row.xdot.zip(row.xddot);
+                    field(line, a.map(|(v, a)| a[2 * p + c] * w2 + v[2 * p + c] * dw));
+                }
+            }
+        }
+        // The angles of the moving bodies, all of which are in `row.angles` in this order.
+        for m in 0..self.bodies.len() {
+            field(line, Some(row.angles[m].to_degrees()));
+        }
+        let omega = |b: usize| row.xdot.map(|v| body_rate(mech, b, x, v));
+        if self.velocities {
+            for &b in &self.bodies {
+                field(line, omega(b).map(|o| o * w1));
+            }
+        }
+        if self.accelerations {
+            for &b in &self.bodies {
+                let alpha = row
+                    .xdot
+                    .zip(row.xddot)
+                    .map(|(v, a)| body_acceleration(mech, b, x, v, a));
+                field(line, alpha.zip(omega(b)).map(|(al, o)| al * w2 + o * dw));
+            }
+        }
+        for &(j, a, b) in &self.transmissions {
+            let t = row.assembled.then(|| transmission_angle(x, j, a, b));
+            field(line, t.map(f64::to_degrees));
+        }
+        for c in row.centres {
+            let p = c.finite();
+            field(line, p.map(|p| p.x));
+            field(line, p.map(|p| p.y));
+        }
+        field(line, Some(row.residual));
+        line.extend_from_slice(if row.assembled {
+            b",true\n"
+        } else {
+            b",false\n"
+        });
+    }
+}
+
 /// The analysis table as CSV: `phi_deg`, the moving points' coordinates (file order), the
 /// optional columns of `columns`, the accelerations when the analysis has them (`<P>_ax`,
 /// `<P>_ay` and, with angles, `alpha_<body>`), the requested centres (`icr_<body>_<relative_to>`
@@ -178,7 +419,7 @@ pub fn analysis_csv(
     bytes
 }
 
-/// [`analysis_csv`] streamed into `out`, row by row.
+/// [`analysis_csv`] of a stored analysis streamed into `out`, row by row.
 pub fn write_analysis_csv(
     out: &mut dyn Write,
     mech: &Mechanism,
@@ -186,140 +427,78 @@ pub fn write_analysis_csv(
     analysis: &Analysis,
     columns: CsvColumns,
 ) -> std::io::Result<()> {
-    let mut w = csv::Writer::from_writer(out);
-    let accelerations = !analysis.xddot.is_empty();
-    let velocities = columns.velocities || accelerations;
-    let bodies = if columns.angles {
-        analysis.body_motion(mech)
-    } else {
-        Vec::new()
-    };
-    let transmissions = if columns.angles {
-        analysis.transmission(mech)
-    } else {
-        Vec::new()
-    };
-    let mut header = vec!["phi_deg".to_string()];
-    let per_point = |header: &mut Vec<String>, suffix: [&str; 2]| {
-        for &p in &mech.moving {
-            let n = &mech.points[p].name;
-            header.push(format!("{n}_{}", suffix[0]));
-            header.push(format!("{n}_{}", suffix[1]));
+    let table = AnalysisCsv::new(mech, request, columns);
+    table.write_header(out, request)?;
+    let mut line = Vec::new();
+    for k in 0..analysis.sweep.len() {
+        line.clear();
+        table.line(&mut line, &analysis.row(k));
+        out.write_all(&line)?;
+    }
+    Ok(())
+}
+
+/// What a streamed analysis leaves besides its table: the summary and the drawn inputs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Streamed {
+    /// The summary of the sweep.
+    pub summary: Summary,
+    /// The inputs the plot draws and the viewer shows.
+    pub drawn: Drawn,
+}
+
+/// Analyses `request` ([`analyze_streamed`]) and streams its [`analysis_csv`] into `out` as
+/// the sweep goes, in the order of the inputs, holding no pose beyond the one at hand: lines
+/// of the inputs below 0 are spooled in `spool_dir` (see [`spool`]); with `out` None, only the
+/// summary and the drawn inputs are collected. The table is that of [`analysis_csv`] of
+/// [`crate::analysis::analyze`], byte for byte.
+pub fn stream_analysis(
+    out: Option<&mut dyn Write>,
+    spool_dir: &Path,
+    mech: &Mechanism,
+    request: &AnalysisRequest,
+    columns: CsvColumns,
+) -> std::io::Result<Streamed> {
+    let mut summary = SummaryBuilder::new(request.phi.len(), request.centres.len());
+    let mut drawn = DrawnBuilder::new(&request.phi);
+    let table = AnalysisCsv::new(mech, request, columns);
+    let mut lines = match out {
+        Some(out) => {
+            table.write_header(out, request)?;
+            Some(spool::InputOrder::new(
+                out,
+                &request.phi,
+                spool_dir,
+                spool::SPOOL_BLOCK,
+            ))
         }
+        None => None,
     };
-    per_point(&mut header, ["x", "y"]);
-    if velocities {
-        per_point(&mut header, ["vx", "vy"]);
-    }
-    if accelerations {
-        per_point(&mut header, ["ax", "ay"]);
-    }
-    for m in &bodies {
-        header.push(format!("angle_{}", mech.bodies[m.body].name));
-    }
-    if velocities {
-        for m in &bodies {
-            header.push(format!("omega_{}", mech.bodies[m.body].name));
-        }
-    }
-    if accelerations {
-        for m in &bodies {
-            header.push(format!("alpha_{}", mech.bodies[m.body].name));
-        }
-    }
-    for t in &transmissions {
-        header.push(format!("transmission_{}", mech.points[t.joint.0].name));
-    }
-    for (r, &(i, j)) in analysis.pairs.iter().enumerate() {
-        let (a, b) = (&mech.bodies[i].name, &mech.bodies[j].name);
-        let name = match analysis.frames.get(r).copied().flatten() {
-            Some(f) => format!("icr_{a}_{b}_in_{}", mech.bodies[f].name),
-            None => format!("icr_{a}_{b}"),
-        };
-        header.push(format!("{name}_x"));
-        header.push(format!("{name}_y"));
-    }
-    header.push("residual".into());
-    header.push("assembled".into());
-    w.write_record(&header)?;
-    let s = &analysis.sweep;
-    let num = |v: f64| {
-        if v.is_finite() {
-            format!("{v:?}")
-        } else {
-            String::new()
-        }
-    };
-    let opt = |v: Option<f64>| v.map_or(String::new(), num);
-    // Time derivatives at the input speed: v = x' w, a = x'' w^2 + x' w'.
-    let (w1, w2, dw) = match request.input_speed {
-        Some(sp) => (sp.speed, sp.speed * sp.speed, sp.acceleration),
-        None => (1.0, 1.0, 0.0),
-    };
-    let mut row = Vec::with_capacity(header.len());
-    for k in 0..s.len() {
-        row.clear();
-        row.push(num(crate::analysis::input_degrees(s.phi[k])));
-        let x = s.pose(k);
-        for &p in &mech.moving {
-            row.push(num(x[2 * p]));
-            row.push(num(x[2 * p + 1]));
-        }
-        let v = s.velocity(k);
-        if velocities {
-            for &p in &mech.moving {
-                for c in 0..2 {
-                    row.push(if s.has_velocity[k] {
-                        num(v[2 * p + c] * w1)
-                    } else {
-                        String::new()
-                    });
-                }
+    let mut line = Vec::new();
+    let mut failed = None;
+    let _ = analyze_streamed(mech, request, |row| {
+        summary.add(row);
+        drawn.add(row);
+        if let Some(lines) = &mut lines {
+            line.clear();
+            table.line(&mut line, row);
+            if let Err(e) = lines.put(row.k, &line) {
+                failed = Some(e);
+                return ControlFlow::Break(());
             }
         }
-        if accelerations {
-            let a = analysis.acceleration(k);
-            for &p in &mech.moving {
-                for c in 0..2 {
-                    row.push(opt(a.map(|a| a[2 * p + c] * w2 + v[2 * p + c] * dw)));
-                }
-            }
-        }
-        for m in &bodies {
-            row.push(num(m.angle[k].to_degrees()));
-        }
-        if velocities {
-            for m in &bodies {
-                row.push(opt(m.omega[k].map(|o| o * w1)));
-            }
-        }
-        if accelerations {
-            for m in &bodies {
-                row.push(opt(m.alpha[k]
-                    .zip(m.omega[k])
-                    .map(|(al, o)| al * w2 + o * dw)));
-            }
-        }
-        for t in &transmissions {
-            row.push(opt(t.angle[k].map(f64::to_degrees)));
-        }
-        for c in &analysis.centres[k] {
-            match c {
-                Icr::Finite(p) => {
-                    row.push(num(p.x));
-                    row.push(num(p.y));
-                }
-                _ => {
-                    row.push(String::new());
-                    row.push(String::new());
-                }
-            }
-        }
-        row.push(num(s.residual[k]));
-        row.push(s.assembled[k].to_string());
-        w.write_record(&row)?;
+        ControlFlow::Continue(())
+    });
+    if let Some(e) = failed {
+        return Err(e);
     }
-    w.flush()
+    if let Some(lines) = lines {
+        lines.finish()?;
+    }
+    Ok(Streamed {
+        summary: summary.finish(),
+        drawn: drawn.finish(),
+    })
 }
 
 /// Rows as CSV with a header from their field names.

@@ -2,11 +2,12 @@
 
 use plotters::prelude::*;
 
-use crate::analysis::{Analysis, AnalysisRequest};
+use crate::analysis::{AnalysisRequest, Summary};
 use crate::kinematics::icr::Icr;
 use crate::kinematics::mechanism::Mechanism;
 use crate::kinematics::sweep::{Sweep, Sweeper};
 use crate::numeric::planar::point;
+use crate::report::drawn::Drawn;
 use crate::synthesis::problem::InputModel;
 use crate::synthesis::{Evaluator, SynthReport, SynthesisProblem};
 
@@ -567,19 +568,15 @@ impl Bounds {
     }
 }
 
-/// Paths of the moving points over the sorted entries `order` of a sweep (assembled only),
+/// Paths of the moving points over poses (whether assembled, the pose; assembled only drawn),
 /// split into joints' paths and tracer points' coupler curves.
-fn point_paths(
-    mech: &Mechanism,
-    sweep: &crate::kinematics::sweep::Sweep,
-    order: &[usize],
-) -> (Vec<Series>, Vec<Series>) {
+fn point_paths(mech: &Mechanism, poses: &[(bool, &[f64])]) -> (Vec<Series>, Vec<Series>) {
     let joints: Vec<usize> = mech.joints().iter().map(|j| j.point).collect();
     let (mut paths, mut curves) = (Vec::new(), Vec::new());
     for &p in &mech.moving {
-        let pts = order
+        let pts = poses
             .iter()
-            .map(|&k| sweep.assembled[k].then(|| (sweep.pose(k)[2 * p], sweep.pose(k)[2 * p + 1])));
+            .map(|&(assembled, x)| assembled.then(|| (x[2 * p], x[2 * p + 1])));
         if joints.contains(&p) {
             paths.push(Series::from_points(String::new(), Style::Line, pts));
         } else {
@@ -593,57 +590,25 @@ fn point_paths(
     (paths, curves)
 }
 
-/// Inputs drawn per curve at most (a plot is some 1000 pixels wide), and frames of the viewer.
-pub const MAX_DRAWN_INPUTS: usize = 4000;
-
-/// The inputs of `order` a plot draws: all of them up to [`MAX_DRAWN_INPUTS`]; beyond, every
-/// k-th (and the last) so that about that many remain, and both inputs of every neighbouring
-/// pair where `breaks` (a curve starts or ends there), so gaps and branch ends stay in place.
-pub(crate) fn drawn_inputs(order: &[usize], breaks: impl Fn(usize, usize) -> bool) -> Vec<usize> {
-    let n = order.len();
-    if n <= MAX_DRAWN_INPUTS {
-        return order.to_vec();
-    }
-    let stride = n.div_ceil(MAX_DRAWN_INPUTS);
-    let mut keep = vec![false; n];
-    for i in (0..n).step_by(stride) {
-        keep[i] = true;
-    }
-    keep[n - 1] = true;
-    for i in 1..n {
-        if breaks(order[i - 1], order[i]) {
-            keep[i - 1] = true;
-            keep[i] = true;
-        }
-    }
-    (0..n).filter(|&i| keep[i]).map(|i| order[i]).collect()
-}
-
-/// The analysis plot: the initial pose, the joints' paths (grey), coupler curves (blue), the
-/// centres' trajectories and the ends of the assembled branch.
+/// The analysis plot from its drawn inputs and summary: the initial pose, the joints' paths
+/// (grey), coupler curves (blue), the centres' trajectories and the ends of the assembled
+/// branch.
 pub fn analysis_plot(
     mech: &Mechanism,
     units: &str,
     request: &AnalysisRequest,
-    analysis: &Analysis,
+    drawn: &Drawn,
+    summary: &Summary,
 ) -> Result<String, String> {
-    let s = &analysis.sweep;
-    let mut order: Vec<usize> = (0..s.len()).collect();
-    order.sort_by(|&a, &b| s.phi[a].total_cmp(&s.phi[b]));
-    let drawn = drawn_inputs(&order, |a, b| {
-        s.assembled[a] != s.assembled[b]
-            || analysis.centres[a]
-                .iter()
-                .zip(&analysis.centres[b])
-                .any(|(p, q)| matches!(p, Icr::Finite(_)) != matches!(q, Icr::Finite(_)))
-    });
-    let (paths, curves) = point_paths(mech, s, &drawn);
-    let series: Vec<Series> = analysis
-        .pairs
+    let rows = &drawn.rows;
+    let poses: Vec<(bool, &[f64])> = rows.iter().map(|r| (r.assembled, &r.x[..])).collect();
+    let (paths, curves) = point_paths(mech, &poses);
+    let series: Vec<Series> = request
+        .centres
         .iter()
         .enumerate()
         .map(|(r, &(i, j))| {
-            let frame = match analysis.frames.get(r).copied().flatten() {
+            let frame = match request.frame(r) {
                 Some(f) => format!(" in the frame of {}", mech.bodies[f].name),
                 None => String::new(),
             };
@@ -653,34 +618,33 @@ pub fn analysis_plot(
                     mech.bodies[i].name, mech.bodies[j].name
                 ),
                 Style::Line,
-                drawn.iter().map(|&k| match analysis.centres[k][r] {
+                rows.iter().map(|row| match row.centres[r] {
                     Icr::Finite(p) => Some((p.x, p.y)),
                     _ => None,
                 }),
             )
         })
         .collect();
-    // Ends of the branch: the last assembled pose next to an input that does not assemble.
+    // Ends of the branch: the last assembled pose next to an input that does not assemble
+    // (both are drawn, next to each other).
     let mut branch_ends = Vec::new();
-    for w in order.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        if s.assembled[a] != s.assembled[b] {
-            let k = if s.assembled[a] { a } else { b };
+    for w in rows.windows(2) {
+        if w[0].assembled != w[1].assembled {
+            let x = if w[0].assembled { &w[0].x } else { &w[1].x };
             for &p in &mech.moving {
-                branch_ends.push((s.pose(k)[2 * p], s.pose(k)[2 * p + 1]));
+                branch_ends.push((x[2 * p], x[2 * p + 1]));
             }
         }
     }
-    let assembled = s.assembled.iter().filter(|&&a| a).count();
-    let summary = analysis.summary();
     let ranges: Vec<String> = summary
         .assembled_ranges
         .iter()
         .map(|r| format!("{} to {} deg", r.from_deg, r.to_deg))
         .collect();
     let note = format!(
-        "initial pose (phi = 0); assembled at {assembled} of {} inputs{}",
-        s.len(),
+        "initial pose (phi = 0); assembled at {} of {} inputs{}",
+        summary.assembled,
+        summary.inputs,
         if ranges.is_empty() {
             String::new()
         } else {
@@ -789,8 +753,10 @@ pub fn synthesis_plot(
     }
     let mut sweep = Sweep::default();
     sweeper.run(&phis, &mut sweep);
-    let order: Vec<usize> = (0..=n).collect();
-    let (paths, curves) = point_paths(&sp.mech, &sweep, &order);
+    let poses: Vec<(bool, &[f64])> = (0..=n)
+        .map(|k| (sweep.assembled[k], sweep.pose(k)))
+        .collect();
+    let (paths, curves) = point_paths(&sp.mech, &poses);
     let pose = match at {
         Some(_) if sweep.assembled[n + 1] => sweep.pose(n + 1).to_vec(),
         _ => x0.clone(),
@@ -843,29 +809,4 @@ pub fn synthesis_plot(
         ..Figure::default()
     }
     .svg(&sp.mech)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{drawn_inputs, MAX_DRAWN_INPUTS};
-
-    #[test]
-    fn long_sweeps_are_thinned_but_keep_every_gap() {
-        let short: Vec<usize> = (0..100).collect();
-        assert_eq!(drawn_inputs(&short, |_, _| false), short);
-        let n = 1_000_003;
-        let order: Vec<usize> = (0..n).rev().collect();
-        // Not assembled from 500 000 to 500 010 (indices into the sweep).
-        let gap = |k: usize| (500_000..=500_010).contains(&k);
-        let drawn = drawn_inputs(&order, |a, b| gap(a) != gap(b));
-        assert!(drawn.len() <= MAX_DRAWN_INPUTS + 5, "{}", drawn.len());
-        assert!(drawn.len() >= MAX_DRAWN_INPUTS / 2);
-        for k in [500_011, 500_010, 500_000, 499_999, 0, n - 1] {
-            assert!(drawn.contains(&k), "{k} drawn");
-        }
-        assert!(
-            drawn.windows(2).all(|w| w[0] > w[1]),
-            "in the sweep's order"
-        );
-    }
 }

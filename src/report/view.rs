@@ -12,9 +12,10 @@
 
 use serde::Serialize;
 
-use crate::analysis::{in_frame, Analysis, AnalysisRequest};
+use crate::analysis::{in_frame, AnalysisRequest};
 use crate::kinematics::icr::Icr;
 use crate::kinematics::mechanism::Mechanism;
+use crate::report::drawn::{Drawn, DrawnRow};
 
 /// A point of the viewer.
 #[derive(Debug, Clone, Serialize)]
@@ -85,7 +86,7 @@ pub struct View {
     /// Initial coordinates.
     pub x0: Vec<f64>,
     /// Distinct inputs of the sweep, and how many of them assemble (the frames are all of
-    /// them up to [`crate::report::plot::MAX_DRAWN_INPUTS`], a thinned selection beyond).
+    /// them up to [`crate::report::drawn::MAX_DRAWN_INPUTS`], a thinned selection beyond).
     pub inputs: usize,
     /// Of those, assembled on the branch of the initial pose.
     pub inputs_assembled: usize,
@@ -104,51 +105,28 @@ pub struct View {
 }
 
 impl View {
-    /// The view of an analysis: `analysis` must come from `request` with centres in the
-    /// ground's frame (frames are the viewer's own business: every centre is shown as both
-    /// centrodes).
+    /// The view of an analysis from its drawn inputs (every centre is shown as both
+    /// centrodes, from its position in the ground's frame).
     pub fn of_analysis(
         mech: &Mechanism,
         units: &str,
         request: &AnalysisRequest,
-        analysis: &Analysis,
+        drawn: &Drawn,
     ) -> View {
-        let s = &analysis.sweep;
-        let mut order: Vec<usize> = (0..s.len()).collect();
-        order.sort_by(|&a, &b| s.phi[a].total_cmp(&s.phi[b]));
-        order.dedup_by(|a, b| s.phi[*a] == s.phi[*b]);
-        let inputs = order.len();
-        let inputs_assembled = order.iter().filter(|&&k| s.assembled[k]).count();
-        // At most MAX_DRAWN_INPUTS frames, both sides of every gap kept.
-        let order = crate::report::plot::drawn_inputs(&order, |a, b| {
-            s.assembled[a] != s.assembled[b]
-                || analysis.centres[a]
-                    .iter()
-                    .zip(&analysis.centres[b])
-                    .any(|(p, q)| std::mem::discriminant(p) != std::mem::discriminant(q))
-        });
+        let rows = &drawn.rows;
         let x0 = mech.initial_coordinates();
         let pair = |v: crate::numeric::planar::Vec2| [v.x, v.y];
-        let centres = analysis
-            .pairs
+        let centres = request
+            .centres
             .iter()
             .enumerate()
             .map(|(r, &(i, j))| {
-                let global = |k: usize| {
-                    // `analysis` may hold a centre in a frame: back to the ground first.
-                    let c = analysis.centres[k][r];
-                    match analysis.frames.get(r).copied().flatten() {
-                        None => c,
-                        Some(_) => Icr::Undefined,
-                    }
-                };
-                let in_body = |b: usize, k: usize| {
+                let in_body = |b: usize, row: &DrawnRow| {
+                    let c = row.ground_centres[r];
                     if b == mech.ground {
-                        global(k).finite().map(pair)
+                        c.finite().map(pair)
                     } else {
-                        in_frame(mech, b, &x0, s.pose(k), global(k))
-                            .finite()
-                            .map(pair)
+                        in_frame(mech, b, &x0, &row.x, c).finite().map(pair)
                     }
                 };
                 ViewCentre {
@@ -158,11 +136,11 @@ impl View {
                     ),
                     body: i,
                     relative_to: j,
-                    fixed: order.iter().map(|&k| in_body(j, k)).collect(),
-                    moving: order.iter().map(|&k| in_body(i, k)).collect(),
-                    at_infinity: order
+                    fixed: rows.iter().map(|row| in_body(j, row)).collect(),
+                    moving: rows.iter().map(|row| in_body(i, row)).collect(),
+                    at_infinity: rows
                         .iter()
-                        .map(|&k| match global(k) {
+                        .map(|row| match row.ground_centres[r] {
                             Icr::AtInfinity { direction } => Some(pair(direction)),
                             _ => None,
                         })
@@ -196,15 +174,15 @@ impl View {
                 })
                 .collect(),
             x0,
-            inputs,
-            inputs_assembled,
-            phi_deg: order
+            inputs: drawn.distinct_inputs,
+            inputs_assembled: drawn.distinct_assembled,
+            phi_deg: rows
                 .iter()
-                .map(|&k| crate::analysis::input_degrees(s.phi[k]))
+                .map(|row| crate::analysis::input_degrees(row.phi))
                 .collect(),
-            x: order.iter().map(|&k| s.pose(k).to_vec()).collect(),
-            assembled: order.iter().map(|&k| s.assembled[k]).collect(),
-            residual: order.iter().map(|&k| s.residual[k]).collect(),
+            x: rows.iter().map(|row| row.x.clone()).collect(),
+            assembled: rows.iter().map(|row| row.assembled).collect(),
+            residual: rows.iter().map(|row| row.residual).collect(),
             centres,
             targets: Vec::new(),
         }

@@ -5,10 +5,9 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 
-use centrode::analysis::analyze;
 use centrode::problem::Problem;
 use centrode::report::view::View;
-use centrode::report::{self, plot};
+use centrode::report::{self, plot, ResultSet, Streamed};
 
 use super::{degrees, title_or};
 
@@ -22,7 +21,8 @@ pub struct Pages {
 }
 
 /// `centrode analyze FILE --out DIR [--velocities] [--accelerations] [--angles] [--html]
-/// [--png]`.
+/// [--png]`. The analysis is streamed: analysis.csv is written as the sweep goes (no sweep is
+/// held in memory), the plot and the viewer are drawn from its drawn inputs.
 pub fn command(
     file: &Path,
     out: &Path,
@@ -30,35 +30,40 @@ pub fn command(
     accelerations: bool,
     pages: Pages,
 ) -> Result<()> {
-    let html = pages.html;
     let problem = Problem::load(file)?;
     let mech = problem.mechanism()?;
     let mut request = problem.analysis_request(&mech)?;
     request.accelerations = accelerations;
-    let analysis = analyze(&mech, &request);
-    let csv = report::Content::Stream(Box::new(|w| {
-        report::write_analysis_csv(w, &mech, &request, &analysis, columns)
-    }));
     let units = problem.file.units.as_deref().unwrap_or("");
-    let svg = plot::analysis_plot(&mech, units, &request, &analysis)
+    let writing = || format!("writing the results into {}", out.display());
+    let mut set = ResultSet::create(out, "analyze").with_context(writing)?;
+    let Streamed { summary, drawn } = set
+        .stream("analysis.csv", |w| {
+            report::stream_analysis(Some(w), out, &mech, &request, columns)
+        })
+        .with_context(writing)?;
+    let svg = plot::analysis_plot(&mech, units, &request, &drawn, &summary)
         .map_err(|e| anyhow::anyhow!("plotting: {e}"))?;
-    let mut files: Vec<(String, report::Content)> = vec![("analysis.csv".into(), csv)];
+    let mut files = vec!["analysis.csv", "analysis.svg"];
+    set.add("analysis.svg", &svg.clone().into())
+        .with_context(writing)?;
     if pages.png {
-        let (name, png) = super::png_of("analysis.svg", &svg)?;
-        files.push((name, png.into()));
+        let (_, png) = super::png_of("analysis.svg", &svg)?;
+        set.add("analysis.png", &png.into()).with_context(writing)?;
+        files.push("analysis.png");
     }
-    files.insert(1, ("analysis.svg".into(), svg.into()));
-    if html {
-        let page = viewer_page(&problem, &mech, &request, &analysis);
-        files.push(("analysis.html".into(), page.into()));
+    if pages.html {
+        let page = View::of_analysis(&mech, units, &request, &drawn).html();
+        set.add("analysis.html", &page.into())
+            .with_context(writing)?;
+        files.push("analysis.html");
     }
-    report::write_set(out, "analyze", &files)
-        .with_context(|| format!("writing the results into {}", out.display()))?;
+    set.commit().with_context(writing)?;
     let mut wrote: Vec<String> = files
         .iter()
-        .map(|(name, _)| out.join(name).display().to_string())
+        .map(|name| out.join(name).display().to_string())
         .collect();
-    let s = analysis.summary();
+    let s = summary;
     say!("{}", title_or(&request.title, file));
     say!("  inputs assembled: {} of {}", s.assembled, s.inputs);
     if s.assembled_ranges.is_empty() {
@@ -76,7 +81,7 @@ pub fn command(
         s.largest_residual.0,
         degrees(s.largest_residual.1)
     );
-    for (r, &(i, j)) in analysis.pairs.iter().enumerate() {
+    for (r, &(i, j)) in request.centres.iter().enumerate() {
         let name = format!(
             "{} relative to {}",
             mech.bodies[i].name, mech.bodies[j].name
@@ -101,31 +106,17 @@ pub fn command(
     Ok(())
 }
 
-/// The viewer page of an analysis (centres swept again in the ground's frame if the request
-/// gives one in another: the page shows both centrodes of every centre).
-pub fn viewer_page(
-    problem: &Problem,
-    mech: &centrode::Mechanism,
-    request: &centrode::analysis::AnalysisRequest,
-    analysis: &centrode::analysis::Analysis,
-) -> String {
-    let units = problem.file.units.as_deref().unwrap_or("");
-    if request.frames.iter().all(Option::is_none) {
-        return View::of_analysis(mech, units, request, analysis).html();
-    }
-    let mut ground = request.clone();
-    ground.frames.clear();
-    let a = analyze(mech, &ground);
-    View::of_analysis(mech, units, &ground, &a).html()
-}
-
 /// `centrode view FILE [--out PAGE]`.
 pub fn view(file: &Path, out: Option<&Path>) -> Result<()> {
     let problem = Problem::load(file)?;
     let mech = problem.mechanism()?;
     let request = problem.analysis_request(&mech)?;
-    let analysis = analyze(&mech, &request);
-    let page = viewer_page(&problem, &mech, &request, &analysis);
+    let columns = report::CsvColumns::default();
+    let dir = std::env::temp_dir();
+    let Streamed { drawn, .. } =
+        report::stream_analysis(None, &dir, &mech, &request, columns).context("analysing")?;
+    let units = problem.file.units.as_deref().unwrap_or("");
+    let page = View::of_analysis(&mech, units, &request, &drawn).html();
     let path = out.map_or_else(|| file.with_extension("html"), Path::to_path_buf);
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;

@@ -207,9 +207,9 @@ fn viewer_page(
             }
         }
     }
-    let analysis = centrode::analysis::analyze(&mech, &request);
+    let drawn = centrode::report::drawn::Drawn::of(&centrode::analysis::analyze(&mech, &request));
     let units = problem.file.units.as_deref().unwrap_or("");
-    Ok(View::of_analysis(&mech, units, &request, &analysis)
+    Ok(View::of_analysis(&mech, units, &request, &drawn)
         .with_targets(sp, rep)
         .html())
 }
