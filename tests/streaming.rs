@@ -22,7 +22,7 @@ fn same_as_stored(name: &str, m: &Mechanism, request: &AnalysisRequest, columns:
     let stored = analyze(m, request);
     let dir = tempfile::tempdir().unwrap();
     let mut table = Vec::new();
-    let streamed = stream_analysis(Some(&mut table), dir.path(), m, request, columns).unwrap();
+    let streamed = stream_analysis(Some((&mut table, dir.path())), m, request, columns).unwrap();
     let expected = analysis_csv(m, request, &stored, columns);
     assert!(
         table == expected,
@@ -30,7 +30,7 @@ fn same_as_stored(name: &str, m: &Mechanism, request: &AnalysisRequest, columns:
     );
     assert_eq!(streamed.summary, stored.summary(), "{name}: summary");
     assert_eq!(streamed.drawn, Drawn::of(&stored), "{name}: drawn inputs");
-    let without_table = stream_analysis(None, dir.path(), m, request, columns).unwrap();
+    let without_table = stream_analysis(None, m, request, columns).unwrap();
     assert_eq!(without_table, streamed, "{name}: without the table");
     assert_eq!(
         std::fs::read_dir(dir.path()).unwrap().count(),

@@ -172,9 +172,17 @@ impl Mechanism {
 
 /// Fixed points first (they give linear equations), then file order.
 pub(crate) fn base_pair(body: &Body, points: &[Point]) -> (usize, usize) {
-    let mut order: Vec<usize> = body.points.clone();
-    order.sort_by_key(|&p| !points[p].fixed);
-    (order[0], order[1])
+    // The body's points with the fixed ones first, each group in file order (no allocation:
+    // called per pose).
+    let fixed = |want: bool| {
+        body.points
+            .iter()
+            .copied()
+            .filter(move |&p| points[p].fixed == want)
+    };
+    let mut order = fixed(true).chain(fixed(false));
+    let first = order.next().unwrap_or(0);
+    (first, order.next().unwrap_or(first))
 }
 
 /// Largest distance of a point from the centroid of `x` (pairs of coordinates).

@@ -447,24 +447,23 @@ pub struct Streamed {
     pub drawn: Drawn,
 }
 
-/// Analyses `request` ([`analyze_streamed`]) and streams its [`analysis_csv`] into `out` as
-/// the sweep goes, in the order of the inputs, holding no pose beyond the one at hand: lines
-/// of the inputs below 0 are spooled in `spool_dir` (see [`spool`]); with `out` None, only the
-/// summary and the drawn inputs are collected. The table is that of [`analysis_csv`] of
-/// [`crate::analysis::analyze`], byte for byte.
+/// Analyses `request` ([`analyze_streamed`]) and streams its [`analysis_csv`] into the writer
+/// of `table` as the sweep goes, in the order of the inputs, holding no pose beyond the one at
+/// hand: lines of the inputs below 0 are spooled in the folder of `table` (see [`spool`]);
+/// with `table` None, only the summary and the drawn inputs are collected. The table is that
+/// of [`analysis_csv`] of [`crate::analysis::analyze`], byte for byte.
 pub fn stream_analysis(
-    out: Option<&mut dyn Write>,
-    spool_dir: &Path,
+    table: Option<(&mut dyn Write, &Path)>,
     mech: &Mechanism,
     request: &AnalysisRequest,
     columns: CsvColumns,
 ) -> std::io::Result<Streamed> {
     let mut summary = SummaryBuilder::new(request.phi.len(), request.centres.len());
     let mut drawn = DrawnBuilder::new(&request.phi);
-    let table = AnalysisCsv::new(mech, request, columns);
-    let mut lines = match out {
-        Some(out) => {
-            table.write_header(out, request)?;
+    let format = AnalysisCsv::new(mech, request, columns);
+    let mut lines = match table {
+        Some((out, spool_dir)) => {
+            format.write_header(out, request)?;
             Some(spool::InputOrder::new(
                 out,
                 &request.phi,
@@ -481,7 +480,7 @@ pub fn stream_analysis(
         drawn.add(row);
         if let Some(lines) = &mut lines {
             line.clear();
-            table.line(&mut line, row);
+            format.line(&mut line, row);
             if let Err(e) = lines.put(row.k, &line) {
                 failed = Some(e);
                 return ControlFlow::Break(());

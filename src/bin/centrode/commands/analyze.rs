@@ -39,17 +39,19 @@ pub fn command(
     let mut set = ResultSet::create(out, "analyze").with_context(writing)?;
     let Streamed { summary, drawn } = set
         .stream("analysis.csv", |w| {
-            report::stream_analysis(Some(w), out, &mech, &request, columns)
+            report::stream_analysis(Some((w, out)), &mech, &request, columns)
         })
         .with_context(writing)?;
     let svg = plot::analysis_plot(&mech, units, &request, &drawn, &summary)
         .map_err(|e| anyhow::anyhow!("plotting: {e}"))?;
     let mut files = vec!["analysis.csv", "analysis.svg"];
-    set.add("analysis.svg", &svg.clone().into())
-        .with_context(writing)?;
-    if pages.png {
-        let (_, png) = super::png_of("analysis.svg", &svg)?;
-        set.add("analysis.png", &png.into()).with_context(writing)?;
+    let png = pages
+        .png
+        .then(|| super::png_of("analysis.svg", &svg))
+        .transpose()?;
+    set.add("analysis.svg", &svg.into()).with_context(writing)?;
+    if let Some((name, png)) = png {
+        set.add(&name, &png.into()).with_context(writing)?;
         files.push("analysis.png");
     }
     if pages.html {
@@ -112,9 +114,8 @@ pub fn view(file: &Path, out: Option<&Path>) -> Result<()> {
     let mech = problem.mechanism()?;
     let request = problem.analysis_request(&mech)?;
     let columns = report::CsvColumns::default();
-    let dir = std::env::temp_dir();
     let Streamed { drawn, .. } =
-        report::stream_analysis(None, &dir, &mech, &request, columns).context("analysing")?;
+        report::stream_analysis(None, &mech, &request, columns).context("analysing")?;
     let units = problem.file.units.as_deref().unwrap_or("");
     let page = View::of_analysis(&mech, units, &request, &drawn).html();
     let path = out.map_or_else(|| file.with_extension("html"), Path::to_path_buf);
