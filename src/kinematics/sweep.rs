@@ -145,17 +145,10 @@ pub struct SweepRow<'a> {
     pub assembled: bool,
 }
 
-/// Where a walk puts what it reached at each input (of the core).
+/// Where a walk puts what it reached at each input (a row of the core's coordinates).
 trait WalkOut {
-    /// Entry `k`: the pose, its velocity where there is one, the residual, on the branch.
-    fn put(
-        &mut self,
-        k: usize,
-        x: &[f64],
-        xdot: Option<&[f64]>,
-        residual: f64,
-        assembled: bool,
-    ) -> ControlFlow<()>;
+    /// The row of one input.
+    fn put(&mut self, row: SweepRow) -> ControlFlow<()>;
 
     /// The rows the batch closed form writes into up front, if this output holds them.
     fn rows(&mut self) -> Option<&mut Sweep> {
@@ -164,23 +157,17 @@ trait WalkOut {
 }
 
 impl WalkOut for Sweep {
-    fn put(
-        &mut self,
-        k: usize,
-        x: &[f64],
-        xdot: Option<&[f64]>,
-        residual: f64,
-        assembled: bool,
-    ) -> ControlFlow<()> {
+    fn put(&mut self, r: SweepRow) -> ControlFlow<()> {
+        let k = r.k;
         let row = k * self.n_x..(k + 1) * self.n_x;
-        self.x[row.clone()].copy_from_slice(x);
-        match xdot {
+        self.x[row.clone()].copy_from_slice(r.x);
+        match r.xdot {
             Some(v) => self.xdot[row].copy_from_slice(v),
             None => self.xdot[row].fill(0.0),
         }
-        self.residual[k] = residual;
-        self.assembled[k] = assembled;
-        self.has_velocity[k] = xdot.is_some();
+        self.residual[k] = r.residual;
+        self.assembled[k] = r.assembled;
+        self.has_velocity[k] = r.xdot.is_some();
         ControlFlow::Continue(())
     }
 
@@ -193,44 +180,25 @@ impl WalkOut for Sweep {
 /// handed on.
 struct Streamed<'a, F> {
     passengers: Option<&'a Passengers>,
-    phis: &'a [f64],
     x: Vec<f64>,
     xdot: Vec<f64>,
     row: F,
 }
 
 impl<F: FnMut(SweepRow) -> ControlFlow<()>> WalkOut for Streamed<'_, F> {
-    fn put(
-        &mut self,
-        k: usize,
-        x: &[f64],
-        xdot: Option<&[f64]>,
-        residual: f64,
-        assembled: bool,
-    ) -> ControlFlow<()> {
-        let phi = self.phis[k];
+    fn put(&mut self, r: SweepRow) -> ControlFlow<()> {
         let Some(p) = self.passengers else {
-            return (self.row)(SweepRow {
-                k,
-                phi,
-                x,
-                xdot,
-                residual,
-                assembled,
-            });
+            return (self.row)(r);
         };
-        p.expand(x, &mut self.x);
-        let xdot = xdot.map(|v| {
+        p.expand(r.x, &mut self.x);
+        let xdot = r.xdot.map(|v| {
             p.expand(v, &mut self.xdot);
             &self.xdot[..]
         });
         (self.row)(SweepRow {
-            k,
-            phi,
             x: &self.x,
             xdot,
-            residual,
-            assembled,
+            ..r
         })
     }
 }
@@ -467,7 +435,6 @@ impl Sweeper {
         let n = self.full_x0.len();
         let mut out = Streamed {
             passengers: passengers.as_ref(),
-            phis,
             x: vec![0.0; n],
             xdot: vec![0.0; n],
             row,
@@ -870,8 +837,14 @@ impl Sweeper {
             }
             if on_branch {
                 // Within the solver's tolerance (residual 0); `analysis` reports the exact value.
-                let xdot = regular.then_some(&self.xdot_c[..]);
-                out.put(k, &self.xc, xdot, 0.0, true)?;
+                out.put(SweepRow {
+                    k,
+                    phi: target,
+                    x: &self.xc,
+                    xdot: regular.then_some(&self.xdot_c[..]),
+                    residual: 0.0,
+                    assembled: true,
+                })?;
             } else {
                 // Beyond the branch end: the closest configuration, continued from the last one.
                 // Where it assembles (the design assembles again beyond a gap, on this branch
@@ -890,7 +863,14 @@ impl Sweeper {
                     h_off = self.settings.max_step;
                     residual
                 };
-                out.put(k, &self.xc, None, residual, false)?;
+                out.put(SweepRow {
+                    k,
+                    phi: target,
+                    x: &self.xc,
+                    xdot: None,
+                    residual,
+                    assembled: false,
+                })?;
             }
         }
         ControlFlow::Continue(())
