@@ -511,7 +511,7 @@ pub fn csv_of<T: Serialize>(rows: &[T]) -> Result<Vec<u8>, csv::Error> {
 
 #[cfg(test)]
 mod tests {
-    use super::{write_set, Content, MANIFEST};
+    use super::{write_set, Content, ResultSet, MANIFEST};
 
     /// Files whose contents name them; every second one streamed.
     fn set(names: &[&str]) -> Vec<(String, Content<'static>)> {
@@ -581,6 +581,35 @@ mod tests {
             leftovers(dir.path()).is_empty(),
             "{:?}",
             leftovers(dir.path())
+        );
+    }
+
+    #[test]
+    fn a_set_that_fails_while_streaming_or_is_dropped_leaves_the_old_set_alone() {
+        let dir = tempfile::tempdir().unwrap();
+        write_set(dir.path(), "test", &set(&["a.csv", "b.svg"])).unwrap();
+        let manifest = std::fs::read_to_string(dir.path().join(MANIFEST)).unwrap();
+        // A table that fails half-way (a full disk), after one file of the new set.
+        let mut s = ResultSet::create(dir.path(), "test").unwrap();
+        s.add("b.svg", &"new".to_string().into()).unwrap();
+        let e = s.stream("a.csv", |w| {
+            w.write_all(b"half a table")?;
+            Err::<(), _>(std::io::Error::other("no space left"))
+        });
+        assert!(e.is_err());
+        drop(s);
+        assert!(
+            leftovers(dir.path()).is_empty(),
+            "{:?}",
+            leftovers(dir.path())
+        );
+        for n in ["a.csv", "b.svg"] {
+            let text = std::fs::read_to_string(dir.path().join(n)).unwrap();
+            assert_eq!(text, format!("contents of {n}"), "the old {n} untouched");
+        }
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join(MANIFEST)).unwrap(),
+            manifest
         );
     }
 }
