@@ -319,6 +319,34 @@ pub fn walk_order(phi: &[f64]) -> Vec<usize> {
 /// without storing the sweep: a sweep of any length runs in constant memory (beyond the
 /// inputs themselves). The rows come in the order of [`walk_order`]; stops, returning Break,
 /// when `row` does. The rows are those of [`analyze`], bit for bit.
+///
+/// ```
+/// use std::ops::ControlFlow;
+/// use centrode::analysis::{analyze_streamed, AnalysisRequest};
+/// use centrode::kinematics::MechanismBuilder;
+///
+/// let mech = MechanismBuilder::new()
+///     .fixed("A", 0.0, 0.0)
+///     .fixed("D", 4.0, 0.0)
+///     .point("B", 0.0, 1.0)
+///     .point("C", 3.5, 3.0)
+///     .body("ground", ["A", "D"])
+///     .body("crank", ["A", "B"])
+///     .body("coupler", ["B", "C"])
+///     .body("rocker", ["D", "C"])
+///     .drive_relative("crank", "ground")
+///     .build()?;
+/// // The highest point C reaches over a million inputs, without storing the sweep.
+/// let c = mech.point_index("C").unwrap();
+/// let request = AnalysisRequest::degrees(-180.0, 180.0, 0.00036);
+/// let mut highest = f64::NEG_INFINITY;
+/// let _ = analyze_streamed(&mech, &request, |row| {
+///     highest = highest.max(row.x[2 * c + 1]);
+///     ControlFlow::Continue(())
+/// });
+/// assert!(highest > 3.0);
+/// # Ok::<(), centrode::error::MechanismError>(())
+/// ```
 pub fn analyze_streamed(
     mech: &Mechanism,
     request: &AnalysisRequest,
