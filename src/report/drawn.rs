@@ -13,7 +13,7 @@ use crate::kinematics::icr::Icr;
 pub const MAX_DRAWN_INPUTS: usize = 4000;
 
 /// One drawn input of an analysis.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct DrawnRow {
     /// Index of the input in the request.
     pub k: usize,
@@ -156,31 +156,15 @@ impl DrawnBuilder {
                 }
             }
         }
-        let (_, buffer) = self.prev.get_or_insert_with(|| {
-            (
-                0,
-                DrawnRow {
-                    k: 0,
-                    phi: 0.0,
-                    x: Vec::new(),
-                    assembled: false,
-                    residual: 0.0,
-                    centres: Vec::new(),
-                    ground_centres: Vec::new(),
-                },
-            )
-        });
-        buffer.copy_from(row);
-        if let Some(p) = self.prev.as_mut() {
-            p.0 = rank;
-        }
+        // This row becomes the previous one (its buffers reused).
+        let prev = self.prev.get_or_insert_with(Default::default);
+        prev.0 = rank;
+        prev.1.copy_from(row);
         if down && self.down_seen == 1 {
-            self.junction = self.prev.clone();
+            self.junction = Some(prev.clone());
         }
         if keep {
-            if let Some((_, p)) = &self.prev {
-                self.kept.push((rank, p.clone()));
-            }
+            self.kept.push(prev.clone());
         }
     }
 
