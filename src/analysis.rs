@@ -215,7 +215,9 @@ struct Analyser<'m> {
     xddot: Vec<f64>,
     centres: Vec<Icr>,
     ground: Vec<Icr>,
+    /// The rotations continued along the current walk, and whether it is the walk below 0.
     angles: Vec<f64>,
+    below: bool,
 }
 
 impl<'m> Analyser<'m> {
@@ -241,19 +243,20 @@ impl<'m> Analyser<'m> {
             centres: vec![Icr::Undefined; pairs.len()],
             ground: vec![Icr::Undefined; pairs.len()],
             angles: vec![0.0; bodies.len()],
+            below: false,
             pairs,
             bodies,
             e0,
         }
     }
 
-    /// A walk starts from the initial pose: the rotations continue from 0.
-    fn start_walk(&mut self) {
-        self.angles.fill(0.0);
-    }
-
-    /// Analyses the sweep's row `r` (rows of a walk in its order).
+    /// Analyses the sweep's row `r` (rows in the order of [`walk_order`]; where the walk below
+    /// 0 starts or ends, the rotations start again from 0 at the initial pose).
     fn row<'a>(&'a mut self, r: &SweepRow<'a>) -> AnalysedRow<'a> {
+        if self.below != (r.phi < 0.0) {
+            self.below = !self.below;
+            self.angles.fill(0.0);
+        }
         let residual = if r.assembled {
             self.sweeper.residual_value(r.x, r.phi)
         } else {
@@ -354,16 +357,7 @@ pub fn analyze_streamed(
 ) -> ControlFlow<()> {
     let mut sweeper = Sweeper::new(mech);
     let mut analyser = Analyser::new(mech, request, Sweeper::new(mech));
-    // Each walk (below 0, then at or above) starts from the initial pose.
-    let mut below = false;
-    analyser.start_walk();
-    sweeper.run_streamed(&request.phi, |r| {
-        if below != (r.phi < 0.0) {
-            analyser.start_walk();
-            below = !below;
-        }
-        row(&analyser.row(&r))
-    })
+    sweeper.run_streamed(&request.phi, |r| row(&analyser.row(&r)))
 }
 
 /// Sweeps the request's inputs on the branch of the initial configuration and evaluates the
@@ -375,7 +369,6 @@ pub fn analyze(mech: &Mechanism, request: &AnalysisRequest) -> Analysis {
     let n = sweep.len();
     let n_x = sweep.n_x;
     let mut analyser = Analyser::new(mech, request, sweeper);
-    let n_pairs = analyser.pairs.len();
     let n_bodies = analyser.bodies.len();
     let mut centres = vec![Vec::new(); n];
     let mut ground_centres = vec![Vec::new(); if analyser.framed { n } else { 0 }];
@@ -385,17 +378,10 @@ pub fn analyze(mech: &Mechanism, request: &AnalysisRequest) -> Analysis {
         xddot.resize(n * n_x, 0.0);
         has_acceleration.resize(n, false);
     }
-    let mut below = false;
-    analyser.start_walk();
     for k in walk_order(&request.phi) {
-        let phi = sweep.phi[k];
-        if below != (phi < 0.0) {
-            analyser.start_walk();
-            below = !below;
-        }
         let r = SweepRow {
             k,
-            phi,
+            phi: sweep.phi[k],
             x: sweep.pose(k),
             xdot: sweep.has_velocity[k].then(|| sweep.velocity(k)),
             residual: sweep.residual[k],
@@ -414,7 +400,6 @@ pub fn analyze(mech: &Mechanism, request: &AnalysisRequest) -> Analysis {
         angles[k * n_bodies..(k + 1) * n_bodies].copy_from_slice(a.angles);
         sweep.residual[k] = residual;
     }
-    debug_assert!(centres.iter().all(|c| c.len() == n_pairs));
     Analysis {
         sweep,
         pairs: analyser.pairs,

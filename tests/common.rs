@@ -49,6 +49,15 @@ pub fn mech_request(text: &str) -> (Mechanism, AnalysisRequest) {
     (m, r)
 }
 
+/// The paper's six-bar with P5 moved to x = 15: it no longer turns round, and has limit
+/// positions on both sides of its initial pose.
+pub fn limited_sixbar() -> Mechanism {
+    let text = std::fs::read_to_string(problem_path("paper_sixbar.toml"))
+        .unwrap()
+        .replace("P5 = { x = 25.37229,", "P5 = { x = 15.0,");
+    mech(&text)
+}
+
 /// The paper's four-bar with fixed pivot B moved to (bx, 0).
 pub fn fourbar_with_b(bx: f64, phi: &str) -> String {
     format!(

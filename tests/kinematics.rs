@@ -4,7 +4,9 @@
 use centrode::kinematics::sweep::{Sweep, Sweeper};
 use centrode::numeric::planar::{cross, point, rotate, Vec2};
 
-use crate::common::{fourbar_ad, fourbar_with_b, load, load_request, mech, mech_request, Rng};
+use crate::common::{
+    fourbar_ad, fourbar_with_b, limited_sixbar, load, load_request, mech, mech_request, Rng,
+};
 
 fn sweep(m: &centrode::Mechanism, phis: &[f64]) -> Sweep {
     let mut s = Sweeper::new(m);
@@ -361,15 +363,6 @@ fn closed_form_dyads_agree_with_the_general_solver() {
             }
         }
     }
-}
-
-/// The paper's six-bar with P5 moved to x = 15: it no longer turns round, and has limit
-/// positions on both sides of its initial pose.
-fn limited_sixbar() -> centrode::Mechanism {
-    let text = std::fs::read_to_string(crate::common::problem_path("paper_sixbar.toml"))
-        .unwrap()
-        .replace("P5 = { x = 25.37229,", "P5 = { x = 15.0,");
-    mech(&text)
 }
 
 #[test]

@@ -9,7 +9,7 @@ use centrode::report::drawn::{Drawn, MAX_DRAWN_INPUTS};
 use centrode::report::{analysis_csv, stream_analysis, CsvColumns};
 use centrode::Mechanism;
 
-use crate::common::{fourbar_with_b, load_request, mech_request, problem_path};
+use crate::common::{fourbar_with_b, limited_sixbar, load_request, mech_request};
 
 const ALL: CsvColumns = CsvColumns {
     velocities: true,
@@ -80,10 +80,7 @@ fn gaps_frames_lists_and_long_ranges_stream_as_stored() {
     same_as_stored("four-bar with gaps", &m, &r, ALL);
     // A six-bar with limit positions (loop closure), its centre in a moving frame.
     let (m, r) = load_request("paper_sixbar.toml");
-    let text = std::fs::read_to_string(problem_path("paper_sixbar.toml"))
-        .unwrap()
-        .replace("P5 = { x = 25.37229,", "P5 = { x = 15.0,");
-    let limited = crate::common::mech(&text);
+    let limited = limited_sixbar();
     let mut fine = AnalysisRequest::degrees(-180.0, 180.0, 0.25).with_centre_in(5, 3, Some(5));
     fine.centres.push((2, 0));
     fine.frames.push(None);
@@ -157,7 +154,7 @@ fn long_sweeps_are_drawn_thinned_but_with_every_gap() {
         }
     }
     assert!(sides >= 4, "the sweep has gaps ({sides} sides)");
-    assert_eq!((drawn.distinct_inputs, n), (n, drawn.distinct_inputs));
+    assert_eq!(drawn.distinct_inputs, n);
     assert_eq!(
         drawn.distinct_assembled,
         s.assembled.iter().filter(|&&a| a).count()

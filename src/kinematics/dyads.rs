@@ -26,10 +26,10 @@
 //! the tangent x_theta. With a closure, theta' = -(g_phi + grad g . x_phi) / g_theta and
 //! xdot = x_phi + theta' x_theta.
 
-use crate::kinematics::constraints::{ConstraintSet, Equation};
-use crate::numeric::lanes::{F64s, Points, Real, V2};
 use std::f64::consts::FRAC_PI_2;
 
+use crate::kinematics::constraints::{ConstraintSet, Equation};
+use crate::numeric::lanes::{F64s, Points, Real, V2};
 use crate::numeric::planar::{cross, max_abs, point, sin_cos_step, Vec2};
 
 /// One closed-form group.

@@ -178,14 +178,14 @@ impl WalkOut for Sweep {
 
 /// The output of [`Sweeper::run_streamed`]: each core row expanded to the whole mechanism and
 /// handed on.
-struct Streamed<'a, F> {
+struct StreamOut<'a, F> {
     passengers: Option<&'a Passengers>,
     x: Vec<f64>,
     xdot: Vec<f64>,
     row: F,
 }
 
-impl<F: FnMut(SweepRow) -> ControlFlow<()>> WalkOut for Streamed<'_, F> {
+impl<F: FnMut(SweepRow) -> ControlFlow<()>> WalkOut for StreamOut<'_, F> {
     fn put(&mut self, r: SweepRow) -> ControlFlow<()> {
         let Some(p) = self.passengers else {
             return (self.row)(r);
@@ -433,7 +433,7 @@ impl Sweeper {
         self.rejected = 0;
         let passengers = self.passengers.take();
         let n = self.full_x0.len();
-        let mut out = Streamed {
+        let mut out = StreamOut {
             passengers: passengers.as_ref(),
             x: vec![0.0; n],
             xdot: vec![0.0; n],
@@ -445,26 +445,35 @@ impl Sweeper {
             self.order.clear();
             self.input_sin_cos.clear();
             let split = phis.partition_point(|&p| p < 0.0);
-            match self.walk((0..split).rev(), phis, &mut out, false) {
-                ControlFlow::Continue(()) => self.walk(split..phis.len(), phis, &mut out, false),
-                stop => stop,
-            }
+            self.walk_down_up((0..split).rev(), split..phis.len(), phis, &mut out)
         } else {
             self.prepare_inputs(phis);
             let order = std::mem::take(&mut self.order);
             let split = order.partition_point(|&k| phis[k] < 0.0);
-            let flow = match self.walk(order[..split].iter().rev().copied(), phis, &mut out, false)
-            {
-                ControlFlow::Continue(()) => {
-                    self.walk(order[split..].iter().copied(), phis, &mut out, false)
-                }
-                stop => stop,
-            };
+            let (down, up) = order.split_at(split);
+            let flow = self.walk_down_up(
+                down.iter().rev().copied(),
+                up.iter().copied(),
+                phis,
+                &mut out,
+            );
             self.order = order;
             flow
         };
         self.passengers = passengers;
         flow
+    }
+
+    /// The two walks of [`Sweeper::run_streamed`], the second unless the first was stopped.
+    fn walk_down_up(
+        &mut self,
+        down: impl Iterator<Item = usize>,
+        up: impl Iterator<Item = usize>,
+        phis: &[f64],
+        out: &mut impl WalkOut,
+    ) -> ControlFlow<()> {
+        self.walk(down, phis, out, false)?;
+        self.walk(up, phis, out, false)
     }
 
     /// The core's coordinates of the mechanism's `x`, into `core_x`.

@@ -97,11 +97,6 @@ impl ResultSet {
         })
     }
 
-    /// The folder of the set.
-    pub fn dir(&self) -> &Path {
-        &self.dir
-    }
-
     fn temp(&self, name: &str) -> std::path::PathBuf {
         self.dir.join(format!(".{name}.tmp{}", std::process::id()))
     }

@@ -18,8 +18,8 @@ pub const SPOOL_BLOCK: usize = 8 << 20;
 /// Writes lines handed over in walk order into `out` in the order of the inputs.
 pub struct InputOrder<'w> {
     out: &'w mut dyn Write,
-    /// Inputs in increasing order: the index of the first input at or above 0 and the next
-    /// index to write; otherwise the lines held per input.
+    /// Whether the inputs are in increasing order, and then the index of the first at or
+    /// above 0; otherwise the lines held per input.
     sorted: bool,
     split: usize,
     held: Vec<Option<Box<[u8]>>>,
