@@ -148,12 +148,12 @@ fn synth_reports_the_design_as_a_mechanism_and_how_sure_it_is() {
         "four-bar loop thigh, link_a, shank, link_b: non-grashof",
         "assembles on its branch for the input phi from",
         "transmission angle over the target inputs",
-        "all 4 constraints hold; on their bound: min_link_length A-B",
+        "all 29 constraints hold; on their bound: min_link_length A-B",
     ] {
         assert!(text.contains(line), "{line:?} missing in:\n{text}");
     }
     let best = std::fs::read_to_string(out.join("best.toml")).unwrap();
-    assert!(best.contains("# all 4 constraints hold"), "{best}");
+    assert!(best.contains("# all 29 constraints hold"), "{best}");
     let p = centrode::problem::Problem::load(&out.join("best.toml")).unwrap();
     let original = centrode::problem::Problem::load(&file).unwrap();
     assert_eq!(

@@ -6,6 +6,7 @@
 mod common;
 
 mod alloc_free;
+mod answers;
 mod api;
 mod bad_input;
 mod cli;

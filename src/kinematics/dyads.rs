@@ -70,6 +70,53 @@ enum Group {
     },
 }
 
+/// A dyad of a closed-form plan: point p at a fixed distance from the known point a, and
+/// point q (p itself for an RRR dyad; the other end of the driven segment p -> q for a driven
+/// dyad) at a fixed distance from the known point b. With u = x_p - x_a and w = x_q - x_b the
+/// dyad is the triangle (a, p, b') with b' = x_b - (x_q - x_p), and it is singular (its two
+/// circles tangent: a limit position, or a bifurcation where the branches cross) when the
+/// triangle is flat, u x w = 0. [`DyadJoint::clearance`] measures how far it is from that.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DyadJoint {
+    /// The joint at distance r_a from a.
+    pub p: usize,
+    /// The known point of p's link.
+    pub a: usize,
+    /// The joint at distance r_b from b (p for an RRR dyad).
+    pub q: usize,
+    /// The known point of q's link.
+    pub b: usize,
+}
+
+impl DyadJoint {
+    /// The dyad's clearance from alignment at pose x, in units of length: the height of the
+    /// triangle (a, p, b') over its base, h = |u x w| / |u - w| (for an RRR dyad, the
+    /// distance of the joint p from the line through a and b), with its gradient with respect
+    /// to x_p, x_a, x_q and x_b (in that order; p = q adds two entries for one point).
+    /// h = 0 exactly at the dyad's singular configurations. A base of zero length (b' on a)
+    /// gives h = 0 and a zero gradient.
+    pub fn clearance(&self, x: &[f64]) -> (f64, [(usize, Vec2); 4]) {
+        let u = point(x, self.p) - point(x, self.a);
+        let w = point(x, self.q) - point(x, self.b);
+        let c = cross(u, w);
+        let e = u - w;
+        let n = e.norm();
+        if n == 0.0 {
+            let z = Vec2::zeros();
+            return (0.0, [(self.p, z), (self.a, z), (self.q, z), (self.b, z)]);
+        }
+        let h = c.abs() / n;
+        // dh/du = sign(c) (w.y, -w.x) / n - h e / n^2, dh/dw = sign(c) (-u.y, u.x) / n + h e / n^2.
+        let s = c.signum();
+        let gu = Vec2::new(w.y, -w.x) * (s / n) - e * (h / (n * n));
+        let gw = Vec2::new(-u.y, u.x) * (s / n) + e * (h / (n * n));
+        (
+            h,
+            [(self.p, gu), (self.a, -gu), (self.q, gw), (self.b, -gw)],
+        )
+    }
+}
+
 /// The closed-form plan of a topology, when it has one.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DyadPlan {
@@ -478,6 +525,20 @@ impl DyadPlan {
             plan.set_initial_pose(x0);
         }
         plans
+    }
+
+    /// The dyads of the plan (in the plan's point indices), in solve order: each the joint
+    /// solved from two known points at fixed distances, where the mechanism's position
+    /// problem becomes singular when the dyad aligns.
+    pub fn dyad_joints(&self) -> Vec<DyadJoint> {
+        self.groups
+            .iter()
+            .filter_map(|g| match *g {
+                Group::Dyad { p, a, b, .. } => Some(DyadJoint { p, a, q: p, b }),
+                Group::DrivenDyad { i, j, a, b, .. } => Some(DyadJoint { p: i, a, q: j, b }),
+                _ => None,
+            })
+            .collect()
     }
 
     /// Whether the plan needs a one-parameter loop closure.

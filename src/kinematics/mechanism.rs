@@ -330,8 +330,11 @@ impl Mechanism {
         }
     }
 
-    /// Joints of exactly two moving binary links, where a transmission angle is defined:
-    /// (joint, other point of the first link, other point of the second).
+    /// Joints where a transmission angle is defined: (joint, the other point of its first
+    /// link, the other point of its second). These are the joints of exactly two moving
+    /// binary links, and the joint of every dyad of the closed-form plan (between the links
+    /// to its two known points), so the output joint of a four-bar loop has one whatever else
+    /// its links carry.
     pub fn transmission_joints(&self) -> Vec<(usize, usize, usize)> {
         let mut out = Vec::new();
         for j in self.joints() {
@@ -352,6 +355,17 @@ impl Mechanism {
                 if let (Some(a), Some(b)) = (other(binaries[0]), other(binaries[1])) {
                     out.push((j.point, a, b));
                 }
+            }
+        }
+        // The joint of each dyad of the closed-form plan, between the links to its two known
+        // points: the output joint of a four-bar loop whatever else its links carry (a
+        // coupler point, a third joint).
+        for d in crate::kinematics::Sweeper::new(self).dyad_joints() {
+            let known = out
+                .iter()
+                .any(|&(j, a, b)| j == d.p && ((a, b) == (d.a, d.b) || (a, b) == (d.b, d.a)));
+            if d.p == d.q && !known {
+                out.push((d.p, d.a, d.b));
             }
         }
         out

@@ -326,23 +326,50 @@ pub(crate) fn max_violation<E: Constrained>(ev: &mut E, z: &[f64]) -> f64 {
     g.iter().copied().fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// SQP from the best design; its last iterate replaces the best design when it is feasible
-/// and the best is not, or when it is feasible and no worse.
+/// SQP from the best design and from the best designs of the other distinct minima (up to
+/// `race_width` starts in all, in parallel): the penalized minima lie just outside the
+/// feasible set, and the one nearest a feasible design is not always the best by F. The best
+/// feasible last iterate replaces the best design when that is not feasible, or when it is
+/// no worse.
 fn polish<P: Problem>(problem: &P, settings: &Settings, budget: &Budget, tracker: &mut Tracker) {
     let mut ev = problem.evaluator();
     if ev.n_constraints() == 0 {
         return;
     }
-    let tol = ev.feasibility_tolerance();
     let best = tracker.best_z.clone();
-    let cap = settings.auto.start_cap.min(tracker.remaining());
-    let r = local::run(Local::Sqp, problem, settings, &best, cap, budget);
-    tracker.absorb(&r);
-    let best_feasible = max_violation(&mut ev, &best) <= tol;
-    if max_violation(&mut ev, &r.last_z) <= tol {
-        let f_last = Penalized(problem.evaluator()).cost(&r.last_z);
-        if !best_feasible || f_last <= tracker.best_f {
-            tracker.replace_best(&r.last_z, f_last);
+    let mut starts = vec![best.clone()];
+    for b in &tracker.basins {
+        if starts.len() >= settings.auto.race_width {
+            break;
+        }
+        if !starts.contains(&b.design) {
+            starts.push(b.design.clone());
+        }
+    }
+    let share = tracker.remaining() / starts.len() as u64;
+    let cap = settings.auto.start_cap.min(share);
+    if cap == 0 {
+        return;
+    }
+    let runs: Vec<LocalRun> = starts
+        .par_iter()
+        .with_max_len(1)
+        .map(|z| local::run(Local::Sqp, problem, settings, z, cap, budget))
+        .collect();
+    let mut found: Option<(f64, Vec<f64>)> = None;
+    for r in &runs {
+        tracker.absorb(r);
+        if super::is_feasible(&mut ev, &r.last_z) {
+            let f = Penalized(problem.evaluator()).cost(&r.last_z);
+            if found.as_ref().is_none_or(|(b, _)| f < *b) {
+                found = Some((f, r.last_z.clone()));
+            }
+        }
+    }
+    let best_feasible = super::is_feasible(&mut ev, &best);
+    if let Some((f, z)) = found {
+        if !best_feasible || f <= tracker.best_f {
+            tracker.replace_best(&z, f);
         }
     }
 }

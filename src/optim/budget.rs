@@ -115,6 +115,11 @@ pub struct OptimResult {
     pub basins: Vec<Basin>,
     /// (evaluations, best objective, seconds) after each improvement.
     pub history: Vec<(u64, f64, f64)>,
+    /// Whether `best_z` is feasible: it assembles wherever the problem needs it to and holds
+    /// every constraint ([`is_feasible`](super::problem::is_feasible)). When false, no design
+    /// the run ended at was, and `best_z` is the assembling design that violates its
+    /// constraints least (or, where none assembles, the best by F).
+    pub feasible: bool,
 }
 
 /// A local minimum and how many local runs ended in it.
@@ -149,6 +154,9 @@ pub struct Tracker<'a> {
     pub basins: Vec<Basin>,
     /// (evaluations, best objective, seconds) after each improvement.
     pub history: Vec<(u64, f64, f64)>,
+    /// The best design of every finished local run, with its F: the candidates for the answer
+    /// when the best design by F is not feasible.
+    pub ends: Vec<(f64, Vec<f64>)>,
     progress: Option<&'a (dyn Fn(u64, f64) + Sync)>,
 }
 
@@ -170,6 +178,7 @@ impl<'a> Tracker<'a> {
             local_stops: BTreeMap::new(),
             basins: Vec::new(),
             history: Vec::new(),
+            ends: Vec::new(),
             progress,
         }
     }
@@ -201,6 +210,9 @@ impl<'a> Tracker<'a> {
     /// it ended.
     pub fn absorb(&mut self, run: &LocalRun) {
         *self.local_stops.entry(run.stop).or_insert(0) += 1;
+        if run.best_f.is_finite() {
+            self.ends.push((run.best_f, run.best_z.clone()));
+        }
         self.absorb_progress(run);
     }
 
@@ -259,8 +271,8 @@ impl<'a> Tracker<'a> {
         }
     }
 
-    /// The result of the run, stopped for `stop`.
-    pub fn finish(self, optimizer: &str, stop: StopReason) -> OptimResult {
+    /// The result of the run, stopped for `stop`, its best design feasible or not.
+    pub fn finish(self, optimizer: &str, stop: StopReason, feasible: bool) -> OptimResult {
         OptimResult {
             optimizer: optimizer.to_string(),
             best_z: self.best_z,
@@ -272,6 +284,7 @@ impl<'a> Tracker<'a> {
             local_stops: self.local_stops,
             basins: self.basins,
             history: self.history,
+            feasible,
         }
     }
 }

@@ -30,7 +30,9 @@ mod workers;
 
 pub use budget::{Basin, Budget, LocalRun, OptimResult, StopReason, Tracker};
 pub use method::{Global, Local, Method};
-pub use problem::{Constrained, Cost, Gradient, LeastSquares, Penalized, Penalty, Problem};
+pub use problem::{
+    is_feasible, Constrained, Cost, Gradient, LeastSquares, Penalized, Penalty, Problem,
+};
 pub use settings::{Settings, SettingsError};
 pub use workers::{batch_values, Workers};
 
@@ -75,5 +77,54 @@ pub fn run<P: Problem>(
             }
         }
     };
-    Ok(tracker.finish(&name, stop))
+    let feasible = settle_feasible(problem, &mut tracker);
+    Ok(tracker.finish(&name, stop, feasible))
+}
+
+/// Candidates checked for feasibility when the best design by F is not feasible.
+const FEASIBLE_CANDIDATES: usize = 256;
+
+/// Makes the run's answer the best feasible design it ended at: the best design by F when it
+/// is feasible, else the best by F among the ends of the local runs and the basins (the
+/// [`FEASIBLE_CANDIDATES`] best of them) that is. Where none is, the answer is the assembling
+/// candidate that violates its constraints least (the best by F if none assembles). Returns
+/// whether the answer is feasible. The checks are not counted as evaluations of the run.
+fn settle_feasible<P: Problem>(problem: &P, tracker: &mut Tracker) -> bool {
+    let mut ev = problem.evaluator();
+    if is_feasible(&mut ev, &tracker.best_z) {
+        return true;
+    }
+    let mut candidates: Vec<(f64, Vec<f64>)> = std::mem::take(&mut tracker.ends);
+    candidates.extend(
+        tracker
+            .basins
+            .iter()
+            .map(|b| (b.objective, b.design.clone())),
+    );
+    candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+    candidates.dedup_by(|a, b| a.1 == b.1);
+    candidates.truncate(FEASIBLE_CANDIDATES);
+    let mut least: Option<(f64, usize)> = None;
+    for (i, (f, z)) in candidates.iter().enumerate() {
+        if !ev.assembles(z) {
+            continue;
+        }
+        let v = auto::max_violation(&mut ev, z);
+        if v <= ev.feasibility_tolerance() {
+            tracker.replace_best(z, *f);
+            return true;
+        }
+        if least.is_none_or(|(lv, _)| v < lv) {
+            least = Some((v, i));
+        }
+    }
+    let best_assembles = ev.assembles(&tracker.best_z.clone());
+    if let Some((v, i)) = least {
+        let best_v = auto::max_violation(&mut ev, &tracker.best_z.clone());
+        if !best_assembles || v < best_v {
+            let (f, z) = &candidates[i];
+            tracker.replace_best(z, *f);
+        }
+    }
+    false
 }

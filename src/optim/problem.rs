@@ -69,6 +69,18 @@ pub trait Constrained {
     fn feasibility_tolerance(&self) -> f64 {
         1e-9
     }
+    /// Whether design z is a design at all, beyond its constraints: a mechanism that
+    /// assembles at every input its targets need (default: always). A design that does not
+    /// is never feasible, whatever its constraint values.
+    fn assembles(&mut self, _z: &[f64]) -> bool {
+        true
+    }
+}
+
+/// Whether design z is feasible: it [assembles](Constrained::assembles) and every
+/// constraint holds within the [tolerance](Constrained::feasibility_tolerance).
+pub fn is_feasible<E: Constrained>(ev: &mut E, z: &[f64]) -> bool {
+    ev.assembles(z) && crate::optim::auto::max_violation(ev, z) <= ev.feasibility_tolerance()
 }
 
 /// The penalized objective F = f + P(g(z)) in the forms of [`Cost`], [`Gradient`] and

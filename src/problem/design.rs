@@ -54,7 +54,13 @@ pub(super) fn with_design(
         }
     }
     if let Some(spec) = file.synthesis.as_mut() {
+        // The scales the objective used, which would otherwise follow from the new design.
+        spec.length_scale = Some(sp.length);
+        spec.far_distance = Some(sp.far_distance);
         for (ts, t) in spec.target.iter_mut().zip(&sp.targets) {
+            if let Follows::Pose { length, .. } | Follows::Angle { length, .. } = t.follows {
+                ts.angle_length = Some(length);
+            }
             // Inline points so the file stands alone; prescribed inputs back in file units.
             let to_units = |phi: f64| match ts.input_units {
                 Units::Deg => phi.to_degrees(),
@@ -83,10 +89,26 @@ pub(super) fn with_design(
                     })
                     .collect()
             };
+            // The optimized timing goes into the file, so that loading it gives the design
+            // that was evaluated: the offset of offset timing, the inputs of free timing.
             let pts: Vec<Vec<f64>> = match (&t.inputs, ts.timing) {
                 (InputModel::Prescribed { base }, Timing::Prescribed) => with_input(base),
-                (InputModel::Offset { base, .. }, Timing::Offset) if ts.input_step.is_none() => {
-                    with_input(base)
+                (InputModel::Offset { base, var }, Timing::Offset) => {
+                    ts.offset = Some(crate::analysis::as_given(to_units(z[*var])));
+                    if ts.input_step.is_none() {
+                        with_input(base)
+                    } else {
+                        (0..t.points.len()).map(values).collect()
+                    }
+                }
+                (InputModel::Free { first, direction }, Timing::Free) => {
+                    let mut phi = z[*first];
+                    let mut base = vec![phi];
+                    for i in 1..t.points.len() {
+                        phi += direction * z[first + i];
+                        base.push(phi);
+                    }
+                    with_input(&base)
                 }
                 _ => (0..t.points.len()).map(values).collect(),
             };
@@ -118,4 +140,95 @@ fn comment_text(s: &str) -> String {
             }
         })
         .collect()
+}
+
+/// What a written design gives when it is read back as a user would read it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoundTrip {
+    /// The objective F of the file's own design (its coordinates and timing), evaluated from
+    /// the loaded file.
+    pub objective: f64,
+    /// The objective the report states.
+    pub reported: f64,
+    /// Whether the two agree to [`ROUND_TRIP_TOLERANCE`] relative (or to the round-off of
+    /// the file's decimal timing, `1e-24 L^2` per target entry, below that).
+    pub objective_agrees: bool,
+    /// Where the target evaluation and an analysis of the loaded mechanism at fine steps
+    /// (at most [`ROUND_TRIP_STEP_DEG`] apart, every target input among them) disagree: the
+    /// first target input (degrees of phi) where one assembles and the other does not, or
+    /// their poses differ by more than 1e-6 of the length scale, and that difference. None
+    /// when they agree everywhere: the analysis, the plots and the viewer show the design
+    /// that was evaluated.
+    pub branch_mismatch: Option<(f64, f64)>,
+}
+
+/// Largest relative difference between a written design's objective and its report.
+pub const ROUND_TRIP_TOLERANCE: f64 = 1e-9;
+
+/// Largest step of the analysis that a written design's target evaluation is checked against.
+pub const ROUND_TRIP_STEP_DEG: f64 = 0.5;
+
+/// Reads `text` (a design written by [`Problem::with_design`]) as the problem file `path`,
+/// evaluates its own design and analyses its mechanism through the target inputs at fine
+/// steps: the check that what `report` states is what the file gives.
+pub fn round_trip(
+    path: &std::path::Path,
+    text: &str,
+    report: &SynthReport,
+) -> Result<RoundTrip, crate::error::ProblemError> {
+    let problem = Problem::parse(path, text)?;
+    let sp = problem.synthesis()?;
+    let z = sp.initial_design();
+    let mut ev = crate::synthesis::Evaluator::new(&sp);
+    let objective = ev.objective(&z);
+    let reported = report.objective;
+    let entries: usize = sp.targets.iter().map(|t| t.n_inputs()).sum();
+    let floor = 1e-24 * sp.length * sp.length * entries as f64;
+    let objective_agrees = (objective - reported).abs()
+        <= ROUND_TRIP_TOLERANCE * reported.abs().max(objective.abs()) + floor;
+    // The target evaluation's poses (its sweep through the target inputs alone) against an
+    // analysis that steps finely through them, from the initial pose.
+    let mech = problem.mechanism()?;
+    let phis = ev.phis.clone();
+    let (lo, hi) = phis
+        .iter()
+        .fold((0.0f64, 0.0f64), |(a, b), &p| (a.min(p), b.max(p)));
+    let step = ROUND_TRIP_STEP_DEG.to_radians();
+    let n = ((hi - lo) / step).ceil().min(1e6) as usize;
+    let mut request = crate::analysis::AnalysisRequest {
+        phi: phis.clone(),
+        ..Default::default()
+    };
+    request
+        .phi
+        .extend((0..=n).map(|k| lo + (hi - lo) * k as f64 / n.max(1) as f64));
+    let analysis = crate::analysis::analyze(&mech, &request);
+    let nx = ev.sweep.n_x;
+    let tol = 1e-6 * sp.length;
+    let mut branch_mismatch = None;
+    for (k, &phi) in phis.iter().enumerate() {
+        let (a, b) = (ev.sweep.assembled[k], analysis.sweep.assembled[k]);
+        let d = if a && b {
+            let (xa, xb) = (ev.sweep.pose(k), analysis.sweep.pose(k));
+            debug_assert_eq!(xa.len(), nx);
+            xa.iter()
+                .zip(xb)
+                .map(|(p, q)| (p - q).abs())
+                .fold(0.0, f64::max)
+        } else if a == b {
+            0.0
+        } else {
+            f64::INFINITY
+        };
+        if d > tol {
+            branch_mismatch = Some((crate::analysis::input_degrees(phi), d));
+            break;
+        }
+    }
+    Ok(RoundTrip {
+        objective,
+        reported,
+        objective_agrees,
+        branch_mismatch,
+    })
 }

@@ -21,6 +21,7 @@ use crate::kinematics::Mechanism;
 use crate::optim::Settings;
 use crate::synthesis::{SynthReport, SynthesisProblem};
 
+pub use design::{round_trip, RoundTrip, ROUND_TRIP_STEP_DEG, ROUND_TRIP_TOLERANCE};
 pub use schema::{PhiSpec, ProblemFile, RangeSpec};
 
 /// A parsed problem file and where it came from (for error messages and relative paths).

@@ -14,7 +14,8 @@ use crate::problem::schema::{
 };
 use crate::problem::Problem;
 use crate::synthesis::problem::{
-    Constraints, Follows, InputModel, SynthesisProblem, Target, Variable, VariableKind,
+    Constraints, Follows, InputModel, PoseCondition, SynthesisProblem, Target, Variable,
+    VariableKind,
 };
 
 /// Validates the `[synthesis]` section of a problem file.
@@ -26,7 +27,20 @@ pub(super) fn build(problem: &Problem) -> Result<SynthesisProblem, ProblemError>
     check.bounds("[synthesis].bounds", spec.bounds)?;
     let x0_base = mech.initial_coordinates();
     let mut variables = free_variables(&check, &mech, spec)?;
-    let length = mech.length_scale();
+    let length = match spec.length_scale {
+        None => mech.length_scale(),
+        Some(l) if l.is_finite() && l > 0.0 && l <= crate::kinematics::builder::MAX_COORDINATE => l,
+        Some(l) => {
+            return Err(check.err(
+                "[synthesis].length_scale",
+                format!(
+                    "must be positive and at most {:e}, got {}",
+                    crate::kinematics::builder::MAX_COORDINATE,
+                    number(l)
+                ),
+            ))
+        }
+    };
     let penalty_weight = check.non_negative("[synthesis].penalty_weight", spec.penalty_weight)?;
     let constraint_weight =
         check.non_negative("[synthesis].constraint_weight", spec.constraint_weight)?;
@@ -53,12 +67,12 @@ pub(super) fn build(problem: &Problem) -> Result<SynthesisProblem, ProblemError>
     }
     let mut targets = Vec::new();
     for (t, ts) in spec.target.iter().enumerate() {
-        targets.push(target(problem, &mech, t, ts, &mut variables)?);
+        targets.push(target(problem, &mech, length, t, ts, &mut variables)?);
     }
     if let Some(range) = spec.assemble_over {
         targets.push(assemble_over(&check, &mech, range)?);
     }
-    let mut constraints = constraints(&check, &mech, spec)?;
+    let mut constraints = constraints(&check, &mech, spec, length)?;
     if constraints.min_separation.is_some() {
         let mut free = vec![false; mech.points.len()];
         for v in &variables {
@@ -223,6 +237,7 @@ fn free_variables(
                 name,
                 lower: spec.bounds[0],
                 upper: spec.bounds[1],
+                initial: mech.initial_coordinates()[index],
                 kind: VariableKind::Coordinate(index),
             });
         }
@@ -365,11 +380,15 @@ fn grashof(
     Ok((l.clone(), shortest, class.to_string()))
 }
 
+/// The default `singular_margin`, a share of the length scale L.
+pub const DEFAULT_SINGULAR_MARGIN: f64 = 0.01;
+
 /// The geometric and kinematic constraints, in radians where the file gives degrees.
 fn constraints(
     check: &Checks,
     mech: &Mechanism,
     spec: &SynthesisSpec,
+    scale: f64,
 ) -> Result<Constraints, ProblemError> {
     let length = |entry: &str, v: Option<f64>| v.map(|v| check.non_negative(entry, v)).transpose();
     let mut c = Constraints {
@@ -411,6 +430,8 @@ fn constraints(
             })
             .collect(),
         transmission_joints: Vec::new(),
+        singular_margin: None,
+        pose_conditions: Vec::new(),
         grashof: spec
             .grashof
             .as_deref()
@@ -425,14 +446,34 @@ fn constraints(
             ));
         }
     }
-    if c.transmission_angle.is_some() {
+    if let Some([min, max]) = c.transmission_angle {
         c.transmission_joints = mech.transmission_joints();
         if c.transmission_joints.is_empty() {
             return Err(check.err(
                 "[synthesis].transmission_angle_deg",
-                "no joint joins two moving binary links, so no transmission angle is defined",
+                "no joint of two moving links closes a dyad or joins two binary links, so no \
+                 transmission angle is defined",
             ));
         }
+        for &(joint, a, b) in &c.transmission_joints {
+            c.pose_conditions
+                .push(PoseCondition::TransmissionMin { joint, a, b, min });
+            c.pose_conditions
+                .push(PoseCondition::TransmissionMax { joint, a, b, max });
+        }
+    }
+    let margin = match spec.singular_margin {
+        Some(m) => check.non_negative("[synthesis].singular_margin", m)?,
+        None => DEFAULT_SINGULAR_MARGIN * scale,
+    };
+    if margin > 0.0 {
+        c.singular_margin = Some(margin);
+        let dyads = crate::kinematics::Sweeper::new(mech).dyad_joints();
+        c.pose_conditions.extend(
+            dyads
+                .into_iter()
+                .map(|dyad| PoseCondition::Clearance { dyad, margin }),
+        );
     }
     Ok(c)
 }
@@ -441,13 +482,14 @@ fn constraints(
 fn target(
     problem: &Problem,
     mech: &Mechanism,
+    length: f64,
     t: usize,
     ts: &TargetSpec,
     variables: &mut Vec<Variable>,
 ) -> Result<Target, ProblemError> {
     let entry = format!("[[synthesis.target]] {}", t + 1);
     let err = |m: String| ProblemError::invalid(&problem.path, entry.clone(), m);
-    let (follows, name) = target_follows(mech, ts, &err)?;
+    let (follows, name) = target_follows(mech, length, ts, &err)?;
     if !(0.0..=MAX_WEIGHT).contains(&ts.weight) {
         return Err(err(format!(
             "weight must be finite, non-negative and at most {MAX_WEIGHT:e}, got {}",
@@ -458,6 +500,12 @@ fn target(
         return Err(err(
             "input_scale must be finite and non-zero, input_offset finite".into(),
         ));
+    }
+    if ts.offset.is_some() && ts.timing != Timing::Offset {
+        return Err(err(format!(
+            "`offset` applies to timing \"offset\" only, not \"{}\"",
+            timing_name(ts.timing)
+        )));
     }
     let rows = target_rows(problem, &entry, ts, &err)?;
     let to_rad = |v: f64| match ts.input_units {
@@ -502,6 +550,7 @@ fn target(
 /// target's name for reports.
 fn target_follows(
     mech: &Mechanism,
+    scale: f64,
     ts: &TargetSpec,
     err: &impl Fn(String) -> ProblemError,
 ) -> Result<(Follows, String), ProblemError> {
@@ -603,7 +652,7 @@ fn target_follows(
                 "`segment` [\"{a}\", \"{b}\"] must be two points of one moving body"
             )));
         }
-        let length = ts.angle_length.unwrap_or_else(|| mech.length_scale());
+        let length = ts.angle_length.unwrap_or(scale);
         if !(length.is_finite() && length > 0.0) {
             return Err(err(format!(
                 "angle_length must be positive and finite, got {length}"
@@ -694,19 +743,27 @@ fn target_rows(
     let needs_input =
         ts.timing == Timing::Prescribed || (ts.timing == Timing::Offset && ts.input_step.is_none());
     let values = ts.kind.values();
+    // Free timing may give the inputs of its start design: `columns` naming an input column.
+    let given_input =
+        ts.timing == Timing::Free && ts.columns.as_ref().is_some_and(|c| c.len() > values);
     let rows = match (&ts.file, &ts.points) {
         (Some(f), None) => {
             let p = problem.dir().join(f);
-            read_csv(&p, entry, ts.columns.as_deref(), values, needs_input).map_err(
-                |e| match e {
-                    ProblemError::Invalid { entry, message, .. } => ProblemError::Invalid {
-                        path: problem.path.clone(),
-                        entry,
-                        message: format!("{}: {message}", p.display()),
-                    },
-                    e => e,
+            read_csv(
+                &p,
+                entry,
+                ts.columns.as_deref(),
+                values,
+                needs_input || given_input,
+            )
+            .map_err(|e| match e {
+                ProblemError::Invalid { entry, message, .. } => ProblemError::Invalid {
+                    path: problem.path.clone(),
+                    entry,
+                    message: format!("{}: {message}", p.display()),
                 },
-            )?
+                e => e,
+            })?
         }
         (None, Some(pts)) => {
             let want = values + needs_input as usize;
@@ -746,6 +803,16 @@ fn target_rows(
     if rows.is_empty() {
         return Err(err("no target points".into()));
     }
+    if ts.timing == Timing::Free {
+        let with = rows.iter().filter(|r| r.len() > values).count();
+        if with != 0 && with != rows.len() {
+            return Err(err(format!(
+                "{with} of {} points give an input: with free timing give the start design's \
+                 inputs for every point or for none",
+                rows.len()
+            )));
+        }
+    }
     Ok(rows)
 }
 
@@ -760,6 +827,14 @@ fn input_model(
     let to_rad = |v: f64| match ts.input_units {
         Units::Deg => v.to_radians(),
         Units::Rad => v,
+    };
+    let from_rad = |v: f64| match ts.input_units {
+        Units::Deg => v.to_degrees(),
+        Units::Rad => v,
+    };
+    let unit_name = match ts.input_units {
+        Units::Deg => "deg",
+        Units::Rad => "rad",
     };
     let mapped = |input: f64| to_rad(ts.input_scale * input + ts.input_offset);
     let offset_bounds = |default: [f64; 2]| -> Result<[f64; 2], ProblemError> {
@@ -788,10 +863,27 @@ fn input_model(
                 None => rows.iter().map(|r| mapped(r[ts.kind.values()])).collect(),
             };
             let b = offset_bounds([-pi, pi])?;
+            let initial = match ts.offset {
+                None => 0.0f64.clamp(b[0], b[1]),
+                Some(o) => {
+                    let o_rad = to_rad(o);
+                    if !(b[0]..=b[1]).contains(&o_rad) {
+                        return Err(err(format!(
+                            "offset {} lies outside offset_bounds [{}, {}] ({})",
+                            number(o),
+                            number(from_rad(b[0])),
+                            number(from_rad(b[1])),
+                            unit_name
+                        )));
+                    }
+                    o_rad
+                }
+            };
             variables.push(Variable {
                 name: format!("target{}.offset", t + 1),
                 lower: b[0],
                 upper: b[1],
+                initial,
                 kind: VariableKind::Offset { target: t },
             });
             InputModel::Offset {
@@ -809,30 +901,70 @@ fn input_model(
             if !(max_step.is_finite() && max_step > 0.0) {
                 return Err(err("max_input_step must be positive".into()));
             }
+            // The inputs as written (an input column), else 0 and a tenth of the largest step.
+            let given: Option<Vec<f64>> = (ts.timing == Timing::Free
+                && rows.iter().all(|r| r.len() > ts.kind.values()))
+            .then(|| rows.iter().map(|r| mapped(r[ts.kind.values()])).collect());
+            let direction = ts.input_scale.signum();
+            let first_value = match &given {
+                Some(g) => {
+                    if !(b[0]..=b[1]).contains(&g[0]) {
+                        return Err(err(format!(
+                            "the first point's input {} lies outside offset_bounds [{}, {}] ({})",
+                            number(rows[0][ts.kind.values()]),
+                            number(from_rad(b[0])),
+                            number(from_rad(b[1])),
+                            unit_name
+                        )));
+                    }
+                    g[0]
+                }
+                None => 0.0f64.clamp(b[0], b[1]),
+            };
             variables.push(Variable {
                 name: format!("target{}.input1", t + 1),
                 lower: b[0],
                 upper: b[1],
+                initial: first_value,
                 kind: VariableKind::FreeInput {
                     target: t,
                     index: 0,
                 },
             });
             for i in 1..rows.len() {
+                let step = match &given {
+                    Some(g) => {
+                        let step = direction * (g[i] - g[i - 1]);
+                        // Round-off of the file's decimal inputs: a step a hair outside its
+                        // bounds is on them.
+                        let slack = 1e-12 * (1.0 + g[i].abs().max(g[i - 1].abs()));
+                        if !(-slack..=max_step + slack).contains(&step) {
+                            return Err(err(format!(
+                                "points {} and {}: with free timing the inputs advance by 0 to \
+                                 max_input_step = {} {unit_name} (in the sense of input_scale), \
+                                 here by {}",
+                                i,
+                                i + 1,
+                                number(from_rad(max_step)),
+                                number(from_rad(step))
+                            )));
+                        }
+                        step.clamp(0.0, max_step)
+                    }
+                    None => 0.1 * max_step,
+                };
                 variables.push(Variable {
                     name: format!("target{}.step{}", t + 1, i + 1),
                     lower: 0.0,
                     upper: max_step,
+                    initial: step,
                     kind: VariableKind::FreeInput {
                         target: t,
                         index: i,
                     },
                 });
             }
-            InputModel::Free {
-                first,
-                direction: ts.input_scale.signum(),
-            }
+            InputModel::Free { first, direction }
         }
         Timing::None => {
             let [from, to, step] = ts

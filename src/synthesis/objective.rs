@@ -164,8 +164,8 @@ impl<'a> Evaluator<'a> {
             gradients: 0,
             exhausted_before: 0,
             row: vec![0.0; problem.n()],
-            tbuf: vec![0.0; 2 * problem.constraints.transmission_joints.len()],
-            tscratch: vec![0.0; 2 * problem.constraints.transmission_joints.len()],
+            tbuf: vec![0.0; problem.constraints.pose_conditions.len()],
+            tscratch: vec![0.0; problem.constraints.pose_conditions.len()],
             penalize: true,
         }
     }
@@ -303,30 +303,24 @@ impl<'a> Evaluator<'a> {
         }
     }
 
-    /// Transmission-angle penalty at sweep entry k (assembled), gradient into `gx`.
+    /// Penalty of the pose conditions (transmission window, dyad clearance) at sweep entry k
+    /// (assembled), rho sum max(0, g)^2, gradient into `gx`.
     pub(crate) fn transmission_term(&mut self, k: usize, want: bool) -> f64 {
         let p = self.problem;
-        let Some([lo, hi]) = p.constraints.transmission_angle else {
-            return 0.0;
-        };
         if !self.penalize {
-            return 0.0; // a constraint of SQP's, not part of F
+            return 0.0; // constraints of SQP's, not part of F
         }
         let x = &self.sweep.x[k * self.sweep.n_x..(k + 1) * self.sweep.n_x];
         let rho = p.constraint_weight;
         let mut f = 0.0;
-        for &(j, a, b) in &p.constraints.transmission_joints {
-            let (c, g) = transmission_cos(x, j, a, b);
-            // mu in [lo, hi] <=> cos(hi) <= c <= cos(lo).
-            for viol in [c - lo.cos(), hi.cos() - c] {
-                if viol > 0.0 {
-                    f += rho * viol * viol;
-                    if want {
-                        let s = if viol == c - lo.cos() { 1.0 } else { -1.0 };
-                        for (pt, gv) in [j, a, b].into_iter().zip(g) {
-                            self.gx[2 * pt] += rho * 2.0 * viol * s * gv.x;
-                            self.gx[2 * pt + 1] += rho * 2.0 * viol * s * gv.y;
-                        }
+        for c in &p.constraints.pose_conditions {
+            let (viol, g) = c.value(x);
+            if viol > 0.0 {
+                f += rho * viol * viol;
+                if want {
+                    for (pt, gv) in g {
+                        self.gx[2 * pt] += rho * 2.0 * viol * gv.x;
+                        self.gx[2 * pt + 1] += rho * 2.0 * viol * gv.y;
                     }
                 }
             }

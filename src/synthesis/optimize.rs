@@ -72,6 +72,11 @@ impl Constrained for Evaluator<'_> {
     fn feasibility_tolerance(&self) -> f64 {
         1e-9 * self.problem.length.max(1.0)
     }
+    /// Assembled, on the branch of the initial pose, at every input of every target.
+    fn assembles(&mut self, z: &[f64]) -> bool {
+        self.run(z);
+        self.sweep.assembled.iter().all(|&a| a)
+    }
 }
 
 impl Penalty for Evaluator<'_> {

@@ -5,6 +5,7 @@
 //! maps z to x0 and [`SynthesisProblem::target_inputs`] gives every target point's input phi.
 
 use crate::kinematics::mechanism::{Driver, FourBarLoop, Mechanism};
+use crate::kinematics::DyadJoint;
 use crate::numeric::planar::{cross, point, Vec2};
 
 /// What a design variable is.
@@ -36,6 +37,9 @@ pub struct Variable {
     pub lower: f64,
     /// Upper bound.
     pub upper: f64,
+    /// Its value in the design as written (the problem file's coordinate, offset or timing;
+    /// a `best.toml` writes the optimized ones, so that it starts where its run ended).
+    pub initial: f64,
     /// What it is.
     pub kind: VariableKind,
 }
@@ -189,12 +193,111 @@ pub struct Constraints {
     pub pivot_region: Option<([f64; 2], [f64; 2])>,
     /// Radians, [min, max].
     pub transmission_angle: Option<[f64; 2]>,
-    /// Joints where the transmission angle is measured: (joint point, other point of the
-    /// first binary link, other point of the second).
+    /// Joints where the transmission angle is measured: (joint point, the other points of
+    /// its two links), see [`Mechanism::transmission_joints`].
     pub transmission_joints: Vec<(usize, usize, usize)>,
+    /// Smallest clearance of every dyad from its singular configuration, in units of length
+    /// (None: not required).
+    pub singular_margin: Option<f64>,
+    /// The conditions on the pose at every target input, in the order of their constraint
+    /// values: the transmission window at each joint (lower, upper), then the clearance of
+    /// each dyad.
+    pub pose_conditions: Vec<PoseCondition>,
     /// Grashof class required of a four-bar loop: the loop, the position in it of the link
     /// that must be the shortest, and the class's name.
     pub grashof: Option<(FourBarLoop, usize, String)>,
+}
+
+/// A condition g(x) <= 0 on the pose x at every target input where the design assembles
+/// (where it does not, the assembly penalty stands in and the condition counts as held).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PoseCondition {
+    /// The transmission angle mu at `joint`, between its links to `a` and `b`, at least
+    /// `min` (radians): g = cos mu - cos min.
+    TransmissionMin {
+        /// The joint.
+        joint: usize,
+        /// The other point of its first link.
+        a: usize,
+        /// The other point of its second link.
+        b: usize,
+        /// Radians.
+        min: f64,
+    },
+    /// The transmission angle at most `max` (radians): g = cos max - cos mu.
+    TransmissionMax {
+        /// The joint.
+        joint: usize,
+        /// The other point of its first link.
+        a: usize,
+        /// The other point of its second link.
+        b: usize,
+        /// Radians.
+        max: f64,
+    },
+    /// The dyad's clearance h from alignment ([`DyadJoint::clearance`]) at least `margin`
+    /// (units of length): g = margin - h.
+    Clearance {
+        /// The dyad.
+        dyad: DyadJoint,
+        /// Units of length.
+        margin: f64,
+    },
+}
+
+impl PoseCondition {
+    /// g(x) and its gradient with respect to the points it involves (unused entries have a
+    /// zero gradient).
+    pub fn value(&self, x: &[f64]) -> (f64, [(usize, Vec2); 4]) {
+        use crate::kinematics::motion::transmission_cos;
+        match *self {
+            PoseCondition::TransmissionMin { joint, a, b, min } => {
+                let (c, g) = transmission_cos(x, joint, a, b);
+                (
+                    c - min.cos(),
+                    [(joint, g[0]), (a, g[1]), (b, g[2]), (b, Vec2::zeros())],
+                )
+            }
+            PoseCondition::TransmissionMax { joint, a, b, max } => {
+                let (c, g) = transmission_cos(x, joint, a, b);
+                (
+                    max.cos() - c,
+                    [(joint, -g[0]), (a, -g[1]), (b, -g[2]), (b, Vec2::zeros())],
+                )
+            }
+            PoseCondition::Clearance { dyad, margin } => {
+                let (h, g) = dyad.clearance(x);
+                (margin - h, g.map(|(p, v)| (p, -v)))
+            }
+        }
+    }
+
+    /// Its name in reports, without the input (`transmission_angle lower at C`,
+    /// `singular_margin of dyad B-C-D`).
+    pub fn name(&self, mech: &Mechanism) -> String {
+        let name = |p: usize| mech.points[p].name.as_str();
+        match *self {
+            PoseCondition::TransmissionMin { joint, .. } => {
+                format!("transmission_angle lower at {}", name(joint))
+            }
+            PoseCondition::TransmissionMax { joint, .. } => {
+                format!("transmission_angle upper at {}", name(joint))
+            }
+            PoseCondition::Clearance { dyad, .. } if dyad.p == dyad.q => format!(
+                "singular_margin of dyad {}-{}-{}",
+                name(dyad.a),
+                name(dyad.p),
+                name(dyad.b)
+            ),
+            PoseCondition::Clearance { dyad, .. } => format!(
+                "singular_margin of links {}-{} and {}-{}",
+                name(dyad.a),
+                name(dyad.p),
+                name(dyad.q),
+                name(dyad.b)
+            ),
+        }
+    }
 }
 
 /// Which geometric constraint a value of [`SynthesisProblem::geometric_constraints`] is.
@@ -282,18 +385,12 @@ impl SynthesisProblem {
         self.variables.len()
     }
 
-    /// The design vector of the problem file as written (timing variables at the middle of
-    /// their bounds, free steps at a tenth of their range).
+    /// The design vector of the problem file as written: its coordinates, and the timing it
+    /// gives (an `offset`, the inputs of a free-timing target) or else the default one (the
+    /// offset and the first free input at 0 within their bounds, free steps at a tenth of
+    /// their range).
     pub fn initial_design(&self) -> Vec<f64> {
-        self.variables
-            .iter()
-            .map(|v| match v.kind {
-                VariableKind::Coordinate(i) => self.x0_base[i],
-                VariableKind::Offset { .. } => 0.0f64.clamp(v.lower, v.upper),
-                VariableKind::FreeInput { index: 0, .. } => 0.0f64.clamp(v.lower, v.upper),
-                VariableKind::FreeInput { .. } => v.lower + 0.1 * (v.upper - v.lower),
-            })
-            .collect()
+        self.variables.iter().map(|v| v.initial).collect()
     }
 
     /// A box around the targets for start designs: coordinates within twice the targets'
@@ -598,8 +695,8 @@ impl SynthesisProblem {
 
 impl SynthesisProblem {
     /// Names of the constraints g(z) <= 0 in the order of the evaluator's constraint values:
-    /// the geometric ones, then the transmission-angle window (two per joint) at every target
-    /// input.
+    /// the geometric ones, then the pose conditions (the transmission-angle window, two per
+    /// joint, and the dyads' clearance) at every target input.
     pub fn constraint_names(&self) -> Vec<String> {
         let name = |p: usize| self.mech.points[p].name.as_str();
         let mut out = Vec::new();
@@ -648,19 +745,15 @@ impl SynthesisProblem {
                 ),
             })
         });
-        if self.constraints.transmission_angle.is_some() {
-            for (t, tg) in self.targets.iter().enumerate() {
-                for i in 0..tg.n_inputs() {
-                    for &(j, _, _) in &self.constraints.transmission_joints {
-                        for side in ["lower", "upper"] {
-                            out.push(format!(
-                                "transmission_angle {side} at {}, target {} input {}",
-                                name(j),
-                                t + 1,
-                                i + 1
-                            ));
-                        }
-                    }
+        for (t, tg) in self.targets.iter().enumerate() {
+            for i in 0..tg.n_inputs() {
+                for c in &self.constraints.pose_conditions {
+                    out.push(format!(
+                        "{}, target {} input {}",
+                        c.name(&self.mech),
+                        t + 1,
+                        i + 1
+                    ));
                 }
             }
         }

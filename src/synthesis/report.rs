@@ -174,6 +174,8 @@ pub struct SynthReport {
     pub unassembled_points: usize,
     /// A warning for the reader, if any.
     pub note: Option<String>,
+    /// What a designer would fix or check in the design, one sentence each.
+    pub warnings: Vec<String>,
     /// Per target.
     pub targets: Vec<TargetReport>,
     /// Objective evaluations.
@@ -188,7 +190,9 @@ pub struct SynthReport {
     pub local_stops: std::collections::BTreeMap<StopReason, u64>,
     /// `auto`: the distinct local minima found, best first, with how many runs ended in each.
     pub basins: Vec<BasinReport>,
-    /// Whether the design satisfies every constraint (bounds hold by construction).
+    /// Whether the design is feasible: it assembles at every target input and satisfies every
+    /// constraint (bounds hold by construction). When false, the run found no feasible design
+    /// and this is the assembling design that violates its constraints least.
     pub feasible: bool,
     /// The constraints at the design.
     pub constraints: Vec<ConstraintReport>,
@@ -249,7 +253,9 @@ pub fn report(
     let assembled = unassembled == 0;
     let mechanism = design_report(sp, &mut ev, &result.best_z);
     let constraints = constraint_report(sp, &mut ev, &result.best_z);
-    let feasible = constraints.iter().all(|c| !c.violated);
+    // Feasible: a mechanism at every target input that holds every constraint (the same test
+    // as the optimizer's `is_feasible`, which chose the design).
+    let feasible = assembled && constraints.iter().all(|c| !c.violated);
     SynthReport {
         problem: problem_path.to_string(),
         title: sp.title.clone(),
@@ -278,6 +284,7 @@ pub fn report(
         note: (!assembled).then(|| {
             format!("the best design found does not assemble at {unassembled} target point(s): no design found assembles over every target")
         }),
+        warnings: Vec::new(),
         targets,
         evaluations: result.evaluations,
         gradient_evaluations: result.gradient_evaluations,
@@ -490,6 +497,12 @@ pub fn summary_lines(rep: &SynthReport) -> Vec<String> {
     }
     if let (Some(r), Some(m)) = (rep.rms_angle_error_deg, rep.max_angle_error_deg) {
         out.push(format!("angle error: RMS {r:.6} deg, max {m:.6} deg"));
+    }
+    if !rep.feasible {
+        out.push("NO FEASIBLE DESIGN FOUND: this is the design closest to one (see below)".into());
+    }
+    for w in &rep.warnings {
+        out.push(format!("WARNING: {w}"));
     }
     if rep.assembled_at_every_target {
         out.push("assembled at every target point".into());

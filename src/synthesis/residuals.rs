@@ -19,14 +19,10 @@ use crate::synthesis::targets::{
 };
 
 impl Evaluator<'_> {
-    /// Number of transmission-angle conditions per input (two per joint).
+    /// Number of pose conditions per input (two per transmission joint, one per dyad
+    /// clearance).
     fn n_transmission_conditions(&self) -> usize {
-        let c = &self.problem.constraints;
-        if c.transmission_angle.is_some() {
-            2 * c.transmission_joints.len()
-        } else {
-            0
-        }
+        self.problem.constraints.pose_conditions.len()
     }
 
     /// Transmission entries per input in the residual vector of F (none in that of f, where
@@ -211,34 +207,23 @@ impl Evaluator<'_> {
         }
     }
 
-    /// Transmission entries at assembled entry k; with `which = Some(j)`, entry j's pose
-    /// gradient in `gx`.
+    /// Pose-condition entries sqrt(rho) max(0, g) at assembled entry k; with
+    /// `which = Some(j)`, entry j's pose gradient in `gx`.
     fn transmission_entries(&mut self, k: usize, out: &mut [f64], which: Option<usize>) {
         let p = self.problem;
-        let Some([lo, hi]) = p.constraints.transmission_angle else {
-            return;
-        };
         let sr = p.constraint_weight.sqrt();
         let nx = self.sweep.n_x;
         let x = &self.sweep.x[k * nx..(k + 1) * nx];
         if which.is_some() {
             self.gx.fill(0.0);
         }
-        for (jn, &(j, a, b)) in p.constraints.transmission_joints.iter().enumerate() {
-            let (u, v) = (point(x, a) - point(x, j), point(x, b) - point(x, j));
-            let (nu, nv) = (u.norm().max(1e-300), v.norm().max(1e-300));
-            let c = u.dot(&v) / (nu * nv);
-            let gu = v / (nu * nv) - c * u / (nu * nu);
-            let gv = u / (nu * nv) - c * v / (nv * nv);
-            let entries = [(1.0, c - lo.cos()), (-1.0, hi.cos() - c)];
-            for (q, (sg, viol)) in entries.into_iter().enumerate() {
-                let idx = 2 * jn + q;
-                out[idx] = sr * viol.max(0.0);
-                if which == Some(idx) && viol > 0.0 {
-                    for (pt, g) in [(j, -(gu + gv)), (a, gu), (b, gv)] {
-                        self.gx[2 * pt] += sr * sg * g.x;
-                        self.gx[2 * pt + 1] += sr * sg * g.y;
-                    }
+        for (idx, c) in p.constraints.pose_conditions.iter().enumerate() {
+            let (viol, g) = c.value(x);
+            out[idx] = sr * viol.max(0.0);
+            if which == Some(idx) && viol > 0.0 {
+                for (pt, gv) in g {
+                    self.gx[2 * pt] += sr * gv.x;
+                    self.gx[2 * pt + 1] += sr * gv.y;
                 }
             }
         }
@@ -431,43 +416,33 @@ impl Evaluator<'_> {
             }
             k += 1;
         });
-        let Some([lo, hi]) = p.constraints.transmission_angle else {
+        let conditions = &p.constraints.pose_conditions;
+        if conditions.is_empty() {
             return;
-        };
-        // Transmission-angle window mu in [lo, hi] at every target input:
-        // cos mu - cos lo <= 0 and cos hi - cos mu <= 0 (satisfied where not assembled).
+        }
+        // The pose conditions at every target input (satisfied where not assembled, where
+        // the assembly penalty stands in): the transmission window, the dyads' clearance.
         self.run(z);
         let mut row = std::mem::take(&mut self.row);
         for t in 0..p.targets.len() {
             for (i, e) in (self.starts[t]..self.starts[t + 1]).enumerate() {
-                for jn in 0..p.constraints.transmission_joints.len() {
-                    let (j, a, b) = p.constraints.transmission_joints[jn];
+                for c in conditions {
                     if !self.sweep.assembled[e] {
                         g[k] = -1.0;
-                        g[k + 1] = -1.0;
-                        k += 2;
+                        k += 1;
                         continue;
                     }
                     let nx = self.sweep.n_x;
-                    let (c, grads) = crate::kinematics::motion::transmission_cos(
-                        &self.sweep.x[e * nx..(e + 1) * nx],
-                        j,
-                        a,
-                        b,
-                    );
+                    let (v, grads) = c.value(&self.sweep.x[e * nx..(e + 1) * nx]);
                     self.gx.fill(0.0);
-                    for (pt, gv) in [j, a, b].into_iter().zip(grads) {
+                    for (pt, gv) in grads {
                         self.gx[2 * pt] += gv.x;
                         self.gx[2 * pt + 1] += gv.y;
                     }
                     self.pose_row(t, i, e, &mut row);
-                    g[k] = c - lo.cos();
-                    g[k + 1] = hi.cos() - c;
-                    for v in 0..n {
-                        jac[k * n + v] = row[v];
-                        jac[(k + 1) * n + v] = -row[v];
-                    }
-                    k += 2;
+                    g[k] = v;
+                    jac[k * n..(k + 1) * n].copy_from_slice(&row[..n]);
+                    k += 1;
                 }
             }
         }

@@ -47,9 +47,21 @@ pub struct SynthesisSpec {
     /// Weight mu of the assembly-failure penalty mu * 1/2 |Phi|^2.
     #[serde(default = "one")]
     pub penalty_weight: f64,
-    /// Bound R of the smooth distance of a centre target (default: 10 design length scales).
+    /// Bound R of the smooth distance of a centre target (default: 10 length scales).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub far_distance: Option<f64>,
+    /// Smallest clearance of every dyad of the mechanism from its singular configuration (its
+    /// two links aligned: a limit position, or a change point where branches cross), in units
+    /// of length, at every target input; 0 turns it off (default: 0.01 of the length scale).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub singular_margin: Option<f64>,
+    /// The length scale L of the objective: the assembly penalty is mu (1/2 |Phi|^2) / L^2,
+    /// and L sets the defaults of `far_distance` and `angle_length` and the feasibility
+    /// tolerance 1e-9 L (default: the size of the design as written, the largest distance
+    /// of a point from the points' centroid). `best.toml` writes the L its run used, so
+    /// that it re-evaluates to the same objective.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length_scale: Option<f64>,
     /// Objective value counted as a success in comparisons.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tolerance: Option<f64>,
@@ -225,6 +237,10 @@ pub struct TargetSpec {
     /// Bounds of the free offset or start (in `input_units`, in the `input_reference` sense).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub offset_bounds: Option<[f64; 2]>,
+    /// Offset timing: the offset of the design as written (in `input_units`, in the sense of
+    /// `offset_bounds`; default 0). `best.toml` writes the optimized offset here.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset: Option<f64>,
     /// Free timing: largest input step between consecutive points (in `input_units`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_input_step: Option<f64>,

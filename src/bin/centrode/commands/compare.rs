@@ -240,19 +240,11 @@ fn run(file: &Path, opts: &CompareOptions) -> Result<Vec<Row>> {
             threads: opts.threads,
             budget: Budget::evaluations(opts.budget),
         };
-        let rep = report(&file.display().to_string(), &sp, best, &sopts);
-        let text = problem
-            .with_design(&sp, &best.best_z, &rep)
-            .context("writing best.toml")?;
+        let mut rep = report(&file.display().to_string(), &sp, best, &sopts);
         let name = format!("best_{}.toml", m.name().replace('+', "_"));
         let p = opts.out.join(&name);
-        match super::loadable(&p, &text) {
-            Ok(()) => writes.push((name, text.into_bytes())),
-            Err(why) => eprintln!(
-                "warning: the design of {} is degenerate, {} is not written: {why}",
-                m.name(),
-                p.display()
-            ),
+        if let Some(text) = super::design_file(&problem, &sp, &best.best_z, &mut rep, &p)? {
+            writes.push((name, text.into_bytes()));
         }
     }
     write_set(

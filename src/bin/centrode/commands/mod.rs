@@ -49,6 +49,81 @@ pub fn loadable(path: &Path, text: &str) -> Result<(), String> {
     Ok(())
 }
 
+/// The design `z` of `sp` as the problem file `path` (best.toml), checked by reading it back
+/// as a user would ([`centrode::problem::round_trip`]): Ok(None), with a warning in the
+/// report, where the design is degenerate and does not load; an error where the file's own
+/// design re-evaluates to another objective than the report's (nothing is then written); a
+/// warning in the report where an analysis at fine steps follows another branch than the
+/// target evaluation did.
+pub fn design_file(
+    problem: &centrode::Problem,
+    sp: &centrode::SynthesisProblem,
+    z: &[f64],
+    rep: &mut centrode::synthesis::SynthReport,
+    path: &Path,
+) -> anyhow::Result<Option<String>> {
+    use anyhow::Context;
+    let text = problem
+        .with_design(sp, z, rep)
+        .context("writing best.toml")?;
+    if let Err(why) = loadable(path, &text) {
+        let say = format!(
+            "the design is degenerate, {} is not written: {why}",
+            path.display()
+        );
+        eprintln!("warning: {say}");
+        rep.note = Some(match rep.note.take() {
+            Some(n) => format!("{n}; {say}"),
+            None => say,
+        });
+        return Ok(None);
+    }
+    let rt = centrode::problem::round_trip(path, &text, rep)
+        .with_context(|| format!("reading back {}", path.display()))?;
+    if !rt.objective_agrees {
+        anyhow::bail!(
+            "{} re-evaluates to objective {:e}, the run reported {:e}: the written design is \
+             not the one evaluated (a bug; nothing is written)",
+            path.display(),
+            rt.objective,
+            rt.reported
+        );
+    }
+    let Some((at, d)) = rt.branch_mismatch else {
+        return Ok(Some(text));
+    };
+    let unit = if sp.units.is_empty() {
+        String::new()
+    } else {
+        format!(" {}", sp.units)
+    };
+    rep.warnings.push(if d.is_finite() {
+        format!(
+            "at phi = {at} deg an analysis of {} in steps of at most {} deg reaches another \
+             pose than the target evaluation (by {d:.3e}{unit}): the motion passes a singular \
+             configuration (a change point or bifurcation) between the target inputs, and the \
+             plots and `analyze` follow another branch than the one evaluated",
+            path.display(),
+            centrode::problem::ROUND_TRIP_STEP_DEG
+        )
+    } else {
+        format!(
+            "at phi = {at} deg an analysis of {} in steps of at most {} deg and the target \
+             evaluation disagree on whether the design assembles: the motion passes a \
+             singular configuration between the target inputs",
+            path.display(),
+            centrode::problem::ROUND_TRIP_STEP_DEG
+        )
+    });
+    rep.feasible = false;
+    // The header of the file is the report: written again with the warning.
+    Ok(Some(
+        problem
+            .with_design(sp, z, rep)
+            .context("writing best.toml")?,
+    ))
+}
+
 /// The PNG of an SVG plot (`--png`), twice its size; warns when no font was found for the
 /// text.
 pub fn png_of(name: &str, svg: &str) -> anyhow::Result<(String, Vec<u8>)> {

@@ -120,23 +120,13 @@ pub fn command(a: &Args) -> Result<()> {
         b.finish_and_clear();
     }
     let mut rep = report(&a.file.display().to_string(), &sp, &result, &opts);
-    let best = problem
-        .with_design(&sp, &result.best_z, &rep)
-        .context("writing best.toml")?;
-    // A design that does not load (two points of a body driven together) is a result, said
-    // so, but not written as a problem file.
-    let best = match super::loadable(&a.out.join("best.toml"), &best) {
-        Ok(()) => Some(best),
-        Err(why) => {
-            let say = format!("the design is degenerate, best.toml is not written: {why}");
-            eprintln!("warning: {say}");
-            rep.note = Some(match rep.note.take() {
-                Some(n) => format!("{n}; {say}"),
-                None => say,
-            });
-            None
-        }
-    };
+    let best = super::design_file(
+        &problem,
+        &sp,
+        &result.best_z,
+        &mut rep,
+        &a.out.join("best.toml"),
+    )?;
     let svg = plot::synthesis_plot(&sp, &result.best_z, &rep).map_err(anyhow::Error::msg)?;
     let page = match (&best, a.html) {
         (Some(best), true) => Some(viewer_page(&a.out.join("best.toml"), best, &sp, &rep)?),
