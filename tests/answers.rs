@@ -66,12 +66,12 @@ fn the_answer_is_feasible_where_a_feasible_design_was_reached() {
 
 #[test]
 fn a_run_without_a_feasible_design_says_so() {
-    // Links of at least 80 mm between pivots within +-60 mm and a 30-degree window: no
-    // knee four-bar of these bounds is feasible.
+    // Links of at least 200 mm between points within +-60 mm of the origin (170 mm apart at
+    // most): no knee four-bar of these bounds is feasible.
     let path = problem_path("knee_fourbar.toml");
     let text = std::fs::read_to_string(&path)
         .unwrap()
-        .replace("min_link_length = 10.0", "min_link_length = 80.0");
+        .replace("min_link_length = 10.0", "min_link_length = 200.0");
     let sp = Problem::parse(&path, &text).unwrap().synthesis().unwrap();
     let (r, rep) = run(&sp, 5_000, 1);
     assert!(!r.feasible);

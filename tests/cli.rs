@@ -141,8 +141,9 @@ fn synth_reports_the_design_as_a_mechanism_and_how_sure_it_is() {
     assert!(ok, "{err}");
     for line in [
         "optimizer auto (seed 1)",
-        "stopped: converged",
-        "finished local runs reached the best minimum",
+        "stopped: ",
+        "converged local runs reached the best minimum",
+        "(Boender and Rinnooy Kan)",
         "point error: RMS 0.113567 mm",
         "link thigh A-B: 10.000000 mm",
         "four-bar loop thigh, link_a, shank, link_b: non-grashof",

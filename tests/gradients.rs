@@ -244,13 +244,27 @@ fn separated_constraints_and_their_jacobian_match_the_penalised_objective() {
     let mut sep = Evaluator::new(&sp);
     let n = sp.n();
     let nc = sep.n_constraints();
-    let inputs = 25;
+    // The 25 target inputs 5 degrees apart (the two samples of the motion in each gap carry
+    // the assembly penalty alone).
+    let inputs: usize = sp
+        .targets
+        .iter()
+        .filter(|t| t.has_pose_conditions())
+        .map(|t| t.n_inputs())
+        .sum();
+    assert_eq!(inputs, 25);
+    assert_eq!(
+        sp.targets.iter().map(|t| t.n_inputs()).sum::<usize>(),
+        25 + 24 * 2
+    );
     let joints = sp.constraints.transmission_joints.len();
     assert_eq!(joints, 2, "P1 and P2 join moving binary links");
+    let dyads = sp_geometric.constraints.pose_conditions.len();
+    assert_eq!(dyads, 1, "the clearance of the knee's one (driven) dyad");
     assert_eq!(
         nc,
         Evaluator::new(&sp_geometric).n_constraints() + 2 * joints * inputs,
-        "two transmission conditions per joint and input"
+        "two transmission conditions per joint and input, besides the clearance"
     );
     let (mut g, mut jac) = (vec![0.0; nc], vec![0.0; nc * n]);
     let mut rng = Rng(77);

@@ -18,8 +18,10 @@
 //!    finished by a short Levenberg-Marquardt run (4 `probe`), which converges quadratically
 //!    where the residual vanishes, beyond the accuracy of SQP's quadratic programs. A sample used up, the next race starts from the next best; when all are used,
 //!    a new sample is drawn.
-//! 3. **Stopping rule**: the run stops when the best minimum has been found by `confirmations`
-//!    independent starts (`converged`), when the best value has not improved over the last
+//! 3. **Stopping rule**: the run stops when the Bayesian estimate of Boender and Rinnooy Kan
+//!    says no minimum is left unseen (the expected number of minima, w (n - 1) / (n - w - 2)
+//!    after n runs in w minima, rounds to w; see [`super::Coverage`]) and the best minimum has
+//!    been found by `confirmations` independent starts (`converged`), when the best value has not improved over the last
 //!    `stall_share` of the evaluations made (`stalled`), or at the budget, the time limit, the
 //!    target or an interrupt; the budget and the time limit are upper bounds.
 //! 4. **Constrained polish**: with constraints g <= 0, SQP from the best design, whose last
@@ -28,8 +30,8 @@
 //!    is feasible and no worse. It uses what is left of the budget, and does not run after an
 //!    interrupt or the time limit (the report then says which constraints are broken).
 //!
-//! Minima are told apart by value (relative 1e-6, absolute `basin_floor`) and design (1e-3 of
-//! each variable's range); the distinct minima with their counts are the run's `basins`.
+//! Minima are told apart by value (relative 1e-6, absolute `basin_floor`), so a design and
+//! its relabelings count once; the distinct minima with their counts are the run's `basins`.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -100,8 +102,13 @@ pub(super) fn run<P: Problem>(
         if tracker.best_f < last_improvement.1 - a.improvement * last_improvement.1.abs() {
             last_improvement = (tracker.evaluations, tracker.best_f);
         }
+        // Stop by evidence: Boender and Rinnooy Kan's rule says no minimum is left unseen,
+        // and the best minimum was found by `confirmations` runs.
         if let Some(best) = tracker.basins.first() {
-            if best.count >= a.confirmations as u64 && best.objective <= tracker.best_f {
+            if best.count >= a.confirmations as u64
+                && best.objective <= tracker.best_f
+                && super::Coverage::of(&tracker.basins).confident()
+            {
                 break StopReason::Converged;
             }
         }
@@ -152,7 +159,9 @@ fn own_design<P: Problem>(
     if r.stop == StopReason::Interrupted {
         return Some(StopReason::Interrupted);
     }
-    note_minimum(problem, settings, tracker, &r);
+    if r.stop == StopReason::Converged {
+        note_minimum(settings, tracker, &r);
+    }
     tracker.report();
     None
 }
@@ -227,7 +236,9 @@ fn race<P: Problem>(
             let finished = r.stop != StopReason::EvaluationCap || last;
             if finished {
                 tracker.absorb(r);
-                note_minimum(problem, settings, tracker, r);
+                if r.stop == StopReason::Converged {
+                    note_minimum(settings, tracker, r);
+                }
             } else {
                 tracker.absorb_progress(r);
                 going.push((r.best_f, r.best_z.clone()));
@@ -282,19 +293,14 @@ fn chain(first: LocalRun, then: LocalRun) -> LocalRun {
 }
 
 /// Files a finished run's end point under its basin.
-fn note_minimum<P: Problem>(problem: &P, settings: &Settings, tracker: &mut Tracker, r: &LocalRun) {
-    let (lo, hi) = problem.bounds();
+fn note_minimum(settings: &Settings, tracker: &mut Tracker, r: &LocalRun) {
     let floor = settings.auto.basin_floor;
+    // One minimum by value: the same design and its relabelings (two links of the same role
+    // swapped, the same linkage with its initial pose elsewhere on its motion) reach the same
+    // objective, while distinct minima with objectives within 1e-6 of each other are as good
+    // as one for the answer.
     let same = |b: &Basin| {
-        let close_f =
-            (b.objective - r.best_f).abs() <= 1e-6 * b.objective.abs().max(r.best_f.abs()) + floor;
-        let close_z = b
-            .design
-            .iter()
-            .zip(&r.best_z)
-            .enumerate()
-            .all(|(i, (x, y))| (x - y).abs() <= 1e-3 * (hi[i] - lo[i]));
-        close_f && close_z
+        (b.objective - r.best_f).abs() <= 1e-6 * b.objective.abs().max(r.best_f.abs()) + floor
     };
     match tracker.basins.iter_mut().find(|b| same(b)) {
         Some(b) => {
@@ -326,9 +332,10 @@ pub(crate) fn max_violation<E: Constrained>(ev: &mut E, z: &[f64]) -> f64 {
     g.iter().copied().fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// SQP from the best design and from the best designs of the other distinct minima (up to
-/// `race_width` starts in all, in parallel): the penalized minima lie just outside the
-/// feasible set, and the one nearest a feasible design is not always the best by F. The best
+/// SQP from the best design and, where that is not feasible, from the best designs of the
+/// other distinct minima too (up to `race_width` starts in all, in parallel): the penalized
+/// minima lie just outside the feasible set, and the one nearest a feasible design is not
+/// always the best by F. The best
 /// feasible last iterate replaces the best design when that is not feasible, or when it is
 /// no worse.
 fn polish<P: Problem>(problem: &P, settings: &Settings, budget: &Budget, tracker: &mut Tracker) {
@@ -337,8 +344,10 @@ fn polish<P: Problem>(problem: &P, settings: &Settings, budget: &Budget, tracker
         return;
     }
     let best = tracker.best_z.clone();
+    let best_feasible = super::is_feasible(&mut ev, &best);
     let mut starts = vec![best.clone()];
-    for b in &tracker.basins {
+    // Where the best design is not feasible, the other minima are starts too.
+    for b in tracker.basins.iter().filter(|_| !best_feasible) {
         if starts.len() >= settings.auto.race_width {
             break;
         }
@@ -366,7 +375,6 @@ fn polish<P: Problem>(problem: &P, settings: &Settings, budget: &Budget, tracker
             }
         }
     }
-    let best_feasible = super::is_feasible(&mut ev, &best);
     if let Some((f, z)) = found {
         if !best_feasible || f <= tracker.best_f {
             tracker.replace_best(&z, f);

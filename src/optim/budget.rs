@@ -113,6 +113,8 @@ pub struct OptimResult {
     pub local_stops: BTreeMap<StopReason, u64>,
     /// `auto`: the distinct local minima found, best first.
     pub basins: Vec<Basin>,
+    /// `auto`: how much of the space its local runs have seen.
+    pub coverage: Option<Coverage>,
     /// (evaluations, best objective, seconds) after each improvement.
     pub history: Vec<(u64, f64, f64)>,
     /// Whether `best_z` is feasible: it assembles wherever the problem needs it to and holds
@@ -120,6 +122,57 @@ pub struct OptimResult {
     /// the run ended at was, and `best_z` is the assembling design that violates its
     /// constraints least (or, where none assembles, the best by F).
     pub feasible: bool,
+}
+
+/// How much of the space a multi-start has seen, by the Bayesian estimates of Boender and
+/// Rinnooy Kan (1987, Mathematical Programming 37): after n local runs that ended in w
+/// distinct minima, with a uniform prior on the number of minima and on their basins' relative
+/// sizes, the posterior expected number of minima is w (n - 1) / (n - w - 2) (for n > w + 2)
+/// and the expected share of the space in the basins of minima not yet found is
+/// w (w + 1) / (n (n - 1)).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Coverage {
+    /// Local runs that ended in a minimum (n).
+    pub runs: u64,
+    /// Distinct minima they found (w).
+    pub minima: usize,
+    /// Expected number of minima in all (None while n <= w + 2: no estimate yet).
+    pub expected_minima: Option<f64>,
+    /// Expected share of the space in the basins of unseen minima (1 before two runs).
+    pub unexplored_share: f64,
+}
+
+impl Coverage {
+    /// The estimates for `basins`.
+    pub fn of(basins: &[Basin]) -> Coverage {
+        let n = basins.iter().map(|b| b.count).sum::<u64>();
+        let w = basins.len();
+        let (nf, wf) = (n as f64, w as f64);
+        Coverage {
+            runs: n,
+            minima: w,
+            expected_minima: (n > w as u64 + 2).then(|| wf * (nf - 1.0) / (nf - wf - 2.0)),
+            unexplored_share: if n >= 2 {
+                (wf * (wf + 1.0) / (nf * (nf - 1.0))).min(1.0)
+            } else {
+                1.0
+            },
+        }
+    }
+
+    /// Boender and Rinnooy Kan's optimal stopping rule for the number of minima: the
+    /// expected number of minima rounds to the number found.
+    pub fn confident(&self) -> bool {
+        self.expected_minima
+            .is_some_and(|e| e < self.minima as f64 + 0.5)
+    }
+
+    /// Local runs after which the rule would hold if no new minimum were found: the least n
+    /// with w (w + 1) / (n - w - 2) < 1/2, n = 2 w (w + 1) + w + 3.
+    pub fn runs_needed(&self) -> u64 {
+        let w = self.minima as u64;
+        2 * w * (w + 1) + w + 3
+    }
 }
 
 /// A local minimum and how many local runs ended in it.
@@ -282,6 +335,7 @@ impl<'a> Tracker<'a> {
             seconds: self.start.elapsed().as_secs_f64(),
             stop,
             local_stops: self.local_stops,
+            coverage: (!self.basins.is_empty()).then(|| Coverage::of(&self.basins)),
             basins: self.basins,
             history: self.history,
             feasible,

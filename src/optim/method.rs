@@ -84,6 +84,15 @@ impl Method {
         v
     }
 
+    /// Whether the method holds the constraints g <= 0 as constraints (`auto`, which ends
+    /// with SQP, and SQP), not as penalties, so that its answer must be feasible.
+    pub fn holds_constraints(&self) -> bool {
+        matches!(
+            self,
+            Method::Auto | Method::Multistart(Local::Sqp) | Method::Hybrid(_, Local::Sqp)
+        )
+    }
+
     /// The name on the command line (`lbfgs`, `de+lbfgs`).
     pub fn name(&self) -> String {
         match self {

@@ -28,7 +28,7 @@ pub mod settings;
 pub mod testfns;
 mod workers;
 
-pub use budget::{Basin, Budget, LocalRun, OptimResult, StopReason, Tracker};
+pub use budget::{Basin, Budget, Coverage, LocalRun, OptimResult, StopReason, Tracker};
 pub use method::{Global, Local, Method};
 pub use problem::{
     is_feasible, Constrained, Cost, Gradient, LeastSquares, Penalized, Penalty, Problem,
@@ -77,22 +77,34 @@ pub fn run<P: Problem>(
             }
         }
     };
-    let feasible = settle_feasible(problem, &mut tracker);
+    let feasible = settle_feasible(problem, &mut tracker, method.holds_constraints());
     Ok(tracker.finish(&name, stop, feasible))
 }
 
 /// Candidates checked for feasibility when the best design by F is not feasible.
 const FEASIBLE_CANDIDATES: usize = 256;
 
-/// Makes the run's answer the best feasible design it ended at: the best design by F when it
-/// is feasible, else the best by F among the ends of the local runs and the basins (the
-/// [`FEASIBLE_CANDIDATES`] best of them) that is. Where none is, the answer is the assembling
-/// candidate that violates its constraints least (the best by F if none assembles). Returns
-/// whether the answer is feasible. The checks are not counted as evaluations of the run.
-fn settle_feasible<P: Problem>(problem: &P, tracker: &mut Tracker) -> bool {
+/// Makes the run's answer the best acceptable design it ended at: the best design by F when
+/// it is acceptable, else the best by F among the ends of the local runs and the basins (the
+/// [`FEASIBLE_CANDIDATES`] best of them) that is. A design is acceptable when it assembles
+/// and, for a method that holds the constraints (`strict`: `auto` and SQP), when it is
+/// feasible; a penalty method's designs break their constraints by the penalty's margin, and
+/// only their assembly is required. Where no candidate is acceptable, the answer is the
+/// assembling candidate that violates its constraints least (the best by F if none
+/// assembles). Returns whether the answer is feasible. The checks are not counted as
+/// evaluations of the run.
+fn settle_feasible<P: Problem>(problem: &P, tracker: &mut Tracker, strict: bool) -> bool {
     let mut ev = problem.evaluator();
-    if is_feasible(&mut ev, &tracker.best_z) {
-        return true;
+    let acceptable = |ev: &mut P::Evaluator<'_>, z: &[f64]| {
+        if strict {
+            is_feasible(ev, z)
+        } else {
+            ev.assembles(z)
+        }
+    };
+    let best = tracker.best_z.clone();
+    if acceptable(&mut ev, &best) {
+        return is_feasible(&mut ev, &best);
     }
     let mut candidates: Vec<(f64, Vec<f64>)> = std::mem::take(&mut tracker.ends);
     candidates.extend(
@@ -109,19 +121,18 @@ fn settle_feasible<P: Problem>(problem: &P, tracker: &mut Tracker) -> bool {
         if !ev.assembles(z) {
             continue;
         }
-        let v = auto::max_violation(&mut ev, z);
-        if v <= ev.feasibility_tolerance() {
+        if acceptable(&mut ev, z) {
             tracker.replace_best(z, *f);
-            return true;
+            return is_feasible(&mut ev, z);
         }
+        let v = auto::max_violation(&mut ev, z);
         if least.is_none_or(|(lv, _)| v < lv) {
             least = Some((v, i));
         }
     }
-    let best_assembles = ev.assembles(&tracker.best_z.clone());
+    let best_assembles = ev.assembles(&best);
     if let Some((v, i)) = least {
-        let best_v = auto::max_violation(&mut ev, &tracker.best_z.clone());
-        if !best_assembles || v < best_v {
+        if !best_assembles || v < auto::max_violation(&mut ev, &best) {
             let (f, z) = &candidates[i];
             tracker.replace_best(z, *f);
         }

@@ -72,6 +72,26 @@ pub(super) fn build(problem: &Problem) -> Result<SynthesisProblem, ProblemError>
     if let Some(range) = spec.assemble_over {
         targets.push(assemble_over(&check, &mech, range)?);
     }
+    let step = match spec.motion_step_deg {
+        None => DEFAULT_MOTION_STEP_DEG,
+        Some(d) if d.is_finite() && d >= 0.0 && (d == 0.0 || d >= 0.01) => d,
+        Some(d) => {
+            return Err(check.err(
+                "[synthesis].motion_step_deg",
+                format!(
+                    "must be 0 (off) or at least 0.01 degrees, got {}",
+                    number(d)
+                ),
+            ))
+        }
+    };
+    if step > 0.0 {
+        for t in 0..spec.target.len() {
+            if let Some(b) = between(&targets, t, &variables, step.to_radians()) {
+                targets.push(b);
+            }
+        }
+    }
     let mut constraints = constraints(&check, &mech, spec, length)?;
     if constraints.min_separation.is_some() {
         let mut free = vec![false; mech.points.len()];
@@ -283,6 +303,53 @@ fn free_variables(
         }
     }
     Ok(variables)
+}
+
+/// The default `motion_step_deg`.
+pub const DEFAULT_MOTION_STEP_DEG: f64 = 2.0;
+
+/// Samples of the motion between the inputs of target t, at most `step` radians apart (an
+/// assembly-only target); None for a target without gaps wider than `step` or whose inputs
+/// are a grid. Prescribed and offset inputs keep their order, so the samples lie between
+/// neighbours in ascending order; free inputs advance point by point by at most their steps'
+/// upper bound, and every gap gets the samples that bound needs.
+fn between(targets: &[Target], t: usize, variables: &[Variable], step: f64) -> Option<Target> {
+    let tg = &targets[t];
+    let mut at = Vec::new();
+    // A gap of more than a turn is sampled as a turn (the motion repeats).
+    let turn = 2.0 * std::f64::consts::PI;
+    let mut fill = |i: usize, j: usize, gap: f64| {
+        let n = (gap.abs().min(turn) / step).ceil() as usize;
+        for m in 1..n {
+            at.push((i, j, m as f64 / n as f64));
+        }
+    };
+    match &tg.inputs {
+        InputModel::Prescribed { base } | InputModel::Offset { base, .. } => {
+            let mut order: Vec<usize> = (0..base.len()).collect();
+            order.sort_by(|&a, &b| base[a].total_cmp(&base[b]));
+            for w in order.windows(2) {
+                fill(w[0], w[1], base[w[1]] - base[w[0]]);
+            }
+        }
+        InputModel::Free { first, .. } => {
+            for i in 1..tg.points.len() {
+                fill(i - 1, i, variables[first + i].upper);
+            }
+        }
+        InputModel::Nearest { .. } | InputModel::Between { .. } => {}
+    }
+    (!at.is_empty()).then(|| Target {
+        name: format!("motion between the inputs of {}", tg.name),
+        follows: tg.follows,
+        weight: tg.weight,
+        points: Vec::new(),
+        angles: Vec::new(),
+        inputs: InputModel::Between { of: t, at },
+        absolute: tg.absolute,
+        degrees: tg.degrees,
+        assembly_only: true,
+    })
 }
 
 /// `assemble_over = [from, to]`: a target without points whose inputs, every 2 degrees from

@@ -189,6 +189,9 @@ impl<'a> Evaluator<'a> {
         self.centres.resize(self.phis.len(), None);
         let (nx, length) = (self.sweep.n_x, self.sweeper.solver.length);
         for (t, tg) in p.targets.iter().enumerate() {
+            if tg.points.is_empty() {
+                continue; // assembly only: no centre is compared there
+            }
             if let Follows::Icr {
                 body, relative_to, ..
             } = tg.follows
@@ -375,7 +378,7 @@ impl<'a> Evaluator<'a> {
             let tg = &p.targets[t];
             let (s0, s1) = (self.starts[t], self.starts[t + 1]);
             match &tg.inputs {
-                InputModel::Nearest { .. } => {
+                InputModel::Nearest { .. } | InputModel::Between { .. } => {
                     for i in 0..tg.points.len() {
                         let best = nearest_sample(s0..s1, |k| self.point_term(t, k, i, false));
                         match best {
@@ -390,18 +393,24 @@ impl<'a> Evaluator<'a> {
                             None => f += tg.weight * far2,
                         }
                     }
+                    // Every swept input (a grid fixed in phi, or samples that move with the
+                    // inputs they lie between): the assembly penalty and the pose conditions.
                     for k in s0..s1 {
                         if self.sweep.assembled[k] {
-                            f += self.transmission_term(k, false);
-                            if want {
+                            if !tg.has_pose_conditions() {
+                                continue;
+                            }
+                            let term = self.transmission_term(k, false);
+                            f += term;
+                            if want && term > 0.0 {
                                 self.gx.fill(0.0);
                                 self.transmission_term(k, true);
-                                self.adjoint(k);
+                                self.dphi[k] += self.adjoint(k);
                             }
                         } else {
                             f += pen * self.sweep.residual[k];
                             if want {
-                                self.penalty_gradient(k, pen);
+                                self.dphi[k] += self.penalty_gradient(k, pen);
                             }
                         }
                     }

@@ -135,6 +135,15 @@ pub enum InputModel {
         /// The inputs swept.
         grid: Vec<f64>,
     },
+    /// Samples of the motion between the inputs of target `of` (an assembly-only target that
+    /// carries the assembly penalty there): input k is
+    /// `(1 - s) phi_i + s phi_j` for `(i, j, s) = at[k]`, with the inputs phi of `of`.
+    Between {
+        /// The target whose inputs are interpolated (listed before this one).
+        of: usize,
+        /// (i, j, s) per sample.
+        at: Vec<(usize, usize, f64)>,
+    },
 }
 
 /// A validated target.
@@ -161,10 +170,18 @@ pub struct Target {
 }
 
 impl Target {
+    /// Whether the pose conditions (transmission window, dyad clearance) apply at its inputs:
+    /// at every input but the samples of the motion between target inputs, where only the
+    /// assembly on the branch counts.
+    pub fn has_pose_conditions(&self) -> bool {
+        !matches!(self.inputs, InputModel::Between { .. })
+    }
+
     /// Number of inputs the sweep must visit for this target.
     pub fn n_inputs(&self) -> usize {
         match &self.inputs {
             InputModel::Nearest { grid } => grid.len(),
+            InputModel::Between { at, .. } => at.len(),
             _ => self.points.len(),
         }
     }
@@ -474,11 +491,19 @@ impl SynthesisProblem {
     }
 
     /// Inputs phi (radians from the initial pose) of target `t` for design z, given the initial
-    /// driver angle `theta0`, appended to `out`.
+    /// driver angle `theta0`, appended to `out`, which holds the inputs of the targets before
+    /// t (the samples between the inputs of a target are interpolated from them).
     pub fn target_inputs(&self, t: usize, z: &[f64], theta0: f64, out: &mut Vec<f64>) {
         let target = &self.targets[t];
         let shift = if target.absolute { theta0 } else { 0.0 };
         match &target.inputs {
+            InputModel::Between { of, at } => {
+                let start: usize = self.targets[..*of].iter().map(Target::n_inputs).sum();
+                for &(i, j, s) in at {
+                    let v = (1.0 - s) * out[start + i] + s * out[start + j];
+                    out.push(v);
+                }
+            }
             InputModel::Prescribed { base } => out.extend(base.iter().map(|b| b - shift)),
             InputModel::Offset { base, var } => {
                 out.extend(base.iter().map(|b| b + z[*var] - shift))
@@ -499,7 +524,22 @@ impl SynthesisProblem {
     /// pairs; calls `f` for each.
     pub fn input_derivatives(&self, t: usize, k: usize, mut f: impl FnMut(usize, f64)) {
         match &self.targets[t].inputs {
-            InputModel::Prescribed { .. } | InputModel::Nearest { .. } => {}
+            InputModel::Between { of, at } => {
+                let (i, j, s) = at[k];
+                self.own_input_derivatives(*of, i, &mut |v, d| f(v, (1.0 - s) * d));
+                self.own_input_derivatives(*of, j, &mut |v, d| f(v, s * d));
+            }
+            _ => self.own_input_derivatives(t, k, &mut f),
+        }
+    }
+
+    /// [`SynthesisProblem::input_derivatives`] of a target with inputs of its own (not
+    /// samples between another's).
+    fn own_input_derivatives(&self, t: usize, k: usize, f: &mut dyn FnMut(usize, f64)) {
+        match &self.targets[t].inputs {
+            InputModel::Prescribed { .. }
+            | InputModel::Nearest { .. }
+            | InputModel::Between { .. } => {}
             InputModel::Offset { var, .. } => f(*var, 1.0),
             InputModel::Free { first, direction } => {
                 f(*first, 1.0);
@@ -746,6 +786,9 @@ impl SynthesisProblem {
             })
         });
         for (t, tg) in self.targets.iter().enumerate() {
+            if !tg.has_pose_conditions() {
+                continue;
+            }
             for i in 0..tg.n_inputs() {
                 for c in &self.constraints.pose_conditions {
                     out.push(format!(

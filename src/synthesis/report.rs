@@ -82,6 +82,57 @@ pub struct BasinReport {
     pub count: u64,
 }
 
+/// How sure an `auto` answer is: the Bayesian estimates of Boender and Rinnooy Kan from the
+/// local runs that converged and the minima they found ([`crate::optim::Coverage`]).
+#[derive(Debug, Clone, Serialize)]
+pub struct Verdict {
+    /// Whether the expected number of minima rounds to the number found (no minimum is
+    /// expected to be left unseen).
+    pub confident: bool,
+    /// The estimates behind it.
+    pub coverage: crate::optim::Coverage,
+    /// Where not confident: a budget (evaluations) at which the rule would hold if the runs
+    /// found no new minimum, at the evaluations per run of this run.
+    pub suggested_budget: Option<u64>,
+}
+
+impl Verdict {
+    /// The verdict of `coverage` after `evaluations` evaluations.
+    pub fn of(coverage: crate::optim::Coverage, evaluations: u64) -> Verdict {
+        let confident = coverage.confident();
+        let per_run = evaluations as f64 / coverage.runs.max(1) as f64;
+        let suggested_budget = (!confident).then(|| {
+            let need = per_run * coverage.runs_needed() as f64;
+            ((need / 1000.0).ceil() as u64 * 1000).max(2 * evaluations.div_ceil(1000) * 1000)
+        });
+        Verdict {
+            confident,
+            coverage,
+            suggested_budget,
+        }
+    }
+
+    /// The verdict for a reader.
+    pub fn line(&self) -> String {
+        let c = &self.coverage;
+        let estimate = match c.expected_minima {
+            Some(e) => format!(
+                "expected {e:.1} minima in all, {:.0} % of the space in basins not yet seen",
+                100.0 * c.unexplored_share
+            ),
+            None => "too few runs for an estimate".into(),
+        };
+        let head = format!(
+            "{} converged local runs in {} distinct minima; {estimate} (Boender and Rinnooy Kan)",
+            c.runs, c.minima
+        );
+        match self.suggested_budget {
+            None => format!("confident: {head}"),
+            Some(b) => format!("likely more minima: {head}; rerun with --budget {b}"),
+        }
+    }
+}
+
 /// One constraint g <= 0 at the design.
 #[derive(Debug, Clone, Serialize)]
 pub struct ConstraintReport {
@@ -190,6 +241,9 @@ pub struct SynthReport {
     pub local_stops: std::collections::BTreeMap<StopReason, u64>,
     /// `auto`: the distinct local minima found, best first, with how many runs ended in each.
     pub basins: Vec<BasinReport>,
+    /// `auto`: how sure the answer is, from how the local runs fell into the minima.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub verdict: Option<Verdict>,
     /// Whether the design is feasible: it assembles at every target input and satisfies every
     /// constraint (bounds hold by construction). When false, the run found no feasible design
     /// and this is the assembling design that violates its constraints least.
@@ -299,6 +353,9 @@ pub fn report(
                 count: b.count,
             })
             .collect(),
+        verdict: result
+            .coverage
+            .map(|c| Verdict::of(c, result.evaluations)),
         feasible,
         constraints,
         mechanism,
@@ -472,10 +529,13 @@ pub fn summary_lines(rep: &SynthReport) -> Vec<String> {
         rep.wall_seconds,
         stop_text(rep.stop)
     ));
+    if let Some(v) = &rep.verdict {
+        out.push(v.line());
+    }
     if let Some(best) = rep.basins.first() {
         let runs: u64 = rep.basins.iter().map(|b| b.count).sum();
         out.push(format!(
-            "{} of {} finished local runs reached the best minimum; {} distinct minima ({})",
+            "{} of {} converged local runs reached the best minimum; {} distinct minima ({})",
             best.count,
             runs,
             rep.basins.len(),
@@ -499,7 +559,18 @@ pub fn summary_lines(rep: &SynthReport) -> Vec<String> {
         out.push(format!("angle error: RMS {r:.6} deg, max {m:.6} deg"));
     }
     if !rep.feasible {
-        out.push("NO FEASIBLE DESIGN FOUND: this is the design closest to one (see below)".into());
+        let penalties = Method::parse(&rep.optimizer).is_some_and(|m| !m.holds_constraints());
+        out.push(
+            if penalties && rep.assembled_at_every_target && rep.warnings.is_empty() {
+                format!(
+                    "NOT FEASIBLE: {} keeps the constraints as penalties, and the design breaks \
+                 them by the margins below (auto and sqp hold them)",
+                    rep.optimizer
+                )
+            } else {
+                "NO FEASIBLE DESIGN FOUND: this is the design closest to one (see below)".into()
+            },
+        );
     }
     for w in &rep.warnings {
         out.push(format!("WARNING: {w}"));

@@ -18,6 +18,11 @@ use crate::synthesis::targets::{
     add_frame_gradient, add_pair, frame_target, segment_angle, segment_rotation, wrap,
 };
 
+/// 1/2 |Phi|^2 below this share of L^4 (the square of the position solver's assembly
+/// tolerance, |Phi| <= 1e-10 L^2) counts as zero in the residual vector: such a pose closes
+/// the loops, on another assembly mode.
+const RESIDUAL_ROUND_OFF: f64 = 1e-20;
+
 impl Evaluator<'_> {
     /// Number of pose conditions per input (two per transmission joint, one per dyad
     /// clearance).
@@ -46,7 +51,13 @@ impl Evaluator<'_> {
     /// Number of constraints g(z) <= 0: the geometric ones and the transmission-angle window
     /// at every target input.
     pub(crate) fn constraint_count(&self) -> usize {
-        let inputs: usize = self.problem.targets.iter().map(|t| t.n_inputs()).sum();
+        let inputs: usize = self
+            .problem
+            .targets
+            .iter()
+            .filter(|t| t.has_pose_conditions())
+            .map(|t| t.n_inputs())
+            .sum();
         self.n_geometric() + self.n_transmission_conditions() * inputs
     }
 
@@ -58,6 +69,7 @@ impl Evaluator<'_> {
             m += t.follows.entries() * t.points.len();
             m += match &t.inputs {
                 InputModel::Nearest { grid } => grid.len() * (1 + nt),
+                InputModel::Between { at, .. } => at.len(),
                 _ => t.points.len() * nt,
             };
         }
@@ -89,7 +101,15 @@ impl Evaluator<'_> {
         scale: f64,
         row: Option<&mut [f64]>,
     ) -> f64 {
-        let a = base + scale * self.sweep.residual[k];
+        // A residual at round-off (an exact pose of another assembly mode) is zero: its
+        // square root has no derivative there.
+        let res = self.sweep.residual[k];
+        let res = if res <= RESIDUAL_ROUND_OFF * self.problem.length.powi(4) {
+            0.0
+        } else {
+            res
+        };
+        let a = base + scale * res;
         let r = a.max(0.0).sqrt();
         if let Some(row) = row {
             self.dx0.fill(0.0);
@@ -269,7 +289,11 @@ impl Evaluator<'_> {
         for t in 0..p.targets.len() {
             let tg = &p.targets[t];
             let (s0, s1) = (self.starts[t], self.starts[t + 1]);
-            let nearest = matches!(tg.inputs, InputModel::Nearest { .. });
+            // A grid, or samples between another target's inputs: an entry per swept input.
+            let nearest = matches!(
+                tg.inputs,
+                InputModel::Nearest { .. } | InputModel::Between { .. }
+            );
             let ne = tg.follows.entries();
             for i in 0..tg.points.len() {
                 let k = if nearest {
@@ -331,7 +355,7 @@ impl Evaluator<'_> {
                         let v = self.penalty_entry(t, i, k, 0.0, pen, want.then_some(&mut row[..]));
                         put(&mut m, &mut jac, &row, v, r);
                     }
-                    if nt > 0 {
+                    if nt > 0 && tg.has_pose_conditions() {
                         self.inputs_transmission(t, i, k, tbuf, &mut row, &mut m, r, &mut jac, n);
                     }
                 }
@@ -425,6 +449,9 @@ impl Evaluator<'_> {
         self.run(z);
         let mut row = std::mem::take(&mut self.row);
         for t in 0..p.targets.len() {
+            if !p.targets[t].has_pose_conditions() {
+                continue;
+            }
             for (i, e) in (self.starts[t]..self.starts[t + 1]).enumerate() {
                 for c in conditions {
                     if !self.sweep.assembled[e] {

@@ -91,14 +91,20 @@ pub(super) fn run<P: Problem>(
                     }
                 }
             }
-            let nv = n + nc;
+            // A satisfied constraint whose linearisation is zero (a pose condition where the
+            // design does not assemble, say) holds for every d: it leaves the QP.
+            let keep: Vec<usize> = (0..nc)
+                .filter(|&k| c[k] >= 0.0 || a[k * n..(k + 1) * n].iter().any(|&v| v != 0.0))
+                .collect();
+            let nk = keep.len();
+            let nv = n + nk;
             let pmat = CscMatrix::new_from_triplets(nv, nv, pi, pj, pv);
             let mut q = g.clone();
-            q.extend(std::iter::repeat_n(nu, nc));
+            q.extend(std::iter::repeat_n(nu, nk));
             // Rows: A d - e <= -c; -e <= 0; d <= ub; -d <= -lb.
             let (mut ai, mut aj, mut av, mut b) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
             let mut row = 0;
-            for k in 0..nc {
+            for (s, &k) in keep.iter().enumerate() {
                 for v in 0..n {
                     if a[k * n + v] != 0.0 {
                         ai.push(row);
@@ -107,14 +113,14 @@ pub(super) fn run<P: Problem>(
                     }
                 }
                 ai.push(row);
-                aj.push(n + k);
+                aj.push(n + s);
                 av.push(-1.0);
                 b.push(-c[k]);
                 row += 1;
             }
-            for k in 0..nc {
+            for s in 0..nk {
                 ai.push(row);
-                aj.push(n + k);
+                aj.push(n + s);
                 av.push(-1.0);
                 b.push(0.0);
                 row += 1;
@@ -152,7 +158,7 @@ pub(super) fn run<P: Problem>(
             }
             let d: Vec<f64> = qp.solution.x[..n].to_vec();
             let e: Vec<f64> = qp.solution.x[n..].iter().map(|v| v.max(0.0)).collect();
-            let ymax = qp.solution.z[..nc]
+            let ymax = qp.solution.z[..nk]
                 .iter()
                 .fold(0.0f64, |s, v| s.max(v.abs()));
             nu = nu.max(2.0 * ymax).max(1.0);

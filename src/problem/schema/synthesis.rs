@@ -50,6 +50,12 @@ pub struct SynthesisSpec {
     /// Bound R of the smooth distance of a centre target (default: 10 length scales).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub far_distance: Option<f64>,
+    /// Largest step, in degrees of the input, between the samples of the motion between
+    /// consecutive target inputs, where the design must assemble on its branch and hold the
+    /// pose conditions (the transmission window, the dyads' clearance) as at the target
+    /// inputs; 0 checks the target inputs alone (default 2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motion_step_deg: Option<f64>,
     /// Smallest clearance of every dyad of the mechanism from its singular configuration (its
     /// two links aligned: a limit position, or a change point where branches cross), in units
     /// of length, at every target input; 0 turns it off (default: 0.01 of the length scale).
