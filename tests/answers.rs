@@ -237,3 +237,150 @@ fn an_offset_outside_its_bounds_is_an_error() {
         .unwrap();
     assert!((z[v] - 40f64.to_radians()).abs() < 1e-15);
 }
+
+#[test]
+fn the_output_joint_of_a_ternary_coupler_has_a_transmission_angle() {
+    // Crank-rocker with a coupler point: C joins the ternary coupler B-C-P and the rocker.
+    let m = crate::common::load("crank_rocker.toml");
+    let idx = |n: &str| m.point_index(n).unwrap();
+    let (b, c, d) = (idx("B"), idx("C"), idx("D"));
+    let joints = m.transmission_joints();
+    assert!(
+        joints
+            .iter()
+            .any(|&(j, p, q)| j == c && ((p, q) == (b, d) || (p, q) == (d, b))),
+        "{joints:?}"
+    );
+    // At the initial pose: the angle between C->B = (-35, -20) and C->D = (5, -30).
+    let a = centrode::analyze(&m, &centrode::AnalysisRequest::degrees(0.0, 0.0, 1.0));
+    let t = a.transmission(&m);
+    let at_c = t.iter().find(|t| t.joint.0 == c).unwrap();
+    let expected = ((-35.0f64 * 5.0 + 20.0 * 30.0) / (1625f64.sqrt() * 925f64.sqrt())).acos();
+    assert!((at_c.angle[0].unwrap() - expected).abs() < 1e-12);
+}
+
+#[test]
+fn a_dyad_clearance_and_its_gradient_match_the_geometry_and_finite_differences() {
+    use centrode::kinematics::DyadJoint;
+    // RRR dyad: the distance of p from the line through a and b.
+    let x = [0.0, 0.0, 4.0, 0.0, 1.0, 3.0, 2.5, -1.0];
+    let rrr = DyadJoint {
+        p: 2,
+        a: 0,
+        q: 2,
+        b: 1,
+    };
+    assert!((rrr.clearance(&x).0 - 3.0).abs() < 1e-15);
+    // Driven dyad: the height of (a, p, b') with b' = b - (q - p).
+    let driven = DyadJoint {
+        p: 2,
+        a: 0,
+        q: 3,
+        b: 1,
+    };
+    for d in [rrr, driven] {
+        let (h, g) = d.clearance(&x);
+        let mut grad = [0.0; 8];
+        for (pt, v) in g {
+            grad[2 * pt] += v.x;
+            grad[2 * pt + 1] += v.y;
+        }
+        for c in 0..8 {
+            let e = 1e-6;
+            let (mut xp, mut xm) = (x, x);
+            xp[c] += e;
+            xm[c] -= e;
+            let fd = (d.clearance(&xp).0 - d.clearance(&xm).0) / (2.0 * e);
+            assert!(
+                (fd - grad[c]).abs() < 1e-8,
+                "{d:?} x[{c}]: {} vs {fd} (h = {h})",
+                grad[c]
+            );
+        }
+    }
+}
+
+#[test]
+fn a_design_that_jumps_a_gap_between_target_inputs_does_not_assemble_there() {
+    // A knee four-bar found by a short run: its branch meets a limit near phi = -1.5 deg,
+    // between the first two target inputs (0 and -5 deg), and continues beyond it on the
+    // other assembly mode. Stepping from target to target the sweep jumped the gap; with the
+    // samples of the motion between the targets it does not.
+    let path = problem_path("knee_fourbar.toml");
+    let base = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace(
+            "A  = { x = 15.0, y = 20.0, fixed = true }",
+            "A  = { x = 8.238162077871037, y = -7.901824842197511, fixed = true }",
+        )
+        .replace(
+            "B  = { x = -15.0, y = 20.0, fixed = true }",
+            "B  = { x = -59.65337916363549, y = 22.039360526824836, fixed = true }",
+        )
+        .replace(
+            "P1 = { x = -10.0, y = -25.0 }",
+            "P1 = { x = -8.383368565510747, y = -0.9383657667753671 }",
+        )
+        .replace(
+            "P2 = { x = 12.0, y = -25.0 }",
+            "P2 = { x = 0.8694752572523744, y = -4.731106366490157 }",
+        )
+        .replace("bounds = [-60.0, 60.0]", "bounds = [-70.0, 70.0]");
+    let unassembled = |text: &str| {
+        let sp = Problem::parse(&path, text).unwrap().synthesis().unwrap();
+        let (_, points) = Evaluator::new(&sp).report(&sp.initial_design());
+        points[0].iter().filter(|p| !p.assembled).count()
+    };
+    let targets_only = base.replace("tolerance = 1.0", "tolerance = 1.0\nmotion_step_deg = 0.0");
+    assert_eq!(unassembled(&targets_only), 0);
+    assert_eq!(unassembled(&base), 24);
+    // An analysis at 1 degree agrees: the branch ends before -2 deg.
+    let m = Problem::parse(&path, &base).unwrap().mechanism().unwrap();
+    let a = centrode::analyze(&m, &centrode::AnalysisRequest::degrees(-5.0, 0.0, 1.0));
+    assert_eq!(a.sweep.assembled, [false, false, false, false, true, true]);
+}
+
+#[test]
+fn margins_are_in_their_constraints_units_and_the_report_warns_a_designer() {
+    let problem = Problem::load(&problem_path("knee_fourbar.toml")).unwrap();
+    let sp = problem.synthesis().unwrap();
+    let (_, rep) = run(&sp, 75_000, 1);
+    // The knee optimum has both short links at 10 mm and a 4.7 degree transmission angle.
+    assert!(rep
+        .warnings
+        .iter()
+        .any(|w| w.contains("transmission angle ranges from 4.7")));
+    assert!(rep
+        .warnings
+        .iter()
+        .any(|w| w.contains("links at min_link_length: A-B, P1-P2")));
+    let c = rep
+        .constraints
+        .iter()
+        .find(|c| c.name.starts_with("min_link_length A-B"))
+        .unwrap();
+    assert_eq!(c.unit, "mm");
+    let sp = constrained_knee().synthesis().unwrap();
+    let (_, rep) = run(&sp, 75_000, 1);
+    let t = rep
+        .constraints
+        .iter()
+        .find(|c| c.name.starts_with("transmission_angle lower"))
+        .unwrap();
+    assert_eq!(t.unit, "deg");
+    // The margin is the angle's distance from the window's 30 degrees.
+    let lo = rep.mechanism.transmission_angle_deg.unwrap()[0];
+    let lowest = rep
+        .constraints
+        .iter()
+        .filter(|c| c.name.starts_with("transmission_angle lower"))
+        .map(|c| c.margin)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        (lowest - (30.0 - lo)).abs() < 1e-6,
+        "{lowest} vs {}",
+        30.0 - lo
+    );
+    let v = rep.verdict.as_ref().unwrap();
+    assert_eq!(v.coverage.minima, rep.basins.len());
+}

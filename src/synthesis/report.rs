@@ -11,7 +11,7 @@ use crate::optim::{
     self, Budget, Constrained, Method, OptimResult, Settings, SettingsError, StopReason,
 };
 use crate::synthesis::objective::PointResult;
-use crate::synthesis::problem::VariableKind;
+use crate::synthesis::problem::{Geometric, PoseCondition, VariableKind};
 use crate::synthesis::{with_threads, Evaluator, SynthesisProblem};
 
 /// What a synthesis run is: the method, its settings, the threads and the limits.
@@ -141,6 +141,13 @@ pub struct ConstraintReport {
     /// g at the design: its distance from the bound, negative inside (lengths in the
     /// problem's unit, angles in radians, transmission conditions as cosines).
     pub value: f64,
+    /// The same distance from the bound in the constraint's own unit (`unit`): lengths in the
+    /// problem's unit, angles (ternary angles, the transmission window) in degrees; negative
+    /// inside.
+    pub margin: f64,
+    /// The unit of `margin` (`deg`, or the problem's unit of length; empty where the file
+    /// names none).
+    pub unit: String,
     /// Whether the design lies on its bound (|g| within 1e-6 of the length scale).
     pub active: bool,
     /// Whether the design breaks it (g above the feasibility tolerance).
@@ -227,6 +234,11 @@ pub struct SynthReport {
     pub note: Option<String>,
     /// What a designer would fix or check in the design, one sentence each.
     pub warnings: Vec<String>,
+    /// Where reading the written design back found the analysis at fine steps on another
+    /// branch than the target evaluation: the input, degrees (see
+    /// [`crate::problem::RoundTrip`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub branch_mismatch_deg: Option<f64>,
     /// Per target.
     pub targets: Vec<TargetReport>,
     /// Objective evaluations.
@@ -338,7 +350,8 @@ pub fn report(
         note: (!assembled).then(|| {
             format!("the best design found does not assemble at {unassembled} target point(s): no design found assembles over every target")
         }),
-        warnings: Vec::new(),
+        warnings: design_warnings(sp, &result.best_z, &mechanism, &constraints),
+        branch_mismatch_deg: None,
         targets,
         evaluations: result.evaluations,
         gradient_evaluations: result.gradient_evaluations,
@@ -460,6 +473,69 @@ fn design_report(sp: &SynthesisProblem, ev: &mut Evaluator, z: &[f64]) -> Design
     }
 }
 
+/// The transmission window a designer keeps to, degrees.
+pub const GOOD_TRANSMISSION_DEG: [f64; 2] = [30.0, 150.0];
+
+/// What a designer would fix in design z: a transmission angle outside
+/// [`GOOD_TRANSMISSION_DEG`] over the target inputs, links on their length bounds, pivots on
+/// the edge of their region, coordinates on their bounds.
+fn design_warnings(
+    sp: &SynthesisProblem,
+    z: &[f64],
+    mechanism: &DesignReport,
+    constraints: &[ConstraintReport],
+) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some([lo, hi]) = mechanism.transmission_angle_deg {
+        let [a, b] = GOOD_TRANSMISSION_DEG;
+        if lo < a || hi > b {
+            out.push(format!(
+                "the transmission angle ranges from {lo:.1} to {hi:.1} deg over the target \
+                 inputs, outside {a} to {b} deg: the output joint is near a dead centre \
+                 (require a window with transmission_angle_deg)"
+            ));
+        }
+    }
+    let on_bound = |prefix: &str| -> Vec<String> {
+        constraints
+            .iter()
+            .filter(|c| c.active && !c.violated && c.name.starts_with(prefix))
+            .map(|c| c.name[prefix.len()..].trim().to_string())
+            .collect()
+    };
+    for (prefix, what) in [
+        ("min_link_length", "links at min_link_length"),
+        ("max_link_length", "links at max_link_length"),
+        ("pivot_region", "pivots on the edge of pivot_region"),
+    ] {
+        let items = on_bound(prefix);
+        if !items.is_empty() {
+            out.push(format!(
+                "{what}: {} (the optimum may lie beyond the bound)",
+                items.join(", ")
+            ));
+        }
+    }
+    let at_bounds: Vec<&str> = sp
+        .variables
+        .iter()
+        .zip(z)
+        .filter(|(v, &x)| {
+            matches!(v.kind, VariableKind::Coordinate(_))
+                && (x - v.lower).min(v.upper - x) <= 1e-9 * (v.upper - v.lower)
+        })
+        .map(|(v, _)| v.name.as_str())
+        .collect();
+    if !at_bounds.is_empty() {
+        out.push(format!(
+            "coordinates on their bounds: {} (widen `bounds` to see whether the optimum lies \
+             beyond)",
+            at_bounds.join(", ")
+        ));
+    }
+    out
+}
+
 /// Every constraint at design z, named, with its margin.
 fn constraint_report(
     sp: &SynthesisProblem,
@@ -474,14 +550,53 @@ fn constraint_report(
     ev.constraints(z, &mut g, &mut jac);
     let tol = ev.feasibility_tolerance();
     let active = 1e-6 * sp.length.max(1.0);
+    // Each value in its constraint's unit: the geometric ones, then the pose conditions at
+    // every input of the targets that have them.
+    let mut x0 = vec![0.0; sp.mech.n_x()];
+    sp.initial_coordinates(z, &mut x0);
+    let mut units: Vec<fn(f64) -> (f64, bool)> = Vec::new();
+    sp.geometric_constraints(&x0, |_, _, kind| {
+        units.push(match kind {
+            Geometric::TernaryAngle { .. } => |g: f64| (g.to_degrees(), true),
+            _ => |g: f64| (g, false),
+        })
+    });
+    let conditions = &sp.constraints.pose_conditions;
+    let margin_of = |k: usize, g: f64| -> (f64, bool) {
+        if k < units.len() {
+            return units[k](g);
+        }
+        match conditions[(k - units.len()) % conditions.len()] {
+            // From g back to the angle mu: the margin is min - mu (and mu - max).
+            PoseCondition::TransmissionMin { min, .. } => {
+                let mu = (g + min.cos()).clamp(-1.0, 1.0).acos();
+                ((min - mu).to_degrees(), true)
+            }
+            PoseCondition::TransmissionMax { max, .. } => {
+                let mu = (max.cos() - g).clamp(-1.0, 1.0).acos();
+                ((mu - max).to_degrees(), true)
+            }
+            PoseCondition::Clearance { .. } => (g, false),
+        }
+    };
     sp.constraint_names()
         .into_iter()
         .zip(g)
-        .map(|(name, value)| ConstraintReport {
-            name,
-            value,
-            active: value.abs() <= active,
-            violated: value > tol,
+        .enumerate()
+        .map(|(k, (name, value))| {
+            let (margin, degrees) = margin_of(k, value);
+            ConstraintReport {
+                name,
+                value,
+                margin,
+                unit: if degrees {
+                    "deg".into()
+                } else {
+                    sp.units.clone()
+                },
+                active: value.abs() <= active,
+                violated: value > tol,
+            }
         })
         .collect()
 }
@@ -501,6 +616,20 @@ fn point_report(r: &PointResult) -> PointReport {
         achieved_angle_deg: r.achieved_angle.map(f64::to_degrees),
         angle_error_deg: r.angle_error.map(f64::to_degrees),
         assembled: r.assembled,
+    }
+}
+
+/// A margin with its unit, if any, to four significant digits.
+fn with_unit_short(v: f64, unit: &str) -> String {
+    let n = if v != 0.0 && v.abs() < 1e-3 {
+        format!("{v:.3e}")
+    } else {
+        format!("{v:.4}")
+    };
+    if unit.is_empty() {
+        n
+    } else {
+        format!("{n} {unit}")
     }
 }
 
@@ -560,17 +689,20 @@ pub fn summary_lines(rep: &SynthReport) -> Vec<String> {
     }
     if !rep.feasible {
         let penalties = Method::parse(&rep.optimizer).is_some_and(|m| !m.holds_constraints());
-        out.push(
-            if penalties && rep.assembled_at_every_target && rep.warnings.is_empty() {
-                format!(
-                    "NOT FEASIBLE: {} keeps the constraints as penalties, and the design breaks \
+        out.push(if let Some(at) = rep.branch_mismatch_deg {
+            format!(
+                "NOT FEASIBLE: the motion passes a singular configuration near phi = {at} deg \
+                 (see the warning)"
+            )
+        } else if penalties && rep.assembled_at_every_target {
+            format!(
+                "NOT FEASIBLE: {} keeps the constraints as penalties, and the design breaks \
                  them by the margins below (auto and sqp hold them)",
-                    rep.optimizer
-                )
-            } else {
-                "NO FEASIBLE DESIGN FOUND: this is the design closest to one (see below)".into()
-            },
-        );
+                rep.optimizer
+            )
+        } else {
+            "NO FEASIBLE DESIGN FOUND: this is the design closest to one (see below)".into()
+        });
     }
     for w in &rep.warnings {
         out.push(format!("WARNING: {w}"));
@@ -630,7 +762,7 @@ pub fn summary_lines(rep: &SynthReport) -> Vec<String> {
         let violated = listed(
             worst
                 .iter()
-                .map(|c| format!("{} by {:.3e}", c.name, c.value))
+                .map(|c| format!("{} by {}", c.name, with_unit_short(c.margin, &c.unit)))
                 .collect(),
             "more (see result.json)",
         );

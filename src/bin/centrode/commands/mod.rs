@@ -116,6 +116,7 @@ pub fn design_file(
         )
     });
     rep.feasible = false;
+    rep.branch_mismatch_deg = Some(at);
     // The header of the file is the report: written again with the warning.
     Ok(Some(
         problem
