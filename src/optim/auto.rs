@@ -64,9 +64,19 @@ pub(super) fn run<P: Problem>(
         return s;
     }
     let mut last_improvement = (tracker.evaluations, tracker.best_f);
+    // With constraints, the polish keeps a tenth of the budget (at most `start_cap`): an answer
+    // must be feasible, and the races' penalized best rarely is to 1e-9.
+    let reserve = if problem.evaluator().n_constraints() > 0 {
+        (budget.max_evaluations / 10).min(a.start_cap)
+    } else {
+        0
+    };
     let stop = loop {
         if let Some(s) = tracker.should_stop() {
             break s;
+        }
+        if tracker.remaining() <= reserve {
+            break StopReason::EvaluationBudget;
         }
         if queue.is_empty() {
             // Exploration: a new sample, ranked by F.
@@ -81,7 +91,7 @@ pub(super) fn run<P: Problem>(
                 zs[0] = problem.initial();
                 first_sample = false;
             }
-            let take = (tracker.remaining() as usize).min(zs.len());
+            let take = (tracker.remaining().saturating_sub(reserve) as usize).min(zs.len());
             zs.truncate(take);
             let fs = workers.values(&zs);
             for (z, &f) in zs.iter().zip(&fs) {
@@ -96,7 +106,7 @@ pub(super) fn run<P: Problem>(
         }
         let width = a.race_width.min(queue.len());
         let starts: Vec<Vec<f64>> = (0..width).filter_map(|_| queue.pop()).collect();
-        if let Some(s) = race(problem, settings, budget, tracker, starts) {
+        if let Some(s) = race(problem, settings, budget, tracker, starts, reserve) {
             break s;
         }
         if tracker.best_f < last_improvement.1 - a.improvement * last_improvement.1.abs() {
@@ -195,6 +205,7 @@ fn race<P: Problem>(
     budget: &Budget,
     tracker: &mut Tracker,
     starts: Vec<Vec<f64>>,
+    reserve: u64,
 ) -> Option<StopReason> {
     let a = &settings.auto;
     let caps = [a.probe, 4 * a.probe, a.start_cap];
@@ -203,7 +214,10 @@ fn race<P: Problem>(
         if let Some(s) = tracker.should_stop() {
             return Some(s);
         }
-        let remaining = tracker.remaining();
+        let remaining = tracker.remaining().saturating_sub(reserve);
+        if remaining == 0 {
+            return None;
+        }
         // Each runner's cap, within what is left of the budget (fewer runners where less
         // than one evaluation each is left).
         runners.truncate(remaining.min(runners.len() as u64) as usize);
