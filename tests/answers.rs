@@ -384,3 +384,26 @@ fn margins_are_in_their_constraints_units_and_the_report_warns_a_designer() {
     let v = rep.verdict.as_ref().unwrap();
     assert_eq!(v.coverage.minima, rep.basins.len());
 }
+
+#[test]
+fn a_motion_step_that_asks_for_too_many_samples_is_an_error() {
+    // Free timing whose steps may reach a full turn, sampled every 0.01 degrees: 36 000
+    // samples per gap, 24 gaps.
+    let path = problem_path("knee_fourbar.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("tolerance = 1.0", "tolerance = 1.0\nmotion_step_deg = 0.01")
+        .replace(
+            "timing = \"prescribed\"",
+            "timing = \"free\"\nmax_input_step = 360.0",
+        );
+    let e = Problem::parse(&path, &text)
+        .unwrap()
+        .synthesis()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("[synthesis].motion_step_deg") && e.contains("more than 100000 samples"),
+        "{e}"
+    );
+}

@@ -86,9 +86,21 @@ pub(super) fn build(problem: &Problem) -> Result<SynthesisProblem, ProblemError>
         }
     };
     if step > 0.0 {
+        let mut samples = 0;
         for t in 0..spec.target.len() {
             if let Some(b) = between(&targets, t, &variables, step.to_radians()) {
+                samples += b.n_inputs();
                 targets.push(b);
+            }
+            if samples > MAX_MOTION_SAMPLES {
+                return Err(check.err(
+                    "[synthesis].motion_step_deg",
+                    format!(
+                        "{} degrees gives more than {MAX_MOTION_SAMPLES} samples of the motion \
+                         between the target inputs; choose a larger step",
+                        number(step)
+                    ),
+                ));
             }
         }
     }
@@ -307,6 +319,9 @@ fn free_variables(
 
 /// The default `motion_step_deg`.
 pub const DEFAULT_MOTION_STEP_DEG: f64 = 2.0;
+
+/// The most samples of the motion between target inputs a problem may ask for.
+pub const MAX_MOTION_SAMPLES: usize = 100_000;
 
 /// Samples of the motion between the inputs of target t, at most `step` radians apart (an
 /// assembly-only target); None for a target without gaps wider than `step` or whose inputs
