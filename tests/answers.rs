@@ -2,7 +2,7 @@
 //! reported objective (its timing included), the answer is feasible whenever a design the run
 //! ended at is, and a run without a feasible design says so.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use centrode::optim::{is_feasible, Budget, Method, Problem as _, Settings};
 use centrode::problem::{round_trip, Problem};
@@ -31,14 +31,42 @@ fn run(
     (r, rep)
 }
 
+/// The text of shipped problem `name` with each `(from, to)` replaced (every `from` must be
+/// in it, so that an edit cannot silently do nothing), and its path.
+fn edited(name: &str, edits: &[(&str, &str)]) -> (PathBuf, String) {
+    let path = problem_path(name);
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "{name} has no {from:?}");
+        text = text.replace(from, to);
+    }
+    (path, text)
+}
+
+/// The synthesis problem of `text`, read as the file `path`.
+fn synthesis_of(path: &Path, text: &str) -> SynthesisProblem {
+    Problem::parse(path, text).unwrap().synthesis().unwrap()
+}
+
+/// The error that building the synthesis problem of `text` (read as `path`) gives.
+fn synthesis_error(path: &Path, text: &str) -> String {
+    Problem::parse(path, text)
+        .unwrap()
+        .synthesis()
+        .unwrap_err()
+        .to_string()
+}
+
 /// The knee four-bar with a pivot region and a transmission window: most penalized minima
 /// lie outside the feasible set, and the best of them by F does not assemble everywhere.
 fn constrained_knee() -> Problem {
-    let path = problem_path("knee_fourbar.toml");
-    let text = std::fs::read_to_string(&path).unwrap().replace(
-        "min_link_length = 10.0",
-        "min_link_length = 10.0\npivot_region = { x = [-40, 40], y = [10, 60] }\n\
-         transmission_angle_deg = [30, 150]",
+    let (path, text) = edited(
+        "knee_fourbar.toml",
+        &[(
+            "min_link_length = 10.0",
+            "min_link_length = 10.0\npivot_region = { x = [-40, 40], y = [10, 60] }\n\
+             transmission_angle_deg = [30, 150]",
+        )],
     );
     Problem::parse(&path, &text).unwrap()
 }
@@ -68,11 +96,11 @@ fn the_answer_is_feasible_where_a_feasible_design_was_reached() {
 fn a_run_without_a_feasible_design_says_so() {
     // Links of at least 200 mm between points within +-60 mm of the origin (170 mm apart at
     // most): no knee four-bar of these bounds is feasible.
-    let path = problem_path("knee_fourbar.toml");
-    let text = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("min_link_length = 10.0", "min_link_length = 200.0");
-    let sp = Problem::parse(&path, &text).unwrap().synthesis().unwrap();
+    let (path, text) = edited(
+        "knee_fourbar.toml",
+        &[("min_link_length = 10.0", "min_link_length = 200.0")],
+    );
+    let sp = synthesis_of(&path, &text);
     let (r, rep) = run(&sp, 5_000, 1);
     assert!(!r.feasible);
     assert!(!rep.feasible);
@@ -178,9 +206,8 @@ fn a_file_whose_design_is_not_the_reported_one_is_caught() {
 #[test]
 fn free_timing_inputs_in_a_file_are_the_start_design() {
     let path = problem_path("motion_fourbar.toml");
-    let base = std::fs::read_to_string(&path).unwrap();
-    let sp = Problem::parse(&path, &base).unwrap().synthesis().unwrap();
-    let problem = Problem::parse(&path, &base).unwrap();
+    let problem = Problem::load(&path).unwrap();
+    let sp = problem.synthesis().unwrap();
     let (r, rep) = run(&sp, 2_000, 1);
     let text = written(&problem, &sp, &rep, &r.best_z);
     // Inputs that go backwards are an error naming the points.
@@ -189,46 +216,36 @@ fn free_timing_inputs_in_a_file_are_the_start_design() {
     let pts = points(&mut file);
     let last = pts[1].len() - 1;
     pts[1][last] = pts[0][last] - 1.0;
-    let bad = toml::to_string(&file).unwrap();
-    let e = Problem::parse(&path, &bad)
-        .unwrap()
-        .synthesis()
-        .unwrap_err()
-        .to_string();
+    let e = synthesis_error(&path, &toml::to_string(&file).unwrap());
     assert!(
         e.contains("points 1 and 2") && e.contains("max_input_step"),
         "{e}"
     );
     // An input on some points only is an error too.
     points(&mut file)[1].pop();
-    let bad = toml::to_string(&file).unwrap();
-    let e = Problem::parse(&path, &bad)
-        .unwrap()
-        .synthesis()
-        .unwrap_err()
-        .to_string();
+    let e = synthesis_error(&path, &toml::to_string(&file).unwrap());
     assert!(e.contains("for every point or for none"), "{e}");
 }
 
 #[test]
 fn an_offset_outside_its_bounds_is_an_error() {
-    let path = problem_path("path_case3.toml");
-    let text = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("timing = \"offset\"", "timing = \"offset\"\noffset = 400.0");
-    let e = Problem::parse(&path, &text)
-        .unwrap()
-        .synthesis()
-        .unwrap_err()
-        .to_string();
+    let offset = |v: &str| {
+        edited(
+            "path_case3.toml",
+            &[(
+                "timing = \"offset\"",
+                &format!("timing = \"offset\"\noffset = {v}"),
+            )],
+        )
+    };
+    let (path, text) = offset("400.0");
+    let e = synthesis_error(&path, &text);
     assert!(
         e.contains("offset 400 lies outside offset_bounds [0, 360] (deg)"),
         "{e}"
     );
-    let text = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("timing = \"offset\"", "timing = \"offset\"\noffset = 40.0");
-    let sp = Problem::parse(&path, &text).unwrap().synthesis().unwrap();
+    let (path, text) = offset("40.0");
+    let sp = synthesis_of(&path, &text);
     let z = sp.initial_design();
     let v = sp
         .variables
@@ -306,28 +323,30 @@ fn a_design_that_jumps_a_gap_between_target_inputs_does_not_assemble_there() {
     // between the first two target inputs (0 and -5 deg), and continues beyond it on the
     // other assembly mode. Stepping from target to target the sweep jumped the gap; with the
     // samples of the motion between the targets it does not.
-    let path = problem_path("knee_fourbar.toml");
-    let base = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace(
-            "A  = { x = 15.0, y = 20.0, fixed = true }",
-            "A  = { x = 8.238162077871037, y = -7.901824842197511, fixed = true }",
-        )
-        .replace(
-            "B  = { x = -15.0, y = 20.0, fixed = true }",
-            "B  = { x = -59.65337916363549, y = 22.039360526824836, fixed = true }",
-        )
-        .replace(
-            "P1 = { x = -10.0, y = -25.0 }",
-            "P1 = { x = -8.383368565510747, y = -0.9383657667753671 }",
-        )
-        .replace(
-            "P2 = { x = 12.0, y = -25.0 }",
-            "P2 = { x = 0.8694752572523744, y = -4.731106366490157 }",
-        )
-        .replace("bounds = [-60.0, 60.0]", "bounds = [-70.0, 70.0]");
+    let (path, base) = edited(
+        "knee_fourbar.toml",
+        &[
+            (
+                "A  = { x = 15.0, y = 20.0, fixed = true }",
+                "A  = { x = 8.238162077871037, y = -7.901824842197511, fixed = true }",
+            ),
+            (
+                "B  = { x = -15.0, y = 20.0, fixed = true }",
+                "B  = { x = -59.65337916363549, y = 22.039360526824836, fixed = true }",
+            ),
+            (
+                "P1 = { x = -10.0, y = -25.0 }",
+                "P1 = { x = -8.383368565510747, y = -0.9383657667753671 }",
+            ),
+            (
+                "P2 = { x = 12.0, y = -25.0 }",
+                "P2 = { x = 0.8694752572523744, y = -4.731106366490157 }",
+            ),
+            ("bounds = [-60.0, 60.0]", "bounds = [-70.0, 70.0]"),
+        ],
+    );
     let unassembled = |text: &str| {
-        let sp = Problem::parse(&path, text).unwrap().synthesis().unwrap();
+        let sp = synthesis_of(&path, text);
         let (_, points) = Evaluator::new(&sp).report(&sp.initial_design());
         points[0].iter().filter(|p| !p.assembled).count()
     };
@@ -389,19 +408,17 @@ fn margins_are_in_their_constraints_units_and_the_report_warns_a_designer() {
 fn a_motion_step_that_asks_for_too_many_samples_is_an_error() {
     // Free timing whose steps may reach a full turn, sampled every 0.01 degrees: 36 000
     // samples per gap, 24 gaps.
-    let path = problem_path("knee_fourbar.toml");
-    let text = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("tolerance = 1.0", "tolerance = 1.0\nmotion_step_deg = 0.01")
-        .replace(
-            "timing = \"prescribed\"",
-            "timing = \"free\"\nmax_input_step = 360.0",
-        );
-    let e = Problem::parse(&path, &text)
-        .unwrap()
-        .synthesis()
-        .unwrap_err()
-        .to_string();
+    let (path, text) = edited(
+        "knee_fourbar.toml",
+        &[
+            ("tolerance = 1.0", "tolerance = 1.0\nmotion_step_deg = 0.01"),
+            (
+                "timing = \"prescribed\"",
+                "timing = \"free\"\nmax_input_step = 360.0",
+            ),
+        ],
+    );
+    let e = synthesis_error(&path, &text);
     assert!(
         e.contains("[synthesis].motion_step_deg") && e.contains("more than 100000 samples"),
         "{e}"

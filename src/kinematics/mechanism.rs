@@ -330,6 +330,32 @@ impl Mechanism {
         }
     }
 
+    /// The dyads of the closed-form plan of the mechanism without its passenger points (the
+    /// plan the sweep solves by), in this mechanism's point indices; empty where the topology
+    /// has no plan or needs a loop closure (whose dyads may align where the mechanism itself is
+    /// regular).
+    pub fn dyad_joints(&self) -> Vec<crate::kinematics::DyadJoint> {
+        use crate::kinematics::dyads::DyadPlan;
+        use crate::kinematics::passengers::Passengers;
+        let passengers = Passengers::of(self);
+        let core = passengers.as_ref().map_or(self, |p| &p.core);
+        let cs = crate::kinematics::ConstraintSet::new(core);
+        let plans = DyadPlan::alternatives(&cs, &core.initial_coordinates());
+        let Some(plan) = plans.first().filter(|p| !p.has_closure()) else {
+            return Vec::new();
+        };
+        let point = |k: usize| passengers.as_ref().map_or(k, |p| p.core_points[k]);
+        plan.dyad_joints()
+            .into_iter()
+            .map(|d| crate::kinematics::DyadJoint {
+                p: point(d.p),
+                a: point(d.a),
+                q: point(d.q),
+                b: point(d.b),
+            })
+            .collect()
+    }
+
     /// Joints where a transmission angle is defined: (joint, the other point of its first
     /// link, the other point of its second). These are the joints of exactly two moving
     /// binary links, and the joint of every dyad of the closed-form plan (between the links
@@ -360,7 +386,7 @@ impl Mechanism {
         // The joint of each dyad of the closed-form plan, between the links to its two known
         // points: the output joint of a four-bar loop whatever else its links carry (a
         // coupler point, a third joint).
-        for d in crate::kinematics::Sweeper::new(self).dyad_joints() {
+        for d in self.dyad_joints() {
             let known = out
                 .iter()
                 .any(|&(j, a, b)| j == d.p && ((a, b) == (d.a, d.b) || (a, b) == (d.b, d.a)));

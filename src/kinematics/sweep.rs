@@ -304,27 +304,6 @@ pub struct Sweeper {
 }
 
 impl Sweeper {
-    /// The dyads of the mechanism's closed-form plan, in the mechanism's point indices; empty
-    /// where the topology has no plan or needs a loop closure (whose dyads may align where
-    /// the mechanism itself is regular).
-    pub fn dyad_joints(&self) -> Vec<crate::kinematics::dyads::DyadJoint> {
-        match self.dyads.first() {
-            Some(plan) if !plan.has_closure() => {
-                let point = |k: usize| self.passengers.as_ref().map_or(k, |p| p.core_points[k]);
-                plan.dyad_joints()
-                    .into_iter()
-                    .map(|d| crate::kinematics::DyadJoint {
-                        p: point(d.p),
-                        a: point(d.a),
-                        q: point(d.q),
-                        b: point(d.b),
-                    })
-                    .collect()
-            }
-            _ => Vec::new(),
-        }
-    }
-
     /// A sweeper for the mechanism as written in its problem file.
     pub fn new(mech: &Mechanism) -> Sweeper {
         let passengers = Passengers::of(mech);

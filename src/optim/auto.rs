@@ -21,9 +21,11 @@
 //! 3. **Stopping rule**: the run stops when the Bayesian estimate of Boender and Rinnooy Kan
 //!    says no minimum is left unseen (the expected number of minima, w (n - 1) / (n - w - 2)
 //!    after n runs in w minima, rounds to w; see [`super::Coverage`]) and the best minimum has
-//!    been found by `confirmations` independent starts (`converged`), when the best value has not improved over the last
-//!    `stall_share` of the evaluations made (`stalled`), or at the budget, the time limit, the
-//!    target or an interrupt; the budget and the time limit are upper bounds.
+//!    been found by `confirmations` converged starts (`converged`), when the best value has
+//!    not improved over the last `stall_share` of the evaluations made (`stalled`), or at the
+//!    budget, the time limit, the target or an interrupt; the budget and the time limit are
+//!    upper bounds. With constraints, a tenth of the budget (at most `start_cap`) is kept for
+//!    the polish.
 //! 4. **Constrained polish**: with constraints g <= 0, SQP from the best design, whose last
 //!    iterate holds the linearised constraints; it replaces the best design when it is feasible
 //!    (max g within [`Constrained::feasibility_tolerance`]) and the best one is not, or when it
@@ -349,9 +351,8 @@ pub(crate) fn max_violation<E: Constrained>(ev: &mut E, z: &[f64]) -> f64 {
 /// SQP from the best design and, where that is not feasible, from the best designs of the
 /// other distinct minima too (up to `race_width` starts in all, in parallel): the penalized
 /// minima lie just outside the feasible set, and the one nearest a feasible design is not
-/// always the best by F. The best
-/// feasible last iterate replaces the best design when that is not feasible, or when it is
-/// no worse.
+/// always the best by F. The best feasible last iterate replaces the best design when that
+/// is not feasible, or when it is no worse.
 fn polish<P: Problem>(problem: &P, settings: &Settings, budget: &Budget, tracker: &mut Tracker) {
     let mut ev = problem.evaluator();
     if ev.n_constraints() == 0 {

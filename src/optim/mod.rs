@@ -95,16 +95,15 @@ const FEASIBLE_CANDIDATES: usize = 256;
 /// evaluations of the run.
 fn settle_feasible<P: Problem>(problem: &P, tracker: &mut Tracker, strict: bool) -> bool {
     let mut ev = problem.evaluator();
-    let acceptable = |ev: &mut P::Evaluator<'_>, z: &[f64]| {
-        if strict {
-            is_feasible(ev, z)
-        } else {
-            ev.assembles(z)
-        }
-    };
+    let tol = ev.feasibility_tolerance();
+    // Whether z assembles, and its largest constraint value where it does.
+    let mut judge = |z: &[f64]| ev.assembles(z).then(|| auto::max_violation(&mut ev, z));
     let best = tracker.best_z.clone();
-    if acceptable(&mut ev, &best) {
-        return is_feasible(&mut ev, &best);
+    let best_violation = judge(&best);
+    if let Some(v) = best_violation {
+        if !strict || v <= tol {
+            return v <= tol;
+        }
     }
     let mut candidates: Vec<(f64, Vec<f64>)> = std::mem::take(&mut tracker.ends);
     candidates.extend(
@@ -118,21 +117,17 @@ fn settle_feasible<P: Problem>(problem: &P, tracker: &mut Tracker, strict: bool)
     candidates.truncate(FEASIBLE_CANDIDATES);
     let mut least: Option<(f64, usize)> = None;
     for (i, (f, z)) in candidates.iter().enumerate() {
-        if !ev.assembles(z) {
-            continue;
-        }
-        if acceptable(&mut ev, z) {
+        let Some(v) = judge(z) else { continue };
+        if !strict || v <= tol {
             tracker.replace_best(z, *f);
-            return is_feasible(&mut ev, z);
+            return v <= tol;
         }
-        let v = auto::max_violation(&mut ev, z);
         if least.is_none_or(|(lv, _)| v < lv) {
             least = Some((v, i));
         }
     }
-    let best_assembles = ev.assembles(&best);
     if let Some((v, i)) = least {
-        if !best_assembles || v < auto::max_violation(&mut ev, &best) {
+        if best_violation.is_none_or(|bv| v < bv) {
             let (f, z) = &candidates[i];
             tracker.replace_best(z, *f);
         }

@@ -189,28 +189,26 @@ pub fn round_trip(
     // The target evaluation's poses (its sweep through the target inputs alone) against an
     // analysis that steps finely through them, from the initial pose.
     let mech = problem.mechanism()?;
-    let phis = ev.phis.clone();
+    let phis = &ev.phis;
     let (lo, hi) = phis
         .iter()
         .fold((0.0f64, 0.0f64), |(a, b), &p| (a.min(p), b.max(p)));
     let step = ROUND_TRIP_STEP_DEG.to_radians();
     let n = ((hi - lo) / step).ceil().min(1e6) as usize;
     let mut request = crate::analysis::AnalysisRequest {
-        phi: phis.clone(),
+        phi: phis.to_vec(),
         ..Default::default()
     };
     request
         .phi
         .extend((0..=n).map(|k| lo + (hi - lo) * k as f64 / n.max(1) as f64));
     let analysis = crate::analysis::analyze(&mech, &request);
-    let nx = ev.sweep.n_x;
     let tol = 1e-6 * sp.length;
     let mut branch_mismatch = None;
     for (k, &phi) in phis.iter().enumerate() {
         let (a, b) = (ev.sweep.assembled[k], analysis.sweep.assembled[k]);
         let d = if a && b {
             let (xa, xb) = (ev.sweep.pose(k), analysis.sweep.pose(k));
-            debug_assert_eq!(xa.len(), nx);
             xa.iter()
                 .zip(xb)
                 .map(|(p, q)| (p - q).abs())

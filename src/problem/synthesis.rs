@@ -248,6 +248,7 @@ fn free_variables(
     spec: &SynthesisSpec,
 ) -> Result<Vec<Variable>, ProblemError> {
     let mut variables: Vec<Variable> = Vec::new();
+    let x0 = mech.initial_coordinates();
     for (k, name) in spec.free.iter().enumerate() {
         let entry = format!("[synthesis].free[{}]", k + 1);
         let (p, c) = parse_coordinate(mech, name).ok_or_else(|| {
@@ -269,7 +270,7 @@ fn free_variables(
                 name,
                 lower: spec.bounds[0],
                 upper: spec.bounds[1],
-                initial: mech.initial_coordinates()[index],
+                initial: x0[index],
                 kind: VariableKind::Coordinate(index),
             });
         }
@@ -300,7 +301,6 @@ fn free_variables(
             return Err(check.err(entry, format!("\"{key}\" is not free")));
         }
     }
-    let x0 = mech.initial_coordinates();
     for v in &variables {
         if let VariableKind::Coordinate(i) = v.kind {
             if x0[i] < v.lower || x0[i] > v.upper {
@@ -550,7 +550,7 @@ fn constraints(
     };
     if margin > 0.0 {
         c.singular_margin = Some(margin);
-        let dyads = crate::kinematics::Sweeper::new(mech).dyad_joints();
+        let dyads = mech.dyad_joints();
         c.pose_conditions.extend(
             dyads
                 .into_iter()

@@ -121,7 +121,7 @@ pub struct Evaluator<'a> {
     /// Gradient evaluations so far.
     pub gradients: u64,
     pub(crate) exhausted_before: u64,
-    /// Residual-vector workspace: a Jacobian row, transmission entries and their scratch.
+    /// Residual-vector workspace: a Jacobian row, pose-condition entries and their scratch.
     pub(crate) row: Vec<f64>,
     pub(crate) tbuf: Vec<f64>,
     pub(crate) tscratch: Vec<f64>,
@@ -308,7 +308,7 @@ impl<'a> Evaluator<'a> {
 
     /// Penalty of the pose conditions (transmission window, dyad clearance) at sweep entry k
     /// (assembled), rho sum max(0, g)^2, gradient into `gx`.
-    pub(crate) fn transmission_term(&mut self, k: usize, want: bool) -> f64 {
+    pub(crate) fn pose_condition_term(&mut self, k: usize, want: bool) -> f64 {
         let p = self.problem;
         if !self.penalize {
             return 0.0; // constraints of SQP's, not part of F
@@ -400,11 +400,11 @@ impl<'a> Evaluator<'a> {
                             if !tg.has_pose_conditions() {
                                 continue;
                             }
-                            let term = self.transmission_term(k, false);
+                            let term = self.pose_condition_term(k, false);
                             f += term;
                             if want && term > 0.0 {
                                 self.gx.fill(0.0);
-                                self.transmission_term(k, true);
+                                self.pose_condition_term(k, true);
                                 self.dphi[k] += self.adjoint(k);
                             }
                         } else {
@@ -422,7 +422,7 @@ impl<'a> Evaluator<'a> {
                         }
                         match self.point_term(t, k, i, want) {
                             Some(v) => {
-                                f += v + self.transmission_term(k, want);
+                                f += v + self.pose_condition_term(k, want);
                                 if want {
                                     self.dphi[k] += self.adjoint(k);
                                 }

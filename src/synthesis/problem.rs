@@ -289,6 +289,18 @@ impl PoseCondition {
         }
     }
 
+    /// Whether this is the upper transmission bound of the joint whose lower bound is
+    /// `lower`: its gradient is then the negative of that one's.
+    pub fn mirrors(&self, lower: &PoseCondition) -> bool {
+        matches!(
+            (self, lower),
+            (
+                PoseCondition::TransmissionMax { joint, a, b, .. },
+                PoseCondition::TransmissionMin { joint: j, a: p, b: q, .. },
+            ) if (joint, a, b) == (j, p, q)
+        )
+    }
+
     /// Its name in reports, without the input (`transmission_angle lower at C`,
     /// `singular_margin of dyad B-C-D`).
     pub fn name(&self, mech: &Mechanism) -> String {

@@ -319,9 +319,9 @@ pub fn report(
     let assembled = unassembled == 0;
     let mechanism = design_report(sp, &mut ev, &result.best_z);
     let constraints = constraint_report(sp, &mut ev, &result.best_z);
-    // Feasible: a mechanism at every target input that holds every constraint (the same test
-    // as the optimizer's `is_feasible`, which chose the design).
-    let feasible = assembled && constraints.iter().all(|c| !c.violated);
+    // Feasible by the optimizer's own test: a mechanism at every target input and at the
+    // samples of the motion between them, holding every constraint.
+    let feasible = optim::is_feasible(&mut ev, &result.best_z);
     SynthReport {
         problem: problem_path.to_string(),
         title: sp.title.clone(),

@@ -6,9 +6,11 @@
 //! (a centre uses the bounded error sqrt(w) R D / s, D = L h_xy - h_w t, s^2 = R^2 h_w^2 + |D|^2,
 //! whose square is the bounded distance; a pose adds sqrt(w) l (theta - theta_t); an angle
 //! target has that one entry) or, where the design does not assemble,
-//! (sqrt(w R^2 + mu r / L^2), 0, ...); then two transmission-angle entries per joint and input.
+//! (sqrt(w R^2 + mu r / L^2), 0, ...); then one entry per pose condition (transmission window,
+//! dyad clearance) and input.
 //! A target without timing (`none`) has two entries per target point (its nearest sample) and,
-//! per swept input, one penalty entry and the transmission entries. Last come the geometric
+//! per swept input, one penalty entry and the pose-condition entries; the samples of the motion
+//! between target inputs have one penalty entry each. Last come the geometric
 //! constraints, sqrt(rho) max(0, g).
 
 use crate::numeric::planar::{point, Vec2, Vec3};
@@ -26,15 +28,15 @@ const RESIDUAL_ROUND_OFF: f64 = 1e-20;
 impl Evaluator<'_> {
     /// Number of pose conditions per input (two per transmission joint, one per dyad
     /// clearance).
-    fn n_transmission_conditions(&self) -> usize {
+    fn n_pose_conditions(&self) -> usize {
         self.problem.constraints.pose_conditions.len()
     }
 
     /// Transmission entries per input in the residual vector of F (none in that of f, where
     /// they are constraints).
-    fn n_transmission(&self, penalize: bool) -> usize {
+    fn n_pose_entries(&self, penalize: bool) -> usize {
         if penalize {
-            self.n_transmission_conditions()
+            self.n_pose_conditions()
         } else {
             0
         }
@@ -48,8 +50,8 @@ impl Evaluator<'_> {
         n
     }
 
-    /// Number of constraints g(z) <= 0: the geometric ones and the transmission-angle window
-    /// at every target input.
+    /// Number of constraints g(z) <= 0: the geometric ones and the pose conditions at every
+    /// input of the targets that have them.
     pub(crate) fn constraint_count(&self) -> usize {
         let inputs: usize = self
             .problem
@@ -58,12 +60,12 @@ impl Evaluator<'_> {
             .filter(|t| t.has_pose_conditions())
             .map(|t| t.n_inputs())
             .sum();
-        self.n_geometric() + self.n_transmission_conditions() * inputs
+        self.n_geometric() + self.n_pose_conditions() * inputs
     }
 
     /// Length m of the residual vector of F (`penalize`) or f.
     pub(crate) fn residual_len(&self, penalize: bool) -> usize {
-        let nt = self.n_transmission(penalize);
+        let nt = self.n_pose_entries(penalize);
         let mut m = 0;
         for t in &self.problem.targets {
             m += t.follows.entries() * t.points.len();
@@ -229,7 +231,7 @@ impl Evaluator<'_> {
 
     /// Pose-condition entries sqrt(rho) max(0, g) at assembled entry k; with
     /// `which = Some(j)`, entry j's pose gradient in `gx`.
-    fn transmission_entries(&mut self, k: usize, out: &mut [f64], which: Option<usize>) {
+    fn pose_condition_entries(&mut self, k: usize, out: &mut [f64], which: Option<usize>) {
         let p = self.problem;
         let sr = p.constraint_weight.sqrt();
         let nx = self.sweep.n_x;
@@ -268,7 +270,7 @@ impl Evaluator<'_> {
         self.run(z);
         let pen = p.penalty_weight / (p.length * p.length);
         let far2 = p.far_distance * p.far_distance;
-        let nt = self.n_transmission(penalize);
+        let nt = self.n_pose_entries(penalize);
         // Workspace buffers of the evaluator (no allocation per evaluation).
         let mut tbuf_all = std::mem::take(&mut self.tbuf);
         let tbuf = &mut tbuf_all[..nt];
@@ -343,7 +345,7 @@ impl Evaluator<'_> {
                     }
                 }
                 if !nearest && nt > 0 {
-                    self.inputs_transmission(t, i, k, tbuf, &mut row, &mut m, r, &mut jac, n);
+                    self.pose_condition_rows(t, i, k, tbuf, &mut row, &mut m, r, &mut jac, n);
                 }
             }
             if nearest {
@@ -356,7 +358,7 @@ impl Evaluator<'_> {
                         put(&mut m, &mut jac, &row, v, r);
                     }
                     if nt > 0 && tg.has_pose_conditions() {
-                        self.inputs_transmission(t, i, k, tbuf, &mut row, &mut m, r, &mut jac, n);
+                        self.pose_condition_rows(t, i, k, tbuf, &mut row, &mut m, r, &mut jac, n);
                     }
                 }
             }
@@ -388,7 +390,7 @@ impl Evaluator<'_> {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn inputs_transmission(
+    fn pose_condition_rows(
         &mut self,
         t: usize,
         i: usize,
@@ -403,13 +405,13 @@ impl Evaluator<'_> {
         tbuf.fill(0.0);
         let assembled = self.sweep.assembled[k];
         if assembled {
-            self.transmission_entries(k, tbuf, None);
+            self.pose_condition_entries(k, tbuf, None);
         }
         for q in 0..tbuf.len() {
             row.fill(0.0);
             if assembled && tbuf[q] > 0.0 && jac.is_some() {
                 let mut scratch = std::mem::take(&mut self.tscratch);
-                self.transmission_entries(k, &mut scratch[..tbuf.len()], Some(q));
+                self.pose_condition_entries(k, &mut scratch[..tbuf.len()], Some(q));
                 self.tscratch = scratch;
                 self.pose_row(t, i, k, row);
             }
@@ -453,7 +455,7 @@ impl Evaluator<'_> {
                 continue;
             }
             for (i, e) in (self.starts[t]..self.starts[t + 1]).enumerate() {
-                for c in conditions {
+                for (ci, c) in conditions.iter().enumerate() {
                     if !self.sweep.assembled[e] {
                         g[k] = -1.0;
                         k += 1;
@@ -461,13 +463,23 @@ impl Evaluator<'_> {
                     }
                     let nx = self.sweep.n_x;
                     let (v, grads) = c.value(&self.sweep.x[e * nx..(e + 1) * nx]);
+                    g[k] = v;
+                    // An upper transmission bound's row is the lower bound's, negated: one
+                    // adjoint solve for both.
+                    if ci > 0 && c.mirrors(&conditions[ci - 1]) {
+                        let (done, this) = jac.split_at_mut(k * n);
+                        for (d, s) in this[..n].iter_mut().zip(&done[(k - 1) * n..]) {
+                            *d = -s;
+                        }
+                        k += 1;
+                        continue;
+                    }
                     self.gx.fill(0.0);
                     for (pt, gv) in grads {
                         self.gx[2 * pt] += gv.x;
                         self.gx[2 * pt + 1] += gv.y;
                     }
                     self.pose_row(t, i, e, &mut row);
-                    g[k] = v;
                     jac[k * n..(k + 1) * n].copy_from_slice(&row[..n]);
                     k += 1;
                 }
