@@ -1,15 +1,15 @@
 //! A four-bar built in code, swept over a turn of its crank, then synthesized so that its
-//! coupler point passes through five points, all without a problem file.
+//! coupler point passes through five points, all in code: no problem file, no TOML.
 //!
 //! Run with `cargo run --release --example fourbar_in_code`.
 
 use centrode::analysis::{analyze, AnalysisRequest};
 use centrode::kinematics::MechanismBuilder;
-use centrode::optim::{Budget, Method, Settings};
-use centrode::problem::Problem;
+use centrode::optim::{Budget, Local, Method, Settings};
+use centrode::synthesis::builder::{TargetRequest, Timing};
 use centrode::synthesis::model::VariableKind;
 use centrode::synthesis::report::in_file_units;
-use centrode::synthesis::{synthesize, SynthOptions};
+use centrode::synthesis::{synthesize, SynthOptions, SynthesisProblem};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     // A crank-rocker (lengths in mm): ground A-D 40, crank A-B 10, coupler B-C with a coupler
@@ -50,54 +50,45 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
 
     // Synthesis: move the pivots and joints so that P passes through five points of the
-    // analysed curve in order (free timing), starting from a perturbed design. A synthesis
-    // problem is what a [synthesis] section describes; here its text is built in code.
-    let target: Vec<String> = [0, 8, 16, 24, 32]
+    // analysed curve in order (free timing, steps of at most 90 degrees), starting from a
+    // perturbed design.
+    let target: Vec<[f64; 2]> = [0, 8, 16, 24, 32]
         .iter()
         .map(|&k| {
             let (x, y) = at(k);
-            format!("[{x:.6}, {y:.6}]")
+            [x, y]
         })
         .collect();
-    let text = format!(
-        r#"
-[points]
-A = {{ x = 1.0, y = -1.0, fixed = true }}
-D = {{ x = 41.0, y = 1.0, fixed = true }}
-B = {{ x = 0.5, y = 10.5 }}
-C = {{ x = 34.0, y = 31.0 }}
-P = {{ x = 21.0, y = 34.0 }}
-[bodies]
-ground = ["A", "D"]
-crank = ["A", "B"]
-coupler = ["B", "C", "P"]
-rocker = ["D", "C"]
-[driver]
-body = "crank"
-relative_to = "ground"
-[synthesis]
-free = ["A", "D", "B", "C", "P"]
-bounds = [-20.0, 60.0]
-[[synthesis.target]]
-kind = "path"
-point = "P"
-timing = "free"
-max_input_step = 90.0
-points = [{}]
-"#,
-        target.join(", ")
-    );
-    let problem = Problem::parse(std::path::Path::new("in-code.toml"), &text)?;
-    let sp = problem.synthesis()?;
+    let start = MechanismBuilder::new()
+        .fixed("A", 1.0, -1.0)
+        .fixed("D", 41.0, 1.0)
+        .point("B", 0.5, 10.5)
+        .point("C", 34.0, 31.0)
+        .point("P", 21.0, 34.0)
+        .body("ground", ["A", "D"])
+        .body("crank", ["A", "B"])
+        .body("coupler", ["B", "C", "P"])
+        .body("rocker", ["D", "C"])
+        .drive_relative("crank", "ground")
+        .build()?;
+    let timing = Timing::Free {
+        inputs: None,
+        first_bounds: None,
+        max_step: Some(90.0),
+        descending: false,
+    };
+    let sp = SynthesisProblem::builder(start)
+        .length_unit("mm")
+        .free(["A", "D", "B", "C", "P"])
+        .bounds(-20.0, 60.0)
+        .target(TargetRequest::path("P", target, timing))
+        .build()?;
     let opts = SynthOptions {
-        method: Method::parse("lm").ok_or("no lm")?,
+        method: Method::Multistart(Local::Lm),
         settings: Settings::default(),
         threads: 0,
         // Stop once the path is matched to rounding (F in mm^2).
-        budget: Budget {
-            target: Some(1e-20),
-            ..Budget::evaluations(20_000)
-        },
+        budget: Budget::new(Method::Multistart(Local::Lm), Some(20_000), None)?.with_target(1e-20),
     };
     let result = synthesize(&sp, &opts, None)?;
     println!(

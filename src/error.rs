@@ -64,6 +64,53 @@ pub enum MechanismError {
     },
 }
 
+/// The part of a synthesis problem an error is about, in the builder's terms
+/// ([`crate::synthesis::builder::SynthesisBuilder`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum SynthesisPart {
+    /// The free coordinates as a whole.
+    FreeList,
+    /// The free coordinate or point at this position of the list (0-based).
+    Free(usize),
+    /// The default bounds.
+    Bounds,
+    /// The bounds of this coordinate or point.
+    BoundsFor(String),
+    /// The initial coordinates of this point.
+    Point(String),
+    /// The targets as a whole.
+    Targets,
+    /// The target at this position (0-based).
+    Target(usize),
+    /// The setting of this name (`length_scale`, `grashof`, `pivot_region.x`, ...).
+    Setting(&'static str),
+}
+
+impl std::fmt::Display for SynthesisPart {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SynthesisPart::FreeList => write!(f, "free coordinates"),
+            SynthesisPart::Free(k) => write!(f, "free coordinate {}", k + 1),
+            SynthesisPart::Bounds => write!(f, "bounds"),
+            SynthesisPart::BoundsFor(n) => write!(f, "bounds of \"{}\"", n.escape_debug()),
+            SynthesisPart::Point(n) => write!(f, "point \"{}\"", n.escape_debug()),
+            SynthesisPart::Targets => write!(f, "targets"),
+            SynthesisPart::Target(t) => write!(f, "target {}", t + 1),
+            SynthesisPart::Setting(s) => write!(f, "{s}"),
+        }
+    }
+}
+
+/// A synthesis problem that the builder cannot accept.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[error("{part}: {message}")]
+pub struct SynthesisError {
+    /// The entry at fault.
+    pub part: SynthesisPart,
+    /// What is wrong with it.
+    pub message: String,
+}
+
 /// A problem file that cannot be read, parsed or understood. Every variant names the file and,
 /// where there is one, the entry (`[bodies].link3`, `[driver].segment`, ...).
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -119,6 +166,26 @@ impl ProblemError {
                 path: path.to_path_buf(),
                 source,
             },
+        }
+    }
+
+    /// A synthesis error, told of the file it came from: its part as the file's entry
+    /// (`[synthesis].free[2]`, `[[synthesis.target]] 1`).
+    pub fn from_synthesis(path: &std::path::Path, e: SynthesisError) -> Self {
+        let entry = match &e.part {
+            SynthesisPart::FreeList => "[synthesis].free".to_string(),
+            SynthesisPart::Free(k) => format!("[synthesis].free[{}]", k + 1),
+            SynthesisPart::Bounds => "[synthesis].bounds".into(),
+            SynthesisPart::BoundsFor(key) => format!("[synthesis].bounds_for.\"{key}\""),
+            SynthesisPart::Point(n) => file_entry(&Part::Point(n.clone())),
+            SynthesisPart::Targets => "[synthesis].target".into(),
+            SynthesisPart::Target(t) => format!("[[synthesis.target]] {}", t + 1),
+            SynthesisPart::Setting(s) => format!("[synthesis].{s}"),
+        };
+        ProblemError::Invalid {
+            path: path.to_path_buf(),
+            entry,
+            message: e.message,
         }
     }
 

@@ -9,6 +9,7 @@ mod alloc_free;
 mod answers;
 mod api;
 mod bad_input;
+mod builder;
 mod cli;
 mod gradients;
 mod icr;

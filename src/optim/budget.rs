@@ -94,6 +94,14 @@ impl Budget {
         Budget { interrupt, ..self }
     }
 
+    /// The same budget, stopping once the best objective is at or below `target`.
+    pub fn with_target(self, target: f64) -> Budget {
+        Budget {
+            target: Some(target),
+            ..self
+        }
+    }
+
     /// A budget of `max_evaluations` evaluations, no time limit, no target.
     pub fn evaluations(max_evaluations: u64) -> Budget {
         Budget {

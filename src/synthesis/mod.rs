@@ -15,6 +15,7 @@
 //! [`crate::problem::Problem::synthesis`]) -> [`Evaluator`] (objective, gradient, residuals,
 //! constraints) -> the optimizer traits ([`optimize`]) -> [`report`].
 
+pub mod builder;
 pub mod model;
 pub mod objective;
 pub mod optimize;
@@ -22,6 +23,7 @@ pub mod report;
 mod residuals;
 pub mod targets;
 
+pub use builder::{SynthesisBuilder, TargetRequest};
 pub use model::SynthesisProblem;
 pub use objective::{Evaluator, PointResult};
 pub use optimize::{measure_gradient_cost, objectives, synthesize, with_threads, SynthOptions};

@@ -1,96 +1,34 @@
-//! `[[synthesis.target]]`: what a target follows (a centre, a point's path, a pose, an angle)
-//! and its rows (inline or from a CSV file).
+//! `[[synthesis.target]]` -> [`TargetRequest`]: what it follows, its rows (inline or from a
+//! CSV file) and its timing, with the file's input map phi = input_scale * input +
+//! input_offset applied.
 
-use super::timing::{input_model, timing_name};
-use super::*;
+use std::path::Path;
 
-/// One `[[synthesis.target]]`: what it follows, its points and how they get their inputs.
-pub(super) fn target(
-    problem: &Problem,
-    mech: &Mechanism,
-    length: f64,
-    t: usize,
-    ts: &TargetSpec,
-    variables: &mut Vec<Variable>,
-) -> Result<Target, ProblemError> {
-    let entry = format!("[[synthesis.target]] {}", t + 1);
-    let err = |m: String| ProblemError::invalid(&problem.path, entry.clone(), m);
-    let (follows, name) = target_follows(mech, length, ts, &err)?;
-    if !(0.0..=MAX_WEIGHT).contains(&ts.weight) {
-        return Err(err(format!(
-            "weight must be finite, non-negative and at most {MAX_WEIGHT:e}, got {}",
-            number(ts.weight)
-        )));
+use crate::error::ProblemError;
+use crate::problem::schema::{
+    PhiSpec, RangeSpec, Reference, TargetKind, TargetSpec, Timing, Units,
+};
+use crate::problem::Problem;
+use crate::synthesis::builder::{self, AngleUnit, TargetRequest};
+
+/// The file's name of a timing mode.
+fn timing_name(t: Timing) -> &'static str {
+    match t {
+        Timing::Prescribed => "prescribed",
+        Timing::Offset => "offset",
+        Timing::Free => "free",
+        Timing::None => "none",
     }
-    if !(ts.input_scale.is_finite() && ts.input_offset.is_finite()) || ts.input_scale == 0.0 {
-        return Err(err(
-            "input_scale must be finite and non-zero, input_offset finite".into(),
-        ));
-    }
-    if ts.offset.is_some() && ts.timing != Timing::Offset {
-        return Err(err(format!(
-            "`offset` applies to timing \"offset\" only, not \"{}\"",
-            timing_name(ts.timing)
-        )));
-    }
-    let rows = target_rows(problem, &entry, ts, &err)?;
-    let to_rad = |v: f64| match ts.input_units {
-        Units::Deg => v.to_radians(),
-        Units::Rad => v,
-    };
-    let (points, angles): (Vec<Vec2>, Vec<f64>) = match ts.kind {
-        TargetKind::Icr | TargetKind::Path => (
-            rows.iter().map(|r| Vec2::new(r[0], r[1])).collect(),
-            Vec::new(),
-        ),
-        TargetKind::Pose => (
-            rows.iter().map(|r| Vec2::new(r[0], r[1])).collect(),
-            rows.iter().map(|r| to_rad(r[2])).collect(),
-        ),
-        TargetKind::Angle => (
-            vec![Vec2::zeros(); rows.len()],
-            rows.iter().map(|r| to_rad(r[0])).collect(),
-        ),
-    };
-    let inputs = input_model(t, ts, &rows, variables, &err)?;
-    let absolute = ts.input_reference == Reference::Absolute;
-    if absolute && ts.timing == Timing::None {
-        return Err(err(
-            "timing \"none\" sweeps phi; use input_reference = \"initial\"".into(),
-        ));
-    }
-    Ok(Target {
-        name,
-        follows,
-        weight: ts.weight,
-        points,
-        angles,
-        inputs,
-        absolute,
-        degrees: ts.input_units == Units::Deg,
-        assembly_only: false,
-    })
 }
 
-/// The centre (reachable by Kennedy's theorem) or the moving point a target follows, and the
-/// target's name for reports.
-pub(super) fn target_follows(
-    mech: &Mechanism,
-    scale: f64,
+/// One `[[synthesis.target]]` as a builder's target request.
+pub(super) fn request(
+    problem: &Problem,
+    t: usize,
     ts: &TargetSpec,
-    err: &impl Fn(String) -> ProblemError,
-) -> Result<(Follows, String), ProblemError> {
-    let body = |name: &Option<String>, key: &str| -> Result<usize, ProblemError> {
-        let n = name
-            .as_ref()
-            .ok_or_else(|| err(format!("an icr target needs `{key}`")))?;
-        mech.body_index(n).ok_or_else(|| {
-            err(format!(
-                "`{key}`: {}",
-                unknown_name("body", n, mech.body_names())
-            ))
-        })
-    };
+) -> Result<TargetRequest, ProblemError> {
+    let entry = format!("[[synthesis.target]] {}", t + 1);
+    let err = |m: String| ProblemError::invalid(&problem.path, entry.clone(), m);
     let kind = match ts.kind {
         TargetKind::Icr => "icr",
         TargetKind::Path => "path",
@@ -99,21 +37,13 @@ pub(super) fn target_follows(
     };
     // Keys that belong to other kinds are mistakes, not options.
     let misplaced = [
-        (
-            "body",
-            ts.body.is_some(),
-            matches!(ts.kind, TargetKind::Icr),
-        ),
+        ("body", ts.body.is_some(), ts.kind == TargetKind::Icr),
         (
             "relative_to",
             ts.relative_to.is_some(),
-            matches!(ts.kind, TargetKind::Icr),
+            ts.kind == TargetKind::Icr,
         ),
-        (
-            "frame",
-            ts.frame.is_some(),
-            matches!(ts.kind, TargetKind::Icr),
-        ),
+        ("frame", ts.frame.is_some(), ts.kind == TargetKind::Icr),
         (
             "point",
             ts.point.is_some(),
@@ -136,127 +66,112 @@ pub(super) fn target_follows(
     {
         return Err(err(format!("`{key}` does not apply to a {kind} target")));
     }
-    let moving_point = |n: &str| -> Result<usize, ProblemError> {
-        let p = mech
-            .point_index(n)
-            .ok_or_else(|| err(unknown_name("point", n, mech.point_names())))?;
-        if mech.points[p].fixed {
-            return Err(err(format!("point \"{n}\" is fixed; its path is a point")));
+    if !(ts.input_scale.is_finite() && ts.input_offset.is_finite()) || ts.input_scale == 0.0 {
+        return Err(err(
+            "input_scale must be finite and non-zero, input_offset finite".into(),
+        ));
+    }
+    if ts.offset.is_some() && ts.timing != Timing::Offset {
+        return Err(err(format!(
+            "`offset` applies to timing \"offset\" only, not \"{}\"",
+            timing_name(ts.timing)
+        )));
+    }
+    let rows = target_rows(problem, &entry, ts, &err)?;
+    let values = ts.kind.values();
+    // phi (in input_units) of a row's input.
+    let mapped = |r: &Vec<f64>| ts.input_scale * r[values] + ts.input_offset;
+    let timing = match ts.timing {
+        Timing::Prescribed => builder::Timing::Prescribed(rows.iter().map(mapped).collect()),
+        Timing::Offset => builder::Timing::Offset {
+            inputs: match ts.input_step {
+                Some(step) => (0..rows.len())
+                    .map(|i| ts.input_scale * step * i as f64)
+                    .collect(),
+                None => rows.iter().map(mapped).collect(),
+            },
+            offset: ts.offset,
+            bounds: ts.offset_bounds,
+        },
+        Timing::Free => builder::Timing::Free {
+            // The inputs as written (an input column).
+            inputs: rows
+                .iter()
+                .all(|r| r.len() > values)
+                .then(|| rows.iter().map(mapped).collect()),
+            first_bounds: ts.offset_bounds,
+            max_step: ts.max_input_step,
+            descending: ts.input_scale < 0.0,
+        },
+        Timing::None => {
+            let [from, to, step] = ts
+                .sweep
+                .ok_or_else(|| err("timing \"none\" needs `sweep = [from, to, step]`".into()))?;
+            let grid = PhiSpec::Range(RangeSpec { from, to, step })
+                .values()
+                .map_err(|m| err(format!("sweep: {m}")))?;
+            builder::Timing::Nearest(grid)
         }
-        Ok(p)
     };
-    // A segment of two points of one moving body, and the length weighing its angle.
-    let segment = || -> Result<(usize, usize, f64), ProblemError> {
+    fn needs<'a>(
+        v: &'a Option<String>,
+        key: &str,
+        kind: &str,
+        err: &impl Fn(String) -> ProblemError,
+    ) -> Result<&'a str, ProblemError> {
+        v.as_deref()
+            .ok_or_else(|| err(format!("a {kind} target needs `{key}`")))
+    }
+    let segment = || -> Result<[&str; 2], ProblemError> {
         let names = ts.segment.as_ref().ok_or_else(|| {
             err(format!(
                 "a {kind} target needs `segment = [\"P\", \"Q\"]`, two points of one body"
             ))
         })?;
-        let [a, b] = names.as_slice() else {
-            return Err(err(format!(
+        match names.as_slice() {
+            [a, b] => Ok([a.as_str(), b.as_str()]),
+            _ => Err(err(format!(
                 "`segment` names two points, got {}",
                 names.len()
-            )));
-        };
-        let idx = |n: &String| {
-            mech.point_index(n).ok_or_else(|| {
-                err(format!(
-                    "`segment`: {}",
-                    unknown_name("point", n, mech.point_names())
-                ))
-            })
-        };
-        let (pa, pb) = (idx(a)?, idx(b)?);
-        if pa == pb {
-            return Err(err(format!("`segment` names \"{a}\" twice")));
+            ))),
         }
-        let shared = mech.bodies.iter().enumerate().any(|(i, body)| {
-            i != mech.ground && body.points.contains(&pa) && body.points.contains(&pb)
-        });
-        if !shared {
-            return Err(err(format!(
-                "`segment` [\"{a}\", \"{b}\"] must be two points of one moving body"
-            )));
-        }
-        let length = ts.angle_length.unwrap_or(scale);
-        if !(length.is_finite() && length > 0.0) {
-            return Err(err(format!(
-                "angle_length must be positive and finite, got {length}"
-            )));
-        }
-        Ok((pa, pb, length))
     };
-    match ts.kind {
+    let xy = || rows.iter().map(|r| [r[0], r[1]]);
+    let mut request = match ts.kind {
         TargetKind::Icr => {
-            let (b, r) = (
-                body(&ts.body, "body")?,
-                body(&ts.relative_to, "relative_to")?,
+            let r = TargetRequest::centre(
+                needs(&ts.body, "body", kind, &err)?,
+                needs(&ts.relative_to, "relative_to", kind, &err)?,
+                xy(),
+                timing,
             );
-            let (bn, rn) = (&mech.bodies[b].name, &mech.bodies[r].name);
-            if b == r {
-                return Err(err("a body has no centre relative to itself".into()));
+            match &ts.frame {
+                Some(f) => r.in_frame(f),
+                None => r,
             }
-            if !KennedyPlan::new(mech).reaches(b, r) {
-                return Err(err(format!(
-                    "the centre of {bn} relative to {rn} is not reachable by Kennedy's theorem, which synthesis needs for exact gradients"
-                )));
-            }
-            let frame = match &ts.frame {
-                Some(_) => Some(body(&ts.frame, "frame")?).filter(|&f| f != mech.ground),
-                None => None,
-            };
-            let follows = Follows::Icr {
-                body: b,
-                relative_to: r,
-                frame,
-            };
-            let name = match frame {
-                Some(f) => format!(
-                    "centre of {bn} relative to {rn} in the frame of {}",
-                    mech.bodies[f].name
-                ),
-                None => format!("centre of {bn} relative to {rn}"),
-            };
-            Ok((follows, name))
         }
         TargetKind::Path => {
-            let n = ts
-                .point
-                .as_ref()
-                .ok_or_else(|| err("a path target needs `point`".into()))?;
-            let p = moving_point(n)?;
-            Ok((Follows::Path { point: p }, format!("path of {n}")))
+            TargetRequest::path(needs(&ts.point, "point", kind, &err)?, xy(), timing)
         }
-        TargetKind::Pose => {
-            let n = ts
-                .point
-                .as_ref()
-                .ok_or_else(|| err("a pose target needs `point`".into()))?;
-            let p = moving_point(n)?;
-            let (a, b, length) = segment()?;
-            let name = format!(
-                "pose of {n} and {}-{}",
-                mech.points[a].name, mech.points[b].name
-            );
-            Ok((
-                Follows::Pose {
-                    point: p,
-                    a,
-                    b,
-                    length,
-                },
-                name,
-            ))
-        }
-        TargetKind::Angle => {
-            let (a, b, length) = segment()?;
-            let name = format!(
-                "rotation of {}-{}",
-                mech.points[a].name, mech.points[b].name
-            );
-            Ok((Follows::Angle { a, b, length }, name))
-        }
+        TargetKind::Pose => TargetRequest::pose(
+            needs(&ts.point, "point", kind, &err)?,
+            segment()?,
+            rows.iter().map(|r| [r[0], r[1], r[2]]),
+            timing,
+        ),
+        TargetKind::Angle => TargetRequest::angle(segment()?, rows.iter().map(|r| r[0]), timing),
+    };
+    request = request.weight(ts.weight).unit(match ts.input_units {
+        Units::Deg => AngleUnit::Degrees,
+        Units::Rad => AngleUnit::Radians,
+    });
+    if let Some(l) = ts.angle_length {
+        request = request.angle_length(l);
     }
+    if ts.input_reference == Reference::Absolute {
+        request = request.absolute_inputs();
+    }
+    Ok(request)
 }
 
 /// The target's rows `[x, y]` or `[x, y, input]`, from its CSV file or inline.
