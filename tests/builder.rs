@@ -92,7 +92,9 @@ fn a_knee_centrode_in_code_is_the_problem_of_its_file() {
     for line in text.lines().filter(|l| !l.starts_with('#')).skip(1) {
         let v: Vec<f64> = line.split(',').map(|s| s.trim().parse().unwrap()).collect();
         points.push([v[1], v[2]]);
-        inputs.push(-1.0 * v[0] + 0.0); // phi = -flexion, as the file's input_scale says
+        // phi = input_scale * input + input_offset = -flexion, as the file gives it.
+        #[allow(clippy::neg_multiply)]
+        inputs.push(-1.0 * v[0] + 0.0);
     }
     let code = SynthesisProblem::builder(p.mechanism().unwrap())
         .title(p.file.title.clone())
