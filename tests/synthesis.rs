@@ -310,14 +310,14 @@ fn bad_synthesis_input_is_reported_with_its_entry() {
         &motion.replace("segment = [\"B\", \"C\"]", "segment = [\"B\"]"),
         None,
         &[
-            "[[synthesis.target]] 1",
-            "`segment` names two points, got 1",
+            "line 36",
+            "a pose target: invalid length 1, expected an array of length 2 in `segment`",
         ],
     );
     synth_fails(
         &motion.replace("segment = [\"B\", \"C\"]          # the coupler's direction, degrees from the x axis\n", ""),
         None,
-        &["[[synthesis.target]] 1", "a pose target needs `segment"],
+        &["line 36", "a pose target: missing field `segment`"],
     );
     synth_fails(
         &motion.replace("angle_length = 10.0", "angle_length = -1.0"),
@@ -336,8 +336,25 @@ fn bad_synthesis_input_is_reported_with_its_entry() {
         &motion.replace("kind = \"pose\"", "kind = \"path\""),
         None,
         &[
-            "[[synthesis.target]] 1",
-            "`segment` does not apply to a path target",
+            "line 36",
+            "a path target: unknown field `segment`, expected one of `point`, `weight`",
+        ],
+    );
+    // A misspelt key of a target's kind: the kind's nearest key.
+    synth_fails(
+        &good.replace("relative_to = \"link1\"", "relativeto = \"link1\""),
+        None,
+        &[
+            "an icr target: unknown field `relativeto`",
+            "(did you mean `relative_to`?)",
+        ],
+    );
+    synth_fails(
+        &motion.replace("kind = \"pose\"", "kind = \"poses\""),
+        None,
+        &[
+            "line 37",
+            "unknown variant `poses`, expected one of `icr`, `path`, `pose`, `angle`",
         ],
     );
     synth_fails(

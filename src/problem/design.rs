@@ -1,6 +1,6 @@
 //! The optimized mechanism as a problem file (`best.toml`).
 
-use crate::problem::schema::{PointSpec, Timing, Units};
+use crate::problem::schema::{FollowsSpec, PointSpec, Timing, Units};
 use crate::problem::Problem;
 use crate::synthesis::model::{Follows, InputModel};
 use crate::synthesis::{SynthReport, SynthesisProblem};
@@ -58,8 +58,12 @@ pub(super) fn with_design(
         spec.length_scale = Some(sp.length);
         spec.far_distance = Some(sp.far_distance);
         for (ts, t) in spec.target.iter_mut().zip(&sp.targets) {
-            if let Follows::Pose { length, .. } | Follows::Angle { length, .. } = t.follows {
-                ts.angle_length = Some(length);
+            if let (
+                Follows::Pose { length, .. } | Follows::Angle { length, .. },
+                FollowsSpec::Pose { angle_length, .. } | FollowsSpec::Angle { angle_length, .. },
+            ) = (t.follows, &mut ts.follows)
+            {
+                *angle_length = Some(length);
             }
             // Inline points so the file stands alone; prescribed inputs back in file units.
             let to_units = |phi: f64| match ts.input_units {

@@ -139,7 +139,11 @@ fn syntax_message(e: &toml::de::Error) -> String {
             );
         }
     }
-    if let Some(rest) = message.strip_prefix("unknown field `") {
+    // "unknown field `k`, expected ..." (after "a path target: " for a target's key).
+    if let Some(rest) = message
+        .find("unknown field `")
+        .map(|i| &message[i + "unknown field `".len()..])
+    {
         let mut parts = rest.split('`');
         let key = parts.next().unwrap_or_default();
         // "..., expected one of `a`, `b`" or "expected `a`": the names between backquotes.

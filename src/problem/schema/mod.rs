@@ -7,7 +7,7 @@ pub mod synthesis;
 use indexmap::IndexMap;
 use serde::{Deserialize, Serialize};
 
-pub use synthesis::{Reference, Region, SynthesisSpec, TargetKind, TargetSpec, Timing, Units};
+pub use synthesis::{FollowsSpec, Reference, Region, SynthesisSpec, TargetSpec, Timing, Units};
 
 /// The whole problem file.
 #[derive(Debug, Clone, Deserialize, Serialize)]

@@ -129,32 +129,6 @@ pub struct Region {
     pub y: [f64; 2],
 }
 
-/// What a target follows.
-#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "lowercase")]
-pub enum TargetKind {
-    /// The instant centre of `body` relative to `relative_to` (in `frame`'s coordinates).
-    Icr,
-    /// The path of `point`.
-    Path,
-    /// Motion generation: the position of `point` and the direction of `segment`.
-    Pose,
-    /// Function generation: the rotation of `segment` from its initial pose.
-    Angle,
-}
-
-impl TargetKind {
-    /// Values per target row before its input: x, y (icr, path), x, y, angle (pose) or the
-    /// angle alone.
-    pub fn values(self) -> usize {
-        match self {
-            TargetKind::Icr | TargetKind::Path => 2,
-            TargetKind::Pose => 3,
-            TargetKind::Angle => 1,
-        }
-    }
-}
-
 /// How target points are matched to inputs.
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
@@ -190,73 +164,235 @@ pub enum Reference {
     Absolute,
 }
 
-/// One `[[synthesis.target]]`.
-#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct TargetSpec {
-    /// What the target follows.
-    pub kind: TargetKind,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    /// Icr target: the body whose centre is followed.
-    pub body: Option<String>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    /// Icr target: the body it is relative to.
-    pub relative_to: Option<String>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    /// Icr target: the body whose frame the centre is given in (default: the ground).
-    pub frame: Option<String>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    /// Path and pose targets: the moving point followed.
-    pub point: Option<String>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    /// Pose and angle targets: two points of one body whose direction is followed.
-    pub segment: Option<Vec<String>>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    /// Pose and angle targets: the length (problem units) that weighs the angle error
-    /// (default: the mechanism's length scale).
-    pub angle_length: Option<f64>,
-    #[serde(default = "one")]
-    /// Weight w of the target's terms (default 1).
-    pub weight: f64,
-    /// CSV file beside the problem file.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub file: Option<String>,
-    /// Column names `[x, y]` or `[x, y, input]` in `file` (default: the first two or three).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub columns: Option<Vec<String>>,
-    /// Inline points `[x, y]` or `[x, y, input]`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub points: Option<Vec<Vec<f64>>>,
-    /// How points are matched to inputs.
-    pub timing: Timing,
-    #[serde(default = "one")]
-    /// phi = input_scale * input + input_offset (default 1).
-    pub input_scale: f64,
-    #[serde(default)]
-    /// Offset of the input map (default 0).
-    pub input_offset: f64,
-    #[serde(default = "deg")]
-    /// Units of the input values (default degrees).
-    pub input_units: Units,
-    #[serde(default = "initial")]
-    /// What the input values measure (default `initial`).
-    pub input_reference: Reference,
-    /// Offset timing without an input column: the step between consecutive points.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub input_step: Option<f64>,
-    /// Bounds of the free offset or start (in `input_units`, in the `input_reference` sense).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub offset_bounds: Option<[f64; 2]>,
-    /// Offset timing: the offset of the design as written (in `input_units`, in the sense of
-    /// `offset_bounds`; default 0). `best.toml` writes the optimized offset here.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub offset: Option<f64>,
-    /// Free timing: largest input step between consecutive points (in `input_units`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_input_step: Option<f64>,
-    /// Timing `none`: the input range swept, `[from, to, step]` in `input_units` of phi.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sweep: Option<[f64; 3]>,
+/// [`TargetSpec`] with the keys every kind has.
+macro_rules! target_spec {
+    ({ $( $(#[$cm:meta])* $cf:ident : $ct:ty, )* }) => {
+        /// One `[[synthesis.target]]`: what it follows (`kind` and its keys) and the keys of
+        /// every kind.
+        #[derive(Debug, Clone, Serialize, PartialEq)]
+        pub struct TargetSpec {
+            /// What the target follows.
+            #[serde(flatten)]
+            pub follows: FollowsSpec,
+            $( $(#[$cm])* pub $cf: $ct, )*
+        }
+    };
+}
+
+/// The flat table of one kind: its own keys and those every kind has, unknown keys rejected.
+macro_rules! flat_table {
+    (
+        $variant:ident / $flat:ident { $( $(#[$fm:meta])* $f:ident : $t:ty, )* }
+        { $( $(#[$cm:meta])* $cf:ident : $ct:ty, )* }
+    ) => {
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct $flat {
+            $( $(#[$fm])* $f: $t, )*
+            $( $(#[$cm])* $cf: $ct, )*
+        }
+
+        impl From<$flat> for TargetSpec {
+            fn from(v: $flat) -> Self {
+                TargetSpec {
+                    follows: FollowsSpec::$variant { $( $f: v.$f, )* },
+                    $( $cf: v.$cf, )*
+                }
+            }
+        }
+    };
+}
+
+/// Declares the target kinds: [`FollowsSpec`] (one variant per kind, with its own keys),
+/// [`TargetSpec`] (the follows part and the keys every kind has) and, per kind, a flat table
+/// of all its keys that serde reads with unknown keys rejected, so that a key of another kind
+/// is named as unknown in this one, with the keys it allows.
+macro_rules! target_kinds {
+    (
+        common $common:tt
+        $( $(#[$vm:meta])* $kind:literal => $variant:ident / $flat:ident {
+            $( $(#[$fm:meta])* $f:ident : $t:ty, )*
+        } )*
+    ) => {
+        /// What a target follows, tagged by `kind`.
+        #[derive(Debug, Clone, Serialize, PartialEq)]
+        #[serde(tag = "kind")]
+        pub enum FollowsSpec {
+            $(
+                $(#[$vm])*
+                #[serde(rename = $kind)]
+                $variant {
+                    $( $(#[$fm])* $f: $t, )*
+                },
+            )*
+        }
+
+        impl FollowsSpec {
+            /// The kind's name in the file.
+            pub fn kind(&self) -> &'static str {
+                match self {
+                    $( FollowsSpec::$variant { .. } => $kind, )*
+                }
+            }
+        }
+
+        target_spec!($common);
+
+        $( flat_table!($variant / $flat { $( $(#[$fm])* $f: $t, )* } $common); )*
+
+        impl<'de> Deserialize<'de> for TargetSpec {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                struct Table;
+                impl<'de> serde::de::Visitor<'de> for Table {
+                    type Value = TargetSpec;
+                    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                        f.write_str("a target table")
+                    }
+                    // The table is read here, within the parser's visit of it, so that an
+                    // error carries the line of its `[[synthesis.target]]`.
+                    fn visit_map<A: serde::de::MapAccess<'de>>(
+                        self,
+                        mut map: A,
+                    ) -> Result<TargetSpec, A::Error> {
+                        use serde::de::Error;
+                        // `kind` read as its own enum, so that an unknown kind is shown
+                        // where it is written.
+                        #[derive(Deserialize)]
+                        enum Kind {
+                            $( #[serde(rename = $kind)] $variant, )*
+                        }
+                        let mut table = toml::Table::new();
+                        let mut kind = None;
+                        while let Some(key) = map.next_key::<String>()? {
+                            if key == "kind" {
+                                kind = Some(map.next_value::<Kind>()?);
+                            } else {
+                                let value: toml::Value = map.next_value()?;
+                                table.insert(key, value);
+                            }
+                        }
+                        let Some(tag) = kind else {
+                            return Err(A::Error::missing_field("kind"));
+                        };
+                        let kind = match tag {
+                            $( Kind::$variant => $kind, )*
+                        };
+                        let value = toml::Value::Table(table);
+                        let a = if kind.starts_with(['a', 'e', 'i', 'o', 'u']) { "an" } else { "a" };
+                        // The message, and the key it is about, with the kind.
+                        let told = |e: toml::de::Error| {
+                            let key = e.to_string().lines().skip(1).find_map(|l| {
+                                l.trim().strip_prefix("in ").map(str::to_string)
+                            });
+                            A::Error::custom(match key {
+                                Some(key) => format!("{a} {kind} target: {} in {key}", e.message()),
+                                None => format!("{a} {kind} target: {}", e.message()),
+                            })
+                        };
+                        match tag {
+                            $( Kind::$variant => value.try_into::<$flat>().map(TargetSpec::from).map_err(told), )*
+                        }
+                    }
+                }
+                d.deserialize_map(Table)
+            }
+        }
+    };
+}
+
+target_kinds! {
+    common {
+        #[serde(default = "one")]
+        /// Weight w of the target's terms (default 1).
+        weight: f64,
+        /// CSV file beside the problem file.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        file: Option<String>,
+        /// Column names `[x, y]` or `[x, y, input]` in `file` (default: the first two or three).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        columns: Option<Vec<String>>,
+        /// Inline points `[x, y]` or `[x, y, input]`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        points: Option<Vec<Vec<f64>>>,
+        /// How points are matched to inputs.
+        timing: Timing,
+        #[serde(default = "one")]
+        /// phi = input_scale * input + input_offset (default 1).
+        input_scale: f64,
+        #[serde(default)]
+        /// Offset of the input map (default 0).
+        input_offset: f64,
+        #[serde(default = "deg")]
+        /// Units of the input values (default degrees).
+        input_units: Units,
+        #[serde(default = "initial")]
+        /// What the input values measure (default `initial`).
+        input_reference: Reference,
+        /// Offset timing without an input column: the step between consecutive points.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        input_step: Option<f64>,
+        /// Bounds of the free offset or start (in `input_units`, in the `input_reference`
+        /// sense).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        offset_bounds: Option<[f64; 2]>,
+        /// Offset timing: the offset of the design as written (in `input_units`, in the sense
+        /// of `offset_bounds`; default 0). `best.toml` writes the optimized offset here.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        offset: Option<f64>,
+        /// Free timing: largest input step between consecutive points (in `input_units`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_input_step: Option<f64>,
+        /// Timing `none`: the input range swept, `[from, to, step]` in `input_units` of phi.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        sweep: Option<[f64; 3]>,
+    }
+    /// The instant centre of `body` relative to `relative_to` (in `frame`'s coordinates).
+    "icr" => Icr / IcrTable {
+        /// The body whose centre is followed.
+        body: String,
+        /// The body it is relative to.
+        relative_to: String,
+        /// The body whose frame the centre is given in (default: the ground).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        frame: Option<String>,
+    }
+    /// The path of `point`.
+    "path" => Path / PathTable {
+        /// The moving point followed.
+        point: String,
+    }
+    /// Motion generation: the position of `point` and the direction of `segment`.
+    "pose" => Pose / PoseTable {
+        /// The moving point followed.
+        point: String,
+        /// Two points of one body whose direction (from the x axis) is followed.
+        segment: [String; 2],
+        /// The length (problem units) that weighs the angle error (default: the
+        /// mechanism's length scale).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        angle_length: Option<f64>,
+    }
+    /// Function generation: the rotation of `segment` from its initial pose.
+    "angle" => Angle / AngleTable {
+        /// Two points of one body whose rotation is followed.
+        segment: [String; 2],
+        /// The length (problem units) that weighs the angle error (default: the
+        /// mechanism's length scale).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        angle_length: Option<f64>,
+    }
+}
+
+impl FollowsSpec {
+    /// Values per target row before its input: x, y (icr, path), x, y, angle (pose) or the
+    /// angle alone.
+    pub fn values(&self) -> usize {
+        match self {
+            FollowsSpec::Icr { .. } | FollowsSpec::Path { .. } => 2,
+            FollowsSpec::Pose { .. } => 3,
+            FollowsSpec::Angle { .. } => 1,
+        }
+    }
 }
 
 fn deg() -> Units {

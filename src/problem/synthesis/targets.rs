@@ -6,7 +6,7 @@ use std::path::Path;
 
 use crate::error::ProblemError;
 use crate::problem::schema::{
-    PhiSpec, RangeSpec, Reference, TargetKind, TargetSpec, Timing, Units,
+    FollowsSpec, PhiSpec, RangeSpec, Reference, TargetSpec, Timing, Units,
 };
 use crate::problem::Problem;
 use crate::synthesis::builder::{self, AngleUnit, TargetRequest};
@@ -29,43 +29,6 @@ pub(super) fn request(
 ) -> Result<TargetRequest, ProblemError> {
     let entry = format!("[[synthesis.target]] {}", t + 1);
     let err = |m: String| ProblemError::invalid(&problem.path, entry.clone(), m);
-    let kind = match ts.kind {
-        TargetKind::Icr => "icr",
-        TargetKind::Path => "path",
-        TargetKind::Pose => "pose",
-        TargetKind::Angle => "angle",
-    };
-    // Keys that belong to other kinds are mistakes, not options.
-    let misplaced = [
-        ("body", ts.body.is_some(), ts.kind == TargetKind::Icr),
-        (
-            "relative_to",
-            ts.relative_to.is_some(),
-            ts.kind == TargetKind::Icr,
-        ),
-        ("frame", ts.frame.is_some(), ts.kind == TargetKind::Icr),
-        (
-            "point",
-            ts.point.is_some(),
-            matches!(ts.kind, TargetKind::Path | TargetKind::Pose),
-        ),
-        (
-            "segment",
-            ts.segment.is_some(),
-            matches!(ts.kind, TargetKind::Pose | TargetKind::Angle),
-        ),
-        (
-            "angle_length",
-            ts.angle_length.is_some(),
-            matches!(ts.kind, TargetKind::Pose | TargetKind::Angle),
-        ),
-    ];
-    if let Some((key, ..)) = misplaced
-        .iter()
-        .find(|(_, given, allowed)| *given && !allowed)
-    {
-        return Err(err(format!("`{key}` does not apply to a {kind} target")));
-    }
     if !(ts.input_scale.is_finite() && ts.input_offset.is_finite()) || ts.input_scale == 0.0 {
         return Err(err(
             "input_scale must be finite and non-zero, input_offset finite".into(),
@@ -78,7 +41,7 @@ pub(super) fn request(
         )));
     }
     let rows = target_rows(problem, &entry, ts, &err)?;
-    let values = ts.kind.values();
+    let values = ts.follows.values();
     // phi (in input_units) of a row's input.
     let mapped = |r: &Vec<f64>| ts.input_scale * r[values] + ts.input_offset;
     let timing = match ts.timing {
@@ -113,59 +76,51 @@ pub(super) fn request(
             builder::Timing::Nearest(grid)
         }
     };
-    fn needs<'a>(
-        v: &'a Option<String>,
-        key: &str,
-        kind: &str,
-        err: &impl Fn(String) -> ProblemError,
-    ) -> Result<&'a str, ProblemError> {
-        v.as_deref()
-            .ok_or_else(|| err(format!("a {kind} target needs `{key}`")))
-    }
-    let segment = || -> Result<[&str; 2], ProblemError> {
-        let names = ts.segment.as_ref().ok_or_else(|| {
-            err(format!(
-                "a {kind} target needs `segment = [\"P\", \"Q\"]`, two points of one body"
-            ))
-        })?;
-        match names.as_slice() {
-            [a, b] => Ok([a.as_str(), b.as_str()]),
-            _ => Err(err(format!(
-                "`segment` names two points, got {}",
-                names.len()
-            ))),
-        }
-    };
     let xy = || rows.iter().map(|r| [r[0], r[1]]);
-    let mut request = match ts.kind {
-        TargetKind::Icr => {
-            let r = TargetRequest::centre(
-                needs(&ts.body, "body", kind, &err)?,
-                needs(&ts.relative_to, "relative_to", kind, &err)?,
-                xy(),
-                timing,
-            );
-            match &ts.frame {
+    let (mut request, angle_length) = match &ts.follows {
+        FollowsSpec::Icr {
+            body,
+            relative_to,
+            frame,
+        } => {
+            let r = TargetRequest::centre(body, relative_to, xy(), timing);
+            let r = match frame {
                 Some(f) => r.in_frame(f),
                 None => r,
-            }
+            };
+            (r, None)
         }
-        TargetKind::Path => {
-            TargetRequest::path(needs(&ts.point, "point", kind, &err)?, xy(), timing)
-        }
-        TargetKind::Pose => TargetRequest::pose(
-            needs(&ts.point, "point", kind, &err)?,
-            segment()?,
-            rows.iter().map(|r| [r[0], r[1], r[2]]),
-            timing,
+        FollowsSpec::Path { point } => (TargetRequest::path(point, xy(), timing), None),
+        FollowsSpec::Pose {
+            point,
+            segment: s,
+            angle_length,
+        } => (
+            TargetRequest::pose(
+                point,
+                [s[0].as_str(), s[1].as_str()],
+                rows.iter().map(|r| [r[0], r[1], r[2]]),
+                timing,
+            ),
+            *angle_length,
         ),
-        TargetKind::Angle => TargetRequest::angle(segment()?, rows.iter().map(|r| r[0]), timing),
+        FollowsSpec::Angle {
+            segment: s,
+            angle_length,
+        } => (
+            TargetRequest::angle(
+                [s[0].as_str(), s[1].as_str()],
+                rows.iter().map(|r| r[0]),
+                timing,
+            ),
+            *angle_length,
+        ),
     };
     request = request.weight(ts.weight).unit(match ts.input_units {
         Units::Deg => AngleUnit::Degrees,
         Units::Rad => AngleUnit::Radians,
     });
-    if let Some(l) = ts.angle_length {
+    if let Some(l) = angle_length {
         request = request.angle_length(l);
     }
     if ts.input_reference == Reference::Absolute {
@@ -183,7 +138,7 @@ pub(super) fn target_rows(
 ) -> Result<Vec<Vec<f64>>, ProblemError> {
     let needs_input =
         ts.timing == Timing::Prescribed || (ts.timing == Timing::Offset && ts.input_step.is_none());
-    let values = ts.kind.values();
+    let values = ts.follows.values();
     // Free timing may give the inputs of its start design: `columns` naming an input column.
     let given_input =
         ts.timing == Timing::Free && ts.columns.as_ref().is_some_and(|c| c.len() > values);
