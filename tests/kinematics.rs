@@ -306,24 +306,27 @@ fn closed_form_dyads_agree_with_the_general_solver() {
         let phis = degrees(-180.0, 180.0, 1.0);
         let mut fast = Sweeper::new(m);
         let mut general = Sweeper::new(m);
-        general.dyads.clear();
-        let plan = fast.dyads.first().expect("a closed-form plan");
+        general.without_closed_form();
+        let plan = fast
+            .closed_form_plans()
+            .first()
+            .expect("a closed-form plan");
         // The six-bars need the one-parameter loop closure, with alternative virtual inputs.
         assert_eq!(plan.has_closure(), c >= 2, "case {c}");
         if c >= 2 {
             assert!(
-                fast.dyads.len() >= 2,
+                fast.closed_form_plans().len() >= 2,
                 "case {c}: {} plans",
-                fast.dyads.len()
+                fast.closed_form_plans().len()
             );
         }
         let (mut a, mut b) = (Sweep::default(), Sweep::default());
         fast.run(&phis, &mut a);
         general.run(&phis, &mut b);
         assert!(
-            fast.closed_form_steps > 300,
+            fast.stats().closed_form_steps > 300,
             "case {c}: {} closed-form steps",
-            fast.closed_form_steps
+            fast.stats().closed_form_steps
         );
         assert_eq!(a.assembled, b.assembled);
         let mut icr = IcrSolver::new(m);
@@ -373,7 +376,7 @@ fn loop_closure_hands_over_at_the_limit_positions_of_a_six_bar() {
     let phis = degrees(-180.0, 180.0, 1.0);
     let mut fast = Sweeper::new(&m);
     let mut general = Sweeper::new(&m);
-    general.dyads.clear();
+    general.without_closed_form();
     let (mut a, mut b) = (Sweep::default(), Sweep::default());
     fast.run(&phis, &mut a);
     general.run(&phis, &mut b);
@@ -384,10 +387,10 @@ fn loop_closure_hands_over_at_the_limit_positions_of_a_six_bar() {
     );
     assert_eq!(a.assembled, b.assembled);
     assert!(
-        fast.closed_form_steps > 150,
+        fast.stats().closed_form_steps > 150,
         "{} of {} steps in closed form",
-        fast.closed_form_steps,
-        fast.steps
+        fast.stats().closed_form_steps,
+        fast.stats().steps
     );
     let length = fast.solver.length;
     for k in (0..phis.len()).filter(|&k| a.assembled[k]) {
@@ -436,7 +439,10 @@ fn batch_closed_form_equals_the_step_by_step_sweep() {
             let mut steps = Sweeper::new(m);
             steps.settings.batch_closed_form = false;
             assert!(
-                batch.dyads.first().is_some_and(|p| !p.has_closure()),
+                batch
+                    .closed_form_plans()
+                    .first()
+                    .is_some_and(|p| !p.has_closure()),
                 "case {c}: a plan without closure"
             );
             if let Some(x0) = design {
@@ -448,11 +454,19 @@ fn batch_closed_form_equals_the_step_by_step_sweep() {
             steps.run(phis, &mut b);
             assert_eq!(a, b, "case {c}");
             assert_eq!(
-                (batch.steps, batch.closed_form_steps, batch.rejected),
-                (steps.steps, steps.closed_form_steps, steps.rejected),
+                (
+                    batch.stats().steps,
+                    batch.stats().closed_form_steps,
+                    batch.stats().rejected
+                ),
+                (
+                    steps.stats().steps,
+                    steps.stats().closed_form_steps,
+                    steps.stats().rejected
+                ),
                 "case {c}"
             );
-            if batch.closed_form_steps < batch.steps {
+            if batch.stats().closed_form_steps < batch.stats().steps {
                 handed_over += 1;
             }
         }
@@ -519,7 +533,7 @@ fn the_closed_form_finds_a_dyad_limit_where_the_fold_solver_does() {
     let m = mech(&toggle_rocker());
     let c_fold = Vec2::new(0.9, 3.19f64.sqrt());
     let limit = (c_fold.y.atan2(c_fold.x - 4.0) - 3.2f64.atan2(-1.6)).to_degrees();
-    let plan = Sweeper::new(&m).dyads[0].clone();
+    let plan = Sweeper::new(&m).closed_form_plans()[0].clone();
     assert!(!plan.has_closure());
     for start_deg in [30.0, 33.0, 33.4] {
         let s = sweep(&m, &[f64::to_radians(start_deg)]);
@@ -586,7 +600,11 @@ fn the_closed_form_finds_a_loop_closure_fold_where_the_fold_solver_does() {
         let reference = FoldSolver::new(&cs)
             .locate(&cs, &x0, &mut x_ref, phis[k], &v0, length)
             .expect("the extended system finds the fold");
-        for plan in sweeper.dyads.iter().filter(|p| p.has_closure()) {
+        for plan in sweeper
+            .closed_form_plans()
+            .iter()
+            .filter(|p| p.has_closure())
+        {
             let mut plan = plan.clone();
             plan.read_sides(s.pose(k));
             let Some((theta, _)) = plan.parameter(s.pose(k), s.velocity(k), 0.0) else {

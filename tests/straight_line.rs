@@ -13,11 +13,11 @@ use crate::common::{load_request, mech};
 fn sweep(m: &Mechanism, phis: &[f64], closed_form: bool) -> (Sweep, usize) {
     let mut s = Sweeper::new(m);
     if !closed_form {
-        s.dyads.clear();
+        s.without_closed_form();
     }
     let mut out = Sweep::default();
     s.run(phis, &mut out);
-    (out, s.closed_form_steps)
+    (out, s.stats().closed_form_steps)
 }
 
 /// Every assembled, with a velocity, residual at rounding level and every body's point

@@ -19,7 +19,7 @@ pub mod sweep;
 
 pub use builder::{DriverByName, MechanismBuilder};
 pub use constraints::ConstraintSet;
-pub use dyads::DyadJoint;
+pub use dyads::{DyadJoint, DyadPlan};
 pub use icr::{Icr, IcrSolver};
 pub use mechanism::{Body, Driver, FourBarLoop, Grashof, Joint, Mechanism, Point};
-pub use sweep::{Sweep, Sweeper};
+pub use sweep::{Sweep, SweepSettings, SweepStats, Sweeper};

@@ -236,8 +236,48 @@ pub struct Sweeper {
     full_x0: Vec<f64>,
     /// The sweep of the core, where there are passengers.
     core_sweep: Sweep,
-    /// Workspace of the sensitivities: a core pose, its gradient, its rate, the adjoint and
-    /// the Jacobians in x0 and phi, and the residual of the whole mechanism.
+    /// Workspace of the sensitivities.
+    sens: Sensitivity,
+    n_x: usize,
+    xc: Vec<f64>,
+    xdot_c: Vec<f64>,
+    xp: Vec<f64>,
+    xdot_p: Vec<f64>,
+    /// The limit position ahead on the current walk.
+    folds: FoldTracking,
+    /// The continuation of the closest configuration where the design does not assemble.
+    closest: ClosestContinuation,
+    /// The pose and velocity off a singular start (see [`Sweeper::leave_singular`]).
+    singular: SingularStart,
+    /// The parameter of a closed-form loop closure and its history.
+    closure: ClosureHistory,
+    /// The inputs of the last sweep and the batch evaluation's blocks.
+    batch: Batch,
+    /// The fixed points (the closed form writes the moving ones only).
+    fixed_points: Vec<usize>,
+    /// Closed-form plans of the topology (the fast path; none: the general solver only).
+    /// With a loop closure there may be several; `active` is the one in use.
+    dyads: Vec<DyadPlan>,
+    active: usize,
+    /// Statistics of the last sweep.
+    stats: SweepStats,
+}
+
+/// How the last sweep went: internal steps taken, of them in closed form, and rejected.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SweepStats {
+    /// Internal steps of the last sweep.
+    pub steps: usize,
+    /// Steps solved in closed form.
+    pub closed_form_steps: usize,
+    /// Steps rejected (a closed-form step that failed its check).
+    pub rejected: usize,
+}
+
+/// Workspace of the sensitivities: a core pose, its gradient, its rate, the adjoint and the
+/// Jacobians in x0 and phi, and the residual of the whole mechanism.
+#[derive(Debug, Clone)]
+struct Sensitivity {
     core_x: Vec<f64>,
     core_g: Vec<f64>,
     core_v: Vec<f64>,
@@ -246,61 +286,64 @@ pub struct Sweeper {
     jz: Vec<f64>,
     jphi: Vec<f64>,
     res: Vec<f64>,
-    n_x: usize,
-    xc: Vec<f64>,
-    xdot_c: Vec<f64>,
-    xp: Vec<f64>,
-    xdot_p: Vec<f64>,
-    /// d x / d theta of a closed-form loop closure, and theta with its rate at the current pose.
-    xt: Vec<f64>,
-    /// The limit position ahead on the current walk (see [`Sweeper::locate_fold`]), its pose,
-    /// the attempts made to find it, the tangent it starts from and the solver.
-    fold: Option<f64>,
-    x_fold: Vec<f64>,
-    fold_attempts: u8,
-    /// Whether the last closed-form step failed in the active plan near a limit position
-    /// (its margin below [`CLOSED_FORM_MARGIN`], or no solution).
+}
+
+/// The limit position ahead on the current walk (see [`Sweeper::locate_fold`]), its pose, the
+/// attempts made to find it, the tangent it starts from and the solver.
+#[derive(Debug, Clone)]
+struct FoldTracking {
+    ahead: Option<f64>,
+    x: Vec<f64>,
+    attempts: u8,
+    /// Whether the last closed-form step failed in the active plan near a limit position (its
+    /// margin below [`CLOSED_FORM_MARGIN`], or no solution).
     near_limit: bool,
-    v_fold: Vec<f64>,
-    fold_solver: FoldSolver,
-    /// The damping of the last closest configuration of this walk, where it did not assemble.
-    closest_lambda: Option<f64>,
-    /// The input of the closest configuration before the last one (in `x_closest_prev`) and
+    v: Vec<f64>,
+    solver: FoldSolver,
+}
+
+/// The closest configuration followed where the design does not assemble.
+#[derive(Debug, Clone)]
+struct ClosestContinuation {
+    /// The damping of the last closest configuration of this walk.
+    lambda: Option<f64>,
+    /// The input of the closest configuration before the last one (its pose in `x_prev`) and
     /// the secant prediction from the two.
-    closest_prev: Option<f64>,
-    x_closest_prev: Vec<f64>,
-    x_pred_closest: Vec<f64>,
-    /// The pose and velocity off a singular start (see [`Sweeper::leave_singular`]).
-    x_off: Vec<f64>,
-    xdot_off: Vec<f64>,
+    prev: Option<f64>,
+    x_prev: Vec<f64>,
+    x_pred: Vec<f64>,
+}
+
+/// The pose and velocity off a singular start.
+#[derive(Debug, Clone)]
+struct SingularStart {
+    x: Vec<f64>,
+    xdot: Vec<f64>,
+}
+
+/// A closed-form loop closure's parameter theta at the current pose, its rate, d x / d theta,
+/// and theta with its rate at the previous three poses and the input steps from there (the
+/// Hermite predictor; None at the start of a walk or of a plan).
+#[derive(Debug, Clone)]
+struct ClosureHistory {
+    xt: Vec<f64>,
     theta: f64,
-    theta_rate: f64,
-    /// theta and its rate at the previous three poses and the input steps from there (the
-    /// Hermite predictor); None at the start of a walk or of a plan.
-    theta_history: [Option<(f64, f64, f64)>; 3],
-    /// The inputs of the last sweep, their ascending order and their (sin, cos).
+    rate: f64,
+    history: [Option<(f64, f64, f64)>; 3],
+}
+
+/// The inputs of the last sweep, their ascending order and their (sin, cos); the squared dyad
+/// margin of every input's closed-form pose (negative where a dyad cannot close) for the batch
+/// evaluation of a plan without loop closure; a block of `LANES` poses and velocities, per
+/// point.
+#[derive(Debug, Clone, Default)]
+struct Batch {
     inputs: Vec<f64>,
     order: Vec<usize>,
-    input_sin_cos: Vec<(f64, f64)>,
-    /// Squared dyad margin of every input's closed-form pose (negative where a dyad cannot
-    /// close), for the batch evaluation of a plan without loop closure.
-    batch_margin2: Vec<f64>,
-    /// The fixed points (the closed form writes the moving ones only).
-    fixed_points: Vec<usize>,
-    /// A block of `LANES` poses and velocities of the batch evaluation, per point.
+    sin_cos: Vec<(f64, f64)>,
+    margin2: Vec<f64>,
     block_x: Vec<V2<F64s>>,
     block_v: Vec<V2<F64s>>,
-    /// Closed-form plans of the topology (the fast path; none: the general solver only).
-    /// With a loop closure there may be several; `active` is the one in use.
-    pub dyads: Vec<DyadPlan>,
-    active: usize,
-    /// Statistics of the last sweep: internal steps taken (and of them in closed form) and
-    /// rejected.
-    pub steps: usize,
-    /// Steps of the last sweep solved in closed form.
-    pub closed_form_steps: usize,
-    /// Steps of the last sweep rejected (a closed-form step that failed its check).
-    pub rejected: usize,
 }
 
 impl Sweeper {
@@ -318,10 +361,10 @@ impl Sweeper {
         let dyads = DyadPlan::alternatives(&cs, &x0);
         let fixed_points = (0..cs.fixed.len()).filter(|&p| cs.fixed[p]).collect();
         let fold_solver = FoldSolver::new(&cs);
+        let zeros = || vec![0.0; n_x];
         Sweeper {
             dyads,
             active: 0,
-            closed_form_steps: 0,
             cs,
             solver,
             settings: SweepSettings::default(),
@@ -330,44 +373,48 @@ impl Sweeper {
             full_x0: mech.initial_coordinates(),
             x0,
             core_sweep: Sweep::default(),
-            core_x: vec![0.0; n_x],
-            core_g: vec![0.0; n_x],
-            core_v: vec![0.0; n_x],
-            core_a: vec![0.0; n_x],
-            gq: vec![0.0; n_q],
-            jz: vec![0.0; n_q * n_x],
-            jphi: vec![0.0; n_q],
-            res: vec![0.0; full_rows.max(n_q)],
+            sens: Sensitivity {
+                core_x: zeros(),
+                core_g: zeros(),
+                core_v: zeros(),
+                core_a: zeros(),
+                gq: vec![0.0; n_q],
+                jz: vec![0.0; n_q * n_x],
+                jphi: vec![0.0; n_q],
+                res: vec![0.0; full_rows.max(n_q)],
+            },
             n_x,
-            xc: vec![0.0; n_x],
-            xdot_c: vec![0.0; n_x],
-            xp: vec![0.0; n_x],
-            xdot_p: vec![0.0; n_x],
-            xt: vec![0.0; n_x],
-            closest_lambda: None,
-            closest_prev: None,
-            x_closest_prev: vec![0.0; n_x],
-            x_pred_closest: vec![0.0; n_x],
-            fold: None,
-            x_fold: vec![0.0; n_x],
-            fold_attempts: 0,
-            near_limit: false,
-            v_fold: vec![0.0; n_x],
-            fold_solver,
-            x_off: vec![0.0; n_x],
-            xdot_off: vec![0.0; n_x],
-            theta: 0.0,
-            theta_rate: 0.0,
-            theta_history: [None; 3],
-            inputs: Vec::new(),
-            order: Vec::new(),
-            input_sin_cos: Vec::new(),
-            batch_margin2: Vec::new(),
+            xc: zeros(),
+            xdot_c: zeros(),
+            xp: zeros(),
+            xdot_p: zeros(),
+            folds: FoldTracking {
+                ahead: None,
+                x: zeros(),
+                attempts: 0,
+                near_limit: false,
+                v: zeros(),
+                solver: fold_solver,
+            },
+            closest: ClosestContinuation {
+                lambda: None,
+                prev: None,
+                x_prev: zeros(),
+                x_pred: zeros(),
+            },
+            singular: SingularStart {
+                x: zeros(),
+                xdot: zeros(),
+            },
+            closure: ClosureHistory {
+                xt: zeros(),
+                theta: 0.0,
+                rate: 0.0,
+                history: [None; 3],
+            },
+            batch: Batch::default(),
             fixed_points,
-            block_x: Vec::new(),
-            block_v: Vec::new(),
-            steps: 0,
-            rejected: 0,
+            stats: SweepStats::default(),
         }
     }
 
@@ -386,6 +433,23 @@ impl Sweeper {
         for d in self.dyads.iter_mut() {
             d.set_initial_pose(&self.x0);
         }
+    }
+
+    /// How the last sweep went.
+    pub fn stats(&self) -> SweepStats {
+        self.stats
+    }
+
+    /// The closed-form plans of the topology (empty: the general solver only).
+    pub fn closed_form_plans(&self) -> &[DyadPlan] {
+        &self.dyads
+    }
+
+    /// Solves every pose with the general solver, never in closed form (a reference for the
+    /// closed form, or a way around it).
+    pub fn without_closed_form(&mut self) {
+        self.dyads.clear();
+        self.active = 0;
     }
 
     /// The initial coordinates of the current design (the mechanism's).
@@ -428,9 +492,9 @@ impl Sweeper {
         phis: &[f64],
         row: impl FnMut(SweepRow) -> ControlFlow<()>,
     ) -> ControlFlow<()> {
-        self.steps = 0;
-        self.closed_form_steps = 0;
-        self.rejected = 0;
+        self.stats.steps = 0;
+        self.stats.closed_form_steps = 0;
+        self.stats.rejected = 0;
         let passengers = self.passengers.take();
         let n = self.full_x0.len();
         let mut out = StreamOut {
@@ -441,14 +505,14 @@ impl Sweeper {
         };
         let flow = if phis.is_sorted_by(|a, b| a.total_cmp(b).is_le()) {
             // The order is the inputs' own: no index, the (sin, cos) computed as reached.
-            self.inputs.clear();
-            self.order.clear();
-            self.input_sin_cos.clear();
+            self.batch.inputs.clear();
+            self.batch.order.clear();
+            self.batch.sin_cos.clear();
             let split = phis.partition_point(|&p| p < 0.0);
             self.walk_down_up((0..split).rev(), split..phis.len(), phis, &mut out)
         } else {
             self.prepare_inputs(phis);
-            let order = std::mem::take(&mut self.order);
+            let order = std::mem::take(&mut self.batch.order);
             let split = order.partition_point(|&k| phis[k] < 0.0);
             let (down, up) = order.split_at(split);
             let flow = self.walk_down_up(
@@ -457,7 +521,7 @@ impl Sweeper {
                 phis,
                 &mut out,
             );
-            self.order = order;
+            self.batch.order = order;
             flow
         };
         self.passengers = passengers;
@@ -479,8 +543,8 @@ impl Sweeper {
     /// The core's coordinates of the mechanism's `x`, into `core_x`.
     fn gather_core(&mut self, x: &[f64]) {
         match &self.passengers {
-            Some(p) => p.gather(x, &mut self.core_x),
-            None => self.core_x.copy_from_slice(x),
+            Some(p) => p.gather(x, &mut self.sens.core_x),
+            None => self.sens.core_x.copy_from_slice(x),
         }
     }
 
@@ -488,7 +552,7 @@ impl Sweeper {
     pub fn residual_value(&mut self, x: &[f64], phi: f64) -> f64 {
         match &self.full {
             Some(full) => {
-                let r = &mut self.res[..full.n_rows];
+                let r = &mut self.sens.res[..full.n_rows];
                 full.residual(x, &self.full_x0, phi, r);
                 0.5 * r.iter().map(|v| v * v).sum::<f64>()
             }
@@ -510,17 +574,17 @@ impl Sweeper {
                 .solver
                 .acceleration(&self.cs, x, &self.x0, phi, xdot, xddot);
         };
-        p.gather(x, &mut self.core_x);
-        p.gather(xdot, &mut self.core_v);
+        p.gather(x, &mut self.sens.core_x);
+        p.gather(xdot, &mut self.sens.core_v);
         self.solver.acceleration(
             &self.cs,
-            &self.core_x,
+            &self.sens.core_x,
             &self.x0,
             phi,
-            &self.core_v,
-            &mut self.core_a,
+            &self.sens.core_v,
+            &mut self.sens.core_a,
         )?;
-        p.expand(&self.core_a, xddot);
+        p.expand(&self.sens.core_a, xddot);
         Ok(())
     }
 
@@ -539,30 +603,44 @@ impl Sweeper {
     ) -> Option<f64> {
         self.gather_core(x);
         self.solver
-            .velocity(&self.cs, &self.core_x, &self.x0, phi, &mut self.core_v)
+            .velocity(
+                &self.cs,
+                &self.sens.core_x,
+                &self.x0,
+                phi,
+                &mut self.sens.core_v,
+            )
             .ok()?;
         match &self.passengers {
             Some(p) => {
                 p.pull_back(x, gx, dx0);
-                p.gather(gx, &mut self.core_g);
+                p.gather(gx, &mut self.sens.core_g);
             }
-            None => self.core_g.copy_from_slice(gx),
+            None => self.sens.core_g.copy_from_slice(gx),
         }
         let cs = &self.cs;
         let (lu, piv) = self.solver.factors().expect("factored by velocity");
-        cs.gather_q(&self.core_g, &mut self.gq);
+        cs.gather_q(&self.sens.core_g, &mut self.sens.gq);
         let (nq, nx) = (cs.n_q, cs.n_x);
-        lu_solve_transpose(lu, nq, piv, &mut self.gq);
-        cs.jacobian_x0(&self.core_x, &self.x0, phi, &mut self.jz);
-        cs.jacobian_phi(&self.core_x, &self.x0, phi, &mut self.jphi);
+        lu_solve_transpose(lu, nq, piv, &mut self.sens.gq);
+        cs.jacobian_x0(&self.sens.core_x, &self.x0, phi, &mut self.sens.jz);
+        cs.jacobian_phi(&self.sens.core_x, &self.x0, phi, &mut self.sens.jphi);
         for c in 0..nx {
-            let mut s = if cs.fixed[c / 2] { self.core_g[c] } else { 0.0 };
+            let mut s = if cs.fixed[c / 2] {
+                self.sens.core_g[c]
+            } else {
+                0.0
+            };
             for r in 0..nq {
-                s -= self.jz[r * nx + c] * self.gq[r];
+                s -= self.sens.jz[r * nx + c] * self.sens.gq[r];
             }
             dx0[full_index(&self.passengers, c)] += s;
         }
-        Some(-(0..nq).map(|r| self.jphi[r] * self.gq[r]).sum::<f64>())
+        Some(
+            -(0..nq)
+                .map(|r| self.sens.jphi[r] * self.sens.gq[r])
+                .sum::<f64>(),
+        )
     }
 
     /// Derivative of `scale * 1/2 |Phi|^2` at a closest configuration `x` (input `phi`) with
@@ -573,57 +651,60 @@ impl Sweeper {
         self.gather_core(x);
         let cs = &self.cs;
         let (nq, nx) = (cs.n_q, cs.n_x);
-        let res = &mut self.res[..cs.n_rows];
-        cs.residual(&self.core_x, &self.x0, phi, res);
-        cs.jacobian_x0(&self.core_x, &self.x0, phi, &mut self.jz);
-        cs.jacobian_phi(&self.core_x, &self.x0, phi, &mut self.jphi);
+        let res = &mut self.sens.res[..cs.n_rows];
+        cs.residual(&self.sens.core_x, &self.x0, phi, res);
+        cs.jacobian_x0(&self.sens.core_x, &self.x0, phi, &mut self.sens.jz);
+        cs.jacobian_phi(&self.sens.core_x, &self.x0, phi, &mut self.sens.jphi);
         for c in 0..nx {
-            let s: f64 = (0..nq).map(|r| self.jz[r * nx + c] * res[r]).sum();
+            let s: f64 = (0..nq).map(|r| self.sens.jz[r * nx + c] * res[r]).sum();
             dx0[full_index(&self.passengers, c)] += scale * s;
         }
-        scale * (0..nq).map(|r| self.jphi[r] * res[r]).sum::<f64>()
+        scale * (0..nq).map(|r| self.sens.jphi[r] * res[r]).sum::<f64>()
     }
 
     /// [`Sweeper::run`] on the core.
     fn run_core(&mut self, phis: &[f64], out: &mut Sweep) {
         out.reset(self.n_x, phis);
-        self.steps = 0;
-        self.closed_form_steps = 0;
-        self.rejected = 0;
+        self.stats.steps = 0;
+        self.stats.closed_form_steps = 0;
+        self.stats.rejected = 0;
         self.prepare_inputs(phis);
-        let order = std::mem::take(&mut self.order);
+        let order = std::mem::take(&mut self.batch.order);
         let split = order.partition_point(|&k| phis[k] < 0.0);
         let batch = self.batch_closed_form(out);
         // Upwards from phi = 0, then downwards.
         let _ = self.walk(order[split..].iter().copied(), phis, out, batch);
         let _ = self.walk(order[..split].iter().rev().copied(), phis, out, batch);
-        self.order = order;
+        self.batch.order = order;
     }
 
     /// The inputs' ascending order and (sin, cos). Synthesis sweeps the same inputs for every
     /// design: both are kept from the last sweep when the inputs are the same.
     fn prepare_inputs(&mut self, phis: &[f64]) {
-        let same = self.inputs.len() == phis.len()
+        let same = self.batch.inputs.len() == phis.len()
             && self
+                .batch
                 .inputs
                 .iter()
                 .zip(phis)
                 .all(|(a, b)| a.to_bits() == b.to_bits());
         if !same {
-            self.inputs.clear();
-            self.inputs.extend_from_slice(phis);
-            self.order.clear();
-            self.order.extend(0..phis.len());
-            self.order.sort_by(|&a, &b| phis[a].total_cmp(&phis[b]));
-            self.input_sin_cos.clear();
-            self.input_sin_cos.extend(phis.iter().map(|p| p.sin_cos()));
+            self.batch.inputs.clear();
+            self.batch.inputs.extend_from_slice(phis);
+            self.batch.order.clear();
+            self.batch.order.extend(0..phis.len());
+            self.batch
+                .order
+                .sort_by(|&a, &b| phis[a].total_cmp(&phis[b]));
+            self.batch.sin_cos.clear();
+            self.batch.sin_cos.extend(phis.iter().map(|p| p.sin_cos()));
         }
     }
 
     /// (sin, cos) of input k: kept by [`Sweeper::prepare_inputs`], or computed here.
     #[inline]
     fn input_sc(&self, phis: &[f64], k: usize) -> (f64, f64) {
-        match self.input_sin_cos.get(k) {
+        match self.batch.sin_cos.get(k) {
             Some(&sc) => sc,
             None => phis[k].sin_cos(),
         }
@@ -646,24 +727,24 @@ impl Sweeper {
         plan.read_sides(&self.x0);
         let plan = &self.dyads[0];
         let n_x = self.n_x;
-        let n = self.input_sin_cos.len();
-        self.batch_margin2.resize(n, 0.0);
+        let n = self.batch.sin_cos.len();
+        self.batch.margin2.resize(n, 0.0);
         // A block of LANES poses, one V2 of lanes per point; the fixed points at x0, at rest
         // (the closed form writes the moving points only).
         let zero = V2::splat([0.0, 0.0]);
-        self.block_x.clear();
-        self.block_x.resize(n_x / 2, zero);
-        self.block_v.clear();
-        self.block_v.resize(n_x / 2, zero);
+        self.batch.block_x.clear();
+        self.batch.block_x.resize(n_x / 2, zero);
+        self.batch.block_v.clear();
+        self.batch.block_v.resize(n_x / 2, zero);
         for &p in &self.fixed_points {
-            self.block_x[p] = V2::splat([self.x0[2 * p], self.x0[2 * p + 1]]);
+            self.batch.block_x[p] = V2::splat([self.x0[2 * p], self.x0[2 * p + 1]]);
         }
         for start in (0..n).step_by(LANES) {
             // The last block repeats its last input in the lanes beyond the end.
-            let sc = |l: usize| self.input_sin_cos[(start + l).min(n - 1)];
+            let sc = |l: usize| self.batch.sin_cos[(start + l).min(n - 1)];
             let sin = F64s(std::array::from_fn(|l| sc(l).0));
             let cos = F64s(std::array::from_fn(|l| sc(l).1));
-            let m2 = plan.pass_lanes((sin, cos), &mut self.block_x, &mut self.block_v);
+            let m2 = plan.pass_lanes((sin, cos), &mut self.batch.block_x, &mut self.batch.block_v);
             for l in 0..LANES.min(n - start) {
                 let k = start + l;
                 let rows = out.x[k * n_x..(k + 1) * n_x]
@@ -671,11 +752,13 @@ impl Sweeper {
                     .0
                     .iter_mut()
                     .zip(out.xdot[k * n_x..(k + 1) * n_x].as_chunks_mut::<2>().0);
-                for ((x, v), (bx, bv)) in rows.zip(self.block_x.iter().zip(&self.block_v)) {
+                for ((x, v), (bx, bv)) in
+                    rows.zip(self.batch.block_x.iter().zip(&self.batch.block_v))
+                {
                     *x = [bx.x.0[l], bx.y.0[l]];
                     *v = [bv.x.0[l], bv.y.0[l]];
                 }
-                self.batch_margin2[k] = m2.0[l];
+                self.batch.margin2[k] = m2.0[l];
             }
         }
         true
@@ -686,7 +769,7 @@ impl Sweeper {
         // The closed form writes moving points only: fixed points at x0, at rest.
         self.xp.copy_from_slice(&self.x0);
         self.xdot_p.fill(0.0);
-        self.xt.fill(0.0);
+        self.closure.xt.fill(0.0);
         // Without a loop closure the velocity at phi = 0 is the closed form's where every dyad
         // has a height (Phi_q is then regular: block-triangular with the dyads' 2 x 2 blocks).
         let closed = match self.dyads.first_mut() {
@@ -698,8 +781,8 @@ impl Sweeper {
             }
             _ => false,
         };
-        self.theta = 0.0;
-        self.theta_rate = 0.0;
+        self.closure.theta = 0.0;
+        self.closure.rate = 0.0;
         self.active = 0;
         let regular = if closed {
             // No factors of Phi_q at this pose for the chord corrector; the sides are read and
@@ -714,7 +797,7 @@ impl Sweeper {
             self.update_closed_form(1.0);
             regular
         };
-        self.theta_history = [None; 3];
+        self.closure.history = [None; 3];
         regular
     }
 
@@ -725,7 +808,7 @@ impl Sweeper {
             return;
         };
         d.read_sides(&self.xc);
-        if let Some((t, r)) = d.parameter(&self.xc, &self.xdot_c, self.theta) {
+        if let Some((t, r)) = d.parameter(&self.xc, &self.xdot_c, self.closure.theta) {
             self.set_theta(t, r, step);
         }
     }
@@ -740,7 +823,7 @@ impl Sweeper {
             return false;
         }
         let dphi = phi_n - phi_c;
-        self.near_limit = false;
+        self.folds.near_limit = false;
         for attempt in 0..n {
             let p = if self.active + attempt < n {
                 self.active + attempt
@@ -769,14 +852,14 @@ impl Sweeper {
                 l,
                 &mut self.xp,
                 &mut self.xdot_p,
-                &mut self.xt,
+                &mut self.closure.xt,
             ) else {
-                self.near_limit |= attempt == 0;
+                self.folds.near_limit |= attempt == 0;
                 continue;
             };
             let moved = max_abs_diff(&self.xp, &self.xc);
             if sol.margin < CLOSED_FORM_MARGIN {
-                self.near_limit |= attempt == 0;
+                self.folds.near_limit |= attempt == 0;
                 continue;
             }
             if moved > 2.0 * self.settings.max_displacement * l {
@@ -788,7 +871,7 @@ impl Sweeper {
             if switched {
                 // A fresh plan: its theta history starts here.
                 self.active = p;
-                self.theta_history = [None; 3];
+                self.closure.history = [None; 3];
             }
             self.solver.lu_valid = false;
             return true;
@@ -799,18 +882,22 @@ impl Sweeper {
     /// theta after an input step s: the Hermite polynomial through theta and its rate at the
     /// current pose and the previous three ([`hermite_extrapolate`]; error O(s^8)).
     fn predict_theta(&self, s: f64) -> f64 {
-        hermite_extrapolate((self.theta, self.theta_rate), self.theta_history, s)
+        hermite_extrapolate(
+            (self.closure.theta, self.closure.rate),
+            self.closure.history,
+            s,
+        )
     }
 
     /// Records theta and its rate at the current pose, reached by an input step `step`.
     fn set_theta(&mut self, theta: f64, rate: f64, step: f64) {
-        self.theta_history = [
-            Some((self.theta, self.theta_rate, step)),
-            self.theta_history[0],
-            self.theta_history[1],
+        self.closure.history = [
+            Some((self.closure.theta, self.closure.rate, step)),
+            self.closure.history[0],
+            self.closure.history[1],
         ];
-        self.theta = theta;
-        self.theta_rate = rate;
+        self.closure.theta = theta;
+        self.closure.rate = rate;
     }
 
     fn walk(
@@ -821,10 +908,10 @@ impl Sweeper {
         batch: bool,
     ) -> ControlFlow<()> {
         let mut regular = self.start();
-        self.fold = None;
-        self.fold_attempts = 0;
-        self.closest_lambda = None;
-        self.closest_prev = None;
+        self.folds.ahead = None;
+        self.folds.attempts = 0;
+        self.closest.lambda = None;
+        self.closest.prev = None;
         let mut phi_c = 0.0;
         let mut h = self.settings.max_step;
         let mut on_branch = true;
@@ -929,7 +1016,7 @@ impl Sweeper {
                     None => max_abs_diff(x, &self.xc),
                 };
                 // A negative squared margin: a dyad that cannot close.
-                let m2 = self.batch_margin2[k];
+                let m2 = self.batch.margin2[k];
                 let margin = if m2 >= 0.0 { m2.sqrt() } else { -1.0 };
                 if step > *h
                     || vmax * step > limit
@@ -949,8 +1036,8 @@ impl Sweeper {
             cur = Some(k);
             ks.next();
         }
-        self.steps += accepted;
-        self.closed_form_steps += accepted;
+        self.stats.steps += accepted;
+        self.stats.closed_form_steps += accepted;
         if let Some(c) = cur {
             self.xc.copy_from_slice(out.pose(c));
             self.xdot_c.copy_from_slice(out.velocity(c));
@@ -978,11 +1065,11 @@ impl Sweeper {
                 continue;
             }
             let remaining = target - *phi_c;
-            if let Some(fold) = self.fold {
+            if let Some(fold) = self.folds.ahead {
                 let ahead = (fold - *phi_c) * remaining.signum();
                 if ahead >= 0.0 && ahead < remaining.abs() {
                     // The branch folds back before the target: it ends at the limit pose.
-                    self.xc.copy_from_slice(&self.x_fold);
+                    self.xc.copy_from_slice(&self.folds.x);
                     *phi_c = fold;
                     return false;
                 }
@@ -1000,12 +1087,12 @@ impl Sweeper {
             let sc = if last { target_sc } else { phi_n.sin_cos() };
             if self.closed_form_step(*phi_c, phi_n, sc, l) {
                 *phi_c = phi_n;
-                self.steps += 1;
-                self.closed_form_steps += 1;
+                self.stats.steps += 1;
+                self.stats.closed_form_steps += 1;
                 *h = (*h * 2.0).min(self.settings.max_step);
                 continue;
             }
-            if self.near_limit && self.closed_form_limit(*phi_c, remaining) {
+            if self.folds.near_limit && self.closed_form_limit(*phi_c, remaining) {
                 // The branch ends before the target (at the top of the loop).
                 continue;
             }
@@ -1063,16 +1150,16 @@ impl Sweeper {
                 self.xp = xp;
                 self.update_closed_form(step);
                 *phi_c = phi_n;
-                self.steps += 1;
+                self.stats.steps += 1;
                 *h = (*h * 2.0).min(self.settings.max_step);
             } else {
                 self.xp = xp;
-                self.rejected += 1;
+                self.stats.rejected += 1;
                 *h = step.abs() * 0.5;
-                if !self.fold_ahead(*phi_c, step) && self.fold_attempts < 2 {
-                    self.fold_attempts += 1;
-                    self.fold = self.locate_fold(*phi_c, step.signum());
-                    if self.fold.is_some() {
+                if !self.fold_ahead(*phi_c, step) && self.folds.attempts < 2 {
+                    self.folds.attempts += 1;
+                    self.folds.ahead = self.locate_fold(*phi_c, step.signum());
+                    if self.folds.ahead.is_some() {
                         continue;
                     }
                 }
@@ -1086,7 +1173,9 @@ impl Sweeper {
 
     /// Whether the recorded limit position lies ahead of `phi_c` in the direction of `dir`.
     fn fold_ahead(&self, phi_c: f64, dir: f64) -> bool {
-        self.fold.is_some_and(|f| (f - phi_c) * dir.signum() > 0.0)
+        self.folds
+            .ahead
+            .is_some_and(|f| (f - phi_c) * dir.signum() > 0.0)
     }
 
     /// Locates the limit position ahead of (phi_c, xc) within the signed input distance
@@ -1103,25 +1192,25 @@ impl Sweeper {
         let Some(plan) = self.dyads.get(self.active) else {
             return false;
         };
-        self.x_fold.copy_from_slice(&self.xc);
+        self.folds.x.copy_from_slice(&self.xc);
         let found = if plan.has_closure() {
             plan.closure_fold(
                 &self.x0,
                 phi_c,
-                self.theta,
+                self.closure.theta,
                 reach,
                 self.solver.length,
-                &mut self.x_fold,
+                &mut self.folds.x,
                 &mut self.xdot_p,
-                &mut self.xt,
+                &mut self.closure.xt,
             )
         } else {
-            plan.dyad_limit(phi_c, reach, &mut self.x_fold)
+            plan.dyad_limit(phi_c, reach, &mut self.folds.x)
         };
         // Ahead (or here: the pose is at its limit) and before the target.
         match found {
             Some(phi_f) if (0.0..reach.abs()).contains(&((phi_f - phi_c) * reach.signum())) => {
-                self.fold = Some(phi_f);
+                self.folds.ahead = Some(phi_f);
                 true
             }
             _ => false,
@@ -1137,21 +1226,21 @@ impl Sweeper {
     /// in `x_fold`.
     fn locate_fold(&mut self, phi_c: f64, dir: f64) -> Option<f64> {
         let n_q = self.cs.n_q;
-        self.cs.gather_q(&self.xdot_c, &mut self.v_fold);
-        self.x_fold.copy_from_slice(&self.xc);
+        self.cs.gather_q(&self.xdot_c, &mut self.folds.v);
+        self.folds.x.copy_from_slice(&self.xc);
         let l = self.solver.length;
-        let phi_f = self.fold_solver.locate(
+        let phi_f = self.folds.solver.locate(
             &self.cs,
             &self.x0,
-            &mut self.x_fold,
+            &mut self.folds.x,
             phi_c,
-            &self.v_fold[..n_q],
+            &self.folds.v[..n_q],
             l,
         )?;
         let ahead = (phi_f - phi_c) * dir;
         let reach = 4.0 * ahead * max_abs(&self.xdot_c) + 1e-9 * l;
-        let aligned = self.fold_solver.null_cosine(&self.v_fold[..n_q]) >= 0.9;
-        (ahead > 0.0 && max_abs_diff(&self.x_fold, &self.xc) <= reach && aligned).then_some(phi_f)
+        let aligned = self.folds.solver.null_cosine(&self.folds.v[..n_q]) >= 0.9;
+        (ahead > 0.0 && max_abs_diff(&self.folds.x, &self.xc) <= reach && aligned).then_some(phi_f)
     }
 
     /// Leaves a singular start towards `target`: at a limit or dead-centre pose Phi_q has no
@@ -1200,17 +1289,17 @@ impl Sweeper {
                 let distance = max_abs_diff(&self.xp, &self.xc);
                 if distance < best {
                     best = distance;
-                    self.x_off.copy_from_slice(&self.xp);
-                    self.xdot_off.copy_from_slice(&self.xdot_p);
+                    self.singular.x.copy_from_slice(&self.xp);
+                    self.singular.xdot.copy_from_slice(&self.xdot_p);
                 }
             }
             if best.is_finite() {
-                self.xc.copy_from_slice(&self.x_off);
-                self.xdot_c.copy_from_slice(&self.xdot_off);
+                self.xc.copy_from_slice(&self.singular.x);
+                self.xdot_c.copy_from_slice(&self.singular.xdot);
                 self.solver.lu_valid = false;
                 let step = phi_n - *phi_c;
                 *phi_c = phi_n;
-                self.steps += 1;
+                self.stats.steps += 1;
                 self.update_closed_form(step);
                 return true;
             }
@@ -1230,7 +1319,7 @@ impl Sweeper {
             return false;
         }
         self.update_closed_form(0.0);
-        self.theta_history = [None; 3];
+        self.closure.history = [None; 3];
         true
     }
 
@@ -1242,25 +1331,26 @@ impl Sweeper {
     /// configuration at `phi_c` in `x_closest_prev`.
     fn predict_closest(&mut self, phi_c: f64, phi_n: f64) {
         let secant = self
-            .closest_prev
-            .filter(|_| self.closest_lambda.is_some())
+            .closest
+            .prev
+            .filter(|_| self.closest.lambda.is_some())
             .map(|phi_p| (phi_n - phi_c) / (phi_c - phi_p))
             .filter(|t| t.is_finite() && t.abs() <= 4.0);
         if let Some(t) = secant {
             for i in 0..self.n_x {
-                self.x_pred_closest[i] = self.xc[i] + t * (self.xc[i] - self.x_closest_prev[i]);
+                self.closest.x_pred[i] = self.xc[i] + t * (self.xc[i] - self.closest.x_prev[i]);
             }
         }
-        self.x_closest_prev.copy_from_slice(&self.xc);
+        self.closest.x_prev.copy_from_slice(&self.xc);
         if secant.is_some() {
             let at_last = self
                 .solver
                 .residual_value(&self.cs, &self.xc, &self.x0, phi_n);
             let predicted =
                 self.solver
-                    .residual_value(&self.cs, &self.x_pred_closest, &self.x0, phi_n);
+                    .residual_value(&self.cs, &self.closest.x_pred, &self.x0, phi_n);
             if predicted < at_last {
-                self.xc.copy_from_slice(&self.x_pred_closest);
+                self.xc.copy_from_slice(&self.closest.x_pred);
             }
         }
     }
@@ -1282,7 +1372,8 @@ impl Sweeper {
             let budget = self.solver.settings.lm_max_iterations;
             self.solver.settings.lm_max_iterations = self.settings.closest_iterations;
             let start = self
-                .closest_lambda
+                .closest
+                .lambda
                 .map_or(LmStart::default(), |lambda| LmStart {
                     second_order: true,
                     lambda: Some(lambda),
@@ -1295,8 +1386,8 @@ impl Sweeper {
                 phi_n,
                 start,
             );
-            self.closest_lambda = (!outcome.assembled()).then_some(outcome.lambda);
-            self.closest_prev = self.closest_lambda.map(|_| *phi_c);
+            self.closest.lambda = (!outcome.assembled()).then_some(outcome.lambda);
+            self.closest.prev = self.closest.lambda.map(|_| *phi_c);
             self.solver.settings.lm_max_iterations = budget;
             *phi_c = phi_n;
             if phi_n == target {
