@@ -14,6 +14,30 @@ use crate::numeric::planar::{point, rotate};
 
 /// What to analyse: the inputs to sweep and the centres to report. Kept apart from the
 /// mechanism, so one mechanism serves many requests.
+///
+/// ```
+/// use centrode::analysis::{analyze, AnalysisRequest};
+/// use centrode::kinematics::MechanismBuilder;
+///
+/// let mech = MechanismBuilder::new()
+///     .fixed("A", 0.0, 0.0)
+///     .fixed("D", 4.0, 0.0)
+///     .point("B", 0.0, 1.0)
+///     .point("C", 3.5, 3.0)
+///     .body("ground", ["A", "D"])
+///     .body("crank", ["A", "B"])
+///     .body("coupler", ["B", "C"])
+///     .body("rocker", ["D", "C"])
+///     .drive_relative("crank", "ground")
+///     .build()?;
+/// let (coupler, ground) = (mech.body_index("coupler").unwrap(), mech.body_index("ground").unwrap());
+/// // A full turn of the crank in 10-degree steps, with the coupler's centre in the ground.
+/// let request = AnalysisRequest::degrees(0.0, 360.0, 10.0).with_centre(coupler, ground);
+/// let analysis = analyze(&mech, &request);
+/// assert_eq!(analysis.summary().inputs, 37);
+/// assert_eq!(analysis.summary().assembled, 37);
+/// # Ok::<(), centrode::error::MechanismError>(())
+/// ```
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct AnalysisRequest {
     /// Free text shown in reports.
