@@ -220,7 +220,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let t = Instant::now();
             let r = synthesize(&sp, &opts, None)?;
             times.push(t.elapsed().as_secs_f64());
-            let scaled = r.best_f / (sp.length * sp.length);
+            let scaled = r.best_f / (sp.length_scale() * sp.length_scale());
             worst = worst.max(scaled);
             ok += usize::from(scaled <= 1e-20);
         }

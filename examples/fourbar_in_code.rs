@@ -99,7 +99,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         centrode::synthesis::report::stop_text(result.stop)
     );
     // The design in the file's units: coordinates in mm, the free inputs in degrees.
-    for (v, &z) in sp.variables.iter().zip(&result.best_z) {
+    for (v, &z) in sp.variables().iter().zip(&result.best_z) {
         let value = in_file_units(&sp, v.kind, z);
         let unit = match v.kind {
             VariableKind::Coordinate(_) => "mm",

@@ -30,7 +30,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!(
         "{} candidates, {unassembled} of {} target points not assembled",
         candidates.len(),
-        candidates.len() * sp.targets[0].points.len()
+        candidates.len() * sp.targets()[0].points.len()
     );
     println!(
         "per candidate: {:.1} Levenberg-Marquardt calls, {:.1} iterations, {:.1} calls at the iteration cap",

@@ -98,13 +98,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut stops: Vec<&str> = rows.iter().map(|r| stop_text(r.2)).collect();
         stops.sort();
         stops.dedup();
-        let angles_only = sp.targets.iter().all(|t| !t.follows.has_position());
+        let angles_only = sp.targets().iter().all(|t| !t.follows.has_position());
         let units = if angles_only {
             " deg".to_string()
-        } else if sp.units.is_empty() {
+        } else if sp.length_unit().is_empty() {
             String::new()
         } else {
-            format!(" {}", sp.units)
+            format!(" {}", sp.length_unit())
         };
         println!(
             "| `{}` | {:.4e} ({}) | {reached} of 10 | {:.4e} / {:.4e} / {:.4e} | {:.4}{units} / {:.4}{units} / {:.4}{units} | {} | {:.1} to {:.1} s |",

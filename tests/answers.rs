@@ -154,7 +154,7 @@ fn every_shipped_answer_reloads_to_its_reported_objective_and_branch() {
             .unwrap();
         let z = again.initial_design();
         assert_eq!(z.len(), r.best_z.len());
-        for (v, (a, b)) in again.variables.iter().zip(z.iter().zip(&r.best_z)) {
+        for (v, (a, b)) in again.variables().iter().zip(z.iter().zip(&r.best_z)) {
             assert!(
                 (a - b).abs() <= 1e-9 * (1.0 + b.abs()),
                 "{name}: {} {a} against {b}",
@@ -248,7 +248,7 @@ fn an_offset_outside_its_bounds_is_an_error() {
     let sp = synthesis_of(&path, &text);
     let z = sp.initial_design();
     let v = sp
-        .variables
+        .variables()
         .iter()
         .position(|v| v.name == "target1.offset")
         .unwrap();

@@ -588,7 +588,7 @@ fn auto_returns_a_design_inside_the_pivot_region() {
             rep.design[&format!("{name}.x")],
             rep.design[&format!("{name}.y")],
         );
-        let tol = 1e-9 * sp.length;
+        let tol = 1e-9 * sp.length_scale();
         assert!(
             (-40.0 - tol..=40.0 + tol).contains(&x) && (10.0 - tol..=60.0 + tol).contains(&y),
             "{name} at ({x}, {y})"
@@ -637,7 +637,7 @@ fn min_separation_keeps_every_moved_pair_of_a_body_apart() {
     for (a, b) in [("P1", "P2"), ("P1", "Q"), ("P2", "Q")] {
         let ((xa, ya), (xb, yb)) = (at(a), at(b));
         let d = (xa - xb).hypot(ya - yb);
-        assert!(d >= 12.0 - 1e-9 * sp.length, "{a}-{b} {d} mm");
+        assert!(d >= 12.0 - 1e-9 * sp.length_scale(), "{a}-{b} {d} mm");
     }
     assert!(rep
         .constraints

@@ -75,8 +75,8 @@ fn check(sp: &SynthesisProblem, trials: usize, spread: f64, seed: u64) -> (usize
             assert!(
                 (fd - grad[i]).abs() < tol,
                 "{}: d/d{} analytic {} vs central difference {fd} (f = {f})",
-                sp.title,
-                sp.variables[i].name,
+                sp.title(),
+                sp.variables()[i].name,
                 grad[i]
             );
             compared += 1;
@@ -160,14 +160,14 @@ fn check_residuals(sp: &SynthesisProblem, trials: usize, spread: f64, seed: u64)
         assert!(
             (f - fr).abs() <= 1e-10 * (1.0 + f),
             "{}: F {f} vs |r|^2 {fr}",
-            sp.title
+            sp.title()
         );
         for v in 0..n {
             let g: f64 = (0..m).map(|i| 2.0 * jac[i * n + v] * r[i]).sum();
             assert!(
                 (g - grad[v]).abs() <= 1e-7 * (1.0 + grad[v].abs()),
                 "{}: 2 J^T r [{v}] {g} vs gradient {}",
-                sp.title,
+                sp.title(),
                 grad[v]
             );
         }
@@ -204,7 +204,7 @@ fn check_residuals(sp: &SynthesisProblem, trials: usize, spread: f64, seed: u64)
                 assert!(
                     (fd - jac[i * n + v]).abs() <= 1e-5 * (1.0 + scale),
                     "{}: J[{i}][{v}] {} vs {fd}",
-                    sp.title,
+                    sp.title(),
                     jac[i * n + v]
                 );
             }
@@ -247,19 +247,19 @@ fn separated_constraints_and_their_jacobian_match_the_penalised_objective() {
     // The 25 target inputs 5 degrees apart (the two samples of the motion in each gap carry
     // the assembly penalty alone).
     let inputs: usize = sp
-        .targets
+        .targets()
         .iter()
         .filter(|t| t.has_pose_conditions())
         .map(|t| t.n_inputs())
         .sum();
     assert_eq!(inputs, 25);
     assert_eq!(
-        sp.targets.iter().map(|t| t.n_inputs()).sum::<usize>(),
+        sp.targets().iter().map(|t| t.n_inputs()).sum::<usize>(),
         25 + 24 * 2
     );
-    let joints = sp.constraints.transmission_joints.len();
+    let joints = sp.constraints().transmission_joints.len();
     assert_eq!(joints, 2, "P1 and P2 join moving binary links");
-    let dyads = sp_geometric.constraints.pose_conditions.len();
+    let dyads = sp_geometric.constraints().pose_conditions.len();
     assert_eq!(dyads, 1, "the clearance of the knee's one (driven) dyad");
     assert_eq!(
         nc,
@@ -362,11 +362,16 @@ fn passenger_points_leave_objective_and_gradient_unchanged() {
             &format!("link_a = [\"A\", \"P1\"{link}]"),
         );
     assert!(text.contains("\"Q59\"]") && text.contains("\"Q79\"]"));
-    let mut with = synthesis_text(&text);
     let without = synthesis("knee_fourbar.toml");
-    // The penalty is scaled by the file's span, which the extra points widen.
-    assert!(with.length > without.length);
-    with.length = without.length;
+    // The penalty is scaled by the file's span, which the extra points widen: both get the
+    // same length scale.
+    assert!(synthesis_text(&text).length_scale() > without.length_scale());
+    assert!(text.contains("[synthesis]\n"));
+    let with = synthesis_text(&text.replace(
+        "[synthesis]\n",
+        &format!("[synthesis]\nlength_scale = {:?}\n", without.length_scale()),
+    ));
+    assert_eq!(with.length_scale(), without.length_scale());
     assert_eq!(with.n(), without.n());
     let (mut ea, mut eb) = (Evaluator::new(&with), Evaluator::new(&without));
     let (lo, hi) = without.bounds();

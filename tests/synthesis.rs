@@ -635,20 +635,20 @@ fn best_toml_of_pose_and_angle_targets_reproduces_the_objective() {
             .unwrap();
         let original = crate::common::synthesis(name);
         assert_eq!(
-            bsp.targets[0].angles.len(),
-            original.targets[0].angles.len()
+            bsp.targets()[0].angles.len(),
+            original.targets()[0].angles.len()
         );
-        for (a, b) in bsp.targets[0]
+        for (a, b) in bsp.targets()[0]
             .angles
             .iter()
-            .zip(&original.targets[0].angles)
+            .zip(&original.targets()[0].angles)
         {
             assert!((a - b).abs() <= 1e-12, "{name}: target angle {a} vs {b}");
         }
         // The design of result.json (coordinates in mm, free inputs in degrees): best.toml
         // holds the coordinates, the free timing stays a design variable.
         let z: Vec<f64> = bsp
-            .variables
+            .variables()
             .iter()
             .map(|v| {
                 let d = rep["design"][&v.name].as_f64().unwrap();
@@ -659,7 +659,7 @@ fn best_toml_of_pose_and_angle_targets_reproduces_the_objective() {
             })
             .collect();
         let x0 = bsp.initial_design();
-        for (v, (a, b)) in bsp.variables.iter().zip(z.iter().zip(&x0)) {
+        for (v, (a, b)) in bsp.variables().iter().zip(z.iter().zip(&x0)) {
             if let centrode::synthesis::model::VariableKind::Coordinate(_) = v.kind {
                 assert!(
                     (a - b).abs() <= 1e-9 * (1.0 + a.abs()),

@@ -352,7 +352,7 @@ impl SynthesisProblem {
                 z.len(),
                 self.sp.n(),
                 self.sp
-                    .variables
+                    .variables()
                     .iter()
                     .map(|v| v.name.as_str())
                     .collect::<Vec<_>>()
@@ -419,7 +419,7 @@ impl SynthesisProblem {
     /// The design variables' names, in z order.
     #[getter]
     fn names(&self) -> Vec<String> {
-        self.sp.variables.iter().map(|v| v.name.clone()).collect()
+        self.sp.variables().iter().map(|v| v.name.clone()).collect()
     }
 
     /// Lower and upper bounds of z.

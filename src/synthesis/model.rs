@@ -379,36 +379,93 @@ pub enum Geometric {
     },
 }
 
-/// A validated synthesis problem.
+/// A validated synthesis problem, built by [`SynthesisProblem::builder`] (or from a problem
+/// file's `[synthesis]` section); read through its accessors.
 #[derive(Debug, Clone)]
 pub struct SynthesisProblem {
     /// Free text shown in reports.
-    pub title: String,
+    pub(crate) title: String,
     /// Unit of length (empty where the file names none).
-    pub units: String,
+    pub(crate) units: String,
     /// The mechanism, as written.
-    pub mech: Mechanism,
+    pub(crate) mech: Mechanism,
     /// Initial coordinates as written (the fixed part of x0).
-    pub x0_base: Vec<f64>,
+    pub(crate) x0_base: Vec<f64>,
     /// The design variables, in z order.
-    pub variables: Vec<Variable>,
+    pub(crate) variables: Vec<Variable>,
     /// The targets.
-    pub targets: Vec<Target>,
+    pub(crate) targets: Vec<Target>,
     /// Weight mu of the assembly penalty mu * (1/2 |Phi|^2) / L^2.
-    pub penalty_weight: f64,
+    pub(crate) penalty_weight: f64,
     /// Bound R of the smooth centre distance.
-    pub far_distance: f64,
+    pub(crate) far_distance: f64,
     /// Length scale L of the design as written (penalty units).
-    pub length: f64,
+    pub(crate) length: f64,
     /// The constraints g(z) <= 0.
-    pub constraints: Constraints,
+    pub(crate) constraints: Constraints,
     /// Weight rho of the constraint penalty rho max(0, g)^2.
-    pub constraint_weight: f64,
+    pub(crate) constraint_weight: f64,
     /// Objective counted as a success in comparisons.
-    pub tolerance: Option<f64>,
+    pub(crate) tolerance: Option<f64>,
 }
 
 impl SynthesisProblem {
+    /// Free text shown in reports.
+    pub fn title(&self) -> &str {
+        &self.title
+    }
+
+    /// The unit of length (empty where none is named).
+    pub fn length_unit(&self) -> &str {
+        &self.units
+    }
+
+    /// The mechanism, as written.
+    pub fn mechanism(&self) -> &Mechanism {
+        &self.mech
+    }
+
+    /// The design variables, in z order.
+    pub fn variables(&self) -> &[Variable] {
+        &self.variables
+    }
+
+    /// The targets: those given, then the assembly-only ones (`assemble_over`, the samples of
+    /// the motion between target inputs).
+    pub fn targets(&self) -> &[Target] {
+        &self.targets
+    }
+
+    /// Weight mu of the assembly penalty mu * (1/2 |Phi|^2) / L^2.
+    pub fn penalty_weight(&self) -> f64 {
+        self.penalty_weight
+    }
+
+    /// Bound R of the smooth centre distance.
+    pub fn far_distance(&self) -> f64 {
+        self.far_distance
+    }
+
+    /// Length scale L (penalty units).
+    pub fn length_scale(&self) -> f64 {
+        self.length
+    }
+
+    /// The constraints g(z) <= 0.
+    pub fn constraints(&self) -> &Constraints {
+        &self.constraints
+    }
+
+    /// Weight rho of the constraint penalty rho max(0, g)^2.
+    pub fn constraint_weight(&self) -> f64 {
+        self.constraint_weight
+    }
+
+    /// Objective counted as a success in comparisons.
+    pub fn tolerance(&self) -> Option<f64> {
+        self.tolerance
+    }
+
     /// Number of design variables.
     pub fn n(&self) -> usize {
         self.variables.len()

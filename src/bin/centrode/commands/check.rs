@@ -108,11 +108,11 @@ pub fn command(file: &Path) -> Result<()> {
         request.centres.len()
     );
     if let Some(sp) = synthesis {
-        let points: usize = sp.targets.iter().map(|t| t.points.len()).sum();
+        let points: usize = sp.targets().iter().map(|t| t.points.len()).sum();
         say!(
             "synthesis: {} design variable(s), {} target(s) with {points} point(s), {} constraint(s)",
             sp.n(),
-            sp.targets.iter().filter(|t| !t.assembly_only).count(),
+            sp.targets().iter().filter(|t| !t.assembly_only).count(),
             sp.constraint_names().len()
         );
     }

@@ -124,7 +124,7 @@ fn run(file: &Path, opts: &CompareOptions) -> Result<Vec<Row>> {
     let problem = Problem::load(file)?;
     let sp = problem.synthesis()?;
     let base = problem.optimizer_settings()?;
-    let tol = opts.tolerance.or(sp.tolerance);
+    let tol = opts.tolerance.or(sp.tolerance());
     let gradient_cost = match opts.gradient_cost {
         Some(c) => c,
         None => with_threads(opts.threads, || measure_gradient_cost(&sp)),
@@ -192,7 +192,7 @@ fn run(file: &Path, opts: &CompareOptions) -> Result<Vec<Row>> {
         .iter()
         .map(|(m, runs)| summarise(m, runs, tol, gradient_cost))
         .collect();
-    let title = title_or(&sp.title, file);
+    let title = title_or(sp.title(), file);
     let setup = CompareSetup {
         runs: opts.runs,
         seed: opts.seed,

@@ -92,10 +92,10 @@ pub fn design_file(
     let Some((at, d)) = rt.branch_mismatch else {
         return Ok(Some(text));
     };
-    let unit = if sp.units.is_empty() {
+    let unit = if sp.length_unit().is_empty() {
         String::new()
     } else {
-        format!(" {}", sp.units)
+        format!(" {}", sp.length_unit())
     };
     rep.warnings.push(if d.is_finite() {
         format!(

@@ -175,7 +175,7 @@ fn viewer_page(
             .collect(),
         ..Default::default()
     };
-    for t in &sp.targets {
+    for t in sp.targets() {
         if let Follows::Icr {
             body, relative_to, ..
         } = t.follows
