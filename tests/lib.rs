@@ -17,6 +17,7 @@ mod jacobians;
 mod kinematics;
 mod mutants;
 mod optimizers;
+mod result_sets;
 mod second_order;
 mod straight_line;
 mod streaming;

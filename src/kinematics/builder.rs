@@ -35,6 +35,10 @@ use crate::numeric::planar::Vec2;
 /// residuals and tolerances involve the fourth power of lengths, which must stay finite.
 pub const MAX_COORDINATE: f64 = 1e50;
 
+/// Largest input value, degrees (a thousand turns either way from the initial pose): the sweep
+/// walks to every input, so its work grows with the angle.
+pub const MAX_INPUT_DEG: f64 = 360_000.0;
+
 /// Smallest span of a mechanism's points (its length scale L): below it, squares and products
 /// of lengths (L^4 in 1/2 |Phi|^2) would underflow.
 pub const MIN_SIZE: f64 = 1e-50;

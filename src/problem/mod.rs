@@ -24,6 +24,39 @@ use crate::synthesis::{SynthReport, SynthesisProblem};
 pub use design::{round_trip, RoundTrip, ROUND_TRIP_STEP_DEG, ROUND_TRIP_TOLERANCE};
 pub use schema::{PhiSpec, ProblemFile, RangeSpec};
 
+/// The largest problem or target file read, in bytes (16 MiB): far beyond any mechanism's
+/// description or measured trajectory, and a bound on what a wrong path (a device, a log)
+/// makes a run hold in memory.
+pub const MAX_FILE_BYTES: u64 = 16 << 20;
+
+/// The text of the regular file at `path`, at most `limit` bytes, UTF-8; a message of what
+/// is wrong otherwise (a directory or device, too large, unreadable, not text).
+pub fn read_bounded(path: &Path, limit: u64) -> Result<String, String> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err("not a regular file".into());
+    }
+    let too_large = |n: u64| {
+        format!(
+            "{n} bytes is more than the {} MiB a file may have",
+            limit >> 20
+        )
+    };
+    if meta.len() > limit {
+        return Err(too_large(meta.len()));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    std::fs::File::open(path)
+        .and_then(|f| f.take(limit + 1).read_to_end(&mut bytes))
+        .map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > limit {
+        return Err(too_large(bytes.len() as u64));
+    }
+    String::from_utf8(bytes)
+        .map_err(|e| format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()))
+}
+
 /// A parsed problem file and where it came from (for error messages and relative paths).
 #[derive(Debug, Clone)]
 pub struct Problem {
@@ -38,9 +71,9 @@ pub struct Problem {
 impl Problem {
     /// Reads and parses a problem file; syntax errors carry line and column.
     pub fn load(path: &Path) -> Result<Problem, ProblemError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ProblemError::Io {
+        let text = read_bounded(path, MAX_FILE_BYTES).map_err(|message| ProblemError::Io {
             path: path.to_path_buf(),
-            message: e.to_string(),
+            message,
         })?;
         Self::parse(path, &text)
     }

@@ -83,43 +83,61 @@ impl From<String> for Content<'_> {
     }
 }
 
-/// A command's result files, written into a folder as one set: every file to a temporary
-/// file first (`.<name>.tmp<pid>`; temporary files of an earlier run killed in its write are
-/// removed), then, on [`ResultSet::commit`], the old manifest removed, every file renamed into
-/// place and [`MANIFEST`] written last, naming the command and each file with its size. A set
-/// whose manifest is missing, or does not list a file, is not complete. A set dropped before
-/// its commit, or whose commit fails, leaves no temporary file behind.
+/// A command's result files, written into a folder as one set. Each set stages its files in a
+/// folder of its own inside the destination (`.staging-<pid>-<n>`), so sets written at once by
+/// several processes never touch each other's files; [`ResultSet::commit`] then, holding an
+/// advisory lock on the destination's `.lock` (so that commits into one folder take turns),
+/// removes the old manifest, renames every file into place and writes [`MANIFEST`] last,
+/// naming the command and each file with its size. A set whose manifest is missing, or does
+/// not list a file, is not complete. A set dropped before its commit, or whose commit fails,
+/// removes its staging folder; staging folders and temporary files of processes no longer
+/// running (killed while they wrote) are removed when a set is created.
 pub struct ResultSet {
     dir: std::path::PathBuf,
+    staging: std::path::PathBuf,
     command: String,
     /// The files written so far, with their sizes.
     files: Vec<(String, u64)>,
 }
 
+/// Prefix of a set's staging folder.
+const STAGING: &str = ".staging-";
+
 impl ResultSet {
     /// A set of `command`'s files in `dir` (created if missing).
     pub fn create(dir: &Path, command: &str) -> std::io::Result<ResultSet> {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        static SETS: AtomicU64 = AtomicU64::new(0);
         std::fs::create_dir_all(dir)?;
-        remove_stale_temporaries(dir, [MANIFEST].into_iter());
+        remove_stale_staging(dir);
+        let n = SETS.fetch_add(1, Ordering::Relaxed);
+        let staging = dir.join(format!("{STAGING}{}-{n}", std::process::id()));
+        std::fs::create_dir(&staging)?;
         Ok(ResultSet {
             dir: dir.to_path_buf(),
+            staging,
             command: command.to_string(),
             files: Vec::new(),
         })
     }
 
-    fn temp(&self, name: &str) -> std::path::PathBuf {
-        self.dir.join(format!(".{name}.tmp{}", std::process::id()))
+    /// The folder where the set's files wait for the commit (also the place for a command's
+    /// scratch files, removed with it).
+    pub fn staging(&self) -> &Path {
+        &self.staging
     }
 
-    /// Writes file `name` of the set (to its temporary file) from what `write` streams into
+    fn temp(&self, name: &str) -> std::path::PathBuf {
+        self.staging.join(name)
+    }
+
+    /// Writes file `name` of the set (to its staging folder) from what `write` streams into
     /// it (through a buffer), and returns what `write` returns.
     pub fn stream<T>(
         &mut self,
         name: &str,
         write: impl FnOnce(&mut dyn Write) -> std::io::Result<T>,
     ) -> std::io::Result<T> {
-        remove_stale_temporaries(&self.dir, [name].into_iter());
         let temp = self.temp(name);
         let written = std::fs::File::create(&temp).and_then(|f| {
             let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
@@ -130,6 +148,7 @@ impl ResultSet {
         });
         match written {
             Ok((value, size)) => {
+                self.files.retain(|(n, _)| n != name);
                 self.files.push((name.to_string(), size));
                 Ok(value)
             }
@@ -148,44 +167,39 @@ impl ResultSet {
         })
     }
 
-    /// Moves the files into place and writes the manifest.
-    pub fn commit(mut self) -> std::io::Result<()> {
-        let files = std::mem::take(&mut self.files);
-        let cleanup = |from: usize| {
-            for (name, _) in &files[from..] {
-                let _ = std::fs::remove_file(self.temp(name));
-            }
-        };
+    /// Moves the files into place and writes the manifest, holding the destination's lock.
+    pub fn commit(self) -> std::io::Result<()> {
+        let lock = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(self.dir.join(".lock"))?;
+        lock.lock()?;
         match std::fs::remove_file(self.dir.join(MANIFEST)) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                cleanup(0);
-                return Err(e);
-            }
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
             _ => {}
         }
-        for (k, (name, _)) in files.iter().enumerate() {
-            if let Err(e) = std::fs::rename(self.temp(name), self.dir.join(name)) {
-                cleanup(k);
-                return Err(e);
-            }
+        for (name, _) in &self.files {
+            std::fs::rename(self.temp(name), self.dir.join(name))?;
         }
         let manifest = serde_json::json!({
             "command": self.command,
-            "files": files
+            "files": self
+                .files
                 .iter()
                 .map(|(name, size)| serde_json::json!({ "name": name, "bytes": size }))
                 .collect::<Vec<_>>(),
         });
         let text = serde_json::to_string_pretty(&manifest).map_err(std::io::Error::other)?;
-        write_atomic(&self.dir.join(MANIFEST), text.as_bytes())
+        write_atomic(&self.staging.join(MANIFEST), text.as_bytes())?;
+        std::fs::rename(self.staging.join(MANIFEST), self.dir.join(MANIFEST))
+        // The lock is released when `lock` closes, the staging folder removed on drop.
     }
 }
 
 impl Drop for ResultSet {
     fn drop(&mut self) {
-        for (name, _) in &self.files {
-            let _ = std::fs::remove_file(self.temp(name));
-        }
+        let _ = std::fs::remove_dir_all(&self.staging);
     }
 }
 
@@ -199,21 +213,39 @@ pub fn write_set(dir: &Path, command: &str, files: &[(String, Content)]) -> std:
     set.commit()
 }
 
-/// Removes `.<name>.tmp<digits>` files of `names` in `dir` (left by a run killed while it wrote).
-fn remove_stale_temporaries<'a>(dir: &Path, names: impl Iterator<Item = &'a str>) {
-    let names: Vec<String> = names.map(|n| format!(".{n}.tmp")).collect();
+/// Whether process `pid` may still be running: on Linux, whether `/proc/<pid>` exists;
+/// elsewhere it is assumed to be (its files are kept).
+fn may_be_running(pid: u32) -> bool {
+    let proc = Path::new("/proc");
+    !proc.join("self").exists() || proc.join(pid.to_string()).exists()
+}
+
+/// Removes, in `dir`, the staging folders (`.staging-<pid>-<n>`) and the temporary files of
+/// [`write_atomic`] (`.<name>.tmp<pid>`) of processes no longer running.
+fn remove_stale_staging(dir: &Path) {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return;
     };
     for entry in entries.flatten() {
         let file = entry.file_name();
         let Some(file) = file.to_str() else { continue };
-        let stale = names.iter().any(|prefix| {
-            file.strip_prefix(prefix.as_str())
-                .is_some_and(|pid| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()))
-        });
-        if stale {
-            let _ = std::fs::remove_file(entry.path());
+        let pid = if let Some(rest) = file.strip_prefix(STAGING) {
+            rest.split('-').next()
+        } else if file.starts_with('.') {
+            file.rsplit_once(".tmp").map(|(_, pid)| pid)
+        } else {
+            None
+        };
+        let Some(pid) = pid.and_then(|p| p.parse::<u32>().ok()) else {
+            continue;
+        };
+        if pid != std::process::id() && !may_be_running(pid) {
+            let path = entry.path();
+            let _ = if path.is_dir() {
+                std::fs::remove_dir_all(path)
+            } else {
+                std::fs::remove_file(path)
+            };
         }
     }
 }
@@ -464,6 +496,19 @@ pub fn stream_analysis(
     request: &AnalysisRequest,
     columns: CsvColumns,
 ) -> std::io::Result<Streamed> {
+    let never = std::sync::atomic::AtomicBool::new(false);
+    stream_analysis_until(table, mech, request, columns, &never)
+}
+
+/// [`stream_analysis`], stopped as soon as `interrupt` is set (by Ctrl-C, say): the sweep ends
+/// at the input at hand and the error is of kind [`std::io::ErrorKind::Interrupted`].
+pub fn stream_analysis_until(
+    table: Option<(&mut dyn Write, &Path)>,
+    mech: &Mechanism,
+    request: &AnalysisRequest,
+    columns: CsvColumns,
+    interrupt: &std::sync::atomic::AtomicBool,
+) -> std::io::Result<Streamed> {
     let mut summary = SummaryBuilder::new(request.phi.len(), request.centres.len());
     let mut drawn = DrawnBuilder::new(&request.phi);
     let format = AnalysisCsv::new(mech, request, columns);
@@ -482,6 +527,13 @@ pub fn stream_analysis(
     let mut line = Vec::new();
     let mut failed = None;
     let _ = analyze_streamed(mech, request, |row| {
+        if interrupt.load(std::sync::atomic::Ordering::Relaxed) {
+            failed = Some(std::io::Error::new(
+                std::io::ErrorKind::Interrupted,
+                "interrupted",
+            ));
+            return ControlFlow::Break(());
+        }
         summary.add(row);
         drawn.add(row);
         if let Some(lines) = &mut lines {
@@ -540,7 +592,7 @@ mod tests {
         let mut v: Vec<String> = std::fs::read_dir(dir)
             .unwrap()
             .map(|e| e.unwrap().file_name().into_string().unwrap())
-            .filter(|n| n.contains(".tmp"))
+            .filter(|n| n.contains(".tmp") || n.starts_with(super::STAGING))
             .collect();
         v.sort();
         v
@@ -550,7 +602,9 @@ mod tests {
     fn a_set_is_written_whole_with_its_manifest_last() {
         let dir = tempfile::tempdir().unwrap();
         // A temporary file of an earlier run killed while it wrote.
-        std::fs::write(dir.path().join(".a.csv.tmp12345"), b"half").unwrap();
+        // (pid 4000000000 is beyond any pid_max, so no process of that pid runs).
+        std::fs::write(dir.path().join(".a.csv.tmp4000000000"), b"half").unwrap();
+        std::fs::create_dir(dir.path().join(".staging-4000000000-0")).unwrap();
         write_set(dir.path(), "test", &set(&["a.csv", "b.svg"])).unwrap();
         for n in ["a.csv", "b.svg"] {
             let text = std::fs::read_to_string(dir.path().join(n)).unwrap();

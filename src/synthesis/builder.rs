@@ -38,7 +38,7 @@
 //! ```
 
 use crate::error::{number, unknown_name, SynthesisError, SynthesisPart};
-use crate::kinematics::builder::MAX_COORDINATE;
+use crate::kinematics::builder::{MAX_COORDINATE, MAX_INPUT_DEG};
 use crate::kinematics::icr::KennedyPlan;
 use crate::kinematics::{Driver, FourBarLoop, Grashof, Mechanism};
 use crate::numeric::planar::Vec2;
@@ -63,6 +63,19 @@ pub const DEFAULT_SINGULAR_MARGIN: f64 = 0.01;
 /// The default largest input step of free timing, degrees.
 pub const DEFAULT_MAX_INPUT_STEP_DEG: f64 = 30.0;
 
+/// The largest step of free timing, degrees: a turn (the motion repeats).
+pub const MAX_INPUT_STEP_DEG: f64 = 360.0;
+
+/// The most points a target may have: every evaluation sweeps to each of them.
+pub const MAX_TARGET_POINTS: usize = 10_000;
+
+/// The most targets a problem may have.
+pub const MAX_TARGETS: usize = 1_000;
+
+/// The farthest `assemble_over` may reach from the initial pose, degrees (three turns): every
+/// evaluation checks the assembly every 2 degrees of it.
+pub const MAX_ASSEMBLE_OVER_DEG: f64 = 1080.0;
+
 /// The unit of a target's angles and inputs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum AngleUnit {
@@ -85,6 +98,13 @@ impl AngleUnit {
         match self {
             AngleUnit::Degrees => v.to_degrees(),
             AngleUnit::Radians => v,
+        }
+    }
+
+    fn degrees(self, v: f64) -> f64 {
+        match self {
+            AngleUnit::Degrees => v,
+            AngleUnit::Radians => v.to_degrees(),
         }
     }
 
@@ -515,6 +535,15 @@ impl SynthesisBuilder {
         if self.targets.is_empty() {
             return Err(err(SynthesisPart::Targets, "no targets"));
         }
+        if self.targets.len() > MAX_TARGETS {
+            return Err(err(
+                SynthesisPart::Targets,
+                format!(
+                    "{} targets; at most {MAX_TARGETS} are allowed",
+                    self.targets.len()
+                ),
+            ));
+        }
         let mut targets = Vec::new();
         for (t, request) in self.targets.iter().enumerate() {
             let target = target(mech, length, t, request, &mut variables)
@@ -746,6 +775,12 @@ fn target(
     if request.count == 0 {
         return Err("no target points".into());
     }
+    if request.count > MAX_TARGET_POINTS {
+        return Err(format!(
+            "{} points; a target may have at most {MAX_TARGET_POINTS}",
+            request.count
+        ));
+    }
     for (i, p) in request.points.iter().enumerate() {
         check_value(i, p[0])?;
         check_value(i, p[1])?;
@@ -930,6 +965,22 @@ fn input_model(
 ) -> Result<InputModel, String> {
     let unit = request.unit;
     let n = request.count;
+    // Every input phi within MAX_INPUT_DEG of the initial pose (the sweep walks to each).
+    let within_turns = |values: &[f64], what: &dyn Fn(usize) -> String| -> Result<(), String> {
+        match values
+            .iter()
+            .position(|&v| unit.degrees(v).abs() > MAX_INPUT_DEG)
+        {
+            Some(i) => Err(format!(
+                "{} ({} {}) is beyond {MAX_INPUT_DEG} deg (a thousand turns) from the initial \
+                 pose",
+                what(i),
+                number(values[i]),
+                unit.name()
+            )),
+            None => Ok(()),
+        }
+    };
     let count = |what: &str, inputs: &[f64]| -> Result<(), String> {
         if inputs.len() != n {
             return Err(format!(
@@ -940,7 +991,7 @@ fn input_model(
         if let Some(i) = inputs.iter().position(|v| !v.is_finite()) {
             return Err(format!("the input of point {} is not finite", i + 1));
         }
-        Ok(())
+        within_turns(inputs, &|i| format!("the input of point {}", i + 1))
     };
     let bounds_of = |b: Option<[f64; 2]>, key: &str| -> Result<[f64; 2], String> {
         let pi = std::f64::consts::PI;
@@ -970,6 +1021,11 @@ fn input_model(
             count("inputs", inputs)?;
             let base = inputs.iter().map(|&v| unit.to_rad(v)).collect();
             let b = bounds_of(*bounds, "offset_bounds")?;
+            let reach = inputs.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+                + unit.of_rad(b[0]).abs().max(unit.of_rad(b[1]).abs());
+            within_turns(&[reach], &|_| {
+                "the largest input with the largest offset of offset_bounds".to_string()
+            })?;
             let initial = match offset {
                 None => 0.0f64.clamp(b[0], b[1]),
                 Some(o) => {
@@ -1013,6 +1069,18 @@ fn input_model(
             if !(max_step.is_finite() && max_step > 0.0) {
                 return Err("max_input_step must be positive".into());
             }
+            if max_step > MAX_INPUT_STEP_DEG.to_radians() * (1.0 + 1e-12) {
+                return Err(format!(
+                    "max_input_step ({} {}) is more than a turn ({MAX_INPUT_STEP_DEG} deg)",
+                    number(unit.of_rad(max_step)),
+                    unit.name()
+                ));
+            }
+            // The farthest the inputs can go: the first at a bound, every step the largest.
+            let reach = unit.of_rad(b[0].abs().max(b[1].abs()) + (n - 1) as f64 * max_step);
+            within_turns(&[reach], &|_| {
+                format!("the farthest input ({n} points, steps up to max_input_step from offset_bounds)")
+            })?;
             // The inputs as written, else 0 and a tenth of the largest step.
             let given: Option<Vec<f64>> = match inputs {
                 Some(g) => {
@@ -1089,6 +1157,7 @@ fn input_model(
             if let Some(i) = grid.iter().position(|v| !v.is_finite()) {
                 return Err(format!("swept input {} is not finite", i + 1));
             }
+            within_turns(grid, &|i| format!("swept input {}", i + 1))?;
             InputModel::Nearest {
                 grid: grid.iter().map(|&v| unit.to_rad(v)).collect(),
             }
@@ -1150,6 +1219,17 @@ fn assemble_over(mech: &Mechanism, range: [f64; 2]) -> Result<Target, SynthesisE
             format!(
                 "[{}, {}] must be finite and increasing (degrees)",
                 range[0], range[1]
+            ),
+        ));
+    }
+    if range[0] < -MAX_ASSEMBLE_OVER_DEG || range[1] > MAX_ASSEMBLE_OVER_DEG {
+        return Err(err(
+            part,
+            format!(
+                "[{}, {}] reaches beyond {MAX_ASSEMBLE_OVER_DEG} degrees (three turns) from the \
+                 initial pose",
+                number(range[0]),
+                number(range[1])
             ),
         ));
     }

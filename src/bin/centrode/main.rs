@@ -88,7 +88,10 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     // Ctrl-C from the first instant of a long command: the flag is installed before any work.
-    if matches!(cli.command, Command::Synth(_) | Command::Compare(_)) {
+    if matches!(
+        cli.command,
+        Command::Synth(_) | Command::Compare(_) | Command::Analyze { .. }
+    ) {
         commands::interrupt_flag();
     }
     let result = match cli.command {

@@ -158,9 +158,7 @@ pub struct RangeSpec {
 /// Largest number of input values a range may expand to.
 pub const MAX_INPUTS: usize = 10_000_000;
 
-/// Largest input value, degrees (a thousand turns either way from the initial pose): the sweep
-/// walks to every input, so its work grows with the angle.
-pub const MAX_INPUT_DEG: f64 = 360_000.0;
+pub use crate::kinematics::builder::MAX_INPUT_DEG;
 
 /// Checks that an input value is finite and within [`MAX_INPUT_DEG`].
 fn input_in_range(what: &str, v: f64) -> Result<(), String> {

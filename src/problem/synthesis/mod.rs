@@ -15,6 +15,9 @@ mod targets;
 /// Validates the `[synthesis]` section of a problem file.
 pub(super) fn build(problem: &Problem) -> Result<SynthesisProblem, ProblemError> {
     let mech = problem.mechanism()?;
+    // The whole file is checked, so every command accepts and rejects the same files (the
+    // design report sweeps `[analysis]`).
+    crate::problem::analysis::request(problem, &mech)?;
     let spec = section(problem)?;
     let mut b = SynthesisProblem::builder(mech)
         .title(problem.file.title.clone())

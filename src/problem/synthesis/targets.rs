@@ -221,8 +221,8 @@ pub(super) fn read_csv(
     want_input: bool,
 ) -> Result<Vec<Vec<f64>>, ProblemError> {
     let bad = |m: String| ProblemError::invalid(path, entry, m);
-    let text =
-        std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read target file: {e}")))?;
+    let text = crate::problem::read_bounded(path, crate::problem::MAX_FILE_BYTES)
+        .map_err(|e| bad(format!("cannot read target file: {e}")))?;
     // Lines starting with '#' are comments (provenance notes); keep the original line numbers.
     let mut line_of = Vec::new();
     let mut kept = String::with_capacity(text.len());

@@ -37,11 +37,17 @@ pub fn command(
     let units = problem.file.units.as_deref().unwrap_or("");
     let writing = || format!("writing the results into {}", out.display());
     let mut set = ResultSet::create(out, "analyze").with_context(writing)?;
-    let Streamed { summary, drawn } = set
-        .stream("analysis.csv", |w| {
-            report::stream_analysis(Some((w, out)), &mech, &request, columns)
-        })
-        .with_context(writing)?;
+    let staging = set.staging().to_path_buf();
+    let interrupt = super::interrupt_flag();
+    let streamed = set.stream("analysis.csv", |w| {
+        report::stream_analysis_until(Some((w, &staging)), &mech, &request, columns, &interrupt)
+    });
+    let Streamed { summary, drawn } = match streamed {
+        Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {
+            anyhow::bail!("interrupted: nothing written into {}", out.display())
+        }
+        r => r.with_context(writing)?,
+    };
     let svg = plot::analysis_plot(&mech, units, &request, &drawn, &summary)?;
     let mut files = vec!["analysis.csv", "analysis.svg"];
     let png = pages
