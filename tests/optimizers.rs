@@ -163,3 +163,74 @@ fn the_time_limit_stops_every_optimizer_within_an_evaluation() {
         assert!(r.best_f.is_finite(), "{}", method.name());
     }
 }
+
+/// Path case 3's four-bar at scale `k` (its points times k, fixed pivots A and B), its coupler
+/// point C through the eighteen points times `target`, the crank angle in equal steps of 20
+/// degrees from a free start, the bounds +-50 times `bounds`.
+fn path_case3_at(k: f64, target: f64, bounds: f64) -> centrode::synthesis::SynthesisProblem {
+    use centrode::kinematics::MechanismBuilder;
+    use centrode::synthesis::builder::{TargetRequest, Timing};
+    let mech = MechanismBuilder::new()
+        .fixed("A", 0.0, 0.0)
+        .fixed("B", k, 0.0)
+        .point("P1", 0.2 * k, 0.0)
+        .point("P2", 0.9 * k, 0.8 * k)
+        .point("C", 0.3 * k, 0.9 * k)
+        .body("ground", ["A", "B"])
+        .body("crank", ["A", "P1"])
+        .body("coupler", ["P1", "P2", "C"])
+        .body("rocker", ["B", "P2"])
+        .drive_relative("crank", "ground")
+        .build()
+        .unwrap();
+    let text =
+        std::fs::read_to_string(crate::common::problem_path("data/path_case3_points.csv")).unwrap();
+    let points: Vec<[f64; 2]> = text
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(1)
+        .map(|l| {
+            let (x, y) = l.split_once(',').unwrap();
+            [
+                target * x.parse::<f64>().unwrap(),
+                target * y.parse::<f64>().unwrap(),
+            ]
+        })
+        .collect();
+    let inputs = (0..points.len()).map(|i| 20.0 * i as f64).collect();
+    let timing = Timing::Offset {
+        inputs,
+        offset: None,
+        bounds: Some([0.0, 360.0]),
+    };
+    centrode::synthesis::SynthesisProblem::builder(mech)
+        .free(["A", "B", "P1", "P2", "C"])
+        .bounds(-50.0 * bounds, 50.0 * bounds)
+        .target(TargetRequest::path("C", points, timing).absolute_inputs())
+        .build()
+        .unwrap()
+}
+
+#[test]
+fn every_optimizer_ends_within_its_budget_on_extreme_scales() {
+    // The mechanism at 1e-45 of its targets' scale (where L-BFGS's arithmetic overflowed and
+    // its line search proposed a NaN design, on which the sweep never ended), and the whole
+    // problem at 1e-45 and at 1e45.
+    let problems = [
+        ("mechanism at 1e-45", path_case3_at(1e-45, 1.0, 1.0)),
+        ("all at 1e-45", path_case3_at(1e-45, 1e-45, 1e-45)),
+        ("all at 1e45", path_case3_at(1e45, 1e45, 1e45)),
+    ];
+    for (name, sp) in &problems {
+        for method in Method::all() {
+            let r = with_threads(2, || {
+                optim::run(method, sp, &settings(1), &Budget::evaluations(300), None)
+            })
+            .unwrap();
+            let what = format!("{name}, {}", method.name());
+            assert!(r.evaluations <= 300, "{what}: {}", r.evaluations);
+            assert!(r.best_f.is_finite(), "{what}: {}", r.best_f);
+            assert!(r.best_z.iter().all(|v| v.is_finite()), "{what}");
+        }
+    }
+}

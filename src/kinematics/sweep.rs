@@ -1358,6 +1358,9 @@ impl Sweeper {
     /// Levenberg-Marquardt continued from (phi_c, xc) to `target`; returns the residual and
     /// whether the configuration at `target` assembles.
     fn track_closest(&mut self, phi_c: &mut f64, target: f64) -> (f64, bool) {
+        if !(target.is_finite() && phi_c.is_finite()) {
+            return (f64::INFINITY, false); // no input to walk to (a non-finite design)
+        }
         loop {
             let remaining = target - *phi_c;
             let step = remaining

@@ -36,10 +36,22 @@ pub fn point(x: &[f64], i: usize) -> Vec2 {
 /// The right singular vector of the smallest singular value of the row-major n x n matrix
 /// `a` (unit length, its largest entry positive) and that singular value relative to the
 /// largest: the direction of the null space of a (nearly) singular Jacobian. Allocates (an
-/// SVD): for rare events, not for hot loops.
+/// SVD): for rare events, not for hot loops. The matrix is scaled by a power of two (exactly)
+/// to entries of order 1, and the SVD's sweeps are capped: on entries near the bottom of the
+/// floating-point range it may otherwise never converge. Where it does not (or a is zero or
+/// not finite), the direction is zero.
 pub(crate) fn null_direction(a: &[f64], n: usize) -> (DVector<f64>, f64) {
-    let m = DMatrix::from_row_slice(n, n, &a[..n * n]);
-    let svd = m.svd(false, true);
+    let a = &a[..n * n];
+    let big = max_abs(a);
+    if !(big.is_finite() && big > 0.0) {
+        return (DVector::zeros(n), 0.0);
+    }
+    let scale = (2.0f64).powi(-(big.log2().round() as i32));
+    let m = DMatrix::from_row_slice(n, n, a) * scale;
+    let sweeps = 100 * n.max(1);
+    let Some(svd) = nalgebra::SVD::try_new(m, false, true, 5.0 * f64::EPSILON, sweeps) else {
+        return (DVector::zeros(n), 0.0);
+    };
     let Some(v_t) = svd.v_t else {
         return (DVector::zeros(n), 0.0);
     };

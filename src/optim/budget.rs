@@ -554,8 +554,13 @@ impl<'b, E> Counted<'b, E> {
     }
 
     /// Whether another evaluation may be made: the run's cap, the interrupt and the clock.
-    pub fn admit(&self) -> Result<(), Exhausted> {
-        if self.run.evaluations >= self.cap {
+    ///
+    /// A design with a non-finite entry (a method's arithmetic overflowed) is never evaluated:
+    /// the run ends as [`StopReason::SolverFailed`].
+    pub fn admit(&self, z: &[f64]) -> Result<(), Exhausted> {
+        if z.iter().any(|v| !v.is_finite()) {
+            Err(Exhausted(StopReason::SolverFailed))
+        } else if self.run.evaluations >= self.cap {
             Err(Exhausted(StopReason::EvaluationCap))
         } else {
             self.halt()
@@ -604,7 +609,7 @@ impl<'b, E> Counted<'b, E> {
 impl<E: Cost> Counted<'_, E> {
     /// f(z), once admitted.
     pub fn cost(&mut self, z: &[f64]) -> Result<f64, Exhausted> {
-        self.admit()?;
+        self.admit(z)?;
         let f = self.inner.cost(z);
         self.record(z, f, false);
         Ok(f)
@@ -614,7 +619,7 @@ impl<E: Cost> Counted<'_, E> {
 impl<E: Gradient> Counted<'_, E> {
     /// f(z) and its gradient, once admitted.
     pub fn cost_and_gradient(&mut self, z: &[f64], grad: &mut [f64]) -> Result<f64, Exhausted> {
-        self.admit()?;
+        self.admit(z)?;
         let f = self.inner.cost_and_gradient(z, grad);
         self.record(z, f, true);
         Ok(f)
@@ -629,7 +634,7 @@ impl<E: LeastSquares> Counted<'_, E> {
         r: &mut [f64],
         jac: Option<&mut [f64]>,
     ) -> Result<f64, Exhausted> {
-        self.admit()?;
+        self.admit(z)?;
         let gradient = jac.is_some();
         let f = self.inner.residuals(z, r, jac);
         self.record(z, f, gradient);
@@ -649,7 +654,7 @@ impl<E: LeastSquares + Constrained> Counted<'_, E> {
         g: &mut [f64],
         g_jac: &mut [f64],
     ) -> Result<f64, Exhausted> {
-        self.admit()?;
+        self.admit(z)?;
         let gradient = jac.is_some();
         let f = self.inner.residuals(z, r, jac);
         self.inner.constraints(z, g, g_jac);

@@ -24,13 +24,15 @@ fn round<P: OptimizationProblem>(
     tracker: &mut Tracker,
 ) -> bool {
     let remaining = tracker.remaining();
+    // A start beyond what the budget has left is not run: the budget is an upper bound.
+    let caps: Vec<u64> = (0..starts.len() as u64)
+        .map(|i| cap.min(remaining.saturating_sub(i * cap)))
+        .collect();
     let runs: Vec<LocalRun> = starts
         .par_iter()
-        .enumerate()
-        .map(|(i, z)| {
-            let c = cap.min(remaining.saturating_sub(i as u64 * cap)).max(1);
-            local::run(method, problem, settings, z, c, budget)
-        })
+        .zip(&caps)
+        .filter(|(_, &c)| c > 0)
+        .map(|(z, &c)| local::run(method, problem, settings, z, c, budget))
         .collect();
     let mut interrupted = false;
     for r in &runs {

@@ -41,9 +41,20 @@ impl<P: OptimizationProblem> CostFunction for &Swarm<'_, '_, '_, P> {
             *self.stop.borrow_mut() = Some(s);
             return Err(Exhausted(s).into());
         }
-        let zs: Vec<Vec<f64>> = params.iter().map(|p| p.borrow().clone()).collect();
+        // A batch larger than what the budget has left is evaluated up to the budget, then
+        // the run ends: the budget is an upper bound.
+        let room = (self.share - tracker.evaluations).min(tracker.remaining()) as usize;
+        let zs: Vec<Vec<f64>> = params
+            .iter()
+            .take(room)
+            .map(|p| p.borrow().clone())
+            .collect();
         let values = self.workers.values(&zs);
         tracker.record_batch(&zs, &values);
+        if zs.len() < params.len() {
+            *self.stop.borrow_mut() = Some(StopReason::EvaluationBudget);
+            return Err(Exhausted(StopReason::EvaluationBudget).into());
+        }
         // A batch the interrupt or the clock cut short ends the run.
         values
             .into_iter()

@@ -71,7 +71,7 @@ pub(super) fn run<P: OptimizationProblem>(
             break StopReason::ConvergedGradient;
         }
         loop {
-            if let Err(e) = w.admit() {
+            if let Err(e) = w.admit(&z) {
                 break 'outer e.0;
             }
             let scale = (0..n).map(|i| h[i * n + i]).fold(0.0, f64::max).max(1e-300);

@@ -68,7 +68,7 @@ pub(super) fn run<P: OptimizationProblem>(
             .map(|v| (0..m).map(|i| 2.0 * jac[i * n + v] * r[i]).sum())
             .collect();
         loop {
-            if let Err(e) = w.admit() {
+            if let Err(e) = w.admit(&z) {
                 break 'outer e.0;
             }
             if delta < 1e-12 {
