@@ -308,3 +308,20 @@ fn plots_have_axis_titles_a_legend_and_a_png() {
     assert!(svg.contains("end of the assembled branch"));
     assert!(svg.contains("assembled at 87 of 141 inputs"));
 }
+
+#[test]
+fn an_error_does_not_echo_unbounded_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let long = "Q".repeat(100_000);
+    let text = crate::common::fourbar_with_b(4.0, "{ from = 0.0, to = 10.0, step = 1.0 }").replace(
+        "segment = [\"P1\", \"P2\"]",
+        &format!("segment = [\"P1\", \"{long}\"]"),
+    );
+    let path = dir.path().join("long.toml");
+    std::fs::write(&path, text).unwrap();
+    let (ok, _, err) = centrode(&["check", path.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(err.contains("[driver].segment"), "{err}");
+    assert!(err.contains("more characters)"), "{err}");
+    assert!(err.len() < 2_000, "{} bytes", err.len());
+}

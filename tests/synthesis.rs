@@ -722,3 +722,76 @@ fn synth_quietly(file: &std::path::Path, out: &std::path::Path, extra: &[&str]) 
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+#[test]
+fn hostile_input_is_rejected_before_work_starts() {
+    let data = crate::common::problem_path("data");
+    let read = |name: &str| {
+        std::fs::read_to_string(crate::common::problem_path(name))
+            .unwrap()
+            .replace("file = \"data/", &format!("file = \"{}/", data.display()))
+    };
+    let knee = read("knee_fourbar.toml");
+    let function = read("function_fourbar.toml");
+    let case3 = read("path_case3.toml");
+    // A device read whole would fill the memory.
+    synth_fails(
+        &knee.replace(
+            &format!("file = \"{}/knee_centrode_walker1988.csv\"", data.display()),
+            "file = \"/dev/zero\"",
+        ),
+        None,
+        &[
+            "[[synthesis.target]] 1",
+            "/dev/zero: cannot read target file: not a regular file",
+        ],
+    );
+    // Inputs that the file's map sends beyond a thousand turns (the sweep would walk there).
+    synth_fails(
+        &function.replace(
+            "timing = \"prescribed\"",
+            "timing = \"prescribed\"\ninput_scale = 1e300",
+        ),
+        None,
+        &[
+            "[[synthesis.target]] 1",
+            "is beyond 360000 deg (a thousand turns)",
+        ],
+    );
+    synth_fails(
+        &case3.replace(
+            "timing = \"offset\"",
+            "timing = \"offset\"\ninput_scale = -1e9",
+        ),
+        None,
+        &[
+            "[[synthesis.target]] 1",
+            "the input of point 2 (-2e10 deg) is beyond 360000 deg",
+        ],
+    );
+    synth_fails(
+        &case3.replace("input_step = 20.0", "input_step = 1e308"),
+        None,
+        &["[[synthesis.target]] 1", "is not finite"],
+    );
+    synth_fails(
+        &knee.replace(
+            "[synthesis]\n",
+            "[synthesis]\nassemble_over = [-360000.0, 360000.0]\n",
+        ),
+        None,
+        &[
+            "[synthesis].assemble_over",
+            "beyond 1080 degrees (three turns)",
+        ],
+    );
+    // What check and analyze reject, synth rejects.
+    synth_fails(
+        &knee.replace(
+            "phi_deg = { from = -120.0, to = 0.0, step = 1.0 }",
+            "phi_deg = [nan, 1.0]",
+        ),
+        None,
+        &["[analysis].phi_deg", "not finite"],
+    );
+}

@@ -188,6 +188,12 @@ fn run(file: &Path, opts: &CompareOptions) -> Result<Vec<Row>> {
         bar.finish_with_message(format!("best {best:.4e}"));
         results.push((*m, runs));
     }
+    if results.is_empty() {
+        anyhow::bail!(
+            "interrupted before any run finished: nothing written into {}",
+            opts.out.display()
+        );
+    }
     let rows: Vec<Row> = results
         .iter()
         .map(|(m, runs)| summarise(m, runs, tol, gradient_cost))
