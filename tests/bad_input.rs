@@ -352,3 +352,64 @@ fn an_invalid_entry_is_named_with_its_line() {
         &["[points].P2 (line 6): coordinates must be finite"],
     );
 }
+
+/// Whatever one command rejects, every command rejects with the same message.
+#[test]
+fn every_command_rejects_a_bad_file_with_the_same_message() {
+    let data = crate::common::problem_path("data");
+    let knee = std::fs::read_to_string(crate::common::problem_path("knee_fourbar.toml"))
+        .unwrap()
+        .replace("file = \"data/", &format!("file = \"{}/", data.display()));
+    let mutants = [
+        // the mechanism
+        knee.replace("P1 = { x = -10.0", "P1 = { x = nan"),
+        // [analysis]
+        knee.replace(
+            "phi_deg = { from = -120.0, to = 0.0, step = 1.0 }",
+            "phi_deg = [nan, 1.0]",
+        ),
+        knee.replace("icr = [[\"shank\", \"thigh\"]]", "icr = [[\"shank\"]]"),
+        // [synthesis], which analyze and view do not use but reject as the others do
+        knee.replace("min_link_length = 10.0", "min_link_length = -10.0"),
+        knee.replace(
+            "body = \"shank\"\nrelative_to = \"thigh\"\nfile",
+            "body = \"shnak\"\nrelative_to = \"thigh\"\nfile",
+        ),
+        format!("{knee}\n[synthesis.optimizer.cmaes]\nsigma0 = -1.0\n"),
+    ];
+    for (k, text) in mutants.iter().enumerate() {
+        assert_ne!(text, &knee, "mutant {k} changes the file");
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("bad.toml");
+        std::fs::write(&file, text).unwrap();
+        let f = file.to_str().unwrap();
+        let out = dir.path().join("out");
+        let o = out.to_str().unwrap();
+        let page = dir.path().join("page.html");
+        let commands: [Vec<&str>; 5] = [
+            vec!["check", f],
+            vec!["analyze", f, "--out", o],
+            vec!["synth", f, "--out", o, "--quiet", "--budget", "10"],
+            vec![
+                "compare", f, "--out", o, "--quiet", "--budget", "10", "--runs", "1",
+            ],
+            vec!["view", f, "--out", page.to_str().unwrap()],
+        ];
+        let mut messages = Vec::new();
+        for args in &commands {
+            let r = std::process::Command::new(env!("CARGO_BIN_EXE_centrode"))
+                .args(args)
+                .output()
+                .unwrap();
+            assert!(!r.status.success(), "mutant {k}: {} accepted it", args[0]);
+            messages.push(String::from_utf8_lossy(&r.stderr).to_string());
+        }
+        for (args, m) in commands.iter().zip(&messages) {
+            assert_eq!(m, &messages[0], "mutant {k}: {} says otherwise", args[0]);
+        }
+        assert!(
+            !out.exists() && !page.exists(),
+            "mutant {k}: something written"
+        );
+    }
+}

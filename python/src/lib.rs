@@ -46,7 +46,7 @@ impl Problem {
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Problem> {
         centrode::problem::Problem::load(&path)
-            .map(|inner| Problem { inner })
+            .and_then(|inner| inner.validate().map(|()| Problem { inner }))
             .map_err(err)
     }
 
@@ -57,7 +57,7 @@ impl Problem {
     fn from_toml(text: &str, path: Option<PathBuf>) -> PyResult<Problem> {
         let path = path.unwrap_or_else(|| PathBuf::from("problem.toml"));
         centrode::problem::Problem::parse(&path, text)
-            .map(|inner| Problem { inner })
+            .and_then(|inner| inner.validate().map(|()| Problem { inner }))
             .map_err(err)
     }
 

@@ -109,6 +109,20 @@ impl Problem {
         analysis::request(self, mech).map_err(|e| self.at_line(e))
     }
 
+    /// Validates the whole file as every command reads it: the mechanism, `[analysis]` and,
+    /// where there is one, `[synthesis]` with its target files and `[synthesis.optimizer]`.
+    /// Every command (and the Python package) starts with this, so a file one rejects, all
+    /// reject with the same message.
+    pub fn validate(&self) -> Result<(), ProblemError> {
+        let mech = self.mechanism()?;
+        self.analysis_request(&mech)?;
+        if self.file.synthesis.is_some() {
+            self.synthesis()?;
+            self.optimizer_settings()?;
+        }
+        Ok(())
+    }
+
     /// The synthesis problem of `[synthesis]`, validated.
     pub fn synthesis(&self) -> Result<SynthesisProblem, ProblemError> {
         synthesis::build(self).map_err(|e| self.at_line(e))

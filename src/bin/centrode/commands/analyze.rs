@@ -31,6 +31,7 @@ pub fn command(
     pages: Pages,
 ) -> Result<()> {
     let problem = Problem::load(file)?;
+    problem.validate()?;
     let mech = problem.mechanism()?;
     let mut request = problem.analysis_request(&mech)?;
     request.accelerations = accelerations;
@@ -116,6 +117,7 @@ pub fn command(
 /// `centrode view FILE [--out PAGE]`.
 pub fn view(file: &Path, out: Option<&Path>) -> Result<()> {
     let problem = Problem::load(file)?;
+    problem.validate()?;
     let mech = problem.mechanism()?;
     let request = problem.analysis_request(&mech)?;
     let columns = report::CsvColumns::default();

@@ -12,6 +12,7 @@ use centrode::problem::Problem;
 /// `centrode check FILE`.
 pub fn command(file: &Path) -> Result<()> {
     let problem = Problem::load(file)?;
+    problem.validate()?;
     let mech = problem.mechanism()?;
     let request = problem.analysis_request(&mech)?;
     // The [synthesis] section and its target files, as synth would read them (no sweep).

@@ -122,6 +122,7 @@ pub fn command(a: &Args) -> Result<()> {
 fn run(file: &Path, opts: &CompareOptions) -> Result<Vec<Row>> {
     let interrupt = interrupt_flag();
     let problem = Problem::load(file)?;
+    problem.validate()?;
     let sp = problem.synthesis()?;
     let base = problem.optimizer_settings()?;
     let tol = opts.tolerance.or(sp.tolerance());

@@ -70,6 +70,7 @@ pub fn command(a: &Args) -> Result<()> {
     let max_evaluations = budget.max_evaluations;
     let interrupt = interrupt_flag();
     let problem = Problem::load(&a.file)?;
+    problem.validate()?;
     let sp = problem.synthesis()?;
     let mut settings = problem.optimizer_settings()?;
     if let Some(seed) = a.seed {
