@@ -285,6 +285,40 @@ pub(crate) fn nearest<'a>(name: &str, known: &[&'a str], threshold: usize) -> Ve
         .collect()
 }
 
+/// The most characters of a line of an error message: a message echoes what a file gives
+/// (names, values), which may be of any length.
+pub const MAX_MESSAGE_LINE: usize = 500;
+
+/// The most lines of an error message.
+pub const MAX_MESSAGE_LINES: usize = 40;
+
+/// `message` as the program and the Python package show it: a line longer than
+/// [`MAX_MESSAGE_LINE`] characters cut, with an ellipsis and the count of what was left out,
+/// and at most [`MAX_MESSAGE_LINES`] lines.
+pub fn bounded(message: &str) -> String {
+    let lines: Vec<String> = message
+        .lines()
+        .map(|line| {
+            let n = line.chars().count();
+            if n <= MAX_MESSAGE_LINE {
+                line.to_string()
+            } else {
+                let head: String = line.chars().take(MAX_MESSAGE_LINE).collect();
+                format!("{head}... ({} more characters)", n - MAX_MESSAGE_LINE)
+            }
+        })
+        .collect();
+    if lines.len() > MAX_MESSAGE_LINES {
+        format!(
+            "{}\n... ({} more lines)",
+            lines[..MAX_MESSAGE_LINES].join("\n"),
+            lines.len() - MAX_MESSAGE_LINES
+        )
+    } else {
+        lines.join("\n")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::unknown_name;

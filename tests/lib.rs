@@ -11,6 +11,7 @@ mod api;
 mod bad_input;
 mod builder;
 mod cli;
+mod fuzz;
 mod gradients;
 mod icr;
 mod jacobians;

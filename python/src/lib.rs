@@ -31,7 +31,7 @@ create_exception!(
 );
 
 fn err(e: impl std::fmt::Display) -> PyErr {
-    CentrodeError::new_err(e.to_string())
+    CentrodeError::new_err(centrode::error::bounded(&e.to_string()))
 }
 
 /// A problem file: a mechanism, what to analyse and, optionally, what to synthesise.

@@ -57,6 +57,19 @@ def test_errors_carry_the_messages_of_the_command_line(tmp_path):
         centrode.Problem.load(PROBLEMS / "crank_rocker.toml").synthesis()
 
 
+def test_an_error_is_cut_as_the_command_line_cuts_it(tmp_path):
+    bad = tmp_path / "long.toml"
+    long = "Q" * 100_000
+    bad.write_text((PROBLEMS / "crank_rocker.toml").read_text().replace('"B", "C", "P"]', f'"B", "C", "{long}"]'))
+    with pytest.raises(centrode.CentrodeError) as e:
+        centrode.Problem.load(bad)
+    message = str(e.value)
+    assert "more characters)" in message and len(message) < 2_000
+    done = subprocess.run([str(BINARY), "check", str(bad)], capture_output=True, text=True)
+    assert done.returncode != 0
+    assert done.stderr.strip() == "error: " + message
+
+
 def test_analysis_arrays_have_their_shapes_and_match_the_program_bit_for_bit(tmp_path):
     p = centrode.Problem.load(PROBLEMS / "crank_rocker.toml")
     a = p.analyze()

@@ -123,38 +123,8 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {}", bounded(&format!("{e:#}")));
+            eprintln!("error: {}", centrode::error::bounded(&format!("{e:#}")));
             ExitCode::from(2)
         }
-    }
-}
-
-/// The most characters of a line of an error message: a message echoes what the file gives
-/// (names, values), which may be of any length.
-const MAX_MESSAGE_LINE: usize = 500;
-
-/// `message` with every line longer than [`MAX_MESSAGE_LINE`] characters cut, an ellipsis and
-/// the count of what was left out in its place; at most 40 lines.
-fn bounded(message: &str) -> String {
-    let lines: Vec<String> = message
-        .lines()
-        .map(|line| {
-            let n = line.chars().count();
-            if n <= MAX_MESSAGE_LINE {
-                line.to_string()
-            } else {
-                let head: String = line.chars().take(MAX_MESSAGE_LINE).collect();
-                format!("{head}... ({} more characters)", n - MAX_MESSAGE_LINE)
-            }
-        })
-        .collect();
-    if lines.len() > 40 {
-        format!(
-            "{}\n... ({} more lines)",
-            lines[..40].join("\n"),
-            lines.len() - 40
-        )
-    } else {
-        lines.join("\n")
     }
 }
