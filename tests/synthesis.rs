@@ -785,6 +785,23 @@ fn hostile_input_is_rejected_before_work_starts() {
             "beyond 1080 degrees (three turns)",
         ],
     );
+    // More design variables than a local method's dense step can take in a second.
+    let many: Vec<String> = (0..600)
+        .map(|i| format!("[{}, {}]", 4.0 + 0.001 * i as f64, -7.0 + 0.001 * i as f64))
+        .collect();
+    let start = knee.find("file = ").unwrap();
+    let end = knee.find("input_units").unwrap();
+    let free = format!(
+        "{}points = [{}]\ntiming = \"free\"\ninput_scale = -1.0\nmax_input_step = 0.1\n{}",
+        &knee[..start],
+        many.join(", "),
+        &knee[end..]
+    );
+    synth_fails(
+        &free,
+        None,
+        &["[synthesis].target", "608 design variables", "at most 500"],
+    );
     // What check and analyze reject, synth rejects.
     synth_fails(
         &knee.replace(

@@ -69,6 +69,11 @@ pub const MAX_INPUT_STEP_DEG: f64 = 360.0;
 /// The most points a target may have: every evaluation sweeps to each of them.
 pub const MAX_TARGET_POINTS: usize = 10_000;
 
+/// The most design variables a problem may have (free coordinates and timing, free timing
+/// adding one per point): the local methods solve dense systems of this size at every step,
+/// so that a step stays well under a second and `--seconds` holds.
+pub const MAX_DESIGN_VARIABLES: usize = 500;
+
 /// The most targets a problem may have.
 pub const MAX_TARGETS: usize = 1_000;
 
@@ -549,6 +554,16 @@ impl SynthesisBuilder {
             let target = target(mech, length, t, request, &mut variables)
                 .map_err(|message| err(SynthesisPart::Target(t), message))?;
             targets.push(target);
+        }
+        if variables.len() > MAX_DESIGN_VARIABLES {
+            return Err(err(
+                SynthesisPart::Targets,
+                format!(
+                    "{} design variables (free coordinates, and the timing: free timing adds \
+                     one per point); at most {MAX_DESIGN_VARIABLES} are allowed",
+                    variables.len()
+                ),
+            ));
         }
         if let Some(range) = self.assemble_over {
             targets.push(assemble_over(mech, range)?);
