@@ -11,21 +11,34 @@ use centrode::synthesis::model::VariableKind;
 use centrode::synthesis::report::in_file_units;
 use centrode::synthesis::{synthesize, SynthOptions, SynthesisProblem};
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    // A crank-rocker (lengths in mm): ground A-D 40, crank A-B 10, coupler B-C with a coupler
-    // point P off the line B-C, rocker D-C.
-    let mech = MechanismBuilder::new()
-        .fixed("A", 0.0, 0.0)
-        .fixed("D", 40.0, 0.0)
-        .point("B", 0.0, 10.0)
-        .point("C", 35.0, 30.0)
-        .point("P", 20.0, 35.0)
+/// The four-bar with pivots A and D, joints B and C and coupler point P at `[a, d, b, c, p]`.
+fn fourbar(
+    [a, d, b, c, p]: [[f64; 2]; 5],
+) -> Result<centrode::kinematics::Mechanism, centrode::error::MechanismError> {
+    MechanismBuilder::new()
+        .fixed("A", a[0], a[1])
+        .fixed("D", d[0], d[1])
+        .point("B", b[0], b[1])
+        .point("C", c[0], c[1])
+        .point("P", p[0], p[1])
         .body("ground", ["A", "D"])
         .body("crank", ["A", "B"])
         .body("coupler", ["B", "C", "P"])
         .body("rocker", ["D", "C"])
         .drive_relative("crank", "ground")
-        .build()?;
+        .build()
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    // A crank-rocker (lengths in mm): ground A-D 40, crank A-B 10, coupler B-C with a coupler
+    // point P off the line B-C, rocker D-C.
+    let mech = fourbar([
+        [0.0, 0.0],
+        [40.0, 0.0],
+        [0.0, 10.0],
+        [35.0, 30.0],
+        [20.0, 35.0],
+    ])?;
 
     // Sweep a full turn of the crank in steps of 5 degrees, with the coupler's instant centre.
     let coupler = mech.body_index("coupler").ok_or("no coupler")?;
@@ -59,18 +72,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             [x, y]
         })
         .collect();
-    let start = MechanismBuilder::new()
-        .fixed("A", 1.0, -1.0)
-        .fixed("D", 41.0, 1.0)
-        .point("B", 0.5, 10.5)
-        .point("C", 34.0, 31.0)
-        .point("P", 21.0, 34.0)
-        .body("ground", ["A", "D"])
-        .body("crank", ["A", "B"])
-        .body("coupler", ["B", "C", "P"])
-        .body("rocker", ["D", "C"])
-        .drive_relative("crank", "ground")
-        .build()?;
+    let start = fourbar([
+        [1.0, -1.0],
+        [41.0, 1.0],
+        [0.5, 10.5],
+        [34.0, 31.0],
+        [21.0, 34.0],
+    ])?;
     let timing = Timing::Free {
         inputs: None,
         first_bounds: None,
