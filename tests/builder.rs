@@ -189,3 +189,40 @@ fn builder_errors_name_the_entry_in_the_builders_terms() {
         "bounds: give the bounds of the free coordinates"
     );
 }
+
+#[test]
+fn target_points_are_bounded_per_target_and_in_all() {
+    use centrode::synthesis::builder::{MAX_TARGET_POINTS, MAX_TOTAL_TARGET_POINTS};
+    let path = |n: usize| {
+        let points: Vec<[f64; 2]> = (0..n).map(|i| [20.0, 30.0 + 1e-3 * i as f64]).collect();
+        let inputs: Vec<f64> = (0..n).map(|i| 1e-3 * i as f64).collect();
+        TargetRequest::path("P", points, Timing::Prescribed(inputs))
+    };
+    let base = || {
+        SynthesisProblem::builder(motion_fourbar())
+            .free(["B", "C"])
+            .bounds(-100.0, 100.0)
+    };
+    let e = error(base().target(path(MAX_TARGET_POINTS + 1)));
+    assert_eq!(e.part, SynthesisPart::Target(0));
+    assert!(
+        e.message
+            .contains("10001 points; a target may have at most 10000"),
+        "{e}"
+    );
+    let at_limit = (0..MAX_TOTAL_TARGET_POINTS / MAX_TARGET_POINTS)
+        .fold(base(), |b, _| b.target(path(MAX_TARGET_POINTS)));
+    assert!(
+        at_limit.build().is_ok(),
+        "100 000 points in all are allowed"
+    );
+    let over = (0..=MAX_TOTAL_TARGET_POINTS / MAX_TARGET_POINTS)
+        .fold(base(), |b, _| b.target(path(MAX_TARGET_POINTS)));
+    let e = error(over);
+    assert_eq!(e.part, SynthesisPart::Targets);
+    assert!(
+        e.message
+            .contains("110000 target points in all; at most 100000 are allowed"),
+        "{e}"
+    );
+}

@@ -234,3 +234,161 @@ fn every_optimizer_ends_within_its_budget_on_extreme_scales() {
         }
     }
 }
+
+/// A problem that sets its budget's interrupt flag at its `at`-th objective evaluation and
+/// counts every evaluation (any form: cost, gradient, residuals, penalized), so a test sees
+/// how many an optimizer makes after the flag is set.
+struct Tripwire<'p, P> {
+    inner: &'p P,
+    flag: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    at: u64,
+    count: std::sync::atomic::AtomicU64,
+}
+
+struct TripwireEvaluator<'t, E> {
+    inner: E,
+    flag: &'t std::sync::atomic::AtomicBool,
+    at: u64,
+    count: &'t std::sync::atomic::AtomicU64,
+}
+
+impl<E> TripwireEvaluator<'_, E> {
+    fn tick(&self) {
+        use std::sync::atomic::Ordering;
+        if self.count.fetch_add(1, Ordering::SeqCst) + 1 == self.at {
+            self.flag.store(true, Ordering::SeqCst);
+        }
+    }
+}
+
+impl<P: optim::OptimizationProblem> optim::OptimizationProblem for Tripwire<'_, P> {
+    type Evaluator<'a>
+        = TripwireEvaluator<'a, P::Evaluator<'a>>
+    where
+        Self: 'a;
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        self.inner.bounds()
+    }
+    fn initial(&self) -> Vec<f64> {
+        self.inner.initial()
+    }
+    fn start_box(&self) -> (Vec<f64>, Vec<f64>) {
+        self.inner.start_box()
+    }
+    fn evaluator(&self) -> Self::Evaluator<'_> {
+        TripwireEvaluator {
+            inner: self.inner.evaluator(),
+            flag: &self.flag,
+            at: self.at,
+            count: &self.count,
+        }
+    }
+}
+
+impl<E: optim::interface::Cost> optim::interface::Cost for TripwireEvaluator<'_, E> {
+    fn cost(&mut self, z: &[f64]) -> f64 {
+        self.tick();
+        self.inner.cost(z)
+    }
+}
+
+impl<E: optim::interface::Gradient> optim::interface::Gradient for TripwireEvaluator<'_, E> {
+    fn cost_and_gradient(&mut self, z: &[f64], grad: &mut [f64]) -> f64 {
+        self.tick();
+        self.inner.cost_and_gradient(z, grad)
+    }
+}
+
+impl<E: optim::interface::LeastSquares> optim::interface::LeastSquares
+    for TripwireEvaluator<'_, E>
+{
+    fn n_residuals(&self) -> usize {
+        self.inner.n_residuals()
+    }
+    fn residuals(&mut self, z: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) -> f64 {
+        self.tick();
+        self.inner.residuals(z, r, jac)
+    }
+}
+
+impl<E: optim::interface::Constrained> optim::interface::Constrained for TripwireEvaluator<'_, E> {
+    fn n_constraints(&self) -> usize {
+        self.inner.n_constraints()
+    }
+    fn constraints(&mut self, z: &[f64], g: &mut [f64], jac: &mut [f64]) {
+        self.inner.constraints(z, g, jac)
+    }
+    fn penalty(&self, g: &[f64]) -> f64 {
+        self.inner.penalty(g)
+    }
+    fn feasibility_tolerance(&self) -> f64 {
+        self.inner.feasibility_tolerance()
+    }
+    fn assembles(&mut self, z: &[f64]) -> bool {
+        self.inner.assembles(z)
+    }
+}
+
+impl<E: optim::interface::Penalty> optim::interface::Penalty for TripwireEvaluator<'_, E> {
+    fn penalized_cost(&mut self, z: &[f64]) -> f64 {
+        self.tick();
+        self.inner.penalized_cost(z)
+    }
+    fn penalized_cost_and_gradient(&mut self, z: &[f64], grad: &mut [f64]) -> f64 {
+        self.tick();
+        self.inner.penalized_cost_and_gradient(z, grad)
+    }
+    fn n_penalized_residuals(&self) -> usize {
+        self.inner.n_penalized_residuals()
+    }
+    fn penalized_residuals(&mut self, z: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) -> f64 {
+        self.tick();
+        self.inner.penalized_residuals(z, r, jac)
+    }
+}
+
+#[test]
+fn after_an_interrupt_mid_run_every_optimizer_makes_at_most_one_evaluation_per_thread() {
+    // The stop is checked before every evaluation, inside batches, line searches and local
+    // runs alike: once the flag is set (here by the evaluation that trips it, in the middle of
+    // a run), each of the two threads may finish the evaluation it has begun, and the run
+    // evaluates nothing more (the final feasibility checks are constraint evaluations, not
+    // objective evaluations).
+    use std::sync::atomic::{AtomicU64, Ordering};
+    let sp = synthesis("knee_sixbar.toml");
+    for method in Method::all() {
+        for at in [1, 37, 400] {
+            let budget = Budget::evaluations(1_000_000);
+            let wire = Tripwire {
+                inner: &sp,
+                flag: budget.interrupt.clone(),
+                at,
+                count: AtomicU64::new(0),
+            };
+            let r =
+                with_threads(2, || optim::run(method, &wire, &settings(1), &budget, None)).unwrap();
+            let made = wire.count.load(Ordering::SeqCst);
+            assert_eq!(
+                r.stop,
+                optim::StopReason::Interrupted,
+                "{} at {at}",
+                method.name()
+            );
+            assert!(
+                made <= at + 1,
+                "{} tripped at evaluation {at}: {made} evaluations in all",
+                method.name()
+            );
+            assert_eq!(
+                r.evaluations,
+                made,
+                "{}: the run counts what it made",
+                method.name()
+            );
+            assert!(r.best_f.is_finite(), "{}", method.name());
+        }
+    }
+}

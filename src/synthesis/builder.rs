@@ -69,6 +69,11 @@ pub const MAX_INPUT_STEP_DEG: f64 = 360.0;
 /// The most points a target may have: every evaluation sweeps to each of them.
 pub const MAX_TARGET_POINTS: usize = 10_000;
 
+/// The most target points a problem may have in all its targets: an evaluation sweeps to each
+/// of them (at this limit, one Levenberg-Marquardt evaluation of the knee six-bar, its Jacobian
+/// included, takes 0.14 s: the margin by which a run may overrun `--seconds`).
+pub const MAX_TOTAL_TARGET_POINTS: usize = 100_000;
+
 /// The most design variables a problem may have (free coordinates and timing, free timing
 /// adding one per point): the local methods solve dense systems of this size at every step,
 /// so that a step stays well under a second and `--seconds` holds.
@@ -546,6 +551,15 @@ impl SynthesisBuilder {
                 format!(
                     "{} targets; at most {MAX_TARGETS} are allowed",
                     self.targets.len()
+                ),
+            ));
+        }
+        let total: usize = self.targets.iter().map(|t| t.count).sum();
+        if total > MAX_TOTAL_TARGET_POINTS {
+            return Err(err(
+                SynthesisPart::Targets,
+                format!(
+                    "{total} target points in all; at most {MAX_TOTAL_TARGET_POINTS} are allowed"
                 ),
             ));
         }
