@@ -1,6 +1,7 @@
 //! Criterion benchmarks of the kernels synthesis spends its time in (the same cases as
-//! `centrode bench`): one position solve, 360-step sweeps with their centres, objective and
-//! objective-plus-gradient evaluations, and batches of 1024 candidates on 1 and 2 threads.
+//! `centrode bench`): one position solve, 360-step sweeps with their centres, an analysis
+//! against its own sweep, objective and objective-plus-gradient evaluations, and batches of
+//! 1024 candidates on 1 and 2 threads.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 
@@ -59,6 +60,33 @@ fn against_four_bar_crate(c: &mut Criterion) {
     g.finish();
 }
 
+/// `analysis::analyze` against its own sweep: the crank-rocker over 360 inputs with the
+/// coupler's centre, so the analysis' share beyond the sweep shows.
+fn analysis(c: &mut Criterion) {
+    use centrode::analysis::{analyze, Analysis, AnalysisRequest, Analyzer};
+    let mut g = c.benchmark_group("analysis of 360 inputs, crank-rocker, 1 centre");
+    g.throughput(Throughput::Elements(360));
+    let (m, pairs) = mechanism_and_centres("crank_rocker.toml");
+    let mut request = AnalysisRequest {
+        phi: revolution(),
+        ..AnalysisRequest::default()
+    };
+    for &(b, r) in &pairs {
+        request = request.with_centre(b, r);
+    }
+    let mut s = CentreSweep::new(&m, &pairs, &revolution());
+    g.bench_function("sweep with the centre (CentreSweep)", |b| {
+        b.iter(|| s.run())
+    });
+    g.bench_function("analyze", |b| b.iter(|| analyze(&m, &request)));
+    let mut analyzer = Analyzer::new(&m);
+    let mut out = Analysis::default();
+    g.bench_function("Analyzer::analyze_into, reused", |b| {
+        b.iter(|| analyzer.analyze_into(&request, &mut out))
+    });
+    g.finish();
+}
+
 fn objectives(c: &mut Criterion) {
     let mut g = c.benchmark_group("objective");
     for name in ["knee_fourbar.toml", "knee_sixbar.toml"] {
@@ -103,6 +131,7 @@ criterion_group!(
     position_solve,
     sweeps,
     against_four_bar_crate,
+    analysis,
     objectives,
     batches
 );

@@ -162,7 +162,7 @@ fn six_bar_problem(rng: &mut Rng) -> Option<String> {
     }
     let mut points = Vec::new();
     for k in 0..25 {
-        let Icr::Finite(c) = a.centres[k][0] else {
+        let Icr::Finite(c) = a.centres_at(k)[0] else {
             return None;
         };
         points.push(format!(

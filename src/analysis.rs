@@ -52,6 +52,9 @@ pub struct AnalysisRequest {
     pub frames: Vec<Option<usize>>,
     /// Whether to compute accelerations per unit input (d^2 x / d phi^2).
     pub accelerations: bool,
+    /// Whether to compute every moving body's rotation from its initial pose
+    /// ([`AnalysedRow::angles`]; empty otherwise).
+    pub angles: bool,
     /// The input's speed (rad/s) and acceleration (rad/s^2) that turn the derivatives per
     /// unit input into time derivatives; None: per unit input.
     pub input_speed: Option<InputSpeed>,
@@ -107,6 +110,12 @@ impl AnalysisRequest {
         self
     }
 
+    /// Adds the rotation of every moving body from its initial pose.
+    pub fn with_angles(mut self) -> AnalysisRequest {
+        self.angles = true;
+        self
+    }
+
     /// The frame of centre r (None: the ground's).
     pub fn frame(&self, r: usize) -> Option<usize> {
         self.frames.get(r).copied().flatten()
@@ -143,18 +152,18 @@ pub fn as_given(v: f64) -> f64 {
 }
 
 /// Result of [`analyze`].
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Analysis {
     /// Poses, velocities per unit input and residuals at every input.
     pub sweep: Sweep,
-    /// The centres evaluated, `(body, relative_to)`, in the order of `centres[k]`.
+    /// The centres evaluated, `(body, relative_to)`, in the order of each input's centres.
     pub pairs: Vec<(usize, usize)>,
-    /// `centres[k][r]`: requested centre r at input k, in its frame (Undefined where not
-    /// assembled).
-    pub centres: Vec<Vec<Icr>>,
-    /// `ground_centres[k][r]`: the same centres in the ground's frame; empty where every centre
-    /// is in the ground's frame (they are then `centres`).
-    pub ground_centres: Vec<Vec<Icr>>,
+    /// `centres[k * pairs.len() + r]`: requested centre r at input k, in its frame (Undefined
+    /// where not assembled); see [`Analysis::centres_at`].
+    pub centres: Vec<Icr>,
+    /// The same centres in the ground's frame, laid out alike; empty where every centre is in
+    /// the ground's frame (they are then `centres`).
+    pub ground_centres: Vec<Icr>,
     /// Per centre, the frame it is expressed in (None: the ground's).
     pub frames: Vec<Option<usize>>,
     /// Accelerations per unit input, `n_x` per input (empty unless requested; zero where not
@@ -163,7 +172,7 @@ pub struct Analysis {
     /// Whether entry k of `xddot` holds an acceleration (requested, assembled, Phi_q regular).
     pub has_acceleration: Vec<bool>,
     /// Rotation of every moving body from its initial pose (see [`AnalysedRow::angles`]),
-    /// radians, [`Mechanism::moving_bodies`]`().len()` per input.
+    /// radians, [`Mechanism::moving_bodies`]`().len()` per input (empty unless requested).
     pub angles: Vec<f64>,
     /// Length scale used for the tolerances.
     pub length: f64,
@@ -216,73 +225,109 @@ pub struct AnalysedRow<'a> {
     /// Rotation of every moving body ([`Mechanism::moving_bodies`] order) from its initial
     /// pose, radians, continued from 0 at phi = 0 along each walk (upwards through the
     /// inputs at or above 0, downwards through those below), so a crank that turns once
-    /// reaches 2 pi.
+    /// reaches 2 pi (empty unless [`AnalysisRequest::angles`]).
     pub angles: &'a [f64],
 }
 
-/// The per-input work of an analysis: the residual, accelerations, centres and continued
-/// body rotations of each pose a sweep reached, on buffers reused from input to input.
-struct Analyser<'m> {
+/// The rotation of every moving body from its initial pose, continued from pose to pose
+/// along the walks of a sweep (rows in the order of [`walk_order`]; where the walk below 0
+/// starts or ends, the rotations start again from 0 at the initial pose).
+struct Rotations {
+    /// The moving bodies and their base directions at the initial pose.
+    bodies: Vec<usize>,
+    e0: Vec<crate::numeric::planar::Vec2>,
+    /// The rotations continued along the current walk, and whether it is the walk below 0.
+    angles: Vec<f64>,
+    below: bool,
+}
+
+impl Rotations {
+    fn new(mech: &Mechanism, x0: &[f64]) -> Rotations {
+        let bodies = mech.moving_bodies();
+        Rotations {
+            e0: bodies
+                .iter()
+                .map(|&b| base_direction(mech, b, x0))
+                .collect(),
+            angles: vec![0.0; bodies.len()],
+            below: false,
+            bodies,
+        }
+    }
+
+    /// The rotations at pose `x` of input `phi`, the next in walk order.
+    fn next(&mut self, mech: &Mechanism, phi: f64, x: &[f64]) -> &[f64] {
+        if self.below != (phi < 0.0) {
+            self.below = !self.below;
+            self.angles.fill(0.0);
+        }
+        let tau = std::f64::consts::TAU;
+        for ((angle, &b), &e0) in self.angles.iter_mut().zip(&self.bodies).zip(&self.e0) {
+            let a = rotation(e0, base_direction(mech, b, x));
+            *angle = a + tau * ((*angle - a) / tau).round();
+        }
+        &self.angles
+    }
+}
+
+/// The per-input work of an analysis: the residual, accelerations, centres and (if asked)
+/// continued body rotations of each pose a sweep reached, on buffers reused from input to
+/// input.
+struct Analyser<'m, 's> {
     mech: &'m Mechanism,
     /// Evaluates residuals and accelerations (not the one sweeping when streamed).
-    sweeper: Sweeper,
-    icr: IcrSolver,
+    sweeper: &'s mut Sweeper,
+    icr: &'s mut IcrSolver,
     pairs: Vec<(usize, usize)>,
     frames: Vec<Option<usize>>,
     framed: bool,
     accelerations: bool,
     x0: Vec<f64>,
     length: f64,
-    /// The moving bodies and their base directions at the initial pose.
-    bodies: Vec<usize>,
-    e0: Vec<crate::numeric::planar::Vec2>,
     xddot: Vec<f64>,
     centres: Vec<Icr>,
     ground: Vec<Icr>,
-    /// The rotations continued along the current walk, and whether it is the walk below 0.
-    angles: Vec<f64>,
-    below: bool,
+    rotations: Option<Rotations>,
 }
 
-impl<'m> Analyser<'m> {
-    fn new(mech: &'m Mechanism, request: &AnalysisRequest, sweeper: Sweeper) -> Analyser<'m> {
+impl<'m, 's> Analyser<'m, 's> {
+    fn new(
+        mech: &'m Mechanism,
+        request: &AnalysisRequest,
+        angles: bool,
+        sweeper: &'s mut Sweeper,
+        icr: &'s mut IcrSolver,
+    ) -> Analyser<'m, 's> {
         let pairs = request.centres.clone();
         let frames: Vec<Option<usize>> = (0..pairs.len()).map(|r| request.frame(r)).collect();
         let x0 = mech.initial_coordinates();
-        let bodies = mech.moving_bodies();
-        let e0 = bodies
-            .iter()
-            .map(|&b| base_direction(mech, b, &x0))
-            .collect();
         Analyser {
             mech,
             length: sweeper.solver.length,
             sweeper,
-            icr: IcrSolver::for_pairs(mech, &pairs),
+            icr,
             framed: frames.iter().any(Option::is_some),
             frames,
             accelerations: request.accelerations,
             xddot: vec![0.0; x0.len()],
+            rotations: angles.then(|| Rotations::new(mech, &x0)),
             x0,
             centres: vec![Icr::Undefined; pairs.len()],
             ground: vec![Icr::Undefined; pairs.len()],
-            angles: vec![0.0; bodies.len()],
-            below: false,
             pairs,
-            bodies,
-            e0,
         }
     }
 
-    /// Analyses the sweep's row `r` (rows in the order of [`walk_order`]; where the walk below
-    /// 0 starts or ends, the rotations start again from 0 at the initial pose).
-    fn row<'a>(&'a mut self, r: &SweepRow<'a>) -> AnalysedRow<'a> {
-        if self.below != (r.phi < 0.0) {
-            self.below = !self.below;
-            self.angles.fill(0.0);
-        }
+    /// Analyses the sweep's row `r` (rows in the order of [`walk_order`]), its Kennedy
+    /// centres found here or given in `kennedy` (as [`IcrSolver::kennedy_poses_stored`] gives
+    /// them for the pairs, at this pose).
+    fn row<'a>(
+        &'a mut self,
+        r: &SweepRow<'a>,
+        kennedy: Option<&[Option<crate::numeric::planar::Vec3>]>,
+    ) -> AnalysedRow<'a> {
         let residual = if r.assembled {
-            self.sweeper.residual_value(r.x, r.phi)
+            self.sweeper.residual_value_of_input(r.x, r.k, r.phi)
         } else {
             r.residual
         };
@@ -293,15 +338,21 @@ impl<'m> Analyser<'m> {
                 .is_ok(),
             _ => false,
         };
-        let tau = std::f64::consts::TAU;
-        for ((angle, &b), &e0) in self.angles.iter_mut().zip(&self.bodies).zip(&self.e0) {
-            let a = rotation(e0, base_direction(self.mech, b, r.x));
-            *angle = a + tau * ((*angle - a) / tau).round();
-        }
         if r.assembled {
-            self.icr.kennedy(r.x, self.length);
-            for (c, &(i, j)) in self.ground.iter_mut().zip(&self.pairs) {
-                *c = self.icr.centre(i, j, r.x, r.xdot, self.length);
+            let length = self.length;
+            match kennedy {
+                Some(kennedy) => {
+                    for ((c, &(i, j)), h) in self.ground.iter_mut().zip(&self.pairs).zip(kennedy) {
+                        let k = h.map(|h| Icr::from_homogeneous(h, length));
+                        *c = self.icr.centre_from(k, i, j, r.x, r.xdot, length);
+                    }
+                }
+                None => {
+                    self.icr.kennedy(r.x, length);
+                    for (c, &(i, j)) in self.ground.iter_mut().zip(&self.pairs) {
+                        *c = self.icr.centre(i, j, r.x, r.xdot, length);
+                    }
+                }
             }
         } else {
             self.ground.fill(Icr::Undefined);
@@ -326,7 +377,10 @@ impl<'m> Analyser<'m> {
             } else {
                 &self.centres
             },
-            angles: &self.angles,
+            angles: match &mut self.rotations {
+                Some(rot) => rot.next(self.mech, r.phi, r.x),
+                None => &[],
+            },
         }
     }
 }
@@ -334,6 +388,11 @@ impl<'m> Analyser<'m> {
 /// The inputs of `phi` in the order of the walks of a sweep: those below 0 downwards, then
 /// those at or above 0 upwards (ties in the order given).
 pub fn walk_order(phi: &[f64]) -> Vec<usize> {
+    if phi.is_sorted_by(|a, b| a.total_cmp(b).is_le()) {
+        // Inputs in ascending order (as a range gives them): no sort.
+        let split = phi.partition_point(|&p| p < 0.0);
+        return (0..split).rev().chain(split..phi.len()).collect();
+    }
     let mut order: Vec<usize> = (0..phi.len()).collect();
     order.sort_by(|&a, &b| phi[a].total_cmp(&phi[b]));
     let split = order.partition_point(|&k| phi[k] < 0.0);
@@ -377,63 +436,160 @@ pub fn walk_order(phi: &[f64]) -> Vec<usize> {
 pub fn analyze_streamed(
     mech: &Mechanism,
     request: &AnalysisRequest,
+    row: impl FnMut(&AnalysedRow) -> ControlFlow<()>,
+) -> ControlFlow<()> {
+    analyze_streamed_with(mech, request, request.angles, row)
+}
+
+/// [`analyze_streamed`], with the body rotations computed when `angles` (whatever the
+/// request says: the analysis table asks for them by its columns).
+pub(crate) fn analyze_streamed_with(
+    mech: &Mechanism,
+    request: &AnalysisRequest,
+    angles: bool,
     mut row: impl FnMut(&AnalysedRow) -> ControlFlow<()>,
 ) -> ControlFlow<()> {
     let mut sweeper = Sweeper::new(mech);
-    let mut analyser = Analyser::new(mech, request, Sweeper::new(mech));
-    sweeper.run_streamed(&request.phi, |r| row(&analyser.row(&r)))
+    let mut evaluator = Sweeper::new(mech);
+    let mut icr = IcrSolver::for_pairs(mech, &request.centres);
+    let mut analyser = Analyser::new(mech, request, angles, &mut evaluator, &mut icr);
+    sweeper.run_streamed(&request.phi, |r| row(&analyser.row(&r, None)))
 }
 
 /// Sweeps the request's inputs on the branch of the initial configuration and evaluates the
-/// requested centres.
+/// requested centres (an [`Analyzer`] made for this one analysis).
 pub fn analyze(mech: &Mechanism, request: &AnalysisRequest) -> Analysis {
-    let mut sweeper = Sweeper::new(mech);
-    let mut sweep = Sweep::default();
-    sweeper.run(&request.phi, &mut sweep);
-    let n = sweep.len();
-    let n_x = sweep.n_x;
-    let mut analyser = Analyser::new(mech, request, sweeper);
-    let n_bodies = analyser.bodies.len();
-    let mut centres = vec![Vec::new(); n];
-    let mut ground_centres = vec![Vec::new(); if analyser.framed { n } else { 0 }];
-    let mut angles = vec![0.0; n * n_bodies];
-    let (mut xddot, mut has_acceleration) = (Vec::new(), Vec::new());
-    if request.accelerations {
-        xddot.resize(n * n_x, 0.0);
-        has_acceleration.resize(n, false);
+    Analyzer::new(mech).analyze(request)
+}
+
+/// Analyses of one mechanism, one request after another, on buffers kept from call to call:
+/// the sweeper with its closed-form plans and the inputs' (sin, cos), the centre solver of the
+/// last pairs, and (with [`Analyzer::analyze_into`]) the analysis itself, so that repeated
+/// analyses allocate nothing once the sizes are reached.
+///
+/// ```
+/// use centrode::analysis::{Analysis, AnalysisRequest, Analyzer};
+/// use centrode::kinematics::MechanismBuilder;
+///
+/// let mech = MechanismBuilder::new()
+///     .fixed("A", 0.0, 0.0)
+///     .fixed("D", 4.0, 0.0)
+///     .point("B", 0.0, 1.0)
+///     .point("C", 3.5, 3.0)
+///     .body("ground", ["A", "D"])
+///     .body("crank", ["A", "B"])
+///     .body("coupler", ["B", "C"])
+///     .body("rocker", ["D", "C"])
+///     .drive_relative("crank", "ground")
+///     .build()?;
+/// let mut analyzer = Analyzer::new(&mech);
+/// let mut analysis = Analysis::default();
+/// for step in [10.0, 5.0, 1.0] {
+///     analyzer.analyze_into(&AnalysisRequest::degrees(0.0, 360.0, step), &mut analysis);
+///     assert_eq!(analysis.summary().assembled, analysis.sweep.len());
+/// }
+/// # Ok::<(), centrode::error::MechanismError>(())
+/// ```
+pub struct Analyzer<'m> {
+    mech: &'m Mechanism,
+    sweeper: Sweeper,
+    /// The centre solver and the pairs it was made for.
+    icr: Option<(Vec<(usize, usize)>, IcrSolver)>,
+    /// The Kennedy centres of the pairs at every pose of the last sweep.
+    kennedy: Vec<Option<crate::numeric::planar::Vec3>>,
+}
+
+impl<'m> Analyzer<'m> {
+    /// An analyzer of `mech`.
+    pub fn new(mech: &'m Mechanism) -> Analyzer<'m> {
+        Analyzer {
+            mech,
+            sweeper: Sweeper::new(mech),
+            icr: None,
+            kennedy: Vec::new(),
+        }
     }
-    for k in walk_order(&request.phi) {
-        let r = SweepRow {
-            k,
-            phi: sweep.phi[k],
-            x: sweep.pose(k),
-            xdot: sweep.has_velocity[k].then(|| sweep.velocity(k)),
-            residual: sweep.residual[k],
-            assembled: sweep.assembled[k],
+
+    /// The mechanism it analyses.
+    pub fn mechanism(&self) -> &'m Mechanism {
+        self.mech
+    }
+
+    /// The analysis of `request` ([`analyze`]).
+    pub fn analyze(&mut self, request: &AnalysisRequest) -> Analysis {
+        let mut out = Analysis::default();
+        self.analyze_into(request, &mut out);
+        out
+    }
+
+    /// The analysis of `request` into `out`, reusing its buffers: the same as [`analyze`],
+    /// bit for bit.
+    pub fn analyze_into(&mut self, request: &AnalysisRequest, out: &mut Analysis) {
+        let mech = self.mech;
+        self.sweeper.run(&request.phi, &mut out.sweep);
+        let sweep = &mut out.sweep;
+        let n = sweep.len();
+        let n_x = sweep.n_x;
+        if self.icr.as_ref().is_none_or(|(p, _)| *p != request.centres) {
+            let solver = IcrSolver::for_pairs(mech, &request.centres);
+            self.icr = Some((request.centres.clone(), solver));
+        }
+        let icr = &mut self.icr.as_mut().expect("made above").1;
+        // Every pose's Kennedy centres at once, four poses per pass (the same bits as pose by
+        // pose).
+        let nc = request.centres.len();
+        self.kennedy.clear();
+        self.kennedy.resize(n * nc, None);
+        icr.kennedy_poses_stored(
+            &sweep.x,
+            self.sweeper.solver.length,
+            &request.centres,
+            &mut self.kennedy,
+        );
+        let mut analyser = Analyser::new(mech, request, request.angles, &mut self.sweeper, icr);
+        let n_bodies = analyser.rotations.as_ref().map_or(0, |r| r.bodies.len());
+        let refill = |v: &mut Vec<Icr>, len: usize| {
+            v.clear();
+            v.resize(len, Icr::Undefined);
         };
-        let a = analyser.row(&r);
-        let residual = a.residual;
-        if let Some(dd) = a.xddot {
-            xddot[k * n_x..(k + 1) * n_x].copy_from_slice(dd);
-            has_acceleration[k] = true;
+        refill(&mut out.centres, n * nc);
+        refill(
+            &mut out.ground_centres,
+            if analyser.framed { n * nc } else { 0 },
+        );
+        out.angles.clear();
+        out.angles.resize(n * n_bodies, 0.0);
+        out.xddot.clear();
+        out.has_acceleration.clear();
+        if request.accelerations {
+            out.xddot.resize(n * n_x, 0.0);
+            out.has_acceleration.resize(n, false);
         }
-        centres[k] = a.centres.to_vec();
-        if !ground_centres.is_empty() {
-            ground_centres[k] = a.ground_centres.to_vec();
+        for k in walk_order(&request.phi) {
+            let r = SweepRow {
+                k,
+                phi: sweep.phi[k],
+                x: sweep.pose(k),
+                xdot: sweep.has_velocity[k].then(|| sweep.velocity(k)),
+                residual: sweep.residual[k],
+                assembled: sweep.assembled[k],
+            };
+            let a = analyser.row(&r, Some(&self.kennedy[k * nc..(k + 1) * nc]));
+            let residual = a.residual;
+            if let Some(dd) = a.xddot {
+                out.xddot[k * n_x..(k + 1) * n_x].copy_from_slice(dd);
+                out.has_acceleration[k] = true;
+            }
+            out.centres[k * nc..(k + 1) * nc].copy_from_slice(a.centres);
+            if !out.ground_centres.is_empty() {
+                out.ground_centres[k * nc..(k + 1) * nc].copy_from_slice(a.ground_centres);
+            }
+            out.angles[k * n_bodies..(k + 1) * n_bodies].copy_from_slice(a.angles);
+            sweep.residual[k] = residual;
         }
-        angles[k * n_bodies..(k + 1) * n_bodies].copy_from_slice(a.angles);
-        sweep.residual[k] = residual;
-    }
-    Analysis {
-        sweep,
-        pairs: analyser.pairs,
-        centres,
-        ground_centres,
-        frames: analyser.frames,
-        xddot,
-        has_acceleration,
-        angles,
-        length: analyser.length,
+        out.length = analyser.length;
+        out.frames = analyser.frames;
+        out.pairs = analyser.pairs;
     }
 }
 
@@ -463,6 +619,21 @@ impl Analysis {
         (self.has_acceleration.get(k) == Some(&true)).then(|| &self.xddot[k * n_x..(k + 1) * n_x])
     }
 
+    /// The requested centres at input k, each in its frame.
+    pub fn centres_at(&self, k: usize) -> &[Icr] {
+        let nc = self.pairs.len();
+        &self.centres[k * nc..(k + 1) * nc]
+    }
+
+    /// The requested centres at input k in the ground's frame.
+    pub fn ground_centres_at(&self, k: usize) -> &[Icr] {
+        let nc = self.pairs.len();
+        match self.ground_centres.is_empty() {
+            true => self.centres_at(k),
+            false => &self.ground_centres[k * nc..(k + 1) * nc],
+        }
+    }
+
     /// Entry k as [`analyze_streamed`] hands it over.
     pub fn row(&self, k: usize) -> AnalysedRow<'_> {
         let s = &self.sweep;
@@ -475,22 +646,38 @@ impl Analysis {
             xddot: self.acceleration(k),
             residual: s.residual[k],
             assembled: s.assembled[k],
-            centres: &self.centres[k],
-            ground_centres: self.ground_centres.get(k).unwrap_or(&self.centres[k]),
+            centres: self.centres_at(k),
+            ground_centres: self.ground_centres_at(k),
             angles: &self.angles[k * nb..(k + 1) * nb],
         }
     }
 
     /// Rotation, angular velocity and angular acceleration per unit input of every moving
-    /// body ([`Mechanism::moving_bodies`] order), relative to the ground.
+    /// body ([`Mechanism::moving_bodies`] order), relative to the ground (the rotations
+    /// computed here where the request did not ask for them).
     pub fn body_motion(&self, mech: &Mechanism) -> Vec<BodyMotion> {
         let s = &self.sweep;
-        mech.moving_bodies()
+        let bodies = mech.moving_bodies();
+        let computed;
+        let angles = if self.angles.len() == s.len() * bodies.len() {
+            &self.angles
+        } else {
+            let mut rot = Rotations::new(mech, &mech.initial_coordinates());
+            let mut all = vec![0.0; s.len() * bodies.len()];
+            for k in walk_order(&s.phi) {
+                let nb = bodies.len();
+                all[k * nb..(k + 1) * nb].copy_from_slice(rot.next(mech, s.phi[k], s.pose(k)));
+            }
+            computed = all;
+            &computed
+        };
+        let nb = bodies.len();
+        bodies
             .into_iter()
             .enumerate()
             .map(|(m, b)| BodyMotion {
                 body: b,
-                angle: (0..s.len()).map(|k| self.row(k).angles[m]).collect(),
+                angle: (0..s.len()).map(|k| angles[k * nb + m]).collect(),
                 omega: (0..s.len())
                     .map(|k| self.row(k).xdot.map(|v| body_rate(mech, b, s.pose(k), v)))
                     .collect(),

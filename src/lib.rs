@@ -52,7 +52,7 @@
 //! let result = analyze(&mech, &request);
 //! assert_eq!(result.summary().assembled, 37); // a crank-rocker turns fully
 //! // At phi = 0 the crank AB is vertical: the coupler's centre lies on line AB (x = 0).
-//! let Icr::Finite(c) = result.centres[0][0] else { panic!("finite centre expected") };
+//! let Icr::Finite(c) = result.centres_at(0)[0] else { panic!("finite centre expected") };
 //! assert!(c.x.abs() < 1e-9);
 //! # Ok::<(), centrode::error::MechanismError>(())
 //! ```

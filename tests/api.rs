@@ -134,7 +134,7 @@ fn one_mechanism_serves_several_analysis_requests() {
         },
     );
     assert_eq!(part.sweep.len(), 10);
-    assert!(part.centres.iter().all(Vec::is_empty));
+    assert!(part.centres.is_empty());
     assert_eq!(&full.sweep.x[..10 * full.sweep.n_x], &part.sweep.x[..]);
 }
 
@@ -794,7 +794,7 @@ fn auto_recovers_a_knee_four_bar_from_its_fixed_and_moving_centrodes() {
     let rows = |r: usize| -> String {
         (0..req.phi.len())
             .map(|k| {
-                let c = a.centres[k][r].finite().expect("finite centres");
+                let c = a.centres_at(k)[r].finite().expect("finite centres");
                 format!("[{:.15}, {:.15}, {}]", c.x, c.y, 10 * k)
             })
             .collect::<Vec<_>>()
@@ -850,4 +850,73 @@ fn auto_on_two_threads(
         )
     })
     .unwrap()
+}
+
+/// Every field of two analyses, compared by their debug text (every f64 printed to round-trip).
+fn same_analysis(a: &centrode::analysis::Analysis, b: &centrode::analysis::Analysis, what: &str) {
+    assert_eq!(format!("{a:?}"), format!("{b:?}"), "{what}");
+}
+
+#[test]
+fn an_analyzer_reused_across_requests_gives_each_fresh_analysis_bit_for_bit() {
+    use centrode::analysis::{Analysis, Analyzer};
+    for name in [
+        "crank_rocker.toml",
+        "paper_sixbar.toml",
+        "knee_sixbar.toml",
+        "watt.toml",
+        "hoeken.toml",
+    ] {
+        let (m, r) = load_request(name);
+        let mut requests = vec![
+            r.clone(),
+            r.clone().with_accelerations().with_angles(),
+            AnalysisRequest {
+                centres: Vec::new(),
+                frames: Vec::new(),
+                ..r.clone()
+            },
+            // Inputs in no order, with repeats, and a longer list than before.
+            AnalysisRequest {
+                phi: [0.3, -0.2, 0.3, 1.0, -1.5, 0.0, 2.5]
+                    .into_iter()
+                    .chain(r.phi.iter().rev().copied())
+                    .collect(),
+                ..r.clone()
+            },
+        ];
+        // A centre of every moving body relative to the ground, in the frame of another.
+        let ground = m.ground;
+        let moving: Vec<usize> = m.moving_bodies();
+        for (n, &b) in moving.iter().enumerate() {
+            requests[2] =
+                requests[2]
+                    .clone()
+                    .with_centre_in(b, ground, Some(moving[(n + 1) % moving.len()]));
+        }
+        requests.push(r.clone());
+        let mut analyzer = Analyzer::new(&m);
+        let mut kept = Analysis::default();
+        for (i, request) in requests.iter().enumerate() {
+            let fresh = analyze(&m, request);
+            analyzer.analyze_into(request, &mut kept);
+            same_analysis(&fresh, &kept, &format!("{name}, request {i}"));
+            if request.angles {
+                assert_eq!(fresh.angles.len(), fresh.sweep.len() * moving.len());
+            } else {
+                assert!(fresh.angles.is_empty(), "{name}: angles only when asked");
+            }
+        }
+    }
+}
+
+#[test]
+fn body_rotations_computed_afterwards_are_those_computed_during_the_sweep() {
+    for name in ["crank_rocker.toml", "paper_sixbar.toml", "knee_sixbar.toml"] {
+        let (m, r) = load_request(name);
+        let without = analyze(&m, &r).body_motion(&m);
+        let with = analyze(&m, &r.clone().with_angles()).body_motion(&m);
+        assert!(!with.is_empty());
+        assert_eq!(format!("{without:?}"), format!("{with:?}"), "{name}");
+    }
 }

@@ -217,7 +217,9 @@ fn transmission_angles_are_reported_at_joints_of_two_binary_links() {
 
 /// Polyline length of the finite centres of request r.
 fn arc_length(a: &Analysis, r: usize) -> f64 {
-    let pts: Vec<_> = a.centres.iter().filter_map(|c| c[r].finite()).collect();
+    let pts: Vec<_> = (0..a.sweep.len())
+        .filter_map(|k| a.centres_at(k)[r].finite())
+        .collect();
     pts.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
 }
 
@@ -256,15 +258,15 @@ fn fixed_and_moving_centrodes_roll_on_each_other_without_slipping() {
     let p0 = a.sweep.phi.iter().position(|&p| p.abs() < 1e-12);
     if let Some(k) = p0 {
         let (f, mv) = (
-            a.centres[k][0].finite().unwrap(),
-            a.centres[k][1].finite().unwrap(),
+            a.centres_at(k)[0].finite().unwrap(),
+            a.centres_at(k)[1].finite().unwrap(),
         );
         assert!((f - mv).norm() <= 1e-9);
     }
     let (b0, b1) = m.base_pair(shank);
     for k in (0..a.sweep.len()).step_by(97) {
         let x = a.sweep.pose(k);
-        let (Some(f), Some(mv)) = (a.centres[k][0].finite(), a.centres[k][1].finite()) else {
+        let (Some(f), Some(mv)) = (a.centres_at(k)[0].finite(), a.centres_at(k)[1].finite()) else {
             continue;
         };
         // Carry the moving-frame point with the shank: the same complex ratio to its base pair.

@@ -75,10 +75,7 @@ impl Problem {
 
     /// The mechanism.
     fn mechanism(&self) -> PyResult<Mechanism> {
-        self.inner
-            .mechanism()
-            .map(|inner| Mechanism { inner })
-            .map_err(err)
+        self.inner.mechanism().map(Mechanism::wrap).map_err(err)
     }
 
     /// The file's [analysis]: the sweep over its inputs with its centres, as
@@ -88,7 +85,8 @@ impl Problem {
         let mech = self.inner.mechanism().map_err(err)?;
         let mut request = self.inner.analysis_request(&mech).map_err(err)?;
         request.accelerations = accelerations;
-        analysis_dict(py, &mech, &request)
+        let a = py.detach(|| analyze(&mech, &request));
+        analysis_dict(py, &mech, &request, &a)
     }
 
     /// The [synthesis] section as a synthesis problem.
@@ -98,10 +96,40 @@ impl Problem {
     }
 }
 
+/// An analyzer of one mechanism and the analysis it last wrote: kept from call to call.
+struct Kept<'m> {
+    analyzer: centrode::analysis::Analyzer<'m>,
+    analysis: centrode::analysis::Analysis,
+}
+
+self_cell::self_cell!(
+    /// A mechanism with its analyzer (reused buffers from one analysis to the next).
+    struct AnalyzerCell {
+        owner: Arc<centrode::Mechanism>,
+        #[not_covariant]
+        dependent: Kept,
+    }
+);
+
 /// A mechanism: named points, rigid bodies, one driver.
 #[pyclass(module = "centrode._centrode", frozen)]
 struct Mechanism {
-    inner: centrode::Mechanism,
+    inner: Arc<centrode::Mechanism>,
+    kept: Mutex<AnalyzerCell>,
+}
+
+impl Mechanism {
+    fn wrap(inner: centrode::Mechanism) -> Mechanism {
+        let inner = Arc::new(inner);
+        let kept = AnalyzerCell::new(inner.clone(), |m| Kept {
+            analyzer: centrode::analysis::Analyzer::new(m),
+            analysis: centrode::analysis::Analysis::default(),
+        });
+        Mechanism {
+            inner,
+            kept: Mutex::new(kept),
+        }
+    }
 }
 
 #[pymethods]
@@ -155,10 +183,7 @@ impl Mechanism {
                 )),
             }
         };
-        b.driver(driver)
-            .build()
-            .map(|inner| Mechanism { inner })
-            .map_err(err)
+        b.driver(driver).build().map(Mechanism::wrap).map_err(err)
     }
 
     /// Point names, file order.
@@ -213,7 +238,23 @@ impl Mechanism {
             }
             request = request.with_centre(ia, ir);
         }
-        analysis_dict(py, &self.inner, &request)
+        // The kept analyzer, unless another thread is using it (then a fresh one): the lock
+        // is only tried, never waited for, while the GIL is released.
+        match self.kept.try_lock() {
+            Ok(mut guard) => {
+                let cell: &mut AnalyzerCell = &mut guard;
+                py.detach(|| {
+                    cell.with_dependent_mut(|_, k| {
+                        k.analyzer.analyze_into(&request, &mut k.analysis)
+                    })
+                });
+                cell.with_dependent(|_, k| analysis_dict(py, &self.inner, &request, &k.analysis))
+            }
+            Err(_) => {
+                let a = py.detach(|| analyze(&self.inner, &request));
+                analysis_dict(py, &self.inner, &request, &a)
+            }
+        }
     }
 }
 
@@ -232,8 +273,8 @@ fn analysis_dict<'py>(
     py: Python<'py>,
     mech: &centrode::Mechanism,
     request: &AnalysisRequest,
+    a: &centrode::analysis::Analysis,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let a = py.detach(|| analyze(mech, request));
     let s = &a.sweep;
     let (n, np) = (s.len(), mech.points.len());
     let d = PyDict::new(py);
@@ -273,7 +314,7 @@ fn analysis_dict<'py>(
     let nc = a.pairs.len();
     let mut c = Vec::with_capacity(n * nc * 2);
     for k in 0..n {
-        for icr in &a.centres[k] {
+        for icr in a.centres_at(k) {
             match *icr {
                 Icr::Finite(p) => c.extend([p.x, p.y]),
                 Icr::AtInfinity { direction } => c.extend([
@@ -693,7 +734,7 @@ impl SynthesisResult {
     fn mechanism(&self) -> PyResult<Mechanism> {
         let p =
             centrode::problem::Problem::parse(Path::new("best.toml"), &self.toml).map_err(err)?;
-        p.mechanism().map(|inner| Mechanism { inner }).map_err(err)
+        p.mechanism().map(Mechanism::wrap).map_err(err)
     }
 
     fn __repr__(&self) -> String {

@@ -83,7 +83,29 @@ impl Equation {
     /// when `with_x0` (the position solver does not need them).
     #[inline]
     pub fn local(&self, x: &[f64], x0: &[f64], sc: (f64, f64), with_x0: bool) -> Local {
+        self.evaluate::<true>(x, x0, sc, with_x0)
+    }
+
+    /// The value of each row at (x, x0, phi), given sc = (sin phi, cos phi): the `val` of
+    /// [`Equation::local`], bit for bit, without the derivatives.
+    #[inline]
+    pub fn value(&self, x: &[f64], x0: &[f64], sc: (f64, f64)) -> ([f64; 2], usize) {
+        let l = self.evaluate::<false>(x, x0, sc, false);
+        (l.val, l.rows)
+    }
+
+    /// Values and, with `DERIVATIVES`, the local derivatives (those in x0 only when
+    /// `with_x0`): one text for both, so the values agree bit for bit.
+    #[inline(always)]
+    fn evaluate<const DERIVATIVES: bool>(
+        &self,
+        x: &[f64],
+        x0: &[f64],
+        sc: (f64, f64),
+        with_x0: bool,
+    ) -> Local {
         let mut l = Local::default();
+        let with_x0 = DERIVATIVES && with_x0;
         match *self {
             Equation::Distance { i, j } => {
                 let d = point(x, j) - point(x, i);
@@ -91,8 +113,10 @@ impl Equation {
                 l.rows = 1;
                 l.val[0] = d.norm_squared() - d0.norm_squared();
                 l.set_points(&[i, j]);
-                l.gx[0][0] = (-2.0 * d).into();
-                l.gx[0][1] = (2.0 * d).into();
+                if DERIVATIVES {
+                    l.gx[0][0] = (-2.0 * d).into();
+                    l.gx[0][1] = (2.0 * d).into();
+                }
                 if with_x0 {
                     l.g0[0][0] = (2.0 * d0).into();
                     l.g0[0][1] = (-2.0 * d0).into();
@@ -110,7 +134,7 @@ impl Equation {
                 // d(M(w) v)/dv = M(w); M(w) = [[wx, -wy], [wy, wx]].
                 let m = |w: Vec2| [[w.x, -w.y], [w.y, w.x]];
                 let (me0, mu0, mu, me) = (m(e0), m(u0), m(u), m(e));
-                for r in 0..2 {
+                for r in 0..2 * usize::from(DERIVATIVES) {
                     for c in 0..2 {
                         // f = M(e0) u - M(u0) e with u = x_p - x_a, e = x_b - x_a.
                         l.gx[r][2][c] = me0[r][c];
@@ -135,6 +159,9 @@ impl Equation {
                 l.rows = 2;
                 l.val = [s0 * v.x, s0 * v.y];
                 l.set_points(&[i, j]);
+                if !DERIVATIVES {
+                    return l;
+                }
                 let rm = [[c, -s], [s, c]];
                 // d(s0 v)/dx0_j = v (d0 / s0)^T - s0 R, and the opposite for x0_i.
                 let (vv, u0) = ([v.x, v.y], [d0.x / s0, d0.y / s0]);
@@ -167,6 +194,9 @@ impl Equation {
                 l.rows = 1;
                 l.val[0] = g;
                 l.set_points(&[b0, b1, r0, r1]);
+                if !DERIVATIVES {
+                    return l;
+                }
                 // g = w x u = w . (-J u): dg/du = (w_y, -w_x) ... written as alpha, beta.
                 let (al, be) = (-w.y, w.x); // dg/du_x, dg/du_y
                 let gb = al * er + be * perp(er); // dg/de_b
@@ -364,8 +394,8 @@ impl ConstraintSet {
     /// many configurations at one input).
     pub fn residual_sc(&self, x: &[f64], x0: &[f64], sc: (f64, f64), out: &mut [f64]) {
         for (e, &r0) in self.equations.iter().zip(&self.first_row) {
-            let l = e.local(x, x0, sc, false);
-            out[r0..r0 + l.rows].copy_from_slice(&l.val[..l.rows]);
+            let (val, rows) = e.value(x, x0, sc);
+            out[r0..r0 + rows].copy_from_slice(&val[..rows]);
         }
     }
 

@@ -543,6 +543,29 @@ impl IcrSolver {
         pairs: &[(usize, usize)],
         out: &mut [Option<Vec3>],
     ) {
+        self.kennedy_poses_as::<true>(poses, length, pairs, out);
+    }
+
+    /// [`IcrSolver::kennedy_poses`] without the normalisation: the homogeneous centres as
+    /// [`IcrSolver::kennedy`] stores them, bit for bit, so that [`Icr::from_homogeneous`] of
+    /// each gives [`IcrSolver::kennedy_centre`] at its pose.
+    pub fn kennedy_poses_stored(
+        &mut self,
+        poses: &[f64],
+        length: f64,
+        pairs: &[(usize, usize)],
+        out: &mut [Option<Vec3>],
+    ) {
+        self.kennedy_poses_as::<false>(poses, length, pairs, out);
+    }
+
+    fn kennedy_poses_as<const NORMALISED: bool>(
+        &mut self,
+        poses: &[f64],
+        length: f64,
+        pairs: &[(usize, usize)],
+        out: &mut [Option<Vec3>],
+    ) {
         let (n_x, nb, np) = (self.n_x, self.plan.n_bodies, pairs.len());
         let n = poses.len() / n_x.max(1);
         assert_eq!(out.len(), n * np, "one output per pose and pair");
@@ -569,7 +592,7 @@ impl IcrSolver {
                     let k = (start + l).min(n - 1);
                     &poses[k * n_x..(k + 1) * n_x]
                 });
-                self.kennedy_lanes(
+                self.kennedy_lanes::<NORMALISED>(
                     steps,
                     &rows,
                     inv,
@@ -580,7 +603,10 @@ impl IcrSolver {
                 for k in start..start + lanes {
                     self.kennedy(&poses[k * n_x..(k + 1) * n_x], length);
                     for (p, &(i, j)) in pairs.iter().enumerate() {
-                        out[k * np + p] = self.kennedy_homogeneous(i, j);
+                        out[k * np + p] = match NORMALISED {
+                            true => self.kennedy_homogeneous(i, j),
+                            false => self.stored(pair(nb, i, j)),
+                        };
                     }
                 }
             }
@@ -593,7 +619,7 @@ impl IcrSolver {
     /// many as `out` holds); false, with nothing written, when some step's lines are
     /// degenerate in some lane.
     #[inline(always)]
-    fn kennedy_lanes(
+    fn kennedy_lanes<const NORMALISED: bool>(
         &mut self,
         steps: &[[[Source; 2]; 2]],
         rows: &[&[f64]; LANES],
@@ -630,7 +656,8 @@ impl IcrSolver {
                 }
                 continue;
             };
-            let h = normalised(read(src, &self.lane_centres));
+            let h = read(src, &self.lane_centres);
+            let h = if NORMALISED { normalised(h) } else { h };
             for (l, row) in out.chunks_exact_mut(np).enumerate() {
                 row[p] = Some(Vec3::new(h.x.0[l], h.y.0[l], h.z.0[l]));
             }
@@ -713,7 +740,21 @@ impl IcrSolver {
     /// The reported centre: Kennedy's where the plan reaches it, otherwise the velocity
     /// analysis (which needs `xdot`); Undefined when neither gives one.
     pub fn centre(&self, i: usize, j: usize, x: &[f64], xdot: Option<&[f64]>, length: f64) -> Icr {
-        match self.kennedy_centre(i, j, length) {
+        self.centre_from(self.kennedy_centre(i, j, length), i, j, x, xdot, length)
+    }
+
+    /// [`IcrSolver::centre`] given the Kennedy centre `kennedy` of (i, j) at pose x (from
+    /// [`IcrSolver::kennedy_poses_stored`], say, through [`Icr::from_homogeneous`]).
+    pub fn centre_from(
+        &self,
+        kennedy: Option<Icr>,
+        i: usize,
+        j: usize,
+        x: &[f64],
+        xdot: Option<&[f64]>,
+        length: f64,
+    ) -> Icr {
+        match kennedy {
             Some(c) if c != Icr::Undefined => c,
             _ => xdot.map_or(Icr::Undefined, |v| self.velocity_centre(i, j, x, v, length)),
         }

@@ -51,6 +51,9 @@ pub struct Passengers {
     pub core_points: Vec<usize>,
     /// The passengers, in file order.
     pub list: Vec<Passenger>,
+    /// Whether the core's points come first (`core_points[k] == k`): their coordinates are
+    /// then one copy.
+    core_first: bool,
 }
 
 /// Complex product.
@@ -165,6 +168,7 @@ impl Passengers {
         };
         let mut passengers = Passengers {
             core,
+            core_first: core_points.iter().enumerate().all(|(k, &p)| k == p),
             core_points,
             list,
         };
@@ -200,6 +204,17 @@ impl Passengers {
 
     /// The mechanism's coordinates (or rates) from the core's: x_p = x_a + w (x_b - x_a).
     pub fn expand(&self, core: &[f64], x: &mut [f64]) {
+        if self.core_first {
+            x[..core.len()].copy_from_slice(core);
+            // The base points are core points, read where they were not just written.
+            for p in &self.list {
+                let a = point(core, p.a);
+                let xp = a + cmul(p.w, point(core, p.b) - a);
+                x[2 * p.point] = xp.x;
+                x[2 * p.point + 1] = xp.y;
+            }
+            return;
+        }
         for (k, &p) in self.core_points.iter().enumerate() {
             x[2 * p] = core[2 * k];
             x[2 * p + 1] = core[2 * k + 1];

@@ -550,14 +550,32 @@ impl Sweeper {
 
     /// 1/2 |Phi|^2 of the mechanism (passengers included) at its pose `x` and input `phi`.
     pub fn residual_value(&mut self, x: &[f64], phi: f64) -> f64 {
-        match &self.full {
-            Some(full) => {
-                let r = &mut self.sens.res[..full.n_rows];
-                full.residual(x, &self.full_x0, phi, r);
-                0.5 * r.iter().map(|v| v * v).sum::<f64>()
-            }
-            None => self.solver.residual_value(&self.cs, x, &self.x0, phi),
-        }
+        self.residual_value_sc(x, phi.sin_cos())
+    }
+
+    /// [`Sweeper::residual_value`] at input k of the last sweep, `phi`: its (sin, cos) kept
+    /// from the sweep where the sweep kept them (the same bits as computing them again).
+    pub fn residual_value_of_input(&mut self, x: &[f64], k: usize, phi: f64) -> f64 {
+        let kept = self
+            .batch
+            .inputs
+            .get(k)
+            .is_some_and(|p| p.to_bits() == phi.to_bits());
+        let sc = match self.batch.sin_cos.get(k) {
+            Some(&sc) if kept => sc,
+            _ => phi.sin_cos(),
+        };
+        self.residual_value_sc(x, sc)
+    }
+
+    fn residual_value_sc(&mut self, x: &[f64], sc: (f64, f64)) -> f64 {
+        let (cs, x0) = match &self.full {
+            Some(full) => (full, &self.full_x0),
+            None => (&self.cs, &self.x0),
+        };
+        let r = &mut self.sens.res[..cs.n_rows];
+        cs.residual_sc(x, x0, sc, r);
+        0.5 * r.iter().map(|v| v * v).sum::<f64>()
     }
 
     /// Accelerations per unit input (d^2 x / d phi^2, the mechanism's coordinates) at an

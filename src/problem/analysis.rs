@@ -86,6 +86,7 @@ pub(super) fn request(
         centres,
         frames,
         accelerations: false,
+        angles: false,
         input_speed,
     })
 }

@@ -20,7 +20,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::analysis::{
-    analyze_streamed, body_acceleration, body_rate, AnalysedRow, Analysis, AnalysisRequest,
+    analyze_streamed_with, body_acceleration, body_rate, AnalysedRow, Analysis, AnalysisRequest,
     Summary, SummaryBuilder,
 };
 use crate::kinematics::mechanism::Mechanism;
@@ -401,9 +401,10 @@ impl<'m> AnalysisCsv<'m> {
                 }
             }
         }
-        // The angles of the moving bodies, all of which are in `row.angles` in this order.
+        // The angles of the moving bodies, all of which are in `row.angles` in this order
+        // (the analysis computes them for these columns).
         for m in 0..self.bodies.len() {
-            field(line, Some(row.angles[m].to_degrees()));
+            field(line, row.angles.get(m).map(|a| a.to_degrees()));
         }
         let omega = |b: usize| row.xdot.map(|v| body_rate(mech, b, x, v));
         if self.velocities {
@@ -465,12 +466,31 @@ pub fn write_analysis_csv(
     analysis: &Analysis,
     columns: CsvColumns,
 ) -> std::io::Result<()> {
+    // Angle columns of an analysis made without the rotations: computed here.
+    let motion = (columns.angles && analysis.angles.is_empty())
+        .then(|| analysis.body_motion(mech))
+        .filter(|m| !m.is_empty());
+    let mut angles = Vec::new();
     let table = AnalysisCsv::new(mech, request, columns);
     table.write_header(out, request)?;
     let mut line = Vec::new();
     for k in 0..analysis.sweep.len() {
         line.clear();
-        table.line(&mut line, &analysis.row(k));
+        let row = analysis.row(k);
+        match &motion {
+            Some(motion) => {
+                angles.clear();
+                angles.extend(motion.iter().map(|b| b.angle[k]));
+                table.line(
+                    &mut line,
+                    &AnalysedRow {
+                        angles: &angles,
+                        ..row
+                    },
+                );
+            }
+            None => table.line(&mut line, &row),
+        }
         out.write_all(&line)?;
     }
     Ok(())
@@ -526,7 +546,8 @@ pub fn stream_analysis_until(
     };
     let mut line = Vec::new();
     let mut failed = None;
-    let _ = analyze_streamed(mech, request, |row| {
+    let angles = request.angles || columns.angles;
+    let _ = analyze_streamed_with(mech, request, angles, |row| {
         if interrupt.load(std::sync::atomic::Ordering::Relaxed) {
             failed = Some(std::io::Error::new(
                 std::io::ErrorKind::Interrupted,
