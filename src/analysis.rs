@@ -1012,3 +1012,108 @@ pub fn branch_of(design: &Mechanism) -> Option<Branch> {
         full_turn: false,
     })
 }
+
+/// The poses of many designs of one topology at the same inputs ([`paths`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Paths {
+    /// Number of designs.
+    pub designs: usize,
+    /// Number of inputs.
+    pub inputs: usize,
+    /// Coordinates per pose (2 per point, the mechanism's order).
+    pub n_x: usize,
+    /// `x[(d * inputs + k) * n_x..][..n_x]`: design d's pose at input k (the closest
+    /// configuration where not assembled).
+    pub x: Vec<f64>,
+    /// `assembled[d * inputs + k]`: whether that pose lies on the branch of design d's initial
+    /// configuration.
+    pub assembled: Vec<bool>,
+}
+
+/// Why a design of [`paths`] cannot be swept.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("design {design}: {message}")]
+pub struct DesignError {
+    /// The design's index.
+    pub design: usize,
+    /// What is wrong with it.
+    pub message: String,
+}
+
+/// Sweeps every design of `designs` (initial coordinates, `n_x` per design in the mechanism's
+/// order of points; the same topology, bodies and driver as `mech`) over the inputs `phis`
+/// (radians) on the branch of its initial configuration, in parallel on the current rayon pool
+/// (one sweeper per worker, reused from design to design: nothing is allocated per design).
+/// Each design's poses are [`analyze`]'s for the mechanism with those coordinates, bit for
+/// bit, whatever the number of threads. Every design is checked first: coordinates finite and
+/// within 1e50, the points of each body apart by more than 1e-12 of the design's span (as a
+/// problem file's).
+pub fn paths(mech: &Mechanism, designs: &[f64], phis: &[f64]) -> Result<Paths, DesignError> {
+    use rayon::prelude::*;
+    let n_x = 2 * mech.points.len();
+    if n_x == 0 || !designs.len().is_multiple_of(n_x) {
+        return Err(DesignError {
+            design: 0,
+            message: format!(
+                "{} coordinates is not a whole number of designs of {n_x}",
+                designs.len()
+            ),
+        });
+    }
+    for (d, x0) in designs.chunks_exact(n_x).enumerate() {
+        check_design(mech, x0).map_err(|message| DesignError { design: d, message })?;
+    }
+    let nd = designs.len() / n_x;
+    let n = phis.len();
+    let mut out = Paths {
+        designs: nd,
+        inputs: n,
+        n_x,
+        x: vec![0.0; nd * n * n_x],
+        assembled: vec![false; nd * n],
+    };
+    if n == 0 {
+        return Ok(out);
+    }
+    out.x
+        .par_chunks_mut(n * n_x)
+        .zip(out.assembled.par_chunks_mut(n))
+        .zip(designs.par_chunks_exact(n_x))
+        .for_each_init(
+            || (Sweeper::new(mech), Sweep::default()),
+            |(sweeper, sweep), ((x, assembled), x0)| {
+                sweeper.set_design(x0);
+                sweeper.run(phis, sweep);
+                x.copy_from_slice(&sweep.x);
+                assembled.copy_from_slice(&sweep.assembled);
+            },
+        );
+    Ok(out)
+}
+
+/// Whether `x0` is a design of `mech`'s topology that can be swept: finite coordinates within
+/// 1e50, each body's points apart.
+fn check_design(mech: &Mechanism, x0: &[f64]) -> Result<(), String> {
+    if let Some(i) = x0.iter().position(|v| !v.is_finite() || v.abs() > 1e50) {
+        return Err(format!(
+            "{}.{} = {} is not a finite coordinate within 1e50",
+            mech.points[i / 2].name,
+            ["x", "y"][i % 2],
+            x0[i]
+        ));
+    }
+    let span = crate::kinematics::mechanism::length_scale(x0);
+    for body in &mech.bodies {
+        for (a, &p) in body.points.iter().enumerate() {
+            for &q in &body.points[a + 1..] {
+                if (point(x0, p) - point(x0, q)).norm() <= 1e-12 * span {
+                    return Err(format!(
+                        "points \"{}\" and \"{}\" of body \"{}\" coincide",
+                        mech.points[p].name, mech.points[q].name, body.name
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}

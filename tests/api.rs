@@ -920,3 +920,77 @@ fn body_rotations_computed_afterwards_are_those_computed_during_the_sweep() {
         assert_eq!(format!("{without:?}"), format!("{with:?}"), "{name}");
     }
 }
+
+#[test]
+fn paths_of_many_designs_are_each_designs_own_analysis_on_any_number_of_threads() {
+    use centrode::analysis::paths;
+    use centrode::synthesis::with_threads;
+    for name in ["crank_rocker.toml", "paper_sixbar.toml", "knee_sixbar.toml"] {
+        let (m, r) = load_request(name);
+        let x0 = m.initial_coordinates();
+        // Designs around the file's own, some of which do not assemble everywhere.
+        let designs: Vec<f64> = (0..37)
+            .flat_map(|d| {
+                x0.iter()
+                    .enumerate()
+                    .map(move |(i, v)| v + 0.08 * ((d * 7 + i * 3) as f64).sin() * (1.0 + v.abs()))
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        let one = with_threads(1, || paths(&m, &designs, &r.phi)).unwrap();
+        let two = with_threads(2, || paths(&m, &designs, &r.phi)).unwrap();
+        assert_eq!(one, two, "{name}: the same on 1 and 2 threads");
+        let n_x = x0.len();
+        let mut partly = 0;
+        for (d, design) in designs.chunks(n_x).enumerate() {
+            let mut md = m.clone();
+            md.set_initial_coordinates(design);
+            let a = analyze(
+                &md,
+                &AnalysisRequest {
+                    centres: vec![],
+                    frames: vec![],
+                    ..r.clone()
+                },
+            );
+            let n = r.phi.len();
+            assert_eq!(
+                &one.x[d * n * n_x..(d + 1) * n * n_x],
+                &a.sweep.x[..],
+                "{name}, design {d}"
+            );
+            assert_eq!(&one.assembled[d * n..(d + 1) * n], &a.sweep.assembled[..]);
+            partly += usize::from(a.sweep.assembled.iter().any(|&a| !a));
+        }
+        eprintln!("{name}: {partly} of 37 designs do not assemble everywhere");
+    }
+    // A design that cannot be swept is named.
+    let (m, r) = load_request("crank_rocker.toml");
+    let mut designs = m.initial_coordinates();
+    designs.extend(m.initial_coordinates());
+    let n_x = m.initial_coordinates().len();
+    designs[n_x + 3] = f64::NAN;
+    let e = paths(&m, &designs, &r.phi).unwrap_err();
+    assert_eq!(e.design, 1);
+    assert!(
+        e.to_string()
+            .contains("design 1: D.y = NaN is not a finite coordinate"),
+        "{e}"
+    );
+    let b = m.point_index("B").unwrap();
+    let a = m.point_index("A").unwrap();
+    let mut coincide = m.initial_coordinates();
+    coincide[2 * b] = coincide[2 * a];
+    coincide[2 * b + 1] = coincide[2 * a + 1];
+    let e = paths(&m, &coincide, &r.phi).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("points \"A\" and \"B\" of body \"crank\" coincide"),
+        "{e}"
+    );
+    let e = paths(&m, &designs[..n_x + 1], &r.phi).unwrap_err();
+    assert!(
+        e.to_string().contains("not a whole number of designs"),
+        "{e}"
+    );
+}

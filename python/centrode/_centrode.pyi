@@ -42,6 +42,12 @@ class Mechanism:
         centres: Optional[Sequence[Tuple[str, str]]] = None,
         accelerations: bool = False,
     ) -> Dict[str, Any]: ...
+    def paths(
+        self,
+        designs: npt.NDArray[np.float64],
+        phi_deg: npt.NDArray[np.float64],
+        threads: int = 0,
+    ) -> Dict[str, npt.NDArray[Any]]: ...
 
 class SynthesisProblem:
     @property

@@ -10,6 +10,7 @@ use std::time::Duration;
 
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
+    PyReadonlyArray3,
 };
 use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
@@ -255,6 +256,56 @@ impl Mechanism {
                 analysis_dict(py, &self.inner, &request, &a)
             }
         }
+    }
+
+    /// Sweeps many designs of this topology over the same inputs `phi_deg`: `designs` holds
+    /// their initial coordinates, shape (designs, points, 2) in the order of `point_names`.
+    /// Returns a dict: `positions` (designs, inputs, points, 2; the closest configuration
+    /// where not assembled) and `assembled` (designs, inputs). In parallel on `threads`
+    /// threads (0: one per core), the GIL released; each design's positions are those
+    /// `analyze` gives for it, bit for bit.
+    #[pyo3(signature = (designs, phi_deg, threads = 0))]
+    fn paths<'py>(
+        &self,
+        py: Python<'py>,
+        designs: PyReadonlyArray3<'py, f64>,
+        phi_deg: PyReadonlyArray1<'py, f64>,
+        threads: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let np = self.inner.points.len();
+        let shape = designs.as_array().shape().to_vec();
+        if shape[1] != np || shape[2] != 2 {
+            return Err(err(format!(
+                "designs: shape ({}, {}, {}); expected (designs, {np}, 2)",
+                shape[0], shape[1], shape[2]
+            )));
+        }
+        let phi = phi_deg.as_slice()?;
+        if let Some(v) = phi.iter().find(|v| !v.is_finite()) {
+            return Err(err(format!("phi_deg: every input must be finite, got {v}")));
+        }
+        let phi: Vec<f64> = phi.iter().map(|d| d.to_radians()).collect();
+        let x0 = designs.as_slice()?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| err(format!("threads: {e}")))?;
+        let mech = &self.inner;
+        let p = py
+            .detach(|| pool.install(|| centrode::analysis::paths(mech, x0, &phi)))
+            .map_err(|e| err(format!("designs: {e}")))?;
+        let d = PyDict::new(py);
+        d.set_item(
+            "positions",
+            p.x.into_pyarray(py).reshape([p.designs, p.inputs, np, 2])?,
+        )?;
+        d.set_item(
+            "assembled",
+            p.assembled
+                .into_pyarray(py)
+                .reshape([p.designs, p.inputs])?,
+        )?;
+        Ok(d)
     }
 }
 

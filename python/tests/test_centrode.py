@@ -201,3 +201,33 @@ def test_ctrl_c_interrupts_a_long_run():
     with pytest.raises(KeyboardInterrupt, match="interrupted"):
         sp.synthesize("de", seed=1, budget=10_000_000, seconds=60)
     timer.cancel()
+
+
+def test_paths_of_many_designs_are_each_designs_analysis():
+    text = (PROBLEMS / "crank_rocker.toml").read_text()
+    m = centrode.Problem.from_toml(text).mechanism()
+    x0 = m.initial_coordinates()
+    phi = np.arange(-180.0, 180.0, 2.0)
+    # The file's design and one with the crank pin moved: each equals its own analysis.
+    moved = x0.copy()
+    moved[m.points.index("B")] = [0.0, 12.0]
+    designs = np.stack([x0, moved, x0])
+    p = m.paths(designs, phi, threads=2)
+    assert p["positions"].shape == (3, len(phi), len(m.points), 2)
+    assert p["assembled"].shape == (3, len(phi))
+    own = m.analyze(phi)
+    moved_mech = centrode.Problem.from_toml(
+        text.replace("B = { x = 0.0, y = 10.0 }", "B = { x = 0.0, y = 12.0 }")
+    ).mechanism()
+    other = moved_mech.analyze(phi)
+    np.testing.assert_array_equal(p["positions"][0], own["positions"])
+    np.testing.assert_array_equal(p["positions"][2], own["positions"])
+    np.testing.assert_array_equal(p["positions"][1], other["positions"])
+    np.testing.assert_array_equal(p["assembled"][1], other["assembled"])
+    assert not np.array_equal(p["positions"][1], own["positions"])
+    bad = designs.copy()
+    bad[1, 0, 0] = np.nan
+    with pytest.raises(centrode.CentrodeError, match="design 1: A.x = NaN"):
+        m.paths(bad, phi)
+    with pytest.raises(centrode.CentrodeError, match=r"expected \(designs, 5, 2\)"):
+        m.paths(np.zeros((2, 4, 2)), phi)
