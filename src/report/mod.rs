@@ -505,7 +505,7 @@ pub struct Streamed {
     pub drawn: Drawn,
 }
 
-/// Analyses `request` ([`analyze_streamed`]) and streams its [`analysis_csv`] into the writer
+/// Analyses `request` ([`analyze_streamed`](crate::analysis::analyze_streamed)) and streams its [`analysis_csv`] into the writer
 /// of `table` as the sweep goes, in the order of the inputs, holding no pose beyond the one at
 /// hand: lines of the inputs below 0 are spooled in the folder of `table` (see [`spool`]);
 /// with `table` None, only the summary and the drawn inputs are collected. The table is that
