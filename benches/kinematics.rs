@@ -85,6 +85,89 @@ fn analysis(c: &mut Criterion) {
         b.iter(|| analyzer.analyze_into(&request, &mut out))
     });
     g.finish();
+    // Many designs at once: 1000 crank-rockers around the file's (coordinates moved by up to
+    // 0.5 mm), the same 360 inputs.
+    let x0 = m.initial_coordinates();
+    let designs: Vec<f64> = (0..1000)
+        .flat_map(|d| {
+            x0.iter()
+                .enumerate()
+                .map(move |(i, v)| v + 0.5 * ((d * 13 + i * 7) as f64).sin())
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let mut g = c.benchmark_group("paths of 1000 crank-rocker designs x 360 inputs");
+    g.throughput(Throughput::Elements(360_000));
+    g.sample_size(10);
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        g.bench_function(format!("{threads} thread(s)"), |b| {
+            b.iter(|| pool.install(|| centrode::analysis::paths(&m, &designs, &request.phi)))
+        });
+    }
+    g.finish();
+}
+
+/// Equal work against the `four-bar` crate: its own example crank-rocker
+/// (`FourBar::example()`: ground 90, crank 35, coupler 70, rocker 70, coupler point 45 at 30
+/// degrees) over its own 360 inputs (0, 1, ..., 359 degrees of the crank), built in centrode
+/// from the crate's pose at the first input. Both are checked first to give the same coupler
+/// points (to 1e-9 of the size). The crate computes positions only; centrode's sweep gives
+/// positions and velocities of every point, and with the coupler's centre, that too.
+fn equal_work_against_four_bar_crate(c: &mut Criterion) {
+    use centrode::kinematics::MechanismBuilder;
+    use four_bar::mech::CurveGen;
+    let fb = four_bar::FourBar::example();
+    let [p1, p2, p3, p4, p5] = fb.pos(0.0).expect("the example assembles at 0");
+    let m = MechanismBuilder::new()
+        .fixed("A", p1[0], p1[1])
+        .fixed("D", p2[0], p2[1])
+        .point("B", p3[0], p3[1])
+        .point("C", p4[0], p4[1])
+        .point("P", p5[0], p5[1])
+        .body("ground", ["A", "D"])
+        .body("crank", ["A", "B"])
+        .body("coupler", ["B", "C", "P"])
+        .body("rocker", ["D", "C"])
+        .drive_relative("crank", "ground")
+        .build()
+        .expect("the crate's example is a mechanism");
+    let phis: Vec<f64> = (0..360)
+        .map(|n| n as f64 * (std::f64::consts::TAU / 360.0))
+        .collect();
+    let (coupler, ground) = (
+        m.body_index("coupler").unwrap(),
+        m.body_index("ground").unwrap(),
+    );
+    let mut plain = CentreSweep::new(&m, &[], &phis);
+    let mut centre = CentreSweep::new(&m, &[(coupler, ground)], &phis);
+    plain.run();
+    let curve = fb.curve(360);
+    let p = m.point_index("P").unwrap();
+    assert_eq!(curve.len(), 360, "the crate's curve covers the full turn");
+    for (k, q) in curve.iter().enumerate() {
+        let x = plain.sweep.pose(k);
+        let d = ((x[2 * p] - q[0]).powi(2) + (x[2 * p + 1] - q[1]).powi(2)).sqrt();
+        assert!(
+            d <= 1e-9 * 90.0,
+            "input {k}: centrode and the crate differ by {d}"
+        );
+    }
+    let mut g = c.benchmark_group("four-bar crate's crank-rocker, 360 inputs (equal work)");
+    g.throughput(Throughput::Elements(360));
+    g.bench_function("four-bar crate curve(360), positions", |b| {
+        b.iter(|| fb.curve(360))
+    });
+    g.bench_function("centrode sweep, positions and velocities", |b| {
+        b.iter(|| plain.run())
+    });
+    g.bench_function("centrode sweep with the coupler centre", |b| {
+        b.iter(|| centre.run())
+    });
+    g.finish();
 }
 
 fn objectives(c: &mut Criterion) {
@@ -131,6 +214,7 @@ criterion_group!(
     position_solve,
     sweeps,
     against_four_bar_crate,
+    equal_work_against_four_bar_crate,
     analysis,
     objectives,
     batches

@@ -1080,12 +1080,10 @@ pub fn paths(mech: &Mechanism, designs: &[f64], phis: &[f64]) -> Result<Paths, D
         .zip(out.assembled.par_chunks_mut(n))
         .zip(designs.par_chunks_exact(n_x))
         .for_each_init(
-            || (Sweeper::new(mech), Sweep::default()),
-            |(sweeper, sweep), ((x, assembled), x0)| {
+            || Sweeper::new(mech),
+            |sweeper, ((x, assembled), x0)| {
                 sweeper.set_design(x0);
-                sweeper.run(phis, sweep);
-                x.copy_from_slice(&sweep.x);
-                assembled.copy_from_slice(&sweep.assembled);
+                sweeper.run_positions(phis, x, assembled);
             },
         );
     Ok(out)

@@ -480,6 +480,26 @@ impl Sweeper {
         self.passengers = Some(p);
     }
 
+    /// The poses of [`Sweeper::run`] (the mechanism's coordinates, `n_x` per input) into `x`
+    /// and whether each is assembled into `assembled`, without the velocities: what a batch of
+    /// designs needs ([`crate::analysis::paths`]). The same poses, bit for bit.
+    pub fn run_positions(&mut self, phis: &[f64], x: &mut [f64], assembled: &mut [bool]) {
+        let mut core = std::mem::take(&mut self.core_sweep);
+        self.run_core(phis, &mut core);
+        let n_x = self.full_x0.len();
+        match &self.passengers {
+            Some(p) => {
+                let nc = core.n_x;
+                for (k, row) in x.chunks_exact_mut(n_x).enumerate() {
+                    p.expand(&core.x[k * nc..(k + 1) * nc], row);
+                }
+            }
+            None => x.copy_from_slice(&core.x),
+        }
+        assembled.copy_from_slice(&core.assembled);
+        self.core_sweep = core;
+    }
+
     /// Sweeps the inputs `phis` (radians) as [`Sweeper::run`] does, but hands each input's
     /// result to `row` as the sweep reaches it instead of storing it, so a sweep of any length
     /// runs in constant memory (beyond the inputs themselves when they are not in ascending
