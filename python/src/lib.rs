@@ -9,8 +9,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
-    PyReadonlyArray3,
+    IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods,
 };
 use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
@@ -33,6 +32,70 @@ create_exception!(
 
 fn err(e: impl std::fmt::Display) -> PyErr {
     CentrodeError::new_err(centrode::error::bounded(&e.to_string()))
+}
+
+/// An argument read as numpy's `np.asarray(value, dtype=float64)` reads it (lists, tuples,
+/// integer or float32 arrays, views of any order or stride, scalars), its values in C order
+/// with its shape; an error naming the argument where it is not an array of numbers.
+fn float_array(value: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
+    if let Ok(a) = value.cast::<numpy::PyArrayDyn<f64>>() {
+        let a = a.readonly();
+        let view = a.as_array();
+        let values = match view.as_slice() {
+            Some(v) => v.to_vec(),
+            None => view.iter().copied().collect(),
+        };
+        return Ok((values, view.shape().to_vec()));
+    }
+    let np = value.py().import("numpy")?;
+    let kwargs = PyDict::new(value.py());
+    kwargs.set_item("dtype", np.getattr("float64")?)?;
+    let converted = np
+        .getattr("asarray")?
+        .call((value,), Some(&kwargs))
+        .map_err(|e| err(format!("{name}: not an array of numbers ({e})")))?;
+    let a = converted
+        .cast::<numpy::PyArrayDyn<f64>>()
+        .map_err(|_| err(format!("{name}: not an array of numbers")))?
+        .readonly();
+    let view = a.as_array();
+    Ok((view.iter().copied().collect(), view.shape().to_vec()))
+}
+
+/// A 1-D argument (a scalar counts as one value).
+fn float_vector(value: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+    let (values, shape) = float_array(value, name)?;
+    match shape.len() {
+        0 | 1 => Ok(values),
+        _ => Err(err(format!(
+            "{name}: expected a 1-D array, got shape {}",
+            shape_text(&shape)
+        ))),
+    }
+}
+
+/// A 2-D argument with `columns` columns (a 1-D one of that length counts as one row):
+/// its values in C order and its number of rows.
+fn float_rows(value: &Bound<'_, PyAny>, name: &str, columns: usize) -> PyResult<(Vec<f64>, usize)> {
+    let (values, shape) = float_array(value, name)?;
+    match shape[..] {
+        [c] if c == columns => Ok((values, 1)),
+        [r, c] if c == columns => Ok((values, r)),
+        _ => Err(err(format!(
+            "{name}: expected shape (rows, {columns}), got {}",
+            shape_text(&shape)
+        ))),
+    }
+}
+
+fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!(
+            "({})",
+            shape.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(", ")
+        ),
+    }
 }
 
 /// A problem file: a mechanism, what to analyse and, optionally, what to synthesise.
@@ -212,11 +275,11 @@ impl Mechanism {
     fn analyze<'py>(
         &self,
         py: Python<'py>,
-        phi_deg: PyReadonlyArray1<'py, f64>,
+        phi_deg: &Bound<'py, PyAny>,
         centres: Option<Vec<(String, String)>>,
         accelerations: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let phi = phi_deg.as_slice()?;
+        let phi = &float_vector(phi_deg, "phi_deg")?;
         if let Some(v) = phi.iter().find(|v| !v.is_finite()) {
             return Err(err(format!("phi_deg: every input must be finite, got {v}")));
         }
@@ -268,24 +331,24 @@ impl Mechanism {
     fn paths<'py>(
         &self,
         py: Python<'py>,
-        designs: PyReadonlyArray3<'py, f64>,
-        phi_deg: PyReadonlyArray1<'py, f64>,
+        designs: &Bound<'py, PyAny>,
+        phi_deg: &Bound<'py, PyAny>,
         threads: usize,
     ) -> PyResult<Bound<'py, PyDict>> {
         let np = self.inner.points.len();
-        let shape = designs.as_array().shape().to_vec();
-        if shape[1] != np || shape[2] != 2 {
+        let (x0, shape) = float_array(designs, "designs")?;
+        if !matches!(shape[..], [_, p, 2] if p == np) {
             return Err(err(format!(
-                "designs: shape ({}, {}, {}); expected (designs, {np}, 2)",
-                shape[0], shape[1], shape[2]
+                "designs: shape {}; expected (designs, {np}, 2)",
+                shape_text(&shape)
             )));
         }
-        let phi = phi_deg.as_slice()?;
+        let phi = &float_vector(phi_deg, "phi_deg")?;
         if let Some(v) = phi.iter().find(|v| !v.is_finite()) {
             return Err(err(format!("phi_deg: every input must be finite, got {v}")));
         }
         let phi: Vec<f64> = phi.iter().map(|d| d.to_radians()).collect();
-        let x0 = designs.as_slice()?;
+        let x0 = &x0[..];
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -436,8 +499,8 @@ impl SynthesisProblem {
         })
     }
 
-    fn design<'a>(&self, z: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
-        let z = z.as_slice()?;
+    fn design(&self, z: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+        let z = float_vector(z, "z")?;
         if z.len() != self.sp.n() {
             return Err(err(format!(
                 "z has {} values; the design vector has {} ({})",
@@ -556,8 +619,8 @@ impl SynthesisProblem {
     }
 
     /// F(z): the penalized objective every optimizer ranks by.
-    fn objective(&self, py: Python<'_>, z: PyReadonlyArray1<'_, f64>) -> PyResult<f64> {
-        let z = self.design(&z)?;
+    fn objective(&self, py: Python<'_>, z: &Bound<'_, PyAny>) -> PyResult<f64> {
+        let z = &self.design(z)?;
         // A call of microseconds keeps the GIL (releasing it would cost a good part of that).
         let _ = py;
         Ok(self.with_eval(|ev| ev.objective(z)))
@@ -567,9 +630,9 @@ impl SynthesisProblem {
     fn gradient<'py>(
         &self,
         py: Python<'py>,
-        z: PyReadonlyArray1<'py, f64>,
+        z: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let z = self.design(&z)?;
+        let z = &self.design(z)?;
         let mut g = vec![0.0; z.len()];
         self.with_eval(|ev| ev.objective_and_gradient(z, &mut g));
         Ok(g.into_pyarray(py))
@@ -579,9 +642,9 @@ impl SynthesisProblem {
     fn objective_and_gradient<'py>(
         &self,
         py: Python<'py>,
-        z: PyReadonlyArray1<'py, f64>,
+        z: &Bound<'py, PyAny>,
     ) -> PyResult<(f64, Bound<'py, PyArray1<f64>>)> {
-        let z = self.design(&z)?;
+        let z = &self.design(z)?;
         let mut g = vec![0.0; z.len()];
         let f = self.with_eval(|ev| ev.objective_and_gradient(z, &mut g));
         Ok((f, g.into_pyarray(py)))
@@ -591,9 +654,9 @@ impl SynthesisProblem {
     fn residuals<'py>(
         &self,
         py: Python<'py>,
-        z: PyReadonlyArray1<'py, f64>,
+        z: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let z = self.design(&z)?;
+        let z = &self.design(z)?;
         let (r, _) = py.detach(|| self.residuals_of(z, false));
         Ok(r.into_pyarray(py))
     }
@@ -602,9 +665,9 @@ impl SynthesisProblem {
     fn jacobian<'py>(
         &self,
         py: Python<'py>,
-        z: PyReadonlyArray1<'py, f64>,
+        z: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let z = self.design(&z)?;
+        let z = &self.design(z)?;
         let (_, j) = py.detach(|| self.residuals_of(z, true));
         rows(py, &j, z.len())
     }
@@ -613,9 +676,9 @@ impl SynthesisProblem {
     fn constraints<'py>(
         &self,
         py: Python<'py>,
-        z: PyReadonlyArray1<'py, f64>,
+        z: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let z = self.design(&z)?;
+        let z = &self.design(z)?;
         let (g, _) = py.detach(|| self.constraints_of(z));
         Ok(g.into_pyarray(py))
     }
@@ -624,9 +687,9 @@ impl SynthesisProblem {
     fn constraint_jacobian<'py>(
         &self,
         py: Python<'py>,
-        z: PyReadonlyArray1<'py, f64>,
+        z: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let z = self.design(&z)?;
+        let z = &self.design(z)?;
         let (_, j) = py.detach(|| self.constraints_of(z));
         rows(py, &j, z.len())
     }
@@ -638,18 +701,12 @@ impl SynthesisProblem {
     fn objectives<'py>(
         &self,
         py: Python<'py>,
-        candidates: PyReadonlyArray2<'py, f64>,
+        candidates: &Bound<'py, PyAny>,
         threads: usize,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let a = candidates.as_array();
         let n = self.sp.n();
-        if a.ncols() != n {
-            return Err(err(format!(
-                "candidates have {} columns; the design vector has {n}",
-                a.ncols()
-            )));
-        }
-        let rows: Vec<Vec<f64>> = a.rows().into_iter().map(|r| r.to_vec()).collect();
+        let (values, _) = float_rows(candidates, "candidates", n)?;
+        let rows: Vec<Vec<f64>> = values.chunks(n.max(1)).map(<[f64]>::to_vec).collect();
         if rows.iter().flatten().any(|v| !v.is_finite()) {
             return Err(err("candidates: every value must be finite"));
         }

@@ -171,7 +171,7 @@ def test_the_batch_equals_single_calls_for_any_thread_count(knee):
     one = np.array([sp.objective(z) for z in Z])
     for threads in (1, 2, 0):
         assert np.array_equal(sp.objectives(Z, threads=threads), one)
-    with pytest.raises(centrode.CentrodeError, match="columns"):
+    with pytest.raises(centrode.CentrodeError, match=r"expected shape \(rows, 8\), got \(3, 5\)"):
         sp.objectives(np.zeros((3, 5)))
 
 
@@ -231,3 +231,53 @@ def test_paths_of_many_designs_are_each_designs_analysis():
         m.paths(bad, phi)
     with pytest.raises(centrode.CentrodeError, match=r"expected \(designs, 5, 2\)"):
         m.paths(np.zeros((2, 4, 2)), phi)
+
+
+def test_every_array_argument_is_read_as_numpy_asarray_reads_it(knee):
+    # Lists, tuples, integer and float32 arrays, strided and reversed views, Fortran order
+    # and scalars give what the float64 array of the same values gives.
+    m = knee.mechanism()
+    phi = np.arange(-120.0, 1.0, 1.0)
+    reference = m.analyze(phi)["positions"]
+    for same in [
+        list(phi),
+        tuple(phi),
+        phi.astype(np.int64),
+        phi.astype(np.float32),
+        np.arange(-120.0, 1.0, 0.5)[::2],
+        phi[::-1].copy()[::-1],
+    ]:
+        np.testing.assert_array_equal(m.analyze(same)["positions"], reference)
+    one = m.analyze(-30)
+    assert one["positions"].shape == (1, len(m.points), 2)
+    np.testing.assert_array_equal(one["positions"][0], reference[90])
+
+    sp = knee.synthesis()
+    z = np.asarray(sp.x0)
+    f = sp.objective(z)
+    for same in [list(z), tuple(z), np.repeat(z, 2)[::2], z.astype(np.float32).astype(np.float64)]:
+        assert sp.objective(same) == sp.objective(np.asarray(same, dtype=np.float64))
+    assert sp.objective(list(z)) == f
+    np.testing.assert_array_equal(sp.gradient(list(z)), sp.gradient(z))
+    np.testing.assert_array_equal(sp.residuals(tuple(z)), sp.residuals(z))
+    Z = np.stack([z, z * 1.01, z * 0.99])
+    F = sp.objectives(Z)
+    np.testing.assert_array_equal(sp.objectives(Z.tolist()), F)
+    np.testing.assert_array_equal(sp.objectives(np.asfortranarray(Z)), F)
+    np.testing.assert_array_equal(sp.objectives(np.repeat(Z, 2, axis=1)[:, ::2]), F)
+    np.testing.assert_array_equal(sp.objectives(z), F[:1])  # one row
+
+    designs = np.stack([m.initial_coordinates()] * 2)
+    np.testing.assert_array_equal(
+        m.paths(designs.tolist(), phi.tolist())["positions"], m.paths(designs, phi)["positions"]
+    )
+    with pytest.raises(centrode.CentrodeError, match=r"phi_deg: expected a 1-D array, got shape \(2, 3\)"):
+        m.analyze(np.zeros((2, 3)))
+    with pytest.raises(centrode.CentrodeError, match="phi_deg: not an array of numbers"):
+        m.analyze(["a", "b"])
+    with pytest.raises(
+        centrode.CentrodeError, match=rf"candidates: expected shape \(rows, {len(z)}\), got \(2, 3\)"
+    ):
+        sp.objectives(np.zeros((2, 3)))
+    with pytest.raises(ValueError):
+        sp.objective(["x"] * len(z))
