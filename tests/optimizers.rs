@@ -392,3 +392,28 @@ fn after_an_interrupt_mid_run_every_optimizer_makes_at_most_one_evaluation_per_t
         }
     }
 }
+
+#[test]
+fn a_batch_stopped_by_its_interrupt_returns_nothing_and_one_not_stopped_every_value() {
+    use std::sync::atomic::AtomicBool;
+    use std::sync::Arc;
+    let sp = synthesis("knee_fourbar.toml");
+    let cands = sp.perturbed_designs(300, 0.02, 7);
+    let all = centrode::synthesis::objectives(&sp, &cands);
+    let running = Arc::new(AtomicBool::new(false));
+    let until = with_threads(2, || {
+        centrode::synthesis::objectives_until(&sp, &cands, running.clone())
+    });
+    assert_eq!(
+        until.as_deref(),
+        Some(&all[..]),
+        "the same values when not stopped"
+    );
+    let stopped = Arc::new(AtomicBool::new(true));
+    assert_eq!(
+        with_threads(2, || centrode::synthesis::objectives_until(
+            &sp, &cands, stopped
+        )),
+        None
+    );
+}

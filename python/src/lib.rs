@@ -8,9 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods,
-};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
@@ -93,7 +91,11 @@ fn shape_text(shape: &[usize]) -> String {
         [n] => format!("({n},)"),
         _ => format!(
             "({})",
-            shape.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(", ")
+            shape
+                .iter()
+                .map(|n| n.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
     }
 }
@@ -710,10 +712,51 @@ impl SynthesisProblem {
         if rows.iter().flatten().any(|v| !v.is_finite()) {
             return Err(err("candidates: every value must be finite"));
         }
-        let sp = &*self.sp;
+        // The batch runs on the pool without the GIL; this thread waits for it, checking for
+        // Ctrl-C every 20 ms (Python's signal handlers run here) and turning it into the
+        // batch's interrupt flag, which every worker checks before its next candidate.
+        let sp = self.sp.clone();
         let pool = self.pool(threads)?;
-        let f = py.detach(|| pool.install(|| centrode::synthesis::objectives(sp, &rows)));
-        Ok(f.into_pyarray(py))
+        let interrupt = Arc::new(AtomicBool::new(false));
+        let (send, receive) = std::sync::mpsc::channel();
+        // A Receiver is not Sync; a closure without the GIL borrows it through a lock.
+        let receive = Mutex::new(receive);
+        let wait = |timeout: Option<Duration>| {
+            let r = receive.lock().unwrap_or_else(|p| p.into_inner());
+            match timeout {
+                Some(t) => r.recv_timeout(t),
+                None => r
+                    .recv()
+                    .map_err(|_| std::sync::mpsc::RecvTimeoutError::Disconnected),
+            }
+        };
+        let flag = interrupt.clone();
+        let batch = pool.clone();
+        pool.spawn(move || {
+            let f = batch.install(|| centrode::synthesis::objectives_until(&sp, &rows, flag));
+            let _ = send.send(f);
+        });
+        loop {
+            match py.detach(|| wait(Some(Duration::from_millis(20)))) {
+                Ok(Some(f)) => return Ok(f.into_pyarray(py)),
+                Ok(None) => {
+                    return Err(PyKeyboardInterrupt::new_err(
+                        "objectives interrupted: no values returned",
+                    ))
+                }
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                    if let Err(e) = py.check_signals() {
+                        interrupt.store(true, Ordering::Relaxed);
+                        // Wait for the workers to stop (each finishes the candidate at hand).
+                        let _ = py.detach(|| wait(None));
+                        return Err(e);
+                    }
+                }
+                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(err("the batch stopped unexpectedly"))
+                }
+            }
+        }
     }
 
     /// Runs an optimizer (see :func:`centrode.synthesize`).

@@ -26,5 +26,7 @@ pub mod targets;
 pub use builder::{SynthesisBuilder, TargetRequest};
 pub use model::SynthesisProblem;
 pub use objective::{Evaluator, PointResult};
-pub use optimize::{measure_gradient_cost, objectives, synthesize, with_threads, SynthOptions};
+pub use optimize::{
+    measure_gradient_cost, objectives, objectives_until, synthesize, with_threads, SynthOptions,
+};
 pub use report::SynthReport;

@@ -102,6 +102,18 @@ pub fn objectives(problem: &SynthesisProblem, candidates: &[Vec<f64>]) -> Vec<f6
     crate::optim::batch_values(problem, candidates)
 }
 
+/// [`objectives`], stopped when `interrupt` is set (checked before every candidate: at most
+/// one candidate per thread is evaluated after it); None when stopped.
+pub fn objectives_until(
+    problem: &SynthesisProblem,
+    candidates: &[Vec<f64>],
+    interrupt: std::sync::Arc<std::sync::atomic::AtomicBool>,
+) -> Option<Vec<f64>> {
+    let budget = crate::optim::Budget::evaluations(u64::MAX).with_interrupt(interrupt);
+    let values = crate::optim::Workers::stopping(problem, &budget).values(candidates);
+    values.into_iter().collect()
+}
+
 /// What a synthesis run is: the method, its settings, the threads and the limits.
 #[derive(Debug, Clone)]
 pub struct SynthOptions {
