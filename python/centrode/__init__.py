@@ -32,7 +32,7 @@ __all__ = [
 ]
 
 
-def synthesize(problem, optimizer="auto", seed=None, budget=None, seconds=None, threads=0):
+def synthesize(problem, optimizer="auto", seed=None, budget=None, seconds=None, threads=None):
     """Optimizes a synthesis problem's design.
 
     ``problem`` is a :class:`SynthesisProblem` or a :class:`Problem` with a ``[synthesis]``
@@ -40,7 +40,10 @@ def synthesize(problem, optimizer="auto", seed=None, budget=None, seconds=None, 
     (``"auto"``, ``"lbfgs"``, ``"lm"``, ``"sqp"``, ``"nelder-mead"``, ``"de"``, ``"pso"``,
     ``"cmaes"`` or ``"de+lbfgs"`` and the like); ``budget`` bounds the objective evaluations
     (default 75 000 for ``auto``, 20 000 for the others), ``seconds`` the wall-clock time.
-    Ctrl-C stops the run (``KeyboardInterrupt``).
+    ``seed`` is an integer, a ``numpy.random.Generator`` (the seed is drawn from it) or None
+    (drawn from fresh entropy); the result's ``seed`` is the one used. ``threads``: a count,
+    or 0, -1 or None for one per core. Ctrl-C stops the run (``KeyboardInterrupt``). The result
+    has scipy's ``x``, ``fun``, ``nfev``, ``njev``, ``success`` and ``message``.
     """
     if isinstance(problem, Problem):
         problem = problem.synthesis()

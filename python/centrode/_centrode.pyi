@@ -39,14 +39,14 @@ class Mechanism:
     def analyze(
         self,
         phi_deg: npt.ArrayLike,
-        centres: Optional[Sequence[Tuple[str, str]]] = None,
+        centres: Optional[Sequence[Union[Sequence[str], Mapping[str, str]]]] = None,
         accelerations: bool = False,
     ) -> Dict[str, Any]: ...
     def paths(
         self,
         designs: npt.ArrayLike,
         phi_deg: npt.ArrayLike,
-        threads: int = 0,
+        threads: Optional[int] = None,
     ) -> Dict[str, npt.NDArray[Any]]: ...
 
 class SynthesisProblem:
@@ -71,20 +71,34 @@ class SynthesisProblem:
     def constraints(self, z: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
     def constraint_jacobian(self, z: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
     def objectives(
-        self, candidates: npt.ArrayLike, threads: int = 0
+        self, candidates: npt.ArrayLike, threads: Optional[int] = None
     ) -> npt.NDArray[np.float64]: ...
     def synthesize(
         self,
         optimizer: str = "auto",
-        seed: Optional[int] = None,
+        seed: Union[None, int, np.random.Generator] = None,
         budget: Optional[int] = None,
         seconds: Optional[float] = None,
-        threads: int = 0,
+        threads: Optional[int] = None,
     ) -> "SynthesisResult": ...
 
 class SynthesisResult:
     @property
     def objective(self) -> float: ...
+    @property
+    def fun(self) -> float: ...
+    @property
+    def x(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def nfev(self) -> int: ...
+    @property
+    def njev(self) -> int: ...
+    @property
+    def success(self) -> bool: ...
+    @property
+    def message(self) -> str: ...
+    @property
+    def seed(self) -> int: ...
     @property
     def rms_error(self) -> Optional[float]: ...
     @property

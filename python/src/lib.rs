@@ -13,6 +13,7 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use pyo3::IntoPyObjectExt;
 
 use centrode::analysis::{analyze, AnalysisRequest};
 use centrode::kinematics::{DriverByName, Icr, MechanismBuilder};
@@ -86,6 +87,59 @@ fn float_rows(value: &Bound<'_, PyAny>, name: &str, columns: usize) -> PyResult<
     }
 }
 
+/// A count argument: a non-negative integer (a ValueError naming it otherwise, never an
+/// OverflowError).
+fn count(value: &Bound<'_, PyAny>, name: &str) -> PyResult<u64> {
+    let n: i128 = value.extract().map_err(|_| {
+        err(format!(
+            "{name}: expected a non-negative integer, got {value}"
+        ))
+    })?;
+    u64::try_from(n).map_err(|_| err(format!("{name}: expected a non-negative integer, got {n}")))
+}
+
+/// `threads`: 0 or -1 for one per core (joblib's -1), else a positive count.
+fn threads_of(value: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
+    let Some(value) = value.filter(|v| !v.is_none()) else {
+        return Ok(0);
+    };
+    let n: i64 = value
+        .extract()
+        .map_err(|_| err(format!("threads: expected an integer, got {value}")))?;
+    match n {
+        -1 | 0 => Ok(0),
+        n if n > 0 => Ok(n as usize),
+        n => Err(err(format!(
+            "threads: expected a positive count, 0 or -1 (one per core), got {n}"
+        ))),
+    }
+}
+
+/// `seed`: None draws one from fresh entropy (numpy's), an integer is used as it is, a
+/// `numpy.random.Generator` gives the next integer it draws.
+fn seed_of(py: Python<'_>, seed: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
+    let np = py.import("numpy")?;
+    let draw = |generator: &Bound<'_, PyAny>| -> PyResult<u64> {
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("dtype", np.getattr("uint64")?)?;
+        kwargs.set_item("endpoint", true)?;
+        generator
+            .call_method("integers", (0u64, u64::MAX), Some(&kwargs))?
+            .extract()
+    };
+    match seed {
+        None => draw(&np.getattr("random")?.call_method0("default_rng")?),
+        Some(s) if s.is_none() => draw(&np.getattr("random")?.call_method0("default_rng")?),
+        Some(s) if s.is_instance(&np.getattr("random")?.getattr("Generator")?)? => draw(s),
+        Some(s) => count(s, "seed"),
+    }
+}
+
+/// Python's own repr of a value (quotes and escapes as Python writes them).
+fn py_repr<'py, T: IntoPyObjectExt<'py>>(py: Python<'py>, value: T) -> PyResult<String> {
+    Ok(value.into_bound_py_any(py)?.repr()?.to_string())
+}
+
 fn shape_text(shape: &[usize]) -> String {
     match shape {
         [n] => format!("({n},)"),
@@ -111,9 +165,24 @@ impl Problem {
     /// Reads and validates a problem file (TOML).
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Problem> {
+        if !path.exists() {
+            return Err(pyo3::exceptions::PyFileNotFoundError::new_err((
+                2,
+                "No such file or directory",
+                path.display().to_string(),
+            )));
+        }
         centrode::problem::Problem::load(&path)
             .and_then(|inner| inner.validate().map(|()| Problem { inner }))
             .map_err(err)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!(
+            "Problem({}, title={})",
+            py_repr(py, self.inner.path.display().to_string())?,
+            py_repr(py, self.inner.file.title.clone())?
+        ))
     }
 
     /// Parses a problem from TOML text; `path` names it in messages and resolves the target
@@ -258,6 +327,14 @@ impl Mechanism {
         self.inner.points.iter().map(|p| p.name.clone()).collect()
     }
 
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!(
+            "Mechanism(points={}, bodies={})",
+            py_repr(py, self.points())?,
+            py_repr(py, self.bodies())?
+        ))
+    }
+
     /// Body names, file order.
     #[getter]
     fn bodies(&self) -> Vec<String> {
@@ -278,9 +355,10 @@ impl Mechanism {
         &self,
         py: Python<'py>,
         phi_deg: &Bound<'py, PyAny>,
-        centres: Option<Vec<(String, String)>>,
+        centres: Option<&Bound<'py, PyAny>>,
         accelerations: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let centres = centre_requests(centres)?;
         let phi = &float_vector(phi_deg, "phi_deg")?;
         if let Some(v) = phi.iter().find(|v| !v.is_finite()) {
             return Err(err(format!("phi_deg: every input must be finite, got {v}")));
@@ -290,7 +368,7 @@ impl Mechanism {
             accelerations,
             ..AnalysisRequest::default()
         };
-        for (a, r) in centres.unwrap_or_default() {
+        for (a, r, frame) in centres {
             let idx = |n: &str| {
                 self.inner
                     .body_index(n)
@@ -302,7 +380,8 @@ impl Mechanism {
                     "centres: \"{a}\" has no centre relative to itself"
                 )));
             }
-            request = request.with_centre(ia, ir);
+            let frame = frame.as_deref().map(idx).transpose()?;
+            request = request.with_centre_in(ia, ir, frame);
         }
         // The kept analyzer, unless another thread is using it (then a fresh one): the lock
         // is only tried, never waited for, while the GIL is released.
@@ -329,14 +408,15 @@ impl Mechanism {
     /// where not assembled) and `assembled` (designs, inputs). In parallel on `threads`
     /// threads (0: one per core), the GIL released; each design's positions are those
     /// `analyze` gives for it, bit for bit.
-    #[pyo3(signature = (designs, phi_deg, threads = 0))]
+    #[pyo3(signature = (designs, phi_deg, threads = None))]
     fn paths<'py>(
         &self,
         py: Python<'py>,
         designs: &Bound<'py, PyAny>,
         phi_deg: &Bound<'py, PyAny>,
-        threads: usize,
+        threads: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let threads = threads_of(threads)?;
         let np = self.inner.points.len();
         let (x0, shape) = float_array(designs, "designs")?;
         if !matches!(shape[..], [_, p, 2] if p == np) {
@@ -372,6 +452,57 @@ impl Mechanism {
         )?;
         Ok(d)
     }
+}
+
+/// The `centres` argument: each entry `(body, relative_to)`, `(body, relative_to, frame)`
+/// (tuples or lists, as a problem file writes `icr`) or a dict with `body`, `relative_to` and
+/// optionally `frame` (the body in whose initial frame the centre is expressed).
+fn centre_requests(
+    centres: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<(String, String, Option<String>)>> {
+    let Some(centres) = centres.filter(|c| !c.is_none()) else {
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::new();
+    for (k, entry) in centres.try_iter()?.enumerate() {
+        let entry = entry?;
+        let bad = || {
+            err(format!(
+                "centres[{k}]: expected (body, relative_to), (body, relative_to, frame) or a \
+                 dict with body, relative_to and frame, got {entry}"
+            ))
+        };
+        if let Ok(d) = entry.cast::<PyDict>() {
+            let name = |key: &str| -> PyResult<Option<String>> {
+                d.get_item(key)?
+                    .map(|v| v.extract::<String>())
+                    .transpose()
+                    .map_err(|_| bad())
+            };
+            for key in d.keys() {
+                let key: String = key.extract().map_err(|_| bad())?;
+                if !["body", "relative_to", "frame"].contains(&key.as_str()) {
+                    return Err(err(format!(
+                        "centres[{k}]: unknown key `{key}` (expected body, relative_to, frame)"
+                    )));
+                }
+            }
+            let (Some(b), Some(r)) = (name("body")?, name("relative_to")?) else {
+                return Err(bad());
+            };
+            out.push((b, r, name("frame")?));
+            continue;
+        }
+        let names: Vec<String> = entry.extract().map_err(|_| bad())?;
+        match <[String; 2]>::try_from(names.clone()) {
+            Ok([b, r]) => out.push((b, r, None)),
+            Err(_) => match <[String; 3]>::try_from(names) {
+                Ok([b, r, f]) => out.push((b, r, Some(f))),
+                Err(_) => return Err(bad()),
+            },
+        }
+    }
+    Ok(out)
 }
 
 /// An (n * width) slice as an (n, width) array.
@@ -443,6 +574,32 @@ fn analysis_dict<'py>(
     }
     let c: Bound<'py, PyArray3<f64>> = c.into_pyarray(py).reshape([n, nc, 2])?;
     d.set_item("centres", c)?;
+    // Centres at infinity as a mask and unit directions (NaN where the centre is finite or
+    // undefined): the direction is what `centres` cannot hold in its +-inf entries.
+    let mut at_infinity = Vec::with_capacity(n * nc);
+    let mut directions = Vec::with_capacity(n * nc * 2);
+    for k in 0..n {
+        for icr in a.centres_at(k) {
+            match *icr {
+                Icr::AtInfinity { direction } => {
+                    at_infinity.push(true);
+                    directions.extend([direction.x, direction.y]);
+                }
+                _ => {
+                    at_infinity.push(false);
+                    directions.extend([f64::NAN, f64::NAN]);
+                }
+            }
+        }
+    }
+    d.set_item(
+        "centre_at_infinity",
+        at_infinity.into_pyarray(py).reshape([n, nc])?,
+    )?;
+    d.set_item(
+        "centre_directions",
+        directions.into_pyarray(py).reshape([n, nc, 2])?,
+    )?;
     d.set_item(
         "centre_names",
         a.pairs
@@ -573,6 +730,15 @@ impl SynthesisProblem {
 
 #[pymethods]
 impl SynthesisProblem {
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!(
+            "SynthesisProblem({}, variables={}, constraints={})",
+            py_repr(py, self.problem.path.display().to_string())?,
+            self.sp.n(),
+            self.constraint_names().len()
+        ))
+    }
+
     /// The design variables' names, in z order.
     #[getter]
     fn names(&self) -> Vec<String> {
@@ -699,13 +865,14 @@ impl SynthesisProblem {
     /// F for every row of the 2-D array `candidates`, in parallel on `threads` threads (0:
     /// one per core) with the GIL released; each value depends on its row only, so the result
     /// is the same for any thread count.
-    #[pyo3(signature = (candidates, threads = 0))]
+    #[pyo3(signature = (candidates, threads = None))]
     fn objectives<'py>(
         &self,
         py: Python<'py>,
         candidates: &Bound<'py, PyAny>,
-        threads: usize,
+        threads: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let threads = threads_of(threads)?;
         let n = self.sp.n();
         let (values, _) = float_rows(candidates, "candidates", n)?;
         let rows: Vec<Vec<f64>> = values.chunks(n.max(1)).map(<[f64]>::to_vec).collect();
@@ -760,16 +927,22 @@ impl SynthesisProblem {
     }
 
     /// Runs an optimizer (see :func:`centrode.synthesize`).
-    #[pyo3(signature = (optimizer = "auto", seed = None, budget = None, seconds = None, threads = 0))]
+    #[pyo3(signature = (optimizer = "auto", seed = None, budget = None, seconds = None, threads = None))]
     fn synthesize(
         &self,
         py: Python<'_>,
         optimizer: &str,
-        seed: Option<u64>,
-        budget: Option<u64>,
+        seed: Option<&Bound<'_, PyAny>>,
+        budget: Option<&Bound<'_, PyAny>>,
         seconds: Option<f64>,
-        threads: usize,
+        threads: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<SynthesisResult> {
+        let seed = seed_of(py, seed)?;
+        let budget = match budget {
+            Some(b) if !b.is_none() => Some(count(b, "budget")?),
+            _ => None,
+        };
+        let threads = threads_of(threads)?;
         let method = Method::parse(optimizer.trim()).ok_or_else(|| {
             err(format!(
                 "optimizer: unknown optimizer \"{optimizer}\" (choose one of {})",
@@ -781,9 +954,7 @@ impl SynthesisProblem {
             BudgetError::Seconds(_) => err(format!("seconds: {e}")),
         })?;
         let mut settings = self.problem.optimizer_settings().map_err(err)?;
-        if let Some(s) = seed {
-            settings.seed = s;
-        }
+        settings.seed = seed;
         let interrupt = Arc::new(AtomicBool::new(false));
         let opts = SynthOptions {
             method,
@@ -822,10 +993,22 @@ impl SynthesisProblem {
             .with_design(&self.sp, &result.best_z, &rep)
             .map_err(err)?;
         let json = serde_json::to_string(&rep).map_err(err)?;
+        let success = result.feasible
+            && (result.stop.converged()
+                || matches!(
+                    result.stop,
+                    centrode::optim::StopReason::Confident
+                        | centrode::optim::StopReason::TargetReached
+                ));
         Ok(SynthesisResult {
             design: result.best_z.clone(),
             names: self.names(),
             objective: result.best_f,
+            nfev: result.evaluations,
+            njev: result.gradient_evaluations,
+            success,
+            message: centrode::synthesis::report::stop_text(result.stop).to_string(),
+            seed,
             rms_error: rep.rms_error,
             feasible: rep.feasible,
             summary: centrode::synthesis::report::summary_lines(&rep),
@@ -840,8 +1023,25 @@ impl SynthesisProblem {
 struct SynthesisResult {
     design: Vec<f64>,
     names: Vec<String>,
+    /// The best design's penalized objective F (also `fun`).
     #[pyo3(get)]
     objective: f64,
+    /// Objective evaluations (scipy's name; an evaluation with gradient counts once).
+    #[pyo3(get)]
+    nfev: u64,
+    /// Of which with the gradient (scipy's name).
+    #[pyo3(get)]
+    njev: u64,
+    /// Whether the run ended by a convergence test, `auto`'s evidence or the target, with a
+    /// feasible design (scipy's name).
+    #[pyo3(get)]
+    success: bool,
+    /// Why the run stopped, as the command line says it (scipy's name).
+    #[pyo3(get)]
+    message: String,
+    /// The seed the run used (drawn from fresh entropy where `seed=None`).
+    #[pyo3(get)]
+    seed: u64,
     #[pyo3(get)]
     rms_error: Option<f64>,
     #[pyo3(get)]
@@ -858,6 +1058,18 @@ impl SynthesisResult {
     #[getter]
     fn z<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         self.design.clone().into_pyarray(py)
+    }
+
+    /// The best design z (scipy's name).
+    #[getter]
+    fn x<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.z(py)
+    }
+
+    /// The best design's penalized objective F (scipy's name).
+    #[getter]
+    fn fun(&self) -> f64 {
+        self.objective
     }
 
     /// The best design by variable name (in the solver's units: radians for inputs).
@@ -890,10 +1102,13 @@ impl SynthesisResult {
 
     fn __repr__(&self) -> String {
         format!(
-            "SynthesisResult(objective={:e}, rms_error={}, feasible={})",
+            "SynthesisResult(objective={:e}, rms_error={}, feasible={}, nfev={}, success={}, message='{}')",
             self.objective,
             self.rms_error.map_or("None".to_string(), |r| r.to_string()),
-            if self.feasible { "True" } else { "False" }
+            if self.feasible { "True" } else { "False" },
+            self.nfev,
+            if self.success { "True" } else { "False" },
+            self.message
         )
     }
 }

@@ -51,8 +51,9 @@ def test_errors_carry_the_messages_of_the_command_line(tmp_path):
     assert "bad.toml" in message and "[bodies].coupler" in message and '"Q"' in message
     assert message.splitlines()[0] in done.stderr
     assert issubclass(centrode.CentrodeError, ValueError)
-    with pytest.raises(centrode.CentrodeError, match="missing.toml"):
+    with pytest.raises(FileNotFoundError, match="missing.toml") as missing:
         centrode.Problem.load(tmp_path / "missing.toml")
+    assert missing.value.filename == str(tmp_path / "missing.toml")
     with pytest.raises(centrode.CentrodeError, match="no \\[synthesis\\]|synthesis"):
         centrode.Problem.load(PROBLEMS / "crank_rocker.toml").synthesis()
 
@@ -281,3 +282,84 @@ def test_every_array_argument_is_read_as_numpy_asarray_reads_it(knee):
         sp.objectives(np.zeros((2, 3)))
     with pytest.raises(ValueError):
         sp.objective(["x"] * len(z))
+
+
+def test_centres_take_the_file_forms_and_frames_and_give_directions_at_infinity():
+    path = PROBLEMS / "knee_fourbar.toml"
+    text = path.read_text()
+    phi = np.arange(-120.0, 1.0, 5.0)
+    m = centrode.Problem.from_toml(text, path).mechanism()
+    as_tuples = m.analyze(phi, centres=[("shank", "thigh")])
+    for same in ([["shank", "thigh"]], [{"body": "shank", "relative_to": "thigh"}]):
+        np.testing.assert_array_equal(m.analyze(phi, centres=same)["centres"], as_tuples["centres"])
+    # A frame entry as the file writes it gives what the file's [analysis] gives.
+    framed = text.replace(
+        'icr = [["shank", "thigh"]]', 'icr = [{ body = "shank", relative_to = "thigh", frame = "shank" }]'
+    )
+    p = centrode.Problem.from_toml(framed, path)
+    expected = p.analyze()
+    phi_file = expected["phi_deg"]
+    for moving in (
+        [("shank", "thigh", "shank")],
+        [{"body": "shank", "relative_to": "thigh", "frame": "shank"}],
+    ):
+        got = m.analyze(phi_file, centres=moving)
+        np.testing.assert_array_equal(got["centres"], expected["centres"])
+    assert not np.array_equal(expected["centres"], m.analyze(phi_file, centres=[("shank", "thigh")])["centres"])
+    with pytest.raises(centrode.CentrodeError, match=r"centres\[0\]: unknown key `frme`"):
+        m.analyze(phi, centres=[{"body": "shank", "relative_to": "thigh", "frme": "shank"}])
+    with pytest.raises(centrode.CentrodeError, match=r"centres\[1\]: expected \(body, relative_to\)"):
+        m.analyze(phi, centres=[("shank", "thigh"), "shank"])
+
+    # A parallelogram: the coupler translates, its centre is at infinity along the cranks'
+    # normal... as a unit direction, not (inf, inf).
+    par = centrode.Mechanism.from_dicts(
+        {"A": (0, 0, True), "D": (4, 0, True), "B": (1, 1), "C": (5, 1)},
+        {"ground": ["A", "D"], "crank": ["A", "B"], "coupler": ["B", "C"], "rocker": ["D", "C"]},
+        {"body": "crank", "relative_to": "ground"},
+    )
+    a = par.analyze([0.0, 30.0], centres=[("coupler", "ground")])
+    assert a["centre_at_infinity"].all()
+    d = a["centre_directions"][:, 0]
+    np.testing.assert_allclose(np.hypot(d[:, 0], d[:, 1]), 1.0, rtol=0, atol=1e-15)
+    # The coupler moves along the crank pin's velocity, perpendicular to the crank A-B: a
+    # centre at infinity lies along the crank's direction (the normal to the velocity).
+    for k, angle in enumerate(np.radians([45.0, 75.0])):
+        assert abs(abs(d[k, 0] * np.cos(angle) + d[k, 1] * np.sin(angle)) - 1.0) <= 1e-12
+    finite = m.analyze(phi, centres=[("shank", "thigh")])
+    assert not finite["centre_at_infinity"].any() and np.isnan(finite["centre_directions"]).all()
+
+
+def test_scipy_conventions_of_arguments_and_results(knee, tmp_path):
+    sp = knee.synthesis()
+    r = centrode.synthesize(sp, optimizer="lm", seed=3, budget=400)
+    np.testing.assert_array_equal(r.x, r.z)
+    assert r.fun == r.objective and r.seed == 3
+    assert r.nfev == r.report()["evaluations"] and 0 < r.njev <= r.nfev
+    assert isinstance(r.success, bool) and r.message
+    assert "nfev=" in repr(r)
+    # A Generator draws the seed; the seed used is reported and reproduces the run.
+    g = centrode.synthesize(sp, optimizer="lm", seed=np.random.default_rng(7), budget=200)
+    again = centrode.synthesize(sp, optimizer="lm", seed=g.seed, budget=200)
+    np.testing.assert_array_equal(g.x, again.x)
+    assert g.seed == centrode.synthesize(sp, optimizer="lm", seed=np.random.default_rng(7), budget=200).seed
+    fresh = centrode.synthesize(sp, optimizer="lm", seed=None, budget=50)
+    assert isinstance(fresh.seed, int)
+    Z = np.stack([sp.x0] * 4)
+    np.testing.assert_array_equal(sp.objectives(Z, threads=-1), sp.objectives(Z, threads=1))
+    for bad, match in [
+        (dict(seed=-1), "seed: expected a non-negative integer, got -1"),
+        (dict(budget=-1), "budget: expected a non-negative integer, got -1"),
+        (dict(threads=-2), "threads: expected a positive count, 0 or -1"),
+        (dict(seed=1.5), "seed: expected a non-negative integer"),
+    ]:
+        with pytest.raises(ValueError, match=match):
+            centrode.synthesize(sp, optimizer="lm", budget=bad.pop("budget", 10), **bad)
+    with pytest.raises(FileNotFoundError):
+        centrode.Problem.load(tmp_path / "missing.toml")
+    assert repr(knee).startswith("Problem(") and "knee" in repr(knee)
+    assert repr(knee.mechanism()).startswith("Mechanism(points=['A'")
+    assert repr(sp) == (
+        f"SynthesisProblem({str(PROBLEMS / 'knee_fourbar.toml')!r}, variables=8, "
+        f"constraints={len(sp.constraint_names)})"
+    )
