@@ -1090,8 +1090,16 @@ pub fn paths(mech: &Mechanism, designs: &[f64], phis: &[f64]) -> Result<Paths, D
 }
 
 /// Whether `x0` is a design of `mech`'s topology that can be swept: finite coordinates within
-/// 1e50, each body's points apart.
-fn check_design(mech: &Mechanism, x0: &[f64]) -> Result<(), String> {
+/// 1e50, each body's points apart by more than 1e-12 of the design's span; the error says
+/// which coordinate or points.
+pub fn check_design(mech: &Mechanism, x0: &[f64]) -> Result<(), String> {
+    if x0.len() != 2 * mech.points.len() {
+        return Err(format!(
+            "{} coordinates for {} points",
+            x0.len(),
+            mech.points.len()
+        ));
+    }
     if let Some(i) = x0.iter().position(|v| !v.is_finite() || v.abs() > 1e50) {
         return Err(format!(
             "{}.{} = {} is not a finite coordinate within 1e50",

@@ -22,7 +22,7 @@ use centrode::synthesis::report::report;
 use centrode::synthesis::{Evaluator, SynthOptions};
 
 create_exception!(
-    _centrode,
+    centrode,
     CentrodeError,
     PyValueError,
     "A problem file, a mechanism or an argument that centrode cannot use; the message names \
@@ -177,6 +177,17 @@ impl Problem {
             .map_err(err)
     }
 
+    /// Pickled as its text and path (target files are read again from beside the path).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
+        Ok((
+            py.get_type::<Problem>().getattr("from_toml")?,
+            (
+                self.inner.text().to_string(),
+                self.inner.path.display().to_string(),
+            ),
+        ))
+    }
+
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         Ok(format!(
             "Problem({}, title={})",
@@ -325,6 +336,56 @@ impl Mechanism {
     #[getter]
     fn points(&self) -> Vec<String> {
         self.inner.points.iter().map(|p| p.name.clone()).collect()
+    }
+
+    /// The mechanism as the three dicts :meth:`from_dicts` takes: points (name -> (x, y,
+    /// fixed)), bodies (name -> point names) and the driver (``{"segment": [from, to]}`` or
+    /// ``{"body": .., "relative_to": ..}``), so that ``Mechanism.from_dicts(*m.to_dicts())``
+    /// is ``m``.
+    fn to_dicts<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>, Bound<'py, PyDict>)> {
+        let m = &*self.inner;
+        let points = PyDict::new(py);
+        for p in &m.points {
+            points.set_item(&p.name, (p.initial.x, p.initial.y, p.fixed))?;
+        }
+        let bodies = PyDict::new(py);
+        for b in &m.bodies {
+            let names: Vec<&str> = b
+                .points
+                .iter()
+                .map(|&p| m.points[p].name.as_str())
+                .collect();
+            bodies.set_item(&b.name, names)?;
+        }
+        let driver = PyDict::new(py);
+        match m.driver {
+            centrode::kinematics::mechanism::Driver::Segment { from, to, .. } => {
+                driver.set_item("segment", [&m.points[from].name, &m.points[to].name])?;
+            }
+            centrode::kinematics::mechanism::Driver::Relative { body, relative_to } => {
+                driver.set_item("body", &m.bodies[body].name)?;
+                driver.set_item("relative_to", &m.bodies[relative_to].name)?;
+            }
+        }
+        Ok((points, bodies, driver))
+    }
+
+    /// Pickled as :meth:`to_dicts`.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(
+        Bound<'py, PyAny>,
+        (Bound<'py, PyDict>, Bound<'py, PyDict>, Bound<'py, PyDict>),
+    )> {
+        Ok((
+            py.get_type::<Mechanism>().getattr("from_dicts")?,
+            self.to_dicts(py)?,
+        ))
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
@@ -730,6 +791,98 @@ impl SynthesisProblem {
 
 #[pymethods]
 impl SynthesisProblem {
+    /// The mechanism of design z: the problem's mechanism with the initial coordinates x0(z)
+    /// (an error where two points of one body coincide or a coordinate is not finite).
+    fn mechanism(&self, z: &Bound<'_, PyAny>) -> PyResult<Mechanism> {
+        let z = self.design(z)?;
+        let mut m = self.sp.mechanism().clone();
+        let mut x0 = m.initial_coordinates();
+        self.sp.initial_coordinates(&z, &mut x0);
+        centrode::analysis::check_design(&m, &x0).map_err(|e| err(format!("z: {e}")))?;
+        m.set_initial_coordinates(&x0);
+        Ok(Mechanism::wrap(m))
+    }
+
+    /// Design z evaluated target by target: a dict with `objective` (F(z)) and `targets`, one
+    /// dict per target of the file, in its order, of arrays over its points: `input_deg` (the input where the point is
+    /// matched, degrees from the initial pose), `target` and `achieved` (points, 2; NaN where
+    /// there is none: an angle target, a pose not assembled or a centre at infinity),
+    /// `error` (distance, NaN where none), `assembled` (bool), and `target_angle_deg`,
+    /// `achieved_angle_deg`, `angle_error_deg` (NaN for targets without an angle).
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        z: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let z = self.design(z)?;
+        let (f, rows) = py.detach(|| self.with_eval(|ev| ev.report(&z)));
+        let out = PyDict::new(py);
+        out.set_item("objective", f)?;
+        let targets = pyo3::types::PyList::empty(py);
+        let nan = f64::NAN;
+        // The problem's own assembly checks (`assemble_over`, the motion between targets) are
+        // targets without points: not shown.
+        for (t, target) in rows.into_iter().zip(self.sp.targets()) {
+            if target.assembly_only {
+                continue;
+            }
+            let n = t.len();
+            let d = PyDict::new(py);
+            let deg = |v: Option<f64>| v.map_or(nan, f64::to_degrees);
+            d.set_item(
+                "input_deg",
+                t.iter()
+                    .map(|r| centrode::analysis::input_degrees(r.phi))
+                    .collect::<Vec<_>>()
+                    .into_pyarray(py),
+            )?;
+            let points = |f: &dyn Fn(&centrode::synthesis::PointResult) -> Option<[f64; 2]>| {
+                t.iter()
+                    .flat_map(|r| f(r).unwrap_or([nan, nan]))
+                    .collect::<Vec<_>>()
+            };
+            d.set_item(
+                "target",
+                points(&|r| r.has_position.then(|| [r.target.x, r.target.y]))
+                    .into_pyarray(py)
+                    .reshape([n, 2])?,
+            )?;
+            d.set_item(
+                "achieved",
+                points(&|r| r.achieved.map(|p| [p.x, p.y]))
+                    .into_pyarray(py)
+                    .reshape([n, 2])?,
+            )?;
+            let column = |f: &dyn Fn(&centrode::synthesis::PointResult) -> f64| {
+                t.iter().map(f).collect::<Vec<_>>().into_pyarray(py)
+            };
+            d.set_item("error", column(&|r| r.error.unwrap_or(nan)))?;
+            d.set_item(
+                "assembled",
+                t.iter()
+                    .map(|r| r.assembled)
+                    .collect::<Vec<_>>()
+                    .into_pyarray(py),
+            )?;
+            d.set_item("target_angle_deg", column(&|r| deg(r.target_angle)))?;
+            d.set_item("achieved_angle_deg", column(&|r| deg(r.achieved_angle)))?;
+            d.set_item("angle_error_deg", column(&|r| deg(r.angle_error)))?;
+            targets.append(d)?;
+        }
+        out.set_item("targets", targets)?;
+        Ok(out)
+    }
+
+    /// Pickled as its problem file's text and path.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Problem,))> {
+        Ok((
+            py.get_type::<Problem>().getattr("synthesis")?,
+            (Problem {
+                inner: self.problem.clone(),
+            },),
+        ))
+    }
+
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         Ok(format!(
             "SynthesisProblem({}, variables={}, constraints={})",
@@ -1018,6 +1171,36 @@ impl SynthesisProblem {
     }
 }
 
+/// Everything a [`SynthesisResult`] holds, as Python pickles it.
+type ResultState = (
+    (Vec<f64>, Vec<String>),
+    (f64, u64, u64, bool, String, u64),
+    (Option<f64>, bool, Vec<String>, String, String),
+);
+
+impl SynthesisResult {
+    fn state(&self) -> ResultState {
+        (
+            (self.design.clone(), self.names.clone()),
+            (
+                self.objective,
+                self.nfev,
+                self.njev,
+                self.success,
+                self.message.clone(),
+                self.seed,
+            ),
+            (
+                self.rms_error,
+                self.feasible,
+                self.summary.clone(),
+                self.report_json.clone(),
+                self.toml.clone(),
+            ),
+        )
+    }
+}
+
 /// The result of a synthesis run.
 #[pyclass(module = "centrode._centrode", frozen)]
 struct SynthesisResult {
@@ -1098,6 +1281,39 @@ impl SynthesisResult {
         let p =
             centrode::problem::Problem::parse(Path::new("best.toml"), &self.toml).map_err(err)?;
         p.mechanism().map(Mechanism::wrap).map_err(err)
+    }
+
+    /// Pickled as its fields.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (ResultState,))> {
+        Ok((
+            py.get_type::<SynthesisResult>().getattr("_restore")?,
+            (self.state(),),
+        ))
+    }
+
+    /// The result from the state `__reduce__` gives (for pickle).
+    #[staticmethod]
+    fn _restore(state: ResultState) -> SynthesisResult {
+        let (
+            (design, names),
+            (objective, nfev, njev, success, message, seed),
+            (rms_error, feasible, summary, report_json, toml),
+        ) = state;
+        SynthesisResult {
+            design,
+            names,
+            objective,
+            nfev,
+            njev,
+            success,
+            message,
+            seed,
+            rms_error,
+            feasible,
+            summary,
+            report_json,
+            toml,
+        }
     }
 
     fn __repr__(&self) -> String {

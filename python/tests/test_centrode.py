@@ -363,3 +363,67 @@ def test_scipy_conventions_of_arguments_and_results(knee, tmp_path):
         f"SynthesisProblem({str(PROBLEMS / 'knee_fourbar.toml')!r}, variables=8, "
         f"constraints={len(sp.constraint_names)})"
     )
+
+
+def test_every_object_pickles_and_comes_back_the_same(knee):
+    import pickle
+
+    p2 = pickle.loads(pickle.dumps(knee))
+    assert repr(p2) == repr(knee)
+    phi = np.arange(-120.0, 1.0, 10.0)
+    m = knee.mechanism()
+    for m2 in (pickle.loads(pickle.dumps(m)), centrode.Mechanism.from_dicts(*m.to_dicts())):
+        assert m2.to_dicts() == m.to_dicts()
+        for key in ("positions", "velocities", "centres"):
+            np.testing.assert_array_equal(
+                m2.analyze(phi, centres=[("shank", "thigh")])[key],
+                m.analyze(phi, centres=[("shank", "thigh")])[key],
+            )
+    points, bodies, driver = m.to_dicts()
+    assert list(points) == m.points and list(bodies) == m.bodies
+    assert points["A"][2] is True and bodies["shank"] == ["P1", "P2"]
+    sp = knee.synthesis()
+    sp2 = pickle.loads(pickle.dumps(sp))
+    assert sp2.names == sp.names and sp2.objective(sp.x0) == sp.objective(sp.x0)
+    r = centrode.synthesize(sp, optimizer="lm", seed=2, budget=300)
+    r2 = pickle.loads(pickle.dumps(r))
+    np.testing.assert_array_equal(r2.x, r.x)
+    assert (r2.fun, r2.nfev, r2.njev, r2.success, r2.message, r2.seed) == (
+        r.fun, r.nfev, r.njev, r.success, r.message, r.seed
+    )
+    assert r2.to_toml() == r.to_toml() and r2.report() == r.report() and r2.summary == r.summary
+    with pytest.raises(centrode.CentrodeError) as e:
+        centrode.Problem.from_toml("[points]\nA = 1\n")
+    e2 = pickle.loads(pickle.dumps(e.value))
+    assert type(e2) is centrode.CentrodeError and str(e2) == str(e.value)
+    assert centrode.CentrodeError.__module__ == "centrode"
+
+
+def test_a_design_can_be_looked_at_without_a_run(knee):
+    sp = knee.synthesis()
+    rng = np.random.default_rng(4)
+    lo, hi = sp.bounds
+    z = np.asarray(sp.x0) + 0.02 * (hi - lo) * rng.uniform(-1, 1, len(sp.x0))
+    e = sp.evaluate(z)
+    assert e["objective"] == sp.objective(z)
+    (t,) = e["targets"]
+    n = len(t["input_deg"])
+    assert t["target"].shape == t["achieved"].shape == (n, 2)
+    ok = t["assembled"] & ~np.isnan(t["error"])
+    assert ok.sum() > n // 2
+    np.testing.assert_allclose(
+        t["error"][ok], np.hypot(*(t["achieved"][ok] - t["target"][ok]).T), rtol=1e-12, atol=1e-12
+    )
+    assert np.isnan(t["angle_error_deg"]).all()  # a centre target has no angle
+    # The design's mechanism, analysed at those inputs, has those centres.
+    m = sp.mechanism(z)
+    a = m.analyze(t["input_deg"], centres=[("shank", "thigh")])
+    np.testing.assert_allclose(a["centres"][ok, 0], t["achieved"][ok], rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(a["assembled"], t["assembled"])
+    bad = np.asarray(sp.x0).copy()
+    names = sp.names
+    # Two points of one body at one place: named, not analysed.
+    ia, ib = names.index("P1.x"), names.index("P2.x")
+    bad[ia], bad[ia + 1] = bad[ib], bad[ib + 1]
+    with pytest.raises(centrode.CentrodeError, match='z: points "P1" and "P2" of body "shank" coincide'):
+        sp.mechanism(bad)

@@ -69,6 +69,11 @@ pub struct Problem {
 }
 
 impl Problem {
+    /// The text the problem was parsed from.
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
     /// Reads and parses a problem file; syntax errors carry line and column.
     pub fn load(path: &Path) -> Result<Problem, ProblemError> {
         let text = read_bounded(path, MAX_FILE_BYTES).map_err(|message| ProblemError::Io {
