@@ -408,9 +408,15 @@ impl Mechanism {
         rows(py, &x, 2)
     }
 
-    /// Sweeps the inputs `phi_deg` (degrees from the initial pose) on the branch of the
-    /// initial pose; `centres` lists (body, relative_to) names. Returns a dict of numpy
-    /// arrays, see the module documentation.
+    /// Sweeps the inputs `phi_deg` (degrees from the initial pose; any array-like) on the
+    /// branch of the initial pose. `centres` lists the centres as a problem file's `icr` does:
+    /// (body, relative_to), (body, relative_to, frame) or dicts with those keys. Returns a dict
+    /// of numpy arrays: `phi_deg`, `positions` (n, points, 2; the file's length unit),
+    /// `velocities` (per radian of input) and with `accelerations` `accelerations` (per radian
+    /// squared), NaN where there is none; `residual`, `assembled`, `has_velocity`; `centres`
+    /// (n, centres, 2; +-inf at infinity, NaN where undefined), `centre_at_infinity` and
+    /// `centre_directions` (unit vectors of the centres at infinity); `centre_names`,
+    /// `point_names`.
     #[pyo3(signature = (phi_deg, centres = None, accelerations = false))]
     fn analyze<'py>(
         &self,
@@ -1155,6 +1161,7 @@ impl SynthesisProblem {
                 ));
         Ok(SynthesisResult {
             design: result.best_z.clone(),
+            in_units: rep.design.values().copied().collect(),
             names: self.names(),
             objective: result.best_f,
             nfev: result.evaluations,
@@ -1173,7 +1180,7 @@ impl SynthesisProblem {
 
 /// Everything a [`SynthesisResult`] holds, as Python pickles it.
 type ResultState = (
-    (Vec<f64>, Vec<String>),
+    (Vec<f64>, Vec<f64>, Vec<String>),
     (f64, u64, u64, bool, String, u64),
     (Option<f64>, bool, Vec<String>, String, String),
 );
@@ -1181,7 +1188,11 @@ type ResultState = (
 impl SynthesisResult {
     fn state(&self) -> ResultState {
         (
-            (self.design.clone(), self.names.clone()),
+            (
+                self.design.clone(),
+                self.in_units.clone(),
+                self.names.clone(),
+            ),
             (
                 self.objective,
                 self.nfev,
@@ -1205,6 +1216,8 @@ impl SynthesisResult {
 #[pyclass(module = "centrode._centrode", frozen)]
 struct SynthesisResult {
     design: Vec<f64>,
+    /// The design in the file's units (inputs in its angle unit), as `report()["design"]`.
+    in_units: Vec<f64>,
     names: Vec<String>,
     /// The best design's penalized objective F (also `fun`).
     #[pyo3(get)]
@@ -1255,13 +1268,15 @@ impl SynthesisResult {
         self.objective
     }
 
-    /// The best design by variable name (in the solver's units: radians for inputs).
+    /// The best design by variable name, in the file's units (coordinates in its length unit,
+    /// inputs in its angle unit, as `report()["design"]` and `best.toml` give them; `x` is the
+    /// solver's vector, inputs in radians).
     #[getter]
     fn design(&self) -> Vec<(String, f64)> {
         self.names
             .iter()
             .cloned()
-            .zip(self.design.iter().copied())
+            .zip(self.in_units.iter().copied())
             .collect()
     }
 
@@ -1295,12 +1310,13 @@ impl SynthesisResult {
     #[staticmethod]
     fn _restore(state: ResultState) -> SynthesisResult {
         let (
-            (design, names),
+            (design, in_units, names),
             (objective, nfev, njev, success, message, seed),
             (rms_error, feasible, summary, report_json, toml),
         ) = state;
         SynthesisResult {
             design,
+            in_units,
             names,
             objective,
             nfev,

@@ -185,6 +185,11 @@ def test_synthesize_gives_the_program_s_result_bit_for_bit(knee, tmp_path):
     assert rep["design"] == cli["design"]
     assert r.feasible and r.rms_error == pytest.approx(0.1136, abs=1e-4)
     assert r.z.shape == (8,) and [n for n, _ in r.design] == knee.synthesis().names
+    assert dict(r.design) == r.report()["design"]  # the file's units, as the report gives them
+    # The inputs as the file gives them (phi = -flexion, flexion in steps of 5 degrees), not
+    # with the noise of a trip through radians.
+    inputs = [p["input_deg"] for p in r.report()["targets"][0]["points"]]
+    assert inputs == [-5.0 * k for k in range(len(inputs))]
     toml = r.to_toml()
     assert "optimized by centrode synth" in toml
     again = centrode.Problem.from_toml(toml, PROBLEMS / "best.toml").synthesis()

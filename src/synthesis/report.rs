@@ -675,10 +675,12 @@ pub(crate) fn rms(v: &[f64]) -> Option<f64> {
 fn point_report(r: &PointResult) -> PointReport {
     PointReport {
         target: r.has_position.then_some([r.target.x, r.target.y]),
-        input_deg: r.phi.to_degrees(),
+        // Inputs and target angles as the file gave them (no noise of the trip through
+        // radians: -15, not -14.999999999999998).
+        input_deg: crate::analysis::input_degrees(r.phi),
         achieved: r.achieved.map(|a| [a.x, a.y]),
         error: r.error,
-        target_angle_deg: r.target_angle.map(f64::to_degrees),
+        target_angle_deg: r.target_angle.map(crate::analysis::input_degrees),
         achieved_angle_deg: r.achieved_angle.map(f64::to_degrees),
         angle_error_deg: r.angle_error.map(f64::to_degrees),
         assembled: r.assembled,
