@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def run(name):
@@ -29,3 +30,23 @@ def test_differential_evolution_runs_on_the_batch():
     pytest.importorskip("scipy")
     out = run("differential_evolution.py")
     assert re.search(r"F = [0-9.]+ after [0-9]+ evaluations", out), out
+
+
+def test_the_snippets_of_docs_python_md_run_as_written():
+    # Every ```python block of docs/python.md, in order, in one namespace, from the
+    # repository's root (the paths they use are relative to it): the docs cannot drift from
+    # the package.
+    import os
+
+    docs = (ROOT / "docs" / "python.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", docs, flags=re.S)
+    assert len(blocks) >= 3
+    namespace = {}
+    cwd = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        for k, block in enumerate(blocks):
+            exec(compile(block, f"docs/python.md block {k + 1}", "exec"), namespace)
+    finally:
+        os.chdir(cwd)
+    assert namespace["r"].nfev > 0 and namespace["a"]["positions"].shape[0] == 121
