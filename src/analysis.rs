@@ -1049,7 +1049,20 @@ pub struct DesignError {
 /// within 1e50, the points of each body apart by more than 1e-12 of the design's span (as a
 /// problem file's).
 pub fn paths(mech: &Mechanism, designs: &[f64], phis: &[f64]) -> Result<Paths, DesignError> {
+    let never = std::sync::atomic::AtomicBool::new(false);
+    paths_until(mech, designs, phis, &never).map(|p| p.expect("never interrupted"))
+}
+
+/// [`paths`], stopped when `interrupt` is set (checked before every design: each thread
+/// finishes the design at hand); Ok(None) when stopped.
+pub fn paths_until(
+    mech: &Mechanism,
+    designs: &[f64],
+    phis: &[f64],
+    interrupt: &std::sync::atomic::AtomicBool,
+) -> Result<Option<Paths>, DesignError> {
     use rayon::prelude::*;
+    use std::sync::atomic::Ordering;
     let n_x = 2 * mech.points.len();
     if n_x == 0 || !designs.len().is_multiple_of(n_x) {
         return Err(DesignError {
@@ -1073,7 +1086,7 @@ pub fn paths(mech: &Mechanism, designs: &[f64], phis: &[f64]) -> Result<Paths, D
         assembled: vec![false; nd * n],
     };
     if n == 0 {
-        return Ok(out);
+        return Ok(Some(out));
     }
     out.x
         .par_chunks_mut(n * n_x)
@@ -1082,11 +1095,14 @@ pub fn paths(mech: &Mechanism, designs: &[f64], phis: &[f64]) -> Result<Paths, D
         .for_each_init(
             || Sweeper::new(mech),
             |sweeper, ((x, assembled), x0)| {
+                if interrupt.load(Ordering::Relaxed) {
+                    return;
+                }
                 sweeper.set_design(x0);
                 sweeper.run_positions(phis, x, assembled);
             },
         );
-    Ok(out)
+    Ok((!interrupt.load(Ordering::Relaxed)).then_some(out))
 }
 
 /// Whether `x0` is a design of `mech`'s topology that can be swept: finite coordinates within

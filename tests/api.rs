@@ -994,3 +994,20 @@ fn paths_of_many_designs_are_each_designs_own_analysis_on_any_number_of_threads(
         "{e}"
     );
 }
+
+#[test]
+fn paths_stopped_by_their_interrupt_return_nothing() {
+    use std::sync::atomic::AtomicBool;
+    let (m, r) = load_request("crank_rocker.toml");
+    let designs: Vec<f64> = (0..50).flat_map(|_| m.initial_coordinates()).collect();
+    let stopped = AtomicBool::new(true);
+    assert_eq!(
+        centrode::analysis::paths_until(&m, &designs, &r.phi, &stopped).unwrap(),
+        None
+    );
+    let running = AtomicBool::new(false);
+    assert_eq!(
+        centrode::analysis::paths_until(&m, &designs, &r.phi, &running).unwrap(),
+        Some(centrode::analysis::paths(&m, &designs, &r.phi).unwrap())
+    );
+}

@@ -497,15 +497,23 @@ impl Mechanism {
             return Err(err(format!("phi_deg: every input must be finite, got {v}")));
         }
         let phi: Vec<f64> = phi.iter().map(|d| d.to_radians()).collect();
-        let x0 = &x0[..];
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| err(format!("threads: {e}")))?;
-        let mech = &self.inner;
-        let p = py
-            .detach(|| pool.install(|| centrode::analysis::paths(mech, x0, &phi)))
-            .map_err(|e| err(format!("designs: {e}")))?;
+        let pool = Arc::new(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| err(format!("threads: {e}")))?,
+        );
+        let mech = self.inner.clone();
+        let p = interruptible(
+            py,
+            &pool,
+            move |stop| match centrode::analysis::paths_until(&mech, &x0, &phi, &stop) {
+                Ok(Some(p)) => Ok(Ok(p)),
+                Ok(None) => Err(()),
+                Err(e) => Ok(Err(e)),
+            },
+        )?
+        .map_err(|e| err(format!("designs: {e}")))?;
         let d = PyDict::new(py);
         d.set_item(
             "positions",
@@ -570,6 +578,52 @@ fn centre_requests(
         }
     }
     Ok(out)
+}
+
+/// Runs `job` on `pool` without the GIL while this thread waits for it, checking for Ctrl-C
+/// every 20 ms (Python's signal handlers run here) and turning it into the job's interrupt
+/// flag, which the job checks before each item (each worker finishes the one at hand). The
+/// job answers Err(()) when it was stopped; the signal's exception (KeyboardInterrupt) is
+/// raised then.
+fn interruptible<R: Send + 'static>(
+    py: Python<'_>,
+    pool: &Arc<rayon::ThreadPool>,
+    job: impl FnOnce(Arc<AtomicBool>) -> Result<R, ()> + Send + 'static,
+) -> PyResult<R> {
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let (send, receive) = std::sync::mpsc::channel();
+    // A Receiver is not Sync; a closure without the GIL borrows it through a lock.
+    let receive = Mutex::new(receive);
+    let wait = |timeout: Option<Duration>| {
+        let r = receive.lock().unwrap_or_else(|p| p.into_inner());
+        match timeout {
+            Some(t) => r.recv_timeout(t),
+            None => r
+                .recv()
+                .map_err(|_| std::sync::mpsc::RecvTimeoutError::Disconnected),
+        }
+    };
+    let flag = interrupt.clone();
+    let inner = pool.clone();
+    pool.spawn(move || {
+        let _ = send.send(inner.install(|| job(flag)));
+    });
+    loop {
+        match py.detach(|| wait(Some(Duration::from_millis(20)))) {
+            Ok(Ok(r)) => return Ok(r),
+            Ok(Err(())) => return Err(PyKeyboardInterrupt::new_err("interrupted")),
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                if let Err(e) = py.check_signals() {
+                    interrupt.store(true, Ordering::Relaxed);
+                    let _ = py.detach(|| wait(None));
+                    return Err(e);
+                }
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(err("the batch stopped unexpectedly"))
+            }
+        }
+    }
 }
 
 /// An (n * width) slice as an (n, width) array.
@@ -1038,51 +1092,12 @@ impl SynthesisProblem {
         if rows.iter().flatten().any(|v| !v.is_finite()) {
             return Err(err("candidates: every value must be finite"));
         }
-        // The batch runs on the pool without the GIL; this thread waits for it, checking for
-        // Ctrl-C every 20 ms (Python's signal handlers run here) and turning it into the
-        // batch's interrupt flag, which every worker checks before its next candidate.
         let sp = self.sp.clone();
         let pool = self.pool(threads)?;
-        let interrupt = Arc::new(AtomicBool::new(false));
-        let (send, receive) = std::sync::mpsc::channel();
-        // A Receiver is not Sync; a closure without the GIL borrows it through a lock.
-        let receive = Mutex::new(receive);
-        let wait = |timeout: Option<Duration>| {
-            let r = receive.lock().unwrap_or_else(|p| p.into_inner());
-            match timeout {
-                Some(t) => r.recv_timeout(t),
-                None => r
-                    .recv()
-                    .map_err(|_| std::sync::mpsc::RecvTimeoutError::Disconnected),
-            }
-        };
-        let flag = interrupt.clone();
-        let batch = pool.clone();
-        pool.spawn(move || {
-            let f = batch.install(|| centrode::synthesis::objectives_until(&sp, &rows, flag));
-            let _ = send.send(f);
-        });
-        loop {
-            match py.detach(|| wait(Some(Duration::from_millis(20)))) {
-                Ok(Some(f)) => return Ok(f.into_pyarray(py)),
-                Ok(None) => {
-                    return Err(PyKeyboardInterrupt::new_err(
-                        "objectives interrupted: no values returned",
-                    ))
-                }
-                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
-                    if let Err(e) = py.check_signals() {
-                        interrupt.store(true, Ordering::Relaxed);
-                        // Wait for the workers to stop (each finishes the candidate at hand).
-                        let _ = py.detach(|| wait(None));
-                        return Err(e);
-                    }
-                }
-                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
-                    return Err(err("the batch stopped unexpectedly"))
-                }
-            }
-        }
+        let f = interruptible(py, &pool, move |stop| {
+            centrode::synthesis::objectives_until(&sp, &rows, stop).ok_or(())
+        })?;
+        Ok(f.into_pyarray(py))
     }
 
     /// Runs an optimizer (see :func:`centrode.synthesize`).
