@@ -32,7 +32,9 @@ __all__ = [
 ]
 
 
-def synthesize(problem, optimizer="auto", seed=None, budget=None, seconds=None, threads=None):
+def synthesize(
+    problem, optimizer="auto", seed=None, budget=None, seconds=None, threads=None, callback=None
+):
     """Optimizes a synthesis problem's design.
 
     ``problem`` is a :class:`SynthesisProblem` or a :class:`Problem` with a ``[synthesis]``
@@ -44,7 +46,10 @@ def synthesize(problem, optimizer="auto", seed=None, budget=None, seconds=None, 
     (drawn from fresh entropy); the result's ``seed`` is the one used. ``threads``: a count,
     or 0, -1 or None for one per core. Ctrl-C stops the run (``KeyboardInterrupt``). The result
     has scipy's ``x``, ``fun``, ``nfev``, ``njev``, ``success`` and ``message``.
+    ``callback(nfev, fun)`` is called with the progress (evaluations, best objective) every
+    20 ms or so while it changes; raising ``StopIteration`` in it ends the run with its result
+    (scipy's convention), any other exception stops the run and is raised.
     """
     if isinstance(problem, Problem):
         problem = problem.synthesis()
-    return problem.synthesize(optimizer, seed, budget, seconds, threads)
+    return problem.synthesize(optimizer, seed, budget, seconds, threads, callback)

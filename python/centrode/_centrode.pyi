@@ -1,7 +1,7 @@
 """Type stubs of the compiled module centrode._centrode."""
 
 from os import PathLike
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -85,6 +85,7 @@ class SynthesisProblem:
         budget: Optional[int] = None,
         seconds: Optional[float] = None,
         threads: Optional[int] = None,
+        callback: Optional[Callable[[int, float], Any]] = None,
     ) -> "SynthesisResult": ...
 
 class SynthesisResult:

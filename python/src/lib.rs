@@ -851,6 +851,87 @@ impl SynthesisProblem {
 
 #[pymethods]
 impl SynthesisProblem {
+    /// The targets of the file, in its order: one dict each with `name`, `kind` ("icr",
+    /// "path", "pose", "angle") and what it follows (`body`, `relative_to`, `frame`; `point`;
+    /// `segment`), `weight`, `points` (n, 2; the file's length unit; (0, 2) for an angle
+    /// target), `angles_deg` (pose and angle targets), `timing` ("prescribed", "offset",
+    /// "free", "nearest") and `inputs_deg` (degrees: the prescribed inputs, those less the
+    /// offset for offset timing, the grid for nearest; None for free timing, whose inputs are
+    /// design variables), from the initial pose unless `absolute_inputs` (driver angles).
+    #[getter]
+    fn targets<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyList>> {
+        use centrode::synthesis::model::{Follows, InputModel};
+        let m = self.sp.mechanism();
+        let body = |b: usize| m.bodies[b].name.clone();
+        let point = |p: usize| m.points[p].name.clone();
+        let list = pyo3::types::PyList::empty(py);
+        for t in self.sp.targets().iter().filter(|t| !t.assembly_only) {
+            let d = PyDict::new(py);
+            d.set_item("name", &t.name)?;
+            match t.follows {
+                Follows::Icr {
+                    body: b,
+                    relative_to,
+                    frame,
+                } => {
+                    d.set_item("kind", "icr")?;
+                    d.set_item("body", body(b))?;
+                    d.set_item("relative_to", body(relative_to))?;
+                    d.set_item("frame", frame.map(body))?;
+                }
+                Follows::Path { point: p } => {
+                    d.set_item("kind", "path")?;
+                    d.set_item("point", point(p))?;
+                }
+                Follows::Pose { point: p, a, b, .. } => {
+                    d.set_item("kind", "pose")?;
+                    d.set_item("point", point(p))?;
+                    d.set_item("segment", [point(a), point(b)])?;
+                }
+                Follows::Angle { a, b, .. } => {
+                    d.set_item("kind", "angle")?;
+                    d.set_item("segment", [point(a), point(b)])?;
+                }
+            }
+            d.set_item("weight", t.weight)?;
+            let xy: Vec<f64> = if t.follows.has_position() {
+                t.points.iter().flat_map(|p| [p.x, p.y]).collect()
+            } else {
+                Vec::new()
+            };
+            let n = xy.len() / 2;
+            d.set_item("points", xy.into_pyarray(py).reshape([n, 2])?)?;
+            if t.follows.has_angle() {
+                let a: Vec<f64> = t
+                    .angles
+                    .iter()
+                    .map(|&a| centrode::analysis::input_degrees(a))
+                    .collect();
+                d.set_item("angles_deg", a.into_pyarray(py))?;
+            }
+            let degrees = |v: &[f64]| {
+                v.iter()
+                    .map(|&p| centrode::analysis::input_degrees(p))
+                    .collect::<Vec<_>>()
+                    .into_pyarray(py)
+                    .into_any()
+            };
+            let (timing, inputs) = match &t.inputs {
+                InputModel::Prescribed { base } => ("prescribed", Some(degrees(base))),
+                InputModel::Offset { base, .. } => ("offset", Some(degrees(base))),
+                InputModel::Free { .. } => ("free", None),
+                InputModel::Nearest { grid } => ("nearest", Some(degrees(grid))),
+                InputModel::Between { .. } => continue,
+            };
+            d.set_item("timing", timing)?;
+            d.set_item("inputs_deg", inputs)?;
+            // Inputs that are driver angles (phi = input - the initial driver angle).
+            d.set_item("absolute_inputs", t.absolute)?;
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+
     /// The mechanism of design z: the problem's mechanism with the initial coordinates x0(z)
     /// (an error where two points of one body coincide or a coordinate is not finite).
     fn mechanism(&self, z: &Bound<'_, PyAny>) -> PyResult<Mechanism> {
@@ -1101,7 +1182,8 @@ impl SynthesisProblem {
     }
 
     /// Runs an optimizer (see :func:`centrode.synthesize`).
-    #[pyo3(signature = (optimizer = "auto", seed = None, budget = None, seconds = None, threads = None))]
+    #[pyo3(signature = (optimizer = "auto", seed = None, budget = None, seconds = None, threads = None, callback = None))]
+    #[allow(clippy::too_many_arguments)]
     fn synthesize(
         &self,
         py: Python<'_>,
@@ -1110,6 +1192,7 @@ impl SynthesisProblem {
         budget: Option<&Bound<'_, PyAny>>,
         seconds: Option<f64>,
         threads: Option<&Bound<'_, PyAny>>,
+        callback: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<SynthesisResult> {
         let seed = seed_of(py, seed)?;
         let budget = match budget {
@@ -1138,17 +1221,45 @@ impl SynthesisProblem {
         };
         // The run goes on in its own thread without the GIL; this thread checks for Ctrl-C
         // (Python's signal handlers run here) and turns it into the interrupt flag.
+        // Progress (evaluations, best objective) as the run reports it, handed to `callback`
+        // from this thread (which holds the GIL between its waits).
+        let progress = Arc::new(Mutex::new((0u64, f64::INFINITY)));
         let sp = self.sp.clone();
         let run_opts = opts.clone();
-        let handle =
-            std::thread::spawn(move || centrode::synthesis::synthesize(&sp, &run_opts, None));
+        let latest = progress.clone();
+        let handle = std::thread::spawn(move || {
+            let report = move |e: u64, f: f64| {
+                *latest.lock().unwrap_or_else(|p| p.into_inner()) = (e, f);
+            };
+            centrode::synthesis::synthesize(&sp, &run_opts, Some(&report))
+        });
         let mut interrupted = false;
+        let mut raised: Option<PyErr> = None;
+        let mut seen = (0u64, f64::INFINITY);
         while !handle.is_finished() {
             py.detach(|| std::thread::sleep(Duration::from_millis(20)));
             if py.check_signals().is_err() {
                 interrupt.store(true, Ordering::Relaxed);
                 interrupted = true;
             }
+            let now = *progress.lock().unwrap_or_else(|p| p.into_inner());
+            if let (Some(cb), false) = (callback, interrupt.load(Ordering::Relaxed)) {
+                if now.0 != seen.0 {
+                    seen = now;
+                    if let Err(e) = cb.call1((now.0, now.1)) {
+                        // StopIteration ends the run with its result (scipy's convention);
+                        // any other exception is raised once the run has stopped.
+                        interrupt.store(true, Ordering::Relaxed);
+                        if !e.is_instance_of::<pyo3::exceptions::PyStopIteration>(py) {
+                            raised = Some(e);
+                        }
+                    }
+                }
+            }
+        }
+        if let Some(e) = raised {
+            let _ = handle.join();
+            return Err(e);
         }
         let result = handle
             .join()

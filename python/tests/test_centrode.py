@@ -432,3 +432,46 @@ def test_a_design_can_be_looked_at_without_a_run(knee):
     bad[ia], bad[ia + 1] = bad[ib], bad[ib + 1]
     with pytest.raises(centrode.CentrodeError, match='z: points "P1" and "P2" of body "shank" coincide'):
         sp.mechanism(bad)
+
+
+def test_the_targets_of_a_problem_are_readable(knee):
+    (t,) = knee.synthesis().targets
+    assert (t["kind"], t["body"], t["relative_to"], t["frame"]) == ("icr", "shank", "thigh", None)
+    rows = [
+        line.split(",")
+        for line in (PROBLEMS / "data" / "knee_centrode_walker1988.csv").read_text().splitlines()
+        if line and not line.startswith("#")
+    ][1:]
+    data = np.array([[float(v) for v in r] for r in rows])  # flexion, x, y
+    np.testing.assert_array_equal(t["points"], data[:, 1:3])
+    np.testing.assert_array_equal(t["inputs_deg"], -data[:, 0])  # input_scale = -1
+    assert t["timing"] == "prescribed" and t["weight"] == 1.0 and not t["absolute_inputs"]
+    (c,) = centrode.Problem.load(PROBLEMS / "path_case3.toml").synthesis().targets
+    assert c["kind"] == "path" and c["timing"] == "offset" and c["points"].shape[1] == 2
+    steps = np.diff(c["inputs_deg"])
+    assert np.allclose(steps, steps[0]) and "angles_deg" not in c
+    (pose,) = centrode.Problem.load(PROBLEMS / "motion_fourbar.toml").synthesis().targets
+    assert pose["kind"] == "pose" and pose["angles_deg"].shape == (len(pose["points"]),)
+
+
+def test_a_progress_callback_sees_the_run_and_can_end_it():
+    sp = centrode.Problem.load(PROBLEMS / "knee_sixbar.toml").synthesis()
+    seen = []
+
+    def stop_at_first(nfev, fun):
+        seen.append((nfev, fun))
+        raise StopIteration
+
+    r = centrode.synthesize(sp, optimizer="lm", seed=1, budget=200_000, callback=stop_at_first)
+    assert len(seen) == 1 and seen[0][0] > 0 and np.isfinite(seen[0][1])
+    assert r.nfev < 200_000 and r.message == "interrupted" and not r.success
+    assert r.fun <= seen[0][1]
+
+    class Oops(Exception):
+        pass
+
+    def fails(nfev, fun):
+        raise Oops("from the callback")
+
+    with pytest.raises(Oops, match="from the callback"):
+        centrode.synthesize(sp, optimizer="lm", seed=1, budget=200_000, callback=fails)
