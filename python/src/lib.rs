@@ -1364,10 +1364,15 @@ struct SynthesisResult {
     /// The seed the run used (drawn from fresh entropy where `seed=None`).
     #[pyo3(get)]
     seed: u64,
+    /// RMS distance between the targets and what the design achieves, in the file's length
+    /// unit (None where no target point is reached: none assembles).
     #[pyo3(get)]
     rms_error: Option<f64>,
+    /// Whether the design assembles wherever the problem needs it to and holds every
+    /// constraint.
     #[pyo3(get)]
     feasible: bool,
+    /// The summary the command line prints, line by line.
     #[pyo3(get)]
     summary: Vec<String>,
     report_json: String,
@@ -1471,6 +1476,8 @@ impl SynthesisResult {
     }
 }
 
+/// The compiled core of the centrode package (Rust): problems, mechanisms, their analysis,
+/// synthesis problems and optimizers; see the package `centrode` and docs/python.md.
 #[pymodule]
 fn _centrode(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Problem>()?;

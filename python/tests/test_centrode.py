@@ -475,3 +475,16 @@ def test_a_progress_callback_sees_the_run_and_can_end_it():
 
     with pytest.raises(Oops, match="from the callback"):
         centrode.synthesize(sp, optimizer="lm", seed=1, budget=200_000, callback=fails)
+
+
+def test_every_public_function_and_attribute_has_a_docstring_and_every_object_a_repr(knee):
+    missing = [
+        f"{cls.__name__}.{name}"
+        for cls in (centrode.Problem, centrode.Mechanism, centrode.SynthesisProblem, centrode.SynthesisResult)
+        for name, value in vars(cls).items()
+        if not name.startswith("_") and not (getattr(value, "__doc__", None) or "").strip()
+    ]
+    assert missing == []
+    assert centrode.synthesize.__doc__ and centrode._centrode.__doc__
+    for obj in (knee, knee.mechanism(), knee.synthesis()):
+        assert "object at 0x" not in repr(obj)
