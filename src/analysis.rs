@@ -320,16 +320,18 @@ impl<'m, 's> Analyser<'m, 's> {
 
     /// Analyses the sweep's row `r` (rows in the order of [`walk_order`]), its Kennedy
     /// centres found here or given in `kennedy` (as [`IcrSolver::kennedy_poses_stored`] gives
-    /// them for the pairs, at this pose).
+    /// them for the pairs, at this pose) and its residual, where assembled, found here or
+    /// given in `residual` (as [`Sweeper::residual_values`] gives it).
     fn row<'a>(
         &'a mut self,
         r: &SweepRow<'a>,
         kennedy: Option<&[Option<crate::numeric::planar::Vec3>]>,
+        residual: Option<f64>,
     ) -> AnalysedRow<'a> {
-        let residual = if r.assembled {
-            self.sweeper.residual_value_of_input(r.x, r.k, r.phi)
-        } else {
-            r.residual
+        let residual = match (r.assembled, residual) {
+            (true, Some(v)) => v,
+            (true, None) => self.sweeper.residual_value_of_input(r.x, r.k, r.phi),
+            (false, _) => r.residual,
         };
         let has_acceleration = match r.xdot {
             Some(v) if self.accelerations => self
@@ -453,7 +455,7 @@ pub(crate) fn analyze_streamed_with(
     let mut evaluator = Sweeper::new(mech);
     let mut icr = IcrSolver::for_pairs(mech, &request.centres);
     let mut analyser = Analyser::new(mech, request, angles, &mut evaluator, &mut icr);
-    sweeper.run_streamed(&request.phi, |r| row(&analyser.row(&r, None)))
+    sweeper.run_streamed(&request.phi, |r| row(&analyser.row(&r, None, None)))
 }
 
 /// Sweeps the request's inputs on the branch of the initial configuration and evaluates the
@@ -497,6 +499,8 @@ pub struct Analyzer<'m> {
     icr: Option<(Vec<(usize, usize)>, IcrSolver)>,
     /// The Kennedy centres of the pairs at every pose of the last sweep.
     kennedy: Vec<Option<crate::numeric::planar::Vec3>>,
+    /// The residual of every pose of the last sweep.
+    residuals: Vec<f64>,
 }
 
 impl<'m> Analyzer<'m> {
@@ -507,6 +511,7 @@ impl<'m> Analyzer<'m> {
             sweeper: Sweeper::new(mech),
             icr: None,
             kennedy: Vec::new(),
+            residuals: Vec::new(),
         }
     }
 
@@ -546,6 +551,11 @@ impl<'m> Analyzer<'m> {
             &request.centres,
             &mut self.kennedy,
         );
+        // Every pose's residual at once, four poses per pass (the same bits as one by one).
+        self.residuals.clear();
+        self.residuals.resize(n, 0.0);
+        self.sweeper
+            .residual_values(&sweep.x, &request.phi, &mut self.residuals);
         let mut analyser = Analyser::new(mech, request, request.angles, &mut self.sweeper, icr);
         let n_bodies = analyser.rotations.as_ref().map_or(0, |r| r.bodies.len());
         let refill = |v: &mut Vec<Icr>, len: usize| {
@@ -574,7 +584,11 @@ impl<'m> Analyzer<'m> {
                 residual: sweep.residual[k],
                 assembled: sweep.assembled[k],
             };
-            let a = analyser.row(&r, Some(&self.kennedy[k * nc..(k + 1) * nc]));
+            let a = analyser.row(
+                &r,
+                Some(&self.kennedy[k * nc..(k + 1) * nc]),
+                Some(self.residuals[k]),
+            );
             let residual = a.residual;
             if let Some(dd) = a.xddot {
                 out.xddot[k * n_x..(k + 1) * n_x].copy_from_slice(dd);

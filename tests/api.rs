@@ -1011,3 +1011,45 @@ fn paths_stopped_by_their_interrupt_return_nothing() {
         Some(centrode::analysis::paths(&m, &designs, &r.phi).unwrap())
     );
 }
+
+#[test]
+fn residuals_four_poses_at_a_time_are_those_of_one_pose_bit_for_bit() {
+    use centrode::kinematics::Sweeper;
+    // Poses that are not solutions (every equation kind away from zero): every shipped
+    // mechanism, passengers and both driver kinds among them, at inputs in any order.
+    for entry in std::fs::read_dir(problem_path("")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let name = path.file_name().unwrap().to_str().unwrap().to_string();
+        let (m, _) = load_request(&name);
+        let x0 = m.initial_coordinates();
+        let n = 23;
+        let phis: Vec<f64> = (0..n)
+            .map(|k| ((k * 37 % n) as f64 - 11.0) * 0.31)
+            .collect();
+        let poses: Vec<f64> = (0..n)
+            .flat_map(|k| {
+                x0.iter()
+                    .enumerate()
+                    .map(move |(i, v)| v + 0.3 * ((k * 11 + i * 5) as f64).sin() * (1.0 + v.abs()))
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        let mut sweeper = Sweeper::new(&m);
+        let mut lanes = vec![0.0; n];
+        sweeper.residual_values(&poses, &phis, &mut lanes);
+        let n_x = x0.len();
+        for k in 0..n {
+            let one = sweeper.residual_value(&poses[k * n_x..(k + 1) * n_x], phis[k]);
+            assert!(one > 0.0, "{name}: a pose that is not a solution");
+            assert_eq!(
+                lanes[k].to_bits(),
+                one.to_bits(),
+                "{name}, pose {k}: {} vs {one}",
+                lanes[k]
+            );
+        }
+    }
+}

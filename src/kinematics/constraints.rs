@@ -29,6 +29,7 @@
 //! Equations between fixed points only are identities and are left out.
 
 use crate::kinematics::mechanism::{Driver, Mechanism};
+use crate::numeric::lanes::{F64s, Real, LANES, V2};
 use crate::numeric::planar::{cross, perp, point, rotate, Vec2};
 
 /// One constraint equation (one or two rows).
@@ -226,6 +227,59 @@ impl Equation {
     }
 }
 
+/// The values of equation `e` at `LANES` poses at once (points read by `p`), with the initial
+/// pose `x0` and the inputs' (sin, cos): the operations of [`Equation::value`] lane by lane, so
+/// every lane holds the bits that one pose's `value` gives (tested).
+#[inline(always)]
+fn lane_values(
+    e: &Equation,
+    p: impl Fn(usize) -> V2<F64s>,
+    x0: &[f64],
+    (s, c): (F64s, F64s),
+) -> ([F64s; 2], usize) {
+    let splat = |v: f64| F64s::splat(v);
+    let zero = splat(0.0);
+    match *e {
+        Equation::Distance { i, j } => {
+            let d = p(j) - p(i);
+            let d0 = point(x0, j) - point(x0, i);
+            ([d.norm_squared() - splat(d0.norm_squared()), zero], 1)
+        }
+        Equation::Attach { a, b, p: q } => {
+            let u = p(q) - p(a);
+            let e = p(b) - p(a);
+            let u0 = point(x0, q) - point(x0, a);
+            let e0 = point(x0, b) - point(x0, a);
+            let (e0x, e0y, u0x, u0y) = (splat(e0.x), splat(e0.y), splat(u0.x), splat(u0.y));
+            // cmul(u, e0) - cmul(u0, e).
+            let fx = (u.x * e0x - u.y * e0y) - (u0x * e.x - u0y * e.y);
+            let fy = (u.x * e0y + u.y * e0x) - (u0x * e.y + u0y * e.x);
+            ([fx, fy], 2)
+        }
+        Equation::SegmentRotation { i, j } => {
+            let d = p(j) - p(i);
+            let d0 = point(x0, j) - point(x0, i);
+            let rd0x = c * splat(d0.x) - s * splat(d0.y);
+            let rd0y = s * splat(d0.x) + c * splat(d0.y);
+            let s0 = splat(d0.norm());
+            ([s0 * (d.x - rd0x), s0 * (d.y - rd0y)], 2)
+        }
+        Equation::RelativeAngle { b0, b1, r0, r1 } => {
+            let eb = p(b1) - p(b0);
+            let er = p(r1) - p(r0);
+            let eb0 = point(x0, b1) - point(x0, b0);
+            let er0 = point(x0, r1) - point(x0, r0);
+            let ux = eb.dot(er);
+            let uy = er.x * eb.y - er.y * eb.x;
+            let u0 = Vec2::new(eb0.dot(&er0), cross(er0, eb0));
+            let n0 = u0.norm();
+            let wx = (c * splat(u0.x) - s * splat(u0.y)).map(|v| v / n0);
+            let wy = (s * splat(u0.x) + c * splat(u0.y)).map(|v| v / n0);
+            ([wx * uy - wy * ux, zero], 1)
+        }
+    }
+}
+
 /// U(a, b) = (a . b, b x a): the complex product a * conj(b), the relative direction of two
 /// base directions.
 #[inline]
@@ -397,6 +451,35 @@ impl ConstraintSet {
             let (val, rows) = e.value(x, x0, sc);
             out[r0..r0 + rows].copy_from_slice(&val[..rows]);
         }
+    }
+
+    /// 1/2 |Phi|^2 at `LANES` poses at once (`rows`, the mechanism's coordinates each), given
+    /// each input's (sin, cos): per lane the bits of [`ConstraintSet::residual_sc`] followed
+    /// by 1/2 of the sum of squares in row order.
+    pub fn residual_values_lanes(
+        &self,
+        rows: &[&[f64]; LANES],
+        x0: &[f64],
+        sc: [(f64, f64); LANES],
+    ) -> [f64; LANES] {
+        let p = |i: usize| {
+            V2::new(
+                F64s(std::array::from_fn(|l| rows[l][2 * i])),
+                F64s(std::array::from_fn(|l| rows[l][2 * i + 1])),
+            )
+        };
+        let sc = (
+            F64s(std::array::from_fn(|l| sc[l].0)),
+            F64s(std::array::from_fn(|l| sc[l].1)),
+        );
+        let mut sum = F64s::splat(0.0);
+        for e in &self.equations {
+            let (val, n) = lane_values(e, p, x0, sc);
+            for v in &val[..n] {
+                sum = sum + *v * *v;
+            }
+        }
+        (F64s::splat(0.5) * sum).0
     }
 
     /// Phi and the row-major Jacobian Phi_q (n_rows x n_q) at (x, x0, phi).

@@ -588,6 +588,41 @@ impl Sweeper {
         self.residual_value_sc(x, sc)
     }
 
+    /// [`Sweeper::residual_value`] of every pose of `poses` (the mechanism's coordinates,
+    /// one row per input of `phis`) into `out`, four poses at a time: the same bits as one by
+    /// one, the inputs' (sin, cos) kept from the last sweep where it swept these inputs.
+    pub fn residual_values(&mut self, poses: &[f64], phis: &[f64], out: &mut [f64]) {
+        let n = phis.len();
+        let n_x = self.full_x0.len();
+        assert_eq!(poses.len(), n * n_x, "one pose per input");
+        assert_eq!(out.len(), n, "one value per input");
+        let kept = self.batch.inputs.len() == n
+            && self
+                .batch
+                .inputs
+                .iter()
+                .zip(phis)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+        let sc = |k: usize| match self.batch.sin_cos.get(k) {
+            Some(&sc) if kept => sc,
+            _ => phis[k].sin_cos(),
+        };
+        let (cs, x0) = match &self.full {
+            Some(full) => (full, &self.full_x0),
+            None => (&self.cs, &self.x0),
+        };
+        for start in (0..n).step_by(LANES) {
+            // The last block repeats its last pose in the lanes beyond the end.
+            let k = |l: usize| (start + l).min(n - 1);
+            let rows: [&[f64]; LANES] =
+                std::array::from_fn(|l| &poses[k(l) * n_x..(k(l) + 1) * n_x]);
+            let values = cs.residual_values_lanes(&rows, x0, std::array::from_fn(|l| sc(k(l))));
+            for l in 0..LANES.min(n - start) {
+                out[start + l] = values[l];
+            }
+        }
+    }
+
     fn residual_value_sc(&mut self, x: &[f64], sc: (f64, f64)) -> f64 {
         let (cs, x0) = match &self.full {
             Some(full) => (full, &self.full_x0),

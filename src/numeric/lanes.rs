@@ -118,7 +118,7 @@ pub struct F64s(pub [f64; LANES]);
 
 impl F64s {
     #[inline(always)]
-    fn map(self, f: impl Fn(f64) -> f64) -> F64s {
+    pub(crate) fn map(self, f: impl Fn(f64) -> f64) -> F64s {
         F64s(std::array::from_fn(|i| f(self.0[i])))
     }
     #[inline(always)]
