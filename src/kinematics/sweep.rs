@@ -617,9 +617,8 @@ impl Sweeper {
             let rows: [&[f64]; LANES] =
                 std::array::from_fn(|l| &poses[k(l) * n_x..(k(l) + 1) * n_x]);
             let values = cs.residual_values_lanes(&rows, x0, std::array::from_fn(|l| sc(k(l))));
-            for l in 0..LANES.min(n - start) {
-                out[start + l] = values[l];
-            }
+            let lanes = LANES.min(n - start);
+            out[start..start + lanes].copy_from_slice(&values[..lanes]);
         }
     }
 
