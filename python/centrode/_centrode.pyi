@@ -53,6 +53,16 @@ class Mechanism:
     ) -> Dict[str, npt.NDArray[Any]]: ...
 
 class SynthesisProblem:
+    @staticmethod
+    def build(
+        mechanism: "Mechanism",
+        free: Sequence[str],
+        bounds: Tuple[float, float],
+        targets: Sequence[Mapping[str, Any]],
+        **settings: Any,
+    ) -> "SynthesisProblem": ...
+    @property
+    def targets(self) -> List[Dict[str, Any]]: ...
     @property
     def names(self) -> List[str]: ...
     @property

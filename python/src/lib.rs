@@ -238,7 +238,7 @@ impl Problem {
     /// The [synthesis] section as a synthesis problem.
     fn synthesis(&self) -> PyResult<SynthesisProblem> {
         let sp = self.inner.synthesis().map_err(err)?;
-        SynthesisProblem::new(self.inner.clone(), sp)
+        SynthesisProblem::new(Some(self.inner.clone()), sp)
     }
 }
 
@@ -756,7 +756,10 @@ self_cell::self_cell!(
 /// residual vector r(z) with |r|^2 = F and its Jacobian, the constraints g(z) <= 0.
 #[pyclass(module = "centrode._centrode", frozen)]
 struct SynthesisProblem {
-    problem: centrode::problem::Problem,
+    /// The problem file it comes from; None for a problem built in code.
+    problem: Option<centrode::problem::Problem>,
+    /// The keyword arguments of `SynthesisProblem.build` (pickled to build it again).
+    built: Option<Py<PyDict>>,
     sp: Arc<centrode::synthesis::SynthesisProblem>,
     eval: Mutex<EvalCell>,
     /// The thread pool of the last batch and its size, kept for the next (starting threads
@@ -766,13 +769,14 @@ struct SynthesisProblem {
 
 impl SynthesisProblem {
     fn new(
-        problem: centrode::problem::Problem,
+        problem: Option<centrode::problem::Problem>,
         sp: centrode::synthesis::SynthesisProblem,
     ) -> PyResult<SynthesisProblem> {
         let sp = Arc::new(sp);
         let eval = EvalCell::new(sp.clone(), |p| Evaluator::new(p));
         Ok(SynthesisProblem {
             problem,
+            built: None,
             sp,
             eval: Mutex::new(eval),
             pool: Mutex::new(None),
@@ -1014,20 +1018,76 @@ impl SynthesisProblem {
         Ok(out)
     }
 
-    /// Pickled as its problem file's text and path.
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Problem,))> {
-        Ok((
-            py.get_type::<Problem>().getattr("synthesis")?,
-            (Problem {
-                inner: self.problem.clone(),
-            },),
-        ))
+    /// Pickled as its problem file's text and path, or as the arguments it was built from.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        match (&self.problem, &self.built) {
+            (Some(problem), _) => Ok((
+                py.get_type::<Problem>().getattr("synthesis")?,
+                (Problem {
+                    inner: problem.clone(),
+                },)
+                    .into_bound_py_any(py)?,
+            )),
+            (None, Some(kwargs)) => Ok((
+                py.get_type::<SynthesisProblem>().getattr("_build_from")?,
+                (kwargs.clone_ref(py),).into_bound_py_any(py)?,
+            )),
+            (None, None) => Err(err("this synthesis problem cannot be pickled")),
+        }
+    }
+
+    /// `SynthesisProblem.build(**kwargs)` (for pickle).
+    #[staticmethod]
+    fn _build_from(py: Python<'_>, kwargs: &Bound<'_, PyDict>) -> PyResult<SynthesisProblem> {
+        let mech = kwargs
+            .get_item("mechanism")?
+            .ok_or_else(|| err("mechanism: missing"))?;
+        let mech = mech
+            .cast::<Mechanism>()
+            .map_err(|_| err("mechanism: not a Mechanism"))?;
+        let rest = kwargs.copy()?;
+        rest.del_item("mechanism")?;
+        build_synthesis(py, &mech.get().inner, &rest, kwargs)
+    }
+
+    /// A synthesis problem built in code, without a problem file: `mechanism` (a
+    /// :class:`Mechanism`), `free` (the points whose coordinates are design variables),
+    /// `bounds` ((lower, upper) for every free coordinate), `targets` (a list of dicts, see
+    /// docs/python.md) and the settings a file's `[synthesis]` takes (`title`, `units`,
+    /// `bounds_for`, `penalty_weight`, `constraint_weight`, `far_distance`, `tolerance`,
+    /// `length_scale`, `min_link_length`, `max_link_length`, `min_separation`,
+    /// `min_ternary_angle_deg`, `singular_margin`, `assemble_over`, `motion_step_deg`,
+    /// `pivot_region`, `transmission_angle_deg`), validated as a file is.
+    #[staticmethod]
+    #[pyo3(signature = (mechanism, free, bounds, targets, **settings))]
+    fn build(
+        py: Python<'_>,
+        mechanism: &Bound<'_, Mechanism>,
+        free: &Bound<'_, PyAny>,
+        bounds: &Bound<'_, PyAny>,
+        targets: &Bound<'_, PyAny>,
+        settings: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<SynthesisProblem> {
+        let kwargs = match settings {
+            Some(s) => s.copy()?,
+            None => PyDict::new(py),
+        };
+        kwargs.set_item("free", free)?;
+        kwargs.set_item("bounds", bounds)?;
+        kwargs.set_item("targets", targets)?;
+        let all = kwargs.copy()?;
+        all.set_item("mechanism", mechanism)?;
+        build_synthesis(py, &mechanism.get().inner, &kwargs, &all)
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let origin = match &self.problem {
+            Some(p) => p.path.display().to_string(),
+            None => "<built in code>".to_string(),
+        };
         Ok(format!(
             "SynthesisProblem({}, variables={}, constraints={})",
-            py_repr(py, self.problem.path.display().to_string())?,
+            py_repr(py, origin)?,
             self.sp.n(),
             self.constraint_names().len()
         ))
@@ -1210,7 +1270,10 @@ impl SynthesisProblem {
             BudgetError::NoEvaluations => err(format!("budget: {e}")),
             BudgetError::Seconds(_) => err(format!("seconds: {e}")),
         })?;
-        let mut settings = self.problem.optimizer_settings().map_err(err)?;
+        let mut settings = match &self.problem {
+            Some(p) => p.optimizer_settings().map_err(err)?,
+            None => centrode::optim::Settings::default(),
+        };
         settings.seed = seed;
         let interrupt = Arc::new(AtomicBool::new(false));
         let opts = SynthOptions {
@@ -1271,12 +1334,20 @@ impl SynthesisProblem {
                 result.evaluations, result.best_f
             )));
         }
-        let path = self.problem.path.display().to_string();
+        let path = match &self.problem {
+            Some(p) => p.path.display().to_string(),
+            None => "<built in code>".to_string(),
+        };
         let rep = report(&path, &self.sp, &result, &opts);
-        let toml = self
-            .problem
-            .with_design(&self.sp, &result.best_z, &rep)
-            .map_err(err)?;
+        let toml = match &self.problem {
+            Some(p) => Some(p.with_design(&self.sp, &result.best_z, &rep).map_err(err)?),
+            None => None,
+        };
+        // The design as a mechanism (what `mechanism()` gives where there is no best.toml).
+        let mut design = self.sp.mechanism().clone();
+        let mut x0 = design.initial_coordinates();
+        self.sp.initial_coordinates(&result.best_z, &mut x0);
+        design.set_initial_coordinates(&x0);
         let json = serde_json::to_string(&rep).map_err(err)?;
         let success = result.feasible
             && (result.stop.converged()
@@ -1300,16 +1371,357 @@ impl SynthesisProblem {
             summary: centrode::synthesis::report::summary_lines(&rep),
             report_json: json,
             toml,
+            design_mech: mech_state(&design),
         })
     }
+}
+
+/// `SynthesisProblem.build`: the builder of the library, given the keyword arguments `kwargs`
+/// (`free`, `bounds`, `targets` and the settings); `all` (the same with the mechanism) is kept
+/// for pickling.
+fn build_synthesis(
+    py: Python<'_>,
+    mech: &centrode::Mechanism,
+    kwargs: &Bound<'_, PyDict>,
+    all: &Bound<'_, PyDict>,
+) -> PyResult<SynthesisProblem> {
+    use centrode::synthesis::builder::{TargetRequest, Timing};
+    let get = |key: &str| kwargs.get_item(key);
+    let number = |v: &Bound<'_, PyAny>, key: &str| -> PyResult<f64> {
+        v.extract::<f64>()
+            .map_err(|_| err(format!("{key}: expected a number, got {v}")))
+    };
+    let pair = |v: &Bound<'_, PyAny>, key: &str| -> PyResult<[f64; 2]> {
+        let values = float_vector(v, key)?;
+        <[f64; 2]>::try_from(values)
+            .map_err(|_| err(format!("{key}: expected two numbers (lower, upper)")))
+    };
+    let free: Vec<String> = get("free")?
+        .ok_or_else(|| err("free: missing"))?
+        .extract()
+        .map_err(|_| err("free: expected a list of point names"))?;
+    let [lo, hi] = pair(
+        &get("bounds")?.ok_or_else(|| err("bounds: missing"))?,
+        "bounds",
+    )?;
+    let mut b = centrode::synthesis::SynthesisProblem::builder(mech.clone())
+        .free(free)
+        .bounds(lo, hi);
+    const SETTINGS: [&str; 17] = [
+        "title",
+        "units",
+        "bounds_for",
+        "penalty_weight",
+        "constraint_weight",
+        "far_distance",
+        "tolerance",
+        "length_scale",
+        "min_link_length",
+        "max_link_length",
+        "min_separation",
+        "min_ternary_angle_deg",
+        "singular_margin",
+        "assemble_over",
+        "motion_step_deg",
+        "pivot_region",
+        "transmission_angle_deg",
+    ];
+    for (key, value) in kwargs.iter() {
+        let key: String = key.extract()?;
+        let k = key.as_str();
+        if ["free", "bounds", "targets"].contains(&k) {
+            continue;
+        }
+        b = match k {
+            "title" => b.title(value.extract::<String>()?),
+            "units" => b.length_unit(value.extract::<String>()?),
+            "bounds_for" => {
+                let d = value
+                    .cast::<PyDict>()
+                    .map_err(|_| err("bounds_for: expected a dict of name -> (lower, upper)"))?;
+                let mut b = b;
+                for (name, v) in d.iter() {
+                    let name: String = name.extract()?;
+                    let [l, u] = pair(&v, &format!("bounds_for[{name}]"))?;
+                    b = b.bounds_for(name, l, u);
+                }
+                b
+            }
+            "penalty_weight" => b.penalty_weight(number(&value, k)?),
+            "constraint_weight" => b.constraint_weight(number(&value, k)?),
+            "far_distance" => b.far_distance(number(&value, k)?),
+            "tolerance" => b.tolerance(number(&value, k)?),
+            "length_scale" => b.length_scale(number(&value, k)?),
+            "min_link_length" => b.min_link_length(number(&value, k)?),
+            "max_link_length" => b.max_link_length(number(&value, k)?),
+            "min_separation" => b.min_separation(number(&value, k)?),
+            "min_ternary_angle_deg" => b.min_ternary_angle_deg(number(&value, k)?),
+            "singular_margin" => b.singular_margin(number(&value, k)?),
+            "motion_step_deg" => b.motion_step_deg(number(&value, k)?),
+            "assemble_over" => {
+                let [f, t] = pair(&value, k)?;
+                b.assemble_over(f, t)
+            }
+            "transmission_angle_deg" => {
+                let [mn, mx] = pair(&value, k)?;
+                b.transmission_angle_deg(mn, mx)
+            }
+            "pivot_region" => {
+                let (values, shape) = float_array(&value, k)?;
+                if shape != [2, 2] {
+                    return Err(err(
+                        "pivot_region: expected ((x_min, x_max), (y_min, y_max))",
+                    ));
+                }
+                b.pivot_region([values[0], values[1]], [values[2], values[3]])
+            }
+            _ => {
+                return Err(err(format!(
+                    "unknown setting `{key}` (expected one of {})",
+                    SETTINGS.join(", ")
+                )))
+            }
+        };
+    }
+    let targets = get("targets")?.ok_or_else(|| err("targets: missing"))?;
+    for (t, entry) in targets.try_iter()?.enumerate() {
+        let entry = entry?;
+        let d = entry
+            .cast::<PyDict>()
+            .map_err(|_| err(format!("targets[{t}]: expected a dict")))?;
+        let name = |key: &str| -> PyResult<Option<String>> {
+            d.get_item(key)?
+                .map(|v| v.extract::<String>())
+                .transpose()
+                .map_err(|_| err(format!("targets[{t}].{key}: expected a name")))
+        };
+        let required = |key: &str| -> PyResult<String> {
+            name(key)?.ok_or_else(|| err(format!("targets[{t}]: `{key}` is missing")))
+        };
+        let degrees = |key: &str| -> PyResult<Option<Vec<f64>>> {
+            d.get_item(key)?
+                .map(|v| float_vector(&v, &format!("targets[{t}].{key}")))
+                .transpose()
+        };
+        let kind = required("kind")?;
+        let allowed: &[&str] = match kind.as_str() {
+            "icr" => &["body", "relative_to", "frame", "points"],
+            "path" => &["point", "points"],
+            "pose" => &["point", "segment", "points", "angles_deg", "angle_length"],
+            "angle" => &["segment", "angles_deg", "angle_length"],
+            other => {
+                return Err(err(format!(
+                    "targets[{t}].kind: unknown kind \"{other}\" (expected icr, path, pose, angle)"
+                )))
+            }
+        };
+        const COMMON: [&str; 9] = [
+            "kind",
+            "weight",
+            "timing",
+            "inputs_deg",
+            "offset_deg",
+            "offset_bounds_deg",
+            "first_bounds_deg",
+            "max_step_deg",
+            "descending",
+        ];
+        for key in d.keys() {
+            let key: String = key.extract()?;
+            if !allowed.contains(&key.as_str()) && !COMMON.contains(&key.as_str()) {
+                let mut all: Vec<&str> = allowed.to_vec();
+                all.extend(COMMON.iter().skip(1));
+                return Err(err(format!(
+                    "targets[{t}]: unknown key `{key}` for a {kind} target (expected one of {})",
+                    all.join(", ")
+                )));
+            }
+        }
+        let points = || -> PyResult<Vec<[f64; 2]>> {
+            let v = d
+                .get_item("points")?
+                .ok_or_else(|| err(format!("targets[{t}]: `points` is missing")))?;
+            let (values, shape) = float_array(&v, &format!("targets[{t}].points"))?;
+            if !matches!(shape[..], [_, 2]) {
+                return Err(err(format!(
+                    "targets[{t}].points: expected shape (points, 2), got {}",
+                    shape_text(&shape)
+                )));
+            }
+            Ok(values.chunks(2).map(|c| [c[0], c[1]]).collect())
+        };
+        let angles = || -> PyResult<Vec<f64>> {
+            degrees("angles_deg")?
+                .ok_or_else(|| err(format!("targets[{t}]: `angles_deg` is missing")))
+        };
+        let inputs = degrees("inputs_deg")?;
+        let timing_name = name("timing")?.unwrap_or_else(|| {
+            if inputs.is_some() {
+                "prescribed"
+            } else {
+                "free"
+            }
+            .to_string()
+        });
+        let bounds_of = |key: &str| -> PyResult<Option<[f64; 2]>> {
+            d.get_item(key)?
+                .map(|v| pair(&v, &format!("targets[{t}].{key}")))
+                .transpose()
+        };
+        let missing_inputs = || {
+            err(format!(
+                "targets[{t}]: `{timing_name}` timing needs `inputs_deg`"
+            ))
+        };
+        let timing = match timing_name.as_str() {
+            "prescribed" => Timing::Prescribed(inputs.clone().ok_or_else(missing_inputs)?),
+            "offset" => Timing::Offset {
+                inputs: inputs.clone().ok_or_else(missing_inputs)?,
+                offset: d
+                    .get_item("offset_deg")?
+                    .map(|v| number(&v, "offset_deg"))
+                    .transpose()?,
+                bounds: bounds_of("offset_bounds_deg")?,
+            },
+            "free" => Timing::Free {
+                inputs: inputs.clone(),
+                first_bounds: bounds_of("first_bounds_deg")?,
+                max_step: d
+                    .get_item("max_step_deg")?
+                    .map(|v| number(&v, "max_step_deg"))
+                    .transpose()?,
+                descending: d
+                    .get_item("descending")?
+                    .map(|v| v.extract::<bool>())
+                    .transpose()?
+                    .unwrap_or(false),
+            },
+            "nearest" => Timing::Nearest(inputs.clone().ok_or_else(missing_inputs)?),
+            other => {
+                return Err(err(format!(
+                    "targets[{t}].timing: unknown timing \"{other}\" (expected prescribed, offset, free, nearest)"
+                )))
+            }
+        };
+        let segment = || -> PyResult<[String; 2]> {
+            let v = d
+                .get_item("segment")?
+                .ok_or_else(|| err(format!("targets[{t}]: `segment` is missing")))?;
+            let names: Vec<String> = v
+                .extract()
+                .map_err(|_| err(format!("targets[{t}].segment: expected two point names")))?;
+            <[String; 2]>::try_from(names)
+                .map_err(|_| err(format!("targets[{t}].segment: expected two point names")))
+        };
+        let mut request = match kind.as_str() {
+            "icr" => {
+                let r = TargetRequest::centre(
+                    &required("body")?,
+                    &required("relative_to")?,
+                    points()?,
+                    timing,
+                );
+                match name("frame")? {
+                    Some(f) => r.in_frame(&f),
+                    None => r,
+                }
+            }
+            "path" => TargetRequest::path(&required("point")?, points()?, timing),
+            "pose" => {
+                let (p, a) = (points()?, angles()?);
+                if p.len() != a.len() {
+                    return Err(err(format!(
+                        "targets[{t}]: {} points and {} angles",
+                        p.len(),
+                        a.len()
+                    )));
+                }
+                let [s0, s1] = segment()?;
+                let poses: Vec<[f64; 3]> =
+                    p.iter().zip(&a).map(|(p, &a)| [p[0], p[1], a]).collect();
+                TargetRequest::pose(&required("point")?, [&s0, &s1], poses, timing)
+            }
+            _ => {
+                let [s0, s1] = segment()?;
+                TargetRequest::angle([&s0, &s1], angles()?, timing)
+            }
+        };
+        if let Some(w) = d.get_item("weight")? {
+            request = request.weight(number(&w, "weight")?);
+        }
+        if let Some(l) = d.get_item("angle_length")? {
+            request = request.angle_length(number(&l, "angle_length")?);
+        }
+        b = b.target(request);
+    }
+    let sp = b.build().map_err(err)?;
+    let mut out = SynthesisProblem::new(None, sp)?;
+    out.built = Some(all.copy()?.unbind());
+    let _ = py;
+    Ok(out)
 }
 
 /// Everything a [`SynthesisResult`] holds, as Python pickles it.
 type ResultState = (
     (Vec<f64>, Vec<f64>, Vec<String>),
     (f64, u64, u64, bool, String, u64),
-    (Option<f64>, bool, Vec<String>, String, String),
+    (Option<f64>, bool, Vec<String>, String, Option<String>),
+    MechState,
 );
+
+/// A mechanism as plain data: points (name, x, y, fixed), bodies (name, point names) and the
+/// driver (whether a segment, and its two names).
+type MechState = (
+    Vec<(String, f64, f64, bool)>,
+    Vec<(String, Vec<String>)>,
+    (bool, String, String),
+);
+
+fn mech_state(m: &centrode::Mechanism) -> MechState {
+    use centrode::kinematics::mechanism::Driver;
+    let points = m
+        .points
+        .iter()
+        .map(|p| (p.name.clone(), p.initial.x, p.initial.y, p.fixed))
+        .collect();
+    let bodies = m
+        .bodies
+        .iter()
+        .map(|b| {
+            let names = b.points.iter().map(|&p| m.points[p].name.clone()).collect();
+            (b.name.clone(), names)
+        })
+        .collect();
+    let driver = match m.driver {
+        Driver::Segment { from, to, .. } => {
+            (true, m.points[from].name.clone(), m.points[to].name.clone())
+        }
+        Driver::Relative { body, relative_to } => (
+            false,
+            m.bodies[body].name.clone(),
+            m.bodies[relative_to].name.clone(),
+        ),
+    };
+    (points, bodies, driver)
+}
+
+fn mech_from_state((points, bodies, driver): &MechState) -> PyResult<Mechanism> {
+    let mut b = MechanismBuilder::new();
+    for (name, x, y, fixed) in points {
+        b = b.with_point(name.clone(), *x, *y, *fixed);
+    }
+    for (name, pts) in bodies {
+        b = b.body(name.clone(), pts.clone());
+    }
+    let driver = match driver {
+        (true, a, c) => DriverByName::Segment(vec![a.clone(), c.clone()]),
+        (false, body, relative_to) => DriverByName::Relative {
+            body: body.clone(),
+            relative_to: relative_to.clone(),
+        },
+    };
+    b.driver(driver).build().map(Mechanism::wrap).map_err(err)
+}
 
 impl SynthesisResult {
     fn state(&self) -> ResultState {
@@ -1334,6 +1746,7 @@ impl SynthesisResult {
                 self.report_json.clone(),
                 self.toml.clone(),
             ),
+            self.design_mech.clone(),
         )
     }
 }
@@ -1376,7 +1789,10 @@ struct SynthesisResult {
     #[pyo3(get)]
     summary: Vec<String>,
     report_json: String,
-    toml: String,
+    /// best.toml (None for a problem built in code, which has no file).
+    toml: Option<String>,
+    /// The design as a mechanism.
+    design_mech: MechState,
 }
 
 #[pymethods]
@@ -1418,15 +1834,25 @@ impl SynthesisResult {
     }
 
     /// The optimized mechanism as a problem file (`best.toml` of the command line).
-    fn to_toml(&self) -> String {
-        self.toml.clone()
+    fn to_toml(&self) -> PyResult<String> {
+        self.toml.clone().ok_or_else(|| {
+            err(
+                "a problem built in code has no problem file to write best.toml from; \
+                 use mechanism() or x",
+            )
+        })
     }
 
     /// The optimized mechanism.
     fn mechanism(&self) -> PyResult<Mechanism> {
-        let p =
-            centrode::problem::Problem::parse(Path::new("best.toml"), &self.toml).map_err(err)?;
-        p.mechanism().map(Mechanism::wrap).map_err(err)
+        match &self.toml {
+            Some(toml) => {
+                let p =
+                    centrode::problem::Problem::parse(Path::new("best.toml"), toml).map_err(err)?;
+                p.mechanism().map(Mechanism::wrap).map_err(err)
+            }
+            None => mech_from_state(&self.design_mech),
+        }
     }
 
     /// Pickled as its fields.
@@ -1444,6 +1870,7 @@ impl SynthesisResult {
             (design, in_units, names),
             (objective, nfev, njev, success, message, seed),
             (rms_error, feasible, summary, report_json, toml),
+            design_mech,
         ) = state;
         SynthesisResult {
             design,
@@ -1460,6 +1887,7 @@ impl SynthesisResult {
             summary,
             report_json,
             toml,
+            design_mech,
         }
     }
 

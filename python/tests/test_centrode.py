@@ -488,3 +488,61 @@ def test_every_public_function_and_attribute_has_a_docstring_and_every_object_a_
     assert centrode.synthesize.__doc__ and centrode._centrode.__doc__
     for obj in (knee, knee.mechanism(), knee.synthesis()):
         assert "object at 0x" not in repr(obj)
+
+
+def test_a_synthesis_problem_built_in_code_is_the_problem_of_its_file(knee):
+    import pickle
+
+    file_sp = knee.synthesis()
+    (t,) = file_sp.targets
+    code_sp = centrode.SynthesisProblem.build(
+        knee.mechanism(),
+        free=["A", "B", "P1", "P2"],
+        bounds=(-60.0, 60.0),
+        targets=[
+            {
+                "kind": "icr",
+                "body": "shank",
+                "relative_to": "thigh",
+                "points": t["points"].tolist(),
+                "inputs_deg": t["inputs_deg"],
+            }
+        ],
+        min_link_length=10.0,
+        penalty_weight=1.0,
+        far_distance=100.0,
+        tolerance=1.0,
+    )
+    assert code_sp.names == file_sp.names and code_sp.constraint_names == file_sp.constraint_names
+    rng = np.random.default_rng(9)
+    lo, hi = file_sp.bounds
+    for z in [file_sp.x0, *(lo + (hi - lo) * rng.random((5, len(lo))))]:
+        assert code_sp.objective(z) == file_sp.objective(z)
+        np.testing.assert_array_equal(code_sp.gradient(z), file_sp.gradient(z))
+    a = centrode.synthesize(code_sp, optimizer="lm", seed=1, budget=300)
+    b = centrode.synthesize(file_sp, optimizer="lm", seed=1, budget=300)
+    np.testing.assert_array_equal(a.x, b.x)
+    # No file, so no best.toml; the design's mechanism all the same.
+    with pytest.raises(centrode.CentrodeError, match="built in code has no problem file"):
+        a.to_toml()
+    assert a.mechanism().to_dicts() == b.mechanism().to_dicts()
+    again = pickle.loads(pickle.dumps(code_sp))
+    assert again.objective(file_sp.x0) == code_sp.objective(file_sp.x0)
+    assert pickle.loads(pickle.dumps(a)).mechanism().to_dicts() == a.mechanism().to_dicts()
+    assert "<built in code>" in repr(code_sp)
+    # Errors name the argument in the builder's terms.
+    m = knee.mechanism()
+    path = {"kind": "path", "point": "P1", "points": [[0.0, 0.0]], "inputs_deg": [0.0]}
+    for kwargs, match in [
+        (dict(targets=[dict(path, segment=["A", "B"])]), r"targets\[0\]: unknown key `segment` for a path target"),
+        (dict(targets=[{"kind": "curve"}]), r"targets\[0\].kind: unknown kind \"curve\""),
+        (dict(targets=[path], min_lenght=1.0), "unknown setting `min_lenght`"),
+        (dict(targets=[dict(path, timing="prescribed", inputs_deg=None)]), "needs `inputs_deg`"),
+        (dict(targets=[dict(path, point="Q")]), '"Q"'),
+    ]:
+        kwargs = {k: v for k, v in kwargs.items()}
+        for target in kwargs.get("targets", []):
+            for key in [k for k, v in target.items() if v is None]:
+                del target[key]
+        with pytest.raises(centrode.CentrodeError, match=match):
+            centrode.SynthesisProblem.build(m, free=["P1"], bounds=(-60, 60), **kwargs)
