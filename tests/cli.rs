@@ -101,6 +101,8 @@ fn bench_prints_every_case_its_speed_ups_and_the_machine_ceiling() {
         "position solve (Newton), paper four-bar",
         "sweep of 360 inputs, paper four-bar, 1 centre",
         "sweep of 360 inputs, paper six-bar, 3 centres",
+        "analysis of 360 inputs (Analyzer), paper four-bar, 1 centre",
+        "analysis of 360 inputs (Analyzer), paper six-bar, 3 centres",
         "objective and gradient, knee_fourbar",
         "batch of 1024 candidates, knee_sixbar, 2 thread(s)",
         "batch of 1024 candidates, knee_fourbar, 2 thread(s), first after idling",

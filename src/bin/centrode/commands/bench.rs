@@ -279,6 +279,28 @@ pub fn run(dir: &Path, threads: usize, seconds: f64) -> Result<(Vec<Line>, Vec<S
             throughput: 1.0 / t,
             unit: "input steps/s",
         });
+        // The whole analysis of the same inputs and centres (residuals, centres in their
+        // frames, the rows assembled), on kept buffers.
+        let mut request = centrode::analysis::AnalysisRequest {
+            phi: revolution(),
+            ..Default::default()
+        };
+        for &(b, r) in &pairs {
+            request = request.with_centre(b, r);
+        }
+        let mut analyzer = centrode::analysis::Analyzer::new(&m);
+        let mut out = centrode::analysis::Analysis::default();
+        let t = time(seconds, || {
+            analyzer.analyze_into(&request, &mut out);
+            out.sweep.x[0]
+        }) / 360.0;
+        lines.push(Line {
+            case: format!("analysis of 360 inputs (Analyzer), {label}"),
+            time: t,
+            per: "input step",
+            throughput: 1.0 / t,
+            unit: "input steps/s",
+        });
     }
     let mut speedups = Vec::new();
     for name in ["knee_fourbar.toml", "knee_sixbar.toml"] {
