@@ -1075,6 +1075,38 @@ pub fn paths_until(
     phis: &[f64],
     interrupt: &std::sync::atomic::AtomicBool,
 ) -> Result<Option<Paths>, DesignError> {
+    let n_x = 2 * mech.points.len();
+    let nd = designs.len().checked_div(n_x).unwrap_or(0);
+    let n = phis.len();
+    let mut out = Paths {
+        designs: nd,
+        inputs: n,
+        n_x,
+        x: vec![0.0; nd * n * n_x],
+        assembled: vec![false; nd * n],
+    };
+    let done = paths_into(
+        mech,
+        designs,
+        phis,
+        &mut out.x,
+        &mut out.assembled,
+        interrupt,
+    )?;
+    Ok(done.then_some(out))
+}
+
+/// [`paths_until`] into buffers the caller holds: `x` (designs x inputs x `n_x`, the layout of
+/// [`Paths::x`]) and `assembled` (designs x inputs); true when every design was swept, false
+/// when `interrupt` stopped it (the buffers then hold a part).
+pub fn paths_into(
+    mech: &Mechanism,
+    designs: &[f64],
+    phis: &[f64],
+    x: &mut [f64],
+    assembled: &mut [bool],
+    interrupt: &std::sync::atomic::AtomicBool,
+) -> Result<bool, DesignError> {
     use rayon::prelude::*;
     use std::sync::atomic::Ordering;
     let n_x = 2 * mech.points.len();
@@ -1092,19 +1124,17 @@ pub fn paths_until(
     }
     let nd = designs.len() / n_x;
     let n = phis.len();
-    let mut out = Paths {
-        designs: nd,
-        inputs: n,
-        n_x,
-        x: vec![0.0; nd * n * n_x],
-        assembled: vec![false; nd * n],
-    };
+    assert_eq!(x.len(), nd * n * n_x, "x holds every design's poses");
+    assert_eq!(
+        assembled.len(),
+        nd * n,
+        "assembled holds every design's inputs"
+    );
     if n == 0 {
-        return Ok(Some(out));
+        return Ok(!interrupt.load(Ordering::Relaxed));
     }
-    out.x
-        .par_chunks_mut(n * n_x)
-        .zip(out.assembled.par_chunks_mut(n))
+    x.par_chunks_mut(n * n_x)
+        .zip(assembled.par_chunks_mut(n))
         .zip(designs.par_chunks_exact(n_x))
         .for_each_init(
             || Sweeper::new(mech),
@@ -1116,7 +1146,7 @@ pub fn paths_until(
                 sweeper.run_positions(phis, x, assembled);
             },
         );
-    Ok((!interrupt.load(Ordering::Relaxed)).then_some(out))
+    Ok(!interrupt.load(Ordering::Relaxed))
 }
 
 /// Whether `x0` is a design of `mech`'s topology that can be swept: finite coordinates within

@@ -504,15 +504,26 @@ impl Mechanism {
                 .map_err(|e| err(format!("threads: {e}")))?,
         );
         let mech = self.inner.clone();
-        let p = interruptible(
-            py,
-            &pool,
-            move |stop| match centrode::analysis::paths_until(&mech, &x0, &phi, &stop) {
-                Ok(Some(p)) => Ok(Ok(p)),
-                Ok(None) => Err(()),
+        let nd = x0.len() / (2 * np).max(1);
+        let n = phi.len();
+        let p = interruptible(py, &pool, move |stop| {
+            // The result in memory that numpy's own large arrays would get (huge pages where
+            // the system gives them on request; made here, without the GIL): a large result
+            // costs page faults otherwise.
+            let mut x = large_zeroed(nd * n * 2 * np);
+            let mut assembled = vec![false; nd * n];
+            match centrode::analysis::paths_into(&mech, &x0, &phi, &mut x, &mut assembled, &stop) {
+                Ok(true) => Ok(Ok(centrode::analysis::Paths {
+                    designs: nd,
+                    inputs: n,
+                    n_x: 2 * mech.points.len(),
+                    x,
+                    assembled,
+                })),
+                Ok(false) => Err(()),
                 Err(e) => Ok(Err(e)),
-            },
-        )?
+            }
+        })?
         .map_err(|e| err(format!("designs: {e}")))?;
         let d = PyDict::new(py);
         d.set_item(
@@ -624,6 +635,33 @@ fn interruptible<R: Send + 'static>(
             }
         }
     }
+}
+
+/// `len` zeros, in memory advised for transparent huge pages on Linux when it is large (as
+/// numpy advises its own arrays of 4 MiB or more): a large result then costs one page fault
+/// per 2 MiB instead of one per 4 KiB. The zeros come from the allocator's fresh pages
+/// (`calloc`), so the pages are first touched where the result is written.
+fn large_zeroed(len: usize) -> Vec<f64> {
+    #[allow(unused_mut)]
+    let mut v = vec![0.0f64; len];
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        let bytes = len * std::mem::size_of::<f64>();
+        if bytes >= 4 << 20 {
+            let start = v.as_mut_ptr() as usize;
+            let first = start.div_ceil(HUGE) * HUGE;
+            let end = (start + bytes) / HUGE * HUGE;
+            if end > first {
+                // SAFETY: the range lies inside the vector's own allocation (2 MiB-aligned
+                // within it); the advice changes how the kernel backs it, not its contents.
+                unsafe {
+                    libc::madvise(first as *mut libc::c_void, end - first, libc::MADV_HUGEPAGE);
+                }
+            }
+        }
+    }
+    v
 }
 
 /// An (n * width) slice as an (n, width) array.
