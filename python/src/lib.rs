@@ -242,6 +242,31 @@ impl Problem {
     }
 }
 
+/// The thread pool of an object's last batch and its size, kept for the next (starting threads
+/// costs more than a small batch).
+#[derive(Default)]
+struct KeptPool(Mutex<Option<(usize, Arc<rayon::ThreadPool>)>>);
+
+impl KeptPool {
+    /// The pool of `threads` threads (0: one per core), made once and kept.
+    fn get(&self, threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+        let mut slot = self.0.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some((n, pool)) = slot.as_ref() {
+            if *n == threads {
+                return Ok(pool.clone());
+            }
+        }
+        let pool = Arc::new(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| err(format!("threads: {e}")))?,
+        );
+        *slot = Some((threads, pool.clone()));
+        Ok(pool)
+    }
+}
+
 /// An analyzer of one mechanism and the analysis it last wrote: kept from call to call.
 struct Kept<'m> {
     analyzer: centrode::analysis::Analyzer<'m>,
@@ -262,6 +287,7 @@ self_cell::self_cell!(
 struct Mechanism {
     inner: Arc<centrode::Mechanism>,
     kept: Mutex<AnalyzerCell>,
+    pool: KeptPool,
 }
 
 impl Mechanism {
@@ -274,6 +300,7 @@ impl Mechanism {
         Mechanism {
             inner,
             kept: Mutex::new(kept),
+            pool: KeptPool::default(),
         }
     }
 }
@@ -497,12 +524,7 @@ impl Mechanism {
             return Err(err(format!("phi_deg: every input must be finite, got {v}")));
         }
         let phi: Vec<f64> = phi.iter().map(|d| d.to_radians()).collect();
-        let pool = Arc::new(
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .map_err(|e| err(format!("threads: {e}")))?,
-        );
+        let pool = self.pool.get(threads)?;
         let mech = self.inner.clone();
         let nd = x0.len() / (2 * np).max(1);
         let n = phi.len();
@@ -802,7 +824,7 @@ struct SynthesisProblem {
     eval: Mutex<EvalCell>,
     /// The thread pool of the last batch and its size, kept for the next (starting threads
     /// costs more than a small batch).
-    pool: Mutex<Option<(usize, Arc<rayon::ThreadPool>)>>,
+    pool: KeptPool,
 }
 
 impl SynthesisProblem {
@@ -817,7 +839,7 @@ impl SynthesisProblem {
             built: None,
             sp,
             eval: Mutex::new(eval),
-            pool: Mutex::new(None),
+            pool: KeptPool::default(),
         })
     }
 
@@ -867,22 +889,8 @@ impl SynthesisProblem {
         })
     }
 
-    /// The pool of `threads` threads (0: one per core), made once and kept.
     fn pool(&self, threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
-        let mut slot = self.pool.lock().unwrap_or_else(|p| p.into_inner());
-        if let Some((n, pool)) = slot.as_ref() {
-            if *n == threads {
-                return Ok(pool.clone());
-            }
-        }
-        let pool = Arc::new(
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .map_err(|e| err(format!("threads: {e}")))?,
-        );
-        *slot = Some((threads, pool.clone()));
-        Ok(pool)
+        self.pool.get(threads)
     }
 
     fn with_eval<R>(&self, f: impl FnOnce(&mut Evaluator<'_>) -> R) -> R {
@@ -1076,7 +1084,7 @@ impl SynthesisProblem {
 
     /// `SynthesisProblem.build(**kwargs)` (for pickle).
     #[staticmethod]
-    fn _build_from(py: Python<'_>, kwargs: &Bound<'_, PyDict>) -> PyResult<SynthesisProblem> {
+    fn _build_from(kwargs: &Bound<'_, PyDict>) -> PyResult<SynthesisProblem> {
         let mech = kwargs
             .get_item("mechanism")?
             .ok_or_else(|| err("mechanism: missing"))?;
@@ -1085,7 +1093,7 @@ impl SynthesisProblem {
             .map_err(|_| err("mechanism: not a Mechanism"))?;
         let rest = kwargs.copy()?;
         rest.del_item("mechanism")?;
-        build_synthesis(py, &mech.get().inner, &rest, kwargs)
+        build_synthesis(&mech.get().inner, &rest, kwargs)
     }
 
     /// A synthesis problem built in code, without a problem file: `mechanism` (a
@@ -1115,7 +1123,7 @@ impl SynthesisProblem {
         kwargs.set_item("targets", targets)?;
         let all = kwargs.copy()?;
         all.set_item("mechanism", mechanism)?;
-        build_synthesis(py, &mechanism.get().inner, &kwargs, &all)
+        build_synthesis(&mechanism.get().inner, &kwargs, &all)
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
@@ -1418,7 +1426,6 @@ impl SynthesisProblem {
 /// (`free`, `bounds`, `targets` and the settings); `all` (the same with the mechanism) is kept
 /// for pickling.
 fn build_synthesis(
-    py: Python<'_>,
     mech: &centrode::Mechanism,
     kwargs: &Bound<'_, PyDict>,
     all: &Bound<'_, PyDict>,
@@ -1695,7 +1702,6 @@ fn build_synthesis(
     let sp = b.build().map_err(err)?;
     let mut out = SynthesisProblem::new(None, sp)?;
     out.built = Some(all.copy()?.unbind());
-    let _ = py;
     Ok(out)
 }
 

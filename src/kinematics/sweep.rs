@@ -596,13 +596,7 @@ impl Sweeper {
         let n_x = self.full_x0.len();
         assert_eq!(poses.len(), n * n_x, "one pose per input");
         assert_eq!(out.len(), n, "one value per input");
-        let kept = self.batch.inputs.len() == n
-            && self
-                .batch
-                .inputs
-                .iter()
-                .zip(phis)
-                .all(|(a, b)| a.to_bits() == b.to_bits());
+        let kept = self.holds_inputs(phis);
         let sc = |k: usize| match self.batch.sin_cos.get(k) {
             Some(&sc) if kept => sc,
             _ => phis[k].sin_cos(),
@@ -750,17 +744,21 @@ impl Sweeper {
         self.batch.order = order;
     }
 
-    /// The inputs' ascending order and (sin, cos). Synthesis sweeps the same inputs for every
-    /// design: both are kept from the last sweep when the inputs are the same.
-    fn prepare_inputs(&mut self, phis: &[f64]) {
-        let same = self.batch.inputs.len() == phis.len()
+    /// Whether the inputs kept by [`Sweeper::prepare_inputs`] are `phis`, bit for bit.
+    fn holds_inputs(&self, phis: &[f64]) -> bool {
+        self.batch.inputs.len() == phis.len()
             && self
                 .batch
                 .inputs
                 .iter()
                 .zip(phis)
-                .all(|(a, b)| a.to_bits() == b.to_bits());
-        if !same {
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+    }
+
+    /// The inputs' ascending order and (sin, cos). Synthesis sweeps the same inputs for every
+    /// design: both are kept from the last sweep when the inputs are the same.
+    fn prepare_inputs(&mut self, phis: &[f64]) {
+        if !self.holds_inputs(phis) {
             self.batch.inputs.clear();
             self.batch.inputs.extend_from_slice(phis);
             self.batch.order.clear();
