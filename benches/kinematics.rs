@@ -167,6 +167,12 @@ fn equal_work_against_four_bar_crate(c: &mut Criterion) {
     g.bench_function("centrode sweep with the coupler centre", |b| {
         b.iter(|| centre.run())
     });
+    let mut sweeper = centrode::kinematics::sweep::Sweeper::new(&m);
+    let mut x = vec![0.0; 360 * m.initial_coordinates().len()];
+    let mut assembled = vec![false; 360];
+    g.bench_function("centrode positions (Sweeper::run_positions)", |b| {
+        b.iter(|| sweeper.run_positions(&phis, &mut x, &mut assembled))
+    });
     g.finish();
 }
 

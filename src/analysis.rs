@@ -556,6 +556,44 @@ impl<'m> Analyzer<'m> {
         self.residuals.resize(n, 0.0);
         self.sweeper
             .residual_values(&sweep.x, &request.phi, &mut self.residuals);
+        let simple = !request.accelerations
+            && !request.angles
+            && (0..nc).all(|r| request.frame(r).is_none());
+        if simple {
+            // Centres in the ground's frame only, no rotations or accelerations: nothing
+            // depends on the walk's order, so rows are taken as stored (the same values as the
+            // general path below, bit for bit).
+            let length = self.sweeper.solver.length;
+            out.centres.clear();
+            out.centres.resize(n * nc, Icr::Undefined);
+            out.ground_centres.clear();
+            out.angles.clear();
+            out.xddot.clear();
+            out.has_acceleration.clear();
+            for k in 0..n {
+                if !sweep.assembled[k] {
+                    continue;
+                }
+                sweep.residual[k] = self.residuals[k];
+                let x = &sweep.x[k * n_x..(k + 1) * n_x];
+                let xdot = sweep.has_velocity[k].then(|| &sweep.xdot[k * n_x..(k + 1) * n_x]);
+                let row = &mut out.centres[k * nc..(k + 1) * nc];
+                for ((c, &(i, j)), h) in row
+                    .iter_mut()
+                    .zip(&request.centres)
+                    .zip(&self.kennedy[k * nc..(k + 1) * nc])
+                {
+                    let h = h.map(|h| Icr::from_homogeneous(h, length));
+                    *c = icr.centre_from(h, i, j, x, xdot, length);
+                }
+            }
+            out.length = length;
+            out.frames.clear();
+            out.frames.resize(nc, None);
+            out.pairs.clear();
+            out.pairs.extend_from_slice(&request.centres);
+            return;
+        }
         let mut analyser = Analyser::new(mech, request, request.angles, &mut self.sweeper, icr);
         let n_bodies = analyser.rotations.as_ref().map_or(0, |r| r.bodies.len());
         let refill = |v: &mut Vec<Icr>, len: usize| {

@@ -911,6 +911,46 @@ fn an_analyzer_reused_across_requests_gives_each_fresh_analysis_bit_for_bit() {
 }
 
 #[test]
+fn an_analysis_of_centres_alone_gives_the_general_paths_poses_residuals_and_centres() {
+    // Centres in the ground's frame without angles or accelerations take rows as stored; with
+    // angles asked, rows go in walk order through the general path. Both must agree bit for bit.
+    for name in [
+        "crank_rocker.toml",
+        "paper_sixbar.toml",
+        "knee_sixbar.toml",
+        "watt.toml",
+        "hoeken.toml",
+    ] {
+        let (m, r) = load_request(name);
+        let mut request = AnalysisRequest {
+            frames: Vec::new(),
+            centres: Vec::new(),
+            ..AnalysisRequest::degrees(-200.0, 200.0, 0.7)
+        };
+        for b in m.moving_bodies() {
+            request = request.with_centre(b, m.ground);
+        }
+        request.centres.extend(r.centres.iter().copied());
+        request.frames.resize(request.centres.len(), None);
+        let simple = analyze(&m, &request);
+        let general = analyze(&m, &request.clone().with_angles());
+        assert!(simple.summary().assembled > 0, "{name}");
+        assert_eq!(
+            format!("{:?}", simple.sweep),
+            format!("{:?}", general.sweep),
+            "{name}"
+        );
+        assert_eq!(
+            format!("{:?}", simple.centres),
+            format!("{:?}", general.centres),
+            "{name}"
+        );
+        assert_eq!(simple.pairs, general.pairs, "{name}");
+        assert_eq!(simple.frames, general.frames, "{name}");
+    }
+}
+
+#[test]
 fn body_rotations_computed_afterwards_are_those_computed_during_the_sweep() {
     for name in ["crank_rocker.toml", "paper_sixbar.toml", "knee_sixbar.toml"] {
         let (m, r) = load_request(name);

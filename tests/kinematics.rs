@@ -671,3 +671,71 @@ fn a_closest_configuration_continued_with_newton_steps_is_the_same_minimum_soone
         "warm {warm_its} vs plain {plain_its} iterations"
     );
 }
+
+#[test]
+fn positions_alone_are_the_full_sweeps_poses_bit_for_bit() {
+    // Batches that break at limits and gaps, on both sides of 0, inputs in no order, a
+    // sweeper reused after a full sweep and before one, with and without passengers.
+    let gaps = mech(&fourbar_with_b(
+        5.0,
+        "{ from = -180.0, to = 180.0, step = 1.0 }",
+    ));
+    let mut cases = vec![
+        ("four-bar with gaps", gaps),
+        ("limited six-bar", limited_sixbar()),
+    ];
+    for name in [
+        "crank_rocker.toml",
+        "chebyshev.toml",
+        "hoeken.toml",
+        "paper_fourbar.toml",
+        "paper_sixbar.toml",
+        "knee_sixbar.toml",
+        "watt.toml",
+    ] {
+        cases.push((name, load(name)));
+    }
+    let mut shuffled = degrees(-180.0, 180.0, 0.5);
+    let mut rng = Rng::new(7);
+    for i in (1..shuffled.len()).rev() {
+        let j = (rng.uniform(0.0, (i + 1) as f64) as usize).min(i);
+        shuffled.swap(i, j);
+    }
+    for (name, m) in &cases {
+        let n_x = m.initial_coordinates().len();
+        let mut sweeper = Sweeper::new(m);
+        for (i, phis) in [
+            degrees(-180.0, 180.0, 1.0),
+            shuffled.clone(),
+            degrees(0.0, 360.0, 0.25),
+        ]
+        .iter()
+        .enumerate()
+        {
+            let mut x = vec![f64::NAN; phis.len() * n_x];
+            let mut assembled = vec![false; phis.len()];
+            sweeper.run_positions(phis, &mut x, &mut assembled);
+            let full = sweep(m, phis);
+            assert_eq!(assembled, full.assembled, "{name}, inputs {i}");
+            assert!(
+                assembled.iter().any(|&a| a),
+                "{name}, inputs {i}: assembles somewhere"
+            );
+            for k in (0..phis.len()).filter(|&k| assembled[k]) {
+                let same = x[k * n_x..(k + 1) * n_x]
+                    .iter()
+                    .zip(full.pose(k))
+                    .all(|(a, b)| a.to_bits() == b.to_bits());
+                assert!(same, "{name}, inputs {i}, input {k}: the pose differs");
+            }
+            // And a full sweep after positions alone is still the fresh one.
+            let mut again = Sweep::default();
+            sweeper.run(phis, &mut again);
+            assert_eq!(
+                format!("{again:?}"),
+                format!("{full:?}"),
+                "{name}, inputs {i}"
+            );
+        }
+    }
+}

@@ -32,7 +32,9 @@ use crate::kinematics::passengers::Passengers;
 use crate::kinematics::position::{LmStart, PositionSolver, SolverSettings};
 use crate::numeric::lanes::{F64s, LANES, V2};
 use crate::numeric::lu::{lu_solve_transpose, Singular};
-use crate::numeric::planar::{hermite_extrapolate, max_abs, max_abs_diff, null_direction};
+use crate::numeric::planar::{
+    finish_lanes, hermite_extrapolate, lane_max, max_abs, max_abs_diff, null_direction,
+};
 
 /// Closed-form steps are taken only where every dyad's height is at least this share of its
 /// shorter side: nearer a limit position the predictor-corrector locates the limit.
@@ -342,6 +344,12 @@ struct Batch {
     order: Vec<usize>,
     sin_cos: Vec<(f64, f64)>,
     margin2: Vec<f64>,
+    /// With `positions_only`, the largest velocity entry of every input's pose (max_abs of
+    /// its row, which is then not written).
+    vmax: Vec<f64>,
+    /// Whether the sweep writes positions only ([`Sweeper::run_positions`]): the batch then
+    /// keeps each row's largest velocity instead of the velocities.
+    positions_only: bool,
     block_x: Vec<V2<F64s>>,
     block_v: Vec<V2<F64s>>,
 }
@@ -485,7 +493,9 @@ impl Sweeper {
     /// designs needs ([`crate::analysis::paths`]). The same poses, bit for bit.
     pub fn run_positions(&mut self, phis: &[f64], x: &mut [f64], assembled: &mut [bool]) {
         let mut core = std::mem::take(&mut self.core_sweep);
+        self.batch.positions_only = true;
         self.run_core(phis, &mut core);
+        self.batch.positions_only = false;
         let n_x = self.full_x0.len();
         match &self.passengers {
             Some(p) => {
@@ -799,6 +809,10 @@ impl Sweeper {
         let n_x = self.n_x;
         let n = self.batch.sin_cos.len();
         self.batch.margin2.resize(n, 0.0);
+        let positions_only = self.batch.positions_only;
+        if positions_only {
+            self.batch.vmax.resize(n, 0.0);
+        }
         // A block of LANES poses, one V2 of lanes per point; the fixed points at x0, at rest
         // (the closed form writes the moving points only).
         let zero = V2::splat([0.0, 0.0]);
@@ -817,6 +831,21 @@ impl Sweeper {
             let m2 = plan.pass_lanes((sin, cos), &mut self.batch.block_x, &mut self.batch.block_v);
             for l in 0..LANES.min(n - start) {
                 let k = start + l;
+                self.batch.margin2[k] = m2.0[l];
+                if positions_only {
+                    let rows = out.x[k * n_x..(k + 1) * n_x].as_chunks_mut::<2>().0;
+                    // max_abs of the row: the fixed points' zeros change nothing.
+                    let mut m = [0.0f64; 2];
+                    for (x, (bx, bv)) in rows
+                        .iter_mut()
+                        .zip(self.batch.block_x.iter().zip(&self.batch.block_v))
+                    {
+                        *x = [bx.x.0[l], bx.y.0[l]];
+                        lane_max(&mut m, [bv.x.0[l].abs(), bv.y.0[l].abs()]);
+                    }
+                    self.batch.vmax[k] = finish_lanes(m, None);
+                    continue;
+                }
                 let rows = out.x[k * n_x..(k + 1) * n_x]
                     .as_chunks_mut::<2>()
                     .0
@@ -828,7 +857,6 @@ impl Sweeper {
                     *x = [bx.x.0[l], bx.y.0[l]];
                     *v = [bv.x.0[l], bv.y.0[l]];
                 }
-                self.batch.margin2[k] = m2.0[l];
             }
         }
         true
@@ -1059,6 +1087,7 @@ impl Sweeper {
         let n_x = self.n_x;
         let limit = self.settings.max_displacement * self.solver.length;
         let max_step = self.settings.max_step;
+        let positions_only = self.batch.positions_only;
         // The current pose: row `cur` of `out`, or (xc, xdot_c) before the first is accepted.
         let mut cur: Option<usize> = None;
         let mut vmax = max_abs(&self.xdot_c);
@@ -1071,11 +1100,15 @@ impl Sweeper {
                 match cur {
                     Some(c) => {
                         out.x.copy_within(c * n_x..(c + 1) * n_x, row);
-                        out.xdot.copy_within(c * n_x..(c + 1) * n_x, row);
+                        if !positions_only {
+                            out.xdot.copy_within(c * n_x..(c + 1) * n_x, row);
+                        }
                     }
                     None => {
                         out.x[row..row + n_x].copy_from_slice(&self.xc);
-                        out.xdot[row..row + n_x].copy_from_slice(&self.xdot_c);
+                        if !positions_only {
+                            out.xdot[row..row + n_x].copy_from_slice(&self.xdot_c);
+                        }
                     }
                 }
             } else {
@@ -1095,7 +1128,11 @@ impl Sweeper {
                 {
                     break;
                 }
-                vmax = max_abs(&out.xdot[row..row + n_x]);
+                vmax = if positions_only {
+                    self.batch.vmax[k]
+                } else {
+                    max_abs(&out.xdot[row..row + n_x])
+                };
                 accepted += 1;
                 *phi_c = target;
                 *h = (*h * 2.0).min(max_step);
@@ -1110,7 +1147,17 @@ impl Sweeper {
         self.stats.closed_form_steps += accepted;
         if let Some(c) = cur {
             self.xc.copy_from_slice(out.pose(c));
-            self.xdot_c.copy_from_slice(out.velocity(c));
+            if positions_only {
+                // The row's velocity was not kept: the closed form's again, at its input (the
+                // same arithmetic as the batch's lane, so the same bits).
+                self.xp.copy_from_slice(&self.x0);
+                self.xdot_c.fill(0.0);
+                let sc = self.batch.sin_cos[c];
+                let plan = &self.dyads[0];
+                let _ = plan.pass_margin2(sc, &mut self.xp, &mut self.xdot_c);
+            } else {
+                self.xdot_c.copy_from_slice(out.velocity(c));
+            }
             self.solver.lu_valid = false;
         }
     }
@@ -1467,5 +1514,51 @@ impl Sweeper {
                 return (outcome.residual, outcome.assembled());
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::MechanismBuilder;
+
+    /// Where the batch of poses ends before the walk does (at a limit), the walk goes on from
+    /// the last accepted pose and its velocity: positions alone hand over the same bits.
+    #[test]
+    fn a_batch_of_positions_alone_hands_over_the_pose_and_velocity_of_a_full_batch() {
+        // The paper's four-bar with its pivot B at (5, 0): it reaches a limit going up.
+        let m = MechanismBuilder::new()
+            .fixed("A", 0.0, 0.0)
+            .fixed("B", 5.0, 0.0)
+            .point("P1", 0.0, 2.5)
+            .point("P2", 2.0, 2.5)
+            .body("link1", ["A", "B"])
+            .body("link2", ["A", "P1"])
+            .body("link3", ["P1", "P2"])
+            .body("link4", ["B", "P2"])
+            .drive_segment("P1", "P2")
+            .build()
+            .unwrap();
+        let phis: Vec<f64> = (0..=360).map(|k| f64::from(k).to_radians()).collect();
+        let handed_over = |positions_only: bool| {
+            let mut s = Sweeper::new(&m);
+            s.prepare_inputs(&phis);
+            s.batch.positions_only = positions_only;
+            let mut out = Sweep::default();
+            out.reset(s.n_x, &phis);
+            assert!(s.batch_closed_form(&mut out), "no closure: a batch");
+            assert!(s.start(), "regular at phi = 0");
+            let mut ks = (0..phis.len()).peekable();
+            let (mut phi_c, mut h) = (0.0, s.settings.max_step);
+            s.accept_batch(&mut ks, &mut phi_c, &mut h, &phis, &mut out);
+            let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
+            (bits(&s.xc), bits(&s.xdot_c), phi_c, h, ks.peek().copied())
+        };
+        let full = handed_over(false);
+        let positions = handed_over(true);
+        let next = full.4.expect("the batch ends before the walk");
+        assert!(next > 10, "the batch reached input {next}");
+        assert!(full.1.iter().any(|&v| v != 0), "a moving pose");
+        assert_eq!(positions, full);
     }
 }

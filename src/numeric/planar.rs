@@ -100,7 +100,7 @@ pub(crate) fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
 /// m_l = max(m_l, v_l) in two independent lanes (no serial chain of comparisons; a packed
 /// maximum where the target has one). NaN entries of v leave m unchanged.
 #[inline(always)]
-fn lane_max(m: &mut [f64; 2], v: [f64; 2]) {
+pub(crate) fn lane_max(m: &mut [f64; 2], v: [f64; 2]) {
     for l in 0..2 {
         if v[l] > m[l] {
             m[l] = v[l];
@@ -110,7 +110,7 @@ fn lane_max(m: &mut [f64; 2], v: [f64; 2]) {
 
 /// The larger of the two lanes and an odd last entry.
 #[inline(always)]
-fn finish_lanes(mut m: [f64; 2], last: Option<f64>) -> f64 {
+pub(crate) fn finish_lanes(mut m: [f64; 2], last: Option<f64>) -> f64 {
     if let Some(a) = last {
         lane_max(&mut m, [a, 0.0]);
     }
