@@ -812,3 +812,106 @@ fn hostile_input_is_rejected_before_work_starts() {
         &["[analysis].phi_deg", "not finite"],
     );
 }
+
+#[test]
+fn the_residual_layout_names_every_entry_of_the_residual_vector() {
+    use centrode::optim::{Constrained, LeastSquares, Penalty};
+    use centrode::synthesis::{Evaluator, ResidualKind};
+    let mut cases: Vec<(String, centrode::synthesis::SynthesisProblem)> = [
+        "function_fourbar.toml",
+        "knee_fourbar.toml",
+        "knee_sixbar.toml",
+        "motion_fourbar.toml",
+        "path_case2.toml",
+        "path_case3.toml",
+    ]
+    .iter()
+    .map(|n| (n.to_string(), synthesis(n)))
+    .collect();
+    // Without timing (swept inputs), and with geometric and pose conditions that bite.
+    for (name, from, to) in [
+        (
+            "path_case2 without timing",
+            "timing = \"prescribed\"\ninput_units = \"rad\"\ninput_reference = \"absolute\"",
+            "timing = \"none\"\nsweep = [-180.0, 180.0, 5.0]\ninput_reference = \"initial\"",
+        ),
+        (
+            "knee_fourbar with tight constraints",
+            "tolerance = 1.0",
+            "tolerance = 1.0\nmax_link_length = 30.0\ntransmission_angle_deg = [60.0, 120.0]",
+        ),
+    ] {
+        let file = if name.starts_with("path") {
+            "path_case2.toml"
+        } else {
+            "knee_fourbar.toml"
+        };
+        let text = std::fs::read_to_string(problem_path(file)).unwrap();
+        assert!(text.contains(from), "{name}");
+        let sp = Problem::parse(&problem_path(file), &text.replace(from, to))
+            .unwrap()
+            .synthesis()
+            .unwrap();
+        cases.push((name.to_string(), sp));
+    }
+    let mut kinds_seen = std::collections::BTreeSet::new();
+    for (name, sp) in &cases {
+        let z = sp.initial_design();
+        let mut ev = Evaluator::new(sp);
+        let layout = sp.residual_layout(true);
+        assert_eq!(layout.len(), ev.n_penalized_residuals(), "{name}");
+        assert_eq!(sp.residual_layout(false).len(), ev.n_residuals(), "{name}");
+        let mut r = vec![0.0; layout.len()];
+        ev.penalized_residuals(&z, &mut r, None);
+        let (_, results) = ev.report(&z);
+        // Constraint values by name, to check the condition entries against g.
+        let mut g = vec![0.0; ev.n_constraints()];
+        let mut gj = vec![0.0; g.len() * sp.n()];
+        ev.constraints(&z, &mut g, &mut gj);
+        let by_name: std::collections::HashMap<String, f64> =
+            sp.constraint_names().into_iter().zip(g).collect();
+        let sr = sp.constraint_weight().sqrt();
+        for (e, &v) in layout.iter().zip(&r) {
+            kinds_seen.insert(
+                format!("{:?}", e.kind)
+                    .split('(')
+                    .next()
+                    .unwrap()
+                    .to_string(),
+            );
+            let close = |want: f64| (v - want).abs() <= 1e-9 * (1.0 + want.abs());
+            match &e.kind {
+                ResidualKind::X | ResidualKind::Y => {
+                    let (t, i) = (e.target.unwrap(), e.point.unwrap());
+                    let tg = &sp.targets()[t];
+                    let p = &results[t][i];
+                    let (Some(a), true) = (p.achieved, p.assembled) else {
+                        continue;
+                    };
+                    let c = usize::from(e.kind == ResidualKind::Y);
+                    let want = tg.weight.sqrt() * (a[c] - p.target[c]);
+                    // A centre's error is bounded: within (d / R)^2 / 2 of the distance.
+                    let d = p.error.unwrap();
+                    let share = 0.5 * (d / sp.far_distance()).powi(2) + 1e-9;
+                    assert!(
+                        (v - want).abs() <= share * want.abs() + 1e-9,
+                        "{name}: {e:?} is {v}, the report's error {want}"
+                    );
+                }
+                ResidualKind::PoseCondition(c) => {
+                    let (t, k) = (e.target.unwrap(), e.input.unwrap());
+                    let g = by_name[&format!("{c}, target {} input {}", t + 1, k + 1)];
+                    assert!(close(sr * g.max(0.0)), "{name}: {e:?} is {v}, g {g}");
+                }
+                ResidualKind::Geometric(c) => {
+                    let g = by_name[c];
+                    assert!(close(sr * g.max(0.0)), "{name}: {e:?} is {v}, g {g}");
+                }
+                ResidualKind::Angle | ResidualKind::Assembly => {}
+            }
+        }
+    }
+    for kind in ["X", "Y", "Angle", "Assembly", "PoseCondition", "Geometric"] {
+        assert!(kinds_seen.contains(kind), "no {kind} entry in any case");
+    }
+}

@@ -1229,6 +1229,45 @@ impl SynthesisProblem {
         Ok(r.into_pyarray(py))
     }
 
+    /// What each entry of `residuals(z)` measures, as a dict of arrays in r's order:
+    /// `target`, `point`, `input` (0-based indices; -1 where none: geometric constraints have
+    /// no target, a swept input's entries no point, a point matched to its nearest sample no
+    /// fixed input), `kind` (`x`, `y`: sqrt(w) times the error along the axis, the file's
+    /// length unit; `angle`: sqrt(w) l times the angle error in radians; `assembly`: a swept
+    /// input's assembly penalty; `pose_condition`, `geometric`: sqrt(rho) max(0, g)) and
+    /// `name` (the condition's or constraint's name; empty for the others). A centre's x and
+    /// y are the bounded error, within a share (d / R)^2 / 2 of sqrt(w) times the distance d
+    /// (R the far distance); where the design does not assemble, a point's first entry
+    /// carries the assembly penalty.
+    fn residual_layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        use centrode::synthesis::ResidualKind;
+        let layout = self.sp.residual_layout(true);
+        let index = |f: &dyn Fn(&centrode::synthesis::ResidualEntry) -> Option<usize>| {
+            layout
+                .iter()
+                .map(|e| f(e).map_or(-1, |v| v as i64))
+                .collect::<Vec<i64>>()
+        };
+        let d = PyDict::new(py);
+        d.set_item("target", index(&|e| e.target).into_pyarray(py))?;
+        d.set_item("point", index(&|e| e.point).into_pyarray(py))?;
+        d.set_item("input", index(&|e| e.input).into_pyarray(py))?;
+        let (kinds, names): (Vec<&str>, Vec<String>) = layout
+            .iter()
+            .map(|e| match &e.kind {
+                ResidualKind::X => ("x", String::new()),
+                ResidualKind::Y => ("y", String::new()),
+                ResidualKind::Angle => ("angle", String::new()),
+                ResidualKind::Assembly => ("assembly", String::new()),
+                ResidualKind::PoseCondition(n) => ("pose_condition", n.clone()),
+                ResidualKind::Geometric(n) => ("geometric", n.clone()),
+            })
+            .unzip();
+        d.set_item("kind", kinds)?;
+        d.set_item("name", names)?;
+        Ok(d)
+    }
+
     /// The Jacobian dr/dz, shape (residuals, variables).
     fn jacobian<'py>(
         &self,

@@ -434,6 +434,38 @@ def test_a_design_can_be_looked_at_without_a_run(knee):
         sp.mechanism(bad)
 
 
+def test_the_residual_layout_picks_each_target_point_s_entries():
+    # A path target with timing: a point's x and y entries are sqrt(w) times its error.
+    sp = centrode.Problem.load(PROBLEMS / "path_case2.toml").synthesis()
+    lay = sp.residual_layout()
+    z = np.asarray(sp.x0)
+    r = sp.residuals(z)
+    assert {k: len(v) for k, v in lay.items()} == {k: len(r) for k in lay}
+    assert lay["target"].dtype == np.int64
+    e = sp.evaluate(z)["targets"][0]
+    w = sp.targets[0]["weight"]
+    for i in range(len(e["input_deg"])):
+        point = (lay["target"] == 0) & (lay["point"] == i)
+        assert (lay["input"][point] == i).all()
+        kinds = [lay["kind"][j] for j in np.flatnonzero(point)]
+        assert kinds[:2] == ["x", "y"] and set(kinds[2:]) <= {"pose_condition"}
+        mask = point & np.isin(lay["kind"], ["x", "y"])
+        if e["assembled"][i]:
+            np.testing.assert_allclose(
+                r[mask], np.sqrt(w) * (e["achieved"][i] - e["target"][i]), rtol=1e-12, atol=1e-12
+            )
+    # Constraints that bite: their entries are named as the constraints are.
+    text = (PROBLEMS / "knee_fourbar.toml").read_text().replace(
+        "tolerance = 1.0", "tolerance = 1.0\nmax_link_length = 30.0"
+    )
+    sp = centrode.Problem.from_toml(text, PROBLEMS / "knee_fourbar.toml").synthesis()
+    lay = sp.residual_layout()
+    geometric = [n for n, k in zip(lay["name"], lay["kind"]) if k == "geometric"]
+    assert geometric == sp.constraint_names[: len(geometric)]
+    assert any(n.startswith("max_link_length") for n in geometric)
+    assert (lay["target"][np.array(lay["kind"]) == "geometric"] == -1).all()
+
+
 def test_the_targets_of_a_problem_are_readable(knee):
     (t,) = knee.synthesis().targets
     assert (t["kind"], t["body"], t["relative_to"], t["frame"]) == ("icr", "shank", "thigh", None)

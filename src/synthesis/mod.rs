@@ -30,3 +30,4 @@ pub use optimize::{
     measure_gradient_cost, objectives, objectives_until, synthesize, with_threads, SynthOptions,
 };
 pub use report::SynthReport;
+pub use residuals::{ResidualEntry, ResidualKind};

@@ -806,53 +806,9 @@ impl SynthesisProblem {
     /// the geometric ones, then the pose conditions (the transmission-angle window, two per
     /// joint, and the dyads' clearance) at every target input.
     pub fn constraint_names(&self) -> Vec<String> {
-        let name = |p: usize| self.mech.points[p].name.as_str();
         let mut out = Vec::new();
         self.geometric_constraints(&self.x0_base, |_, _, what| {
-            out.push(match what {
-                Geometric::MinLength { a, b } => {
-                    format!("min_link_length {}-{}", name(a), name(b))
-                }
-                Geometric::MaxLength { a, b } => {
-                    format!("max_link_length {}-{}", name(a), name(b))
-                }
-                Geometric::Separation { a, b } => {
-                    format!("min_separation {}-{}", name(a), name(b))
-                }
-                Geometric::TernaryAngle { at, q, r } => format!(
-                    "min_ternary_angle at {} ({}-{}-{})",
-                    name(at),
-                    name(q),
-                    name(at),
-                    name(r)
-                ),
-                Geometric::Grashof { other } => {
-                    let (l, s, class) = self.constraints.grashof.as_ref().expect("set");
-                    let body = |k: usize| self.mech.bodies[l.bodies[k]].name.as_str();
-                    let rest: Vec<&str> = (0..4)
-                        .filter(|&k| k != *s && k != other)
-                        .map(body)
-                        .collect();
-                    format!(
-                        "grashof {}: {} + {} <= {} + {}",
-                        class.name(),
-                        body(*s),
-                        body(other),
-                        rest[0],
-                        rest[1]
-                    )
-                }
-                Geometric::PivotRegion {
-                    point,
-                    coordinate,
-                    upper,
-                } => format!(
-                    "pivot_region {}.{} {}",
-                    name(point),
-                    ["x", "y"][coordinate],
-                    if upper { "upper" } else { "lower" }
-                ),
-            })
+            out.push(self.geometric_name(what))
         });
         for (t, tg) in self.targets.iter().enumerate() {
             if !tg.has_pose_conditions() {
@@ -870,5 +826,54 @@ impl SynthesisProblem {
             }
         }
         out
+    }
+
+    /// A geometric constraint's name in reports (`min_link_length A-B`).
+    pub fn geometric_name(&self, what: Geometric) -> String {
+        let name = |p: usize| self.mech.points[p].name.as_str();
+        match what {
+            Geometric::MinLength { a, b } => {
+                format!("min_link_length {}-{}", name(a), name(b))
+            }
+            Geometric::MaxLength { a, b } => {
+                format!("max_link_length {}-{}", name(a), name(b))
+            }
+            Geometric::Separation { a, b } => {
+                format!("min_separation {}-{}", name(a), name(b))
+            }
+            Geometric::TernaryAngle { at, q, r } => format!(
+                "min_ternary_angle at {} ({}-{}-{})",
+                name(at),
+                name(q),
+                name(at),
+                name(r)
+            ),
+            Geometric::Grashof { other } => {
+                let (l, s, class) = self.constraints.grashof.as_ref().expect("set");
+                let body = |k: usize| self.mech.bodies[l.bodies[k]].name.as_str();
+                let rest: Vec<&str> = (0..4)
+                    .filter(|&k| k != *s && k != other)
+                    .map(body)
+                    .collect();
+                format!(
+                    "grashof {}: {} + {} <= {} + {}",
+                    class.name(),
+                    body(*s),
+                    body(other),
+                    rest[0],
+                    rest[1]
+                )
+            }
+            Geometric::PivotRegion {
+                point,
+                coordinate,
+                upper,
+            } => format!(
+                "pivot_region {}.{} {}",
+                name(point),
+                ["x", "y"][coordinate],
+                if upper { "upper" } else { "lower" }
+            ),
+        }
     }
 }

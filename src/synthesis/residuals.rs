@@ -20,6 +20,124 @@ use crate::synthesis::targets::{
     add_frame_gradient, add_pair, frame_target, segment_angle, segment_rotation, wrap,
 };
 
+/// What one entry of a residual vector r(z) measures ([`SynthesisProblem::residual_layout`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ResidualEntry {
+    /// The target it belongs to (0-based); None for a geometric constraint.
+    pub target: Option<usize>,
+    /// The target point it measures (0-based); None for entries of a swept input.
+    pub point: Option<usize>,
+    /// The input it is evaluated at, as the index of the target's inputs (for a target with
+    /// timing, that of its point; for one without, the swept input); None where the input is
+    /// the target point's nearest sample, found anew at every evaluation, or there is none.
+    pub input: Option<usize>,
+    /// What it measures.
+    pub kind: ResidualKind,
+}
+
+/// The kinds of residual entries, in the units of the problem (sqrt(w) times a length).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ResidualKind {
+    /// sqrt(w) (achieved - target) along x; for a centre, the bounded error
+    /// sqrt(w) R D_x / s (see the module's documentation: within a share (d / R)^2 / 2 of
+    /// sqrt(w) times the distance d along x, for R the far distance). Where the design does not
+    /// assemble at the input, the assembly penalty sqrt(w R^2 + mu r / L^2).
+    X,
+    /// The same along y (0 where the design does not assemble at the input).
+    Y,
+    /// sqrt(w) l (theta - theta_t): a segment's angle error times the target's length scale
+    /// (the assembly penalty in its place, for an angle target, where the design does not
+    /// assemble).
+    Angle,
+    /// A swept input's assembly penalty sqrt(mu r / L^2) (0 where it assembles).
+    Assembly,
+    /// A pose condition at the input, sqrt(rho) max(0, g), named as in reports.
+    PoseCondition(String),
+    /// A geometric constraint, sqrt(rho) max(0, g), named as in reports.
+    Geometric(String),
+}
+
+impl crate::synthesis::SynthesisProblem {
+    /// What each entry of the residual vector of F (`penalize`: with the pose-condition and
+    /// geometric-constraint entries, as least-squares optimizers and Python's `residuals` see
+    /// it) or of f measures, in the vector's order.
+    pub fn residual_layout(&self, penalize: bool) -> Vec<ResidualEntry> {
+        let conditions: Vec<String> = if penalize {
+            self.constraints
+                .pose_conditions
+                .iter()
+                .map(|c| c.name(&self.mech))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let mut out = Vec::new();
+        let mut put = |target: Option<usize>, point, input, kind| {
+            out.push(ResidualEntry {
+                target,
+                point,
+                input,
+                kind,
+            })
+        };
+        for (t, tg) in self.targets.iter().enumerate() {
+            let kinds: &[ResidualKind] = match tg.follows {
+                Follows::Path { .. } | Follows::Icr { .. } => &[ResidualKind::X, ResidualKind::Y],
+                Follows::Pose { .. } => &[ResidualKind::X, ResidualKind::Y, ResidualKind::Angle],
+                Follows::Angle { .. } => &[ResidualKind::Angle],
+            };
+            let swept = match &tg.inputs {
+                InputModel::Nearest { grid } => Some(grid.len()),
+                InputModel::Between { at, .. } => Some(at.len()),
+                _ => None,
+            };
+            for i in 0..tg.points.len() {
+                let input = swept.is_none().then_some(i);
+                for kind in kinds {
+                    put(Some(t), Some(i), input, kind.clone());
+                }
+                if swept.is_none() {
+                    for c in &conditions {
+                        put(
+                            Some(t),
+                            Some(i),
+                            input,
+                            ResidualKind::PoseCondition(c.clone()),
+                        );
+                    }
+                }
+            }
+            if let Some(n) = swept {
+                for k in 0..n {
+                    put(Some(t), None, Some(k), ResidualKind::Assembly);
+                    if tg.has_pose_conditions() {
+                        for c in &conditions {
+                            put(
+                                Some(t),
+                                None,
+                                Some(k),
+                                ResidualKind::PoseCondition(c.clone()),
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        if penalize {
+            self.geometric_constraints(&self.x0_base, |_, _, what| {
+                put(
+                    None,
+                    None,
+                    None,
+                    ResidualKind::Geometric(self.geometric_name(what)),
+                )
+            });
+        }
+        out
+    }
+}
+
 /// 1/2 |Phi|^2 below this share of L^4 (the square of the position solver's assembly
 /// tolerance, |Phi| <= 1e-10 L^2) counts as zero in the residual vector: such a pose closes
 /// the loops, on another assembly mode.
