@@ -22,6 +22,8 @@ pub enum Part {
     DriverBody,
     /// The body the driven body rotates relative to.
     DriverReference,
+    /// Sliding pair k (0-based, in the order given).
+    Slide(usize),
 }
 
 impl std::fmt::Display for Part {
@@ -35,6 +37,7 @@ impl std::fmt::Display for Part {
             Part::DriverSegment => write!(f, "driven segment"),
             Part::DriverBody => write!(f, "driven body"),
             Part::DriverReference => write!(f, "driver's reference body"),
+            Part::Slide(k) => write!(f, "slide {}", k + 1),
         }
     }
 }
@@ -222,6 +225,7 @@ fn file_entry(part: &Part) -> String {
         Part::DriverSegment => "[driver].segment".into(),
         Part::DriverBody => "[driver].body".into(),
         Part::DriverReference => "[driver].relative_to".into(),
+        Part::Slide(k) => format!("[[slides]] {}", k + 1),
     }
 }
 

@@ -42,7 +42,66 @@ fn mechanisms() -> Vec<centrode::Mechanism> {
         load("paper_sixbar.toml"),
         four_point_relative(),
         relative,
+        load("slider_crank.toml"),
+        whitworth(),
     ]
+}
+
+/// The Whitworth quick-return: a crank's pin in the slot of a lever (a slide on a moving guide).
+fn whitworth() -> centrode::Mechanism {
+    centrode::kinematics::MechanismBuilder::new()
+        .fixed("O4", 0.0, 0.0)
+        .fixed("O2", 0.0, 10.0)
+        .point("B", 0.0, 30.0)
+        .point("S", 0.0, 50.0)
+        .body("ground", ["O4", "O2"])
+        .body("crank", ["O2", "B"])
+        .body("lever", ["O4", "S"])
+        .slide("B", ["O4", "S"])
+        .drive_relative("crank", "ground")
+        .build()
+        .unwrap()
+}
+
+/// sum_k w_k d^2 Phi_k / dq^2 ([`ConstraintSet::add_second_order`]) against central
+/// differences of Phi_q^T w.
+fn check_second_order(
+    cs: &ConstraintSet,
+    x: &[f64],
+    x0: &[f64],
+    phi: f64,
+    w: &[f64],
+) -> Result<(), TestCaseError> {
+    let (n, nq) = (cs.n_rows, cs.n_q);
+    let mut hess = vec![0.0; nq * nq];
+    cs.add_second_order(x, x0, phi, w, &mut hess);
+    let grad = |x: &[f64]| {
+        let (mut f, mut jq) = (vec![0.0; n], vec![0.0; n * nq]);
+        cs.residual_and_jacobian(x, x0, phi, &mut f, &mut jq);
+        (0..nq)
+            .map(|c| (0..n).map(|r| w[r] * jq[r * nq + c]).sum::<f64>())
+            .collect::<Vec<f64>>()
+    };
+    let h = 1e-6;
+    for (p, s) in cs.slot.iter().enumerate() {
+        let Some(s) = s else { continue };
+        for c in 0..2 {
+            let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
+            xp[2 * p + c] += h;
+            xm[2 * p + c] -= h;
+            let (gp, gm) = (grad(&xp), grad(&xm));
+            for r in 0..nq {
+                let fd = (gp[r] - gm[r]) / (2.0 * h);
+                let an = hess[r * nq + 2 * s + c];
+                prop_assert!(
+                    (fd - an).abs() < 1e-6 * (1.0 + fd.abs()),
+                    "H[{r}][{}]: fd {fd} analytic {an}",
+                    2 * s + c
+                );
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Checks all three Jacobians of `cs` at (x, x0, phi) against central differences.
@@ -144,7 +203,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
     #[test]
     fn constraint_jacobians_match_finite_differences(
-        which in 0usize..4,
+        which in 0usize..6,
         noise in prop::collection::vec(-1.0f64..1.0, 28),
         dz in prop::collection::vec(-0.5f64..0.5, 28),
         phi in -3.2f64..3.2,
@@ -161,5 +220,7 @@ proptest! {
             }
         }
         check(&cs, &x, &x0, phi)?;
+        let w: Vec<f64> = (0..cs.n_rows).map(|r| noise[(r * 5) % 28]).collect();
+        check_second_order(&cs, &x, &x0, phi, &w)?;
     }
 }

@@ -20,6 +20,7 @@ mod mutants;
 mod optimizers;
 mod result_sets;
 mod second_order;
+mod slides;
 mod straight_line;
 mod streaming;
 mod synthesis;

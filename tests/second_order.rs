@@ -25,6 +25,7 @@ fn cases() -> Vec<(&'static str, Mechanism, AnalysisRequest)> {
         "crank_rocker.toml",
         "knee_sixbar.toml",
         "hoeken.toml",
+        "slider_crank.toml",
     ]
     .into_iter()
     .map(|n| {

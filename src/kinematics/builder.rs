@@ -3,8 +3,9 @@
 //!
 //! Validation runs section by section: the points (finite coordinates), the bodies (known,
 //! distinct, not coincident points), the ground (exactly one body of fixed points), the joints
-//! (every moving point in a body, no two bodies welded by two shared points), the driver, and
-//! the mobility (moving coordinates less rigid-body equations = 1). Every error names the part
+//! (every moving point in a body, no two bodies welded by two shared points), the sliding
+//! pairs, the driver, and the mobility (moving coordinates less rigid-body and sliding
+//! equations = 1). Every error names the part
 //! at fault in the library's terms ([`Part`]: a point, a body, the driver); a problem file
 //! shows it as its entry (`[bodies].link3`, `[driver].segment`).
 //!
@@ -28,7 +29,7 @@
 
 use crate::error::{number, unknown_name, MechanismError, Part};
 use crate::kinematics::constraints::ConstraintSet;
-use crate::kinematics::mechanism::{base_pair, Body, Driver, Mechanism, Point};
+use crate::kinematics::mechanism::{base_pair, Body, Driver, Mechanism, Point, Slide};
 use crate::numeric::planar::Vec2;
 
 /// Largest coordinate magnitude a mechanism may use (in its own unit): the constraint
@@ -65,6 +66,7 @@ pub enum DriverByName {
 pub struct MechanismBuilder {
     points: Vec<(String, Vec2, bool)>,
     bodies: Vec<(String, Vec<String>)>,
+    slides: Vec<(String, Vec<String>)>,
     driver: Option<DriverByName>,
 }
 
@@ -103,6 +105,19 @@ impl MechanismBuilder {
         self
     }
 
+    /// Adds a sliding pair (pin in slot): `point` moves along the line through the guide
+    /// points `on` (two points of one body, the guide's, that does not hold `point`) and
+    /// turns freely about it. The point must lie on that line in the initial pose.
+    pub fn slide<S: Into<String>>(
+        mut self,
+        point: impl Into<String>,
+        on: impl IntoIterator<Item = S>,
+    ) -> Self {
+        self.slides
+            .push((point.into(), on.into_iter().map(Into::into).collect()));
+        self
+    }
+
     /// Drives the absolute rotation of the segment `from -> to` (two points of one body).
     pub fn drive_segment(mut self, from: impl Into<String>, to: impl Into<String>) -> Self {
         self.driver = Some(DriverByName::Segment(vec![from.into(), to.into()]));
@@ -134,6 +149,7 @@ impl MechanismBuilder {
         let bodies = self.validate_bodies(&points, size)?;
         let ground = find_ground(&bodies, &points)?;
         check_joints(&bodies, &points, ground)?;
+        let slides = self.validate_slides(&bodies, &points, ground, size)?;
         let driver = self.validate_driver(&bodies, &points, ground)?;
         let moving: Vec<usize> = (0..points.len()).filter(|&i| !points[i].fixed).collect();
         let mut slot = vec![None; points.len()];
@@ -147,6 +163,7 @@ impl MechanismBuilder {
             driver,
             moving,
             slot,
+            slides,
         };
         check_mobility(&mech)?;
         Ok(mech)
@@ -259,6 +276,132 @@ impl MechanismBuilder {
             return Err(invalid(Part::Bodies, "no bodies are given"));
         }
         Ok(bodies)
+    }
+
+    /// `[[slides]]`: each a known point and two known, distinct guide points of one body (the
+    /// ground for fixed points) that does not hold the point, the point on their line at the
+    /// initial pose (within 1e-9 of the mechanism's size), no pair given twice.
+    fn validate_slides(
+        &self,
+        bodies: &[Body],
+        points: &[Point],
+        ground: usize,
+        size: f64,
+    ) -> Result<Vec<Slide>, MechanismError> {
+        let holds =
+            |b: usize, p: usize| bodies[b].points.contains(&p) || (b == ground && points[p].fixed);
+        let mut slides: Vec<Slide> = Vec::with_capacity(self.slides.len());
+        for (k, (pname, on)) in self.slides.iter().enumerate() {
+            let entry = Part::Slide(k);
+            let find = |name: &str| {
+                point_index(points, name).ok_or_else(|| {
+                    invalid(
+                        entry.clone(),
+                        unknown_name("point", name, point_names(points)),
+                    )
+                })
+            };
+            let point = find(pname)?;
+            if on.len() != 2 {
+                return Err(invalid(
+                    entry,
+                    format!(
+                        "`on` is two point names (the guide's line), got {}",
+                        on.len()
+                    ),
+                ));
+            }
+            let (a, b) = (find(&on[0])?, find(&on[1])?);
+            if a == b {
+                return Err(invalid(
+                    entry,
+                    format!(
+                        "`on` names \"{}\" twice; a guide is a line through two distinct points",
+                        on[0]
+                    ),
+                ));
+            }
+            let (pa, pb) = (points[a].initial, points[b].initial);
+            let e = pb - pa;
+            if e.norm() <= 1e-12 * size {
+                return Err(invalid(
+                    entry,
+                    format!(
+                        "the guide points \"{}\" and \"{}\" coincide ({}, {}): they give no line",
+                        on[0],
+                        on[1],
+                        number(pa.x),
+                        number(pa.y)
+                    ),
+                ));
+            }
+            if point == a || point == b {
+                return Err(invalid(
+                    entry,
+                    format!("\"{pname}\" is a guide point itself; it would slide on its own line"),
+                ));
+            }
+            let guides: Vec<usize> = (0..bodies.len())
+                .filter(|&g| holds(g, a) && holds(g, b))
+                .collect();
+            let guide = match guides.as_slice() {
+                [g] => *g,
+                [] => {
+                    return Err(invalid(
+                        entry,
+                        format!(
+                            "no body holds both guide points \"{}\" and \"{}\"",
+                            on[0], on[1]
+                        ),
+                    ))
+                }
+                _ => {
+                    return Err(invalid(
+                        entry,
+                        format!(
+                            "more than one body holds both guide points \"{}\" and \"{}\"",
+                            on[0], on[1]
+                        ),
+                    ))
+                }
+            };
+            if holds(guide, point) {
+                return Err(invalid(
+                    entry,
+                    format!(
+                        "\"{pname}\" belongs to \"{}\", the body of its own guide; a slide joins two bodies",
+                        bodies[guide].name
+                    ),
+                ));
+            }
+            let off = crate::numeric::planar::cross(points[point].initial - pa, e) / e.norm();
+            if off.abs() > 1e-9 * size {
+                return Err(invalid(
+                    entry,
+                    format!(
+                        "\"{pname}\" is {} off the line through \"{}\" and \"{}\" at the initial pose; put it on the guide",
+                        number(off.abs()),
+                        on[0],
+                        on[1]
+                    ),
+                ));
+            }
+            let same = |s: &Slide| {
+                s.point == point && (s.on == (a, b) || s.on == (b, a) || s.guide == guide)
+            };
+            if slides.iter().any(same) {
+                return Err(invalid(
+                    entry,
+                    format!("\"{pname}\" already slides on \"{}\"", bodies[guide].name),
+                ));
+            }
+            slides.push(Slide {
+                point,
+                on: (a, b),
+                guide,
+            });
+        }
+        Ok(slides)
     }
 
     /// `[driver]`: a segment of one moving body, or a body relative to another.

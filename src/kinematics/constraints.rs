@@ -13,6 +13,10 @@
 //!   tracer), near it, or at a joint. (The paper's two distances from p to b0 and b1 lose
 //!   rank when the three points are collinear.)
 //!
+//! Each sliding pair (point p on the line through the guide points a and b) adds
+//! - alignment: (x_p - x_a) x (x_b - x_a) = 0, bilinear like the distance (and of degree 2
+//!   in length), with no dependence on x0 or phi: the pin keeps to the line and turns freely.
+//!
 //! The driver adds
 //! - segment (paper, Eq. 6-7, times the segment's initial length s0 = |x0_to - x0_from|):
 //!   s0 (x_to - x_from - R(phi) (x0_to - x0_from)) = 0 (replacing the segment's own distance
@@ -58,6 +62,15 @@ pub enum Equation {
         /// Its second point.
         j: usize,
     },
+    /// (x_p - x_a) x (x_b - x_a) = 0: point p on the line through a and b.
+    Slide {
+        /// The sliding point.
+        p: usize,
+        /// The guide's first point.
+        a: usize,
+        /// Its second point.
+        b: usize,
+    },
     /// (R(phi) u0) x u / |u0| = 0 with u = e_b * conj(e_r).
     RelativeAngle {
         /// Base pair of the driven body.
@@ -75,7 +88,9 @@ impl Equation {
     /// Number of rows.
     pub fn rows(&self) -> usize {
         match self {
-            Equation::Distance { .. } | Equation::RelativeAngle { .. } => 1,
+            Equation::Distance { .. } | Equation::RelativeAngle { .. } | Equation::Slide { .. } => {
+                1
+            }
             Equation::Attach { .. } | Equation::SegmentRotation { .. } => 2,
         }
     }
@@ -148,6 +163,21 @@ impl Equation {
                             l.g0[r][0][c] = -mu[r][c] + me[r][c];
                         }
                     }
+                }
+            }
+            Equation::Slide { p, a, b } => {
+                let u = point(x, p) - point(x, a);
+                let e = point(x, b) - point(x, a);
+                l.rows = 1;
+                l.val[0] = cross(u, e);
+                l.set_points(&[p, a, b]);
+                if DERIVATIVES {
+                    // d(u x e)/du = (e_y, -e_x), d(u x e)/de = (-u_y, u_x).
+                    let gu = Vec2::new(e.y, -e.x);
+                    let ge = Vec2::new(-u.y, u.x);
+                    l.gx[0][0] = gu.into();
+                    l.gx[0][1] = (-gu - ge).into();
+                    l.gx[0][2] = ge.into();
                 }
             }
             Equation::SegmentRotation { i, j } => {
@@ -255,6 +285,11 @@ fn lane_values(
             let fx = (u.x * e0x - u.y * e0y) - (u0x * e.x - u0y * e.y);
             let fy = (u.x * e0y + u.y * e0x) - (u0x * e.y + u0y * e.x);
             ([fx, fy], 2)
+        }
+        Equation::Slide { p: q, a, b } => {
+            let u = p(q) - p(a);
+            let e = p(b) - p(a);
+            ([u.x * e.y - u.y * e.x, zero], 1)
         }
         Equation::SegmentRotation { i, j } => {
             let d = p(j) - p(i);
@@ -409,6 +444,15 @@ impl ConstraintSet {
                 points,
                 driven: driven_segment.is_some_and(|(db, _, _)| db == b),
             });
+        }
+        for s in &mech.slides {
+            if !all_fixed(&[s.point, s.on.0, s.on.1]) {
+                eqs.push(Equation::Slide {
+                    p: s.point,
+                    a: s.on.0,
+                    b: s.on.1,
+                });
+            }
         }
         if let Driver::Relative { body, relative_to } = mech.driver {
             let (b0, b1) = mech.base_pair(body);
@@ -576,6 +620,21 @@ impl ConstraintSet {
                         }
                     }
                 }
+                Equation::Slide { p, a, b } => {
+                    // u x e = du^T C de with C = [[0, 1], [-1, 0]], u = x_p - x_a,
+                    // e = x_b - x_a: the blocks (p, b) C, (p, a) -C, (a, b) -C and their
+                    // transposes ((a, a): C + C^T = 0).
+                    let c = [[0.0, 1.0], [-1.0, 0.0]];
+                    for (q, r, sign) in [(p, b, 1.0), (p, a, -1.0), (a, b, -1.0)] {
+                        for i in 0..2 {
+                            for j in 0..2 {
+                                let v = wk * sign * c[i][j];
+                                add(q, i, r, j, v);
+                                add(r, j, q, i, v);
+                            }
+                        }
+                    }
+                }
                 Equation::Attach { .. } | Equation::SegmentRotation { .. } => {}
             }
         }
@@ -587,6 +646,7 @@ impl ConstraintSet {
     /// v = xdot:
     /// - distance: 2 |v_j - v_i|^2;
     /// - attachment: 0 (linear in x);
+    /// - slide, u x e: 2 u' x e';
     /// - driven segment, Phi = s0 (d - R(phi) d0): + s0 R(phi) d0;
     /// - relative angle g = w x u, w = R(phi) u0 / |u0| (w' = J w, w'' = -w), u = U(e_b, e_r)
     ///   bilinear: -w x u + 2 (J w) x u' + 2 w x U(e_b', e_r'), u' = U(e_b', e_r) + U(e_b, e_r').
@@ -607,6 +667,11 @@ impl ConstraintSet {
                 Equation::Attach { .. } => {
                     out[r0] = 0.0;
                     out[r0 + 1] = 0.0;
+                }
+                Equation::Slide { p, a, b } => {
+                    let du = point(xdot, p) - point(xdot, a);
+                    let de = point(xdot, b) - point(xdot, a);
+                    out[r0] = 2.0 * cross(du, de);
                 }
                 Equation::SegmentRotation { i, j } => {
                     let d0 = point(x0, j) - point(x0, i);

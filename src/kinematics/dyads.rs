@@ -393,13 +393,14 @@ impl Decomposition {
         true
     }
 
-    /// The conditions no group accounts for: the leftovers and a relative driver's equation.
+    /// The conditions no group accounts for: the leftovers, a relative driver's equation and
+    /// the sliding pairs' alignments.
     fn left(&self, cs: &ConstraintSet) -> Vec<Equation> {
         let mut left = self.leftover.clone();
         left.extend(
             cs.equations
                 .iter()
-                .filter(|e| matches!(e, Equation::RelativeAngle { .. }))
+                .filter(|e| matches!(e, Equation::RelativeAngle { .. } | Equation::Slide { .. }))
                 .copied(),
         );
         left

@@ -52,6 +52,18 @@ pub enum Driver {
     },
 }
 
+/// A sliding pair (pin in slot): point `point`, held by one or more bodies, moves along the
+/// line through the guide points `on` of body `guide`, and turns freely about it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Slide {
+    /// The sliding point.
+    pub point: usize,
+    /// Two points of the guide's body that the line passes through.
+    pub on: (usize, usize),
+    /// The body that carries the guide (the ground for fixed guide points).
+    pub guide: usize,
+}
+
 /// A revolute joint: a point shared by two or more bodies (the ground counts for fixed points).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Joint {
@@ -76,6 +88,8 @@ pub struct Mechanism {
     pub moving: Vec<usize>,
     /// For each point, its position in `moving` (None for fixed points).
     pub slot: Vec<Option<usize>>,
+    /// The sliding pairs, in the order given.
+    pub slides: Vec<Slide>,
 }
 
 impl Mechanism {

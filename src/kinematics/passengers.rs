@@ -24,7 +24,7 @@
 //!
 //! [`Equation::Attach`]: crate::kinematics::constraints::Equation::Attach
 
-use crate::kinematics::mechanism::{Body, Driver, Mechanism};
+use crate::kinematics::mechanism::{Body, Driver, Mechanism, Slide};
 use crate::numeric::planar::{point, Vec2};
 
 /// One passenger point and the base pair of its body (indices of the mechanism's points).
@@ -95,10 +95,20 @@ impl Passengers {
                 vec![b0, b1, r0, r1]
             }
         };
+        // The points of a sliding pair stay in the core, with their equation.
+        let slide_points: Vec<usize> = mech
+            .slides
+            .iter()
+            .flat_map(|s| [s.point, s.on.0, s.on.1])
+            .collect();
         let mut list = Vec::new();
         let mut passenger = vec![false; n];
         for p in 0..n {
-            if mech.points[p].fixed || count[p] != 1 || driver_points.contains(&p) {
+            if mech.points[p].fixed
+                || count[p] != 1
+                || driver_points.contains(&p)
+                || slide_points.contains(&p)
+            {
                 continue;
             }
             let body = body_of[p];
@@ -158,6 +168,15 @@ impl Passengers {
         for (s, &k) in moving.iter().enumerate() {
             slot[k] = Some(s);
         }
+        let slides = mech
+            .slides
+            .iter()
+            .map(|s| Slide {
+                point: index[s.point],
+                on: (index[s.on.0], index[s.on.1]),
+                guide: s.guide,
+            })
+            .collect();
         let core = Mechanism {
             points,
             bodies,
@@ -165,6 +184,7 @@ impl Passengers {
             driver,
             moving,
             slot,
+            slides,
         };
         let mut passengers = Passengers {
             core,

@@ -1,6 +1,6 @@
-//! `[points]`, `[bodies]` and `[driver]` -> [`Mechanism`].
+//! `[points]`, `[bodies]`, `[[slides]]` and `[driver]` -> [`Mechanism`].
 
-use crate::error::ProblemError;
+use crate::error::{MechanismError, Part, ProblemError};
 use crate::kinematics::{DriverByName, Mechanism, MechanismBuilder};
 use crate::problem::Problem;
 
@@ -13,6 +13,28 @@ pub(super) fn build(problem: &Problem) -> Result<Mechanism, ProblemError> {
     }
     for (name, list) in &file.bodies {
         b = b.body(name.clone(), list.iter().cloned());
+    }
+    for (k, s) in file.slides.iter().enumerate() {
+        match s.kind.as_deref() {
+            None | Some("pin-in-slot") => {}
+            Some(other) => {
+                let message = if other == "prismatic" {
+                    "kind \"prismatic\" (the two bodies keeping their angle) is not supported yet; \
+                     a pin in slot (`kind = \"pin-in-slot\"`, the default) turns freely"
+                        .to_string()
+                } else {
+                    format!("unknown kind {:?}; the one kind is \"pin-in-slot\"", other)
+                };
+                return Err(ProblemError::from_mechanism(
+                    &problem.path,
+                    MechanismError::Invalid {
+                        part: Part::Slide(k),
+                        message,
+                    },
+                ));
+            }
+        }
+        b = b.slide(s.point.clone(), s.on.iter().cloned());
     }
     let d = &file.driver;
     let driver = match (&d.segment, &d.body, &d.relative_to) {

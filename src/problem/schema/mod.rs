@@ -23,6 +23,9 @@ pub struct ProblemFile {
     pub points: IndexMap<String, PointSpec>,
     /// Named rigid bodies, each a list of point names, in file order.
     pub bodies: IndexMap<String, Vec<String>>,
+    /// Sliding pairs (pin in slot), in file order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub slides: Vec<SlideSpec>,
     /// The single input of the mechanism.
     pub driver: DriverSpec,
     /// Input range and requested instant centres.
@@ -44,6 +47,20 @@ pub struct PointSpec {
     #[serde(default, skip_serializing_if = "is_false")]
     /// Whether the point is fixed to the ground (default false).
     pub fixed: bool,
+}
+
+/// A sliding pair: `point` moves along the line through the two points `on` (of the body
+/// that carries the guide) and turns freely about it.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SlideSpec {
+    /// The sliding point.
+    pub point: String,
+    /// Two points of the guide's body: the line the point keeps to.
+    pub on: Vec<String>,
+    /// `"pin-in-slot"` (the default: the point turns freely on the line).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kind: Option<String>,
 }
 
 fn is_false(b: &bool) -> bool {

@@ -1,0 +1,296 @@
+//! Sliding pairs (pin in slot): the offset slider-crank and the Whitworth quick-return against
+//! their closed forms (positions, velocities, centres, through the centre at infinity), the
+//! closed-form path against the general solver, and the errors of malformed slides.
+
+use centrode::analysis::{analyze, AnalysisRequest};
+use centrode::kinematics::sweep::{Sweep, Sweeper};
+use centrode::kinematics::{Icr, MechanismBuilder};
+use centrode::numeric::planar::Vec2;
+
+use crate::common::{load, problem_path};
+
+fn degrees(from: f64, to: f64, step: f64) -> Vec<f64> {
+    let n = ((to - from) / step).round() as usize;
+    (0..=n)
+        .map(|k| (from + k as f64 * step).to_radians())
+        .collect()
+}
+
+#[test]
+fn the_offset_slider_crank_follows_its_closed_form_through_a_full_turn() {
+    // problems/slider_crank.toml: crank A-B of 10 from A = 0, B at 90 degrees; the slider C on
+    // y = -5 at x_C = r cos t + sqrt(l^2 - (r sin t + e)^2), l^2 = 37^2 + 15^2, e = 5.
+    let m = load("slider_crank.toml");
+    let (b, c) = (m.point_index("B").unwrap(), m.point_index("C").unwrap());
+    let (rod, ground) = (
+        m.body_index("rod").unwrap(),
+        m.body_index("ground").unwrap(),
+    );
+    let request = AnalysisRequest {
+        phi: degrees(-180.0, 180.0, 1.0),
+        ..AnalysisRequest::default()
+    }
+    .with_centre(rod, ground);
+    let a = analyze(&m, &request);
+    let (r, e, l2) = (10.0f64, 5.0f64, 37.0f64 * 37.0 + 15.0 * 15.0);
+    let mut at_infinity = 0;
+    for (k, &phi) in request.phi.iter().enumerate() {
+        assert!(a.sweep.assembled[k], "input {k}");
+        let t = std::f64::consts::FRAC_PI_2 + phi;
+        let (s, co) = t.sin_cos();
+        let root = (l2 - (r * s + e).powi(2)).sqrt();
+        let xc = r * co + root;
+        let x = a.sweep.pose(k);
+        let close = |got: f64, want: f64, tol: f64, what: &str| {
+            assert!(
+                (got - want).abs() <= tol,
+                "{what} at {:.0} deg: {got} against {want}",
+                phi.to_degrees()
+            );
+        };
+        close(x[2 * b], r * co, 1e-12 * 100.0, "B.x");
+        close(x[2 * b + 1], r * s, 1e-12 * 100.0, "B.y");
+        close(x[2 * c], xc, 1e-12 * 100.0, "C.x");
+        close(x[2 * c + 1], -e, 1e-12 * 100.0, "C.y");
+        // The slider's speed per radian of crank.
+        let v = a.sweep.velocity(k);
+        let vc = -r * s - (r * s + e) * r * co / root;
+        close(v[2 * c], vc, 1e-9 * 100.0, "dC.x/dphi");
+        close(v[2 * c + 1], 0.0, 1e-9 * 100.0, "dC.y/dphi");
+        // The rod's centre: the crank's line A-B meets the guide's normal through C, at
+        // (x_C, x_C tan t); at infinity along the crank where it stands normal to the guide.
+        match a.centres_at(k)[0] {
+            Icr::Finite(p) => {
+                assert!(co.abs() > 1e-6, "finite at {:.0} deg", phi.to_degrees());
+                let want = Vec2::new(xc, xc * s / co);
+                let tol = 1e-9 * 100.0 * (1.0 + want.norm() / 100.0).powi(2);
+                close(p.x, want.x, tol, "centre x");
+                close(p.y, want.y, tol, "centre y");
+            }
+            Icr::AtInfinity { direction } => {
+                at_infinity += 1;
+                assert!(
+                    co.abs() < 1e-9,
+                    "at infinity at {:.0} deg",
+                    phi.to_degrees()
+                );
+                assert!(direction.x.abs() < 1e-9 && (direction.y.abs() - 1.0).abs() < 1e-12);
+            }
+            Icr::Undefined => panic!("no centre at {:.0} deg", phi.to_degrees()),
+        }
+    }
+    // At -180, 0 and 180 degrees the crank stands normal to the guide.
+    assert_eq!(at_infinity, 3);
+}
+
+#[test]
+fn the_slider_crank_s_closed_form_path_is_the_general_solver_s_answer() {
+    let m = load("slider_crank.toml");
+    let phis = degrees(-180.0, 180.0, 0.5);
+    let mut fast = Sweeper::new(&m);
+    assert!(
+        !fast.closed_form_plans().is_empty(),
+        "the rod's rotation about B closes on the slide"
+    );
+    let mut general = Sweeper::new(&m);
+    general.without_closed_form();
+    let (mut a, mut b) = (Sweep::default(), Sweep::default());
+    fast.run(&phis, &mut a);
+    general.run(&phis, &mut b);
+    assert!(fast.stats().closed_form_steps > 600);
+    assert_eq!(a.assembled, b.assembled);
+    for k in 0..phis.len() {
+        for (p, q) in a.pose(k).iter().zip(b.pose(k)) {
+            assert!((p - q).abs() <= 1e-12 * 100.0, "input {k}: {p} against {q}");
+        }
+        for (p, q) in a.velocity(k).iter().zip(b.velocity(k)) {
+            assert!((p - q).abs() <= 1e-9 * 100.0, "input {k}: {p} against {q}");
+        }
+    }
+}
+
+/// The Whitworth quick-return: the crank O2-B (20, about O2 = (0, 10)) drives the slotted
+/// lever O4-S (about O4 = 0) through the pin B in the lever's slot; the lever turns fully.
+fn whitworth() -> centrode::Mechanism {
+    MechanismBuilder::new()
+        .fixed("O4", 0.0, 0.0)
+        .fixed("O2", 0.0, 10.0)
+        .point("B", 0.0, 30.0)
+        .point("S", 0.0, 50.0)
+        .body("ground", ["O4", "O2"])
+        .body("crank", ["O2", "B"])
+        .body("lever", ["O4", "S"])
+        .slide("B", ["O4", "S"])
+        .drive_relative("crank", "ground")
+        .build()
+        .expect("a mechanism of one degree of freedom")
+}
+
+#[test]
+fn the_whitworth_lever_and_the_pin_s_relative_centre_follow_their_closed_forms() {
+    let m = whitworth();
+    let (b, s) = (m.point_index("B").unwrap(), m.point_index("S").unwrap());
+    let (crank, lever) = (
+        m.body_index("crank").unwrap(),
+        m.body_index("lever").unwrap(),
+    );
+    let request = AnalysisRequest {
+        phi: degrees(-180.0, 180.0, 1.0),
+        ..AnalysisRequest::default()
+    }
+    .with_centre(crank, lever)
+    .with_centre(lever, m.ground);
+    let a = analyze(&m, &request);
+    for (k, &phi) in request.phi.iter().enumerate() {
+        assert!(a.sweep.assembled[k], "input {k}");
+        let t = std::f64::consts::FRAC_PI_2 + phi;
+        let pin = Vec2::new(0.0, 10.0) + 20.0 * Vec2::new(t.cos(), t.sin());
+        let u = pin / pin.norm();
+        let x = a.sweep.pose(k);
+        let got = |p: usize| Vec2::new(x[2 * p], x[2 * p + 1]);
+        assert!((got(b) - pin).norm() <= 1e-12 * 50.0, "B at input {k}");
+        assert!((got(s) - 50.0 * u).norm() <= 1e-12 * 50.0, "S at input {k}");
+        // Crank relative to lever: on the line O2-O4 (x = 0, Kennedy) and on the normal to the
+        // slot through the pin: B + t perp(u) with B.x + t (-u.y) = 0.
+        let n = Vec2::new(-u.y, u.x);
+        let centres = a.centres_at(k);
+        if n.x.abs() > 1e-6 {
+            let want = pin - n * (pin.x / n.x);
+            let p = centres[0].finite().expect("finite");
+            let tol = 1e-9 * 50.0 * (1.0 + want.norm() / 50.0).powi(2);
+            assert!(
+                (p - want).norm() <= tol,
+                "input {k}: {p:?} against {want:?}"
+            );
+        }
+        assert_eq!(
+            centres[1],
+            Icr::Finite(Vec2::zeros()),
+            "the lever turns about O4"
+        );
+    }
+}
+
+#[test]
+fn slides_in_a_problem_file_are_checked_and_named_in_the_error() {
+    let base = std::fs::read_to_string(problem_path("slider_crank.toml")).unwrap();
+    let cases = [
+        (
+            "on = [\"G1\", \"G2\"]",
+            "on = [\"G1\", \"G1\"]",
+            "`on` names \"G1\" twice",
+        ),
+        (
+            "on = [\"G1\", \"G2\"]",
+            "on = [\"G1\", \"Q\"]",
+            "unknown point \"Q\"",
+        ),
+        (
+            "on = [\"G1\", \"G2\"]",
+            "on = [\"G1\", \"B\"]",
+            "no body holds both guide points \"G1\" and \"B\"",
+        ),
+        (
+            "on = [\"G1\", \"G2\"]",
+            "on = [\"G1\"]",
+            "`on` is two point names (the guide's line), got 1",
+        ),
+        (
+            "C = { x = 37.0, y = -5.0 }",
+            "C = { x = 37.0, y = -4.5 }",
+            "\"C\" is 0.5 off the line through \"G1\" and \"G2\" at the initial pose",
+        ),
+        (
+            "on = [\"G1\", \"G2\"]",
+            "on = [\"G1\", \"G2\"]\nkind = \"prismatic\"",
+            "kind \"prismatic\" (the two bodies keeping their angle) is not supported yet",
+        ),
+        (
+            "on = [\"G1\", \"G2\"]",
+            "on = [\"G1\", \"G2\"]\nkind = \"slot\"",
+            "unknown kind \"slot\"",
+        ),
+        (
+            "on = [\"G1\", \"G2\"]",
+            "on = [\"G1\", \"G2\"]\ntravel = [0.0, 1.0]",
+            "unknown field `travel`",
+        ),
+        (
+            "point = \"C\"",
+            "point = \"G1\"",
+            "\"G1\" is a guide point itself",
+        ),
+        (
+            "[driver]",
+            "[[slides]]\npoint = \"C\"\non = [\"G2\", \"G1\"]\n\n[driver]",
+            "\"C\" already slides on \"ground\"",
+        ),
+    ];
+    for (from, to, want) in cases {
+        assert!(base.contains(from), "{from}");
+        let text = base.replacen(from, to, 1);
+        let err = centrode::problem::Problem::parse(&problem_path("slider_crank.toml"), &text)
+            .and_then(|p| p.mechanism().map(|_| ()))
+            .expect_err(want);
+        let msg = err.to_string();
+        assert!(msg.contains(want), "{to}: {msg}");
+        assert!(msg.contains("slider_crank.toml"), "{msg}");
+        if !want.contains("field") {
+            let entry = if want.contains("already") {
+                "[[slides]] 2 (line"
+            } else {
+                "[[slides]] 1 (line"
+            };
+            assert!(msg.contains(entry), "{msg}");
+        }
+    }
+    // Guide points that coincide (fixed points belong to the ground, listed or not).
+    let text = base
+        .replace("G2 = { x = 80.0,", "G2 = { x = -20.0,")
+        .replace(
+            "ground = [\"A\", \"G1\", \"G2\"]",
+            "ground = [\"A\", \"G1\"]",
+        );
+    let err = centrode::problem::Problem::parse(&problem_path("slider_crank.toml"), &text)
+        .and_then(|p| p.mechanism().map(|_| ()))
+        .expect_err("coincident guide points");
+    assert!(
+        err.to_string().contains(
+            "[[slides]] 1 (line 21): the guide points \"G1\" and \"G2\" coincide (-20, -5)"
+        ),
+        "{err}"
+    );
+    // A slide that leaves the mechanism without motion is a mobility error.
+    let locked = base.replace(
+        "[driver]",
+        "[[slides]]\npoint = \"P\"\non = [\"G1\", \"G2\"]\n\n[driver]",
+    );
+    let locked = locked.replace("P = { x = 18.5, y = 8.0 }", "P = { x = 18.5, y = -5.0 }");
+    let err = centrode::problem::Problem::parse(&problem_path("slider_crank.toml"), &locked)
+        .and_then(|p| p.mechanism().map(|_| ()))
+        .expect_err("locked");
+    assert!(err.to_string().contains("degree"), "{err}");
+}
+
+#[test]
+fn a_slide_on_the_body_of_its_own_guide_is_refused() {
+    let err = MechanismBuilder::new()
+        .fixed("A", 0.0, 0.0)
+        .fixed("D", 4.0, 0.0)
+        .point("B", 0.0, 1.0)
+        .point("C", 2.0, 1.0)
+        .point("E", 4.0, 1.0)
+        .body("ground", ["A", "D"])
+        .body("crank", ["A", "B"])
+        .body("coupler", ["B", "C", "E"])
+        .body("rocker", ["D", "E"])
+        .slide("C", ["B", "E"])
+        .drive_relative("crank", "ground")
+        .build()
+        .expect_err("C is on the coupler");
+    assert!(
+        err.to_string()
+            .contains("\"C\" belongs to \"coupler\", the body of its own guide"),
+        "{err}"
+    );
+}
