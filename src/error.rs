@@ -55,16 +55,31 @@ pub enum MechanismError {
     },
     /// The mechanism does not have exactly one degree of freedom.
     #[error(
-        "the mechanism has {dof} degree(s) of freedom ({coordinates} moving coordinates, {equations} rigid-body equations); it must have exactly 1"
+        "the mechanism has {dof} degree(s) of freedom ({coordinates} moving coordinates, {}); it must have exactly 1",
+        equation_count(*equations, *sliding)
     )]
     Mobility {
         /// Degrees of freedom: coordinates less equations.
         dof: i64,
         /// Moving coordinates (two per moving point).
         coordinates: usize,
-        /// Independent rigid-body equations.
+        /// Rigid-body and sliding equations.
         equations: usize,
+        /// Of them, the sliding pairs' equations.
+        sliding: usize,
     },
+}
+
+/// `7 rigid-body equations`, or with slides `6 rigid-body and 1 sliding equations`.
+fn equation_count(equations: usize, sliding: usize) -> String {
+    if sliding == 0 {
+        format!("{equations} rigid-body equations")
+    } else {
+        format!(
+            "{} rigid-body and {sliding} sliding equations",
+            equations - sliding
+        )
+    }
 }
 
 /// The part of a synthesis problem an error is about, in the builder's terms

@@ -269,7 +269,12 @@ fn slides_in_a_problem_file_are_checked_and_named_in_the_error() {
     let err = centrode::problem::Problem::parse(&problem_path("slider_crank.toml"), &locked)
         .and_then(|p| p.mechanism().map(|_| ()))
         .expect_err("locked");
-    assert!(err.to_string().contains("degree"), "{err}");
+    assert!(
+        err.to_string().contains(
+            "the mechanism has 0 degree(s) of freedom (6 moving coordinates, 4 rigid-body and 2 sliding equations)"
+        ),
+        "{err}"
+    );
 }
 
 #[test]

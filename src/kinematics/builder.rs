@@ -560,13 +560,20 @@ fn check_joints(bodies: &[Body], points: &[Point], ground: usize) -> Result<(), 
 /// One degree of freedom: moving coordinates less rigid-body equations.
 fn check_mobility(mech: &Mechanism) -> Result<(), MechanismError> {
     let coordinates = mech.n_q();
-    let equations = ConstraintSet::new(mech).n_body_equations();
+    let cs = ConstraintSet::new(mech);
+    let equations = cs.n_body_equations();
+    let sliding = cs
+        .equations
+        .iter()
+        .filter(|e| matches!(e, crate::kinematics::constraints::Equation::Slide { .. }))
+        .count();
     let dof = coordinates as i64 - equations as i64;
     if dof != 1 {
         return Err(MechanismError::Mobility {
             dof,
             coordinates,
             equations,
+            sliding,
         });
     }
     Ok(())

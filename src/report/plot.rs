@@ -6,7 +6,7 @@ use crate::analysis::{AnalysisRequest, Summary};
 use crate::kinematics::icr::Icr;
 use crate::kinematics::mechanism::Mechanism;
 use crate::kinematics::sweep::{Sweep, Sweeper};
-use crate::numeric::planar::point;
+use crate::numeric::planar::{point, Vec2};
 use crate::report::drawn::Drawn;
 use crate::report::FigureError;
 use crate::synthesis::model::InputModel;
@@ -283,6 +283,27 @@ impl Figure {
                     ))
                     .map_err(|x| e(&x))?;
             }
+            // Guides under the bodies: the line through the guide points, over them and the
+            // sliding point, drawn as a slot.
+            let slot = RGBColor(150, 150, 150);
+            for sl in &mech.slides {
+                let pt = |i: usize| Vec2::new(x[2 * i], x[2 * i + 1]);
+                let (a, b, p) = (pt(sl.on.0), pt(sl.on.1), pt(sl.point));
+                let dir = b - a;
+                let t = (p - a).dot(&dir) / dir.norm_squared();
+                let pad = 2.0 * label_offset / dir.norm();
+                let (t0, t1) = (t.min(0.0) - pad, t.max(1.0) + pad);
+                let ends = [a + dir * t0, a + dir * t1].map(|v| (v.x, v.y));
+                chart
+                    .draw_series(LineSeries::new(ends, slot.stroke_width(7)))
+                    .map_err(|x| e(&x))?;
+                chart
+                    .draw_series(LineSeries::new(ends, WHITE.stroke_width(3)))
+                    .map_err(|x| e(&x))?;
+            }
+            if !mech.slides.is_empty() {
+                keys.push(("guide (a pin slides in it)".into(), Key::Line(slot, 7)));
+            }
             // The mechanism: moving bodies as bars or outlines, the ground as pivot symbols.
             for (b, body) in mech.bodies.iter().enumerate() {
                 if b == mech.ground {
@@ -374,9 +395,24 @@ impl Figure {
                     Key::Cross(RGBColor(176, 0, 32)),
                 ));
             }
+            // A fixed point no moving body turns about (a guide's end, say) is a point of the
+            // ground, not a pivot.
+            let pivot = |i: usize| {
+                mech.bodies
+                    .iter()
+                    .enumerate()
+                    .any(|(b, body)| b != mech.ground && body.points.contains(&i))
+                    || mech.slides.iter().any(|s| s.point == i)
+            };
+            let mut ground_points = false;
             for (i, p) in mech.points.iter().enumerate() {
                 let q = (x[2 * i], x[2 * i + 1]);
-                if p.fixed {
+                if p.fixed && !pivot(i) {
+                    ground_points = true;
+                    chart
+                        .draw_series(std::iter::once(Circle::new(q, 3, BLACK.filled())))
+                        .map_err(|x| e(&x))?;
+                } else if p.fixed {
                     chart
                         .draw_series(std::iter::once(TriangleMarker::new(q, 9, BLACK.filled())))
                         .map_err(|x| e(&x))?;
@@ -403,6 +439,9 @@ impl Figure {
                         ("sans-serif", 15),
                     )))
                     .map_err(|x| e(&x))?;
+            }
+            if ground_points {
+                keys.insert(0, ("point of the ground".into(), Key::Dot(BLACK)));
             }
             keys.insert(0, ("moving joint".into(), Key::Joint));
             keys.insert(0, ("fixed pivot (ground)".into(), Key::Pivot));

@@ -39,6 +39,15 @@ pub struct ViewBody {
     pub base: [usize; 2],
 }
 
+/// A sliding pair of the viewer: the point and the two guide points its line passes through.
+#[derive(Debug, Clone, Serialize)]
+pub struct ViewSlide {
+    /// The sliding point.
+    pub point: usize,
+    /// The guide's two points.
+    pub on: [usize; 2],
+}
+
 /// A requested centre, per frame of the viewer: in the frame of `relative_to` (the fixed
 /// centrode) and of `body` (the moving centrode), None where undefined or at infinity.
 #[derive(Debug, Clone, Serialize)]
@@ -83,6 +92,8 @@ pub struct View {
     pub points: Vec<ViewPoint>,
     /// Bodies, file order.
     pub bodies: Vec<ViewBody>,
+    /// Sliding pairs (drawn as slots along their guides).
+    pub slides: Vec<ViewSlide>,
     /// Initial coordinates.
     pub x0: Vec<f64>,
     /// Distinct inputs of the sweep, and how many of them assemble (the frames are all of
@@ -171,6 +182,14 @@ impl View {
                         ground: b == mech.ground,
                         base: [b0, b1],
                     }
+                })
+                .collect(),
+            slides: mech
+                .slides
+                .iter()
+                .map(|s| ViewSlide {
+                    point: s.point,
+                    on: [s.on.0, s.on.1],
                 })
                 .collect(),
             x0,

@@ -103,6 +103,12 @@
     if (holders > 1) joints.add(p);
   });
   const moving = V.points.map((pt, p) => p).filter((p) => !V.points[p].fixed);
+  // Fixed points a moving body turns about (or that slide): pivots; the others are points of
+  // the ground (a guide's ends).
+  const pivots = new Set();
+  V.points.forEach((pt, p) => {
+    if (V.bodies.some((b) => !b.ground && b.points.includes(p)) || V.slides.some((s) => s.point === p)) pivots.add(p);
+  });
   // Points that are no joint trace coupler curves; joints trace arcs.
   const curves = moving.filter((p) => !joints.has(p));
 
@@ -128,6 +134,17 @@
     for (const g of ["centrodes", "targets", "links", "joints", "labels"]) clear(groups[g]);
     groups.links.setAttribute("class", ok ? "" : "closest");
     groups.joints.setAttribute("class", ok ? "" : "closest");
+    // Guides under the bodies: a slot along the line of the guide points, over them and the
+    // sliding point with a margin.
+    V.slides.forEach((sl) => {
+      const a = px(x, sl.on[0]), b = px(x, sl.on[1]), p = px(x, sl.point);
+      const d = [b[0] - a[0], b[1] - a[1]], n2 = d[0] * d[0] + d[1] * d[1];
+      const t = ((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / n2;
+      const pad = 0.04 * size / Math.sqrt(n2);
+      const ends = [Math.min(0, t) - pad, Math.max(1, t) + pad].map((s) => [a[0] + s * d[0], a[1] + s * d[1]]);
+      el("polyline", { class: "slot", points: fmtPts(ends) }, groups.links);
+      el("polyline", { class: "slot-inner", points: fmtPts(ends) }, groups.links);
+    });
     // Bodies: a bar for two points, a plate for more; the ground as pivot symbols only.
     V.bodies.forEach((b) => {
       if (b.ground) return;
@@ -169,7 +186,8 @@
     // Points and labels (offset from the marker, up and right).
     V.points.forEach((pt, p) => {
       const s = screen(px(x, p));
-      if (pt.fixed) ground(px(x, p), groups.joints);
+      if (pt.fixed && !pivots.has(p)) el("circle", { class: "ground-point", cx: s[0], cy: s[1], r: 3 }, groups.joints);
+      else if (pt.fixed) ground(px(x, p), groups.joints);
       else el("circle", { class: "joint", cx: s[0], cy: s[1], r: 4.5, "data-point": pt.name }, groups.joints);
       const t = el("text", { class: "label", x: s[0] + 8, y: s[1] - 8 }, groups.labels);
       t.textContent = pt.name;
@@ -226,6 +244,8 @@
 
   function legend() {
     const items = [["link", "line", "link (body)"], ["joint", "circle", "moving joint"], ["pivot", "pivot", "fixed pivot (ground)"]];
+    if (V.points.some((pt, p) => pt.fixed && !pivots.has(p))) items.push(["ground-point", "circle", "point of the ground"]);
+    if (V.slides.length) items.push(["slot", "line", "guide (a pin slides in it)"]);
     if (moving.some((p) => !curves.includes(p))) items.push(["path", "line", "path of a joint"]);
     if (curves.length) items.push(["curve", "line", "coupler curve (path of a tracer point)"]);
     V.centres.forEach((c, i) => {

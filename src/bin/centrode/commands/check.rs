@@ -65,6 +65,26 @@ pub fn command(file: &Path) -> Result<()> {
             names.join(", ")
         );
     }
+    if !mech.slides.is_empty() {
+        say!("slides ({}):", mech.slides.len());
+        for s in &mech.slides {
+            let holders: Vec<&str> = (0..mech.bodies.len())
+                .filter(|&b| {
+                    mech.bodies[b].points.contains(&s.point)
+                        || (b == mech.ground && mech.points[s.point].fixed)
+                })
+                .map(|b| mech.bodies[b].name.as_str())
+                .collect();
+            say!(
+                "  {:<8} of {} slides on {}-{} of {} (pin in slot)",
+                mech.points[s.point].name,
+                holders.join(", "),
+                mech.points[s.on.0].name,
+                mech.points[s.on.1].name,
+                mech.bodies[s.guide].name
+            );
+        }
+    }
     match mech.driver {
         Driver::Segment { from, to, body } => say!(
             "driver: absolute rotation of segment {}-{} (body {})",
@@ -79,12 +99,27 @@ pub fn command(file: &Path) -> Result<()> {
         ),
     }
     let cs = ConstraintSet::new(&mech);
-    say!(
-        "degrees of freedom: 1 ({} moving coordinates, {} rigid-body equations, {} with the driver)",
-        mech.n_q(),
-        cs.n_body_equations(),
-        cs.n_rows
-    );
+    let sliding = cs
+        .equations
+        .iter()
+        .filter(|e| matches!(e, centrode::kinematics::constraints::Equation::Slide { .. }))
+        .count();
+    if sliding == 0 {
+        say!(
+            "degrees of freedom: 1 ({} moving coordinates, {} rigid-body equations, {} with the driver)",
+            mech.n_q(),
+            cs.n_body_equations(),
+            cs.n_rows
+        );
+    } else {
+        say!(
+            "degrees of freedom: 1 ({} moving coordinates, {} rigid-body and {} sliding equations, {} with the driver)",
+            mech.n_q(),
+            cs.n_body_equations() - sliding,
+            sliding,
+            cs.n_rows
+        );
+    }
     let mut solver = PositionSolver::new(&cs, mech.length_scale(), Default::default());
     let x0 = mech.initial_coordinates();
     let mut xdot = vec![0.0; mech.n_x()];
