@@ -1219,5 +1219,30 @@ pub fn check_design(mech: &Mechanism, x0: &[f64]) -> Result<(), String> {
             }
         }
     }
+    // A sliding pair's point on its guide's line (the initial pose must be assembled).
+    for (k, s) in mech.slides.iter().enumerate() {
+        let (a, b) = (point(x0, s.on.0), point(x0, s.on.1));
+        let e = b - a;
+        let name = |p: usize| &mech.points[p].name;
+        if e.norm() <= 1e-12 * span {
+            return Err(format!(
+                "the guide points \"{}\" and \"{}\" of slide {} coincide",
+                name(s.on.0),
+                name(s.on.1),
+                k + 1
+            ));
+        }
+        let off = crate::numeric::planar::cross(point(x0, s.point) - a, e) / e.norm();
+        if off.abs() > 1e-9 * span {
+            return Err(format!(
+                "\"{}\" is {} off the line through \"{}\" and \"{}\" (slide {})",
+                name(s.point),
+                crate::error::number(crate::error::significant(off.abs(), 6)),
+                name(s.on.0),
+                name(s.on.1),
+                k + 1
+            ));
+        }
+    }
     Ok(())
 }

@@ -244,6 +244,19 @@ fn file_entry(part: &Part) -> String {
     }
 }
 
+/// `v` rounded to `digits` significant digits (a measured offset shown without rounding
+/// noise: `0.3`, not `0.30000000000000004`).
+pub fn significant(v: f64, digits: i32) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let scale = 10f64.powi(digits - 1 - v.abs().log10().floor() as i32);
+    if !scale.is_finite() || scale == 0.0 {
+        return v;
+    }
+    (v * scale).round() / scale
+}
+
 /// A number as a message shows it: as written for magnitudes from 1e-4 to 1e9 (`20`, `0.5`),
 /// in exponent form beyond (`1e308`, `1e-320`), `NaN` and `inf` as such.
 pub fn number(v: f64) -> String {

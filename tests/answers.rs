@@ -135,6 +135,7 @@ fn every_shipped_answer_reloads_to_its_reported_objective_and_branch() {
         "path_case3.toml",
         "motion_fourbar.toml",
         "function_fourbar.toml",
+        "slider_crank.toml",
     ] {
         let problem = Problem::load(&problem_path(name)).unwrap();
         let sp = problem.synthesis().unwrap();

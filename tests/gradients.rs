@@ -396,3 +396,10 @@ fn passenger_points_leave_objective_and_gradient_unchanged() {
     }
     assert!(partly > 0, "some designs do not assemble everywhere");
 }
+
+#[test]
+fn a_slider_crank_path_gradient_matches_finite_differences() {
+    // The slide's alignment enters the adjoint through Phi_q alone (it has no x0 or phi term).
+    let (c, full, _) = check(&synthesis("slider_crank.toml"), 12, 0.05, 29);
+    assert!(c > 50 && full > 0, "compared {c}, assembled {full}");
+}

@@ -254,10 +254,11 @@ fn slides_in_a_problem_file_are_checked_and_named_in_the_error() {
     let err = centrode::problem::Problem::parse(&problem_path("slider_crank.toml"), &text)
         .and_then(|p| p.mechanism().map(|_| ()))
         .expect_err("coincident guide points");
+    let line = base.lines().position(|l| l == "[[slides]]").unwrap() + 1;
     assert!(
-        err.to_string().contains(
-            "[[slides]] 1 (line 21): the guide points \"G1\" and \"G2\" coincide (-20, -5)"
-        ),
+        err.to_string().contains(&format!(
+            "[[slides]] 1 (line {line}): the guide points \"G1\" and \"G2\" coincide (-20, -5)"
+        )),
         "{err}"
     );
     // A slide that leaves the mechanism without motion is a mobility error.
@@ -298,4 +299,27 @@ fn a_slide_on_the_body_of_its_own_guide_is_refused() {
             .contains("\"C\" belongs to \"coupler\", the body of its own guide"),
         "{err}"
     );
+}
+
+#[test]
+fn the_points_of_a_slide_are_refused_as_design_variables() {
+    // Moving the pin or a guide point would take the pin off its guide at the initial pose.
+    // (The shipped synthesis of the slider-crank reloads from its best.toml with its slide:
+    // tests/answers.rs.)
+    let base = std::fs::read_to_string(problem_path("slider_crank.toml")).unwrap();
+    for free in ["\"C\"", "\"G1.y\""] {
+        let text = base.replace(
+            "free = [\"A\", \"B\", \"P\"]",
+            &format!("free = [\"A\", {free}]"),
+        );
+        assert_ne!(text, base);
+        let err = centrode::problem::Problem::parse(&problem_path("slider_crank.toml"), &text)
+            .and_then(|p| p.synthesis().map(|_| ()))
+            .expect_err(free);
+        assert!(
+            err.to_string()
+                .contains("belongs to slide 1 (its point or a guide point)"),
+            "{err}"
+        );
+    }
 }

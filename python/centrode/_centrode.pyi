@@ -30,6 +30,7 @@ class Mechanism:
         points: Mapping[str, Sequence[float]],
         bodies: Mapping[str, Sequence[str]],
         driver: Mapping[str, Any],
+        slides: Optional[Sequence[Mapping[str, Any]]] = None,
     ) -> "Mechanism": ...
     @property
     def points(self) -> List[str]: ...
@@ -38,7 +39,12 @@ class Mechanism:
     def initial_coordinates(self) -> npt.NDArray[np.float64]: ...
     def to_dicts(
         self,
-    ) -> Tuple[Dict[str, Tuple[float, float, bool]], Dict[str, List[str]], Dict[str, Any]]: ...
+    ) -> Tuple[
+        Dict[str, Tuple[float, float, bool]],
+        Dict[str, List[str]],
+        Dict[str, Any],
+        List[Dict[str, Any]],
+    ]: ...
     def analyze(
         self,
         phi_deg: npt.ArrayLike,

@@ -308,13 +308,17 @@ impl Mechanism {
 #[pymethods]
 impl Mechanism {
     /// Builds a mechanism from `points` (name -> (x, y) or (x, y, fixed)), `bodies`
-    /// (name -> list of point names) and `driver` ({"segment": [from, to]} or
-    /// {"body": name, "relative_to": name}); checked as a problem file is.
+    /// (name -> list of point names), `driver` ({"segment": [from, to]} or
+    /// {"body": name, "relative_to": name}) and `slides` (a list of {"point": name, "on":
+    /// [a, b]}: pins in slots, the point on the line through the guide points a and b of
+    /// another body); checked as a problem file is.
     #[staticmethod]
+    #[pyo3(signature = (points, bodies, driver, slides = None))]
     fn from_dicts(
         points: &Bound<'_, PyDict>,
         bodies: &Bound<'_, PyDict>,
         driver: std::collections::HashMap<String, Bound<'_, PyAny>>,
+        slides: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Mechanism> {
         let mut b = MechanismBuilder::new();
         // Dicts keep their insertion order: the file order of points and bodies.
@@ -343,6 +347,33 @@ impl Mechanism {
                 .map_err(|_| err(format!("body \"{name}\": give a list of point names")))?;
             b = b.body(name, pts);
         }
+        if let Some(slides) = slides.filter(|s| !s.is_none()) {
+            for (k, s) in slides.try_iter()?.enumerate() {
+                let s = s?;
+                let bad = || {
+                    err(format!(
+                        "slides[{k}]: give {{\"point\": name, \"on\": [a, b]}}"
+                    ))
+                };
+                let s = s.cast::<PyDict>().map_err(|_| bad())?;
+                let (Some(point), Some(on)) = (s.get_item("point")?, s.get_item("on")?) else {
+                    return Err(bad());
+                };
+                if let Some(key) = s
+                    .keys()
+                    .iter()
+                    .map(|k| k.extract::<String>().unwrap_or_default())
+                    .find(|k| k != "point" && k != "on")
+                {
+                    return Err(err(format!(
+                        "slides[{k}]: unknown key \"{key}\"; a slide has \"point\" and \"on\""
+                    )));
+                }
+                let point: String = point.extract().map_err(|_| bad())?;
+                let on: Vec<String> = on.extract().map_err(|_| bad())?;
+                b = b.slide(point, on);
+            }
+        }
         let driver = if let Some(seg) = driver.get("segment") {
             DriverByName::Segment(seg.extract::<Vec<String>>()?)
         } else {
@@ -365,14 +396,20 @@ impl Mechanism {
         self.inner.points.iter().map(|p| p.name.clone()).collect()
     }
 
-    /// The mechanism as the three dicts :meth:`from_dicts` takes: points (name -> (x, y,
-    /// fixed)), bodies (name -> point names) and the driver (``{"segment": [from, to]}`` or
-    /// ``{"body": .., "relative_to": ..}``), so that ``Mechanism.from_dicts(*m.to_dicts())``
-    /// is ``m``.
+    /// The mechanism as what :meth:`from_dicts` takes: points (name -> (x, y, fixed)), bodies
+    /// (name -> point names), the driver (``{"segment": [from, to]}`` or ``{"body": ..,
+    /// "relative_to": ..}``) and the slides (a list of ``{"point": .., "on": [a, b]}``, empty
+    /// without), so that ``Mechanism.from_dicts(*m.to_dicts())`` is ``m``.
+    #[allow(clippy::type_complexity)]
     fn to_dicts<'py>(
         &self,
         py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>, Bound<'py, PyDict>)> {
+    ) -> PyResult<(
+        Bound<'py, PyDict>,
+        Bound<'py, PyDict>,
+        Bound<'py, PyDict>,
+        Bound<'py, pyo3::types::PyList>,
+    )> {
         let m = &*self.inner;
         let points = PyDict::new(py);
         for p in &m.points {
@@ -397,7 +434,14 @@ impl Mechanism {
                 driver.set_item("relative_to", &m.bodies[relative_to].name)?;
             }
         }
-        Ok((points, bodies, driver))
+        let slides = pyo3::types::PyList::empty(py);
+        for s in &m.slides {
+            let d = PyDict::new(py);
+            d.set_item("point", &m.points[s.point].name)?;
+            d.set_item("on", [&m.points[s.on.0].name, &m.points[s.on.1].name])?;
+            slides.append(d)?;
+        }
+        Ok((points, bodies, driver, slides))
     }
 
     /// Pickled as :meth:`to_dicts`.
@@ -407,7 +451,12 @@ impl Mechanism {
         py: Python<'py>,
     ) -> PyResult<(
         Bound<'py, PyAny>,
-        (Bound<'py, PyDict>, Bound<'py, PyDict>, Bound<'py, PyDict>),
+        (
+            Bound<'py, PyDict>,
+            Bound<'py, PyDict>,
+            Bound<'py, PyDict>,
+            Bound<'py, pyo3::types::PyList>,
+        ),
     )> {
         Ok((
             py.get_type::<Mechanism>().getattr("from_dicts")?,

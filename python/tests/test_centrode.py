@@ -384,7 +384,8 @@ def test_every_object_pickles_and_comes_back_the_same(knee):
                 m2.analyze(phi, centres=[("shank", "thigh")])[key],
                 m.analyze(phi, centres=[("shank", "thigh")])[key],
             )
-    points, bodies, driver = m.to_dicts()
+    points, bodies, driver, slides = m.to_dicts()
+    assert slides == []
     assert list(points) == m.points and list(bodies) == m.bodies
     assert points["A"][2] is True and bodies["shank"] == ["P1", "P2"]
     sp = knee.synthesis()
@@ -578,3 +579,45 @@ def test_a_synthesis_problem_built_in_code_is_the_problem_of_its_file(knee):
                 del target[key]
         with pytest.raises(centrode.CentrodeError, match=match):
             centrode.SynthesisProblem.build(m, free=["P1"], bounds=(-60, 60), **kwargs)
+
+
+def test_a_slider_crank_with_its_slide_analyses_pickles_and_rebuilds():
+    m = centrode.Problem.load(PROBLEMS / "slider_crank.toml").mechanism()
+    phi = np.arange(-180.0, 181.0, 1.0)
+    a = m.analyze(phi, centres=[("rod", "ground")])
+    assert a["assembled"].all()
+    # The slider on y = -5 at x = r cos t + sqrt(l^2 - (r sin t + e)^2), t = 90 deg + phi.
+    t = np.radians(90.0 + phi)
+    xc = 10 * np.cos(t) + np.sqrt(37.0**2 + 15.0**2 - (10 * np.sin(t) + 5) ** 2)
+    c = m.points.index("C")
+    np.testing.assert_allclose(a["positions"][:, c, 0], xc, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(a["positions"][:, c, 1], -5.0, rtol=0, atol=1e-10)
+    # Where the crank stands normal to the guide the rod's centre is at infinity, along y.
+    inf = a["centre_at_infinity"][:, 0]
+    np.testing.assert_array_equal(phi[inf], [-180.0, 0.0, 180.0])
+    np.testing.assert_allclose(np.abs(a["centre_directions"][inf, 0, 1]), 1.0, atol=1e-12)
+    points, bodies, driver, slides = m.to_dicts()
+    assert slides == [{"point": "C", "on": ["G1", "G2"]}]
+    import pickle
+
+    for m2 in (pickle.loads(pickle.dumps(m)), centrode.Mechanism.from_dicts(*m.to_dicts())):
+        assert m2.to_dicts() == m.to_dicts()
+        np.testing.assert_array_equal(m2.analyze(phi)["positions"], a["positions"])
+    # Without the slide the mechanism has two degrees of freedom; a malformed slide is named.
+    with pytest.raises(centrode.CentrodeError, match="2 degree"):
+        centrode.Mechanism.from_dicts(points, bodies, driver)
+    with pytest.raises(centrode.CentrodeError, match='slide 1: `on` names "G1" twice'):
+        centrode.Mechanism.from_dicts(points, bodies, driver, [{"point": "C", "on": ["G1", "G1"]}])
+    with pytest.raises(centrode.CentrodeError, match='slides\\[0\\]: unknown key "travel"'):
+        centrode.Mechanism.from_dicts(
+            points, bodies, driver, [{"point": "C", "on": ["G1", "G2"], "travel": [0, 1]}]
+        )
+    # Many designs at once: one with its pin off the guide is named.
+    x0 = m.initial_coordinates()
+    designs = np.stack([x0, x0])
+    designs[1, c, 1] += 0.5
+    with pytest.raises(centrode.CentrodeError, match='design 1: "C" is 0.5 off the line through "G1" and "G2"'):
+        m.paths(designs, phi)
+    p = m.paths(designs[:1], phi)
+    np.testing.assert_array_equal(p["positions"][0], a["positions"])
+

@@ -380,7 +380,7 @@ impl MechanismBuilder {
                     entry,
                     format!(
                         "\"{pname}\" is {} off the line through \"{}\" and \"{}\" at the initial pose; put it on the guide",
-                        number(off.abs()),
+                        number(crate::error::significant(off.abs(), 6)),
                         on[0],
                         on[1]
                     ),

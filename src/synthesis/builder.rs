@@ -661,6 +661,22 @@ impl SynthesisBuilder {
                     format!("\"{name}\" is not a point or a coordinate (\"P\", \"P.x\", \"P.y\")"),
                 )
             })?;
+            if let Some(s) = mech
+                .slides
+                .iter()
+                .position(|s| [s.point, s.on.0, s.on.1].contains(&p))
+            {
+                return Err(err(
+                    part,
+                    format!(
+                        "\"{}\" belongs to slide {} (its point or a guide point): moving it would take \
+                         the pin off its guide at the initial pose; the points of sliding pairs \
+                         cannot be design variables yet",
+                        mech.points[p].name,
+                        s + 1
+                    ),
+                ));
+            }
             for c in c.map_or(vec![0, 1], |c| vec![c]) {
                 let index = 2 * p + c;
                 let name = format!("{}.{}", mech.points[p].name, ["x", "y"][c]);
