@@ -122,3 +122,20 @@ impl Rng {
         lo + (hi - lo) * self.0.random::<f64>()
     }
 }
+
+/// The Whitworth quick-return: the crank O2-B (20, about O2 = (0, 10)) drives the slotted
+/// lever O4-S (about O4 = 0) through the pin B in the lever's slot; the lever turns fully.
+pub fn whitworth() -> Mechanism {
+    centrode::kinematics::MechanismBuilder::new()
+        .fixed("O4", 0.0, 0.0)
+        .fixed("O2", 0.0, 10.0)
+        .point("B", 0.0, 30.0)
+        .point("S", 0.0, 50.0)
+        .body("ground", ["O4", "O2"])
+        .body("crank", ["O2", "B"])
+        .body("lever", ["O4", "S"])
+        .slide("B", ["O4", "S"])
+        .drive_relative("crank", "ground")
+        .build()
+        .expect("a mechanism of one degree of freedom")
+}

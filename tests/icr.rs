@@ -20,6 +20,14 @@ fn projective_distance(a: Vec3, b: Vec3) -> f64 {
     (a - b).norm().min((a + b).norm())
 }
 
+/// The named shipped mechanisms, the slider-crank and the Whitworth quick-return (slides).
+fn with_slides<const N: usize>(names: [&'static str; N]) -> Vec<(&'static str, Mechanism)> {
+    let mut v: Vec<(&'static str, Mechanism)> = names.iter().map(|&n| (n, load(n))).collect();
+    v.push(("slider_crank.toml", load("slider_crank.toml")));
+    v.push(("whitworth", crate::common::whitworth()));
+    v
+}
+
 fn all_pairs(m: &Mechanism) -> Vec<(usize, usize)> {
     let n = m.bodies.len();
     (0..n)
@@ -28,9 +36,8 @@ fn all_pairs(m: &Mechanism) -> Vec<(usize, usize)> {
 }
 
 #[test]
-fn kennedy_reaches_every_centre_of_both_paper_mechanisms() {
-    for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
-        let m = load(name);
+fn kennedy_reaches_every_centre_of_both_paper_mechanisms_and_the_slider_mechanisms() {
+    for (name, m) in with_slides(["paper_fourbar.toml", "paper_sixbar.toml"]) {
         let plan = KennedyPlan::new(&m);
         for (i, j) in all_pairs(&m) {
             assert!(plan.reaches(i, j), "{name}: ({i}, {j})");
@@ -40,8 +47,17 @@ fn kennedy_reaches_every_centre_of_both_paper_mechanisms() {
 
 #[test]
 fn kennedy_centres_match_velocity_analysis_over_whole_sweeps() {
-    for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
-        let (m, req) = load_request(name);
+    for (name, m) in with_slides(["paper_fourbar.toml", "paper_sixbar.toml"]) {
+        // The crank's full turn in steps of 1 degree, past 0 and 180 (the slider-crank's rod
+        // centre at infinity) and a step off them.
+        let phi: Vec<f64> = (-180..=180)
+            .map(|d| f64::from(d).to_radians())
+            .chain([0.5f64.to_radians()])
+            .collect();
+        let req = centrode::analysis::AnalysisRequest {
+            phi,
+            ..Default::default()
+        };
         let (s, length) = sweep(&m, &req.phi);
         let mut icr = IcrSolver::new(&m);
         let mut worst: f64 = 0.0;
@@ -74,8 +90,7 @@ fn kennedy_centres_match_velocity_analysis_over_whole_sweeps() {
 fn kennedy_centres_match_finite_differences_of_positions() {
     // Five-point central differences of the sweep give the velocities independently of the
     // velocity analysis; the centre is where both bodies' velocity fields agree.
-    for name in ["paper_fourbar.toml", "paper_sixbar.toml"] {
-        let m = load(name);
+    for (name, m) in with_slides(["paper_fourbar.toml", "paper_sixbar.toml"]) {
         let h = 1e-3;
         let base: Vec<f64> = (-180..180)
             .step_by(7)
@@ -332,5 +347,65 @@ fn centres_of_many_poses_equal_the_pose_by_pose_centres_bit_for_bit() {
                 "{name}, case {case}: the degenerate pose has no centre"
             );
         }
+    }
+}
+
+#[test]
+fn kennedy_jacobians_match_finite_differences_of_the_pose() {
+    // d(normalised centre)/dx by the product rule (slides' normals included) against central
+    // differences, at poses of the sweep and off it.
+    for (name, m) in with_slides(["paper_fourbar.toml", "paper_sixbar.toml"]) {
+        let phis: Vec<f64> = (-170..180)
+            .step_by(23)
+            .map(|d| f64::from(d).to_radians())
+            .collect();
+        let (s, length) = sweep(&m, &phis);
+        let mut icr = IcrSolver::new(&m);
+        let pairs = all_pairs(&m);
+        let n_x = m.n_x();
+        let h = 1e-6 * length;
+        let mut compared = 0;
+        for k in 0..s.len() {
+            let x = s.pose(k).to_vec();
+            icr.kennedy_with_jacobian(&x, length);
+            let base: Vec<Option<Vec3>> = pairs
+                .iter()
+                .map(|&(i, j)| icr.kennedy_homogeneous(i, j))
+                .collect();
+            let jac: Vec<Vec<f64>> = pairs
+                .iter()
+                .map(|&(i, j)| icr.kennedy_jacobian(i, j).to_vec())
+                .collect();
+            for c in 0..n_x {
+                let at = |t: f64, icr: &mut IcrSolver| {
+                    let mut xp = x.clone();
+                    xp[c] += t;
+                    icr.kennedy(&xp, length);
+                    pairs
+                        .iter()
+                        .map(|&(i, j)| icr.kennedy_homogeneous(i, j))
+                        .collect::<Vec<_>>()
+                };
+                let (plus, minus) = (at(h, &mut icr), at(-h, &mut icr));
+                for (p, &(i, j)) in pairs.iter().enumerate() {
+                    let (Some(b), Some(a), Some(z)) = (base[p], plus[p], minus[p]) else {
+                        continue;
+                    };
+                    // The same sign as the base point (homogeneous points are defined up to it).
+                    let align = |v: Vec3| if v.dot(&b) < 0.0 { -v } else { v };
+                    let fd = (align(a) - align(z)) / (2.0 * h);
+                    for r in 0..3 {
+                        let an = jac[p][r * n_x + c];
+                        assert!(
+                            (fd[r] - an).abs() <= 1e-5 * (1.0 + an.abs()) / length,
+                            "{name} pose {k}, ({i},{j}) row {r} column {c}: {an} against {fd}",
+                            fd = fd[r]
+                        );
+                    }
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared > 100, "{name}: {compared}");
     }
 }

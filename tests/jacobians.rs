@@ -43,24 +43,8 @@ fn mechanisms() -> Vec<centrode::Mechanism> {
         four_point_relative(),
         relative,
         load("slider_crank.toml"),
-        whitworth(),
+        crate::common::whitworth(),
     ]
-}
-
-/// The Whitworth quick-return: a crank's pin in the slot of a lever (a slide on a moving guide).
-fn whitworth() -> centrode::Mechanism {
-    centrode::kinematics::MechanismBuilder::new()
-        .fixed("O4", 0.0, 0.0)
-        .fixed("O2", 0.0, 10.0)
-        .point("B", 0.0, 30.0)
-        .point("S", 0.0, 50.0)
-        .body("ground", ["O4", "O2"])
-        .body("crank", ["O2", "B"])
-        .body("lever", ["O4", "S"])
-        .slide("B", ["O4", "S"])
-        .drive_relative("crank", "ground")
-        .build()
-        .unwrap()
 }
 
 /// sum_k w_k d^2 Phi_k / dq^2 ([`ConstraintSet::add_second_order`]) against central

@@ -7,7 +7,7 @@ use centrode::kinematics::sweep::{Sweep, Sweeper};
 use centrode::kinematics::{Icr, MechanismBuilder};
 use centrode::numeric::planar::Vec2;
 
-use crate::common::{load, problem_path};
+use crate::common::{load, problem_path, whitworth};
 
 fn degrees(from: f64, to: f64, step: f64) -> Vec<f64> {
     let n = ((to - from) / step).round() as usize;
@@ -107,23 +107,6 @@ fn the_slider_crank_s_closed_form_path_is_the_general_solver_s_answer() {
             assert!((p - q).abs() <= 1e-9 * 100.0, "input {k}: {p} against {q}");
         }
     }
-}
-
-/// The Whitworth quick-return: the crank O2-B (20, about O2 = (0, 10)) drives the slotted
-/// lever O4-S (about O4 = 0) through the pin B in the lever's slot; the lever turns fully.
-fn whitworth() -> centrode::Mechanism {
-    MechanismBuilder::new()
-        .fixed("O4", 0.0, 0.0)
-        .fixed("O2", 0.0, 10.0)
-        .point("B", 0.0, 30.0)
-        .point("S", 0.0, 50.0)
-        .body("ground", ["O4", "O2"])
-        .body("crank", ["O2", "B"])
-        .body("lever", ["O4", "S"])
-        .slide("B", ["O4", "S"])
-        .drive_relative("crank", "ground")
-        .build()
-        .expect("a mechanism of one degree of freedom")
 }
 
 #[test]

@@ -4,7 +4,9 @@
 //! **Aronhold-Kennedy.** Primary centres are the joints (a fixed point is the centre of its body
 //! relative to the ground). The centres of three bodies i, j, k are collinear, so an unknown
 //! centre I_ik lies on the line through I_im and I_mk for every body m with both known; two such
-//! lines give it. In homogeneous coordinates the line through points P and Q is l = P x Q and
+//! lines give it. A pin of body i sliding in a guide of body k (a slide) gives a line of I_ik
+//! directly: the pin's velocity relative to k is along the guide, so the centre lies on the
+//! normal to the guide through the pin, l = (e_x, e_y, -e . p) with e the guide's direction. In homogeneous coordinates the line through points P and Q is l = P x Q and
 //! the meeting point of two lines is l1 x l2, a linear solve (the paper's Eq. 17, 24 and 25 are
 //! instances, with the right-hand side x_P (y_Q - y_P) - y_P (x_Q - x_P) for the line through P
 //! and Q) that stays finite when the lines are parallel: the centre is then at infinity, w = 0.
@@ -76,7 +78,8 @@ fn pair(n: usize, i: usize, j: usize) -> usize {
     }
 }
 
-/// One secondary centre: I_ik from the lines (I_im, I_mk) for the candidate bodies m.
+/// One secondary centre: I_ik from the lines (I_im, I_mk) for the candidate bodies m, and
+/// the normals of the slides between i and k.
 #[derive(Debug, Clone, PartialEq)]
 pub struct KennedyStep {
     /// The pair (i, k) whose centre this step finds.
@@ -85,6 +88,9 @@ pub struct KennedyStep {
     pub k: usize,
     /// The third bodies j whose known centres (i, j), (j, k) give lines through it.
     pub candidates: Vec<usize>,
+    /// The slides (indices into [`Mechanism::slides`]) whose pin is on one of the two bodies
+    /// and whose guide is on the other: each gives the line of the guide's normal at the pin.
+    pub slides: Vec<usize>,
 }
 
 /// The order in which Kennedy's theorem finds the centres of a topology.
@@ -115,6 +121,18 @@ impl KennedyPlan {
                 }
             }
         }
+        // The slides between each pair of bodies: the pin's bodies (the ground for a fixed pin)
+        // against the guide's.
+        let mut slide_lines = vec![Vec::new(); n * n];
+        for (s, sl) in mech.slides.iter().enumerate() {
+            for h in 0..n {
+                let holds = mech.bodies[h].points.contains(&sl.point)
+                    || (h == mech.ground && mech.points[sl.point].fixed);
+                if holds && h != sl.guide {
+                    slide_lines[pair(n, h, sl.guide)].push(s);
+                }
+            }
+        }
         let mut steps = Vec::new();
         loop {
             let mut found = Vec::new();
@@ -128,8 +146,14 @@ impl KennedyPlan {
                             m != i && m != k && known[pair(n, i, m)] && known[pair(n, m, k)]
                         })
                         .collect();
-                    if candidates.len() >= 2 {
-                        found.push(KennedyStep { i, k, candidates });
+                    let slides = slide_lines[pair(n, i, k)].clone();
+                    if candidates.len() + slides.len() >= 2 {
+                        found.push(KennedyStep {
+                            i,
+                            k,
+                            candidates,
+                            slides,
+                        });
                     }
                 }
             }
@@ -208,8 +232,11 @@ pub struct IcrSolver {
     /// The plan's steps flattened: (pair of the centre found, range in `candidates`), and
     /// per candidate body m the pairs (i, m) and (m, k) of the line through them.
     flat_steps: Vec<(usize, std::ops::Range<usize>)>,
-    /// Each candidate: (m, the two pairs, their joint points where primary).
+    /// Each candidate: (m, the two pairs, their joint points where primary); for a slide's
+    /// line, m = [`SLIDE`] and the pairs hold the slide's index.
     flat_candidates: Vec<(usize, [usize; 2], [usize; 2])>,
+    /// Each slide: (pin, guide points a and b).
+    slides: Vec<(usize, usize, usize)>,
     /// The primary centres [`IcrSolver::kennedy`] stores, (pair, joint point): those asked for
     /// (every one for [`IcrSolver::new`]); the plan's steps read the others from the pose.
     primary_outputs: Vec<(usize, usize)>,
@@ -241,6 +268,9 @@ fn step_of(flat_steps: &[(usize, std::ops::Range<usize>)], k: usize) -> Option<S
 
 /// Marks a candidate centre that is not a primary one (no joint point).
 const NOT_PRIMARY: usize = usize::MAX;
+
+/// Marks a candidate line that is a slide's normal, not a line through two centres.
+const SLIDE: usize = usize::MAX;
 
 /// Lines whose unit normals are closer than this are taken as one line.
 const DEGENERATE: f64 = 1e-12;
@@ -284,6 +314,11 @@ impl IcrSolver {
                 let (a, b) = (pair(n, st.i, m), pair(n, m, st.k));
                 (m, [a, b], [point_of(a), point_of(b)])
             }));
+            flat_candidates.extend(
+                st.slides
+                    .iter()
+                    .map(|&s| (SLIDE, [s, s], [NOT_PRIMARY, NOT_PRIMARY])),
+            );
             flat_steps.push((pair(n, st.i, st.k), start..flat_candidates.len()));
         }
         let asked = |i: usize, j: usize| {
@@ -307,9 +342,12 @@ impl IcrSolver {
                 step_of(&flat_steps, k)
             }
         };
+        // Steps with a slide's line are found pose by pose.
+        let any_slide = flat_candidates.iter().any(|c| c.0 == SLIDE);
         let lane_steps = flat_steps
             .iter()
             .map(|(_, range)| match &flat_candidates[range.clone()] {
+                _ if any_slide => None,
                 [(_, pairs1, points1), (_, pairs2, points2)] => Some([
                     [
                         source(pairs1[0], points1[0])?,
@@ -335,6 +373,11 @@ impl IcrSolver {
             internal_known: false,
             flat_steps,
             flat_candidates,
+            slides: mech
+                .slides
+                .iter()
+                .map(|s| (s.point, s.on.0, s.on.1))
+                .collect(),
             base: (0..n).map(|b| mech.base_pair(b)).collect(),
             ground: mech.ground,
             plan,
@@ -348,29 +391,36 @@ impl IcrSolver {
         }
     }
 
-    /// The best-conditioned pair of candidate lines for step `s`: (m1, m2, centre), the centre
-    /// unnormalised (homogeneous coordinates are defined up to scale). Lines and their meeting
-    /// point are compared through squared norms, so no square root is taken: the conditioning
-    /// of a pair is sin^2 of the angle between the lines, |l1 x l2|^2 / (|l1|^2 |l2|^2).
+    /// The best-conditioned pair of candidate lines for step `s`: (c1, c2, centre), c1 and c2
+    /// the two lines' places among the step's candidates, the centre unnormalised
+    /// (homogeneous coordinates are defined up to scale). Lines and their meeting point are
+    /// compared through squared norms, so no square root is taken: the conditioning of a pair
+    /// is sin^2 of the angle between the lines, |l1 x l2|^2 / (|l1|^2 |l2|^2).
     ///
     /// With `pose` = (x, 1 / L), primary centres are read from the pose itself (as
-    /// (x / L, y / L, 1), what [`IcrSolver::kennedy`] stores), not from memory.
+    /// (x / L, y / L, 1), what [`IcrSolver::kennedy`] stores), not from memory; slides' lines
+    /// are always read from the pose `at` = (x, 1 / L).
     #[inline(always)]
-    fn best_lines(&self, step: usize, pose: Option<(&[f64], f64)>) -> Option<(usize, usize, Vec3)> {
+    fn best_lines(
+        &self,
+        step: usize,
+        pose: Option<(&[f64], f64)>,
+        at: (&[f64], f64),
+    ) -> Option<(usize, usize, Vec3)> {
         let candidates = &self.flat_candidates[self.flat_steps[step].1.clone()];
         // The common case, two candidate lines: no ranking (and no division) needed.
-        let best = if let [(m1, pairs1, points1), (m2, pairs2, points2)] = candidates {
-            let (l1, n1) = self.line(*pairs1, *points1, pose);
-            let (l2, n2) = self.line(*pairs2, *points2, pose);
+        let best = if let [c1, c2] = candidates {
+            let (l1, n1) = self.line(c1, pose, at);
+            let (l2, n2) = self.line(c2, pose, at);
             let (c, distinct) = meet(l1, n1, l2, n2);
-            (n1 > 0.0 && n2 > 0.0 && distinct).then_some((*m1, *m2, c))
+            (n1 > 0.0 && n2 > 0.0 && distinct).then_some((0, 1, c))
         } else {
             const MAX_LINES: usize = 6;
             let zero = V3::new(0.0, 0.0, 0.0);
             let mut lines = [(0usize, zero, 0.0f64); MAX_LINES];
             let mut len = 0;
-            for &(m, pairs, points) in candidates {
-                let (l, n2) = self.line(pairs, points, pose);
+            for (m, cand) in candidates.iter().enumerate() {
+                let (l, n2) = self.line(cand, pose, at);
                 if n2 > 0.0 {
                     lines[len] = (m, l, n2);
                     len += 1;
@@ -394,15 +444,20 @@ impl IcrSolver {
         best.map(|(m1, m2, c)| (m1, m2, vec3(scale_pow2(c))))
     }
 
-    /// The line through the centres of pairs a and b and its squared norm; norm 0 when a
-    /// centre is unknown or the two coincide (no line).
+    /// The candidate line: through the centres of its pairs a and b, or a slide's normal at
+    /// the pin (at pose `at`), and its squared norm; norm 0 when a centre is unknown or the two
+    /// coincide (no line).
     #[inline(always)]
     fn line(
         &self,
-        pairs: [usize; 2],
-        points: [usize; 2],
+        &(m, pairs, points): &(usize, [usize; 2], [usize; 2]),
         pose: Option<(&[f64], f64)>,
+        (x, inv): (&[f64], f64),
     ) -> (V3<f64>, f64) {
+        if m == SLIDE {
+            let (l, _) = self.slide_line(pairs[0], x, inv);
+            return (l, l.norm_squared());
+        }
         let centre = |k: usize, p: usize| match pose {
             Some((x, inv)) if p != NOT_PRIMARY => {
                 (V3::new(x[2 * p] * inv, x[2 * p + 1] * inv, 1.0), true)
@@ -412,6 +467,18 @@ impl IcrSolver {
         let ((ca, ka), (cb, kb)) = (centre(pairs[0], points[0]), centre(pairs[1], points[1]));
         let (l, l2, distinct) = line_through(ca, cb);
         (l, if ka && kb && distinct { l2 } else { 0.0 })
+    }
+
+    /// The normal to slide s's guide at its pin, l = (e_x, e_y, -e . p / L) in the scaled
+    /// coordinates (x / L, y / L, 1) of the centres (e = x_b - x_a, p the pin), and its
+    /// derivatives: d l / d x_b = -d l / d x_a = [[1, 0], [0, 1], [-p_x / L, -p_y / L]],
+    /// d l_z / d x_p = -e / L.
+    #[inline(always)]
+    fn slide_line(&self, s: usize, x: &[f64], inv: f64) -> (V3<f64>, [Vec2; 2]) {
+        let (p, a, b) = self.slides[s];
+        let e = point(x, b) - point(x, a);
+        let q = point(x, p) * inv;
+        (V3::new(e.x, e.y, -(e.x * q.x + e.y * q.y)), [q, e * inv])
     }
 
     /// Like [`IcrSolver::kennedy`], and also the Jacobian of every normalised homogeneous centre
@@ -439,25 +506,43 @@ impl IcrSolver {
             );
             self.known[k] = true;
         }
+        let inv = 1.0 / length;
         for si in 0..self.plan.steps.len() {
             let s = &self.plan.steps[si];
             let (si_i, si_k) = (s.i, s.k);
-            let Some((m1, m2, _)) = self.best_lines(si, None) else {
+            let Some((c1, c2, _)) = self.best_lines(si, None, (x, inv)) else {
                 continue;
             };
+            let start = self.flat_steps[si].1.start;
             let mut lines = [Vec3::zeros(); 2];
-            for (slot, m) in [m1, m2].into_iter().enumerate() {
-                let (a, b) = (pair(n, si_i, m), pair(n, m, si_k));
-                let (ca, cb) = (self.centres[a], self.centres[b]);
-                let l = ca.cross(&cb);
-                cross_jacobian(
-                    ca,
-                    &self.jac[a * stride..(a + 1) * stride],
-                    cb,
-                    &self.jac[b * stride..(b + 1) * stride],
-                    &mut self.raw,
-                    nx,
-                );
+            for (slot, c) in [c1, c2].into_iter().enumerate() {
+                let (m, pairs, _) = self.flat_candidates[start + c];
+                let l = if m == SLIDE {
+                    let (l, [q, e]) = self.slide_line(pairs[0], x, inv);
+                    let (p, a, b) = self.slides[pairs[0]];
+                    self.raw.fill(0.0);
+                    for (pt, sign) in [(b, 1.0), (a, -1.0)] {
+                        self.raw[2 * pt] += sign;
+                        self.raw[nx + 2 * pt + 1] += sign;
+                        self.raw[2 * nx + 2 * pt] -= sign * q.x;
+                        self.raw[2 * nx + 2 * pt + 1] -= sign * q.y;
+                    }
+                    self.raw[2 * nx + 2 * p] -= e.x;
+                    self.raw[2 * nx + 2 * p + 1] -= e.y;
+                    vec3(l)
+                } else {
+                    let (a, b) = (pair(n, si_i, m), pair(n, m, si_k));
+                    let (ca, cb) = (self.centres[a], self.centres[b]);
+                    cross_jacobian(
+                        ca,
+                        &self.jac[a * stride..(a + 1) * stride],
+                        cb,
+                        &self.jac[b * stride..(b + 1) * stride],
+                        &mut self.raw,
+                        nx,
+                    );
+                    ca.cross(&cb)
+                };
                 let out = if slot == 0 {
                     &mut self.line_a
                 } else {
@@ -519,7 +604,9 @@ impl IcrSolver {
             self.internal_known = false;
         }
         for si in 0..self.flat_steps.len() {
-            let found = self.best_lines(si, Some((x, inv))).map(|(_, _, c)| c);
+            let found = self
+                .best_lines(si, Some((x, inv)), (x, inv))
+                .map(|(_, _, c)| c);
             let k = self.flat_steps[si].0;
             self.known[k] = found.is_some();
             if let Some(c) = found {
