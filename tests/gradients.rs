@@ -403,3 +403,18 @@ fn a_slider_crank_path_gradient_matches_finite_differences() {
     let (c, full, _) = check(&synthesis("slider_crank.toml"), 12, 0.05, 29);
     assert!(c > 50 && full > 0, "compared {c}, assembled {full}");
 }
+
+#[test]
+fn free_points_of_a_slide_gradient_matches_finite_differences() {
+    // The pin and a guide point free: the gradient passes through the pin's placement on the
+    // guide (the foot of the design's point).
+    let base = std::fs::read_to_string(problem_path("slider_crank.toml")).unwrap();
+    let text = base.replace(
+        "free = [\"A\", \"B\", \"P\"]",
+        "free = [\"A\", \"B\", \"P\", \"C\", \"G1\", \"G2.y\"]",
+    );
+    assert_ne!(text, base);
+    let sp = synthesis_text(&text);
+    let (c, full, _) = check(&sp, 12, 0.05, 31);
+    assert!(c > 80 && full > 0, "compared {c}, assembled {full}");
+}

@@ -285,24 +285,41 @@ fn a_slide_on_the_body_of_its_own_guide_is_refused() {
 }
 
 #[test]
-fn the_points_of_a_slide_are_refused_as_design_variables() {
-    // Moving the pin or a guide point would take the pin off its guide at the initial pose.
-    // (The shipped synthesis of the slider-crank reloads from its best.toml with its slide:
-    // tests/answers.rs.)
+fn free_points_of_a_slide_place_the_pin_on_its_guide() {
+    // The pin C and the guide's point G1 among the design variables: every design's C stands
+    // at the foot of its design point on the design's guide, so the initial pose assembles.
     let base = std::fs::read_to_string(problem_path("slider_crank.toml")).unwrap();
-    for free in ["\"C\"", "\"G1.y\""] {
-        let text = base.replace(
-            "free = [\"A\", \"B\", \"P\"]",
-            &format!("free = [\"A\", {free}]"),
-        );
-        assert_ne!(text, base);
-        let err = centrode::problem::Problem::parse(&problem_path("slider_crank.toml"), &text)
-            .and_then(|p| p.synthesis().map(|_| ()))
-            .expect_err(free);
-        assert!(
-            err.to_string()
-                .contains("belongs to slide 1 (its point or a guide point)"),
-            "{err}"
-        );
-    }
+    let text = base.replace(
+        "free = [\"A\", \"B\", \"P\"]",
+        "free = [\"A\", \"B\", \"P\", \"C\", \"G1\"]",
+    );
+    assert_ne!(text, base);
+    let sp = centrode::problem::Problem::parse(&problem_path("slider_crank.toml"), &text)
+        .unwrap()
+        .synthesis()
+        .unwrap();
+    let m = sp.mechanism();
+    let (c, g1, g2) = (
+        m.point_index("C").unwrap(),
+        m.point_index("G1").unwrap(),
+        m.point_index("G2").unwrap(),
+    );
+    let names: Vec<&str> = sp.variables().iter().map(|v| v.name.as_str()).collect();
+    let at = |n: &str| names.iter().position(|&v| v == n).unwrap();
+    let mut z = sp.initial_design();
+    z[at("C.y")] += 3.0;
+    z[at("G1.y")] -= 4.0;
+    let mut x0 = vec![0.0; m.n_x()];
+    sp.initial_coordinates(&z, &mut x0);
+    let p = |i: usize| Vec2::new(x0[2 * i], x0[2 * i + 1]);
+    let e = p(g2) - p(g1);
+    let off = centrode::numeric::planar::cross(p(c) - p(g1), e) / e.norm();
+    assert!(off.abs() < 1e-12, "C is {off} off its guide");
+    assert_eq!(p(g1).y, -9.0, "the guide moves with its point");
+    // The design's C is moved along the guide to the foot of (37, -2).
+    let foot = p(g1) + e * ((Vec2::new(37.0, -2.0) - p(g1)).dot(&e) / e.norm_squared());
+    assert!((p(c) - foot).norm() < 1e-12);
+    // The analysis of such a design starts assembled and stays so.
+    let design = centrode::analysis::check_design(m, &x0);
+    assert_eq!(design, Ok(()));
 }

@@ -632,7 +632,56 @@ impl SynthesisBuilder {
                 }
             }
         }
+        // Slides with a point among the design variables: their pin is placed on the guide.
+        let is_free = |p: usize| {
+            variables
+                .iter()
+                .any(|v| matches!(v.kind, VariableKind::Coordinate(c) if c / 2 == p))
+        };
+        let projected: Vec<(usize, usize, usize)> = self
+            .mech
+            .slides
+            .iter()
+            .filter(|s| is_free(s.point) || is_free(s.on.0) || is_free(s.on.1))
+            .map(|s| (s.point, s.on.0, s.on.1))
+            .collect();
+        for (k, s) in self.mech.slides.iter().enumerate() {
+            let placed = |p: usize| {
+                projected
+                    .iter()
+                    .any(|q| q.0 == p && q != &(s.point, s.on.0, s.on.1))
+            };
+            if projected.iter().any(|q| q.0 == s.point)
+                && self
+                    .mech
+                    .slides
+                    .iter()
+                    .filter(|t| t.point == s.point)
+                    .count()
+                    > 1
+            {
+                return Err(err(
+                    SynthesisPart::FreeList,
+                    format!(
+                        "\"{}\" slides on more than one guide; the points of such slides cannot be design variables",
+                        self.mech.points[s.point].name
+                    ),
+                ));
+            }
+            if projected.iter().any(|q| q == &(s.point, s.on.0, s.on.1))
+                && (placed(s.on.0) || placed(s.on.1))
+            {
+                return Err(err(
+                    SynthesisPart::FreeList,
+                    format!(
+                        "a guide point of slide {} is the pin of another slide with a point among the design variables; they cannot be placed one on the other",
+                        k + 1
+                    ),
+                ));
+            }
+        }
         Ok(SynthesisProblem {
+            projected,
             title: self.title,
             units: self.units,
             mech: self.mech,
@@ -661,22 +710,6 @@ impl SynthesisBuilder {
                     format!("\"{name}\" is not a point or a coordinate (\"P\", \"P.x\", \"P.y\")"),
                 )
             })?;
-            if let Some(s) = mech
-                .slides
-                .iter()
-                .position(|s| [s.point, s.on.0, s.on.1].contains(&p))
-            {
-                return Err(err(
-                    part,
-                    format!(
-                        "\"{}\" belongs to slide {} (its point or a guide point): moving it would take \
-                         the pin off its guide at the initial pose; the points of sliding pairs \
-                         cannot be design variables yet",
-                        mech.points[p].name,
-                        s + 1
-                    ),
-                ));
-            }
             for c in c.map_or(vec![0, 1], |c| vec![c]) {
                 let index = 2 * p + c;
                 let name = format!("{}.{}", mech.points[p].name, ["x", "y"][c]);

@@ -407,6 +407,29 @@ pub struct SynthesisProblem {
     pub(crate) constraint_weight: f64,
     /// Objective counted as a success in comparisons.
     pub(crate) tolerance: Option<f64>,
+    /// The slides (pin, guide points a and b) whose points are design variables: their pin is
+    /// placed on the guide's line, at the foot of the design's point ([`project_pin`]).
+    pub(crate) projected: Vec<(usize, usize, usize)>,
+}
+
+/// The pin p on the line through a and b, at the foot of p: a + ((p - a) . e / |e|^2) e with
+/// e = b - a.
+pub(crate) fn project_pin(p: Vec2, a: Vec2, b: Vec2) -> Vec2 {
+    let e = b - a;
+    a + e * ((p - a).dot(&e) / e.norm_squared())
+}
+
+/// The gradients with respect to the design's p, a and b of a function whose gradient with
+/// respect to the projected pin p' = [`project_pin`] is g: with u = p - a, e = b - a,
+/// E = e e^T / |e|^2 and F = (e u^T + (u . e) I) / |e|^2 - 2 (u . e) e e^T / |e|^4
+/// (d p' / d b), g_p = E g, g_b = F^T g, g_a = g - E g - F^T g.
+fn pin_gradient(g: Vec2, p: Vec2, a: Vec2, b: Vec2) -> [Vec2; 3] {
+    let (u, e) = (p - a, b - a);
+    let ee = e.norm_squared();
+    let (eg, ue) = (e.dot(&g), u.dot(&e));
+    let gp = e * (eg / ee);
+    let gb = (u * eg + g * ue) / ee - e * (2.0 * ue * eg / (ee * ee));
+    [gp, g - gp - gb, gb]
 }
 
 impl SynthesisProblem {
@@ -520,6 +543,17 @@ impl SynthesisProblem {
 
     /// x0(z): the initial coordinates of design z.
     pub fn initial_coordinates(&self, z: &[f64], x0: &mut [f64]) {
+        self.design_coordinates(z, x0);
+        for &(p, a, b) in &self.projected {
+            let q = project_pin(point(x0, p), point(x0, a), point(x0, b));
+            x0[2 * p] = q.x;
+            x0[2 * p + 1] = q.y;
+        }
+    }
+
+    /// The initial coordinates as the design gives them, before the pins of slides are
+    /// placed on their guides ([`SynthesisProblem::initial_coordinates`] places them).
+    pub fn design_coordinates(&self, z: &[f64], x0: &mut [f64]) {
         x0.copy_from_slice(&self.x0_base);
         for (v, &zi) in self.variables.iter().zip(z) {
             if let VariableKind::Coordinate(i) = v.kind {
@@ -772,10 +806,67 @@ impl SynthesisProblem {
     }
 
     /// Adds dT/dx0 (in `dx0`) into `grad` at the coordinate variables.
-    pub(crate) fn chain_coordinates(&self, dx0: &[f64], grad: &mut [f64]) {
+    ///
+    /// `raw` holds the design's coordinates ([`SynthesisProblem::design_coordinates`]): where
+    /// a slide's pin is placed on its guide, its gradient passes through the placement.
+    pub(crate) fn chain_coordinates(&self, dx0: &[f64], grad: &mut [f64], raw: &[f64]) {
+        if self.projected.is_empty() {
+            for (v, var) in self.variables.iter().enumerate() {
+                if let VariableKind::Coordinate(c) = var.kind {
+                    grad[v] += dx0[c];
+                }
+            }
+            return;
+        }
         for (v, var) in self.variables.iter().enumerate() {
             if let VariableKind::Coordinate(c) = var.kind {
-                grad[v] += dx0[c];
+                if !self.projected.iter().any(|s| s.0 == c / 2) {
+                    grad[v] += dx0[c];
+                }
+            }
+        }
+        for &(p, a, b) in &self.projected {
+            self.chain_pin(point(dx0, p), (p, a, b), grad, raw);
+        }
+    }
+
+    /// Adds d/dz of a function with the sparse gradient `dx0` (coordinate, value) with
+    /// respect to x0, times `scale`, into `grad` ([`SynthesisProblem::chain_coordinates`]).
+    pub(crate) fn chain_sparse(
+        &self,
+        dx0: &[(usize, f64)],
+        scale: f64,
+        grad: &mut [f64],
+        raw: &[f64],
+    ) {
+        for &(c, d) in dx0 {
+            match self.projected.iter().find(|s| s.0 == c / 2) {
+                Some(&slide) => {
+                    let mut g = Vec2::zeros();
+                    g[c % 2] = scale * d;
+                    self.chain_pin(g, slide, grad, raw);
+                }
+                None => {
+                    for (v, var) in self.variables.iter().enumerate() {
+                        if var.kind == VariableKind::Coordinate(c) {
+                            grad[v] += scale * d;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The gradient `g` with respect to a placed pin, passed to the design's p, a and b.
+    fn chain_pin(&self, g: Vec2, (p, a, b): (usize, usize, usize), grad: &mut [f64], raw: &[f64]) {
+        let parts = pin_gradient(g, point(raw, p), point(raw, a), point(raw, b));
+        for (q, gq) in [p, a, b].into_iter().zip(parts) {
+            for (v, var) in self.variables.iter().enumerate() {
+                if let VariableKind::Coordinate(c) = var.kind {
+                    if c / 2 == q {
+                        grad[v] += gq[c % 2];
+                    }
+                }
             }
         }
     }

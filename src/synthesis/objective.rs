@@ -103,6 +103,9 @@ pub struct Evaluator<'a> {
     pub(crate) sweeper: Sweeper,
     pub(crate) icr: IcrSolver,
     pub(crate) x0: Vec<f64>,
+    /// The design's initial coordinates before the pins of slides are placed on their
+    /// guides (what the chain rule through the placement reads).
+    pub(crate) x0_raw: Vec<f64>,
     pub(crate) phis: Vec<f64>,
     pub(crate) starts: Vec<usize>,
     pub(crate) sweep: Sweep,
@@ -152,6 +155,7 @@ impl<'a> Evaluator<'a> {
                     .collect::<Vec<_>>(),
             ),
             x0: vec![0.0; nx],
+            x0_raw: vec![0.0; nx],
             phis: Vec::new(),
             starts: Vec::new(),
             sweep: Sweep::default(),
@@ -173,6 +177,7 @@ impl<'a> Evaluator<'a> {
     /// Sweeps design z over every input its targets need.
     pub(crate) fn run(&mut self, z: &[f64]) -> f64 {
         let p = self.problem;
+        p.design_coordinates(z, &mut self.x0_raw);
         p.initial_coordinates(z, &mut self.x0);
         let (theta0, _) = p.driver_angle(&self.x0);
         self.phis.clear();
@@ -461,7 +466,7 @@ impl<'a> Evaluator<'a> {
                     p.chain_input(t, i, self.dphi[k], &x0, &mut self.dx0, grad);
                 }
             }
-            p.chain_coordinates(&self.dx0, grad);
+            p.chain_coordinates(&self.dx0, grad, &self.x0_raw);
         }
         self.x0 = x0;
         if f.is_finite() {

@@ -14,7 +14,7 @@
 //! constraints, sqrt(rho) max(0, g).
 
 use crate::numeric::planar::{point, Vec2, Vec3};
-use crate::synthesis::model::{Follows, InputModel, VariableKind};
+use crate::synthesis::model::{Follows, InputModel};
 use crate::synthesis::objective::{nearest_sample, Evaluator};
 use crate::synthesis::targets::{
     add_frame_gradient, add_pair, frame_target, segment_angle, segment_rotation, wrap,
@@ -201,7 +201,7 @@ impl Evaluator<'_> {
         let p = self.problem;
         row.fill(0.0);
         p.chain_input(t, i, dphi, &self.x0, &mut self.dx0, row);
-        p.chain_coordinates(&self.dx0, row);
+        p.chain_coordinates(&self.dx0, row, &self.x0_raw);
     }
 
     /// Row of a pose scalar whose pose gradient is in `gx`, at assembled entry k.
@@ -485,17 +485,11 @@ impl Evaluator<'_> {
             let sr = p.constraint_weight.sqrt();
             let mut x0 = std::mem::take(&mut self.x0);
             p.initial_coordinates(z, &mut x0);
-            let vars = &p.variables;
+            let raw = &self.x0_raw;
             p.geometric_constraints(&x0, |g, grad_g, _| {
                 row.fill(0.0);
                 if g > 0.0 && want {
-                    for &(c, v) in grad_g {
-                        for (vi, var) in vars.iter().enumerate() {
-                            if var.kind == VariableKind::Coordinate(c) {
-                                row[vi] += sr * v;
-                            }
-                        }
-                    }
+                    p.chain_sparse(grad_g, sr, &mut row, raw);
                 }
                 put(&mut m, &mut jac, &row, sr * g.max(0.0), r);
             });
@@ -545,19 +539,14 @@ impl Evaluator<'_> {
     pub(crate) fn constraint_values(&mut self, z: &[f64], g: &mut [f64], jac: &mut [f64]) {
         let p = self.problem;
         let n = p.n();
+        p.design_coordinates(z, &mut self.x0_raw);
         p.initial_coordinates(z, &mut self.x0);
         jac.fill(0.0);
         let mut k = 0;
-        let vars = &p.variables;
+        let raw = &self.x0_raw;
         p.geometric_constraints(&self.x0, |v, grad_g, _| {
             g[k] = v;
-            for &(c, d) in grad_g {
-                for (vi, var) in vars.iter().enumerate() {
-                    if var.kind == VariableKind::Coordinate(c) {
-                        jac[k * n + vi] += d;
-                    }
-                }
-            }
+            p.chain_sparse(grad_g, 1.0, &mut jac[k * n..(k + 1) * n], raw);
             k += 1;
         });
         let conditions = &p.constraints.pose_conditions;
