@@ -136,6 +136,7 @@ fn every_shipped_answer_reloads_to_its_reported_objective_and_branch() {
         "motion_fourbar.toml",
         "function_fourbar.toml",
         "slider_crank.toml",
+        "knee_slot.toml",
     ] {
         let problem = Problem::load(&problem_path(name)).unwrap();
         let sp = problem.synthesis().unwrap();
@@ -155,7 +156,24 @@ fn every_shipped_answer_reloads_to_its_reported_objective_and_branch() {
             .unwrap();
         let z = again.initial_design();
         assert_eq!(z.len(), r.best_z.len());
+        // The same initial coordinates (a slide's pin as placed on its guide) and timing.
+        let n_x = 2 * sp.mechanism().points.len();
+        let (mut xa, mut xb) = (vec![0.0; n_x], vec![0.0; n_x]);
+        again.initial_coordinates(&z, &mut xa);
+        sp.initial_coordinates(&r.best_z, &mut xb);
+        for (i, (a, b)) in xa.iter().zip(&xb).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-9 * (1.0 + b.abs()),
+                "{name}: coordinate {i} {a} against {b}"
+            );
+        }
         for (v, (a, b)) in again.variables().iter().zip(z.iter().zip(&r.best_z)) {
+            if matches!(
+                v.kind,
+                centrode::synthesis::model::VariableKind::Coordinate(_)
+            ) {
+                continue;
+            }
             assert!(
                 (a - b).abs() <= 1e-9 * (1.0 + b.abs()),
                 "{name}: {} {a} against {b}",

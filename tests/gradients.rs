@@ -418,3 +418,45 @@ fn free_points_of_a_slide_gradient_matches_finite_differences() {
     let (c, full, _) = check(&sp, 12, 0.05, 31);
     assert!(c > 80 && full > 0, "compared {c}, assembled {full}");
 }
+
+#[test]
+fn a_pin_in_slot_knee_centre_gradient_matches_finite_differences() {
+    // The shank's centre by Kennedy's theorem from the link's line and the slot's normal at
+    // the pin, with the slot's points and the pin free (placed on the design's slot).
+    let (c, _, partial) = check(&synthesis("knee_slot.toml"), 8, 0.03, 37);
+    assert!(
+        c > 60 && partial > 0,
+        "compared {c}, partly assembled {partial}"
+    );
+    // Around a design that assembles at every target (a synthesized one, as its best.toml
+    // wrote it: the pin exactly on the slot).
+    let base = std::fs::read_to_string(problem_path("knee_slot.toml")).unwrap();
+    let mut text = base.clone();
+    for (from, to) in [
+        (
+            "A  = { x = 15.0, y = 20.0,",
+            "A  = { x = 9.055645084728148, y = 1.449472429148289,",
+        ),
+        (
+            "G1 = { x = -18.825, y = -18.05,",
+            "G1 = { x = 1.3572695772627545, y = 2.729735359096418,",
+        ),
+        (
+            "G2 = { x = -1.175, y = -31.95,",
+            "G2 = { x = 5.336163685977511, y = 6.2777441238568095,",
+        ),
+        (
+            "P1 = { x = -10.0, y = -25.0 }",
+            "P1 = { x = -4.586392528435558, y = -2.5702712934062326 }",
+        ),
+        (
+            "P2 = { x = 12.0, y = -25.0 }",
+            "P2 = { x = 3.0153583152100922, y = -9.067454076083825 }",
+        ),
+    ] {
+        assert!(text.contains(from), "{from}");
+        text = text.replace(from, to);
+    }
+    let (c, full, _) = check(&synthesis_text(&text), 8, 0.002, 41);
+    assert!(c > 60 && full > 0, "compared {c}, assembled {full}");
+}

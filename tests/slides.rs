@@ -181,7 +181,7 @@ fn slides_in_a_problem_file_are_checked_and_named_in_the_error() {
         (
             "C = { x = 37.0, y = -5.0 }",
             "C = { x = 37.0, y = -4.5 }",
-            "\"C\" is 0.5 off the line through \"G1\" and \"G2\" at the initial pose",
+            "\"C\" is 0.5 off the line through \"G1\" and \"G2\" at the initial pose; put it on the guide (its foot there is x = 37, y = -5)",
         ),
         (
             "on = [\"G1\", \"G2\"]",

@@ -376,13 +376,18 @@ impl MechanismBuilder {
             }
             let off = crate::numeric::planar::cross(points[point].initial - pa, e) / e.norm();
             if off.abs() > 1e-9 * size {
+                // The foot of the point on the line, to 12 digits (within the tolerance of 1e-9 of
+                // the size).
+                let foot = pa + e * ((points[point].initial - pa).dot(&e) / e.norm_squared());
                 return Err(invalid(
                     entry,
                     format!(
-                        "\"{pname}\" is {} off the line through \"{}\" and \"{}\" at the initial pose; put it on the guide",
+                        "\"{pname}\" is {} off the line through \"{}\" and \"{}\" at the initial pose; put it on the guide (its foot there is x = {}, y = {})",
                         number(crate::error::significant(off.abs(), 6)),
                         on[0],
-                        on[1]
+                        on[1],
+                        number(crate::error::significant(foot.x, 12)),
+                        number(crate::error::significant(foot.y, 12))
                     ),
                 ));
             }

@@ -1428,7 +1428,11 @@ fn constraints(
                 b.points
                     .iter()
                     .copied()
-                    .filter(|&p| mech.bodies_of_point(p).len() >= 2)
+                    .filter(|&p| {
+                        // A slide's pin joins its body to the guide's.
+                        mech.bodies_of_point(p).len() >= 2
+                            || mech.slides.iter().any(|s| s.point == p)
+                    })
                     .collect()
             })
             .collect(),
