@@ -762,7 +762,15 @@ impl Analysis {
 
     /// Summarises the sweep.
     pub fn summary(&self) -> Summary {
-        let mut b = SummaryBuilder::new(self.sweep.len(), self.pairs.len());
+        self.summarise(SummaryBuilder::new(self.sweep.len(), self.pairs.len()))
+    }
+
+    /// Summarises the sweep of `mech` with the travel of its slides ([`Summary::slides`]).
+    pub fn summary_of(&self, mech: &Mechanism) -> Summary {
+        self.summarise(SummaryBuilder::new(self.sweep.len(), self.pairs.len()).with_slides(mech))
+    }
+
+    fn summarise(&self, mut b: SummaryBuilder) -> Summary {
         for k in walk_order(&self.sweep.phi) {
             b.add(&self.row(k));
         }
@@ -817,6 +825,41 @@ pub struct Summary {
     /// Per requested centre: inputs (degrees, increasing) where it is undefined although
     /// assembled.
     pub undefined: Vec<Vec<f64>>,
+    /// Per slide of the mechanism (with [`SummaryBuilder::with_slides`]): its pin's travel
+    /// along the guide over the assembled inputs; None where it never assembles.
+    pub slides: Vec<Option<SlideTravel>>,
+}
+
+/// The travel of a slide's pin along its guide: s = (p - a) . e / |e| - s0 in the guide's
+/// own frame (e = b - a, s0 its value at the initial pose), over the assembled inputs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlideTravel {
+    /// The least travel (length unit, towards `b` positive) and the input where it is
+    /// reached first (degrees).
+    pub min: (f64, f64),
+    /// The greatest travel and its input.
+    pub max: (f64, f64),
+}
+
+impl SlideTravel {
+    /// The stroke, max - min (length unit).
+    pub fn stroke(&self) -> f64 {
+        self.max.0 - self.min.0
+    }
+
+    /// Over a full turn of the input: the input angles (degrees) from the least travel to
+    /// the greatest and back, whose ratio is the quick-return (time) ratio at a constant
+    /// input speed.
+    pub fn strokes_deg(&self) -> (f64, f64) {
+        let forward = (self.max.1 - self.min.1).rem_euclid(360.0);
+        (forward, 360.0 - forward)
+    }
+}
+
+/// The travel s of a slide's pin at pose `x` ([`SlideTravel`]), without s0.
+fn slide_position(x: &[f64], (p, a, b): (usize, usize, usize)) -> f64 {
+    let e = point(x, b) - point(x, a);
+    (point(x, p) - point(x, a)).dot(&e) / e.norm()
 }
 
 /// What one walk of a sweep found, in its order.
@@ -841,6 +884,9 @@ pub struct SummaryBuilder {
     up: WalkSummary,
     /// Largest residual, its input's index and degrees.
     largest: Option<(f64, usize, f64)>,
+    /// The slides (pin, a, b) and their travel at the initial pose.
+    slides: Vec<((usize, usize, usize), f64)>,
+    travel: Vec<Option<SlideTravel>>,
 }
 
 impl SummaryBuilder {
@@ -857,7 +903,24 @@ impl SummaryBuilder {
             down: walk.clone(),
             up: walk,
             largest: None,
+            slides: Vec::new(),
+            travel: Vec::new(),
         }
+    }
+
+    /// Also the travel of every slide of `mech` ([`Summary::slides`]).
+    pub fn with_slides(mut self, mech: &Mechanism) -> SummaryBuilder {
+        let x0 = mech.initial_coordinates();
+        self.slides = mech
+            .slides
+            .iter()
+            .map(|s| {
+                let pab = (s.point, s.on.0, s.on.1);
+                (pab, slide_position(&x0, pab))
+            })
+            .collect();
+        self.travel = vec![None; self.slides.len()];
+        self
     }
 
     /// The next row in walk order.
@@ -881,6 +944,25 @@ impl SummaryBuilder {
             return;
         }
         self.assembled += 1;
+        for ((pab, s0), t) in self.slides.iter().zip(self.travel.iter_mut()) {
+            let s = slide_position(row.x, *pab) - s0;
+            match t {
+                None => {
+                    *t = Some(SlideTravel {
+                        min: (s, d),
+                        max: (s, d),
+                    })
+                }
+                Some(t) => {
+                    if s < t.min.0 {
+                        t.min = (s, d);
+                    }
+                    if s > t.max.0 {
+                        t.max = (s, d);
+                    }
+                }
+            }
+        }
         match (w.open, w.ranges.last_mut()) {
             (true, Some(r)) => r.to_deg = d,
             _ => w.ranges.push(Range {
@@ -906,6 +988,8 @@ impl SummaryBuilder {
             down,
             up,
             largest,
+            travel,
+            ..
         } = self;
         let mut ranges: Vec<Range> = down
             .ranges
@@ -940,6 +1024,7 @@ impl SummaryBuilder {
             largest_residual: largest.map_or((0.0, 0.0), |(r, _, d)| (r, d)),
             at_infinity: join(down.at_infinity, up.at_infinity),
             undefined: join(down.undefined, up.undefined),
+            slides: travel,
         }
     }
 }

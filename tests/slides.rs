@@ -323,3 +323,52 @@ fn free_points_of_a_slide_place_the_pin_on_its_guide() {
     let design = centrode::analysis::check_design(m, &x0);
     assert_eq!(design, Ok(()));
 }
+
+#[test]
+fn the_slider_s_stroke_and_quick_return_follow_their_closed_forms() {
+    // Offset slider-crank (crank r = 10, rod l, offset e = 5): the slider's extremes where crank
+    // and rod stand in line, x = sqrt((l +- r)^2 - e^2), at crank angles -asin(e / (l + r))
+    // (extended) and 180 - asin(e / (l - r)) (folded); phi is the crank angle less 90 degrees.
+    let m = load("slider_crank.toml");
+    let request = AnalysisRequest {
+        phi: degrees(0.0, 360.0, 0.01),
+        ..AnalysisRequest::default()
+    };
+    let s = analyze(&m, &request).summary_of(&m);
+    let t = s.slides[0].expect("assembled");
+    let (l, r, e) = ((37.0f64 * 37.0 + 15.0 * 15.0).sqrt(), 10.0f64, 5.0f64);
+    let (ext, fold) = (
+        ((l + r).powi(2) - e * e).sqrt(),
+        ((l - r).powi(2) - e * e).sqrt(),
+    );
+    assert!((t.max.0 - (ext - 37.0)).abs() < 1e-6, "{t:?}");
+    assert!((t.min.0 - (fold - 37.0)).abs() < 1e-6, "{t:?}");
+    assert!((t.stroke() - (ext - fold)).abs() < 2e-6);
+    let at = |theta: f64| (theta.to_degrees() - 90.0).rem_euclid(360.0);
+    let (th_ext, th_fold) = (
+        -(e / (l + r)).asin(),
+        std::f64::consts::PI - (e / (l - r)).asin(),
+    );
+    assert!(
+        (t.max.1 - at(th_ext)).abs() <= 0.01,
+        "{} against {}",
+        t.max.1,
+        at(th_ext)
+    );
+    assert!(
+        (t.min.1 - at(th_fold)).abs() <= 0.01,
+        "{} against {}",
+        t.min.1,
+        at(th_fold)
+    );
+    let (out, back) = t.strokes_deg();
+    let want = (at(th_ext) - at(th_fold)).rem_euclid(360.0);
+    assert!(
+        (out - want).abs() <= 0.02 && (out + back - 360.0).abs() < 1e-9,
+        "{out} {back}"
+    );
+    // A quick return: the offset makes the strokes unequal (about 183.9 and 176.1 degrees).
+    assert!(out > 183.0 && back < 177.0, "{out} {back}");
+    // Without slides a summary has no travel; streamed, the same as stored.
+    assert!(analyze(&m, &request).summary().slides.is_empty());
+}

@@ -28,7 +28,7 @@ fn same_as_stored(name: &str, m: &Mechanism, request: &AnalysisRequest, columns:
         table == expected,
         "{name}: the streamed table differs from the stored one"
     );
-    assert_eq!(streamed.summary, stored.summary(), "{name}: summary");
+    assert_eq!(streamed.summary, stored.summary_of(m), "{name}: summary");
     assert_eq!(streamed.drawn, Drawn::of(&stored), "{name}: drawn inputs");
     let without_table = stream_analysis(None, m, request, columns).unwrap();
     assert_eq!(without_table, streamed, "{name}: without the table");
@@ -54,6 +54,9 @@ fn every_shipped_problem_streams_the_table_of_its_stored_analysis() {
         "path_case2.toml",
         "path_case3.toml",
         "watt.toml",
+        "slider_crank.toml",
+        "whitworth.toml",
+        "knee_slot.toml",
     ] {
         let (m, r) = load_request(name);
         same_as_stored(name, &m, &r, CsvColumns::default());

@@ -109,6 +109,50 @@ pub fn command(
             );
         }
     }
+    let unit = if units.is_empty() {
+        String::new()
+    } else {
+        format!(" {units}")
+    };
+    // A full turn of the input, assembled throughout: the strokes' share of it.
+    let (lo, hi) = request
+        .phi
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &p| {
+            (a.min(p), b.max(p))
+        });
+    let full_turn = s.assembled == s.inputs && hi - lo >= std::f64::consts::TAU - 1e-9;
+    for (t, sl) in s.slides.iter().zip(&mech.slides) {
+        let name = format!(
+            "slide of {} on {}-{}",
+            mech.points[sl.point].name, mech.points[sl.on.0].name, mech.points[sl.on.1].name
+        );
+        let Some(t) = t else {
+            say!("  {name}: never assembled");
+            continue;
+        };
+        say!(
+            "  {name}: travel from {:.4} to {:.4}{unit} (stroke {:.4}{unit}) along the guide from the initial position, at {} and {} deg (the extremes of the inputs swept)",
+            t.min.0 + 0.0,
+            t.max.0 + 0.0,
+            t.stroke(),
+            degrees(t.min.1),
+            degrees(t.max.1)
+        );
+        // A slider on the ground's guide: its strokes' shares of the turn (a quick return
+        // where they differ), as resolved by the inputs swept.
+        if full_turn && t.stroke() > 0.0 && sl.guide == mech.ground {
+            let (forward, back) = t.strokes_deg();
+            let spacing = (hi - lo).to_degrees() / (s.inputs.max(2) - 1) as f64;
+            say!(
+                "  {name}: strokes over {} deg (out) and {} deg (back) of the input's turn, time ratio {:.2} (to the inputs swept, {} deg apart)",
+                degrees(forward),
+                degrees(back),
+                forward.max(back) / forward.min(back),
+                degrees(crate::commands::significant(spacing))
+            );
+        }
+    }
     let last = wrote.pop().unwrap_or_default();
     say!("  wrote {} and {last}", wrote.join(", "));
     Ok(())

@@ -160,3 +160,8 @@ pub fn title_or(title: &str, file: &std::path::Path) -> String {
 pub fn degrees(d: f64) -> f64 {
     centrode::analysis::as_given(d)
 }
+
+/// `v` to 6 significant digits (a spacing computed from a range, shown without noise).
+pub fn significant(v: f64) -> f64 {
+    centrode::error::significant(v, 6)
+}
