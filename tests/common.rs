@@ -139,3 +139,24 @@ pub fn whitworth() -> Mechanism {
         .build()
         .expect("a mechanism of one degree of freedom")
 }
+
+/// The offset slider-crank of `problems/slider_crank.toml` with a slider block C-D (D = C + 8
+/// along the guide) in a prismatic pair with the ground's guide G1-G2 (D slides; the block
+/// keeps its angle), the rod joined to the block at C.
+pub fn slider_block() -> Mechanism {
+    centrode::kinematics::MechanismBuilder::new()
+        .fixed("A", 0.0, 0.0)
+        .fixed("G1", -20.0, -5.0)
+        .fixed("G2", 80.0, -5.0)
+        .point("B", 0.0, 10.0)
+        .point("C", 37.0, -5.0)
+        .point("D", 45.0, -3.0)
+        .body("ground", ["A", "G1", "G2"])
+        .body("crank", ["A", "B"])
+        .body("rod", ["B", "C"])
+        .body("block", ["C", "D"])
+        .prismatic("C", ["G1", "G2"], Some("block"))
+        .drive_relative("crank", "ground")
+        .build()
+        .expect("a mechanism of one degree of freedom")
+}

@@ -25,6 +25,7 @@ fn with_slides<const N: usize>(names: [&'static str; N]) -> Vec<(&'static str, M
     let mut v: Vec<(&'static str, Mechanism)> = names.iter().map(|&n| (n, load(n))).collect();
     v.push(("slider_crank.toml", load("slider_crank.toml")));
     v.push(("whitworth", crate::common::whitworth()));
+    v.push(("slider block", crate::common::slider_block()));
     v
 }
 
@@ -66,9 +67,13 @@ fn kennedy_centres_match_velocity_analysis_over_whole_sweeps() {
             icr.kennedy(s.pose(k), length);
             for (i, j) in all_pairs(&m) {
                 let hk = icr.kennedy_homogeneous(i, j).expect("Kennedy reaches it");
-                let hv = icr
-                    .velocity_homogeneous(i, j, s.pose(k), s.velocity(k), length)
-                    .expect("defined");
+                // A slider block at the end of its stroke rests relative to the guide: no
+                // velocity centre (Kennedy's at infinity is its limit).
+                let Some(hv) = icr.velocity_homogeneous(i, j, s.pose(k), s.velocity(k), length)
+                else {
+                    assert_eq!(name, "slider block", "({i}, {j}) at input {k}");
+                    continue;
+                };
                 worst = worst.max(projective_distance(hk, hv));
                 if let (Icr::Finite(a), Icr::Finite(b)) = (
                     Icr::from_homogeneous(hk, length),
@@ -114,9 +119,10 @@ fn kennedy_centres_match_finite_differences_of_positions() {
             icr.kennedy(s.pose(k), length);
             for (i, j) in all_pairs(&m) {
                 let hk = icr.kennedy_homogeneous(i, j).unwrap();
-                let hf = icr
-                    .velocity_homogeneous(i, j, s.pose(k), &xd, length)
-                    .unwrap();
+                let Some(hf) = icr.velocity_homogeneous(i, j, s.pose(k), &xd, length) else {
+                    assert_eq!(name, "slider block", "({i}, {j}) at {k}");
+                    continue;
+                };
                 let d = projective_distance(hk, hf);
                 assert!(
                     d < 1e-9,

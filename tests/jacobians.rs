@@ -44,6 +44,7 @@ fn mechanisms() -> Vec<centrode::Mechanism> {
         relative,
         load("slider_crank.toml"),
         crate::common::whitworth(),
+        crate::common::slider_block(),
     ]
 }
 
@@ -187,7 +188,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
     #[test]
     fn constraint_jacobians_match_finite_differences(
-        which in 0usize..6,
+        which in 0usize..7,
         noise in prop::collection::vec(-1.0f64..1.0, 28),
         dz in prop::collection::vec(-0.5f64..0.5, 28),
         phi in -3.2f64..3.2,

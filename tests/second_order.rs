@@ -33,6 +33,9 @@ fn cases() -> Vec<(&'static str, Mechanism, AnalysisRequest)> {
         (n, m, r)
     })
     .collect();
+    let block = crate::common::slider_block();
+    let r = AnalysisRequest::degrees(-180.0, 180.0, 1.0);
+    v.push(("slider block", block, r));
     let (m, r) = relative_sixbar();
     v.push(("paper_sixbar with a relative driver", m, r));
     v

@@ -7,7 +7,7 @@ use centrode::kinematics::sweep::{Sweep, Sweeper};
 use centrode::kinematics::{Icr, MechanismBuilder};
 use centrode::numeric::planar::Vec2;
 
-use crate::common::{load, problem_path, whitworth};
+use crate::common::{load, problem_path, slider_block, whitworth};
 
 fn degrees(from: f64, to: f64, step: f64) -> Vec<f64> {
     let n = ((to - from) / step).round() as usize;
@@ -185,13 +185,13 @@ fn slides_in_a_problem_file_are_checked_and_named_in_the_error() {
         ),
         (
             "on = [\"G1\", \"G2\"]",
-            "on = [\"G1\", \"G2\"]\nkind = \"prismatic\"",
-            "kind \"prismatic\" (the two bodies keeping their angle) is not supported yet",
+            "on = [\"G1\", \"G2\"]\nkind = \"prismatic\"\nslider = \"crank\"",
+            "the slider \"crank\" does not hold \"C\"",
         ),
         (
             "on = [\"G1\", \"G2\"]",
             "on = [\"G1\", \"G2\"]\nkind = \"slot\"",
-            "unknown kind \"slot\"",
+            "unknown kind \"slot\"; give \"pin-in-slot\"",
         ),
         (
             "on = [\"G1\", \"G2\"]",
@@ -371,4 +371,112 @@ fn the_slider_s_stroke_and_quick_return_follow_their_closed_forms() {
     assert!(out > 183.0 && back < 177.0, "{out} {back}");
     // Without slides a summary has no travel; streamed, the same as stored.
     assert!(analyze(&m, &request).summary().slides.is_empty());
+}
+
+#[test]
+fn a_prismatic_slider_block_translates_with_the_slider_and_keeps_its_angle() {
+    // The slider-crank's pin C carries a block C-D in a prismatic pair with the guide: D stays
+    // at C + (8, 2), the block's centre relative to the ground is at infinity normal to the
+    // guide, and the rod's centre is that of the pin-in-slot slider-crank.
+    let m = slider_block();
+    let (c, d) = (m.point_index("C").unwrap(), m.point_index("D").unwrap());
+    let (rod, block, ground) = (
+        m.body_index("rod").unwrap(),
+        m.body_index("block").unwrap(),
+        m.ground,
+    );
+    let request = AnalysisRequest {
+        phi: degrees(-180.0, 180.0, 1.0),
+        ..AnalysisRequest::default()
+    }
+    .with_centre(rod, ground)
+    .with_centre(block, ground)
+    .with_centre(rod, block);
+    let a = analyze(&m, &request);
+    let plain = load("slider_crank.toml");
+    let pin = analyze(
+        &plain,
+        &AnalysisRequest {
+            centres: vec![(plain.body_index("rod").unwrap(), plain.ground)],
+            frames: Vec::new(),
+            ..request.clone()
+        },
+    );
+    let pc = plain.point_index("C").unwrap();
+    for k in 0..request.phi.len() {
+        assert!(a.sweep.assembled[k], "input {k}");
+        let x = a.sweep.pose(k);
+        let xp = pin.sweep.pose(k);
+        assert!((x[2 * c] - xp[2 * pc]).abs() < 1e-10 && (x[2 * c + 1] + 5.0).abs() < 1e-10);
+        assert!((x[2 * d] - x[2 * c] - 8.0).abs() < 1e-10, "input {k}");
+        assert!(
+            (x[2 * d + 1] - x[2 * c + 1] - 2.0).abs() < 1e-10,
+            "input {k}"
+        );
+        let centres = a.centres_at(k);
+        match centres[1] {
+            Icr::AtInfinity { direction } => {
+                assert!(direction.x.abs() < 1e-12 && (direction.y.abs() - 1.0).abs() < 1e-12)
+            }
+            other => panic!("the block translates: {other:?}"),
+        }
+        let joint = centres[2].finite().expect("the joint C");
+        assert!((joint - Vec2::new(x[2 * c], x[2 * c + 1])).norm() < 1e-12 * 100.0);
+        match (centres[0], pin.centres_at(k)[0]) {
+            (Icr::Finite(p), Icr::Finite(q)) => {
+                assert!(
+                    (p - q).norm() <= 1e-9 * (1.0 + q.norm()),
+                    "input {k}: {p:?} {q:?}"
+                )
+            }
+            (Icr::AtInfinity { .. }, Icr::AtInfinity { .. }) => {}
+            other => panic!("input {k}: {other:?}"),
+        }
+    }
+    // In a file: kind = "prismatic", with the slider named where the point has two bodies.
+    let base = std::fs::read_to_string(problem_path("slider_crank.toml")).unwrap();
+    let text = base
+        .replace(
+            "P = { x = 18.5, y = 8.0 }",
+            "P = { x = 18.5, y = 8.0 }\nD = { x = 45.0, y = -3.0 }",
+        )
+        .replace(
+            "rod = [\"B\", \"C\", \"P\"]",
+            "rod = [\"B\", \"C\", \"P\"]\nblock = [\"C\", \"D\"]",
+        )
+        .replace(
+            "on = [\"G1\", \"G2\"]",
+            "on = [\"G1\", \"G2\"]\nkind = \"prismatic\"\nslider = \"block\"",
+        );
+    let parse = |t: &str| {
+        centrode::problem::Problem::parse(&problem_path("slider_crank.toml"), t)
+            .and_then(|p| p.mechanism())
+    };
+    let m = parse(&text).expect("a slider block");
+    assert_eq!(m.slides[0].slider, m.body_index("block"));
+    for (from, to, want) in [
+        (
+            "slider = \"block\"",
+            "",
+            "\"C\" belongs to \"rod\", \"block\": name the slider",
+        ),
+        (
+            "slider = \"block\"",
+            "slider = \"crank\"",
+            "the slider \"crank\" does not hold \"C\"",
+        ),
+        (
+            "slider = \"block\"",
+            "slider = \"blok\"",
+            "unknown body \"blok\"",
+        ),
+        (
+            "kind = \"prismatic\"\n",
+            "",
+            "`slider` names the body of a prismatic pair",
+        ),
+    ] {
+        let err = parse(&text.replace(from, to)).expect_err(want).to_string();
+        assert!(err.contains(want) && err.contains("[[slides]] 1"), "{err}");
+    }
 }

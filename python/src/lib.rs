@@ -311,7 +311,8 @@ impl Mechanism {
     /// (name -> list of point names), `driver` ({"segment": [from, to]} or
     /// {"body": name, "relative_to": name}) and `slides` (a list of {"point": name, "on":
     /// [a, b]}: pins in slots, the point on the line through the guide points a and b of
-    /// another body); checked as a problem file is.
+    /// another body; with "kind": "prismatic" and "slider": body, a prismatic pair whose
+    /// slider keeps its angle to the guide); checked as a problem file is.
     #[staticmethod]
     #[pyo3(signature = (points, bodies, driver, slides = None))]
     fn from_dicts(
@@ -363,15 +364,36 @@ impl Mechanism {
                     .keys()
                     .iter()
                     .map(|k| k.extract::<String>().unwrap_or_default())
-                    .find(|k| k != "point" && k != "on")
+                    .find(|k| !["point", "on", "kind", "slider"].contains(&k.as_str()))
                 {
                     return Err(err(format!(
-                        "slides[{k}]: unknown key \"{key}\"; a slide has \"point\" and \"on\""
+                        "slides[{k}]: unknown key \"{key}\"; a slide has \"point\", \"on\" and optionally \"kind\" and \"slider\""
                     )));
                 }
                 let point: String = point.extract().map_err(|_| bad())?;
                 let on: Vec<String> = on.extract().map_err(|_| bad())?;
-                b = b.slide(point, on);
+                let kind: Option<String> = match s.get_item("kind")? {
+                    Some(v) => Some(v.extract().map_err(|_| bad())?),
+                    None => None,
+                };
+                let slider: Option<String> = match s.get_item("slider")? {
+                    Some(v) => Some(v.extract().map_err(|_| bad())?),
+                    None => None,
+                };
+                b = match kind.as_deref() {
+                    None | Some("pin-in-slot") if slider.is_none() => b.slide(point, on),
+                    Some("prismatic") => b.prismatic(point, on, slider.as_deref()),
+                    None | Some("pin-in-slot") => {
+                        return Err(err(format!(
+                            "slides[{k}]: \"slider\" names the body of a prismatic pair; add \"kind\": \"prismatic\""
+                        )))
+                    }
+                    Some(other) => {
+                        return Err(err(format!(
+                            "slides[{k}]: unknown kind {other:?}; give \"pin-in-slot\" or \"prismatic\""
+                        )))
+                    }
+                };
             }
         }
         let driver = if let Some(seg) = driver.get("segment") {
@@ -439,6 +461,10 @@ impl Mechanism {
             let d = PyDict::new(py);
             d.set_item("point", &m.points[s.point].name)?;
             d.set_item("on", [&m.points[s.on.0].name, &m.points[s.on.1].name])?;
+            if let Some(b) = s.slider {
+                d.set_item("kind", "prismatic")?;
+                d.set_item("slider", &m.bodies[b].name)?;
+            }
             slides.append(d)?;
         }
         Ok((points, bodies, driver, slides))

@@ -621,3 +621,21 @@ def test_a_slider_crank_with_its_slide_analyses_pickles_and_rebuilds():
     p = m.paths(designs[:1], phi)
     np.testing.assert_array_equal(p["positions"][0], a["positions"])
 
+
+def test_a_prismatic_slider_block_round_trips_through_dicts():
+    points = {
+        "A": (0, 0, True), "G1": (-20, -5, True), "G2": (80, -5, True),
+        "B": (0, 10), "C": (37, -5), "D": (45, -3),
+    }
+    bodies = {"ground": ["A", "G1", "G2"], "crank": ["A", "B"], "rod": ["B", "C"], "block": ["C", "D"]}
+    driver = {"body": "crank", "relative_to": "ground"}
+    slides = [{"point": "C", "on": ["G1", "G2"], "kind": "prismatic", "slider": "block"}]
+    m = centrode.Mechanism.from_dicts(points, bodies, driver, slides)
+    assert m.to_dicts()[3] == slides
+    a = m.analyze(np.arange(0.0, 360.0, 10.0), centres=[("block", "ground")])
+    d, c = m.points.index("D"), m.points.index("C")
+    np.testing.assert_allclose(a["positions"][:, d] - a["positions"][:, c], [[8.0, 2.0]] * 36, atol=1e-10)
+    assert a["centre_at_infinity"][a["assembled"], 0].all()
+    with pytest.raises(centrode.CentrodeError, match='"slider" names the body of a prismatic pair'):
+        centrode.Mechanism.from_dicts(points, bodies, driver, [{"point": "C", "on": ["G1", "G2"], "slider": "block"}])
+

@@ -66,7 +66,9 @@ pub enum DriverByName {
 pub struct MechanismBuilder {
     points: Vec<(String, Vec2, bool)>,
     bodies: Vec<(String, Vec<String>)>,
-    slides: Vec<(String, Vec<String>)>,
+    /// Point, guide points and, for a prismatic pair, its slider's name (None: the one body
+    /// that holds the point).
+    slides: Vec<(String, Vec<String>, Option<Option<String>>)>,
     driver: Option<DriverByName>,
 }
 
@@ -114,7 +116,25 @@ impl MechanismBuilder {
         on: impl IntoIterator<Item = S>,
     ) -> Self {
         self.slides
-            .push((point.into(), on.into_iter().map(Into::into).collect()));
+            .push((point.into(), on.into_iter().map(Into::into).collect(), None));
+        self
+    }
+
+    /// Adds a prismatic pair: body `slider`, which holds `point`, translates along the line
+    /// through the guide points `on` (two points of another body) without turning against
+    /// that body; `slider` None means the one body that holds `point`. The point must lie on
+    /// the line in the initial pose.
+    pub fn prismatic<S: Into<String>>(
+        mut self,
+        point: impl Into<String>,
+        on: impl IntoIterator<Item = S>,
+        slider: Option<&str>,
+    ) -> Self {
+        self.slides.push((
+            point.into(),
+            on.into_iter().map(Into::into).collect(),
+            Some(slider.map(str::to_string)),
+        ));
         self
     }
 
@@ -291,7 +311,7 @@ impl MechanismBuilder {
         let holds =
             |b: usize, p: usize| bodies[b].points.contains(&p) || (b == ground && points[p].fixed);
         let mut slides: Vec<Slide> = Vec::with_capacity(self.slides.len());
-        for (k, (pname, on)) in self.slides.iter().enumerate() {
+        for (k, (pname, on, prismatic)) in self.slides.iter().enumerate() {
             let entry = Part::Slide(k);
             let find = |name: &str| {
                 point_index(points, name).ok_or_else(|| {
@@ -400,10 +420,61 @@ impl MechanismBuilder {
                     format!("\"{pname}\" already slides on \"{}\"", bodies[guide].name),
                 ));
             }
+            let slider = match prismatic {
+                None => None,
+                Some(named) => {
+                    let holders: Vec<usize> =
+                        (0..bodies.len()).filter(|&h| holds(h, point)).collect();
+                    let slider = match named {
+                        Some(name) => {
+                            let b = bodies.iter().position(|b| &b.name == name).ok_or_else(|| {
+                                invalid(
+                                    entry.clone(),
+                                    unknown_name("body", name, bodies.iter().map(|b| b.name.as_str())),
+                                )
+                            })?;
+                            if !holders.contains(&b) {
+                                return Err(invalid(
+                                    entry,
+                                    format!("the slider \"{name}\" does not hold \"{pname}\""),
+                                ));
+                            }
+                            b
+                        }
+                        None => match holders.as_slice() {
+                            [h] => *h,
+                            _ => {
+                                return Err(invalid(
+                                    entry,
+                                    format!(
+                                        "\"{pname}\" belongs to {}: name the slider (`slider = \"...\"`), the body that keeps its angle to the guide",
+                                        holders
+                                            .iter()
+                                            .map(|&h| format!("\"{}\"", bodies[h].name))
+                                            .collect::<Vec<_>>()
+                                            .join(", ")
+                                    ),
+                                ))
+                            }
+                        },
+                    };
+                    if slider == ground {
+                        return Err(invalid(
+                            entry,
+                            format!(
+                                "the slider would be the ground; make \"{}\" hold the point and the ground the guide",
+                                bodies[guide].name
+                            ),
+                        ));
+                    }
+                    Some(slider)
+                }
+            };
             slides.push(Slide {
                 point,
                 on: (a, b),
                 guide,
+                slider,
             });
         }
         Ok(slides)
@@ -570,7 +641,13 @@ fn check_mobility(mech: &Mechanism) -> Result<(), MechanismError> {
     let sliding = cs
         .equations
         .iter()
-        .filter(|e| matches!(e, crate::kinematics::constraints::Equation::Slide { .. }))
+        .filter(|e| {
+            matches!(
+                e,
+                crate::kinematics::constraints::Equation::Slide { .. }
+                    | crate::kinematics::constraints::Equation::SlideAngle { .. }
+            )
+        })
         .count();
     let dof = coordinates as i64 - equations as i64;
     if dof != 1 {

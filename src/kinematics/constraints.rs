@@ -15,7 +15,9 @@
 //!
 //! Each sliding pair (point p on the line through the guide points a and b) adds
 //! - alignment: (x_p - x_a) x (x_b - x_a) = 0, bilinear like the distance (and of degree 2
-//!   in length), with no dependence on x0 or phi: the pin keeps to the line and turns freely.
+//!   in length), with no dependence on x0 or phi: the pin keeps to the line and turns freely;
+//! - for a prismatic pair also the slider's fixed angle to the guide: the relative angle
+//!   equation below with phi = 0, between the slider's base direction and b - a.
 //!
 //! The driver adds
 //! - segment (paper, Eq. 6-7, times the segment's initial length s0 = |x0_to - x0_from|):
@@ -71,6 +73,19 @@ pub enum Equation {
         /// Its second point.
         b: usize,
     },
+    /// u0 x u / |u0| = 0 with u = e_b * conj(e_r): [`Equation::RelativeAngle`] at phi = 0,
+    /// the slider of a prismatic pair (base pair b0, b1) keeping its angle to the guide
+    /// (r0, r1 = the guide points a, b).
+    SlideAngle {
+        /// Base pair of the slider.
+        b0: usize,
+        /// Its second point.
+        b1: usize,
+        /// The guide's first point.
+        r0: usize,
+        /// Its second point.
+        r1: usize,
+    },
     /// (R(phi) u0) x u / |u0| = 0 with u = e_b * conj(e_r).
     RelativeAngle {
         /// Base pair of the driven body.
@@ -88,9 +103,10 @@ impl Equation {
     /// Number of rows.
     pub fn rows(&self) -> usize {
         match self {
-            Equation::Distance { .. } | Equation::RelativeAngle { .. } | Equation::Slide { .. } => {
-                1
-            }
+            Equation::Distance { .. }
+            | Equation::RelativeAngle { .. }
+            | Equation::SlideAngle { .. }
+            | Equation::Slide { .. } => 1,
             Equation::Attach { .. } | Equation::SegmentRotation { .. } => 2,
         }
     }
@@ -164,6 +180,16 @@ impl Equation {
                         }
                     }
                 }
+            }
+            Equation::SlideAngle { b0, b1, r0, r1 } => {
+                let mut l = Equation::RelativeAngle { b0, b1, r0, r1 }.evaluate::<DERIVATIVES>(
+                    x,
+                    x0,
+                    (0.0, 1.0),
+                    with_x0,
+                );
+                l.gphi = [0.0; 2];
+                return l;
             }
             Equation::Slide { p, a, b } => {
                 let u = point(x, p) - point(x, a);
@@ -299,6 +325,12 @@ fn lane_values(
             let s0 = splat(d0.norm());
             ([s0 * (d.x - rd0x), s0 * (d.y - rd0y)], 2)
         }
+        Equation::SlideAngle { b0, b1, r0, r1 } => lane_values(
+            &Equation::RelativeAngle { b0, b1, r0, r1 },
+            p,
+            x0,
+            (F64s::splat(0.0), F64s::splat(1.0)),
+        ),
         Equation::RelativeAngle { b0, b1, r0, r1 } => {
             let eb = p(b1) - p(b0);
             let er = p(r1) - p(r0);
@@ -453,6 +485,15 @@ impl ConstraintSet {
                     b: s.on.1,
                 });
             }
+            if let Some(slider) = s.slider {
+                let (b0, b1) = mech.base_pair(slider);
+                eqs.push(Equation::SlideAngle {
+                    b0,
+                    b1,
+                    r0: s.on.0,
+                    r1: s.on.1,
+                });
+            }
         }
         if let Driver::Relative { body, relative_to } = mech.driver {
             let (b0, b1) = mech.base_pair(body);
@@ -604,7 +645,18 @@ impl ConstraintSet {
                     b1,
                     r0: q0,
                     r1: q1,
+                }
+                | Equation::SlideAngle {
+                    b0,
+                    b1,
+                    r0: q0,
+                    r1: q1,
                 } => {
+                    // A slide's angle is the relative angle at phi = 0.
+                    let sc = match e {
+                        Equation::SlideAngle { .. } => (0.0, 1.0),
+                        _ => sc,
+                    };
                     let wv = relative_reference(x0, (b0, b1), (q0, q1), sc);
                     let (al, be) = (-wv.y, wv.x);
                     let m = [[al, -be], [be, al]];
@@ -649,7 +701,8 @@ impl ConstraintSet {
     /// - slide, u x e: 2 u' x e';
     /// - driven segment, Phi = s0 (d - R(phi) d0): + s0 R(phi) d0;
     /// - relative angle g = w x u, w = R(phi) u0 / |u0| (w' = J w, w'' = -w), u = U(e_b, e_r)
-    ///   bilinear: -w x u + 2 (J w) x u' + 2 w x U(e_b', e_r'), u' = U(e_b', e_r) + U(e_b, e_r').
+    ///   bilinear: -w x u + 2 (J w) x u' + 2 w x U(e_b', e_r'), u' = U(e_b', e_r) + U(e_b, e_r');
+    /// - a prismatic slider's angle (w constant): 2 w x U(e_b', e_r').
     pub fn acceleration_terms(
         &self,
         x: &[f64],
@@ -678,6 +731,18 @@ impl ConstraintSet {
                     let rd0 = rotate(phi, d0) * d0.norm();
                     out[r0] = rd0.x;
                     out[r0 + 1] = rd0.y;
+                }
+                Equation::SlideAngle {
+                    b0,
+                    b1,
+                    r0: q0,
+                    r1: q1,
+                } => {
+                    // w constant (phi = 0): only the bilinear term, 2 w x U(e_b', e_r').
+                    let vb = point(xdot, b1) - point(xdot, b0);
+                    let vr = point(xdot, q1) - point(xdot, q0);
+                    let w = relative_reference(x0, (b0, b1), (q0, q1), (0.0, 1.0));
+                    out[r0] = 2.0 * cross(w, conj_product(vb, vr));
                 }
                 Equation::RelativeAngle {
                     b0,

@@ -400,7 +400,14 @@ impl Decomposition {
         left.extend(
             cs.equations
                 .iter()
-                .filter(|e| matches!(e, Equation::RelativeAngle { .. } | Equation::Slide { .. }))
+                .filter(|e| {
+                    matches!(
+                        e,
+                        Equation::RelativeAngle { .. }
+                            | Equation::Slide { .. }
+                            | Equation::SlideAngle { .. }
+                    )
+                })
                 .copied(),
         );
         left

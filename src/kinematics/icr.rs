@@ -6,7 +6,9 @@
 //! centre I_ik lies on the line through I_im and I_mk for every body m with both known; two such
 //! lines give it. A pin of body i sliding in a guide of body k (a slide) gives a line of I_ik
 //! directly: the pin's velocity relative to k is along the guide, so the centre lies on the
-//! normal to the guide through the pin, l = (e_x, e_y, -e . p) with e the guide's direction. In homogeneous coordinates the line through points P and Q is l = P x Q and
+//! normal to the guide through the pin, l = (e_x, e_y, -e . p) with e the guide's direction.
+//! A prismatic pair's slider translates along the guide: their centre is primary, at infinity
+//! normal to the guide, (-e_y, e_x, 0). In homogeneous coordinates the line through points P and Q is l = P x Q and
 //! the meeting point of two lines is l1 x l2, a linear solve (the paper's Eq. 17, 24 and 25 are
 //! instances, with the right-hand side x_P (y_Q - y_P) - y_P (x_Q - x_P) for the line through P
 //! and Q) that stays finite when the lines are parallel: the centre is then at infinity, w = 0.
@@ -98,7 +100,8 @@ pub struct KennedyStep {
 pub struct KennedyPlan {
     /// Number of bodies.
     pub n_bodies: usize,
-    /// Primary centres: (i, j, point index).
+    /// Primary centres: (i, j, point index), or for a prismatic pair's slider and guide
+    /// [`PRISMATIC`] + the slide's index (the centre at infinity normal to the guide).
     pub primary: Vec<(usize, usize, usize)>,
     /// Secondary centres in the order they can be found.
     pub steps: Vec<KennedyStep>,
@@ -118,6 +121,16 @@ impl KennedyPlan {
                         known[pair(n, i, j)] = true;
                         primary.push((i.min(j), i.max(j), joint.point));
                     }
+                }
+            }
+        }
+        // A prismatic pair: the slider's centre relative to the guide's body at infinity.
+        for (s, sl) in mech.slides.iter().enumerate() {
+            if let Some(slider) = sl.slider {
+                let k = pair(n, slider, sl.guide);
+                if !known[k] {
+                    known[k] = true;
+                    primary.push((slider.min(sl.guide), slider.max(sl.guide), PRISMATIC + s));
                 }
             }
         }
@@ -272,6 +285,10 @@ const NOT_PRIMARY: usize = usize::MAX;
 /// Marks a candidate line that is a slide's normal, not a line through two centres.
 const SLIDE: usize = usize::MAX;
 
+/// The "point" of a primary centre at infinity, [`PRISMATIC`] + the index of the prismatic
+/// pair's slide: the direction normal to its guide.
+pub const PRISMATIC: usize = usize::MAX / 2;
+
 /// Lines whose unit normals are closer than this are taken as one line.
 const DEGENERATE: f64 = 1e-12;
 
@@ -342,12 +359,11 @@ impl IcrSolver {
                 step_of(&flat_steps, k)
             }
         };
-        // Steps with a slide's line are found pose by pose.
-        let any_slide = flat_candidates.iter().any(|c| c.0 == SLIDE);
+        // With slides the centres are found pose by pose (slide lines and directions).
+        let any_slide = !mech.slides.is_empty();
         let lane_steps = flat_steps
             .iter()
             .map(|(_, range)| match &flat_candidates[range.clone()] {
-                _ if any_slide => None,
                 [(_, pairs1, points1), (_, pairs2, points2)] => Some([
                     [
                         source(pairs1[0], points1[0])?,
@@ -360,7 +376,8 @@ impl IcrSolver {
                 ]),
                 _ => None,
             })
-            .collect::<Option<Vec<_>>>();
+            .collect::<Option<Vec<_>>>()
+            .filter(|_| !any_slide);
         IcrSolver {
             lane_centres: vec![
                 V3::new(F64s::splat(0.0), F64s::splat(0.0), F64s::splat(0.0));
@@ -459,6 +476,9 @@ impl IcrSolver {
             return (l, l.norm_squared());
         }
         let centre = |k: usize, p: usize| match pose {
+            Some((x, _)) if p != NOT_PRIMARY && p >= PRISMATIC => {
+                (v3(self.prismatic_direction(p - PRISMATIC, x).0), true)
+            }
             Some((x, inv)) if p != NOT_PRIMARY => {
                 (V3::new(x[2 * p] * inv, x[2 * p + 1] * inv, 1.0), true)
             }
@@ -467,6 +487,25 @@ impl IcrSolver {
         let ((ca, ka), (cb, kb)) = (centre(pairs[0], points[0]), centre(pairs[1], points[1]));
         let (l, l2, distinct) = line_through(ca, cb);
         (l, if ka && kb && distinct { l2 } else { 0.0 })
+    }
+
+    /// The centre at infinity of prismatic pair s: (-e_y, e_x, 0) / |e| with e = x_b - x_a
+    /// (normal to the guide), and its derivatives with respect to e (rows x, y; the third is
+    /// 0): with n = (-e_y, e_x) / |e|, d n / d e = (J - n e^T / |e|) / |e|... returned as
+    /// the 2 x 2 matrix [[dn_x/de_x, dn_x/de_y], [dn_y/de_x, dn_y/de_y]].
+    #[inline(always)]
+    fn prismatic_direction(&self, s: usize, x: &[f64]) -> (Vec3, [[f64; 2]; 2]) {
+        let (_, a, b) = self.slides[s];
+        let e = point(x, b) - point(x, a);
+        let len = e.norm();
+        let n = Vec2::new(-e.y, e.x) / len;
+        let u = e / len;
+        // d n / d e = (R90 - n u^T) / |e| with R90 = [[0, -1], [1, 0]].
+        let d = [
+            [(0.0 - n.x * u.x) / len, (-1.0 - n.x * u.y) / len],
+            [(1.0 - n.y * u.x) / len, (0.0 - n.y * u.y) / len],
+        ];
+        (Vec3::new(n.x, n.y, 0.0), d)
     }
 
     /// The normal to slide s's guide at its pin, l = (e_x, e_y, -e . p / L) in the scaled
@@ -492,6 +531,23 @@ impl IcrSolver {
         self.known.fill(false);
         self.internal_known = true;
         for &(i, j, p) in &self.plan.primary {
+            if p >= PRISMATIC {
+                let s = p - PRISMATIC;
+                let (_, a, b) = self.slides[s];
+                let (h, d) = self.prismatic_direction(s, x);
+                let k = pair(n, i, j);
+                let row = &mut self.jac[k * stride..(k + 1) * stride];
+                row.fill(0.0);
+                for r in 0..2 {
+                    for c in 0..2 {
+                        row[r * nx + 2 * b + c] += d[r][c];
+                        row[r * nx + 2 * a + c] -= d[r][c];
+                    }
+                }
+                self.centres[k] = h;
+                self.known[k] = true;
+                continue;
+            }
             let q = point(x, p) / length;
             let v = Vec3::new(q.x, q.y, 1.0);
             let k = pair(n, i, j);
@@ -593,6 +649,11 @@ impl IcrSolver {
         // later step reads it.
         let (points, _) = x.as_chunks::<2>();
         for &(k, p) in &self.primary_outputs {
+            if p >= PRISMATIC {
+                self.centres[k] = self.prismatic_direction(p - PRISMATIC, x).0;
+                self.known[k] = true;
+                continue;
+            }
             let q = points[p];
             self.centres[k] = Vec3::new(q[0] * inv, q[1] * inv, 1.0);
             self.known[k] = true;

@@ -52,8 +52,9 @@ pub enum Driver {
     },
 }
 
-/// A sliding pair (pin in slot): point `point`, held by one or more bodies, moves along the
-/// line through the guide points `on` of body `guide`, and turns freely about it.
+/// A sliding pair: point `point`, held by one or more bodies, moves along the line through
+/// the guide points `on` of body `guide`: a pin in a slot, turning freely about it, or with
+/// `slider` a prismatic pair, whose body keeps its angle to the guide.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Slide {
     /// The sliding point.
@@ -62,6 +63,9 @@ pub struct Slide {
     pub on: (usize, usize),
     /// The body that carries the guide (the ground for fixed guide points).
     pub guide: usize,
+    /// For a prismatic pair, the slider: the one body that holds `point`, which translates
+    /// along the guide without turning against it.
+    pub slider: Option<usize>,
 }
 
 /// A revolute joint: a point shared by two or more bodies (the ground counts for fixed points).

@@ -99,7 +99,13 @@ impl Passengers {
         let slide_points: Vec<usize> = mech
             .slides
             .iter()
-            .flat_map(|s| [s.point, s.on.0, s.on.1])
+            .flat_map(|s| {
+                // A prismatic pair's equations read the slider's base pair too.
+                let base = s.slider.map(|b| mech.base_pair(b));
+                [s.point, s.on.0, s.on.1]
+                    .into_iter()
+                    .chain(base.into_iter().flat_map(|(a, b)| [a, b]))
+            })
             .collect();
         let mut list = Vec::new();
         let mut passenger = vec![false; n];
@@ -175,6 +181,7 @@ impl Passengers {
                 point: index[s.point],
                 on: (index[s.on.0], index[s.on.1]),
                 guide: s.guide,
+                slider: s.slider,
             })
             .collect();
         let core = Mechanism {

@@ -15,26 +15,35 @@ pub(super) fn build(problem: &Problem) -> Result<Mechanism, ProblemError> {
         b = b.body(name.clone(), list.iter().cloned());
     }
     for (k, s) in file.slides.iter().enumerate() {
-        match s.kind.as_deref() {
-            None | Some("pin-in-slot") => {}
+        let prismatic = match s.kind.as_deref() {
+            None | Some("pin-in-slot") => false,
+            Some("prismatic") => true,
             Some(other) => {
-                let message = if other == "prismatic" {
-                    "kind \"prismatic\" (the two bodies keeping their angle) is not supported yet; \
-                     a pin in slot (`kind = \"pin-in-slot\"`, the default) turns freely"
-                        .to_string()
-                } else {
-                    format!("unknown kind {:?}; the one kind is \"pin-in-slot\"", other)
-                };
                 return Err(ProblemError::from_mechanism(
                     &problem.path,
                     MechanismError::Invalid {
                         part: Part::Slide(k),
-                        message,
+                        message: format!(
+                            "unknown kind {other:?}; give \"pin-in-slot\" (the default: the point turns freely on the line) or \"prismatic\" (its body keeps its angle to the guide)"
+                        ),
                     },
                 ));
             }
+        };
+        if s.slider.is_some() && !prismatic {
+            return Err(ProblemError::from_mechanism(
+                &problem.path,
+                MechanismError::Invalid {
+                    part: Part::Slide(k),
+                    message: "`slider` names the body of a prismatic pair; add kind = \"prismatic\" or leave it out".into(),
+                },
+            ));
         }
-        b = b.slide(s.point.clone(), s.on.iter().cloned());
+        b = if prismatic {
+            b.prismatic(s.point.clone(), s.on.iter().cloned(), s.slider.as_deref())
+        } else {
+            b.slide(s.point.clone(), s.on.iter().cloned())
+        };
     }
     let d = &file.driver;
     let driver = match (&d.segment, &d.body, &d.relative_to) {

@@ -58,9 +58,14 @@ pub struct SlideSpec {
     pub point: String,
     /// Two points of the guide's body: the line the point keeps to.
     pub on: Vec<String>,
-    /// `"pin-in-slot"` (the default: the point turns freely on the line).
+    /// `"pin-in-slot"` (the default: the point turns freely on the line) or `"prismatic"`
+    /// (the one body that holds the point keeps its angle to the guide).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kind: Option<String>,
+    /// For a prismatic pair, the body that keeps its angle to the guide (needed where the
+    /// point belongs to more than one body).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slider: Option<String>,
 }
 
 fn is_false(b: &bool) -> bool {

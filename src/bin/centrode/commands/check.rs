@@ -75,8 +75,15 @@ pub fn command(file: &Path) -> Result<()> {
                 })
                 .map(|b| mech.bodies[b].name.as_str())
                 .collect();
+            let kind = match s.slider {
+                Some(b) => format!(
+                    "prismatic: {} keeps its angle to the guide",
+                    mech.bodies[b].name
+                ),
+                None => "pin in slot".to_string(),
+            };
             say!(
-                "  {:<8} of {} slides on {}-{} of {} (pin in slot)",
+                "  {:<8} of {} slides on {}-{} of {} ({kind})",
                 mech.points[s.point].name,
                 holders.join(", "),
                 mech.points[s.on.0].name,
@@ -102,7 +109,13 @@ pub fn command(file: &Path) -> Result<()> {
     let sliding = cs
         .equations
         .iter()
-        .filter(|e| matches!(e, centrode::kinematics::constraints::Equation::Slide { .. }))
+        .filter(|e| {
+            matches!(
+                e,
+                centrode::kinematics::constraints::Equation::Slide { .. }
+                    | centrode::kinematics::constraints::Equation::SlideAngle { .. }
+            )
+        })
         .count();
     if sliding == 0 {
         say!(
