@@ -85,26 +85,55 @@ fn the_offset_slider_crank_follows_its_closed_form_through_a_full_turn() {
 
 #[test]
 fn the_slider_crank_s_closed_form_path_is_the_general_solver_s_answer() {
-    let m = load("slider_crank.toml");
+    for (m, plans) in [
+        (load("slider_crank.toml"), true),
+        (whitworth(), true),
+        (load("knee_slot.toml"), true),
+        (slider_block(), false),
+    ] {
+        same_as_the_general_solver(&m, plans);
+    }
+}
+
+/// The sweep (closed form where `plans`) against the general solver alone over a full turn.
+fn same_as_the_general_solver(m: &centrode::Mechanism, plans: bool) {
+    let m = m.clone();
     let phis = degrees(-180.0, 180.0, 0.5);
     let mut fast = Sweeper::new(&m);
-    assert!(
+    // The slider-crank's rod turns about B and closes on the slide; the Whitworth lever about
+    // O4, closing on the pin; the slotted knee's link about A (the driven shank then placed),
+    // closing on the pin; a prismatic block leaves two equations: no plan.
+    assert_eq!(
         !fast.closed_form_plans().is_empty(),
-        "the rod's rotation about B closes on the slide"
+        plans,
+        "{}: {} plans",
+        m.points.len(),
+        fast.closed_form_plans().len()
     );
     let mut general = Sweeper::new(&m);
     general.without_closed_form();
     let (mut a, mut b) = (Sweep::default(), Sweep::default());
     fast.run(&phis, &mut a);
     general.run(&phis, &mut b);
-    assert!(fast.stats().closed_form_steps > 600);
+    if plans {
+        let assembled = a.assembled.iter().filter(|&&v| v).count();
+        assert!(
+            fast.stats().closed_form_steps * 2 > assembled,
+            "{} closed-form steps for {assembled} assembled inputs",
+            fast.stats().closed_form_steps
+        );
+    }
     assert_eq!(a.assembled, b.assembled);
+    let size = m.length_scale();
     for k in 0..phis.len() {
+        if !a.assembled[k] {
+            continue;
+        }
         for (p, q) in a.pose(k).iter().zip(b.pose(k)) {
-            assert!((p - q).abs() <= 1e-12 * 100.0, "input {k}: {p} against {q}");
+            assert!((p - q).abs() <= 1e-12 * size, "input {k}: {p} against {q}");
         }
         for (p, q) in a.velocity(k).iter().zip(b.velocity(k)) {
-            assert!((p - q).abs() <= 1e-9 * 100.0, "input {k}: {p} against {q}");
+            assert!((p - q).abs() <= 1e-9 * size, "input {k}: {p} against {q}");
         }
     }
 }
