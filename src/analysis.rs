@@ -6,9 +6,7 @@ use std::ops::ControlFlow;
 
 use crate::kinematics::icr::{Icr, IcrSolver};
 use crate::kinematics::mechanism::Mechanism;
-use crate::kinematics::motion::{
-    angular_acceleration, angular_rate, base_direction, rotation, transmission_angle,
-};
+use crate::kinematics::motion::{angular_acceleration, angular_rate, base_direction, rotation};
 use crate::kinematics::sweep::{Sweep, SweepRow, Sweeper};
 use crate::numeric::planar::{point, rotate};
 
@@ -191,11 +189,12 @@ pub struct BodyMotion {
     pub alpha: Vec<Option<f64>>,
 }
 
-/// The transmission angle at a joint of two moving binary links, per input.
+/// The transmission angle at a joint of two moving binary links or at a slide's pin, per
+/// input.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Transmission {
-    /// The joint (point index) and the other points of its two links.
-    pub joint: (usize, usize, usize),
+    /// Where it is measured.
+    pub at: crate::kinematics::motion::TransmissionAt,
     /// Radians in [0, pi], per input (None where not assembled).
     pub angle: Vec<Option<f64>>,
 }
@@ -745,16 +744,16 @@ impl Analysis {
             .collect()
     }
 
-    /// The transmission angle at every joint of two moving binary links
-    /// ([`Mechanism::transmission_joints`]), per input.
+    /// The transmission angle at every joint of two moving binary links and at every slide's
+    /// pin on a binary link ([`Mechanism::transmissions`]), per input.
     pub fn transmission(&self, mech: &Mechanism) -> Vec<Transmission> {
         let s = &self.sweep;
-        mech.transmission_joints()
+        mech.transmissions()
             .into_iter()
-            .map(|(j, a, b)| Transmission {
-                joint: (j, a, b),
+            .map(|at| Transmission {
+                at,
                 angle: (0..s.len())
-                    .map(|k| s.assembled[k].then(|| transmission_angle(s.pose(k), j, a, b)))
+                    .map(|k| s.assembled[k].then(|| at.angle(s.pose(k))))
                     .collect(),
             })
             .collect()

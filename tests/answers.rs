@@ -290,7 +290,7 @@ fn the_output_joint_of_a_ternary_coupler_has_a_transmission_angle() {
     // At the initial pose: the angle between C->B = (-35, -20) and C->D = (5, -30).
     let a = centrode::analyze(&m, &centrode::AnalysisRequest::degrees(0.0, 0.0, 1.0));
     let t = a.transmission(&m);
-    let at_c = t.iter().find(|t| t.joint.0 == c).unwrap();
+    let at_c = t.iter().find(|t| t.at.point() == c).unwrap();
     let expected = ((-35.0f64 * 5.0 + 20.0 * 30.0) / (1625f64.sqrt() * 925f64.sqrt())).acos();
     assert!((at_c.angle[0].unwrap() - expected).abs() < 1e-12);
 }

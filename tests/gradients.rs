@@ -460,3 +460,24 @@ fn a_pin_in_slot_knee_centre_gradient_matches_finite_differences() {
     let (c, full, _) = check(&synthesis_text(&text), 8, 0.002, 41);
     assert!(c > 60 && full > 0, "compared {c}, assembled {full}");
 }
+
+#[test]
+fn a_slider_s_transmission_window_gradient_matches_finite_differences() {
+    // The window at the slide's pin C (the rod against the guide's normal) as pose conditions.
+    let base = std::fs::read_to_string(problem_path("slider_crank.toml")).unwrap();
+    let text = base.replace(
+        "min_link_length = 5.0",
+        "min_link_length = 5.0\ntransmission_angle_deg = [75.0, 105.0]",
+    );
+    assert_ne!(text, base);
+    let sp = synthesis_text(&text);
+    assert!(
+        sp.constraint_names()
+            .iter()
+            .any(|n| n.starts_with("transmission_angle lower at C")),
+        "{:?}",
+        sp.constraint_names()
+    );
+    let (c, full, _) = check(&sp, 10, 0.05, 43);
+    assert!(c > 50 && full > 0, "compared {c}, assembled {full}");
+}

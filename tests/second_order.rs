@@ -209,7 +209,14 @@ fn transmission_angles_are_reported_at_joints_of_two_binary_links() {
     let t = a.transmission(&m);
     assert!(!t.is_empty());
     for tr in &t {
-        let (j, p, q) = tr.joint;
+        let centrode::kinematics::motion::TransmissionAt::Joint {
+            joint: j,
+            a: p,
+            b: q,
+        } = tr.at
+        else {
+            panic!("no slide: {:?}", tr.at);
+        };
         for k in 0..a.sweep.len() {
             let x = a.sweep.pose(k);
             let (u, v) = (point(x, p) - point(x, j), point(x, q) - point(x, j));
@@ -334,5 +341,52 @@ fn centre_frames_and_input_speeds_are_read_from_the_file_and_checked() {
             e.contains("knee.toml") && e.contains(entry) && e.contains(what),
             "{e}"
         );
+    }
+}
+
+#[test]
+fn a_slider_s_transmission_angle_is_the_rod_against_the_guide_s_normal_with_its_gradient() {
+    // The offset slider-crank: at the pin C on the rod B-C, mu = the angle between C->B and
+    // the guide's normal (90 degrees with the rod along the guide); sin(mu - 90) is the rod's
+    // slope against the guide, (y_B - y_C) / l.
+    use centrode::kinematics::motion::TransmissionAt;
+    let (m, _) = load_request("slider_crank.toml");
+    let req = AnalysisRequest::degrees(-180.0, 180.0, 3.0);
+    let a = analyze(&m, &req);
+    let t = a.transmission(&m);
+    let (b, c) = (m.point_index("B").unwrap(), m.point_index("C").unwrap());
+    let at = t
+        .iter()
+        .find(|t| matches!(t.at, TransmissionAt::Slide { .. }))
+        .expect("a slide's transmission angle");
+    assert_eq!(at.at.point(), c);
+    let l = (37.0f64 * 37.0 + 15.0 * 15.0).sqrt();
+    for k in 0..a.sweep.len() {
+        let x = a.sweep.pose(k);
+        let slope = (x[2 * b + 1] - x[2 * c + 1]) / l;
+        // u = B - C against n = perp(G2 - G1) = (0, 100) direction: cos mu = u_y / |u|.
+        let mu = at.angle[k].unwrap();
+        assert!(
+            (mu.cos() - slope).abs() < 1e-12,
+            "input {k}: {mu} against {slope}"
+        );
+        // The gradient of cos mu against central differences.
+        let (cval, grad) = at.at.cos(x);
+        assert!((cval - slope).abs() < 1e-12);
+        let h = 1e-6;
+        for (p, g) in grad {
+            for comp in 0..2 {
+                let mut xp = x.to_vec();
+                let mut xm = x.to_vec();
+                xp[2 * p + comp] += h;
+                xm[2 * p + comp] -= h;
+                let fd = (at.at.cos(&xp).0 - at.at.cos(&xm).0) / (2.0 * h);
+                assert!(
+                    (fd - g[comp]).abs() < 1e-7,
+                    "input {k} point {p}: {} against {fd}",
+                    g[comp]
+                );
+            }
+        }
     }
 }

@@ -374,6 +374,39 @@ impl Mechanism {
             .collect()
     }
 
+    /// Where transmission angles are defined: the [`Mechanism::transmission_joints`], then
+    /// the pin of every slide (pin in slot) held by one moving link only, with one other
+    /// joint (the slider-crank's rod).
+    pub fn transmissions(&self) -> Vec<crate::kinematics::motion::TransmissionAt> {
+        use crate::kinematics::motion::TransmissionAt;
+        let mut out: Vec<TransmissionAt> = self
+            .transmission_joints()
+            .into_iter()
+            .map(|(joint, a, b)| TransmissionAt::Joint { joint, a, b })
+            .collect();
+        for s in self.slides.iter().filter(|s| s.slider.is_none()) {
+            let holders = self.bodies_of_point(s.point);
+            if let [b] = holders[..] {
+                // The link's one other joint (a coupler point it carries does not count).
+                let joints: Vec<usize> = self.bodies[b]
+                    .points
+                    .iter()
+                    .copied()
+                    .filter(|&p| p != s.point && self.bodies_of_point(p).len() >= 2)
+                    .collect();
+                if let (true, [a]) = (b != self.ground, joints.as_slice()) {
+                    out.push(TransmissionAt::Slide {
+                        pin: s.point,
+                        a: *a,
+                        g1: s.on.0,
+                        g2: s.on.1,
+                    });
+                }
+            }
+        }
+        out
+    }
+
     /// Joints where a transmission angle is defined: (joint, the other point of its first
     /// link, the other point of its second). These are the joints of exactly two moving
     /// binary links, and the joint of every dyad of the closed-form plan (between the links

@@ -24,7 +24,6 @@ use crate::analysis::{
     Summary, SummaryBuilder,
 };
 use crate::kinematics::mechanism::Mechanism;
-use crate::kinematics::motion::transmission_angle;
 use drawn::{Drawn, DrawnBuilder};
 
 /// A figure that could not be drawn or rendered.
@@ -271,7 +270,7 @@ pub struct AnalysisCsv<'m> {
     /// The moving bodies ([`Mechanism::moving_bodies`]) with angle columns (none without
     /// `angles`), and the joints with transmission angles.
     bodies: Vec<usize>,
-    transmissions: Vec<(usize, usize, usize)>,
+    transmissions: Vec<crate::kinematics::motion::TransmissionAt>,
     /// Time derivatives at the input speed: v = x' w, a = x'' w^2 + x' w'.
     w1: f64,
     w2: f64,
@@ -295,7 +294,7 @@ impl<'m> AnalysisCsv<'m> {
                 Vec::new()
             },
             transmissions: if columns.angles {
-                mech.transmission_joints()
+                mech.transmissions()
             } else {
                 Vec::new()
             },
@@ -335,7 +334,7 @@ impl<'m> AnalysisCsv<'m> {
         if self.accelerations {
             per_body(&mut header, "alpha");
         }
-        for &(j, _, _) in &self.transmissions {
+        for j in self.transmissions.iter().map(|t| t.point()) {
             header.push(format!("transmission_{}", mech.points[j].name));
         }
         for (r, &(i, j)) in request.centres.iter().enumerate() {
@@ -421,8 +420,8 @@ impl<'m> AnalysisCsv<'m> {
                 field(line, alpha.zip(omega(b)).map(|(al, o)| al * w2 + o * dw));
             }
         }
-        for &(j, a, b) in &self.transmissions {
-            let t = row.assembled.then(|| transmission_angle(x, j, a, b));
+        for at in &self.transmissions {
+            let t = row.assembled.then(|| at.angle(x));
             field(line, t.map(f64::to_degrees));
         }
         for c in row.centres {

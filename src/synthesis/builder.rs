@@ -1450,7 +1450,7 @@ fn constraints(
         }
     }
     if let Some([min, max]) = c.transmission_angle {
-        c.transmission_joints = mech.transmission_joints();
+        c.transmission_joints = mech.transmissions();
         if c.transmission_joints.is_empty() {
             return Err(err(
                 SynthesisPart::Setting("transmission_angle_deg"),
@@ -1458,11 +1458,11 @@ fn constraints(
                  transmission angle is defined",
             ));
         }
-        for &(joint, a, b) in &c.transmission_joints {
+        for &at in &c.transmission_joints {
             c.pose_conditions
-                .push(PoseCondition::TransmissionMin { joint, a, b, min });
+                .push(PoseCondition::TransmissionMin { at, min });
             c.pose_conditions
-                .push(PoseCondition::TransmissionMax { joint, a, b, max });
+                .push(PoseCondition::TransmissionMax { at, max });
         }
     }
     let margin = match limits.singular_margin {

@@ -5,6 +5,7 @@
 //! maps z to x0 and [`SynthesisProblem::target_inputs`] gives every target point's input phi.
 
 use crate::kinematics::mechanism::{Driver, FourBarLoop, Grashof, Mechanism};
+use crate::kinematics::motion::TransmissionAt;
 use crate::kinematics::DyadJoint;
 use crate::numeric::planar::{cross, point, Vec2};
 
@@ -211,8 +212,8 @@ pub struct Constraints {
     /// Radians, [min, max].
     pub transmission_angle: Option<[f64; 2]>,
     /// Joints where the transmission angle is measured: (joint point, the other points of
-    /// its two links), see [`Mechanism::transmission_joints`].
-    pub transmission_joints: Vec<(usize, usize, usize)>,
+    /// its two links, or a slide's pin), see [`Mechanism::transmissions`].
+    pub transmission_joints: Vec<TransmissionAt>,
     /// Smallest clearance of every dyad from its singular configuration, in units of length
     /// (None: not required).
     pub singular_margin: Option<f64>,
@@ -229,26 +230,18 @@ pub struct Constraints {
 /// (where it does not, the assembly penalty stands in and the condition counts as held).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PoseCondition {
-    /// The transmission angle mu at `joint`, between its links to `a` and `b`, at least
-    /// `min` (radians): g = cos mu - cos min.
+    /// The transmission angle mu where `at` says ([`TransmissionAt`]), at least `min`
+    /// (radians): g = cos mu - cos min.
     TransmissionMin {
-        /// The joint.
-        joint: usize,
-        /// The other point of its first link.
-        a: usize,
-        /// The other point of its second link.
-        b: usize,
+        /// Where it is measured.
+        at: TransmissionAt,
         /// Radians.
         min: f64,
     },
     /// The transmission angle at most `max` (radians): g = cos max - cos mu.
     TransmissionMax {
-        /// The joint.
-        joint: usize,
-        /// The other point of its first link.
-        a: usize,
-        /// The other point of its second link.
-        b: usize,
+        /// Where it is measured.
+        at: TransmissionAt,
         /// Radians.
         max: f64,
     },
@@ -266,21 +259,14 @@ impl PoseCondition {
     /// g(x) and its gradient with respect to the points it involves (unused entries have a
     /// zero gradient).
     pub fn value(&self, x: &[f64]) -> (f64, [(usize, Vec2); 4]) {
-        use crate::kinematics::motion::transmission_cos;
         match *self {
-            PoseCondition::TransmissionMin { joint, a, b, min } => {
-                let (c, g) = transmission_cos(x, joint, a, b);
-                (
-                    c - min.cos(),
-                    [(joint, g[0]), (a, g[1]), (b, g[2]), (b, Vec2::zeros())],
-                )
+            PoseCondition::TransmissionMin { at, min } => {
+                let (c, g) = at.cos(x);
+                (c - min.cos(), g)
             }
-            PoseCondition::TransmissionMax { joint, a, b, max } => {
-                let (c, g) = transmission_cos(x, joint, a, b);
-                (
-                    max.cos() - c,
-                    [(joint, -g[0]), (a, -g[1]), (b, -g[2]), (b, Vec2::zeros())],
-                )
+            PoseCondition::TransmissionMax { at, max } => {
+                let (c, g) = at.cos(x);
+                (max.cos() - c, g.map(|(p, v)| (p, -v)))
             }
             PoseCondition::Clearance { dyad, margin } => {
                 let (h, g) = dyad.clearance(x);
@@ -295,9 +281,9 @@ impl PoseCondition {
         matches!(
             (self, lower),
             (
-                PoseCondition::TransmissionMax { joint, a, b, .. },
-                PoseCondition::TransmissionMin { joint: j, a: p, b: q, .. },
-            ) if (joint, a, b) == (j, p, q)
+                PoseCondition::TransmissionMax { at, .. },
+                PoseCondition::TransmissionMin { at: lower, .. },
+            ) if at == lower
         )
     }
 
@@ -306,11 +292,11 @@ impl PoseCondition {
     pub fn name(&self, mech: &Mechanism) -> String {
         let name = |p: usize| mech.points[p].name.as_str();
         match *self {
-            PoseCondition::TransmissionMin { joint, .. } => {
-                format!("transmission_angle lower at {}", name(joint))
+            PoseCondition::TransmissionMin { at, .. } => {
+                format!("transmission_angle lower at {}", name(at.point()))
             }
-            PoseCondition::TransmissionMax { joint, .. } => {
-                format!("transmission_angle upper at {}", name(joint))
+            PoseCondition::TransmissionMax { at, .. } => {
+                format!("transmission_angle upper at {}", name(at.point()))
             }
             PoseCondition::Clearance { dyad, .. } if dyad.p == dyad.q => format!(
                 "singular_margin of dyad {}-{}-{}",

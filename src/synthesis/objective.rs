@@ -13,7 +13,6 @@
 //! point of r), the envelope theorem gives dr/dx0 = Phi_x0^T Phi and dr/dphi = Phi_phi^T Phi.
 
 use crate::kinematics::icr::IcrSolver;
-use crate::kinematics::motion::transmission_cos;
 use crate::kinematics::sweep::{Sweep, Sweeper};
 use crate::numeric::planar::{point, Vec2, Vec3};
 use crate::synthesis::model::{Follows, InputModel, SynthesisProblem};
@@ -570,18 +569,15 @@ impl<'a> Evaluator<'a> {
     /// entries of the last sweep; None without joints or assembled entries.
     pub(crate) fn transmission_range(
         &self,
-        joints: &[(usize, usize, usize)],
+        joints: &[crate::kinematics::motion::TransmissionAt],
     ) -> Option<(f64, f64)> {
         let mut range: Option<(f64, f64)> = None;
         for k in 0..self.sweep.len() {
             if !self.sweep.assembled[k] {
                 continue;
             }
-            for &(j, a, b) in joints {
-                let mu = transmission_cos(self.sweep.pose(k), j, a, b)
-                    .0
-                    .clamp(-1.0, 1.0)
-                    .acos();
+            for at in joints {
+                let mu = at.cos(self.sweep.pose(k)).0.clamp(-1.0, 1.0).acos();
                 range = Some(range.map_or((mu, mu), |(lo, hi)| (lo.min(mu), hi.max(mu))));
             }
         }

@@ -505,7 +505,7 @@ fn design_report(sp: &SynthesisProblem, ev: &mut Evaluator, z: &[f64]) -> Design
         })
         .collect();
     let transmission_angle_deg = ev
-        .transmission_range(&m.transmission_joints())
+        .transmission_range(&m.transmissions())
         .map(|(lo, hi)| [lo.to_degrees(), hi.to_degrees()]);
     let mut design = m.clone();
     design.set_initial_coordinates(&x0);
