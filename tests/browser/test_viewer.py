@@ -204,3 +204,25 @@ def test_a_synthesis_page_shows_targets_and_both_centrodes(browser_context, tmp_
     view.page.locator("#slider").fill(str(n // 2))
     view.page.screenshot(path=str(SHOTS / "viewer_knee_synthesis.png"))
     view.close()
+
+
+def test_a_slider_crank_page_draws_its_guide_as_a_slot(browser_context, tmp_path):
+    html, rows = analysis("slider_crank.toml", tmp_path)
+    view = Page(browser_context, html)
+    by_phi = {round(float(r["phi_deg"]), 9): r for r in rows}
+    for k in [0, 18, 40]:
+        view.page.locator("#slider").fill(str(k))
+        assert view.page.locator("#links polyline.slot").count() == 1
+        assert view.page.locator("#links polyline.slot-inner").count() == 1
+        row = by_phi[round(view.page.evaluate(f"window.centrodeViewer.phiDeg({k})"), 9)]
+        joints = view.joints()
+        # The pin C on the guide y = -5, where the analysis puts it.
+        assert abs(joints["C"][0] - float(row["C_x"])) <= 1e-6 * 100
+        assert abs(joints["C"][1] + 5.0) <= 1e-6 * 100
+    legend = view.page.inner_text("#legend")
+    assert "guide (a pin slides in it)" in legend and "point of the ground" in legend
+    # The guide's ends are points of the ground, not pivots: two pivots' worth of symbols less.
+    assert view.page.locator("#joints circle.ground-point").count() == 2
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    view.page.screenshot(path=str(SHOTS / "viewer_slider_crank.png"))
+    view.close()
