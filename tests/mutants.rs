@@ -114,6 +114,7 @@ proptest! {
         problem in prop::sample::select(vec![
             "knee_fourbar.toml", "knee_sixbar.toml", "paper_sixbar.toml", "path_case2.toml",
             "hoeken.toml", "motion_fourbar.toml", "function_fourbar.toml", "crank_rocker.toml",
+            "slider_crank.toml", "knee_slot.toml", "whitworth.toml",
         ]),
         mutations in prop::collection::vec(mutation(), 1..4),
     ) {
