@@ -20,7 +20,7 @@ use crate::synthesis::targets::{
     add_frame_gradient, add_pair, frame_target, segment_angle, segment_rotation, wrap,
 };
 
-/// What one entry of a residual vector r(z) measures ([`SynthesisProblem::residual_layout`]).
+/// What one entry of a residual vector r(z) measures ([`crate::synthesis::SynthesisProblem::residual_layout`]).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ResidualEntry {
     /// The target it belongs to (0-based); None for a geometric constraint.
