@@ -174,6 +174,58 @@ fn synth_reports_the_design_as_a_mechanism_and_how_sure_it_is() {
 }
 
 #[test]
+fn synth_says_when_the_reported_design_is_none_of_the_minima_it_lists() {
+    // A tight transmission window on the slider-crank: the penalized runs end outside it, so
+    // their minima lie below any design that holds it; the report says which design it gives.
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(crate::common::problem_path("slider_crank.toml")).unwrap();
+    let text = base.replace(
+        "min_link_length = 5.0",
+        "min_link_length = 5.0\ntransmission_angle_deg = [80.0, 100.0]",
+    );
+    assert_ne!(text, base);
+    let file = dir.path().join("tight.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.path().join("o");
+    let (ok, text, err) = centrode(&[
+        "synth",
+        file.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let result: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
+    let objective = result["objective"].as_f64().unwrap();
+    let best_minimum = result["basins"][0]["objective"].as_f64().unwrap();
+    assert!(
+        best_minimum < objective * (1.0 - 1e-6),
+        "{best_minimum} {objective}"
+    );
+    assert!(
+        text.contains(&format!(
+            "the design reported (objective {objective:.6e}) is the best that holds them"
+        )),
+        "{text}"
+    );
+    // Where the best minimum holds the constraints, no such line.
+    let (ok, text, _) = centrode(&[
+        "synth",
+        crate::common::problem_path("slider_crank.toml")
+            .to_str()
+            .unwrap(),
+        "--quiet",
+        "--out",
+        dir.path().join("p").to_str().unwrap(),
+    ]);
+    assert!(
+        ok && !text.contains("the minima above break constraints"),
+        "{text}"
+    );
+}
+
+#[test]
 fn the_readme_walkthrough_is_what_the_program_does() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let readme = std::fs::read_to_string(root.join("README.md")).unwrap();

@@ -744,6 +744,21 @@ pub fn summary_lines(rep: &SynthReport) -> Vec<String> {
                 .join(", ")
                 + if rep.basins.len() > 4 { ", ..." } else { "" }
         ));
+        // The penalized runs can end just outside the constraints, below the objective of
+        // any design that holds them: the design reported is then none of these minima.
+        // (Within 1e-6, as minima are told apart, it is the best minimum moved onto its bound.)
+        let tol = 1e-6 * rep.objective.abs().max(best.objective.abs());
+        if best.objective < rep.objective - tol {
+            out.push(format!(
+                "the minima above break constraints (the runs' penalty lets them step over a bound); the design reported (objective {:.6e}) is {}, found by SQP from them",
+                rep.objective,
+                if rep.feasible {
+                    "the best that holds them"
+                } else {
+                    "the one nearest to holding them"
+                }
+            ));
+        }
     }
     if rep.rms_error.is_some() || rep.rms_angle_error_deg.is_none() {
         out.push(format!(
