@@ -509,3 +509,56 @@ fn a_prismatic_slider_block_translates_with_the_slider_and_keeps_its_angle() {
         assert!(err.contains(want) && err.contains("[[slides]] 1"), "{err}");
     }
 }
+
+#[test]
+fn an_aligned_slider_crank_passes_its_dead_centres_with_the_slider_at_rest() {
+    // No offset: crank, rod and guide in line at phi = -90 and 90 degrees (crank along the
+    // guide). The sweep passes through both, the slider's speed vanishes there, the stroke is
+    // twice the crank, and the strokes take half a turn each.
+    let base = std::fs::read_to_string(problem_path("slider_crank.toml")).unwrap();
+    let mut text = base.clone();
+    for (from, to) in [
+        ("G1 = { x = -20.0, y = -5.0,", "G1 = { x = -20.0, y = 0.0,"),
+        ("G2 = { x = 80.0, y = -5.0,", "G2 = { x = 80.0, y = 0.0,"),
+        ("C = { x = 37.0, y = -5.0 }", "C = { x = 37.0, y = 0.0 }"),
+    ] {
+        assert!(text.contains(from), "{from}");
+        text = text.replace(from, to);
+    }
+    let m = centrode::problem::Problem::parse(&problem_path("slider_crank.toml"), &text)
+        .unwrap()
+        .mechanism()
+        .unwrap();
+    let c = m.point_index("C").unwrap();
+    let request = AnalysisRequest {
+        phi: degrees(-180.0, 180.0, 1.0),
+        ..AnalysisRequest::default()
+    };
+    let a = analyze(&m, &request);
+    assert!(
+        a.sweep.assembled.iter().all(|&v| v),
+        "every input assembles"
+    );
+    for (k, &phi) in request.phi.iter().enumerate() {
+        let v = a.sweep.velocity(k)[2 * c];
+        // dx_C/dphi = -r sin t (1 + r cos t / sqrt(l^2 - r^2 sin^2 t)), t = 90 deg + phi.
+        let t = std::f64::consts::FRAC_PI_2 + phi;
+        let l2 = 37.0f64 * 37.0 + 10.0 * 10.0;
+        let want = -10.0 * t.sin() * (1.0 + 10.0 * t.cos() / (l2 - 100.0 * t.sin().powi(2)).sqrt());
+        assert!(
+            (v - want).abs() < 1e-9 * 100.0,
+            "{:.0} deg: {v} against {want}",
+            phi.to_degrees()
+        );
+        if (phi.to_degrees().abs() - 90.0).abs() < 1e-9 {
+            assert!(
+                v.abs() < 1e-9,
+                "at rest at {:.0} deg: {v}",
+                phi.to_degrees()
+            );
+        }
+    }
+    let t = a.summary_of(&m).slides[0].unwrap();
+    assert!((t.stroke() - 20.0).abs() < 1e-9, "{}", t.stroke());
+    assert_eq!(t.strokes_deg(), (180.0, 180.0));
+}
