@@ -562,3 +562,60 @@ fn an_aligned_slider_crank_passes_its_dead_centres_with_the_slider_at_rest() {
     assert!((t.stroke() - 20.0).abs() < 1e-9, "{}", t.stroke());
     assert_eq!(t.strokes_deg(), (180.0, 180.0));
 }
+
+#[test]
+fn the_synthesis_report_gives_each_slide_s_travel_as_an_analysis_of_its_design_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_centrode"))
+        .args([
+            "synth",
+            problem_path("slider_crank.toml").to_str().unwrap(),
+            "--quiet",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let text = String::from_utf8_lossy(&run.stdout).to_string();
+    let result: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
+    let slide = &result["mechanism"]["slides"][0];
+    assert_eq!(slide["name"], "C on G1-G2");
+    let [lo, hi] = [0, 1].map(|i| slide["travel"][i].as_f64().unwrap());
+    let stroke = slide["stroke"].as_f64().unwrap();
+    assert_eq!(stroke, hi - lo);
+    assert!(
+        text.contains(&format!(
+            "slide of C on G1-G2: travel over the inputs swept from {lo:.4} to {hi:.4} mm (stroke {stroke:.4} mm)"
+        )),
+        "{text}"
+    );
+    // The design of best.toml analysed finely over the targets' inputs (0 to 330 degrees):
+    // the report's extremes were sampled every 2 degrees at most, so they lie within the fine
+    // ones and within a 2-degree sample's error of them.
+    let best = centrode::problem::Problem::load(&out.join("best.toml")).unwrap();
+    let m = best.mechanism().unwrap();
+    let fine = analyze(
+        &m,
+        &AnalysisRequest {
+            phi: degrees(0.0, 330.0, 0.01),
+            ..AnalysisRequest::default()
+        },
+    )
+    .summary_of(&m);
+    let t = fine.slides[0].unwrap();
+    assert!(
+        t.min.0 <= lo + 1e-9 && hi <= t.max.0 + 1e-9,
+        "{t:?} against {lo} {hi}"
+    );
+    assert!(
+        lo - t.min.0 < 0.01 && t.max.0 - hi < 0.01,
+        "{t:?} against {lo} {hi}"
+    );
+}

@@ -565,6 +565,27 @@ impl<'a> Evaluator<'a> {
         }
     }
 
+    /// Least and greatest travel of a slide's pin (pin, a, b) along its guide over the
+    /// assembled entries of the last sweep, from its place at the initial pose `x0`: s =
+    /// (p - a) . e / |e| less its initial value; None without assembled entries.
+    pub(crate) fn slide_travel(
+        &self,
+        (p, a, b): (usize, usize, usize),
+        x0: &[f64],
+    ) -> Option<(f64, f64)> {
+        let at = |x: &[f64]| {
+            let e = point(x, b) - point(x, a);
+            (point(x, p) - point(x, a)).dot(&e) / e.norm()
+        };
+        let s0 = at(x0);
+        (0..self.sweep.len())
+            .filter(|&k| self.sweep.assembled[k])
+            .map(|k| at(self.sweep.pose(k)) - s0)
+            .fold(None, |r: Option<(f64, f64)>, s| {
+                Some(r.map_or((s, s), |(lo, hi)| (lo.min(s), hi.max(s))))
+            })
+    }
+
     /// Smallest and largest transmission angle (radians) at `joints` over the assembled
     /// entries of the last sweep; None without joints or assembled entries.
     pub(crate) fn transmission_range(

@@ -175,8 +175,25 @@ pub struct DesignReport {
     /// without leaving its branch; None where the initial pose does not assemble.
     pub branch: Option<Branch>,
     /// Smallest and largest transmission angle (degrees) over the target inputs, at the
-    /// joints of two moving binary links.
+    /// joints of two moving binary links and at the pins of slides.
     pub transmission_angle_deg: Option<[f64; 2]>,
+    /// Per slide, its pin's travel along the guide over the inputs the design was swept at
+    /// (empty without slides).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub slides: Vec<SlideReport>,
+}
+
+/// A slide's travel in the design report.
+#[derive(Debug, Clone, Serialize)]
+pub struct SlideReport {
+    /// `C on G1-G2`.
+    pub name: String,
+    /// Least and greatest travel along the guide from the design's initial position (towards
+    /// the guide's second point positive), over the assembled inputs swept; None where none
+    /// assembles.
+    pub travel: Option<[f64; 2]>,
+    /// Greatest less least travel.
+    pub stroke: Option<f64>,
 }
 
 /// How close (degrees) a branch end may come to a target input before the report warns: a
@@ -507,6 +524,21 @@ fn design_report(sp: &SynthesisProblem, ev: &mut Evaluator, z: &[f64]) -> Design
     let transmission_angle_deg = ev
         .transmission_range(&m.transmissions())
         .map(|(lo, hi)| [lo.to_degrees(), hi.to_degrees()]);
+    let slides = m
+        .slides
+        .iter()
+        .map(|s| {
+            let travel = ev.slide_travel((s.point, s.on.0, s.on.1), &x0);
+            SlideReport {
+                name: format!(
+                    "{} on {}-{}",
+                    m.points[s.point].name, m.points[s.on.0].name, m.points[s.on.1].name
+                ),
+                travel: travel.map(|(lo, hi)| [lo, hi]),
+                stroke: travel.map(|(lo, hi)| hi - lo),
+            }
+        })
+        .collect();
     let mut design = m.clone();
     design.set_initial_coordinates(&x0);
     DesignReport {
@@ -515,6 +547,7 @@ fn design_report(sp: &SynthesisProblem, ev: &mut Evaluator, z: &[f64]) -> Design
         four_bar_loops,
         branch: branch_of(&design),
         transmission_angle_deg,
+        slides,
     }
 }
 
@@ -841,6 +874,22 @@ pub fn summary_lines(rep: &SynthReport) -> Vec<String> {
         out.push(format!(
             "transmission angle over the target inputs: {lo:.2} to {hi:.2} deg"
         ));
+    }
+    let unit = if rep.mechanism.units.is_empty() {
+        String::new()
+    } else {
+        format!(" {}", rep.mechanism.units)
+    };
+    for s in &rep.mechanism.slides {
+        match (s.travel, s.stroke) {
+            (Some([lo, hi]), Some(stroke)) => out.push(format!(
+                "slide of {}: travel over the inputs swept from {:.4} to {:.4}{unit} (stroke {stroke:.4}{unit})",
+                s.name,
+                lo + 0.0,
+                hi + 0.0
+            )),
+            _ => out.push(format!("slide of {}: never assembled", s.name)),
+        }
     }
     if !rep.constraints.is_empty() {
         let mut worst: Vec<_> = rep.constraints.iter().filter(|c| c.violated).collect();
