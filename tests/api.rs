@@ -1056,14 +1056,19 @@ fn paths_stopped_by_their_interrupt_return_nothing() {
 fn residuals_four_poses_at_a_time_are_those_of_one_pose_bit_for_bit() {
     use centrode::kinematics::Sweeper;
     // Poses that are not solutions (every equation kind away from zero): every shipped
-    // mechanism, passengers and both driver kinds among them, at inputs in any order.
+    // mechanism, passengers and both driver kinds among them, and a prismatic slider block,
+    // at inputs in any order.
+    let mut mechanisms: Vec<(String, centrode::Mechanism)> = Vec::new();
     for entry in std::fs::read_dir(problem_path("")).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_none_or(|e| e != "toml") {
             continue;
         }
         let name = path.file_name().unwrap().to_str().unwrap().to_string();
-        let (m, _) = load_request(&name);
+        mechanisms.push((name.clone(), load_request(&name).0));
+    }
+    mechanisms.push(("slider block".into(), crate::common::slider_block()));
+    for (name, m) in mechanisms {
         let x0 = m.initial_coordinates();
         let n = 23;
         let phis: Vec<f64> = (0..n)

@@ -181,16 +181,6 @@ impl Equation {
                     }
                 }
             }
-            Equation::SlideAngle { b0, b1, r0, r1 } => {
-                let mut l = Equation::RelativeAngle { b0, b1, r0, r1 }.evaluate::<DERIVATIVES>(
-                    x,
-                    x0,
-                    (0.0, 1.0),
-                    with_x0,
-                );
-                l.gphi = [0.0; 2];
-                return l;
-            }
             Equation::Slide { p, a, b } => {
                 let u = point(x, p) - point(x, a);
                 let e = point(x, b) - point(x, a);
@@ -237,7 +227,10 @@ impl Equation {
                 let jr = perp(rd0) * s0;
                 l.gphi = [-jr.x, -jr.y];
             }
-            Equation::RelativeAngle { b0, b1, r0, r1 } => {
+            Equation::RelativeAngle { b0, b1, r0, r1 }
+            | Equation::SlideAngle { b0, b1, r0, r1 } => {
+                // A prismatic slider's angle is the relative angle at phi = 0 (no phi term).
+                let slide = matches!(self, Equation::SlideAngle { .. });
                 let eb = point(x, b1) - point(x, b0);
                 let er = point(x, r1) - point(x, r0);
                 let eb0 = point(x0, b1) - point(x0, b0);
@@ -245,7 +238,7 @@ impl Equation {
                 let u = Vec2::new(eb.dot(&er), cross(er, eb));
                 let u0 = Vec2::new(eb0.dot(&er0), cross(er0, eb0));
                 let n0 = u0.norm();
-                let (s, c) = sc;
+                let (s, c) = if slide { (0.0, 1.0) } else { sc };
                 let w = Vec2::new(c * u0.x - s * u0.y, s * u0.x + c * u0.y) / n0;
                 let g = cross(w, u);
                 l.rows = 1;
@@ -276,7 +269,7 @@ impl Equation {
                     l.g0[0][2] = (-gr0).into();
                     l.g0[0][3] = gr0.into();
                 }
-                l.gphi[0] = cross(perp(w), u);
+                l.gphi[0] = if slide { 0.0 } else { cross(perp(w), u) };
             }
         }
         l
@@ -325,13 +318,11 @@ fn lane_values(
             let s0 = splat(d0.norm());
             ([s0 * (d.x - rd0x), s0 * (d.y - rd0y)], 2)
         }
-        Equation::SlideAngle { b0, b1, r0, r1 } => lane_values(
-            &Equation::RelativeAngle { b0, b1, r0, r1 },
-            p,
-            x0,
-            (F64s::splat(0.0), F64s::splat(1.0)),
-        ),
-        Equation::RelativeAngle { b0, b1, r0, r1 } => {
+        Equation::RelativeAngle { b0, b1, r0, r1 } | Equation::SlideAngle { b0, b1, r0, r1 } => {
+            let (s, c) = match e {
+                Equation::SlideAngle { .. } => (F64s::splat(0.0), F64s::splat(1.0)),
+                _ => (s, c),
+            };
             let eb = p(b1) - p(b0);
             let er = p(r1) - p(r0);
             let eb0 = point(x0, b1) - point(x0, b0);
@@ -517,6 +508,14 @@ impl ConstraintSet {
             n_q: mech.n_q(),
             n_x: mech.n_x(),
         }
+    }
+
+    /// Rows of the sliding pairs (alignments and prismatic angles), among the body rows.
+    pub fn n_sliding_equations(&self) -> usize {
+        self.equations
+            .iter()
+            .filter(|e| matches!(e, Equation::Slide { .. } | Equation::SlideAngle { .. }))
+            .count()
     }
 
     /// Rows that constrain the bodies (total rows less the driver's net one).
