@@ -342,12 +342,14 @@ impl<'m, 's> Analyser<'m, 's> {
         if r.assembled {
             let length = self.length;
             match kennedy {
-                Some(kennedy) => {
-                    for ((c, &(i, j)), h) in self.ground.iter_mut().zip(&self.pairs).zip(kennedy) {
-                        let k = h.map(|h| Icr::from_homogeneous(h, length));
-                        *c = self.icr.centre_from(k, i, j, r.x, r.xdot, length);
-                    }
-                }
+                Some(kennedy) => centres_from_kennedy(
+                    self.icr,
+                    &self.pairs,
+                    kennedy,
+                    (r.x, r.xdot),
+                    length,
+                    &mut self.ground,
+                ),
                 None => {
                     self.icr.kennedy(r.x, length);
                     for (c, &(i, j)) in self.ground.iter_mut().zip(&self.pairs) {
@@ -383,6 +385,24 @@ impl<'m, 's> Analyser<'m, 's> {
                 None => &[],
             },
         }
+    }
+}
+
+/// The centres of `pairs` at pose (x, xdot) into `out`: each pair's Kennedy centre (as
+/// [`IcrSolver::kennedy_poses_stored`] gives it, units of `length`) where found, its velocity
+/// centre otherwise.
+#[inline(always)]
+fn centres_from_kennedy(
+    icr: &IcrSolver,
+    pairs: &[(usize, usize)],
+    kennedy: &[Option<crate::numeric::planar::Vec3>],
+    (x, xdot): (&[f64], Option<&[f64]>),
+    length: f64,
+    out: &mut [Icr],
+) {
+    for ((c, &(i, j)), h) in out.iter_mut().zip(pairs).zip(kennedy) {
+        let h = h.map(|h| Icr::from_homogeneous(h, length));
+        *c = icr.centre_from(h, i, j, x, xdot, length);
     }
 }
 
@@ -576,15 +596,14 @@ impl<'m> Analyzer<'m> {
                 sweep.residual[k] = self.residuals[k];
                 let x = &sweep.x[k * n_x..(k + 1) * n_x];
                 let xdot = sweep.has_velocity[k].then(|| &sweep.xdot[k * n_x..(k + 1) * n_x]);
-                let row = &mut out.centres[k * nc..(k + 1) * nc];
-                for ((c, &(i, j)), h) in row
-                    .iter_mut()
-                    .zip(&request.centres)
-                    .zip(&self.kennedy[k * nc..(k + 1) * nc])
-                {
-                    let h = h.map(|h| Icr::from_homogeneous(h, length));
-                    *c = icr.centre_from(h, i, j, x, xdot, length);
-                }
+                centres_from_kennedy(
+                    icr,
+                    &request.centres,
+                    &self.kennedy[k * nc..(k + 1) * nc],
+                    (x, xdot),
+                    length,
+                    &mut out.centres[k * nc..(k + 1) * nc],
+                );
             }
             out.length = length;
             out.frames.clear();
@@ -856,9 +875,8 @@ impl SlideTravel {
 }
 
 /// The travel s of a slide's pin at pose `x` ([`SlideTravel`]), without s0.
-fn slide_position(x: &[f64], (p, a, b): (usize, usize, usize)) -> f64 {
-    let e = point(x, b) - point(x, a);
-    (point(x, p) - point(x, a)).dot(&e) / e.norm()
+pub(crate) fn slide_position(x: &[f64], (p, a, b): (usize, usize, usize)) -> f64 {
+    crate::numeric::planar::along_and_off(point(x, p), point(x, a), point(x, b)).0
 }
 
 /// What one walk of a sweep found, in its order.
@@ -1316,7 +1334,7 @@ pub fn check_design(mech: &Mechanism, x0: &[f64]) -> Result<(), String> {
                 k + 1
             ));
         }
-        let off = crate::numeric::planar::cross(point(x0, s.point) - a, e) / e.norm();
+        let (_, off) = crate::numeric::planar::along_and_off(point(x0, s.point), a, b);
         if off.abs() > 1e-9 * span {
             return Err(format!(
                 "\"{}\" is {} off the line through \"{}\" and \"{}\" (slide {})",

@@ -160,3 +160,11 @@ pub fn slider_block() -> Mechanism {
         .build()
         .expect("a mechanism of one degree of freedom")
 }
+
+/// The inputs from `from` to `to` degrees in steps of `step` (both ends), in radians.
+pub fn degrees(from: f64, to: f64, step: f64) -> Vec<f64> {
+    let n = ((to - from) / step).round() as usize;
+    (0..=n)
+        .map(|k| (from + k as f64 * step).to_radians())
+        .collect()
+}

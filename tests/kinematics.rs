@@ -5,7 +5,8 @@ use centrode::kinematics::sweep::{Sweep, Sweeper};
 use centrode::numeric::planar::{cross, point, rotate, Vec2};
 
 use crate::common::{
-    fourbar_ad, fourbar_with_b, limited_sixbar, load, load_request, mech, mech_request, Rng,
+    degrees, fourbar_ad, fourbar_with_b, limited_sixbar, load, load_request, mech, mech_request,
+    Rng,
 };
 
 fn sweep(m: &centrode::Mechanism, phis: &[f64]) -> Sweep {
@@ -13,13 +14,6 @@ fn sweep(m: &centrode::Mechanism, phis: &[f64]) -> Sweep {
     let mut out = Sweep::default();
     s.run(phis, &mut out);
     out
-}
-
-fn degrees(from: f64, to: f64, step: f64) -> Vec<f64> {
-    let n = ((to - from) / step).round() as usize;
-    (0..=n)
-        .map(|k| (from + k as f64 * step).to_radians())
-        .collect()
 }
 
 #[test]

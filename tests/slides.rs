@@ -7,14 +7,7 @@ use centrode::kinematics::sweep::{Sweep, Sweeper};
 use centrode::kinematics::{Icr, MechanismBuilder};
 use centrode::numeric::planar::Vec2;
 
-use crate::common::{load, problem_path, slider_block, whitworth};
-
-fn degrees(from: f64, to: f64, step: f64) -> Vec<f64> {
-    let n = ((to - from) / step).round() as usize;
-    (0..=n)
-        .map(|k| (from + k as f64 * step).to_radians())
-        .collect()
-}
+use crate::common::{degrees, load, problem_path, slider_block, whitworth};
 
 #[test]
 fn the_offset_slider_crank_follows_its_closed_form_through_a_full_turn() {
@@ -618,4 +611,36 @@ fn the_synthesis_report_gives_each_slide_s_travel_as_an_analysis_of_its_design_d
         lo - t.min.0 < 0.01 && t.max.0 - hi < 0.01,
         "{t:?} against {lo} {hi}"
     );
+}
+
+#[test]
+fn the_stroke_analyze_prints_is_that_of_the_table_it_writes() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_centrode"))
+        .args([
+            "analyze",
+            problem_path("slider_crank.toml").to_str().unwrap(),
+        ])
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(run.status.success());
+    let text = String::from_utf8_lossy(&run.stdout).to_string();
+    let table = std::fs::read_to_string(dir.path().join("analysis.csv")).unwrap();
+    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|&h| h == "C_x").unwrap();
+    // The guide runs along +x from G1 to G2 and C starts at x = 37.
+    let travel: Vec<f64> = table
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(col).unwrap().parse::<f64>().unwrap() - 37.0)
+        .collect();
+    let lo = travel.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = travel.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let line = format!(
+        "slide of C on G1-G2: travel from {lo:.4} to {hi:.4} mm (stroke {:.4} mm)",
+        hi - lo
+    );
+    assert!(text.contains(&line), "{line:?} in\n{text}");
 }

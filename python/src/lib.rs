@@ -372,14 +372,12 @@ impl Mechanism {
                 }
                 let point: String = point.extract().map_err(|_| bad())?;
                 let on: Vec<String> = on.extract().map_err(|_| bad())?;
-                let kind: Option<String> = match s.get_item("kind")? {
-                    Some(v) => Some(v.extract().map_err(|_| bad())?),
-                    None => None,
+                let text = |key: &str| -> PyResult<Option<String>> {
+                    s.get_item(key)?
+                        .map(|v| v.extract::<String>().map_err(|_| bad()))
+                        .transpose()
                 };
-                let slider: Option<String> = match s.get_item("slider")? {
-                    Some(v) => Some(v.extract().map_err(|_| bad())?),
-                    None => None,
-                };
+                let (kind, slider) = (text("kind")?, text("slider")?);
                 b = match kind.as_deref() {
                     None | Some("pin-in-slot") if slider.is_none() => b.slide(point, on),
                     Some("prismatic") => b.prismatic(point, on, slider.as_deref()),

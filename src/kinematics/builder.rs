@@ -394,11 +394,12 @@ impl MechanismBuilder {
                     ),
                 ));
             }
-            let off = crate::numeric::planar::cross(points[point].initial - pa, e) / e.norm();
+            let p = points[point].initial;
+            let (_, off) = crate::numeric::planar::along_and_off(p, pa, pb);
             if off.abs() > 1e-9 * size {
                 // The foot of the point on the line, to 12 digits (within the tolerance of 1e-9 of
                 // the size).
-                let foot = pa + e * ((points[point].initial - pa).dot(&e) / e.norm_squared());
+                let foot = crate::numeric::planar::foot_on_line(p, pa, pb);
                 return Err(invalid(
                     entry,
                     format!(
@@ -638,17 +639,7 @@ fn check_mobility(mech: &Mechanism) -> Result<(), MechanismError> {
     let coordinates = mech.n_q();
     let cs = ConstraintSet::new(mech);
     let equations = cs.n_body_equations();
-    let sliding = cs
-        .equations
-        .iter()
-        .filter(|e| {
-            matches!(
-                e,
-                crate::kinematics::constraints::Equation::Slide { .. }
-                    | crate::kinematics::constraints::Equation::SlideAngle { .. }
-            )
-        })
-        .count();
+    let sliding = cs.n_sliding_equations();
     let dof = coordinates as i64 - equations as i64;
     if dof != 1 {
         return Err(MechanismError::Mobility {

@@ -489,10 +489,9 @@ impl IcrSolver {
         (l, if ka && kb && distinct { l2 } else { 0.0 })
     }
 
-    /// The centre at infinity of prismatic pair s: (-e_y, e_x, 0) / |e| with e = x_b - x_a
-    /// (normal to the guide), and its derivatives with respect to e (rows x, y; the third is
-    /// 0): with n = (-e_y, e_x) / |e|, d n / d e = (J - n e^T / |e|) / |e|... returned as
-    /// the 2 x 2 matrix [[dn_x/de_x, dn_x/de_y], [dn_y/de_x, dn_y/de_y]].
+    /// The centre at infinity of prismatic pair s: (n, 0) with n = (-e_y, e_x) / |e| and
+    /// e = x_b - x_a (normal to the guide), and d n / d e = (R90 - n u^T) / |e| with
+    /// u = e / |e|, as [[dn_x/de_x, dn_x/de_y], [dn_y/de_x, dn_y/de_y]] (the third row is 0).
     #[inline(always)]
     fn prismatic_direction(&self, s: usize, x: &[f64]) -> (Vec3, [[f64; 2]; 2]) {
         let (_, a, b) = self.slides[s];
@@ -500,7 +499,7 @@ impl IcrSolver {
         let len = e.norm();
         let n = Vec2::new(-e.y, e.x) / len;
         let u = e / len;
-        // d n / d e = (R90 - n u^T) / |e| with R90 = [[0, -1], [1, 0]].
+        // R90 = [[0, -1], [1, 0]].
         let d = [
             [(0.0 - n.x * u.x) / len, (-1.0 - n.x * u.y) / len],
             [(1.0 - n.y * u.x) / len, (0.0 - n.y * u.y) / len],

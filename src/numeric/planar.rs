@@ -14,6 +14,22 @@ pub fn perp(v: Vec2) -> Vec2 {
     Vec2::new(-v.y, v.x)
 }
 
+/// Point p against the line through a and b (e = b - a): its coordinate along the line from
+/// a, (p - a) . e / |e|, and its signed distance from the line, (p - a) x e / |e|.
+#[inline]
+pub fn along_and_off(p: Vec2, a: Vec2, b: Vec2) -> (f64, f64) {
+    let (u, e) = (p - a, b - a);
+    let n = e.norm();
+    (u.dot(&e) / n, cross(u, e) / n)
+}
+
+/// The foot of p on the line through a and b: a + ((p - a) . e / |e|^2) e, e = b - a.
+#[inline]
+pub fn foot_on_line(p: Vec2, a: Vec2, b: Vec2) -> Vec2 {
+    let e = b - a;
+    a + e * ((p - a).dot(&e) / e.norm_squared())
+}
+
 /// The scalar cross product a x b = a_x b_y - a_y b_x.
 #[inline]
 pub fn cross(a: Vec2, b: Vec2) -> f64 {

@@ -394,19 +394,13 @@ pub struct SynthesisProblem {
     /// Objective counted as a success in comparisons.
     pub(crate) tolerance: Option<f64>,
     /// The slides (pin, guide points a and b) whose points are design variables: their pin is
-    /// placed on the guide's line, at the foot of the design's point ([`project_pin`]).
+    /// placed on the guide's line, at the foot of the design's point
+    /// ([`crate::numeric::planar::foot_on_line`]).
     pub(crate) projected: Vec<(usize, usize, usize)>,
 }
 
-/// The pin p on the line through a and b, at the foot of p: a + ((p - a) . e / |e|^2) e with
-/// e = b - a.
-pub(crate) fn project_pin(p: Vec2, a: Vec2, b: Vec2) -> Vec2 {
-    let e = b - a;
-    a + e * ((p - a).dot(&e) / e.norm_squared())
-}
-
 /// The gradients with respect to the design's p, a and b of a function whose gradient with
-/// respect to the projected pin p' = [`project_pin`] is g: with u = p - a, e = b - a,
+/// respect to the placed pin p' (the foot of p on the line a-b) is g: with u = p - a, e = b - a,
 /// E = e e^T / |e|^2 and F = (e u^T + (u . e) I) / |e|^2 - 2 (u . e) e e^T / |e|^4
 /// (d p' / d b), g_p = E g, g_b = F^T g, g_a = g - E g - F^T g.
 fn pin_gradient(g: Vec2, p: Vec2, a: Vec2, b: Vec2) -> [Vec2; 3] {
@@ -530,8 +524,14 @@ impl SynthesisProblem {
     /// x0(z): the initial coordinates of design z.
     pub fn initial_coordinates(&self, z: &[f64], x0: &mut [f64]) {
         self.design_coordinates(z, x0);
+        self.place_pins(x0);
+    }
+
+    /// Places the pins of the slides among the design variables on their guides, in the
+    /// design's coordinates `x0` (what [`SynthesisProblem::design_coordinates`] gives).
+    pub(crate) fn place_pins(&self, x0: &mut [f64]) {
         for &(p, a, b) in &self.projected {
-            let q = project_pin(point(x0, p), point(x0, a), point(x0, b));
+            let q = crate::numeric::planar::foot_on_line(point(x0, p), point(x0, a), point(x0, b));
             x0[2 * p] = q.x;
             x0[2 * p + 1] = q.y;
         }

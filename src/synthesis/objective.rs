@@ -177,7 +177,8 @@ impl<'a> Evaluator<'a> {
     pub(crate) fn run(&mut self, z: &[f64]) -> f64 {
         let p = self.problem;
         p.design_coordinates(z, &mut self.x0_raw);
-        p.initial_coordinates(z, &mut self.x0);
+        self.x0.copy_from_slice(&self.x0_raw);
+        p.place_pins(&mut self.x0);
         let (theta0, _) = p.driver_angle(&self.x0);
         self.phis.clear();
         self.starts.clear();
@@ -573,10 +574,7 @@ impl<'a> Evaluator<'a> {
         (p, a, b): (usize, usize, usize),
         x0: &[f64],
     ) -> Option<(f64, f64)> {
-        let at = |x: &[f64]| {
-            let e = point(x, b) - point(x, a);
-            (point(x, p) - point(x, a)).dot(&e) / e.norm()
-        };
+        let at = |x: &[f64]| crate::analysis::slide_position(x, (p, a, b));
         let s0 = at(x0);
         (0..self.sweep.len())
             .filter(|&k| self.sweep.assembled[k])

@@ -540,7 +540,8 @@ impl Evaluator<'_> {
         let p = self.problem;
         let n = p.n();
         p.design_coordinates(z, &mut self.x0_raw);
-        p.initial_coordinates(z, &mut self.x0);
+        self.x0.copy_from_slice(&self.x0_raw);
+        p.place_pins(&mut self.x0);
         jac.fill(0.0);
         let mut k = 0;
         let raw = &self.x0_raw;

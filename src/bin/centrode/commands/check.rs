@@ -106,17 +106,7 @@ pub fn command(file: &Path) -> Result<()> {
         ),
     }
     let cs = ConstraintSet::new(&mech);
-    let sliding = cs
-        .equations
-        .iter()
-        .filter(|e| {
-            matches!(
-                e,
-                centrode::kinematics::constraints::Equation::Slide { .. }
-                    | centrode::kinematics::constraints::Equation::SlideAngle { .. }
-            )
-        })
-        .count();
+    let sliding = cs.n_sliding_equations();
     if sliding == 0 {
         say!(
             "degrees of freedom: 1 ({} moving coordinates, {} rigid-body equations, {} with the driver)",
