@@ -22,6 +22,10 @@ pub enum Part {
     DriverBody,
     /// The body the driven body rotates relative to.
     DriverReference,
+    /// The linear actuator's two points.
+    DriverDistance,
+    /// The sliding point whose travel is the input.
+    DriverSlide,
     /// Sliding pair k (0-based, in the order given).
     Slide(usize),
 }
@@ -37,6 +41,8 @@ impl std::fmt::Display for Part {
             Part::DriverSegment => write!(f, "driven segment"),
             Part::DriverBody => write!(f, "driven body"),
             Part::DriverReference => write!(f, "driver's reference body"),
+            Part::DriverDistance => write!(f, "driving actuator"),
+            Part::DriverSlide => write!(f, "driving slide"),
             Part::Slide(k) => write!(f, "slide {}", k + 1),
         }
     }
@@ -240,6 +246,8 @@ fn file_entry(part: &Part) -> String {
         Part::DriverSegment => "[driver].segment".into(),
         Part::DriverBody => "[driver].body".into(),
         Part::DriverReference => "[driver].relative_to".into(),
+        Part::DriverDistance => "[driver].distance".into(),
+        Part::DriverSlide => "[driver].slide".into(),
         Part::Slide(k) => format!("[[slides]] {}", k + 1),
     }
 }

@@ -168,3 +168,52 @@ pub fn degrees(from: f64, to: f64, step: f64) -> Vec<f64> {
         .map(|k| (from + k as f64 * step).to_radians())
         .collect()
 }
+
+/// A rocker O-R (about O = 0, |OR| = sqrt(5)) driven by a linear actuator from the ground's
+/// mount F = (5, -1) to R = (2, 1): the input is the actuator's extension.
+pub fn actuated_rocker() -> Mechanism {
+    centrode::kinematics::MechanismBuilder::new()
+        .fixed("O", 0.0, 0.0)
+        .fixed("F", 5.0, -1.0)
+        .point("R", 2.0, 1.0)
+        .body("ground", ["O", "F"])
+        .body("rocker", ["O", "R"])
+        .drive_distance("F", "R")
+        .build()
+        .expect("a mechanism of one degree of freedom")
+}
+
+/// The offset slider-crank of `problems/slider_crank.toml` (crank A-B 10, rod B-C sqrt(1594), the pin
+/// C on the guide y = -5) driven by the slider's travel along the guide.
+pub fn slide_driven_slider_crank() -> Mechanism {
+    centrode::kinematics::MechanismBuilder::new()
+        .fixed("A", 0.0, 0.0)
+        .fixed("G1", -20.0, -5.0)
+        .fixed("G2", 80.0, -5.0)
+        .point("B", 0.0, 10.0)
+        .point("C", 37.0, -5.0)
+        .body("ground", ["A", "G1", "G2"])
+        .body("crank", ["A", "B"])
+        .body("rod", ["B", "C"])
+        .slide("C", ["G1", "G2"])
+        .drive_slide("C")
+        .build()
+        .expect("a mechanism of one degree of freedom")
+}
+
+/// The Whitworth of [`whitworth`] driven by its pin's travel along the turning lever (a travel
+/// on a moving guide).
+pub fn slide_driven_whitworth() -> Mechanism {
+    centrode::kinematics::MechanismBuilder::new()
+        .fixed("O4", 0.0, 0.0)
+        .fixed("O2", 0.0, 10.0)
+        .point("B", 0.0, 30.0)
+        .point("S", 0.0, 50.0)
+        .body("ground", ["O4", "O2"])
+        .body("crank", ["O2", "B"])
+        .body("lever", ["O4", "S"])
+        .slide("B", ["O4", "S"])
+        .drive_slide("B")
+        .build()
+        .expect("a mechanism of one degree of freedom")
+}

@@ -45,6 +45,9 @@ fn mechanisms() -> Vec<centrode::Mechanism> {
         load("slider_crank.toml"),
         crate::common::whitworth(),
         crate::common::slider_block(),
+        crate::common::actuated_rocker(),
+        crate::common::slide_driven_slider_crank(),
+        crate::common::slide_driven_whitworth(),
     ]
 }
 
@@ -90,9 +93,17 @@ fn check_second_order(
 }
 
 /// Checks all three Jacobians of `cs` at (x, x0, phi) against central differences.
-fn check(cs: &ConstraintSet, x: &[f64], x0: &[f64], phi: f64) -> Result<(), TestCaseError> {
+fn check(
+    cs: &ConstraintSet,
+    x: &[f64],
+    x0: &[f64],
+    phi: f64,
+    scale: f64,
+) -> Result<(), TestCaseError> {
     let (n, nq, nx) = (cs.n_rows, cs.n_q, cs.n_x);
-    let h = 1e-6;
+    // A step relative to the design's size: the rows are of degree 2 in length, and a fixed
+    // step on a large design leaves the differences to rounding.
+    let h = 1e-6 * scale.max(1.0);
     let mut f = vec![0.0; n];
     let mut jq = vec![0.0; n * nq];
     cs.residual_and_jacobian(x, x0, phi, &mut f, &mut jq);
@@ -185,15 +196,17 @@ fn check(cs: &ConstraintSet, x: &[f64], x0: &[f64], phi: f64) -> Result<(), Test
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(ProptestConfig::with_cases(72))]
     #[test]
     fn constraint_jacobians_match_finite_differences(
-        which in 0usize..7,
+        which in 0usize..1000,
         noise in prop::collection::vec(-1.0f64..1.0, 28),
         dz in prop::collection::vec(-0.5f64..0.5, 28),
         phi in -3.2f64..3.2,
     ) {
-        let m = &mechanisms()[which];
+        // Every mechanism of the list, whatever its length.
+        let all = mechanisms();
+        let m = &all[which % all.len()];
         let cs = ConstraintSet::new(m);
         let scale = m.length_scale();
         let x0: Vec<f64> = m.initial_coordinates().iter().zip(&dz).map(|(v, d)| v + d * scale * 0.2).collect();
@@ -204,7 +217,7 @@ proptest! {
                 x[2 * p + 1] += noise[2 * p + 1] * scale;
             }
         }
-        check(&cs, &x, &x0, phi)?;
+        check(&cs, &x, &x0, phi, scale)?;
         let w: Vec<f64> = (0..cs.n_rows).map(|r| noise[(r * 5) % 28]).collect();
         check_second_order(&cs, &x, &x0, phi, &w)?;
     }

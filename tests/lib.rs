@@ -5,6 +5,7 @@
 
 mod common;
 
+mod actuators;
 mod alloc_free;
 mod answers;
 mod api;

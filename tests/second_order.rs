@@ -38,6 +38,28 @@ fn cases() -> Vec<(&'static str, Mechanism, AnalysisRequest)> {
     v.push(("slider block", block, r));
     let (m, r) = relative_sixbar();
     v.push(("paper_sixbar with a relative driver", m, r));
+    let lengths = |from: f64, to: f64, n: usize| AnalysisRequest {
+        phi: (0..=n)
+            .map(|k| from + (to - from) * k as f64 / n as f64)
+            .collect(),
+        ..AnalysisRequest::default()
+    };
+    v.push((
+        "actuated rocker",
+        crate::common::actuated_rocker(),
+        lengths(-0.6, 3.6, 84),
+    ));
+    v.push((
+        "slide-driven slider-crank",
+        crate::common::slide_driven_slider_crank(),
+        lengths(-7.0, 12.0, 95),
+    ));
+    // The pin B at |O4 B| = 30 + s from the lever's pivot, 10 to 30 from O2 = (0, 10).
+    v.push((
+        "slide-driven Whitworth",
+        crate::common::slide_driven_whitworth(),
+        lengths(-19.0, -1.0, 90),
+    ));
     v
 }
 

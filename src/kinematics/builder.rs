@@ -56,6 +56,11 @@ pub enum DriverByName {
         /// The body it turns against (the ground for a crank).
         relative_to: String,
     },
+    /// A linear actuator between two points of different bodies: the input is the change of
+    /// their distance.
+    Distance(Vec<String>),
+    /// The travel of the sliding pair whose point this is.
+    Slide(String),
     /// The driver is incompletely or inconsistently given (a problem file with both forms or
     /// neither); building reports it.
     Invalid,
@@ -157,6 +162,20 @@ impl MechanismBuilder {
         self
     }
 
+    /// Drives the distance between `from` and `to` (points of different bodies): a linear
+    /// actuator, the input its extension from the initial distance.
+    pub fn drive_distance(mut self, from: impl Into<String>, to: impl Into<String>) -> Self {
+        self.driver = Some(DriverByName::Distance(vec![from.into(), to.into()]));
+        self
+    }
+
+    /// Drives the travel of the sliding pair of `point` along its guide (positive from the
+    /// guide's first point towards its second).
+    pub fn drive_slide(mut self, point: impl Into<String>) -> Self {
+        self.driver = Some(DriverByName::Slide(point.into()));
+        self
+    }
+
     /// Sets the driver.
     pub fn driver(mut self, driver: DriverByName) -> Self {
         self.driver = Some(driver);
@@ -170,7 +189,7 @@ impl MechanismBuilder {
         let ground = find_ground(&bodies, &points)?;
         check_joints(&bodies, &points, ground)?;
         let slides = self.validate_slides(&bodies, &points, ground, size)?;
-        let driver = self.validate_driver(&bodies, &points, ground)?;
+        let driver = self.validate_driver(&bodies, &points, ground, &slides)?;
         let moving: Vec<usize> = (0..points.len()).filter(|&i| !points[i].fixed).collect();
         let mut slot = vec![None; points.len()];
         for (k, &p) in moving.iter().enumerate() {
@@ -481,12 +500,14 @@ impl MechanismBuilder {
         Ok(slides)
     }
 
-    /// `[driver]`: a segment of one moving body, or a body relative to another.
+    /// `[driver]`: a segment of one moving body, a body relative to another, an actuator
+    /// between two bodies or a slide's travel.
     fn validate_driver(
         &self,
         bodies: &[Body],
         points: &[Point],
         ground: usize,
+        slides: &[Slide],
     ) -> Result<Driver, MechanismError> {
         let body_index = |entry: Part, name: &str| {
             bodies.iter().position(|b| b.name == name).ok_or_else(|| {
@@ -548,9 +569,79 @@ impl MechanismBuilder {
                     Ok(Driver::Relative { body, relative_to })
                 }
             }
+            Some(DriverByName::Distance(ends)) => {
+                let entry = Part::DriverDistance;
+                if ends.len() != 2 {
+                    return Err(invalid(
+                        entry,
+                        format!("an actuator is two point names, got {}", ends.len()),
+                    ));
+                }
+                let find = |name: &str| {
+                    point_index(points, name).ok_or_else(|| {
+                        invalid(entry.clone(), unknown_name("point", name, point_names(points)))
+                    })
+                };
+                let (from, to) = (find(&ends[0])?, find(&ends[1])?);
+                if from == to {
+                    return Err(invalid(
+                        entry,
+                        format!("names \"{}\" twice; an actuator joins two distinct points", ends[0]),
+                    ));
+                }
+                let holds =
+                    |b: usize, p: usize| bodies[b].points.contains(&p) || (b == ground && points[p].fixed);
+                if let Some(b) = (0..bodies.len())
+                    .find(|&b| holds(b, from) && holds(b, to))
+                    .map(|b| &bodies[b])
+                {
+                    return Err(invalid(
+                        entry,
+                        format!(
+                            "\"{}\" and \"{}\" are both on body \"{}\", whose distance is fixed; an actuator joins points of two different bodies",
+                            ends[0], ends[1], b.name
+                        ),
+                    ));
+                }
+                let d = (points[to].initial - points[from].initial).norm();
+                if d <= 1e-9 * span(points) {
+                    return Err(invalid(
+                        entry,
+                        format!(
+                            "\"{}\" and \"{}\" coincide at the initial pose; an actuator has a length",
+                            ends[0], ends[1]
+                        ),
+                    ));
+                }
+                Ok(Driver::Distance { from, to })
+            }
+            Some(DriverByName::Slide(name)) => {
+                let entry = Part::DriverSlide;
+                let p = point_index(points, name).ok_or_else(|| {
+                    invalid(entry.clone(), unknown_name("point", name, point_names(points)))
+                })?;
+                let slide = slides.iter().position(|s| s.point == p).ok_or_else(|| {
+                    invalid(
+                        entry.clone(),
+                        if slides.is_empty() {
+                            format!("\"{name}\" slides on no guide: the mechanism has no [[slides]]")
+                        } else {
+                            let names: Vec<String> = slides
+                                .iter()
+                                .map(|s| format!("\"{}\"", points[s.point].name))
+                                .collect();
+                            format!(
+                                "\"{name}\" slides on no guide; the sliding points are {}",
+                                names.join(", ")
+                            )
+                        },
+                    )
+                })?;
+                Ok(Driver::Travel { slide })
+            }
             Some(DriverByName::Invalid) | None => Err(invalid(
                 Part::Driver,
-                "give either `segment = [\"P\", \"Q\"]` or `body = \"...\"` with `relative_to = \"...\"`",
+                "give one of `segment = [\"P\", \"Q\"]`, `body = \"...\"` with `relative_to = \"...\"`, `distance = [\"P\", \"Q\"]` (a linear actuator) or `slide = \"P\"` (a slide's travel)",
             )),
         }
     }

@@ -27,6 +27,16 @@
 //!   u = e_b * conj(e_r) = (e_b . e_r, e_r x e_b) and u0 likewise,
 //!   (R(phi) u0) x u / |u0| = 0, one equation.
 //!
+//! - a linear actuator between points i and j (on different bodies), the input s the change
+//!   of their distance from L0 = |x0_j - x0_i|: |x_j - x_i|^2 - (L0 + s)^2 = 0;
+//! - the travel s of a sliding point p along its guide (a, b) from its initial place, with
+//!   e = x_b - x_a (|e| = |e0| on the guide's rigid body):
+//!   |e0| ((x_p - x_a) . e / |e0|^2 - (x0_p - x0_a) . e0 / |e0|^2) - s = 0, scaled by |e0|:
+//!   (x_p - x_a) . e - (x0_p - x0_a) . e0 - |e0| s = 0, bilinear like the alignment.
+//!
+//! The input enters an equation through a pair: (sin phi, cos phi) of an angle input, (s, 1)
+//! of a length input ([`InputKind::pair`]).
+//!
 //! Every equation is homogeneous of degree 2 in length (the paper's driver, of degree 1, is
 //! scaled by s0): the rows of Phi_q share one scale, so pivoting and every tolerance (relative
 //! to L or L^2) behave alike whether a mechanism is written in metres or micrometres, and
@@ -37,6 +47,33 @@
 use crate::kinematics::mechanism::{Driver, Mechanism};
 use crate::numeric::lanes::{F64s, Real, LANES, V2};
 use crate::numeric::planar::{cross, perp, point, rotate, Vec2};
+
+/// What the input of a mechanism measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InputKind {
+    /// An angle, radians (inside the library; degrees in files and reports).
+    #[default]
+    Angle,
+    /// A length, in the mechanism's length unit: an actuator's extension or a slider's travel.
+    Length,
+}
+
+impl InputKind {
+    /// The pair through which the input u enters the equations: (sin u, cos u) for an angle,
+    /// (u, 1) for a length.
+    #[inline(always)]
+    pub fn pair(self, u: f64) -> (f64, f64) {
+        match self {
+            InputKind::Angle => u.sin_cos(),
+            InputKind::Length => (u, 1.0),
+        }
+    }
+
+    /// Whether the input is a length.
+    pub fn is_length(self) -> bool {
+        self == InputKind::Length
+    }
+}
 
 /// One constraint equation (one or two rows).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -97,6 +134,23 @@ pub enum Equation {
         /// Its second point.
         r1: usize,
     },
+    /// |x_j - x_i|^2 - (|x0_j - x0_i| + s)^2 = 0: a linear actuator's length, s the input.
+    Length {
+        /// One end of the actuator.
+        i: usize,
+        /// The other end.
+        j: usize,
+    },
+    /// (x_p - x_a) . (x_b - x_a) - (x0_p - x0_a) . (x0_b - x0_a) - |x0_b - x0_a| s = 0: the
+    /// travel s of a sliding point along its guide, the input.
+    Travel {
+        /// The sliding point.
+        p: usize,
+        /// The guide's first point.
+        a: usize,
+        /// Its second point.
+        b: usize,
+    },
 }
 
 impl Equation {
@@ -106,7 +160,9 @@ impl Equation {
             Equation::Distance { .. }
             | Equation::RelativeAngle { .. }
             | Equation::SlideAngle { .. }
-            | Equation::Slide { .. } => 1,
+            | Equation::Slide { .. }
+            | Equation::Length { .. }
+            | Equation::Travel { .. } => 1,
             Equation::Attach { .. } | Equation::SegmentRotation { .. } => 2,
         }
     }
@@ -194,6 +250,49 @@ impl Equation {
                     l.gx[0][0] = gu.into();
                     l.gx[0][1] = (-gu - ge).into();
                     l.gx[0][2] = ge.into();
+                }
+            }
+            Equation::Length { i, j } => {
+                let d = point(x, j) - point(x, i);
+                let d0 = point(x0, j) - point(x0, i);
+                let l0 = d0.norm();
+                let len = l0 + sc.0;
+                l.rows = 1;
+                l.val[0] = d.norm_squared() - len * len;
+                l.set_points(&[i, j]);
+                if DERIVATIVES {
+                    l.gx[0][0] = (-2.0 * d).into();
+                    l.gx[0][1] = (2.0 * d).into();
+                    l.gphi[0] = -2.0 * len;
+                }
+                if with_x0 {
+                    // d L0 / d x0_j = d0 / L0.
+                    let g = -2.0 * len / l0 * d0;
+                    l.g0[0][0] = (-g).into();
+                    l.g0[0][1] = g.into();
+                }
+            }
+            Equation::Travel { p, a, b } => {
+                let u = point(x, p) - point(x, a);
+                let e = point(x, b) - point(x, a);
+                let u0 = point(x0, p) - point(x0, a);
+                let e0 = point(x0, b) - point(x0, a);
+                let n0 = e0.norm();
+                l.rows = 1;
+                l.val[0] = u.dot(&e) - u0.dot(&e0) - n0 * sc.0;
+                l.set_points(&[p, a, b]);
+                if DERIVATIVES {
+                    l.gx[0][0] = e.into();
+                    l.gx[0][1] = (-e - u).into();
+                    l.gx[0][2] = u.into();
+                    l.gphi[0] = -n0;
+                }
+                if with_x0 {
+                    // d/du0 = -e0, d/de0 = -u0 - s e0 / |e0| (d|e0| / de0 = e0 / |e0|).
+                    let ge0 = -u0 - sc.0 / n0 * e0;
+                    l.g0[0][0] = (-e0).into();
+                    l.g0[0][1] = (e0 - ge0).into();
+                    l.g0[0][2] = ge0.into();
                 }
             }
             Equation::SegmentRotation { i, j } => {
@@ -310,6 +409,21 @@ fn lane_values(
             let e = p(b) - p(a);
             ([u.x * e.y - u.y * e.x, zero], 1)
         }
+        Equation::Length { i, j } => {
+            let d = p(j) - p(i);
+            let len = splat((point(x0, j) - point(x0, i)).norm()) + s;
+            ([d.norm_squared() - len * len, zero], 1)
+        }
+        Equation::Travel { p: q, a, b } => {
+            let u = p(q) - p(a);
+            let e = p(b) - p(a);
+            let u0 = point(x0, q) - point(x0, a);
+            let e0 = point(x0, b) - point(x0, a);
+            (
+                [u.dot(e) - splat(u0.dot(&e0)) - splat(e0.norm()) * s, zero],
+                1,
+            )
+        }
         Equation::SegmentRotation { i, j } => {
             let d = p(j) - p(i);
             let d0 = point(x0, j) - point(x0, i);
@@ -412,6 +526,8 @@ pub struct ConstraintSet {
     pub n_rows: usize,
     /// Rows added by the driver, net of the distance it replaces (1).
     driver_rows: usize,
+    /// What the input measures (how it enters the equations).
+    pub input: InputKind,
     /// The moving bodies (the ground left out), each with its base pair first.
     pub bodies: Vec<BodyPoints>,
     /// q column of each point coordinate pair (None for fixed points).
@@ -433,7 +549,7 @@ impl ConstraintSet {
         let mut bodies = Vec::new();
         let driven_segment = match mech.driver {
             Driver::Segment { from, to, body } => Some((body, from, to)),
-            Driver::Relative { .. } => None,
+            _ => None,
         };
         for (b, body) in mech.bodies.iter().enumerate() {
             if b == mech.ground {
@@ -486,10 +602,22 @@ impl ConstraintSet {
                 });
             }
         }
-        if let Driver::Relative { body, relative_to } = mech.driver {
-            let (b0, b1) = mech.base_pair(body);
-            let (r0, r1) = mech.base_pair(relative_to);
-            eqs.push(Equation::RelativeAngle { b0, b1, r0, r1 });
+        match mech.driver {
+            Driver::Relative { body, relative_to } => {
+                let (b0, b1) = mech.base_pair(body);
+                let (r0, r1) = mech.base_pair(relative_to);
+                eqs.push(Equation::RelativeAngle { b0, b1, r0, r1 });
+            }
+            Driver::Distance { from, to } => eqs.push(Equation::Length { i: from, j: to }),
+            Driver::Travel { slide } => {
+                let s = mech.slides[slide];
+                eqs.push(Equation::Travel {
+                    p: s.point,
+                    a: s.on.0,
+                    b: s.on.1,
+                });
+            }
+            Driver::Segment { .. } => {}
         }
         let mut first_row = Vec::with_capacity(eqs.len());
         let mut n_rows = 0;
@@ -502,6 +630,7 @@ impl ConstraintSet {
             first_row,
             n_rows,
             driver_rows: 1,
+            input: mech.driver.input_kind(),
             bodies,
             slot: mech.slot.clone(),
             fixed,
@@ -525,7 +654,7 @@ impl ConstraintSet {
 
     /// Phi(x, x0, phi) into `out` (length `n_rows`).
     pub fn residual(&self, x: &[f64], x0: &[f64], phi: f64, out: &mut [f64]) {
-        self.residual_sc(x, x0, phi.sin_cos(), out);
+        self.residual_sc(x, x0, self.input.pair(phi), out);
     }
 
     /// [`ConstraintSet::residual`] given sc = (sin phi, cos phi) (for solvers that evaluate
@@ -575,7 +704,7 @@ impl ConstraintSet {
         out: &mut [f64],
         jq: &mut [f64],
     ) {
-        self.residual_and_jacobian_sc(x, x0, phi.sin_cos(), out, jq);
+        self.residual_and_jacobian_sc(x, x0, self.input.pair(phi), out, jq);
     }
 
     /// [`ConstraintSet::residual_and_jacobian`] given sc = (sin phi, cos phi).
@@ -609,7 +738,7 @@ impl ConstraintSet {
     /// Hessian 2 [[I, -I], [-I, I]]; the relative angle is bilinear in the two base directions;
     /// the other equations are linear in x.
     pub fn add_second_order(&self, x: &[f64], x0: &[f64], phi: f64, w: &[f64], h: &mut [f64]) {
-        self.add_second_order_sc(x, x0, phi.sin_cos(), w, h);
+        self.add_second_order_sc(x, x0, self.input.pair(phi), w, h);
     }
 
     /// [`ConstraintSet::add_second_order`] given sc = (sin phi, cos phi).
@@ -631,7 +760,7 @@ impl ConstraintSet {
         for (e, &r0) in self.equations.iter().zip(&self.first_row) {
             let wk = w[r0];
             match *e {
-                Equation::Distance { i, j } => {
+                Equation::Distance { i, j } | Equation::Length { i, j } => {
                     for c in 0..2 {
                         add(i, c, i, c, 2.0 * wk);
                         add(j, c, j, c, 2.0 * wk);
@@ -686,6 +815,16 @@ impl ConstraintSet {
                         }
                     }
                 }
+                Equation::Travel { p, a, b } => {
+                    // u . e with u = x_p - x_a, e = x_b - x_a: the blocks (p, b) I, (p, a) -I,
+                    // (a, b) -I and their transposes, and (a, a) 2 I.
+                    for (q, r, sign) in [(p, b, 1.0), (p, a, -1.0), (a, b, -1.0), (a, a, 1.0)] {
+                        for c in 0..2 {
+                            add(q, c, r, c, wk * sign);
+                            add(r, c, q, c, wk * sign);
+                        }
+                    }
+                }
                 Equation::Attach { .. } | Equation::SegmentRotation { .. } => {}
             }
         }
@@ -698,6 +837,8 @@ impl ConstraintSet {
     /// - distance: 2 |v_j - v_i|^2;
     /// - attachment: 0 (linear in x);
     /// - slide, u x e: 2 u' x e';
+    /// - actuator, |d|^2 - (L0 + s)^2: 2 |v_j - v_i|^2 - 2;
+    /// - travel, u . e - u0 . e0 - |e0| s: 2 u' . e';
     /// - driven segment, Phi = s0 (d - R(phi) d0): + s0 R(phi) d0;
     /// - relative angle g = w x u, w = R(phi) u0 / |u0| (w' = J w, w'' = -w), u = U(e_b, e_r)
     ///   bilinear: -w x u + 2 (J w) x u' + 2 w x U(e_b', e_r'), u' = U(e_b', e_r) + U(e_b, e_r');
@@ -715,6 +856,15 @@ impl ConstraintSet {
                 Equation::Distance { i, j } => {
                     let dv = point(xdot, j) - point(xdot, i);
                     out[r0] = 2.0 * dv.norm_squared();
+                }
+                Equation::Length { i, j } => {
+                    let dv = point(xdot, j) - point(xdot, i);
+                    out[r0] = 2.0 * dv.norm_squared() - 2.0;
+                }
+                Equation::Travel { p, a, b } => {
+                    let du = point(xdot, p) - point(xdot, a);
+                    let de = point(xdot, b) - point(xdot, a);
+                    out[r0] = 2.0 * du.dot(&de);
                 }
                 Equation::Attach { .. } => {
                     out[r0] = 0.0;
@@ -766,7 +916,7 @@ impl ConstraintSet {
 
     /// Phi_phi, the derivative of the constraints with respect to the input, into `out`.
     pub fn jacobian_phi(&self, x: &[f64], x0: &[f64], phi: f64, out: &mut [f64]) {
-        let sc = phi.sin_cos();
+        let sc = self.input.pair(phi);
         for (e, &r0) in self.equations.iter().zip(&self.first_row) {
             let l = e.local(x, x0, sc, false);
             out[r0..r0 + l.rows].copy_from_slice(&l.gphi[..l.rows]);
@@ -776,7 +926,7 @@ impl ConstraintSet {
     /// Phi_z (n_rows x n_x, row-major): the derivative with respect to the initial coordinates
     /// x0 of every point, counting that a fixed point's current position is its initial one.
     pub fn jacobian_x0(&self, x: &[f64], x0: &[f64], phi: f64, out: &mut [f64]) {
-        let sc = phi.sin_cos();
+        let sc = self.input.pair(phi);
         let n_x = self.n_x;
         out[..self.n_rows * n_x].fill(0.0);
         for (e, &r0) in self.equations.iter().zip(&self.first_row) {

@@ -11,7 +11,12 @@
 //! - rigid attachment to two known points: x_p = x_a + c (x_b - x_a) with the complex ratio
 //!   c = (x0_p - x0_a) / (x0_b - x0_a);
 //! - driven segment i -> j with i at r_a from known a and j at r_b from known b: i lies on the
-//!   circle (a, r_a) and on the circle (b - R(phi) d0, r_b), a dyad with a moving virtual point.
+//!   circle (a, r_a) and on the circle (b - R(phi) d0, r_b), a dyad with a moving virtual point;
+//! - linear actuator (an RPR dyad): p at r_a from known a and at the actuator's length
+//!   L = L0 + s from its known other end b, the dyad with a radius that the input sets; its
+//!   velocity per unit input solves (p - a).(v - v_a) = 0, (p - b).(v - v_b) = L;
+//! - slide travel on a known guide (a, b): x_p = x_a + c (x_b - x_a) with
+//!   c = ((x0_p - x0_a) . e0 + |e0| s) / |e0|^2, e0 = x0_b - x0_a.
 //!
 //! **One-parameter loop closure.** Where no group applies (the Watt six-bar driven by its
 //! coupler, say), one distance |x_p - x_a| = r to a known point a is replaced by a virtual
@@ -28,7 +33,7 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use crate::kinematics::constraints::{ConstraintSet, Equation};
+use crate::kinematics::constraints::{ConstraintSet, Equation, InputKind};
 use crate::numeric::lanes::{F64s, Points, Real, V2};
 use crate::numeric::planar::{cross, max_abs, point, sin_cos_step, Vec2};
 
@@ -67,6 +72,24 @@ enum Group {
         rb2: f64,
         inv_rmin2: f64,
         d0: Vec2,
+    },
+    /// p on circle (a, r_a) and on circle (b, L0 + s): an actuator's free end.
+    Stretched {
+        p: usize,
+        a: usize,
+        b: usize,
+        side: f64,
+        ra2: f64,
+        l0: f64,
+        inv_rmin2: f64,
+    },
+    /// x_p = x_a + (c0 + s / |e0|) (x_b - x_a): a sliding point placed by its travel.
+    Guided {
+        p: usize,
+        a: usize,
+        b: usize,
+        c0: f64,
+        inv_n: f64,
     },
 }
 
@@ -121,6 +144,10 @@ impl DyadJoint {
 #[derive(Debug, Clone, PartialEq)]
 pub struct DyadPlan {
     groups: Vec<Group>,
+    /// What the input measures (how the groups read it).
+    input: InputKind,
+    /// The unit of the input tolerances: 1 for an angle, the length scale for a length.
+    input_unit: f64,
     /// The equation left over by a virtual input, solved by Newton's method in theta.
     closure: Option<Closure>,
 }
@@ -148,7 +175,8 @@ pub struct DyadSolve {
 const CLOSURE_ITERATIONS: usize = 8;
 /// Evaluations allowed to bracket and to locate a limit position in closed form.
 const LIMIT_ITERATIONS: usize = 60;
-/// A limit's input is located to this width of its bracket (radians) ...
+/// A limit's input is located to this width of its bracket (radians; for a length input,
+/// times the length scale, as the probe below) ...
 const LIMIT_INPUT_TOLERANCE: f64 = 1e-14;
 /// ... or until the squared dyad margin at its assembled side is below this.
 const LIMIT_MARGIN2: f64 = 1e-20;
@@ -194,6 +222,9 @@ struct Decomposition {
     leftover: Vec<Equation>,
     /// A body determined twice over (no closed form describes it).
     failed: bool,
+    /// Equations a group has accounted for beyond the bodies' (an actuator's length, a
+    /// slide's alignment and travel).
+    used: Vec<Equation>,
 }
 
 impl Decomposition {
@@ -204,6 +235,7 @@ impl Decomposition {
             groups: Vec::new(),
             leftover: Vec::new(),
             failed: false,
+            used: Vec::new(),
         };
         d.settle(cs);
         d
@@ -295,7 +327,12 @@ impl Decomposition {
             if self.known.iter().all(|&k| k) {
                 return true;
             }
-            if self.driven(cs) || self.dyad(cs) || self.driven_dyad(cs) {
+            if self.driven(cs)
+                || self.guided(cs)
+                || self.dyad(cs)
+                || self.stretched(cs)
+                || self.driven_dyad(cs)
+            {
                 self.settle(cs);
                 continue;
             }
@@ -393,8 +430,68 @@ impl Decomposition {
         true
     }
 
-    /// The conditions no group accounts for: the leftovers, a relative driver's equation and
-    /// the sliding pairs' alignments.
+    /// An actuator with one end b known and the other, p, at a known distance from the
+    /// anchor a of one of its bodies.
+    fn stretched(&mut self, cs: &ConstraintSet) -> bool {
+        let Some(eq @ Equation::Length { i, j }) = cs
+            .equations
+            .iter()
+            .copied()
+            .find(|e| matches!(e, Equation::Length { .. }))
+        else {
+            return false;
+        };
+        if self.used.contains(&eq) || self.known[i] == self.known[j] {
+            return false;
+        }
+        let (p, b) = if self.known[i] { (j, i) } else { (i, j) };
+        let Some(&(body, a)) = self.sources(cs, p).first() else {
+            return false;
+        };
+        self.groups.push(Group::Stretched {
+            p,
+            a,
+            b,
+            side: 1.0,
+            ra2: 0.0,
+            l0: 0.0,
+            inv_rmin2: 0.0,
+        });
+        self.known[p] = true;
+        self.bodies[body] = BodyState::Held(a, p);
+        self.used.push(eq);
+        true
+    }
+
+    /// A slide driven by its travel whose guide points are known: its point follows (the
+    /// travel and the alignment both accounted for).
+    fn guided(&mut self, cs: &ConstraintSet) -> bool {
+        let Some(travel @ Equation::Travel { p, a, b }) = cs
+            .equations
+            .iter()
+            .copied()
+            .find(|e| matches!(e, Equation::Travel { .. }))
+        else {
+            return false;
+        };
+        if self.used.contains(&travel) || self.known[p] || !(self.known[a] && self.known[b]) {
+            return false;
+        }
+        self.groups.push(Group::Guided {
+            p,
+            a,
+            b,
+            c0: 0.0,
+            inv_n: 0.0,
+        });
+        self.known[p] = true;
+        self.used.push(travel);
+        self.used.push(Equation::Slide { p, a, b });
+        true
+    }
+
+    /// The conditions no group accounts for: the leftovers, a relative driver's equation, the
+    /// sliding pairs' alignments and an actuator's length or a travel not placed by a group.
     fn left(&self, cs: &ConstraintSet) -> Vec<Equation> {
         let mut left = self.leftover.clone();
         left.extend(
@@ -406,7 +503,9 @@ impl Decomposition {
                         Equation::RelativeAngle { .. }
                             | Equation::Slide { .. }
                             | Equation::SlideAngle { .. }
-                    )
+                            | Equation::Length { .. }
+                            | Equation::Travel { .. }
+                    ) && !self.used.contains(e)
                 })
                 .copied(),
         );
@@ -448,6 +547,24 @@ fn dyad_rate<S: Real>(m1: V2<S>, m2: V2<S>, inv_det: S, va: V2<S>, vb: V2<S>) ->
     )
 }
 
+/// [`dyad_rate`] with (p - b).(v - v_b) = `rhs` (an actuator's length L for its rate per
+/// unit extension).
+#[inline(always)]
+fn dyad_rate_with<S: Real>(
+    m1: V2<S>,
+    m2: V2<S>,
+    inv_det: S,
+    va: V2<S>,
+    vb: V2<S>,
+    rhs: S,
+) -> V2<S> {
+    let (r1, r2) = (m1.dot(va), m2.dot(vb) + rhs);
+    V2::new(
+        (r1 * m2.y - r2 * m1.y) * inv_det,
+        (m1.x * r2 - m2.x * r1) * inv_det,
+    )
+}
+
 /// Circle-circle intersection of (a, ra) and (b, rb) on `side` of a -> b: the point, the
 /// squared margin h^2 / min(ra, rb)^2, the factors of its velocity (p - a, p - b and
 /// 1 / ((p - a) x (p - b))) and whether the circles meet. With e = b - a, D = |e|^2,
@@ -464,9 +581,24 @@ fn circles<S: Real>(
     side: f64,
     inv_rmin2: f64,
 ) -> (V2<S>, S, V2<S>, V2<S>, S, S::Mask) {
+    circles_with(a, ra2, b, S::splat(ra2 - rb2), side, inv_rmin2)
+}
+
+/// [`circles`] given `diff` = r_a^2 - r_b^2 (per lane: an actuator's radius varies with the
+/// input).
+#[allow(clippy::type_complexity)]
+#[inline(always)]
+fn circles_with<S: Real>(
+    a: V2<S>,
+    ra2: f64,
+    b: V2<S>,
+    diff: S,
+    side: f64,
+    inv_rmin2: f64,
+) -> (V2<S>, S, V2<S>, V2<S>, S, S::Mask) {
     let e = b - a;
     let d = e.norm_squared();
-    let big_a = S::splat(ra2 - rb2) + d;
+    let big_a = diff + d;
     let k = S::splat(4.0 * ra2) * d - big_a * big_a;
     let meet = k.nonnegative_and_positive(d);
     let root = S::splat(side) * k.sqrt();
@@ -493,6 +625,8 @@ impl DyadPlan {
             }
             vec![DyadPlan {
                 groups: d.groups,
+                input: cs.input,
+                input_unit: 1.0,
                 closure: None,
             }]
         } else if d.failed {
@@ -519,6 +653,8 @@ impl DyadPlan {
                     match t.left(cs)[..] {
                         [left] if left.rows() == 1 => Some(DyadPlan {
                             groups: t.groups,
+                            input: cs.input,
+                            input_unit: 1.0,
                             closure: Some(Closure {
                                 eq: left,
                                 length2: 0.0,
@@ -542,7 +678,9 @@ impl DyadPlan {
         self.groups
             .iter()
             .filter_map(|g| match *g {
-                Group::Dyad { p, a, b, .. } => Some(DyadJoint { p, a, q: p, b }),
+                Group::Dyad { p, a, b, .. } | Group::Stretched { p, a, b, .. } => {
+                    Some(DyadJoint { p, a, q: p, b })
+                }
                 Group::DrivenDyad { i, j, a, b, .. } => Some(DyadJoint { p: i, a, q: j, b }),
                 _ => None,
             })
@@ -597,8 +735,32 @@ impl DyadPlan {
                     let n = e0.norm_squared();
                     *c = Vec2::new(u0.dot(&e0) / n, cross(e0, u0) / n);
                 }
+                Group::Stretched {
+                    p,
+                    a,
+                    b,
+                    ra2,
+                    l0,
+                    inv_rmin2,
+                    ..
+                } => {
+                    *ra2 = dist2(*p, *a);
+                    let l2 = dist2(*p, *b);
+                    *l0 = l2.sqrt();
+                    *inv_rmin2 = 1.0 / ra2.min(l2).max(1e-300);
+                }
+                Group::Guided { p, a, b, c0, inv_n } => {
+                    let (u0, e0) = (d0(*a, *p), d0(*a, *b));
+                    let n = e0.norm_squared();
+                    *c0 = u0.dot(&e0) / n;
+                    *inv_n = 1.0 / n.sqrt();
+                }
             }
         }
+        self.input_unit = match self.input {
+            InputKind::Angle => 1.0,
+            InputKind::Length => crate::kinematics::mechanism::length_scale(x0),
+        };
         if let Some(Closure {
             eq: Equation::Distance { i, j },
             length2,
@@ -616,7 +778,7 @@ impl DyadPlan {
     pub fn read_sides(&mut self, x: &[f64]) {
         for g in self.groups.iter_mut() {
             match g {
-                Group::Dyad { p, a, b, side, .. } => {
+                Group::Dyad { p, a, b, side, .. } | Group::Stretched { p, a, b, side, .. } => {
                     *side = side_of(point(x, *a), point(x, *b), point(x, *p));
                 }
                 Group::DrivenDyad {
@@ -731,6 +893,53 @@ impl DyadPlan {
                         xt.set(j, ti);
                     }
                     margin2 = margin2.min(S::select(meet, m2, S::splat(-1.0)));
+                }
+                Group::Stretched {
+                    p,
+                    a,
+                    b,
+                    side,
+                    ra2,
+                    l0,
+                    inv_rmin2,
+                } => {
+                    // The input pair of a length is (s, 1).
+                    let len = S::splat(l0) + phi.0;
+                    let (pp, m2, u1, u2, inv_det, meet) = circles_with(
+                        x.get(a),
+                        ra2,
+                        x.get(b),
+                        S::splat(ra2) - len * len,
+                        side,
+                        inv_rmin2,
+                    );
+                    if S::stop(meet) {
+                        return Err(m2);
+                    }
+                    x.set(p, pp);
+                    if PHI {
+                        // (p - b).(v - v_b) = L: the rate of |p - b|^2 / 2.
+                        let vb = xp.get(b);
+                        let v = dyad_rate_with(u1, u2, inv_det, xp.get(a), vb, len);
+                        xp.set(p, v);
+                    }
+                    if THETA {
+                        xt.set(p, dyad_rate(u1, u2, inv_det, xt.get(a), xt.get(b)));
+                    }
+                    margin2 = margin2.min(S::select(meet, m2, S::splat(-1.0)));
+                }
+                Group::Guided { p, a, b, c0, inv_n } => {
+                    let (xa, e) = (x.get(a), x.get(b) - x.get(a));
+                    let c = S::splat(c0) + phi.0 * S::splat(inv_n);
+                    x.set(p, xa + e.scale(c));
+                    if PHI {
+                        let (va, ve) = (xp.get(a), xp.get(b) - xp.get(a));
+                        xp.set(p, va + ve.scale(c) + e.scale(S::splat(inv_n)));
+                    }
+                    if THETA {
+                        let (ta, te) = (xt.get(a), xt.get(b) - xt.get(a));
+                        xt.set(p, ta + te.scale(c));
+                    }
                 }
             }
         }
@@ -859,8 +1068,12 @@ impl DyadPlan {
     /// where the root is not simple (circles that touch and part again: no limit).
     pub fn dyad_limit(&self, phi: f64, reach: f64, x: &mut [f64]) -> Option<f64> {
         debug_assert!(self.closure.is_none());
+        let (tol, probe) = (
+            LIMIT_INPUT_TOLERANCE * self.input_unit,
+            LIMIT_PROBE * self.input_unit,
+        );
         let mut f = |p: f64| match self.pass_pose::<false, false>(
-            p.sin_cos(),
+            self.input.pair(p),
             (0.0, 1.0),
             x,
             &mut [],
@@ -874,8 +1087,7 @@ impl DyadPlan {
             return None;
         }
         for _ in 0..LIMIT_ITERATIONS {
-            if (bracket.b - bracket.a).abs() <= LIMIT_INPUT_TOLERANCE || bracket.fa <= LIMIT_MARGIN2
-            {
+            if (bracket.b - bracket.a).abs() <= tol || bracket.fa <= LIMIT_MARGIN2 {
                 break;
             }
             let c = bracket.next();
@@ -887,10 +1099,10 @@ impl DyadPlan {
         // (F(phi) / |phi_f - phi| over the bracket). Where the circles only touch and part
         // again (a change point, where a parallelogram goes flat) F has a double root, is
         // positive on both sides and the branch goes on: the general solver takes it through.
-        let delta = LIMIT_PROBE * reach.signum();
-        let slope = f0 / (a - phi).abs().max(LIMIT_PROBE);
+        let delta = probe * reach.signum();
+        let slope = f0 / (a - phi).abs().max(probe);
         let beyond = f(a + delta);
-        if beyond.is_nan() || beyond >= -LIMIT_SLOPE_SHARE * slope * LIMIT_PROBE {
+        if beyond.is_nan() || beyond >= -LIMIT_SLOPE_SHARE * slope * probe {
             return None;
         }
         // The assembled end, evaluated last so that `x` holds its pose.
@@ -928,7 +1140,7 @@ impl DyadPlan {
             let mut p = guess;
             let mut last = f64::INFINITY;
             for _ in 0..CLOSURE_ITERATIONS {
-                let sc = p.sin_cos();
+                let sc = self.input.pair(p);
                 let margin2 = self.pass_pose::<true, true>(sc, tsc, x, xp, xt).ok()?;
                 if margin2 < LIMIT_DYAD_MARGIN2 {
                     return None;
@@ -973,7 +1185,7 @@ impl DyadPlan {
                 Some(_) => span *= 2.0,
                 None => span *= 0.5,
             }
-            if span > FRAC_PI_2 || span * r0.abs() < LIMIT_INPUT_TOLERANCE {
+            if span > FRAC_PI_2 || span * r0.abs() < LIMIT_INPUT_TOLERANCE * self.input_unit {
                 return None;
             }
         }

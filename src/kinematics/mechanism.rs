@@ -8,6 +8,7 @@
 //! coordinates), and the design vector of synthesis is a selection of the initial coordinates
 //! `x0`.
 
+use crate::kinematics::constraints::InputKind;
 use crate::numeric::planar::Vec2;
 
 /// A named point.
@@ -50,6 +51,32 @@ pub enum Driver {
         /// The body it turns against.
         relative_to: usize,
     },
+    /// A linear actuator between points `from` and `to` (of different bodies): the input is
+    /// the change s of their distance from its initial value.
+    Distance {
+        /// One end (the cylinder's mount).
+        from: usize,
+        /// The other end (the rod's).
+        to: usize,
+    },
+    /// The travel s of sliding pair `slide` (an index into [`Mechanism::slides`]): its point's
+    /// displacement along the guide from its initial place, positive from the first guide
+    /// point towards the second.
+    Travel {
+        /// The sliding pair.
+        slide: usize,
+    },
+}
+
+impl Driver {
+    /// What the input measures: an angle for the rotations, a length for an actuator or a
+    /// slide's travel.
+    pub fn input_kind(&self) -> InputKind {
+        match self {
+            Driver::Segment { .. } | Driver::Relative { .. } => InputKind::Angle,
+            Driver::Distance { .. } | Driver::Travel { .. } => InputKind::Length,
+        }
+    }
 }
 
 /// A sliding pair: point `point`, held by one or more bodies, moves along the line through
@@ -120,6 +147,11 @@ impl Mechanism {
         for (i, p) in self.points.iter_mut().enumerate() {
             p.initial = Vec2::new(x0[2 * i], x0[2 * i + 1]);
         }
+    }
+
+    /// What the input measures.
+    pub fn input_kind(&self) -> InputKind {
+        self.driver.input_kind()
     }
 
     /// A length scale of the design: the largest distance of a point from the centroid

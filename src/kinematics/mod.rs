@@ -18,7 +18,7 @@ pub mod position;
 pub mod sweep;
 
 pub use builder::{DriverByName, MechanismBuilder};
-pub use constraints::ConstraintSet;
+pub use constraints::{ConstraintSet, InputKind};
 pub use dyads::{DyadJoint, DyadPlan};
 pub use icr::{Icr, IcrSolver};
 pub use mechanism::{Body, Driver, FourBarLoop, Grashof, Joint, Mechanism, Point};

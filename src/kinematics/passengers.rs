@@ -94,6 +94,9 @@ impl Passengers {
                 let (r0, r1) = mech.base_pair(relative_to);
                 vec![b0, b1, r0, r1]
             }
+            Driver::Distance { from, to } => vec![from, to],
+            // The travel's points are the slide's, kept below.
+            Driver::Travel { .. } => Vec::new(),
         };
         // The points of a sliding pair stay in the core, with their equation.
         let slide_points: Vec<usize> = mech
@@ -162,7 +165,11 @@ impl Passengers {
                 to: index[to],
                 body,
             },
-            d @ Driver::Relative { .. } => d,
+            Driver::Distance { from, to } => Driver::Distance {
+                from: index[from],
+                to: index[to],
+            },
+            d @ (Driver::Relative { .. } | Driver::Travel { .. }) => d,
         };
         let moving: Vec<usize> = core_points
             .iter()

@@ -177,7 +177,7 @@ impl PositionSolver {
     ) -> NewtonOutcome {
         let tol_x = self.settings.step_tolerance * self.length;
         let tol_f = self.settings.residual_tolerance * self.length * self.length;
-        let sc = phi.sin_cos();
+        let sc = cs.input.pair(phi);
         let mut prev = f64::INFINITY;
         let mut last_step = f64::INFINITY;
         self.lu_valid = false;
@@ -260,7 +260,7 @@ impl PositionSolver {
         }
         let tol_x = self.settings.step_tolerance * self.length;
         let tol_f = self.settings.residual_tolerance * self.length * self.length;
-        let sc = phi.sin_cos();
+        let sc = cs.input.pair(phi);
         let mut prev = f64::INFINITY;
         for it in 1..=max_iterations {
             cs.residual_sc(x, x0, sc, &mut self.phi);
@@ -347,7 +347,7 @@ impl PositionSolver {
     ) -> LmOutcome {
         let n = self.n;
         let l = self.length;
-        let sc = phi.sin_cos();
+        let sc = cs.input.pair(phi);
         let tol_f = self.settings.residual_tolerance * l * l;
         let tol_g = self.settings.gradient_tolerance * l * l * l;
         let tol_x = self.settings.step_tolerance * l;

@@ -24,7 +24,7 @@
 
 use std::ops::ControlFlow;
 
-use crate::kinematics::constraints::ConstraintSet;
+use crate::kinematics::constraints::{ConstraintSet, InputKind};
 use crate::kinematics::dyads::DyadPlan;
 use crate::kinematics::fold::FoldSolver;
 use crate::kinematics::mechanism::{length_scale, Mechanism};
@@ -43,15 +43,17 @@ pub const CLOSED_FORM_MARGIN: f64 = 0.02;
 /// Step control of the continuation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SweepSettings {
-    /// Largest internal input step, radians.
+    /// Largest internal input step, radians (for a length input, times the design's length
+    /// scale).
     pub max_step: f64,
-    /// Smallest internal step before the branch is declared ended, radians.
+    /// Smallest internal step before the branch is declared ended, radians (likewise).
     pub min_step: f64,
     /// Largest predicted point displacement per step, relative to the length scale.
     pub max_displacement: f64,
     /// Newton iterations allowed for a corrector.
     pub corrector_iterations: usize,
-    /// Largest input step of the closest-configuration continuation beyond a branch end.
+    /// Largest input step of the closest-configuration continuation beyond a branch end
+    /// (likewise).
     pub closest_step: f64,
     /// Levenberg-Marquardt iterations allowed for each closest configuration.
     pub closest_iterations: usize,
@@ -355,6 +357,34 @@ struct Batch {
 }
 
 impl Sweeper {
+    /// The unit of the input steps in [`SweepSettings`]: 1 for an angle input (radians), the
+    /// design's length scale for a length input (a step of 2 degrees is one of 3.5 % of it).
+    #[inline]
+    fn input_unit(&self) -> f64 {
+        match self.cs.input {
+            InputKind::Angle => 1.0,
+            InputKind::Length => self.solver.length,
+        }
+    }
+
+    /// The largest input step, in the input's unit.
+    #[inline]
+    fn max_step(&self) -> f64 {
+        self.settings.max_step * self.input_unit()
+    }
+
+    /// The smallest input step, in the input's unit.
+    #[inline]
+    fn min_step(&self) -> f64 {
+        self.settings.min_step * self.input_unit()
+    }
+
+    /// The largest step of the closest-configuration continuation, in the input's unit.
+    #[inline]
+    fn closest_step(&self) -> f64 {
+        self.settings.closest_step * self.input_unit()
+    }
+
     /// A sweeper for the mechanism as written in its problem file.
     pub fn new(mech: &Mechanism) -> Sweeper {
         let passengers = Passengers::of(mech);
@@ -580,7 +610,7 @@ impl Sweeper {
 
     /// 1/2 |Phi|^2 of the mechanism (passengers included) at its pose `x` and input `phi`.
     pub fn residual_value(&mut self, x: &[f64], phi: f64) -> f64 {
-        self.residual_value_sc(x, phi.sin_cos())
+        self.residual_value_sc(x, self.cs.input.pair(phi))
     }
 
     /// [`Sweeper::residual_value`] at input k of the last sweep, `phi`: its (sin, cos) kept
@@ -593,7 +623,7 @@ impl Sweeper {
             .is_some_and(|p| p.to_bits() == phi.to_bits());
         let sc = match self.batch.sin_cos.get(k) {
             Some(&sc) if kept => sc,
-            _ => phi.sin_cos(),
+            _ => self.cs.input.pair(phi),
         };
         self.residual_value_sc(x, sc)
     }
@@ -609,7 +639,7 @@ impl Sweeper {
         let kept = self.holds_inputs(phis);
         let sc = |k: usize| match self.batch.sin_cos.get(k) {
             Some(&sc) if kept => sc,
-            _ => phis[k].sin_cos(),
+            _ => self.cs.input.pair(phis[k]),
         };
         let (cs, x0) = match &self.full {
             Some(full) => (full, &self.full_x0),
@@ -777,7 +807,10 @@ impl Sweeper {
                 .order
                 .sort_by(|&a, &b| phis[a].total_cmp(&phis[b]));
             self.batch.sin_cos.clear();
-            self.batch.sin_cos.extend(phis.iter().map(|p| p.sin_cos()));
+            let input = self.cs.input;
+            self.batch
+                .sin_cos
+                .extend(phis.iter().map(|&p| input.pair(p)));
         }
     }
 
@@ -786,7 +819,7 @@ impl Sweeper {
     fn input_sc(&self, phis: &[f64], k: usize) -> (f64, f64) {
         match self.batch.sin_cos.get(k) {
             Some(&sc) => sc,
-            None => phis[k].sin_cos(),
+            None => self.cs.input.pair(phis[k]),
         }
     }
 
@@ -1011,12 +1044,12 @@ impl Sweeper {
         self.closest.lambda = None;
         self.closest.prev = None;
         let mut phi_c = 0.0;
-        let mut h = self.settings.max_step;
+        let mut h = self.max_step();
         let mut on_branch = true;
         // Beyond the branch end, whether the last closest configuration assembled with a
         // regular Phi_q (and is followed by continuation), and that continuation's step.
         let mut off_regular = false;
-        let mut h_off = self.settings.max_step;
+        let mut h_off = self.max_step();
         let mut ks = ks.peekable();
         if batch && regular {
             if let Some(rows) = out.rows() {
@@ -1054,7 +1087,7 @@ impl Sweeper {
                 } else {
                     let (residual, assembled) = self.track_closest(&mut phi_c, target);
                     off_regular = assembled && self.resume_from(target);
-                    h_off = self.settings.max_step;
+                    h_off = self.max_step();
                     residual
                 };
                 out.put(SweepRow {
@@ -1086,7 +1119,7 @@ impl Sweeper {
     ) {
         let n_x = self.n_x;
         let limit = self.settings.max_displacement * self.solver.length;
-        let max_step = self.settings.max_step;
+        let max_step = self.max_step();
         let positions_only = self.batch.positions_only;
         // The current pose: row `cur` of `out`, or (xc, xdot_c) before the first is accepted.
         let mut cur: Option<usize> = None;
@@ -1201,12 +1234,16 @@ impl Sweeper {
             let phi_n = if last { target } else { *phi_c + step };
             // Fast path: the closed-form dyads, away from limit positions and for a motion no
             // larger than a continuation step would allow.
-            let sc = if last { target_sc } else { phi_n.sin_cos() };
+            let sc = if last {
+                target_sc
+            } else {
+                self.cs.input.pair(phi_n)
+            };
             if self.closed_form_step(*phi_c, phi_n, sc, l) {
                 *phi_c = phi_n;
                 self.stats.steps += 1;
                 self.stats.closed_form_steps += 1;
-                *h = (*h * 2.0).min(self.settings.max_step);
+                *h = (*h * 2.0).min(self.max_step());
                 continue;
             }
             if self.folds.near_limit && self.closed_form_limit(*phi_c, remaining) {
@@ -1268,7 +1305,7 @@ impl Sweeper {
                 self.update_closed_form(step);
                 *phi_c = phi_n;
                 self.stats.steps += 1;
-                *h = (*h * 2.0).min(self.settings.max_step);
+                *h = (*h * 2.0).min(self.max_step());
             } else {
                 self.xp = xp;
                 self.stats.rejected += 1;
@@ -1280,7 +1317,7 @@ impl Sweeper {
                         continue;
                     }
                 }
-                if *h < self.settings.min_step {
+                if *h < self.min_step() {
                     return false;
                 }
             }
@@ -1383,7 +1420,7 @@ impl Sweeper {
             &mut self.solver.jac,
         );
         let (dir, _) = null_direction(&self.solver.jac, n_q);
-        let first = remaining.abs().min(self.settings.max_step);
+        let first = remaining.abs().min(self.max_step());
         for delta in [first, first / 8.0, first / 64.0] {
             let phi_n = *phi_c + delta.copysign(remaining);
             let a = delta.sqrt() * l;
@@ -1480,10 +1517,7 @@ impl Sweeper {
         }
         loop {
             let remaining = target - *phi_c;
-            let step = remaining
-                .abs()
-                .min(self.settings.closest_step)
-                .copysign(remaining);
+            let step = remaining.abs().min(self.closest_step()).copysign(remaining);
             let phi_n = if step == remaining {
                 target
             } else {

@@ -1363,6 +1363,12 @@ fn grashof(
     let driven = match mech.driver {
         Driver::Segment { body, .. } => body,
         Driver::Relative { body, .. } => body,
+        Driver::Distance { .. } | Driver::Travel { .. } => {
+            return Err(err(
+                part,
+                "a Grashof class needs a rotation driver; this mechanism is driven by a length",
+            ))
+        }
     };
     let shortest = match class {
         Grashof::DoubleCrank => 0,

@@ -549,7 +549,9 @@ impl SynthesisProblem {
     }
 
     /// The initial driver angle theta0(x0) and its gradient with respect to x0 (sparse: up to
-    /// four points), for targets whose inputs are absolute driver angles.
+    /// four points), for targets whose inputs are absolute driver angles; for a length
+    /// driver its initial absolute value, the actuator's length |x0_to - x0_from| or the
+    /// slide point's place along its guide (x0_p - x0_a) . e0 / |e0|.
     pub fn driver_angle(&self, x0: &[f64]) -> (f64, [(usize, Vec2); 4]) {
         let angle = |a: usize, b: usize| {
             let e = point(x0, b) - point(x0, a);
@@ -575,6 +577,24 @@ impl SynthesisProblem {
                 let (tb, gb) = angle(b0, b1);
                 let (tr, gr) = angle(r0, r1);
                 (tb - tr, [(b0, -gb), (b1, gb), (r0, gr), (r1, -gr)])
+            }
+            Driver::Distance { from, to } => {
+                let d = point(x0, to) - point(x0, from);
+                let g = d / d.norm();
+                let z = Vec2::zeros();
+                (d.norm(), [(from, -g), (to, g), (from, z), (to, z)])
+            }
+            Driver::Travel { slide } => {
+                let s = self.mech.slides[slide];
+                let (p, a, b) = (s.point, s.on.0, s.on.1);
+                let u = point(x0, p) - point(x0, a);
+                let e = point(x0, b) - point(x0, a);
+                let n = e.norm();
+                let t = u.dot(&e) / n;
+                // dt/du = e / |e|, dt/de = u / |e| - t e / |e|^2.
+                let gu = e / n;
+                let ge = u / n - t * e / (n * n);
+                (t, [(p, gu), (a, -gu - ge), (b, ge), (p, Vec2::zeros())])
             }
         }
     }

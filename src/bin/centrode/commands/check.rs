@@ -104,6 +104,21 @@ pub fn command(file: &Path) -> Result<()> {
             mech.bodies[body].name,
             mech.bodies[relative_to].name
         ),
+        Driver::Distance { from, to } => say!(
+            "driver: linear actuator {}-{} (the input is its extension from {})",
+            mech.points[from].name,
+            mech.points[to].name,
+            centrode::error::number((mech.points[to].initial - mech.points[from].initial).norm())
+        ),
+        Driver::Travel { slide } => {
+            let s = mech.slides[slide];
+            say!(
+                "driver: travel of {} along {}-{}",
+                mech.points[s.point].name,
+                mech.points[s.on.0].name,
+                mech.points[s.on.1].name
+            )
+        }
     }
     let cs = ConstraintSet::new(&mech);
     let sliding = cs.n_sliding_equations();

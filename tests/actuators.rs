@@ -1,0 +1,210 @@
+//! Length inputs: a linear actuator (the change of a distance between two bodies) and a
+//! slide's travel, against their closed forms (positions, velocities per unit input, limit
+//! positions), the closed-form path against the general solver, and the errors of malformed
+//! length drivers.
+
+use centrode::analysis::{analyze, AnalysisRequest};
+use centrode::kinematics::sweep::{Sweep, Sweeper};
+use centrode::kinematics::{InputKind, MechanismBuilder};
+
+use crate::common::{actuated_rocker, slide_driven_slider_crank};
+
+/// Inputs from `from` to `to` in steps of `step` (both ends).
+fn lengths(from: f64, to: f64, step: f64) -> Vec<f64> {
+    let n = ((to - from) / step).round() as usize;
+    (0..=n).map(|k| from + k as f64 * step).collect()
+}
+
+#[test]
+fn an_actuator_driven_rocker_follows_its_closed_form_to_its_limit_positions() {
+    // O = 0, R on the circle of r = |OR| = sqrt(5); F = (5, -1) at d = sqrt(26); the actuator's
+    // length L = sqrt(13) + s. By the cosine law at O, with psi = theta_R - theta_F:
+    // L^2 = r^2 + d^2 - 2 r d cos psi, psi > 0 in the initial mode; d theta / ds =
+    // L / (r d sin psi). The actuator reaches its limits at L = d - r and d + r.
+    let m = actuated_rocker();
+    assert_eq!(m.input_kind(), InputKind::Length);
+    let r_idx = m.point_index("R").unwrap();
+    let (r, d, l0) = (5f64.sqrt(), 26f64.sqrt(), 13f64.sqrt());
+    let theta_f = (-1f64).atan2(5.0);
+    let (lo, hi) = (d - r - l0, d + r - l0);
+    let phis = lengths(-1.0, 4.0, 0.01);
+    let a = analyze(
+        &m,
+        &AnalysisRequest {
+            phi: phis.clone(),
+            ..AnalysisRequest::default()
+        },
+    );
+    let mut assembled = 0;
+    for (k, &s) in phis.iter().enumerate() {
+        let inside = s > lo + 1e-9 && s < hi - 1e-9;
+        if s < lo - 1e-9 || s > hi + 1e-9 {
+            assert!(
+                !a.sweep.assembled[k],
+                "s = {s} is beyond the actuator's reach"
+            );
+            continue;
+        }
+        if !inside {
+            continue;
+        }
+        assert!(a.sweep.assembled[k], "s = {s}");
+        assembled += 1;
+        let len = l0 + s;
+        let psi = ((r * r + d * d - len * len) / (2.0 * r * d)).acos();
+        let theta = theta_f + psi;
+        let x = a.sweep.pose(k);
+        assert!(
+            (x[2 * r_idx] - r * theta.cos()).abs() <= 1e-12 * 5.0,
+            "s = {s}"
+        );
+        assert!(
+            (x[2 * r_idx + 1] - r * theta.sin()).abs() <= 1e-12 * 5.0,
+            "s = {s}"
+        );
+        let rate = len / (r * d * psi.sin());
+        let v = a.sweep.velocity(k);
+        // The rate grows without bound at the limits: compare relative to it.
+        let tol = 1e-9 * (1.0 + rate.abs() * r);
+        assert!(
+            (v[2 * r_idx] + r * theta.sin() * rate).abs() <= tol,
+            "s = {s}"
+        );
+        assert!(
+            (v[2 * r_idx + 1] - r * theta.cos() * rate).abs() <= tol,
+            "s = {s}"
+        );
+    }
+    assert!(assembled > 400, "{assembled} assembled inputs");
+    // The sweep walks in closed form: one plan, an RPR dyad, without a loop closure.
+    let sweeper = Sweeper::new(&m);
+    assert_eq!(sweeper.closed_form_plans().len(), 1);
+    assert!(!sweeper.closed_form_plans()[0].has_closure());
+}
+
+#[test]
+fn a_slide_driven_slider_crank_follows_its_closed_form_and_stops_at_its_limit_position() {
+    // C = (37 + s, -5) on the guide; B on the circle of 10 about A = 0 and on the circle of
+    // l = sqrt(1594) about C, on the side the initial pose has it (left of A -> C). Crank and
+    // rod stretch into line at |AC| = l + 10 and fold onto each other at |AC| = l - 10: beyond
+    // those travels the slider moves the crank no further, limit positions where the
+    // crank-driven slider-crank passes its dead centres.
+    let m = slide_driven_slider_crank();
+    let (b, c) = (m.point_index("B").unwrap(), m.point_index("C").unwrap());
+    let l = 1594f64.sqrt();
+    let s_max = ((l + 10.0).powi(2) - 25.0).sqrt() - 37.0;
+    let s_min = ((l - 10.0).powi(2) - 25.0).sqrt() - 37.0;
+    let phis = lengths(-10.0, 20.0, 0.05);
+    let a = analyze(
+        &m,
+        &AnalysisRequest {
+            phi: phis.clone(),
+            ..AnalysisRequest::default()
+        },
+    );
+    for (k, &s) in phis.iter().enumerate() {
+        if s > s_max || s < s_min {
+            assert!(
+                !a.sweep.assembled[k],
+                "s = {s} is beyond the limits {s_min}, {s_max}"
+            );
+            continue;
+        }
+        assert!(a.sweep.assembled[k], "s = {s}");
+        let xc = 37.0 + s;
+        let (dx, dy) = (xc, -5.0);
+        let dd = dx * dx + dy * dy;
+        // Circle (A, 10) and (C, l): B = t e + h J e with e = C - A.
+        let t = (1.0 + (100.0 - l * l) / dd) / 2.0;
+        let h = (100.0 / dd - t * t).max(0.0).sqrt();
+        let (bx, by) = (t * dx - h * dy, t * dy + h * dx);
+        let x = a.sweep.pose(k);
+        assert!((x[2 * c] - xc).abs() <= 1e-12 * 100.0, "s = {s}");
+        assert!((x[2 * c + 1] + 5.0).abs() <= 1e-12 * 100.0, "s = {s}");
+        if s < s_max - 1e-3 && s > s_min + 1e-3 {
+            assert!(
+                (x[2 * b] - bx).abs() <= 1e-10 * 100.0,
+                "s = {s}: {} against {bx}",
+                x[2 * b]
+            );
+            assert!((x[2 * b + 1] - by).abs() <= 1e-10 * 100.0, "s = {s}");
+            let v = a.sweep.velocity(k);
+            assert!(
+                (v[2 * c] - 1.0).abs() <= 1e-12,
+                "the slider moves at unit rate"
+            );
+            assert!(v[2 * c + 1].abs() <= 1e-12);
+            // B stays on its circle and at the rod's length: v_B . B = 0 and
+            // (v_B - v_C) . (B - C) = 0.
+            let (vb, vby) = (v[2 * b], v[2 * b + 1]);
+            assert!((vb * bx + vby * by).abs() <= 1e-9 * 100.0, "s = {s}");
+            assert!(((vb - 1.0) * (bx - xc) + vby * (by + 5.0)).abs() <= 1e-9 * 100.0);
+        }
+    }
+    // The sweep ends at the limit positions: the assembled inputs are those between them.
+    let first = phis.iter().position(|&s| s >= s_min).unwrap();
+    let last = phis.iter().rposition(|&s| s <= s_max).unwrap();
+    assert!(a.sweep.assembled[first] && a.sweep.assembled[last]);
+    assert!(!a.sweep.assembled[first - 1] && !a.sweep.assembled[last + 1]);
+}
+
+#[test]
+fn length_drivers_walk_in_closed_form_as_the_general_solver_does() {
+    for (m, phis) in [
+        (actuated_rocker(), lengths(-0.7, 3.7, 0.02)),
+        (slide_driven_slider_crank(), lengths(-7.4, 12.6, 0.05)),
+    ] {
+        let mut fast = Sweeper::new(&m);
+        assert!(!fast.closed_form_plans().is_empty());
+        let mut general = Sweeper::new(&m);
+        general.without_closed_form();
+        let (mut a, mut b) = (Sweep::default(), Sweep::default());
+        fast.run(&phis, &mut a);
+        general.run(&phis, &mut b);
+        assert!(fast.stats().closed_form_steps * 2 > phis.len());
+        assert_eq!(a.assembled, b.assembled);
+        let size = m.length_scale();
+        assert!(a.assembled.iter().all(|&v| v));
+        for k in 0..phis.len() {
+            for (p, q) in a.pose(k).iter().zip(b.pose(k)) {
+                assert!((p - q).abs() <= 1e-12 * size, "input {k}: {p} against {q}");
+            }
+            for (p, q) in a.velocity(k).iter().zip(b.velocity(k)) {
+                assert!((p - q).abs() <= 1e-8 * size, "input {k}: {p} against {q}");
+            }
+        }
+    }
+}
+
+#[test]
+fn malformed_length_drivers_are_refused_with_the_entry_named() {
+    let base = || {
+        MechanismBuilder::new()
+            .fixed("O", 0.0, 0.0)
+            .fixed("F", 5.0, -1.0)
+            .point("R", 2.0, 1.0)
+            .body("ground", ["O", "F"])
+            .body("rocker", ["O", "R"])
+    };
+    let err = |b: MechanismBuilder| b.build().unwrap_err().to_string();
+    let e = err(base().drive_distance("O", "F"));
+    assert!(e.contains("both on body \"ground\""), "{e}");
+    let e = err(base().drive_distance("O", "R"));
+    assert!(e.contains("both on body \"rocker\""), "{e}");
+    let e = err(base().drive_distance("R", "R"));
+    assert!(e.contains("twice"), "{e}");
+    let e = err(base().drive_distance("F", "X"));
+    assert!(e.contains("unknown point \"X\""), "{e}");
+    let e = err(base().drive_slide("R"));
+    assert!(e.contains("no [[slides]]"), "{e}");
+    let e = err(MechanismBuilder::new()
+        .fixed("O", 0.0, 0.0)
+        .fixed("F", 5.0, 0.0)
+        .point("R", 2.0, 1.0)
+        .point("S", 2.0, 1.0)
+        .body("ground", ["O", "F"])
+        .body("rocker", ["O", "R"])
+        .body("link", ["S", "F"])
+        .drive_distance("R", "S"));
+    assert!(e.contains("coincide"), "{e}");
+}
