@@ -4,6 +4,7 @@
 
 use std::ops::ControlFlow;
 
+use crate::kinematics::constraints::InputKind;
 use crate::kinematics::icr::{Icr, IcrSolver};
 use crate::kinematics::mechanism::Mechanism;
 use crate::kinematics::motion::{angular_acceleration, angular_rate, base_direction, rotation};
@@ -133,6 +134,24 @@ pub fn input_degrees(phi: f64) -> f64 {
     as_given(phi.to_degrees())
 }
 
+/// An input as files and reports show it: degrees for an angle (see [`input_degrees`]), the
+/// length itself for a length (-0 as 0).
+pub fn shown_input(kind: InputKind, phi: f64) -> f64 {
+    match kind {
+        InputKind::Angle => input_degrees(phi),
+        InputKind::Length => as_given(phi),
+    }
+}
+
+/// The unit of an input as shown: `deg` for an angle, the file's length unit for a length
+/// (empty where the file gives none).
+pub fn input_unit(kind: InputKind, units: &str) -> &str {
+    match kind {
+        InputKind::Angle => "deg",
+        InputKind::Length => units,
+    }
+}
+
 /// A value the user gave, back from a round trip through another unit: rounded to 1e-9
 /// where that changes it by no more than rounding (14.999999999999998 -> 15), -0 as 0.
 pub fn as_given(v: f64) -> f64 {
@@ -174,6 +193,8 @@ pub struct Analysis {
     pub angles: Vec<f64>,
     /// Length scale used for the tolerances.
     pub length: f64,
+    /// What the inputs measure (radians of an angle, or a length).
+    pub input: InputKind,
 }
 
 /// A body's rotation from its initial pose and its rates, per input of an analysis.
@@ -606,6 +627,7 @@ impl<'m> Analyzer<'m> {
                 );
             }
             out.length = length;
+            out.input = mech.input_kind();
             out.frames.clear();
             out.frames.resize(nc, None);
             out.pairs.clear();
@@ -658,6 +680,7 @@ impl<'m> Analyzer<'m> {
             sweep.residual[k] = residual;
         }
         out.length = analyser.length;
+        out.input = mech.input_kind();
         out.frames = analyser.frames;
         out.pairs = analyser.pairs;
     }
@@ -780,7 +803,9 @@ impl Analysis {
 
     /// Summarises the sweep.
     pub fn summary(&self) -> Summary {
-        self.summarise(SummaryBuilder::new(self.sweep.len(), self.pairs.len()))
+        self.summarise(
+            SummaryBuilder::new(self.sweep.len(), self.pairs.len()).with_input(self.input),
+        )
     }
 
     /// Summarises the sweep of `mech` with the travel of its slides ([`Summary::slides`]).
@@ -817,13 +842,14 @@ pub fn body_acceleration(
     )
 }
 
-/// A contiguous run of assembled inputs, in degrees.
+/// A contiguous run of assembled inputs, as shown ([`shown_input`]: degrees for an angle
+/// input, the length unit for a length).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Range {
-    /// First input of the run, degrees.
-    pub from_deg: f64,
-    /// Last input of the run, degrees.
-    pub to_deg: f64,
+    /// First input of the run.
+    pub from: f64,
+    /// Last input of the run.
+    pub to: f64,
 }
 
 /// What a sweep found, for the command-line summary.
@@ -904,6 +930,8 @@ pub struct SummaryBuilder {
     /// The slides (pin, a, b) and their travel at the initial pose.
     slides: Vec<((usize, usize, usize), f64)>,
     travel: Vec<Option<SlideTravel>>,
+    /// What the inputs measure (how they are shown).
+    input: InputKind,
 }
 
 impl SummaryBuilder {
@@ -922,11 +950,21 @@ impl SummaryBuilder {
             largest: None,
             slides: Vec::new(),
             travel: Vec::new(),
+            input: InputKind::Angle,
         }
     }
 
-    /// Also the travel of every slide of `mech` ([`Summary::slides`]).
+    /// Inputs of this kind (shown in degrees for an angle, the default, as they are for a
+    /// length).
+    pub fn with_input(mut self, kind: InputKind) -> SummaryBuilder {
+        self.input = kind;
+        self
+    }
+
+    /// Also the travel of every slide of `mech` ([`Summary::slides`]), its inputs of
+    /// `mech`'s kind.
     pub fn with_slides(mut self, mech: &Mechanism) -> SummaryBuilder {
+        self.input = mech.input_kind();
         let x0 = mech.initial_coordinates();
         self.slides = mech
             .slides
@@ -942,7 +980,7 @@ impl SummaryBuilder {
 
     /// The next row in walk order.
     pub fn add(&mut self, row: &AnalysedRow) {
-        let d = input_degrees(row.phi);
+        let d = shown_input(self.input, row.phi);
         let better = match self.largest {
             None => true,
             Some((r, k, _)) => row.residual > r || (row.residual == r && row.k < k),
@@ -981,11 +1019,8 @@ impl SummaryBuilder {
             }
         }
         match (w.open, w.ranges.last_mut()) {
-            (true, Some(r)) => r.to_deg = d,
-            _ => w.ranges.push(Range {
-                from_deg: d,
-                to_deg: d,
-            }),
+            (true, Some(r)) => r.to = d,
+            _ => w.ranges.push(Range { from: d, to: d }),
         }
         w.open = true;
         for (r, c) in row.centres.iter().enumerate() {
@@ -1013,14 +1048,14 @@ impl SummaryBuilder {
             .iter()
             .rev()
             .map(|r| Range {
-                from_deg: r.to_deg,
-                to_deg: r.from_deg,
+                from: r.to,
+                to: r.from,
             })
             .collect();
         let mut up_ranges = up.ranges.into_iter();
         if down.first_assembled == Some(true) && up.first_assembled == Some(true) {
             if let (Some(last), Some(first)) = (ranges.last_mut(), up_ranges.next()) {
-                last.to_deg = first.to_deg;
+                last.to = first.to;
             }
         }
         ranges.extend(up_ranges);

@@ -208,3 +208,134 @@ fn malformed_length_drivers_are_refused_with_the_entry_named() {
         .drive_distance("R", "S"));
     assert!(e.contains("coincide"), "{e}");
 }
+
+#[test]
+fn the_powered_knee_s_centre_follows_the_knee_centrode_over_its_stroke() {
+    // problems/knee_actuator.toml: the actuator holds |F - R| = L0 + s at every input, the
+    // knee assembles over the whole stroke, and the shank's centre traces the knee's fixed
+    // centrode (problems/data/knee_centrode_walker1988.csv, 0 to 120 degrees of flexion):
+    // every data point within 2.2 mm of the traced curve.
+    let (m, request) = crate::common::load_request("knee_actuator.toml");
+    assert_eq!(m.input_kind(), InputKind::Length);
+    let a = analyze(&m, &request);
+    assert!(a.sweep.assembled.iter().all(|&v| v));
+    let (f, r) = (m.point_index("F").unwrap(), m.point_index("R").unwrap());
+    let l0 = (m.points[r].initial - m.points[f].initial).norm();
+    let mut curve = Vec::new();
+    for (k, &s) in request.phi.iter().enumerate() {
+        let x = a.sweep.pose(k);
+        let len = ((x[2 * r] - x[2 * f]).powi(2) + (x[2 * r + 1] - x[2 * f + 1]).powi(2)).sqrt();
+        assert!((len - (l0 + s)).abs() <= 1e-9 * l0, "s = {s}: length {len}");
+        match a.centres_at(k)[0] {
+            centrode::kinematics::Icr::Finite(p) => curve.push(p),
+            other => panic!("s = {s}: centre {other:?}"),
+        }
+    }
+    let data = std::fs::read_to_string(crate::common::problem_path(
+        "data/knee_centrode_walker1988.csv",
+    ))
+    .unwrap();
+    let mut worst: f64 = 0.0;
+    let mut points = 0;
+    for line in data
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("flexion"))
+    {
+        let v: Vec<f64> = line.split(',').map(|t| t.trim().parse().unwrap()).collect();
+        let p = centrode::numeric::planar::Vec2::new(v[1], v[2]);
+        // Distance to the polyline of the traced centres.
+        let d = curve
+            .windows(2)
+            .map(|w| {
+                let (a, b) = (w[0], w[1]);
+                let t = ((p - a).dot(&(b - a)) / (b - a).norm_squared()).clamp(0.0, 1.0);
+                (a + (b - a) * t - p).norm()
+            })
+            .fold(f64::INFINITY, f64::min);
+        worst = worst.max(d);
+        points += 1;
+    }
+    assert_eq!(points, 25);
+    assert!(
+        worst <= 2.2,
+        "a data point {worst} mm from the traced centrode"
+    );
+}
+
+#[test]
+fn a_length_driver_takes_its_inputs_in_the_file_s_length_unit_and_says_so() {
+    let path = crate::common::problem_path("knee_actuator.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let parse = |t: &str| {
+        let p = centrode::problem::Problem::parse(&path, t).unwrap();
+        let m = p.mechanism().unwrap();
+        p.analysis_request(&m)
+            .map(|r| r.phi)
+            .map_err(|e| e.to_string())
+    };
+    let input = "input = { from = -99.0, to = 0.0, step = 0.5 }";
+    assert!(text.contains(input));
+    // The inputs as written: millimetres, no conversion.
+    let phi = parse(&text).unwrap();
+    assert_eq!((phi.len(), phi[0], phi[198]), (199, -99.0, 0.0));
+    let e = parse(&text.replace(input, "phi_deg = { from = -99.0, to = 0.0, step = 0.5 }"))
+        .unwrap_err();
+    assert!(
+        e.contains("[analysis].phi_deg") && e.contains("in mm"),
+        "{e}"
+    );
+    let e = parse(&text.replace(input, "")).unwrap_err();
+    assert!(
+        e.contains("[analysis].input") && e.contains("missing"),
+        "{e}"
+    );
+    let e =
+        parse(&text.replace(input, "input = { from = -1e9, to = 0.0, step = 1.0 }")).unwrap_err();
+    assert!(e.contains("beyond") && e.contains("mm"), "{e}");
+    // An angle driver refuses a length input.
+    let angle = text.replace(
+        "distance = [\"F\", \"R\"]",
+        "body = \"shank\"\nrelative_to = \"thigh\"",
+    );
+    let e = parse(&angle).unwrap_err();
+    assert!(
+        e.contains("[analysis].input") && e.contains("phi_deg"),
+        "{e}"
+    );
+    // Both driver forms at once, or a slide driver without slides.
+    let both = text.replace(
+        "distance = [\"F\", \"R\"]",
+        "distance = [\"F\", \"R\"]\nsegment = [\"P1\", \"P2\"]",
+    );
+    let p = centrode::problem::Problem::parse(&path, &both).unwrap();
+    let e = p.mechanism().unwrap_err().to_string();
+    assert!(e.contains("[driver]") && e.contains("distance"), "{e}");
+    let slide = text.replace("distance = [\"F\", \"R\"]", "slide = \"R\"");
+    let p = centrode::problem::Problem::parse(&path, &slide).unwrap();
+    let e = p.mechanism().unwrap_err().to_string();
+    assert!(
+        e.contains("[driver].slide") && e.contains("no [[slides]]"),
+        "{e}"
+    );
+}
+
+#[test]
+fn analyze_writes_a_length_input_column_and_prints_the_inputs_in_the_file_s_unit() {
+    let out = tempfile::tempdir().unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_centrode"))
+        .args(["analyze", "problems/knee_actuator.toml", "--out"])
+        .arg(out.path())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}");
+    assert!(
+        stdout.contains("assembled input range: -99 to 0 mm"),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(out.path().join("analysis.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with("input,P1_x,"), "{header}");
+    let first: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(first[0], "-99.0");
+}

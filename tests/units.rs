@@ -71,7 +71,12 @@ fn every_shipped_problem_gives_the_same_answer_in_any_unit_of_length() {
         let (m, r) = load_request(name);
         let base = analyze(&m, &r);
         for k in [1e-9, 1e9] {
-            let other = analyze(&scaled(&m, k), &r);
+            // A length input scales with the mechanism; an angle does not.
+            let mut rk = r.clone();
+            if m.input_kind().is_length() {
+                rk.phi.iter_mut().for_each(|s| *s *= k);
+            }
+            let other = analyze(&scaled(&m, k), &rk);
             assert_scales(name, &base, &other, k, 1e-12);
         }
     }

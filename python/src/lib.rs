@@ -308,8 +308,9 @@ impl Mechanism {
 #[pymethods]
 impl Mechanism {
     /// Builds a mechanism from `points` (name -> (x, y) or (x, y, fixed)), `bodies`
-    /// (name -> list of point names), `driver` ({"segment": [from, to]} or
-    /// {"body": name, "relative_to": name}) and `slides` (a list of {"point": name, "on":
+    /// (name -> list of point names), `driver` ({"segment": [from, to]},
+    /// {"body": name, "relative_to": name}, {"distance": [from, to]} for a linear actuator
+    /// or {"slide": point} for a slide's travel) and `slides` (a list of {"point": name, "on":
     /// [a, b]}: pins in slots, the point on the line through the guide points a and b of
     /// another body; with "kind": "prismatic" and "slider": body, a prismatic pair whose
     /// slider keeps its angle to the guide); checked as a problem file is.
@@ -394,18 +395,32 @@ impl Mechanism {
                 };
             }
         }
-        let driver = if let Some(seg) = driver.get("segment") {
-            DriverByName::Segment(seg.extract::<Vec<String>>()?)
-        } else {
-            match (driver.get("body"), driver.get("relative_to")) {
-                (Some(a), Some(r)) => DriverByName::Relative {
-                    body: a.extract()?,
-                    relative_to: r.extract()?,
-                },
-                _ => return Err(err(
-                    "driver: give {\"segment\": [from, to]} or {\"body\": .., \"relative_to\": ..}",
-                )),
+        let known = ["segment", "body", "relative_to", "distance", "slide"];
+        if let Some(k) = driver.keys().find(|k| !known.contains(&k.as_str())) {
+            return Err(err(format!(
+                "driver: unknown key {k:?}; give {{\"segment\": [from, to]}}, {{\"body\": .., \"relative_to\": ..}}, {{\"distance\": [from, to]}} or {{\"slide\": point}}"
+            )));
+        }
+        let get = |k: &str| driver.get(k);
+        let driver = match (
+            get("segment"),
+            get("body"),
+            get("relative_to"),
+            get("distance"),
+            get("slide"),
+        ) {
+            (Some(seg), None, None, None, None) => {
+                DriverByName::Segment(seg.extract::<Vec<String>>()?)
             }
+            (None, Some(a), Some(r), None, None) => DriverByName::Relative {
+                body: a.extract()?,
+                relative_to: r.extract()?,
+            },
+            (None, None, None, Some(d), None) => DriverByName::Distance(d.extract::<Vec<String>>()?),
+            (None, None, None, None, Some(p)) => DriverByName::Slide(p.extract()?),
+            _ => return Err(err(
+                "driver: give one of {\"segment\": [from, to]}, {\"body\": .., \"relative_to\": ..}, {\"distance\": [from, to]} (a linear actuator) or {\"slide\": point} (a slide's travel)",
+            )),
         };
         b.driver(driver).build().map(Mechanism::wrap).map_err(err)
     }
@@ -417,8 +432,8 @@ impl Mechanism {
     }
 
     /// The mechanism as what :meth:`from_dicts` takes: points (name -> (x, y, fixed)), bodies
-    /// (name -> point names), the driver (``{"segment": [from, to]}`` or ``{"body": ..,
-    /// "relative_to": ..}``) and the slides (a list of ``{"point": .., "on": [a, b]}``, empty
+    /// (name -> point names), the driver (``{"segment": [from, to]}``, ``{"body": ..,
+    /// "relative_to": ..}``, ``{"distance": [from, to]}`` or ``{"slide": point}``) and the slides (a list of ``{"point": .., "on": [a, b]}``, empty
     /// without), so that ``Mechanism.from_dicts(*m.to_dicts())`` is ``m``.
     #[allow(clippy::type_complexity)]
     fn to_dicts<'py>(
@@ -452,6 +467,12 @@ impl Mechanism {
             centrode::kinematics::mechanism::Driver::Relative { body, relative_to } => {
                 driver.set_item("body", &m.bodies[body].name)?;
                 driver.set_item("relative_to", &m.bodies[relative_to].name)?;
+            }
+            centrode::kinematics::mechanism::Driver::Distance { from, to } => {
+                driver.set_item("distance", [&m.points[from].name, &m.points[to].name])?;
+            }
+            centrode::kinematics::mechanism::Driver::Travel { slide } => {
+                driver.set_item("slide", &m.points[m.slides[slide].point].name)?;
             }
         }
         let slides = pyo3::types::PyList::empty(py);
@@ -509,7 +530,9 @@ impl Mechanism {
     }
 
     /// Sweeps the inputs `phi_deg` (degrees from the initial pose; any array-like) on the
-    /// branch of the initial pose. `centres` lists the centres as a problem file's `icr` does:
+    /// branch of the initial pose; for a length driver (an actuator or a slide's travel) the
+    /// inputs are given as `inputs=` in the length unit instead, and the dict holds `input`
+    /// in place of `phi_deg` (velocities and accelerations are then per unit length). `centres` lists the centres as a problem file's `icr` does:
     /// (body, relative_to), (body, relative_to, frame) or dicts with those keys. Returns a dict
     /// of numpy arrays: `phi_deg`, `positions` (n, points, 2; the file's length unit),
     /// `velocities` (per radian of input) and with `accelerations` `accelerations` (per radian
@@ -517,21 +540,18 @@ impl Mechanism {
     /// (n, centres, 2; +-inf at infinity, NaN where undefined), `centre_at_infinity` and
     /// `centre_directions` (unit vectors of the centres at infinity); `centre_names`,
     /// `point_names`.
-    #[pyo3(signature = (phi_deg, centres = None, accelerations = false))]
+    #[pyo3(signature = (phi_deg = None, centres = None, accelerations = false, *, inputs = None))]
     fn analyze<'py>(
         &self,
         py: Python<'py>,
-        phi_deg: &Bound<'py, PyAny>,
+        phi_deg: Option<&Bound<'py, PyAny>>,
         centres: Option<&Bound<'py, PyAny>>,
         accelerations: bool,
+        inputs: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let centres = centre_requests(centres)?;
-        let phi = &float_vector(phi_deg, "phi_deg")?;
-        if let Some(v) = phi.iter().find(|v| !v.is_finite()) {
-            return Err(err(format!("phi_deg: every input must be finite, got {v}")));
-        }
         let mut request = AnalysisRequest {
-            phi: phi.iter().map(|d| d.to_radians()).collect(),
+            phi: sweep_inputs(&self.inner, phi_deg, inputs)?,
             accelerations,
             ..AnalysisRequest::default()
         };
@@ -569,19 +589,21 @@ impl Mechanism {
         }
     }
 
-    /// Sweeps many designs of this topology over the same inputs `phi_deg`: `designs` holds
+    /// Sweeps many designs of this topology over the same inputs `phi_deg` (for a length
+    /// driver `inputs=`, in the length unit, as for [`Mechanism::analyze`]): `designs` holds
     /// their initial coordinates, shape (designs, points, 2) in the order of `point_names`.
     /// Returns a dict: `positions` (designs, inputs, points, 2; the closest configuration
     /// where not assembled) and `assembled` (designs, inputs). In parallel on `threads`
     /// threads (0: one per core), the GIL released; each design's positions are those
     /// `analyze` gives for it, bit for bit.
-    #[pyo3(signature = (designs, phi_deg, threads = None))]
+    #[pyo3(signature = (designs, phi_deg = None, threads = None, *, inputs = None))]
     fn paths<'py>(
         &self,
         py: Python<'py>,
         designs: &Bound<'py, PyAny>,
-        phi_deg: &Bound<'py, PyAny>,
+        phi_deg: Option<&Bound<'py, PyAny>>,
         threads: Option<&Bound<'py, PyAny>>,
+        inputs: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let threads = threads_of(threads)?;
         let np = self.inner.points.len();
@@ -592,11 +614,7 @@ impl Mechanism {
                 shape_text(&shape)
             )));
         }
-        let phi = &float_vector(phi_deg, "phi_deg")?;
-        if let Some(v) = phi.iter().find(|v| !v.is_finite()) {
-            return Err(err(format!("phi_deg: every input must be finite, got {v}")));
-        }
-        let phi: Vec<f64> = phi.iter().map(|d| d.to_radians()).collect();
+        let phi = sweep_inputs(&self.inner, phi_deg, inputs)?;
         let pool = self.pool.get(threads)?;
         let mech = self.inner.clone();
         let nd = x0.len() / (2 * np).max(1);
@@ -766,7 +784,42 @@ fn rows<'py>(py: Python<'py>, v: &[f64], width: usize) -> PyResult<Bound<'py, Py
     a.reshape([n, width])
 }
 
-/// The analysis as a dict of arrays: phi_deg (n,), positions, velocities and accelerations
+/// The inputs of a sweep as the library takes them: `phi_deg` (degrees) for an angle driver,
+/// `inputs` (the length unit) for a length driver; exactly the one the driver takes, finite.
+fn sweep_inputs(
+    mech: &centrode::Mechanism,
+    phi_deg: Option<&Bound<'_, PyAny>>,
+    inputs: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<f64>> {
+    let length = mech.input_kind().is_length();
+    let (values, name) = match (phi_deg, inputs, length) {
+        (Some(v), None, false) => (v, "phi_deg"),
+        (None, Some(v), true) => (v, "inputs"),
+        (_, Some(_), false) => {
+            return Err(err(
+                "inputs: the driver turns; give its inputs as phi_deg, in degrees",
+            ))
+        }
+        (Some(_), _, true) => {
+            return Err(err(
+                "phi_deg: the driver is a length (an actuator or a slide's travel); give its inputs as inputs=, in the length unit",
+            ))
+        }
+        (None, None, false) => return Err(err("phi_deg: give the inputs, in degrees")),
+        (None, None, true) => return Err(err("inputs: give the inputs, in the length unit")),
+    };
+    let v = float_vector(values, name)?;
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return Err(err(format!("{name}: every input must be finite, got {x}")));
+    }
+    Ok(if length {
+        v
+    } else {
+        v.iter().map(|d| d.to_radians()).collect()
+    })
+}
+
+/// The analysis as a dict of arrays: phi_deg (n,) (input for a length driver), positions, velocities and accelerations
 /// (n, points, 2; NaN where not available), residual (n,), assembled and has_velocity (n,)
 /// booleans, centres (n, centres, 2: +-inf along the direction of a centre at infinity, NaN
 /// where undefined) and centre_names.
@@ -786,11 +839,12 @@ fn analysis_dict<'py>(
             .collect()
     };
     let shape = [n, np, 2];
+    let kind = mech.input_kind();
     d.set_item(
-        "phi_deg",
+        if kind.is_length() { "input" } else { "phi_deg" },
         s.phi
             .iter()
-            .map(|p| centrode::analysis::input_degrees(*p))
+            .map(|p| centrode::analysis::shown_input(kind, *p))
             .collect::<Vec<_>>()
             .into_pyarray(py),
     )?;
@@ -1825,12 +1879,14 @@ type ResultState = (
     MechState,
 );
 
-/// A mechanism as plain data: points (name, x, y, fixed), bodies (name, point names) and the
-/// driver (whether a segment, and its two names).
+/// A mechanism as plain data: points (name, x, y, fixed), bodies (name, point names), the
+/// driver (its kind, "segment", "relative", "distance" or "slide", and up to two names) and
+/// the slides (point, guide points, the prismatic slider's body or "").
 type MechState = (
     Vec<(String, f64, f64, bool)>,
     Vec<(String, Vec<String>)>,
-    (bool, String, String),
+    (String, String, String),
+    Vec<(String, String, String, String)>,
 );
 
 fn mech_state(m: &centrode::Mechanism) -> MechState {
@@ -1848,20 +1904,32 @@ fn mech_state(m: &centrode::Mechanism) -> MechState {
             (b.name.clone(), names)
         })
         .collect();
+    let name = |p: usize| m.points[p].name.clone();
     let driver = match m.driver {
-        Driver::Segment { from, to, .. } => {
-            (true, m.points[from].name.clone(), m.points[to].name.clone())
-        }
+        Driver::Segment { from, to, .. } => ("segment".into(), name(from), name(to)),
         Driver::Relative { body, relative_to } => (
-            false,
+            "relative".into(),
             m.bodies[body].name.clone(),
             m.bodies[relative_to].name.clone(),
         ),
+        Driver::Distance { from, to } => ("distance".into(), name(from), name(to)),
+        Driver::Travel { slide } => ("slide".into(), name(m.slides[slide].point), String::new()),
     };
-    (points, bodies, driver)
+    let slides = m
+        .slides
+        .iter()
+        .map(|s| {
+            let slider = s
+                .slider
+                .map(|b| m.bodies[b].name.clone())
+                .unwrap_or_default();
+            (name(s.point), name(s.on.0), name(s.on.1), slider)
+        })
+        .collect();
+    (points, bodies, driver, slides)
 }
 
-fn mech_from_state((points, bodies, driver): &MechState) -> PyResult<Mechanism> {
+fn mech_from_state((points, bodies, driver, slides): &MechState) -> PyResult<Mechanism> {
     let mut b = MechanismBuilder::new();
     for (name, x, y, fixed) in points {
         b = b.with_point(name.clone(), *x, *y, *fixed);
@@ -1869,12 +1937,27 @@ fn mech_from_state((points, bodies, driver): &MechState) -> PyResult<Mechanism> 
     for (name, pts) in bodies {
         b = b.body(name.clone(), pts.clone());
     }
-    let driver = match driver {
-        (true, a, c) => DriverByName::Segment(vec![a.clone(), c.clone()]),
-        (false, body, relative_to) => DriverByName::Relative {
-            body: body.clone(),
-            relative_to: relative_to.clone(),
+    for (p, a, c, slider) in slides {
+        b = if slider.is_empty() {
+            b.slide(p.clone(), [a.clone(), c.clone()])
+        } else {
+            b.prismatic(p.clone(), [a.clone(), c.clone()], Some(slider.as_str()))
+        };
+    }
+    let (kind, a, c) = driver;
+    let driver = match kind.as_str() {
+        "segment" => DriverByName::Segment(vec![a.clone(), c.clone()]),
+        "relative" => DriverByName::Relative {
+            body: a.clone(),
+            relative_to: c.clone(),
         },
+        "distance" => DriverByName::Distance(vec![a.clone(), c.clone()]),
+        "slide" => DriverByName::Slide(a.clone()),
+        other => {
+            return Err(err(format!(
+                "a pickled mechanism with an unknown driver {other:?}"
+            )))
+        }
     };
     b.driver(driver).build().map(Mechanism::wrap).map_err(err)
 }

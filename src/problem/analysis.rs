@@ -2,8 +2,13 @@
 
 use crate::analysis::{AnalysisRequest, InputSpeed};
 use crate::error::{unknown_name, ProblemError};
+use crate::kinematics::InputKind;
 use crate::kinematics::Mechanism;
-use crate::problem::schema::IcrSpec;
+use crate::problem::schema::{default_phi, IcrSpec, InputLimit};
+
+/// A length input reaches at most this many times the mechanism's size from the initial
+/// pose (the sweep walks there in steps of a few percent of it).
+pub const MAX_LENGTH_INPUT_SIZES: f64 = 1000.0;
 use crate::problem::Problem;
 
 /// The input values (degrees in the file, radians in the request) and the requested centres.
@@ -73,13 +78,55 @@ pub(super) fn request(
         }
         (None, None) => None,
     };
-    let phi = analysis
-        .phi_deg
-        .values()
-        .map_err(|m| ProblemError::invalid(path, "[analysis].phi_deg", m))?
-        .into_iter()
-        .map(f64::to_radians)
-        .collect();
+    let phi = match mech.input_kind() {
+        InputKind::Angle => {
+            if analysis.input.is_some() {
+                return Err(ProblemError::invalid(
+                    path,
+                    "[analysis].input",
+                    "is for a length driver (`distance` or `slide`); this driver turns: give phi_deg in degrees",
+                ));
+            }
+            analysis
+                .phi_deg
+                .clone()
+                .unwrap_or_else(default_phi)
+                .values()
+                .map_err(|m| ProblemError::invalid(path, "[analysis].phi_deg", m))?
+                .into_iter()
+                .map(f64::to_radians)
+                .collect()
+        }
+        InputKind::Length => {
+            let unit = problem.file.units.as_deref().unwrap_or("");
+            let in_unit = if unit.is_empty() {
+                "the file's length unit".to_string()
+            } else {
+                unit.to_string()
+            };
+            if analysis.phi_deg.is_some() {
+                return Err(ProblemError::invalid(
+                    path,
+                    "[analysis].phi_deg",
+                    format!("the driver is a length (`distance` or `slide`): give its inputs as `input = {{ from = .., to = .., step = .. }}` in {in_unit}"),
+                ));
+            }
+            let Some(spec) = &analysis.input else {
+                return Err(ProblemError::invalid(
+                    path,
+                    "[analysis].input",
+                    format!("missing: the driver is a length (`distance` or `slide`); give its inputs as `input = {{ from = .., to = .., step = .. }}` in {in_unit}, 0 at the initial pose"),
+                ));
+            };
+            let limit = InputLimit {
+                max: MAX_LENGTH_INPUT_SIZES * mech.length_scale(),
+                unit,
+                meaning: "a thousand times the mechanism's size",
+            };
+            spec.values_within(limit)
+                .map_err(|m| ProblemError::invalid(path, "[analysis].input", m))?
+        }
+    };
     Ok(AnalysisRequest {
         title: problem.file.title.clone(),
         phi,

@@ -46,12 +46,14 @@ pub(super) fn build(problem: &Problem) -> Result<Mechanism, ProblemError> {
         };
     }
     let d = &file.driver;
-    let driver = match (&d.segment, &d.body, &d.relative_to) {
-        (Some(seg), None, None) => DriverByName::Segment(seg.clone()),
-        (None, Some(body), Some(relative_to)) => DriverByName::Relative {
+    let driver = match (&d.segment, &d.body, &d.relative_to, &d.distance, &d.slide) {
+        (Some(seg), None, None, None, None) => DriverByName::Segment(seg.clone()),
+        (None, Some(body), Some(relative_to), None, None) => DriverByName::Relative {
             body: body.clone(),
             relative_to: relative_to.clone(),
         },
+        (None, None, None, Some(ends), None) => DriverByName::Distance(ends.clone()),
+        (None, None, None, None, Some(point)) => DriverByName::Slide(point.clone()),
         _ => DriverByName::Invalid,
     };
     b.driver(driver)

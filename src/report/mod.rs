@@ -307,7 +307,12 @@ impl<'m> AnalysisCsv<'m> {
     /// The column names.
     pub fn header(&self, request: &AnalysisRequest) -> Vec<String> {
         let mech = self.mech;
-        let mut header = vec!["phi_deg".to_string()];
+        // The input: degrees of an angle, or a length in the file's unit.
+        let input = match mech.input_kind() {
+            crate::kinematics::InputKind::Angle => "phi_deg",
+            crate::kinematics::InputKind::Length => "input",
+        };
+        let mut header = vec![input.to_string()];
         let per_point = |header: &mut Vec<String>, suffix: [&str; 2]| {
             for &p in &mech.moving {
                 let n = &mech.points[p].name;
@@ -378,7 +383,10 @@ impl<'m> AnalysisCsv<'m> {
                 let _ = write!(line, "{v:?}");
             }
         };
-        field(line, Some(crate::analysis::input_degrees(row.phi)));
+        field(
+            line,
+            Some(crate::analysis::shown_input(mech.input_kind(), row.phi)),
+        );
         let x = row.x;
         for &p in &mech.moving {
             field(line, Some(x[2 * p]));

@@ -304,6 +304,32 @@ impl Figure {
             if !mech.slides.is_empty() {
                 keys.push(("guide (a pin slides in it)".into(), Key::Line(slot, 7)));
             }
+            // A linear actuator: its rod into a cylinder at the first point, 60 % of the
+            // length drawn.
+            if let crate::kinematics::Driver::Distance { from, to } = mech.driver {
+                let (a, b) = (
+                    Vec2::new(x[2 * from], x[2 * from + 1]),
+                    Vec2::new(x[2 * to], x[2 * to + 1]),
+                );
+                let cylinder = RGBColor(122, 92, 46);
+                chart
+                    .draw_series(LineSeries::new(
+                        [(a.x, a.y), (b.x, b.y)],
+                        RGBColor(85, 85, 85).stroke_width(3),
+                    ))
+                    .map_err(|x| e(&x))?;
+                let c = a + (b - a) * 0.6;
+                chart
+                    .draw_series(LineSeries::new(
+                        [(a.x, a.y), (c.x, c.y)],
+                        cylinder.stroke_width(9),
+                    ))
+                    .map_err(|x| e(&x))?;
+                keys.push((
+                    "linear actuator (cylinder and rod)".into(),
+                    Key::Line(cylinder, 9),
+                ));
+            }
             // The mechanism: moving bodies as bars or outlines, the ground as pivot symbols.
             for (b, body) in mech.bodies.iter().enumerate() {
                 if b == mech.ground {
@@ -403,6 +429,7 @@ impl Figure {
                     .enumerate()
                     .any(|(b, body)| b != mech.ground && body.points.contains(&i))
                     || mech.slides.iter().any(|s| s.point == i)
+                    || matches!(mech.driver, crate::kinematics::Driver::Distance { from, to } if from == i || to == i)
             };
             let mut ground_points = false;
             for (i, p) in mech.points.iter().enumerate() {
@@ -679,10 +706,15 @@ pub fn analysis_plot(
     let ranges: Vec<String> = summary
         .assembled_ranges
         .iter()
-        .map(|r| format!("{} to {} deg", r.from_deg, r.to_deg))
+        .map(
+            |r| match crate::analysis::input_unit(mech.input_kind(), units) {
+                "" => format!("{} to {}", r.from, r.to),
+                u => format!("{} to {} {u}", r.from, r.to),
+            },
+        )
         .collect();
     let note = format!(
-        "initial pose (phi = 0); assembled at {} of {} inputs{}",
+        "initial pose (input 0); assembled at {} of {} inputs{}",
         summary.assembled,
         summary.inputs,
         if ranges.is_empty() {

@@ -101,8 +101,12 @@ pub struct View {
     pub inputs: usize,
     /// Of those, assembled on the branch of the initial pose.
     pub inputs_assembled: usize,
-    /// Inputs of the frames, degrees, increasing.
+    /// Inputs of the frames as shown (degrees of an angle, or a length), increasing.
     pub phi_deg: Vec<f64>,
+    /// Their unit (`deg`, or the file's length unit: empty where it gives none).
+    pub input_unit: String,
+    /// A linear actuator's two points, drawn as a cylinder and its rod (none without one).
+    pub actuator: Option<[usize; 2]>,
     /// Coordinates of every point per frame (the closest configuration where not assembled).
     pub x: Vec<Vec<f64>>,
     /// Whether each frame is on the branch of the initial pose.
@@ -197,8 +201,13 @@ impl View {
             inputs_assembled: drawn.distinct_assembled,
             phi_deg: rows
                 .iter()
-                .map(|row| crate::analysis::input_degrees(row.phi))
+                .map(|row| crate::analysis::shown_input(mech.input_kind(), row.phi))
                 .collect(),
+            input_unit: crate::analysis::input_unit(mech.input_kind(), units).to_string(),
+            actuator: match mech.driver {
+                crate::kinematics::Driver::Distance { from, to } => Some([from, to]),
+                _ => None,
+            },
             x: rows.iter().map(|row| row.x.clone()).collect(),
             assembled: rows.iter().map(|row| row.assembled).collect(),
             residual: rows.iter().map(|row| row.residual).collect(),

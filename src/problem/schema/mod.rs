@@ -72,8 +72,10 @@ fn is_false(b: &bool) -> bool {
     !*b
 }
 
-/// The driver: either `segment = ["P", "Q"]` (absolute rotation of the segment P->Q) or
-/// `body = "b", relative_to = "r"` (rotation of body b relative to body r).
+/// The driver: `segment = ["P", "Q"]` (absolute rotation of the segment P->Q),
+/// `body = "b", relative_to = "r"` (rotation of body b relative to body r),
+/// `distance = ["F", "R"]` (a linear actuator: the change of the distance F-R) or
+/// `slide = "P"` (the travel of P along its guide).
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct DriverSpec {
@@ -86,15 +88,26 @@ pub struct DriverSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     /// The body it turns against.
     pub relative_to: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Two point names of different bodies: a linear actuator between them.
+    pub distance: Option<Vec<String>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// A sliding point: its travel along its guide is the input.
+    pub slide: Option<String>,
 }
 
 /// `[analysis]`: the input values to sweep and the centres to report.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct AnalysisSpec {
-    /// Input values in degrees; phi = 0 is the initial configuration.
-    #[serde(default = "default_phi")]
-    pub phi_deg: PhiSpec,
+    /// Input values in degrees for an angle driver (default -180 to 180 in steps of 1);
+    /// phi = 0 is the initial configuration.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phi_deg: Option<PhiSpec>,
+    /// Input values in the file's length unit for a length driver (an actuator's extension
+    /// or a slide's travel); 0 is the initial configuration.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input: Option<PhiSpec>,
     /// Requested centres: `[body, relative_to]` pairs or `{ body, relative_to, frame }`.
     #[serde(default)]
     pub icr: Vec<IcrSpec>,
@@ -136,7 +149,8 @@ pub struct IcrTable {
 impl Default for AnalysisSpec {
     fn default() -> Self {
         AnalysisSpec {
-            phi_deg: default_phi(),
+            phi_deg: None,
+            input: None,
             icr: Vec::new(),
             input_speed: None,
             input_acceleration: None,
@@ -144,7 +158,8 @@ impl Default for AnalysisSpec {
     }
 }
 
-fn default_phi() -> PhiSpec {
+/// The angle inputs swept when `[analysis]` gives none: -180 to 180 degrees in steps of 1.
+pub fn default_phi() -> PhiSpec {
     PhiSpec::Range(RangeSpec {
         from: -180.0,
         to: 180.0,
@@ -182,29 +197,66 @@ pub const MAX_INPUTS: usize = 10_000_000;
 
 pub use crate::kinematics::builder::MAX_INPUT_DEG;
 
-/// Checks that an input value is finite and within [`MAX_INPUT_DEG`].
-fn input_in_range(what: &str, v: f64) -> Result<(), String> {
+/// The largest input a sweep walks to from the initial pose, in the input's unit, and what
+/// it is: [`MAX_INPUT_DEG`] degrees (a thousand turns) for an angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InputLimit<'a> {
+    /// The largest magnitude.
+    pub max: f64,
+    /// The unit shown (`deg`, `mm`).
+    pub unit: &'a str,
+    /// What the limit is, for the message.
+    pub meaning: &'a str,
+}
+
+impl InputLimit<'static> {
+    /// The limit of an angle input.
+    pub const DEGREES: InputLimit<'static> = InputLimit {
+        max: MAX_INPUT_DEG,
+        unit: "deg",
+        meaning: "a thousand turns",
+    };
+}
+
+/// Checks that an input value is finite and within its limit.
+fn input_in_range(what: &str, v: f64, limit: InputLimit) -> Result<(), String> {
     if !v.is_finite() {
         return Err(format!("{what} ({v}) is not finite"));
     }
-    if v.abs() > MAX_INPUT_DEG {
+    if v.abs() > limit.max {
+        let unit = |v: String| {
+            if limit.unit.is_empty() {
+                v
+            } else {
+                format!("{v} {}", limit.unit)
+            }
+        };
         return Err(format!(
-            "{what} ({v:e} deg) is beyond {MAX_INPUT_DEG} deg (a thousand turns) from the initial pose"
+            "{what} ({}) is beyond {} ({}) from the initial pose",
+            unit(format!("{v:e}")),
+            unit(crate::error::number(limit.max)),
+            limit.meaning
         ));
     }
     Ok(())
 }
 
 impl PhiSpec {
-    /// The input values in degrees, validated (finite, step of the right sign).
+    /// The input values in degrees, validated (finite, within [`MAX_INPUT_DEG`], step of the
+    /// right sign).
     pub fn values(&self) -> Result<Vec<f64>, String> {
+        self.values_within(InputLimit::DEGREES)
+    }
+
+    /// The input values, validated against `limit` (finite, step of the right sign).
+    pub fn values_within(&self, limit: InputLimit) -> Result<Vec<f64>, String> {
         match self {
             PhiSpec::List(v) => {
                 if v.is_empty() {
                     return Err("the list of input values is empty".into());
                 }
                 for (i, x) in v.iter().enumerate() {
-                    input_in_range(&format!("value {}", i + 1), *x)?;
+                    input_in_range(&format!("value {}", i + 1), *x, limit)?;
                 }
                 Ok(v.clone())
             }
@@ -214,8 +266,8 @@ impl PhiSpec {
                         "from = {from}, to = {to}, step = {step}: all must be finite"
                     ));
                 }
-                input_in_range("from", *from)?;
-                input_in_range("to", *to)?;
+                input_in_range("from", *from, limit)?;
+                input_in_range("to", *to, limit)?;
                 if *step == 0.0 {
                     return Err("step is zero".into());
                 }

@@ -107,8 +107,12 @@
   // the ground (a guide's ends).
   const pivots = new Set();
   V.points.forEach((pt, p) => {
-    if (V.bodies.some((b) => !b.ground && b.points.includes(p)) || V.slides.some((s) => s.point === p)) pivots.add(p);
+    if (V.bodies.some((b) => !b.ground && b.points.includes(p)) || V.slides.some((s) => s.point === p) || (V.actuator && V.actuator.includes(p))) pivots.add(p);
   });
+  // The actuator's cylinder length: 60 % of its shortest assembled length (drawFrame).
+  const cylinder = V.actuator
+    ? Math.min(...V.x.filter((x, k) => V.assembled[k]).map((x) => Math.hypot(x[2 * V.actuator[1]] - x[2 * V.actuator[0]], x[2 * V.actuator[1] + 1] - x[2 * V.actuator[0] + 1])))
+    : 0;
   // Points that are no joint trace coupler curves; joints trace arcs.
   const curves = moving.filter((p) => !joints.has(p));
 
@@ -145,6 +149,18 @@
       el("polyline", { class: "slot", points: fmtPts(ends) }, groups.links);
       el("polyline", { class: "slot-inner", points: fmtPts(ends) }, groups.links);
     });
+    // A linear actuator: its rod from the moving end into a cylinder mounted at the other,
+    // the cylinder as long as 60 % of the actuator's shortest assembled length.
+    if (V.actuator) {
+      const [f, r] = V.actuator;
+      const a = px(x, f), b = px(x, r);
+      const d = [b[0] - a[0], b[1] - a[1]], len = Math.hypot(d[0], d[1]);
+      if (len > 0) {
+        const c = 0.6 * cylinder / len;
+        el("polyline", { class: "rod", points: fmtPts([a, b]) }, groups.links);
+        el("polyline", { class: "cylinder", points: fmtPts([a, [a[0] + c * d[0], a[1] + c * d[1]]]), "data-actuator": "cylinder" }, groups.links);
+      }
+    }
     // Bodies: a bar for two points, a plate for more; the ground as pivot symbols only.
     V.bodies.forEach((b) => {
       if (b.ground) return;
@@ -212,7 +228,8 @@
   function readout() {
     const x = V.x[frame];
     const ok = V.assembled[frame];
-    let h = `<table><tr><td>input phi</td><td class="num">${num(V.phi_deg[frame])} deg</td></tr>`;
+    const unit = V.input_unit ? ` ${esc(V.input_unit)}` : "";
+    let h = `<table><tr><td>input ${V.input_unit === "deg" ? "phi" : "s"}</td><td class="num">${num(V.phi_deg[frame])}${unit}</td></tr>`;
     h += `<tr><td>frame</td><td class="num">${frame + 1} of ${n}</td></tr>`;
     h += ok ? `<tr><td>assembled</td><td class="num">yes</td></tr>`
       : `<tr><td colspan="2" class="bad">not assembled: closest configuration shown</td></tr>`;
@@ -246,6 +263,7 @@
     const items = [["link", "line", "link (body)"], ["joint", "circle", "moving joint"], ["pivot", "pivot", "fixed pivot (ground)"]];
     if (V.points.some((pt, p) => pt.fixed && !pivots.has(p))) items.push(["ground-point", "circle", "point of the ground"]);
     if (V.slides.length) items.push(["slot", "line", "guide (a pin slides in it)"]);
+    if (V.actuator) items.push(["cylinder", "line", "linear actuator (cylinder and rod; the input is its extension)"]);
     if (moving.some((p) => !curves.includes(p))) items.push(["path", "line", "path of a joint"]);
     if (curves.length) items.push(["curve", "line", "coupler curve (path of a tracer point)"]);
     V.centres.forEach((c, i) => {
@@ -330,7 +348,7 @@
   window.addEventListener("resize", fit);
 
   document.getElementById("title").textContent = V.title || "centrode";
-  const range = `from ${num(V.phi_deg[0])} to ${num(V.phi_deg[n - 1])} deg`;
+  const range = `from ${num(V.phi_deg[0])} to ${num(V.phi_deg[n - 1])}${V.input_unit ? " " + V.input_unit : ""}`;
   document.getElementById("subtitle").textContent =
     (V.inputs > n
       ? `${V.inputs} inputs ${range}, ${V.inputs_assembled} assembled; ${n} of them shown`

@@ -72,6 +72,24 @@ pub fn command(
         .map(|name| out.join(name).display().to_string())
         .collect();
     let s = summary;
+    // Inputs as the file gives them: degrees of an angle, or a length in its unit.
+    let kind = mech.input_kind();
+    let in_unit = match centrode::analysis::input_unit(kind, units) {
+        "" => String::new(),
+        u => format!(" {u}"),
+    };
+    let list_inputs = |v: &[f64]| {
+        let shown: Vec<String> = v
+            .iter()
+            .take(8)
+            .map(|d| format!("{}{in_unit}", degrees(*d)))
+            .collect();
+        if v.len() > 8 {
+            format!("{}, ...", shown.join(", "))
+        } else {
+            shown.join(", ")
+        }
+    };
     say!("{}", title_or(&request.title, file));
     say!("  inputs assembled: {} of {}", s.assembled, s.inputs);
     if s.assembled_ranges.is_empty() {
@@ -79,13 +97,13 @@ pub fn command(
     }
     for r in &s.assembled_ranges {
         say!(
-            "  assembled input range: {} to {} deg",
-            degrees(r.from_deg),
-            degrees(r.to_deg)
+            "  assembled input range: {} to {}{in_unit}",
+            degrees(r.from),
+            degrees(r.to)
         );
     }
     say!(
-        "  largest residual 1/2|Phi|^2: {:.3e} (at {} deg)",
+        "  largest residual 1/2|Phi|^2: {:.3e} (at {}{in_unit})",
         s.largest_residual.0,
         degrees(s.largest_residual.1)
     );
@@ -99,13 +117,13 @@ pub fn command(
             v => say!(
                 "  centre of {name}: at infinity at {} input(s): {}",
                 v.len(),
-                list_degrees(v)
+                list_inputs(v)
             ),
         }
         if !s.undefined[r].is_empty() {
             say!(
                 "  centre of {name}: undefined (relative rest or singular) at {}",
-                list_degrees(&s.undefined[r])
+                list_inputs(&s.undefined[r])
             );
         }
     }
@@ -121,7 +139,9 @@ pub fn command(
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &p| {
             (a.min(p), b.max(p))
         });
-    let full_turn = s.assembled == s.inputs && hi - lo >= std::f64::consts::TAU - 1e-9;
+    let full_turn = kind == centrode::kinematics::InputKind::Angle
+        && s.assembled == s.inputs
+        && hi - lo >= std::f64::consts::TAU - 1e-9;
     for (t, sl) in s.slides.iter().zip(&mech.slides) {
         let name = format!(
             "slide of {} on {}-{}",
@@ -132,7 +152,7 @@ pub fn command(
             continue;
         };
         say!(
-            "  {name}: travel from {:.4} to {:.4}{unit} (stroke {:.4}{unit}) along the guide from the initial position, at {} and {} deg (the extremes of the inputs swept)",
+            "  {name}: travel from {:.4} to {:.4}{unit} (stroke {:.4}{unit}) along the guide from the initial position, at {}{in_unit} and {}{in_unit} (the extremes of the inputs swept)",
             t.min.0 + 0.0,
             t.max.0 + 0.0,
             t.stroke(),
@@ -177,17 +197,4 @@ pub fn view(file: &Path, out: Option<&Path>) -> Result<()> {
         .with_context(|| format!("writing {}", path.display()))?;
     say!("wrote {}", path.display());
     Ok(())
-}
-
-fn list_degrees(v: &[f64]) -> String {
-    let shown: Vec<String> = v
-        .iter()
-        .take(8)
-        .map(|d| format!("{} deg", degrees(*d)))
-        .collect();
-    if v.len() > 8 {
-        format!("{}, ...", shown.join(", "))
-    } else {
-        shown.join(", ")
-    }
 }

@@ -105,10 +105,14 @@ pub fn command(file: &Path) -> Result<()> {
             mech.bodies[relative_to].name
         ),
         Driver::Distance { from, to } => say!(
-            "driver: linear actuator {}-{} (the input is its extension from {})",
+            "driver: linear actuator {}-{} (the input is its extension from its initial length {}{})",
             mech.points[from].name,
             mech.points[to].name,
-            centrode::error::number((mech.points[to].initial - mech.points[from].initial).norm())
+            centrode::error::significant(
+                (mech.points[to].initial - mech.points[from].initial).norm(),
+                6
+            ),
+            problem.file.units.as_deref().map(|u| format!(" {u}")).unwrap_or_default()
         ),
         Driver::Travel { slide } => {
             let s = mech.slides[slide];
