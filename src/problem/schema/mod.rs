@@ -97,7 +97,7 @@ pub struct DriverSpec {
 }
 
 /// `[analysis]`: the input values to sweep and the centres to report.
-#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct AnalysisSpec {
     /// Input values in degrees for an angle driver (default -180 to 180 in steps of 1);
@@ -146,17 +146,6 @@ pub struct IcrTable {
     pub frame: Option<String>,
 }
 
-impl Default for AnalysisSpec {
-    fn default() -> Self {
-        AnalysisSpec {
-            phi_deg: None,
-            input: None,
-            icr: Vec::new(),
-            input_speed: None,
-            input_acceleration: None,
-        }
-    }
-}
 
 /// The angle inputs swept when `[analysis]` gives none: -180 to 180 degrees in steps of 1.
 pub fn default_phi() -> PhiSpec {
