@@ -47,15 +47,19 @@ class Mechanism:
     ]: ...
     def analyze(
         self,
-        phi_deg: npt.ArrayLike,
+        phi_deg: Optional[npt.ArrayLike] = None,
         centres: Optional[Sequence[Union[Sequence[str], Mapping[str, str]]]] = None,
         accelerations: bool = False,
+        *,
+        inputs: Optional[npt.ArrayLike] = None,
     ) -> Dict[str, Any]: ...
     def paths(
         self,
         designs: npt.ArrayLike,
-        phi_deg: npt.ArrayLike,
+        phi_deg: Optional[npt.ArrayLike] = None,
         threads: Optional[int] = None,
+        *,
+        inputs: Optional[npt.ArrayLike] = None,
     ) -> Dict[str, npt.NDArray[Any]]: ...
 
 class SynthesisProblem:

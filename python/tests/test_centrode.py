@@ -639,3 +639,53 @@ def test_a_prismatic_slider_block_round_trips_through_dicts():
     with pytest.raises(centrode.CentrodeError, match='"slider" names the body of a prismatic pair'):
         centrode.Mechanism.from_dicts(points, bodies, driver, [{"point": "C", "on": ["G1", "G2"], "slider": "block"}])
 
+
+
+def test_a_length_driven_knee_takes_its_inputs_in_millimetres_and_pickles():
+    import pickle
+
+    p = centrode.Problem.load(PROBLEMS / "knee_actuator.toml")
+    m = p.mechanism()
+    points, bodies, driver, slides = m.to_dicts()
+    assert driver == {"distance": ["F", "R"]}
+    s = np.arange(-99.0, 0.5, 0.5)
+    a = m.analyze(inputs=s, centres=[("shank", "thigh")])
+    assert "phi_deg" not in a
+    np.testing.assert_array_equal(a["input"], s)
+    assert a["assembled"].all()
+    # The actuator's length is its initial one plus the input, at every pose.
+    f, r = m.points.index("F"), m.points.index("R")
+    x = a["positions"]
+    l0 = np.hypot(*(np.array(points["R"][:2]) - np.array(points["F"][:2])))
+    np.testing.assert_allclose(np.linalg.norm(x[:, r] - x[:, f], axis=1), l0 + s, rtol=0, atol=1e-9)
+    # The problem's own analysis: the same inputs and poses.
+    b = p.analyze()
+    np.testing.assert_array_equal(b["input"], s)
+    np.testing.assert_array_equal(b["positions"], x)
+    for m2 in (pickle.loads(pickle.dumps(m)), centrode.Mechanism.from_dicts(*m.to_dicts())):
+        assert m2.to_dicts() == m.to_dicts()
+        np.testing.assert_array_equal(m2.analyze(inputs=s)["positions"], x)
+    np.testing.assert_array_equal(m.paths(m.initial_coordinates()[None], inputs=s)["positions"][0], x)
+    with pytest.raises(centrode.CentrodeError, match="phi_deg: the driver is a length"):
+        m.analyze(s)
+    with pytest.raises(centrode.CentrodeError, match="inputs: the driver turns"):
+        centrode.Problem.load(PROBLEMS / "knee_fourbar.toml").mechanism().analyze(inputs=s)
+    with pytest.raises(centrode.CentrodeError, match='driver: unknown key "stroke"'):
+        centrode.Mechanism.from_dicts(points, bodies, {"distance": ["F", "R"], "stroke": 10})
+    with pytest.raises(centrode.CentrodeError, match="both on body"):
+        centrode.Mechanism.from_dicts(points, bodies, {"distance": ["F", "A"]})
+
+
+def test_a_slide_driven_slider_crank_pickles_with_its_slide():
+    import pickle
+
+    points = {"A": (0, 0, True), "G1": (-20, -5, True), "G2": (80, -5, True), "B": (0, 10), "C": (37, -5)}
+    bodies = {"ground": ["A", "G1", "G2"], "crank": ["A", "B"], "rod": ["B", "C"]}
+    m = centrode.Mechanism.from_dicts(points, bodies, {"slide": "C"}, [{"point": "C", "on": ["G1", "G2"]}])
+    s = np.linspace(-7.0, 12.0, 39)
+    a = m.analyze(inputs=s)
+    c = m.points.index("C")
+    np.testing.assert_allclose(a["positions"][:, c, 0], 37.0 + s, rtol=0, atol=1e-10)
+    m2 = pickle.loads(pickle.dumps(m))
+    assert m2.to_dicts() == m.to_dicts()
+    np.testing.assert_array_equal(m2.analyze(inputs=s)["positions"], a["positions"])
