@@ -339,3 +339,103 @@ fn analyze_writes_a_length_input_column_and_prints_the_inputs_in_the_file_s_unit
     let first: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
     assert_eq!(first[0], "-99.0");
 }
+
+#[test]
+fn the_actuator_s_length_window_is_a_constraint_with_its_exact_gradient() {
+    use centrode::optim::{Constrained, Cost};
+    use centrode::synthesis::Evaluator;
+    // problems/knee_actuator_mount.toml with a window the initial design breaks (its actuator
+    // spans about 118 to 217 mm over the targets): the two conditions per target input, their
+    // Jacobian against central differences, and the penalised objective their sum.
+    let base = std::fs::read_to_string(crate::common::problem_path("knee_actuator_mount.toml"))
+        .unwrap();
+    let window = "length = [115.0, 225.0]";
+    assert!(base.contains(window));
+    let text = base.replace(window, "length = [130.0, 200.0]");
+    let path = crate::common::problem_path("knee_actuator_mount.toml");
+    let sp = centrode::problem::Problem::parse(&path, &text)
+        .unwrap()
+        .synthesis()
+        .unwrap();
+    let names = sp.constraint_names();
+    let lower: Vec<usize> = (0..names.len())
+        .filter(|&k| names[k].starts_with("actuator length lower F-R"))
+        .collect();
+    let upper = names.iter().filter(|n| n.starts_with("actuator length upper F-R")).count();
+    assert_eq!((lower.len(), upper), (25, 25), "one pair per target input");
+    let mut sep = Evaluator::new(&sp);
+    let mut full = Evaluator::new(&sp);
+    let (n, nc) = (sp.n(), sep.n_constraints());
+    let (mut g, mut jac) = (vec![0.0; nc], vec![0.0; nc * n]);
+    let z = sp.initial_design();
+    sep.constraints(&z, &mut g, &mut jac);
+    assert!(lower.iter().any(|&k| g[k] > 0.0), "the window is broken at some input");
+    let f = full.objective(&z);
+    let (fs, pen) = (sep.cost(&z), sep.penalty(&g));
+    assert!(pen > 0.0 && (f - (fs + pen)).abs() <= 1e-9 * (1.0 + f));
+    let rows: Vec<usize> = (0..nc).filter(|&k| names[k].starts_with("actuator")).collect();
+    for v in 0..n {
+        let h = 1e-6 * (1.0 + z[v].abs());
+        let (mut zp, mut zm) = (z.clone(), z.clone());
+        zp[v] += h;
+        zm[v] -= h;
+        let (mut gp, mut gm, mut scratch) = (vec![0.0; nc], vec![0.0; nc], vec![0.0; nc * n]);
+        sep.constraints(&zp, &mut gp, &mut scratch);
+        sep.constraints(&zm, &mut gm, &mut scratch);
+        for &k in &rows {
+            let fd = (gp[k] - gm[k]) / (2.0 * h);
+            let an = jac[k * n + v];
+            assert!((fd - an).abs() <= 1e-5 * (1.0 + fd.abs()), "dg[{k}]/dz[{v}]: {an} vs {fd}");
+        }
+    }
+}
+
+#[test]
+fn synth_reports_the_actuator_s_lengths_as_an_analysis_of_its_best_design_gives() {
+    let out = tempfile::tempdir().unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_centrode"))
+        .args(["synth", "problems/knee_actuator_mount.toml", "--out"])
+        .arg(out.path())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}");
+    assert!(stdout.contains("all 79 constraints hold"), "{stdout}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("result.json")).unwrap())
+            .unwrap();
+    let a = &json["mechanism"]["actuator"];
+    assert_eq!(a["name"], "F-R");
+    let (lo, hi) = (a["length"][0].as_f64().unwrap(), a["length"][1].as_f64().unwrap());
+    assert!(115.0 <= lo && hi <= 225.0, "{lo} to {hi}");
+    // The best design, analyzed at the target inputs (0 to 120 degrees of flexion in steps
+    // of 5), gives those lengths.
+    let best = centrode::problem::Problem::load(&out.path().join("best.toml")).unwrap();
+    let m = best.mechanism().unwrap();
+    let request = AnalysisRequest::degrees(-120.0, 0.0, 5.0);
+    let an = analyze(&m, &request);
+    let (f, r) = (m.point_index("F").unwrap(), m.point_index("R").unwrap());
+    let lengths: Vec<f64> = (0..an.sweep.len())
+        .map(|k| {
+            let x = an.sweep.pose(k);
+            ((x[2 * r] - x[2 * f]).powi(2) + (x[2 * r + 1] - x[2 * f + 1]).powi(2)).sqrt()
+        })
+        .collect();
+    let (alo, ahi) = lengths
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &l| (a.min(l), b.max(l)));
+    assert!((alo - lo).abs() <= 1e-9 * hi && (ahi - hi).abs() <= 1e-9 * hi, "{alo} {ahi} against {lo} {hi}");
+}
+
+#[test]
+fn synthesis_of_a_length_driven_mechanism_is_refused_with_the_way_round() {
+    let path = crate::common::problem_path("knee_actuator.toml");
+    let text = std::fs::read_to_string(&path).unwrap()
+        + "\n[synthesis]\nfree = [\"R\"]\nbounds = [-80.0, 80.0]\n\n[[synthesis.target]]\nkind = \"path\"\npoint = \"R\"\npoints = [[-15.0, -55.0], [-10.0, -50.0]]\ntiming = \"free\"\n";
+    let e = centrode::problem::Problem::parse(&path, &text)
+        .unwrap()
+        .synthesis()
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("driven by a length") && e.contains("`actuator`"), "{e}");
+}

@@ -326,6 +326,8 @@ struct Limits {
     min_ternary_angle_deg: Option<f64>,
     pivot_region: Option<([f64; 2], [f64; 2])>,
     transmission_angle_deg: Option<[f64; 2]>,
+    /// An actuator's two mounting points and its length window.
+    actuator: Option<([String; 2], [f64; 2])>,
     singular_margin: Option<f64>,
     grashof: Option<Grashof>,
 }
@@ -489,6 +491,19 @@ impl SynthesisBuilder {
         self
     }
 
+    /// A linear actuator between the points `between` (of different bodies; the design may
+    /// move them): its length |x_b - x_a| within `length` = [min, max] at every target input,
+    /// the stroke it must make and the lengths it can take.
+    pub fn actuator_length(
+        mut self,
+        between: [impl Into<String>; 2],
+        length: [f64; 2],
+    ) -> Self {
+        let [a, b] = between;
+        self.limits.actuator = Some(([a.into(), b.into()], length));
+        self
+    }
+
     /// The smallest clearance of every dyad from its singular configuration (0: off;
     /// default 0.01 L).
     pub fn singular_margin(mut self, margin: f64) -> Self {
@@ -505,6 +520,12 @@ impl SynthesisBuilder {
     /// Validates everything and builds the problem.
     pub fn build(self) -> Result<SynthesisProblem, SynthesisError> {
         let mech = &self.mech;
+        if mech.input_kind().is_length() {
+            return Err(err(
+                SynthesisPart::Targets,
+                "the mechanism is driven by a length (an actuator or a slide's travel), which synthesis does not take yet: synthesize it driven by a rotation (with `actuator` to keep an actuator's length within its range) and analyze the result driven by the actuator",
+            ));
+        }
         let bounds = self.bounds.ok_or_else(|| {
             err(
                 SynthesisPart::Bounds,
@@ -1470,6 +1491,47 @@ fn constraints(
             c.pose_conditions
                 .push(PoseCondition::TransmissionMax { at, max });
         }
+    }
+    if let Some((names, [min, max])) = &limits.actuator {
+        let part = SynthesisPart::Setting("actuator");
+        let find = |n: &str| {
+            mech.point_index(n).ok_or_else(|| {
+                err(
+                    part.clone(),
+                    crate::error::unknown_name("point", n, mech.point_names()),
+                )
+            })
+        };
+        let (i, j) = (find(&names[0])?, find(&names[1])?);
+        if i == j {
+            return Err(err(
+                part,
+                format!("names \"{}\" twice; an actuator joins two points", names[0]),
+            ));
+        }
+        if let Some(b) = (0..mech.bodies.len()).find(|&b| {
+            let holds = mech.bodies_of_point(i).contains(&b) && mech.bodies_of_point(j).contains(&b);
+            holds
+        }) {
+            return Err(err(
+                part,
+                format!(
+                    "\"{}\" and \"{}\" are both on body \"{}\", whose distance is fixed; an actuator joins points of two different bodies",
+                    names[0], names[1], mech.bodies[b].name
+                ),
+            ));
+        }
+        let [min, max] = check_bounds(SynthesisPart::Setting("actuator.length"), [*min, *max])?;
+        if min < 0.0 {
+            return Err(err(
+                SynthesisPart::Setting("actuator.length"),
+                format!("the shortest length {} is negative", number(min)),
+            ));
+        }
+        c.pose_conditions
+            .push(PoseCondition::LengthMin { i, j, min });
+        c.pose_conditions
+            .push(PoseCondition::LengthMax { i, j, max });
     }
     let margin = match limits.singular_margin {
         Some(m) => non_negative("singular_margin", m)?,

@@ -218,8 +218,8 @@ pub struct Constraints {
     /// (None: not required).
     pub singular_margin: Option<f64>,
     /// The conditions on the pose at every target input, in the order of their constraint
-    /// values: the transmission window at each joint (lower, upper), then the clearance of
-    /// each dyad.
+    /// values: the transmission window at each joint (lower, upper), then an actuator's
+    /// length (lower, upper), then the clearance of each dyad.
     pub pose_conditions: Vec<PoseCondition>,
     /// Grashof class required of a four-bar loop: the loop, the position in it of the link
     /// that must be the shortest, and the class's name.
@@ -243,6 +243,25 @@ pub enum PoseCondition {
         /// Where it is measured.
         at: TransmissionAt,
         /// Radians.
+        max: f64,
+    },
+    /// The distance |x_j - x_i| of an actuator's mounting points at least `min` (units of
+    /// length): g = min - |x_j - x_i|.
+    LengthMin {
+        /// One mounting point.
+        i: usize,
+        /// The other.
+        j: usize,
+        /// Units of length.
+        min: f64,
+    },
+    /// The distance at most `max`: g = |x_j - x_i| - max.
+    LengthMax {
+        /// One mounting point.
+        i: usize,
+        /// The other.
+        j: usize,
+        /// Units of length.
         max: f64,
     },
     /// The dyad's clearance h from alignment ([`DyadJoint::clearance`]) at least `margin`
@@ -272,6 +291,16 @@ impl PoseCondition {
                 let (h, g) = dyad.clearance(x);
                 (margin - h, g.map(|(p, v)| (p, -v)))
             }
+            PoseCondition::LengthMin { i, j, min } => {
+                let (l, u) = length_and_direction(x, i, j);
+                let z = Vec2::zeros();
+                (min - l, [(i, u), (j, -u), (i, z), (j, z)])
+            }
+            PoseCondition::LengthMax { i, j, max } => {
+                let (l, u) = length_and_direction(x, i, j);
+                let z = Vec2::zeros();
+                (l - max, [(i, -u), (j, u), (i, z), (j, z)])
+            }
         }
     }
 
@@ -284,6 +313,12 @@ impl PoseCondition {
                 PoseCondition::TransmissionMax { at, .. },
                 PoseCondition::TransmissionMin { at: lower, .. },
             ) if at == lower
+        ) || matches!(
+            (self, lower),
+            (
+                PoseCondition::LengthMax { i, j, .. },
+                PoseCondition::LengthMin { i: li, j: lj, .. },
+            ) if i == li && j == lj
         )
     }
 
@@ -297,6 +332,12 @@ impl PoseCondition {
             }
             PoseCondition::TransmissionMax { at, .. } => {
                 format!("transmission_angle upper at {}", name(at.point()))
+            }
+            PoseCondition::LengthMin { i, j, .. } => {
+                format!("actuator length lower {}-{}", name(i), name(j))
+            }
+            PoseCondition::LengthMax { i, j, .. } => {
+                format!("actuator length upper {}-{}", name(i), name(j))
             }
             PoseCondition::Clearance { dyad, .. } if dyad.p == dyad.q => format!(
                 "singular_margin of dyad {}-{}-{}",
@@ -313,6 +354,14 @@ impl PoseCondition {
             ),
         }
     }
+}
+
+/// |x_j - x_i| and its direction u = (x_j - x_i) / |x_j - x_i| (zero where the points
+/// coincide: d|d|/dx_j = u).
+fn length_and_direction(x: &[f64], i: usize, j: usize) -> (f64, Vec2) {
+    let d = point(x, j) - point(x, i);
+    let l = d.norm();
+    (l, if l > 0.0 { d / l } else { Vec2::zeros() })
 }
 
 /// Which geometric constraint a value of [`SynthesisProblem::geometric_constraints`] is.

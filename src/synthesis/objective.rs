@@ -603,6 +603,21 @@ impl<'a> Evaluator<'a> {
         range
     }
 
+    /// Shortest and longest distance |x_j - x_i| over the assembled inputs of the last
+    /// evaluation (an actuator's length range); None where none assembles.
+    pub(crate) fn length_range(&self, i: usize, j: usize) -> Option<(f64, f64)> {
+        let mut range: Option<(f64, f64)> = None;
+        for k in 0..self.sweep.len() {
+            if !self.sweep.assembled[k] {
+                continue;
+            }
+            let x = self.sweep.pose(k);
+            let l = (point(x, j) - point(x, i)).norm();
+            range = Some(range.map_or((l, l), |(lo, hi)| (lo.min(l), hi.max(l))));
+        }
+        range
+    }
+
     /// Statistics of the position solver's Levenberg-Marquardt over this evaluator's life:
     /// (calls, iterations, calls that ran out of iterations).
     pub fn lm_statistics(&self) -> (u64, u64, u64) {

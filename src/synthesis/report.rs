@@ -181,6 +181,21 @@ pub struct DesignReport {
     /// (empty without slides).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub slides: Vec<SlideReport>,
+    /// The actuator of an `actuator` constraint: its points and its shortest and longest
+    /// length over the target inputs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuator: Option<ActuatorReport>,
+}
+
+/// An actuator's length over the target inputs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ActuatorReport {
+    /// `F-R`.
+    pub name: String,
+    /// Shortest and longest length over the assembled target inputs (units of length).
+    pub length: Option<[f64; 2]>,
+    /// The window it must keep to.
+    pub window: [f64; 2],
 }
 
 /// A slide's travel in the design report.
@@ -539,9 +554,25 @@ fn design_report(sp: &SynthesisProblem, ev: &mut Evaluator, z: &[f64]) -> Design
             }
         })
         .collect();
+    let conditions = &sp.constraints.pose_conditions;
+    let actuator = conditions.iter().find_map(|c| match *c {
+        PoseCondition::LengthMin { i, j, min } => {
+            let max = conditions.iter().find_map(|d| match *d {
+                PoseCondition::LengthMax { max, .. } => Some(max),
+                _ => None,
+            })?;
+            Some(ActuatorReport {
+                name: format!("{}-{}", m.points[i].name, m.points[j].name),
+                length: ev.length_range(i, j).map(|(lo, hi)| [lo, hi]),
+                window: [min, max],
+            })
+        }
+        _ => None,
+    });
     let mut design = m.clone();
     design.set_initial_coordinates(&x0);
     DesignReport {
+        actuator,
         units: sp.units.clone(),
         links,
         four_bar_loops,
@@ -675,7 +706,9 @@ fn constraint_report(
                 let mu = (max.cos() - g).clamp(-1.0, 1.0).acos();
                 ((mu - max).to_degrees(), true)
             }
-            PoseCondition::Clearance { .. } => (g, false),
+            PoseCondition::Clearance { .. }
+            | PoseCondition::LengthMin { .. }
+            | PoseCondition::LengthMax { .. } => (g, false),
         }
     };
     sp.constraint_names()
@@ -889,6 +922,17 @@ pub fn summary_lines(rep: &SynthReport) -> Vec<String> {
                 hi + 0.0
             )),
             _ => out.push(format!("slide of {}: never assembled", s.name)),
+        }
+    }
+    if let Some(a) = &rep.mechanism.actuator {
+        let [wlo, whi] = a.window;
+        match a.length {
+            Some([lo, hi]) => out.push(format!(
+                "actuator {}: length over the target inputs from {lo:.4} to {hi:.4}{unit} (stroke {:.4}{unit}), window {wlo} to {whi}{unit}",
+                a.name,
+                hi - lo
+            )),
+            None => out.push(format!("actuator {}: never assembled", a.name)),
         }
     }
     if !rep.constraints.is_empty() {

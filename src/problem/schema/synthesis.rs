@@ -89,6 +89,10 @@ pub struct SynthesisSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     /// Window [min, max] of the transmission angles at every target input, degrees.
     pub transmission_angle_deg: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// A linear actuator between two points of different bodies whose length must stay in
+    /// `length = [min, max]` at every target input: `{ between = ["F", "R"], length = [..] }`.
+    pub actuator: Option<ActuatorSpec>,
     /// The input phi must turn through [from, to] (degrees) on the branch of the initial pose.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub assemble_over: Option<[f64; 2]>,
@@ -422,4 +426,14 @@ fn requirable_grashof<'de, D: serde::Deserializer<'de>>(
             "unknown class \"{name}\" (choose crank-rocker, double-crank or double-rocker)"
         ))
     })
+}
+
+/// `actuator = { between = ["F", "R"], length = [min, max] }`.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorSpec {
+    /// Its two mounting points.
+    pub between: [String; 2],
+    /// Its shortest and longest length, in the file's unit.
+    pub length: [f64; 2],
 }

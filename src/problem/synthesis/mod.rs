@@ -65,6 +65,9 @@ fn settings(mut b: SynthesisBuilder, spec: &SynthesisSpec) -> SynthesisBuilder {
     if let Some([min, max]) = spec.transmission_angle_deg {
         b = b.transmission_angle_deg(min, max);
     }
+    if let Some(a) = &spec.actuator {
+        b = b.actuator_length(a.between.clone(), a.length);
+    }
     if let Some([from, to]) = spec.assemble_over {
         b = b.assemble_over(from, to);
     }
