@@ -347,8 +347,8 @@ fn the_actuator_s_length_window_is_a_constraint_with_its_exact_gradient() {
     // problems/knee_actuator_mount.toml with a window the initial design breaks (its actuator
     // spans about 118 to 217 mm over the targets): the two conditions per target input, their
     // Jacobian against central differences, and the penalised objective their sum.
-    let base = std::fs::read_to_string(crate::common::problem_path("knee_actuator_mount.toml"))
-        .unwrap();
+    let base =
+        std::fs::read_to_string(crate::common::problem_path("knee_actuator_mount.toml")).unwrap();
     let window = "length = [115.0, 225.0]";
     assert!(base.contains(window));
     let text = base.replace(window, "length = [130.0, 200.0]");
@@ -361,7 +361,10 @@ fn the_actuator_s_length_window_is_a_constraint_with_its_exact_gradient() {
     let lower: Vec<usize> = (0..names.len())
         .filter(|&k| names[k].starts_with("actuator length lower F-R"))
         .collect();
-    let upper = names.iter().filter(|n| n.starts_with("actuator length upper F-R")).count();
+    let upper = names
+        .iter()
+        .filter(|n| n.starts_with("actuator length upper F-R"))
+        .count();
     assert_eq!((lower.len(), upper), (25, 25), "one pair per target input");
     let mut sep = Evaluator::new(&sp);
     let mut full = Evaluator::new(&sp);
@@ -369,11 +372,16 @@ fn the_actuator_s_length_window_is_a_constraint_with_its_exact_gradient() {
     let (mut g, mut jac) = (vec![0.0; nc], vec![0.0; nc * n]);
     let z = sp.initial_design();
     sep.constraints(&z, &mut g, &mut jac);
-    assert!(lower.iter().any(|&k| g[k] > 0.0), "the window is broken at some input");
+    assert!(
+        lower.iter().any(|&k| g[k] > 0.0),
+        "the window is broken at some input"
+    );
     let f = full.objective(&z);
     let (fs, pen) = (sep.cost(&z), sep.penalty(&g));
     assert!(pen > 0.0 && (f - (fs + pen)).abs() <= 1e-9 * (1.0 + f));
-    let rows: Vec<usize> = (0..nc).filter(|&k| names[k].starts_with("actuator")).collect();
+    let rows: Vec<usize> = (0..nc)
+        .filter(|&k| names[k].starts_with("actuator"))
+        .collect();
     for v in 0..n {
         let h = 1e-6 * (1.0 + z[v].abs());
         let (mut zp, mut zm) = (z.clone(), z.clone());
@@ -385,7 +393,10 @@ fn the_actuator_s_length_window_is_a_constraint_with_its_exact_gradient() {
         for &k in &rows {
             let fd = (gp[k] - gm[k]) / (2.0 * h);
             let an = jac[k * n + v];
-            assert!((fd - an).abs() <= 1e-5 * (1.0 + fd.abs()), "dg[{k}]/dz[{v}]: {an} vs {fd}");
+            assert!(
+                (fd - an).abs() <= 1e-5 * (1.0 + fd.abs()),
+                "dg[{k}]/dz[{v}]: {an} vs {fd}"
+            );
         }
     }
 }
@@ -406,7 +417,10 @@ fn synth_reports_the_actuator_s_lengths_as_an_analysis_of_its_best_design_gives(
             .unwrap();
     let a = &json["mechanism"]["actuator"];
     assert_eq!(a["name"], "F-R");
-    let (lo, hi) = (a["length"][0].as_f64().unwrap(), a["length"][1].as_f64().unwrap());
+    let (lo, hi) = (
+        a["length"][0].as_f64().unwrap(),
+        a["length"][1].as_f64().unwrap(),
+    );
     assert!(115.0 <= lo && hi <= 225.0, "{lo} to {hi}");
     // The best design, analyzed at the target inputs (0 to 120 degrees of flexion in steps
     // of 5), gives those lengths.
@@ -423,8 +437,13 @@ fn synth_reports_the_actuator_s_lengths_as_an_analysis_of_its_best_design_gives(
         .collect();
     let (alo, ahi) = lengths
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &l| (a.min(l), b.max(l)));
-    assert!((alo - lo).abs() <= 1e-9 * hi && (ahi - hi).abs() <= 1e-9 * hi, "{alo} {ahi} against {lo} {hi}");
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &l| {
+            (a.min(l), b.max(l))
+        });
+    assert!(
+        (alo - lo).abs() <= 1e-9 * hi && (ahi - hi).abs() <= 1e-9 * hi,
+        "{alo} {ahi} against {lo} {hi}"
+    );
 }
 
 #[test]
@@ -437,5 +456,8 @@ fn synthesis_of_a_length_driven_mechanism_is_refused_with_the_way_round() {
         .synthesis()
         .unwrap_err()
         .to_string();
-    assert!(e.contains("driven by a length") && e.contains("`actuator`"), "{e}");
+    assert!(
+        e.contains("driven by a length") && e.contains("`actuator`"),
+        "{e}"
+    );
 }

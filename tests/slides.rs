@@ -217,8 +217,8 @@ fn slides_in_a_problem_file_are_checked_and_named_in_the_error() {
         ),
         (
             "on = [\"G1\", \"G2\"]",
-            "on = [\"G1\", \"G2\"]\ntravel = [0.0, 1.0]",
-            "unknown field `travel`",
+            "on = [\"G1\", \"G2\"]\nstroke = [0.0, 1.0]",
+            "unknown field `stroke`",
         ),
         (
             "point = \"C\"",
@@ -643,4 +643,67 @@ fn the_stroke_analyze_prints_is_that_of_the_table_it_writes() {
         hi - lo
     );
     assert!(text.contains(&line), "{line:?} in\n{text}");
+}
+
+#[test]
+fn a_slide_s_travel_limits_are_checked_and_reported_held_or_broken() {
+    // The offset slider-crank's pin travels from -7.4956 to 12.6729 mm over a turn.
+    let path = problem_path("slider_crank.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let on = "on = [\"G1\", \"G2\"]";
+    assert!(text.contains(on));
+    let with = |travel: &str| text.replacen(on, &format!("{on}\ntravel = {travel}"), 1);
+    let dir = tempfile::tempdir().unwrap();
+    let analyze_text = |t: &str| {
+        let file = dir.path().join("slider.toml");
+        // The problem's data files (none here) resolve beside it.
+        std::fs::write(&file, t).unwrap();
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_centrode"))
+            .args(["analyze"])
+            .arg(&file)
+            .arg("--out")
+            .arg(dir.path().join("out"))
+            .output()
+            .unwrap();
+        (
+            o.status.success(),
+            String::from_utf8_lossy(&o.stdout).into_owned(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let (ok, out, _) = analyze_text(&with("[-8.0, 13.0]"));
+    assert!(ok && out.contains("within its travel -8 to 13 mm"), "{out}");
+    let (ok, out, _) = analyze_text(&with("[-5.0, 10.0]"));
+    assert!(ok, "{out}");
+    assert!(
+        out.contains("BEYOND its travel -5 to 10 mm: it goes to -7.4956 mm at 80 deg and to 12.6729 mm at 265 deg"),
+        "{out}"
+    );
+    for (travel, says) in [
+        ("[5.0, 1.0]", "is empty"),
+        ("[1.0, 5.0]", "leaves out the initial position"),
+        ("[-1.0, inf]", "must be finite"),
+    ] {
+        let (ok, _, err) = analyze_text(&with(travel));
+        assert!(
+            !ok && err.contains("[[slides]] 1") && err.contains(says),
+            "{travel}: {err}"
+        );
+    }
+    // A travel for a point that slides on no guide, in code.
+    let e = MechanismBuilder::new()
+        .fixed("A", 0.0, 0.0)
+        .fixed("B", 4.0, 0.0)
+        .point("C", 1.0, 2.0)
+        .point("D", 4.0, 3.0)
+        .body("ground", ["A", "B"])
+        .body("crank", ["A", "C"])
+        .body("coupler", ["C", "D"])
+        .body("rocker", ["B", "D"])
+        .travel("C", [-1.0, 1.0])
+        .drive_segment("A", "C")
+        .build()
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("slides on no guide"), "{e}");
 }

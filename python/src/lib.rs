@@ -365,11 +365,20 @@ impl Mechanism {
                     .keys()
                     .iter()
                     .map(|k| k.extract::<String>().unwrap_or_default())
-                    .find(|k| !["point", "on", "kind", "slider"].contains(&k.as_str()))
+                    .find(|k| !["point", "on", "kind", "slider", "travel"].contains(&k.as_str()))
                 {
                     return Err(err(format!(
-                        "slides[{k}]: unknown key \"{key}\"; a slide has \"point\", \"on\" and optionally \"kind\" and \"slider\""
+                        "slides[{k}]: unknown key \"{key}\"; a slide has \"point\", \"on\" and optionally \"kind\", \"slider\" and \"travel\""
                     )));
+                }
+                if let Some(t) = s.get_item("travel")? {
+                    let t: [f64; 2] = t.extract().map_err(|_| {
+                        err(format!(
+                            "slides[{k}]: \"travel\" is [min, max], two numbers"
+                        ))
+                    })?;
+                    let p: String = point.extract().map_err(|_| bad())?;
+                    b = b.travel(p, t);
                 }
                 let point: String = point.extract().map_err(|_| bad())?;
                 let on: Vec<String> = on.extract().map_err(|_| bad())?;
@@ -483,6 +492,9 @@ impl Mechanism {
             if let Some(b) = s.slider {
                 d.set_item("kind", "prismatic")?;
                 d.set_item("slider", &m.bodies[b].name)?;
+            }
+            if let Some(t) = s.travel {
+                d.set_item("travel", t.to_vec())?;
             }
             slides.append(d)?;
         }
@@ -1881,12 +1893,12 @@ type ResultState = (
 
 /// A mechanism as plain data: points (name, x, y, fixed), bodies (name, point names), the
 /// driver (its kind, "segment", "relative", "distance" or "slide", and up to two names) and
-/// the slides (point, guide points, the prismatic slider's body or "").
+/// the slides (point, guide points, the prismatic slider's body or "", the travel limits).
 type MechState = (
     Vec<(String, f64, f64, bool)>,
     Vec<(String, Vec<String>)>,
     (String, String, String),
-    Vec<(String, String, String, String)>,
+    Vec<(String, String, String, String, Option<[f64; 2]>)>,
 );
 
 fn mech_state(m: &centrode::Mechanism) -> MechState {
@@ -1923,7 +1935,7 @@ fn mech_state(m: &centrode::Mechanism) -> MechState {
                 .slider
                 .map(|b| m.bodies[b].name.clone())
                 .unwrap_or_default();
-            (name(s.point), name(s.on.0), name(s.on.1), slider)
+            (name(s.point), name(s.on.0), name(s.on.1), slider, s.travel)
         })
         .collect();
     (points, bodies, driver, slides)
@@ -1937,12 +1949,15 @@ fn mech_from_state((points, bodies, driver, slides): &MechState) -> PyResult<Mec
     for (name, pts) in bodies {
         b = b.body(name.clone(), pts.clone());
     }
-    for (p, a, c, slider) in slides {
+    for (p, a, c, slider, travel) in slides {
         b = if slider.is_empty() {
             b.slide(p.clone(), [a.clone(), c.clone()])
         } else {
             b.prismatic(p.clone(), [a.clone(), c.clone()], Some(slider.as_str()))
         };
+        if let Some(t) = travel {
+            b = b.travel(p.clone(), *t);
+        }
     }
     let (kind, a, c) = driver;
     let driver = match kind.as_str() {

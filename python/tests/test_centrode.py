@@ -608,10 +608,17 @@ def test_a_slider_crank_with_its_slide_analyses_pickles_and_rebuilds():
         centrode.Mechanism.from_dicts(points, bodies, driver)
     with pytest.raises(centrode.CentrodeError, match='slide 1: `on` names "G1" twice'):
         centrode.Mechanism.from_dicts(points, bodies, driver, [{"point": "C", "on": ["G1", "G1"]}])
-    with pytest.raises(centrode.CentrodeError, match='slides\\[0\\]: unknown key "travel"'):
+    with pytest.raises(centrode.CentrodeError, match='slides\\[0\\]: unknown key "stroke"'):
         centrode.Mechanism.from_dicts(
-            points, bodies, driver, [{"point": "C", "on": ["G1", "G2"], "travel": [0, 1]}]
+            points, bodies, driver, [{"point": "C", "on": ["G1", "G2"], "stroke": [0, 1]}]
         )
+    # A travel limit round-trips; one that leaves out the initial position is refused.
+    limited = [{"point": "C", "on": ["G1", "G2"], "travel": [-10.0, 5.0]}]
+    ml = centrode.Mechanism.from_dicts(points, bodies, driver, limited)
+    assert ml.to_dicts()[3] == limited
+    assert pickle.loads(pickle.dumps(ml)).to_dicts()[3] == limited
+    with pytest.raises(centrode.CentrodeError, match="leaves out the initial position"):
+        centrode.Mechanism.from_dicts(points, bodies, driver, [{"point": "C", "on": ["G1", "G2"], "travel": [1.0, 5.0]}])
     # Many designs at once: one with its pin off the guide is named.
     x0 = m.initial_coordinates()
     designs = np.stack([x0, x0])

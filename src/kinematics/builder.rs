@@ -74,6 +74,8 @@ pub struct MechanismBuilder {
     /// Point, guide points and, for a prismatic pair, its slider's name (None: the one body
     /// that holds the point).
     slides: Vec<(String, Vec<String>, Option<Option<String>>)>,
+    /// The travel limits of the slides, by their points.
+    travels: Vec<(String, [f64; 2])>,
     driver: Option<DriverByName>,
 }
 
@@ -122,6 +124,14 @@ impl MechanismBuilder {
     ) -> Self {
         self.slides
             .push((point.into(), on.into_iter().map(Into::into).collect(), None));
+        self
+    }
+
+    /// Limits the travel of the slide of `point` to [min, max] along its guide from the
+    /// initial position (positive towards the second guide point): an end stop, reported
+    /// where a motion goes beyond it.
+    pub fn travel(mut self, point: impl Into<String>, travel: [f64; 2]) -> Self {
+        self.travels.push((point.into(), travel));
         self
     }
 
@@ -490,12 +500,67 @@ impl MechanismBuilder {
                     Some(slider)
                 }
             };
+            let travel = match self
+                .travels
+                .iter()
+                .filter(|(n, _)| n == pname)
+                .collect::<Vec<_>>()[..]
+            {
+                [] => None,
+                [(_, [lo, hi])] => {
+                    let (lo, hi) = (*lo, *hi);
+                    if !(lo.is_finite() && hi.is_finite()) {
+                        return Err(invalid(
+                            entry,
+                            format!("`travel` = [{lo}, {hi}] must be finite"),
+                        ));
+                    }
+                    if lo >= hi {
+                        return Err(invalid(
+                            entry,
+                            format!(
+                                "`travel` = [{}, {}] is empty; give [min, max] with min < max",
+                                number(lo),
+                                number(hi)
+                            ),
+                        ));
+                    }
+                    if lo > 0.0 || hi < 0.0 {
+                        return Err(invalid(
+                            entry,
+                            format!(
+                                "`travel` = [{}, {}] leaves out the initial position (0): it is measured along the guide from there",
+                                number(lo),
+                                number(hi)
+                            ),
+                        ));
+                    }
+                    Some([lo, hi])
+                }
+                _ => {
+                    return Err(invalid(
+                        entry,
+                        format!("the travel of \"{pname}\" is given twice"),
+                    ))
+                }
+            };
             slides.push(Slide {
                 point,
                 on: (a, b),
                 guide,
                 slider,
+                travel,
             });
+        }
+        if let Some((name, _)) = self
+            .travels
+            .iter()
+            .find(|(n, _)| !self.slides.iter().any(|(p, _, _)| p == n))
+        {
+            return Err(invalid(
+                Part::Points,
+                format!("a travel is given for \"{name}\", which slides on no guide"),
+            ));
         }
         Ok(slides)
     }

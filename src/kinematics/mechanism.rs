@@ -82,7 +82,7 @@ impl Driver {
 /// A sliding pair: point `point`, held by one or more bodies, moves along the line through
 /// the guide points `on` of body `guide`: a pin in a slot, turning freely about it, or with
 /// `slider` a prismatic pair, whose body keeps its angle to the guide.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Slide {
     /// The sliding point.
     pub point: usize,
@@ -93,6 +93,10 @@ pub struct Slide {
     /// For a prismatic pair, the slider: the one body that holds `point`, which translates
     /// along the guide without turning against it.
     pub slider: Option<usize>,
+    /// The travel the pair allows, [min, max] along the guide from the initial position
+    /// (positive towards the second guide point; None: unlimited). Analyses and designs
+    /// report where the motion goes beyond it.
+    pub travel: Option<[f64; 2]>,
 }
 
 /// A revolute joint: a point shared by two or more bodies (the ground counts for fixed points).

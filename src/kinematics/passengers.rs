@@ -189,6 +189,7 @@ impl Passengers {
                 on: (index[s.on.0], index[s.on.1]),
                 guide: s.guide,
                 slider: s.slider,
+                travel: s.travel,
             })
             .collect();
         let core = Mechanism {

@@ -44,6 +44,9 @@ pub(super) fn build(problem: &Problem) -> Result<Mechanism, ProblemError> {
         } else {
             b.slide(s.point.clone(), s.on.iter().cloned())
         };
+        if let Some(t) = s.travel {
+            b = b.travel(s.point.clone(), t);
+        }
     }
     let d = &file.driver;
     let driver = match (&d.segment, &d.body, &d.relative_to, &d.distance, &d.slide) {

@@ -494,11 +494,7 @@ impl SynthesisBuilder {
     /// A linear actuator between the points `between` (of different bodies; the design may
     /// move them): its length |x_b - x_a| within `length` = [min, max] at every target input,
     /// the stroke it must make and the lengths it can take.
-    pub fn actuator_length(
-        mut self,
-        between: [impl Into<String>; 2],
-        length: [f64; 2],
-    ) -> Self {
+    pub fn actuator_length(mut self, between: [impl Into<String>; 2], length: [f64; 2]) -> Self {
         let [a, b] = between;
         self.limits.actuator = Some(([a.into(), b.into()], length));
         self
@@ -1509,10 +1505,9 @@ fn constraints(
                 format!("names \"{}\" twice; an actuator joins two points", names[0]),
             ));
         }
-        if let Some(b) = (0..mech.bodies.len()).find(|&b| {
-            let holds = mech.bodies_of_point(i).contains(&b) && mech.bodies_of_point(j).contains(&b);
-            holds
-        }) {
+        if let Some(b) = (0..mech.bodies.len())
+            .find(|&b| mech.bodies_of_point(i).contains(&b) && mech.bodies_of_point(j).contains(&b))
+        {
             return Err(err(
                 part,
                 format!(

@@ -209,6 +209,9 @@ pub struct SlideReport {
     pub travel: Option<[f64; 2]>,
     /// Greatest less least travel.
     pub stroke: Option<f64>,
+    /// The travel the slide allows ([`crate::kinematics::mechanism::Slide::travel`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub limits: Option<[f64; 2]>,
 }
 
 /// How close (degrees) a branch end may come to a target input before the report warns: a
@@ -551,6 +554,7 @@ fn design_report(sp: &SynthesisProblem, ev: &mut Evaluator, z: &[f64]) -> Design
                 ),
                 travel: travel.map(|(lo, hi)| [lo, hi]),
                 stroke: travel.map(|(lo, hi)| hi - lo),
+                limits: s.travel,
             }
         })
         .collect();
@@ -915,12 +919,23 @@ pub fn summary_lines(rep: &SynthReport) -> Vec<String> {
     };
     for s in &rep.mechanism.slides {
         match (s.travel, s.stroke) {
-            (Some([lo, hi]), Some(stroke)) => out.push(format!(
-                "slide of {}: travel over the inputs swept from {:.4} to {:.4}{unit} (stroke {stroke:.4}{unit})",
-                s.name,
-                lo + 0.0,
-                hi + 0.0
-            )),
+            (Some([lo, hi]), Some(stroke)) => {
+                let limits = match s.limits {
+                    Some([a, b])
+                        if lo < a - 1e-9 * a.abs().max(1.0) || hi > b + 1e-9 * b.abs().max(1.0) =>
+                    {
+                        format!("; BEYOND its travel {a} to {b}{unit}")
+                    }
+                    Some([a, b]) => format!("; within its travel {a} to {b}{unit}"),
+                    None => String::new(),
+                };
+                out.push(format!(
+                    "slide of {}: travel over the inputs swept from {:.4} to {:.4}{unit} (stroke {stroke:.4}{unit}){limits}",
+                    s.name,
+                    lo + 0.0,
+                    hi + 0.0
+                ))
+            }
             _ => out.push(format!("slide of {}: never assembled", s.name)),
         }
     }

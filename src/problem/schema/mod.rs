@@ -62,6 +62,10 @@ pub struct SlideSpec {
     /// (the one body that holds the point keeps its angle to the guide).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kind: Option<String>,
+    /// The travel allowed, [min, max] along the guide from the initial position (the
+    /// file's length unit, positive towards the second guide point).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub travel: Option<[f64; 2]>,
     /// For a prismatic pair, the body that keeps its angle to the guide (needed where the
     /// point belongs to more than one body).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -145,7 +149,6 @@ pub struct IcrTable {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frame: Option<String>,
 }
-
 
 /// The angle inputs swept when `[analysis]` gives none: -180 to 180 degrees in steps of 1.
 pub fn default_phi() -> PhiSpec {

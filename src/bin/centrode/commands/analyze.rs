@@ -159,6 +159,35 @@ pub fn command(
             degrees(t.min.1),
             degrees(t.max.1)
         );
+        if let Some([lo, hi]) = sl.travel {
+            let tol = 1e-9 * mech.length_scale();
+            let (below, above) = (t.min.0 < lo - tol, t.max.0 > hi + tol);
+            if below || above {
+                let mut beyond = Vec::new();
+                if below {
+                    beyond.push(format!(
+                        "to {:.4}{unit} at {}{in_unit}",
+                        t.min.0,
+                        degrees(t.min.1)
+                    ));
+                }
+                if above {
+                    beyond.push(format!(
+                        "to {:.4}{unit} at {}{in_unit}",
+                        t.max.0,
+                        degrees(t.max.1)
+                    ));
+                }
+                say!(
+                    "  {name}: BEYOND its travel {} to {}{unit}: it goes {}",
+                    lo,
+                    hi,
+                    beyond.join(" and ")
+                );
+            } else {
+                say!("  {name}: within its travel {} to {}{unit}", lo, hi);
+            }
+        }
         // A slider on the ground's guide: its strokes' shares of the turn (a quick return
         // where they differ), as resolved by the inputs swept.
         if full_turn && t.stroke() > 0.0 && sl.guide == mech.ground {

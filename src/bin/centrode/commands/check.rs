@@ -82,6 +82,10 @@ pub fn command(file: &Path) -> Result<()> {
                 ),
                 None => "pin in slot".to_string(),
             };
+            let kind = match s.travel {
+                Some([lo, hi]) => format!("{kind}; travel {lo} to {hi}"),
+                None => kind,
+            };
             say!(
                 "  {:<8} of {} slides on {}-{} of {} ({kind})",
                 mech.points[s.point].name,
