@@ -176,7 +176,7 @@ impl Equation {
 
     /// The value of each row at (x, x0, phi), given sc = (sin phi, cos phi): the `val` of
     /// [`Equation::local`], bit for bit, without the derivatives.
-    #[inline]
+    #[inline(always)]
     pub fn value(&self, x: &[f64], x0: &[f64], sc: (f64, f64)) -> ([f64; 2], usize) {
         let l = self.evaluate::<false>(x, x0, sc, false);
         (l.val, l.rows)
