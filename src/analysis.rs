@@ -7,7 +7,9 @@ use std::ops::ControlFlow;
 use crate::kinematics::constraints::InputKind;
 use crate::kinematics::icr::{Icr, IcrSolver};
 use crate::kinematics::mechanism::Mechanism;
-use crate::kinematics::motion::{angular_acceleration, angular_rate, base_direction, rotation};
+use crate::kinematics::motion::{
+    angular_acceleration, angular_rate, base_direction, rotation, TransmissionAt,
+};
 use crate::kinematics::sweep::{Sweep, SweepRow, Sweeper};
 use crate::numeric::planar::{point, rotate};
 
@@ -808,9 +810,14 @@ impl Analysis {
         )
     }
 
-    /// Summarises the sweep of `mech` with the travel of its slides ([`Summary::slides`]).
+    /// Summarises the sweep of `mech` with the travel of its slides ([`Summary::slides`]) and
+    /// the range of its transmission angles ([`Summary::transmissions`]).
     pub fn summary_of(&self, mech: &Mechanism) -> Summary {
-        self.summarise(SummaryBuilder::new(self.sweep.len(), self.pairs.len()).with_slides(mech))
+        self.summarise(
+            SummaryBuilder::new(self.sweep.len(), self.pairs.len())
+                .with_slides(mech)
+                .with_transmissions(mech.transmissions()),
+        )
     }
 
     fn summarise(&self, mut b: SummaryBuilder) -> Summary {
@@ -872,6 +879,10 @@ pub struct Summary {
     /// Per slide of the mechanism (with [`SummaryBuilder::with_slides`]): its pin's travel
     /// along the guide over the assembled inputs; None where it never assembles.
     pub slides: Vec<Option<SlideTravel>>,
+    /// Per transmission joint (with [`SummaryBuilder::with_transmissions`]): the smallest
+    /// and largest transmission angle over the assembled inputs, radians, with the inputs
+    /// (as shown) where they are reached first; None where it never assembles.
+    pub transmissions: Vec<(TransmissionAt, Option<[(f64, f64); 2]>)>,
 }
 
 /// The travel of a slide's pin along its guide: s = (p - a) . e / |e| - s0 in the guide's
@@ -932,6 +943,8 @@ pub struct SummaryBuilder {
     travel: Vec<Option<SlideTravel>>,
     /// What the inputs measure (how they are shown).
     input: InputKind,
+    /// The transmission joints and their ranges so far.
+    transmissions: Vec<(TransmissionAt, Option<[(f64, f64); 2]>)>,
 }
 
 impl SummaryBuilder {
@@ -951,7 +964,15 @@ impl SummaryBuilder {
             slides: Vec::new(),
             travel: Vec::new(),
             input: InputKind::Angle,
+            transmissions: Vec::new(),
         }
+    }
+
+    /// Also the range of the transmission angle at each of `joints`
+    /// ([`Summary::transmissions`]).
+    pub fn with_transmissions(mut self, joints: Vec<TransmissionAt>) -> SummaryBuilder {
+        self.transmissions = joints.into_iter().map(|at| (at, None)).collect();
+        self
     }
 
     /// Inputs of this kind (shown in degrees for an angle, the default, as they are for a
@@ -999,6 +1020,20 @@ impl SummaryBuilder {
             return;
         }
         self.assembled += 1;
+        for (at, range) in self.transmissions.iter_mut() {
+            let mu = at.cos(row.x).0.clamp(-1.0, 1.0).acos();
+            match range {
+                None => *range = Some([(mu, d), (mu, d)]),
+                Some([lo, hi]) => {
+                    if mu < lo.0 {
+                        *lo = (mu, d);
+                    }
+                    if mu > hi.0 {
+                        *hi = (mu, d);
+                    }
+                }
+            }
+        }
         for ((pab, s0), t) in self.slides.iter().zip(self.travel.iter_mut()) {
             let s = slide_position(row.x, *pab) - s0;
             match t {
@@ -1041,6 +1076,7 @@ impl SummaryBuilder {
             up,
             largest,
             travel,
+            transmissions,
             ..
         } = self;
         let mut ranges: Vec<Range> = down
@@ -1077,6 +1113,7 @@ impl SummaryBuilder {
             at_infinity: join(down.at_infinity, up.at_infinity),
             undefined: join(down.undefined, up.undefined),
             slides: travel,
+            transmissions,
         }
     }
 }

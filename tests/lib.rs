@@ -12,6 +12,7 @@ mod api;
 mod bad_input;
 mod builder;
 mod cli;
+mod docs;
 mod fuzz;
 mod gradients;
 mod icr;

@@ -585,7 +585,7 @@ fn compare_writes_its_tables_plot_and_best_designs_reproducibly() {
         .contains("cmaes+lbfgs"));
     for name in [
         "best_lbfgs.toml",
-        "best_cmaes_lbfgs.toml",
+        "best_cmaes+lbfgs.toml",
         "best_nelder-mead.toml",
     ] {
         let p = Problem::load(&out.join(name)).unwrap();

@@ -185,6 +185,28 @@ impl Mechanism {
             .collect()
     }
 
+    /// The links as a designer lists them: per body (file order, the ground's among them), the
+    /// distance at the initial pose between every two of its joints (points it shares with
+    /// another body, slide pins and an actuator's ends), as (body, a, b, length).
+    pub fn link_lengths(&self) -> Vec<(usize, usize, usize, f64)> {
+        let joint = |p: usize| {
+            self.bodies_of_point(p).len() >= 2
+                || self.slides.iter().any(|s| s.point == p)
+                || matches!(self.driver, Driver::Distance { from, to } if from == p || to == p)
+        };
+        let mut out = Vec::new();
+        for (b, body) in self.bodies.iter().enumerate() {
+            let js: Vec<usize> = body.points.iter().copied().filter(|&p| joint(p)).collect();
+            for i in 0..js.len() {
+                for k in i + 1..js.len() {
+                    let d = (self.points[js[k]].initial - self.points[js[i]].initial).norm();
+                    out.push((b, js[i], js[k], d));
+                }
+            }
+        }
+        out
+    }
+
     /// The bodies other than the ground, in file order.
     pub fn moving_bodies(&self) -> Vec<usize> {
         (0..self.bodies.len())

@@ -854,7 +854,8 @@ pub fn synthesis_plot(
     let note = match at {
         Some(a) if sweep.assembled[n + 1] => format!(
             "drawn at phi = {} deg (the first target point); objective {:.4e}",
-            crate::analysis::as_given(a),
+            // To 0.01 degree: an optimized input's further digits say nothing in a title.
+            crate::analysis::as_given((a * 100.0).round() / 100.0),
             report.objective
         ),
         _ => format!(

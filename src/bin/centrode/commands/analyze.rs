@@ -91,6 +91,9 @@ pub fn command(
         }
     };
     say!("{}", title_or(&request.title, file));
+    for line in super::geometry_lines(&mech, units) {
+        say!("  {line}");
+    }
     say!("  inputs assembled: {} of {}", s.assembled, s.inputs);
     if s.assembled_ranges.is_empty() {
         say!("  assembled input range: none");
@@ -132,6 +135,24 @@ pub fn command(
     } else {
         format!(" {units}")
     };
+    for (at, range) in &s.transmissions {
+        let joint = &mech.points[at.point()].name;
+        match range {
+            Some([lo, hi]) => say!(
+                "  transmission angle at {joint}: {:.2} to {:.2} deg over the assembled inputs (at {}{in_unit} and {}{in_unit}){}",
+                lo.0.to_degrees(),
+                hi.0.to_degrees(),
+                degrees(lo.1),
+                degrees(hi.1),
+                if lo.0.to_degrees() < 30.0 || hi.0.to_degrees() > 150.0 {
+                    "; outside 30 to 150 deg: near a dead centre"
+                } else {
+                    ""
+                }
+            ),
+            None => say!("  transmission angle at {joint}: never assembled"),
+        }
+    }
     // A full turn of the input, assembled throughout: the strokes' share of it.
     let (lo, hi) = request
         .phi

@@ -128,6 +128,13 @@ pub fn command(file: &Path) -> Result<()> {
             )
         }
     }
+    let geometry = super::geometry_lines(&mech, problem.file.units.as_deref().unwrap_or(""));
+    if !geometry.is_empty() {
+        say!("geometry:");
+        for line in geometry {
+            say!("  {line}");
+        }
+    }
     let cs = ConstraintSet::new(&mech);
     let sliding = cs.n_sliding_equations();
     if sliding == 0 {

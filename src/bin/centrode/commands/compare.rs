@@ -247,7 +247,8 @@ fn run(file: &Path, opts: &CompareOptions) -> Result<Vec<Row>> {
             budget: Budget::evaluations(opts.budget),
         };
         let mut rep = report(&file.display().to_string(), &sp, best, &sopts);
-        let name = format!("best_{}.toml", m.name().replace('+', "_"));
+        // The optimizer's name as `--optimizer` takes it (`best_cmaes+lbfgs.toml`).
+        let name = format!("best_{}.toml", m.name());
         let p = opts.out.join(&name);
         if let Some(text) = super::design_file(&problem, &sp, &best.best_z, &mut rep, &p)? {
             writes.push((name, text.into_bytes()));

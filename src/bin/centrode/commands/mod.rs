@@ -165,3 +165,42 @@ pub fn degrees(d: f64) -> f64 {
 pub fn significant(v: f64) -> f64 {
     centrode::error::significant(v, 6)
 }
+
+/// The lines that describe a mechanism's geometry as a designer reads it: its links (the
+/// distances between each moving body's joints at the initial pose) and the Grashof class of
+/// each four-bar loop, lengths in `units`.
+pub fn geometry_lines(mech: &centrode::Mechanism, units: &str) -> Vec<String> {
+    let unit = if units.is_empty() {
+        String::new()
+    } else {
+        format!(" {units}")
+    };
+    let name = |p: usize| mech.points[p].name.as_str();
+    let mut out: Vec<String> = mech
+        .link_lengths()
+        .into_iter()
+        .map(|(b, i, j, d)| {
+            format!(
+                "link {} {}-{}: {}{unit}",
+                mech.bodies[b].name,
+                name(i),
+                name(j),
+                centrode::error::significant(d, 6)
+            )
+        })
+        .collect();
+    let x0 = mech.initial_coordinates();
+    for l in mech.four_bar_loops() {
+        let names: Vec<&str> = l
+            .bodies
+            .iter()
+            .map(|&b| mech.bodies[b].name.as_str())
+            .collect();
+        out.push(format!(
+            "four-bar loop {}: {}",
+            names.join(", "),
+            mech.grashof(&l, &x0).name()
+        ));
+    }
+    out
+}
