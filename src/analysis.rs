@@ -882,8 +882,12 @@ pub struct Summary {
     /// Per transmission joint (with [`SummaryBuilder::with_transmissions`]): the smallest
     /// and largest transmission angle over the assembled inputs, radians, with the inputs
     /// (as shown) where they are reached first; None where it never assembles.
-    pub transmissions: Vec<(TransmissionAt, Option<[(f64, f64); 2]>)>,
+    pub transmissions: Vec<(TransmissionAt, Option<TransmissionRange>)>,
 }
+
+/// The smallest and largest transmission angle at a joint (radians), each with the input (as
+/// shown) where it is reached first.
+pub type TransmissionRange = [(f64, f64); 2];
 
 /// The travel of a slide's pin along its guide: s = (p - a) . e / |e| - s0 in the guide's
 /// own frame (e = b - a, s0 its value at the initial pose), over the assembled inputs.
@@ -944,7 +948,7 @@ pub struct SummaryBuilder {
     /// What the inputs measure (how they are shown).
     input: InputKind,
     /// The transmission joints and their ranges so far.
-    transmissions: Vec<(TransmissionAt, Option<[(f64, f64); 2]>)>,
+    transmissions: Vec<(TransmissionAt, Option<TransmissionRange>)>,
 }
 
 impl SummaryBuilder {
