@@ -813,11 +813,7 @@ impl Analysis {
     /// Summarises the sweep of `mech` with the travel of its slides ([`Summary::slides`]) and
     /// the range of its transmission angles ([`Summary::transmissions`]).
     pub fn summary_of(&self, mech: &Mechanism) -> Summary {
-        self.summarise(
-            SummaryBuilder::new(self.sweep.len(), self.pairs.len())
-                .with_slides(mech)
-                .with_transmissions(mech.transmissions()),
-        )
+        self.summarise(SummaryBuilder::new(self.sweep.len(), self.pairs.len()).for_mechanism(mech))
     }
 
     fn summarise(&self, mut b: SummaryBuilder) -> Summary {
@@ -883,7 +879,17 @@ pub struct Summary {
     /// and largest transmission angle over the assembled inputs, radians, with the inputs
     /// (as shown) where they are reached first; None where it never assembles.
     pub transmissions: Vec<(TransmissionAt, Option<TransmissionRange>)>,
+    /// Inputs (as shown, increasing) off the branch of the initial pose where the closest
+    /// configuration has a residual below [`OTHER_MODE_RESIDUAL`] L^4 (with
+    /// [`SummaryBuilder::for_mechanism`]): the mechanism assembles there, in another assembly
+    /// mode (a dyad flipped), which the sweep does not follow.
+    pub other_mode: Vec<f64>,
 }
+
+/// A closest configuration off the branch with 1/2 |Phi|^2 below this times L^4 assembles
+/// (in another assembly mode): the position solver's own tolerance, |Phi| <= 1e-10 L^2,
+/// with room for a few rows.
+pub const OTHER_MODE_RESIDUAL: f64 = 1e-18;
 
 /// The smallest and largest transmission angle at a joint (radians), each with the input (as
 /// shown) where it is reached first.
@@ -949,6 +955,11 @@ pub struct SummaryBuilder {
     input: InputKind,
     /// The transmission joints and their ranges so far.
     transmissions: Vec<(TransmissionAt, Option<TransmissionRange>)>,
+    /// 1/2 |Phi|^2 below which a pose off the branch assembles (0: not looked for), and the
+    /// inputs of the walks down and up where one does.
+    other_mode_below: f64,
+    other_down: Vec<f64>,
+    other_up: Vec<f64>,
 }
 
 impl SummaryBuilder {
@@ -969,7 +980,20 @@ impl SummaryBuilder {
             travel: Vec::new(),
             input: InputKind::Angle,
             transmissions: Vec::new(),
+            other_mode_below: 0.0,
+            other_down: Vec::new(),
+            other_up: Vec::new(),
         }
+    }
+
+    /// Everything `mech` adds to a summary: its input's kind, its slides' travel, its
+    /// transmission angles' ranges and the inputs where it assembles in another mode.
+    pub fn for_mechanism(self, mech: &Mechanism) -> SummaryBuilder {
+        let mut b = self
+            .with_slides(mech)
+            .with_transmissions(mech.transmissions());
+        b.other_mode_below = OTHER_MODE_RESIDUAL * mech.length_scale().powi(4);
+        b
     }
 
     /// Also the range of the transmission angle at each of `joints`
@@ -1021,6 +1045,13 @@ impl SummaryBuilder {
         w.first_assembled.get_or_insert(row.assembled);
         if !row.assembled {
             w.open = false;
+            if row.residual < self.other_mode_below {
+                if row.phi < 0.0 {
+                    self.other_down.push(d);
+                } else {
+                    self.other_up.push(d);
+                }
+            }
             return;
         }
         self.assembled += 1;
@@ -1081,8 +1112,12 @@ impl SummaryBuilder {
             largest,
             travel,
             transmissions,
+            mut other_down,
+            other_up,
             ..
         } = self;
+        other_down.reverse();
+        other_down.extend(other_up);
         let mut ranges: Vec<Range> = down
             .ranges
             .iter()
@@ -1118,6 +1153,7 @@ impl SummaryBuilder {
             undefined: join(down.undefined, up.undefined),
             slides: travel,
             transmissions,
+            other_mode: other_down,
         }
     }
 }

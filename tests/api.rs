@@ -1098,3 +1098,43 @@ fn residuals_four_poses_at_a_time_are_those_of_one_pose_bit_for_bit() {
         }
     }
 }
+
+#[test]
+fn a_summary_names_the_inputs_that_assemble_only_in_another_assembly_mode() {
+    use centrode::analysis::{AnalysedRow, SummaryBuilder, OTHER_MODE_RESIDUAL};
+    // Rows as a sweep walks them (0 upwards, then downwards): assembled on the branch at 0
+    // and 10 degrees; off it at 20 (residual 1e-25: the other mode assembles) and 30 (a
+    // residual of 1e-3: no pose there); off it at -10 with a residual just above the bound.
+    let m = crate::common::load("crank_rocker.toml");
+    let l4 = m.length_scale().powi(4);
+    let x = m.initial_coordinates();
+    let rows = [
+        (0.0, true, 0.0),
+        (10.0, true, 0.0),
+        (20.0, false, 1e-25),
+        (30.0, false, 1e-3),
+        (-10.0, false, 2.0 * OTHER_MODE_RESIDUAL * l4),
+    ];
+    let mut b = SummaryBuilder::new(rows.len(), 0).for_mechanism(&m);
+    for (k, &(deg, assembled, residual)) in rows.iter().enumerate() {
+        b.add(&AnalysedRow {
+            k,
+            phi: f64::to_radians(deg),
+            x: &x,
+            xdot: None,
+            xddot: None,
+            residual,
+            assembled,
+            centres: &[],
+            ground_centres: &[],
+            angles: &[],
+        });
+    }
+    let s = b.finish();
+    assert_eq!(s.other_mode, vec![20.0]);
+    assert_eq!(s.assembled, 2);
+    // The crank-rocker's one transmission joint, at its initial pose on both assembled rows.
+    assert_eq!(s.transmissions.len(), 1);
+    let [lo, hi] = s.transmissions[0].1.unwrap();
+    assert_eq!(lo.0, hi.0);
+}

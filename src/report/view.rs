@@ -111,6 +111,9 @@ pub struct View {
     pub x: Vec<Vec<f64>>,
     /// Whether each frame is on the branch of the initial pose.
     pub assembled: Vec<bool>,
+    /// Whether a frame off the branch assembles in another assembly mode (its closest
+    /// configuration's residual below [`crate::analysis::OTHER_MODE_RESIDUAL`] L^4).
+    pub other_mode: Vec<bool>,
     /// 1/2 |Phi|^2 per frame.
     pub residual: Vec<f64>,
     /// Requested centres.
@@ -210,6 +213,12 @@ impl View {
             },
             x: rows.iter().map(|row| row.x.clone()).collect(),
             assembled: rows.iter().map(|row| row.assembled).collect(),
+            other_mode: {
+                let below = crate::analysis::OTHER_MODE_RESIDUAL * mech.length_scale().powi(4);
+                rows.iter()
+                    .map(|row| !row.assembled && row.residual < below)
+                    .collect()
+            },
             residual: rows.iter().map(|row| row.residual).collect(),
             centres,
             targets: Vec::new(),

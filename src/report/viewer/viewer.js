@@ -232,7 +232,9 @@
     let h = `<table><tr><td>input ${V.input_unit === "deg" ? "phi" : "s"}</td><td class="num">${num(V.phi_deg[frame])}${unit}</td></tr>`;
     h += `<tr><td>frame</td><td class="num">${frame + 1} of ${n}</td></tr>`;
     h += ok ? `<tr><td>assembled</td><td class="num">yes</td></tr>`
-      : `<tr><td colspan="2" class="bad">not assembled: closest configuration shown</td></tr>`;
+      : V.other_mode && V.other_mode[frame]
+        ? `<tr><td colspan="2" class="bad">off the branch: it assembles here in another assembly mode (a dyad flipped), not followed</td></tr>`
+        : `<tr><td colspan="2" class="bad">not assembled: closest configuration shown</td></tr>`;
     h += `<tr><td>residual &frac12;|&Phi;|&sup2;</td><td class="num">${V.residual[frame].toExponential(3)}</td></tr></table>`;
     h += `<h2>positions${unit ? " (" + V.units + ")" : ""}</h2><table>`;
     for (const p of moving) {

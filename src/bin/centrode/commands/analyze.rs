@@ -105,16 +105,29 @@ pub fn command(
             degrees(r.to)
         );
     }
+    if !s.other_mode.is_empty() {
+        say!(
+            "  assembles in another assembly mode (a dyad flipped; not followed, written assembled = false) at {} input(s): {}",
+            s.other_mode.len(),
+            list_inputs(&s.other_mode)
+        );
+    }
     say!(
         "  largest residual 1/2|Phi|^2: {:.3e} (at {}{in_unit})",
         s.largest_residual.0,
         degrees(s.largest_residual.1)
     );
     for (r, &(i, j)) in request.centres.iter().enumerate() {
-        let name = format!(
-            "{} relative to {}",
-            mech.bodies[i].name, mech.bodies[j].name
-        );
+        let name = match request.frames.get(r).copied().flatten() {
+            Some(f) => format!(
+                "{} relative to {} (in the frame of {})",
+                mech.bodies[i].name, mech.bodies[j].name, mech.bodies[f].name
+            ),
+            None => format!(
+                "{} relative to {}",
+                mech.bodies[i].name, mech.bodies[j].name
+            ),
+        };
         match s.at_infinity[r].as_slice() {
             [] => say!("  centre of {name}: no input with the centre at infinity"),
             v => say!(
