@@ -379,3 +379,97 @@ fn an_error_does_not_echo_unbounded_input() {
     assert!(err.contains("more characters)"), "{err}");
     assert!(err.len() < 2_000, "{} bytes", err.len());
 }
+
+#[test]
+fn analyze_and_synth_write_the_linkage_as_dxf_that_reads_back() {
+    use dxf::entities::EntityType;
+    let dir = tempfile::tempdir().unwrap();
+    let (ok, out, err) = centrode(&[
+        "analyze",
+        "problems/crank_rocker.toml",
+        "--dxf",
+        "--out",
+        dir.path().join("a").to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(out.contains("linkage.dxf"), "{out}");
+    let d = dxf::Drawing::load_file(dir.path().join("a/linkage.dxf")).unwrap();
+    assert_eq!(
+        d.header.default_drawing_units,
+        dxf::enums::Units::Millimeters
+    );
+    let layers: Vec<String> = d.layers().map(|l| l.name.clone()).collect();
+    for l in ["ground", "crank", "coupler", "rocker", "joints", "labels"] {
+        assert!(layers.iter().any(|n| n == l), "layer {l} in {layers:?}");
+    }
+    // The links as centre lines on their bodies' layers, with the file's lengths.
+    let mut links: Vec<(String, f64)> = d
+        .entities()
+        .filter_map(|e| match &e.specific {
+            EntityType::Line(l) if e.common.layer != "ground" => Some((
+                e.common.layer.clone(),
+                ((l.p2.x - l.p1.x).powi(2) + (l.p2.y - l.p1.y).powi(2)).sqrt(),
+            )),
+            _ => None,
+        })
+        .collect();
+    links.sort_by(|a, b| a.0.cmp(&b.0));
+    let want = [
+        ("coupler", 1625f64.sqrt()),
+        ("crank", 10.0),
+        ("rocker", 925f64.sqrt()),
+    ];
+    assert_eq!(links.len(), 3, "{links:?}");
+    for ((layer, len), (wl, wlen)) in links.iter().zip(want) {
+        assert_eq!(layer, wl);
+        assert!((len - wlen).abs() < 1e-12, "{layer}: {len} against {wlen}");
+    }
+    // Circles at the pivots A (0, 0) and D (40, 0) on the ground's layer and at the moving
+    // joints B and C; the names as text.
+    let circles: Vec<(String, f64, f64)> = d
+        .entities()
+        .filter_map(|e| match &e.specific {
+            EntityType::Circle(c) => Some((e.common.layer.clone(), c.center.x, c.center.y)),
+            _ => None,
+        })
+        .collect();
+    for (layer, x, y) in [
+        ("ground", 0.0, 0.0),
+        ("ground", 40.0, 0.0),
+        ("joints", 0.0, 10.0),
+        ("joints", 35.0, 30.0),
+    ] {
+        assert!(
+            circles.iter().any(|c| c.0 == layer && c.1 == x && c.2 == y),
+            "a circle on {layer} at ({x}, {y}) in {circles:?}"
+        );
+    }
+    let names: Vec<String> = d
+        .entities()
+        .filter_map(|e| match &e.specific {
+            EntityType::Text(t) => Some(t.value.clone()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(names, ["A", "D", "B", "C", "P"]);
+    // synth --dxf: the best design, as its best.toml gives it.
+    let (ok, _, err) = centrode(&[
+        "synth",
+        "problems/knee_fourbar.toml",
+        "--quiet",
+        "--dxf",
+        "--budget",
+        "3000",
+        "--out",
+        dir.path().join("s").to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let best = centrode::problem::Problem::load(&dir.path().join("s/best.toml")).unwrap();
+    let m = best.mechanism().unwrap();
+    let d = dxf::Drawing::load_file(dir.path().join("s/best.dxf")).unwrap();
+    let a = m.points[m.point_index("A").unwrap()].initial;
+    // (DXF keeps about 12 significant digits.)
+    assert!(d.entities().any(|e| matches!(&e.specific,
+        EntityType::Circle(c) if e.common.layer == "thigh"
+            && (c.center.x - a.x).abs() < 1e-9 && (c.center.y - a.y).abs() < 1e-9)));
+}

@@ -6,6 +6,7 @@
 //! written as a set ([`write_set`]) whose `manifest.json`, written last, says which files belong
 //! to it.
 
+pub mod cad;
 pub mod comparison;
 pub mod drawn;
 pub mod plot;

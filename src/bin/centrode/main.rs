@@ -49,6 +49,10 @@ enum Command {
         /// Also write analysis.png (the plot rendered by resvg).
         #[arg(long)]
         png: bool,
+        /// Also write linkage.dxf: the linkage at its initial pose for CAD (a layer per
+        /// body, units from the file).
+        #[arg(long)]
+        dxf: bool,
     },
     /// Write the animated HTML viewer of a problem file's analysis (a best.toml of synth
     /// included) without the CSV and plot.
@@ -103,12 +107,13 @@ fn main() -> ExitCode {
             angles,
             html,
             png,
+            dxf,
         } => commands::analyze::command(
             &file,
             &out,
             centrode::report::CsvColumns { velocities, angles },
             accelerations,
-            commands::analyze::Pages { html, png },
+            commands::analyze::Pages { html, png, dxf },
         ),
         Command::View { file, out } => commands::analyze::view(&file, out.as_deref()),
         Command::Check { file } => commands::check::command(&file),

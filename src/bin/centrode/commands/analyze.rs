@@ -18,6 +18,8 @@ pub struct Pages {
     pub html: bool,
     /// analysis.png, the plot as a picture.
     pub png: bool,
+    /// linkage.dxf, the linkage at its initial pose for CAD.
+    pub dxf: bool,
 }
 
 /// `centrode analyze FILE --out DIR [--velocities] [--accelerations] [--angles] [--html]
@@ -59,6 +61,11 @@ pub fn command(
     if let Some((name, png)) = png {
         set.add(&name, &png.into()).with_context(writing)?;
         files.push("analysis.png");
+    }
+    if pages.dxf {
+        let dxf = centrode::report::cad::linkage_dxf(&mech, units);
+        set.add("linkage.dxf", &dxf.into()).with_context(writing)?;
+        files.push("linkage.dxf");
     }
     if pages.html {
         let page = View::of_analysis(&mech, units, &request, &drawn).html();

@@ -58,6 +58,10 @@ pub struct Args {
     /// Also write synthesis.png (the plot rendered by resvg).
     #[arg(long)]
     pub png: bool,
+    /// Also write best.dxf: the optimized linkage at its initial pose for CAD (a layer per
+    /// body, units from the file).
+    #[arg(long)]
+    pub dxf: bool,
 }
 
 /// `centrode synth FILE ...`.
@@ -123,6 +127,7 @@ pub fn command(a: &Args) -> Result<()> {
     };
     let json = serde_json::to_string_pretty(&rep).context("serialising result.json")?;
     let mut files: Vec<(String, Content)> = vec![("result.json".into(), json.into())];
+    let written = best.is_some();
     if let Some(best) = best {
         files.push(("best.toml".into(), best.into()));
     }
@@ -131,13 +136,22 @@ pub fn command(a: &Args) -> Result<()> {
         files.push((name, png.into()));
     }
     files.push(("synthesis.svg".into(), svg.into()));
+    // The design as CAD where it loads as a problem (as best.toml is written).
+    if a.dxf && written {
+        let mut design = sp.mechanism().clone();
+        let mut x0 = vec![0.0; design.n_x()];
+        sp.initial_coordinates(&result.best_z, &mut x0);
+        design.set_initial_coordinates(&x0);
+        let dxf = centrode::report::cad::linkage_dxf(&design, sp.length_unit());
+        files.push(("best.dxf".into(), dxf.into()));
+    }
     if let Some(p) = page {
         files.push(("synthesis.html".into(), p.into()));
     }
     write_set(&a.out, "synth", &files)
         .with_context(|| format!("writing the results into {}", a.out.display()))?;
     // No file of an earlier run left beside this run's as if it were part of the set.
-    for stale in ["best.toml", "synthesis.html", "synthesis.png"] {
+    for stale in ["best.toml", "synthesis.html", "synthesis.png", "best.dxf"] {
         let p = a.out.join(stale);
         if !files.iter().any(|(n, _)| n == stale) && p.exists() {
             std::fs::remove_file(&p)
