@@ -473,3 +473,46 @@ fn analyze_and_synth_write_the_linkage_as_dxf_that_reads_back() {
         EntityType::Circle(c) if e.common.layer == "thigh"
             && (c.center.x - a.x).abs() < 1e-9 && (c.center.y - a.y).abs() < 1e-9)));
 }
+
+#[test]
+fn plot_input_draws_rotations_transmissions_and_velocity_ratios_against_the_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("a");
+    let (ok, printed, err) = centrode(&[
+        "analyze",
+        "problems/crank_rocker.toml",
+        "--plot-input",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(printed.contains("input.svg"), "{printed}");
+    let svg = std::fs::read_to_string(out.join("input.svg")).unwrap();
+    for text in [
+        "rotation of each body from its initial pose",
+        "transmission angle (shaded: 30 to 150 deg)",
+        "angular velocity (rad/rad)",
+        "input phi (deg)",
+        "crank",
+        "coupler",
+        "rocker",
+        "at C",
+    ] {
+        assert!(svg.contains(text), "input.svg lacks {text:?}");
+    }
+    // A length driver's axis is in the file's unit, its rates per unit of it.
+    let (ok, _, err) = centrode(&[
+        "analyze",
+        "problems/knee_actuator.toml",
+        "--plot-input",
+        "--out",
+        dir.path().join("k").to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let svg = std::fs::read_to_string(dir.path().join("k/input.svg")).unwrap();
+    assert!(svg.contains("input s (mm)") && svg.contains("angular velocity (rad/mm)"));
+    assert!(
+        !svg.contains(">-0<") && !svg.contains(">-0.0<"),
+        "no negative zero ticks"
+    );
+}

@@ -53,6 +53,10 @@ enum Command {
         /// body, units from the file).
         #[arg(long)]
         dxf: bool,
+        /// Also write input.svg (and with --png input.png): the bodies' rotations, the
+        /// transmission angles and the velocity ratios against the input.
+        #[arg(long)]
+        plot_input: bool,
     },
     /// Write the animated HTML viewer of a problem file's analysis (a best.toml of synth
     /// included) without the CSV and plot.
@@ -108,12 +112,18 @@ fn main() -> ExitCode {
             html,
             png,
             dxf,
+            plot_input,
         } => commands::analyze::command(
             &file,
             &out,
             centrode::report::CsvColumns { velocities, angles },
             accelerations,
-            commands::analyze::Pages { html, png, dxf },
+            commands::analyze::Pages {
+                html,
+                png,
+                dxf,
+                input: plot_input,
+            },
         ),
         Command::View { file, out } => commands::analyze::view(&file, out.as_deref()),
         Command::Check { file } => commands::check::command(&file),

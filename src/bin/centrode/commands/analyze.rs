@@ -20,6 +20,8 @@ pub struct Pages {
     pub png: bool,
     /// linkage.dxf, the linkage at its initial pose for CAD.
     pub dxf: bool,
+    /// input.svg (input.png with `png`), the plots against the input.
+    pub input: bool,
 }
 
 /// `centrode analyze FILE --out DIR [--velocities] [--accelerations] [--angles] [--html]
@@ -61,6 +63,17 @@ pub fn command(
     if let Some((name, png)) = png {
         set.add(&name, &png.into()).with_context(writing)?;
         files.push("analysis.png");
+    }
+    if pages.input {
+        let title = title_or(&request.title, file);
+        let svg = report::input_plot::input_plot(&mech, units, &title, &drawn)?;
+        if pages.png {
+            let (name, png) = super::png_of("input.svg", &svg)?;
+            set.add(&name, &png.into()).with_context(writing)?;
+            files.push("input.png");
+        }
+        set.add("input.svg", &svg.into()).with_context(writing)?;
+        files.push("input.svg");
     }
     if pages.dxf {
         let dxf = centrode::report::cad::linkage_dxf(&mech, units);

@@ -1,0 +1,243 @@
+//! Plots against the input: what a designer reads off a sweep besides the linkage in the
+//! plane. Three panels over the input (degrees, or the length unit of a length driver): each
+//! moving body's rotation from its initial pose (deg), the transmission angle at each
+//! transmission joint with the 30 to 150 degree window shaded, and each body's angular
+//! velocity per unit input (the velocity ratio, rad/rad or rad per length unit); inputs off
+//! the branch of the initial pose are left out and the branch ends marked.
+
+use plotters::prelude::*;
+
+use crate::analysis::{analyze, input_unit, shown_input, AnalysisRequest};
+use crate::kinematics::mechanism::Mechanism;
+use crate::report::drawn::Drawn;
+use crate::report::plot::TAB10;
+use crate::report::FigureError;
+
+const WIDTH: u32 = 1250;
+const HEIGHT: u32 = 1100;
+const PALETTE: [RGBColor; 8] = [
+    TAB10[0], TAB10[3], TAB10[2], TAB10[1], TAB10[4], TAB10[5], TAB10[6], TAB10[9],
+];
+
+/// A tick label without rounding noise: 6 significant digits, and 0 for a value within
+/// 1e-9 of the axis's span of it (not `-0.0`).
+fn tick(v: f64, span: f64) -> String {
+    let v = if v.abs() <= 1e-9 * span.abs() { 0.0 } else { v };
+    format!("{}", crate::error::significant(v, 6))
+}
+
+/// One curve: its label and its values per drawn input (None: left out).
+struct Curve {
+    label: String,
+    y: Vec<Option<f64>>,
+}
+
+/// The plot of `mech`'s drawn inputs against the input, as SVG; `title` heads it, `units`
+/// names the length unit.
+pub fn input_plot(
+    mech: &Mechanism,
+    units: &str,
+    title: &str,
+    drawn: &Drawn,
+) -> Result<String, FigureError> {
+    let e = |x: &dyn std::fmt::Display| FigureError::Plot(x.to_string());
+    // The drawn inputs analysed again with the bodies' rotations and rates.
+    let request = AnalysisRequest {
+        phi: drawn.rows.iter().map(|r| r.phi).collect(),
+        angles: true,
+        ..AnalysisRequest::default()
+    };
+    let a = analyze(mech, &request);
+    let kind = mech.input_kind();
+    let xs: Vec<f64> = request.phi.iter().map(|&p| shown_input(kind, p)).collect();
+    let ok = &a.sweep.assembled;
+    let bodies = a.body_motion(mech);
+    let name = |b: usize| mech.bodies[b].name.clone();
+    let rotations: Vec<Curve> = bodies
+        .iter()
+        .map(|m| Curve {
+            label: name(m.body),
+            y: (0..xs.len())
+                .map(|k| ok[k].then(|| m.angle[k].to_degrees()))
+                .collect(),
+        })
+        .collect();
+    let rates: Vec<Curve> = bodies
+        .iter()
+        .map(|m| Curve {
+            label: name(m.body),
+            y: (0..xs.len())
+                .map(|k| m.omega[k].filter(|_| ok[k]))
+                .collect(),
+        })
+        .collect();
+    let transmissions: Vec<Curve> = a
+        .transmission(mech)
+        .into_iter()
+        .map(|t| Curve {
+            label: format!("at {}", mech.points[t.at.point()].name),
+            y: t.angle.iter().map(|v| v.map(f64::to_degrees)).collect(),
+        })
+        .collect();
+    let unit = input_unit(kind, units);
+    let x_desc = match (kind.is_length(), unit) {
+        (false, _) => "input phi (deg)".to_string(),
+        (true, "") => "input s (length unit)".to_string(),
+        (true, u) => format!("input s ({u})"),
+    };
+    let rate_unit = match (kind.is_length(), unit) {
+        (false, _) => "rad/rad".to_string(),
+        (true, "") => "rad per unit length".to_string(),
+        (true, u) => format!("rad/{u}"),
+    };
+    // Branch ends: where the assembled run starts or stops between two drawn inputs.
+    let ends: Vec<f64> = (1..xs.len())
+        .filter(|&k| ok[k] != ok[k - 1])
+        .map(|k| if ok[k] { xs[k] } else { xs[k - 1] })
+        .collect();
+    let (x0, x1) = match (xs.first(), xs.last()) {
+        (Some(&a), Some(&b)) if b > a => (a, b),
+        (Some(&a), _) => (a - 1.0, a + 1.0),
+        _ => (-1.0, 1.0),
+    };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH, HEIGHT)).into_drawing_area();
+        root.fill(&WHITE).map_err(|x| e(&x))?;
+        root.draw(&Text::new(title.to_string(), (20, 12), ("sans-serif", 22)))
+            .map_err(|x| e(&x))?;
+        let assembled = ok.iter().filter(|&&v| v).count();
+        root.draw(&Text::new(
+            format!(
+                "against the input: {assembled} of {} drawn inputs on the branch of the initial pose{}",
+                xs.len(),
+                if ends.is_empty() { "" } else { "; red lines: branch ends" }
+            ),
+            (20, 40),
+            ("sans-serif", 15).into_font().color(&RGBColor(80, 80, 80)),
+        ))
+        .map_err(|x| e(&x))?;
+        let body = root.margin(70, 10, 10, 10);
+        let panels = body.split_evenly((3, 1));
+        let specs: [(&str, String, &[Curve], bool); 3] = [
+            (
+                "rotation of each body from its initial pose",
+                "rotation (deg)".into(),
+                &rotations,
+                false,
+            ),
+            (
+                "transmission angle (shaded: 30 to 150 deg)",
+                "transmission angle (deg)".into(),
+                &transmissions,
+                true,
+            ),
+            (
+                "angular velocity per unit input (velocity ratio)",
+                format!("angular velocity ({rate_unit})"),
+                &rates,
+                false,
+            ),
+        ];
+        for (area, (caption, y_desc, curves, window)) in panels.iter().zip(specs) {
+            let values = curves.iter().flat_map(|c| c.y.iter().flatten().copied());
+            let (mut lo, mut hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+            if window {
+                (lo, hi) = (lo.min(0.0), hi.max(180.0));
+            }
+            if !lo.is_finite() {
+                (lo, hi) = (-1.0, 1.0);
+            }
+            let pad = 0.05 * (hi - lo).max(1e-9);
+            let mut chart = ChartBuilder::on(area)
+                .caption(caption, ("sans-serif", 16))
+                .margin(8)
+                .x_label_area_size(40)
+                .y_label_area_size(80)
+                .build_cartesian_2d(x0..x1, (lo - pad)..(hi + pad))
+                .map_err(|x| e(&x))?;
+            chart
+                .configure_mesh()
+                .light_line_style(WHITE.mix(0.0))
+                .bold_line_style(RGBColor(235, 235, 235))
+                .x_desc(x_desc.clone())
+                .y_desc(y_desc)
+                .x_label_formatter(&|v| tick(*v, x1 - x0))
+                .y_label_formatter(&|v| tick(*v, hi - lo))
+                .label_style(("sans-serif", 13))
+                .axis_desc_style(("sans-serif", 14))
+                .draw()
+                .map_err(|x| e(&x))?;
+            if window {
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x0, 30.0), (x1, 150.0)],
+                        RGBColor(44, 160, 44).mix(0.08).filled(),
+                    )))
+                    .map_err(|x| e(&x))?;
+                for b in [30.0, 150.0] {
+                    chart
+                        .draw_series(LineSeries::new(
+                            [(x0, b), (x1, b)],
+                            RGBColor(44, 160, 44).stroke_width(1),
+                        ))
+                        .map_err(|x| e(&x))?;
+                }
+            }
+            for &x in &ends {
+                chart
+                    .draw_series(LineSeries::new(
+                        [(x, lo - pad), (x, hi + pad)],
+                        RGBColor(176, 0, 32).stroke_width(1),
+                    ))
+                    .map_err(|x| e(&x))?;
+            }
+            for (i, c) in curves.iter().enumerate() {
+                let colour = PALETTE[i % PALETTE.len()];
+                // Contiguous runs of values, one line each.
+                let mut pieces: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+                for (k, v) in c.y.iter().enumerate() {
+                    match v {
+                        Some(v) => pieces.last_mut().unwrap().push((xs[k], *v)),
+                        None if !pieces.last().unwrap().is_empty() => pieces.push(Vec::new()),
+                        None => {}
+                    }
+                }
+                let mut first = true;
+                for piece in pieces.into_iter().filter(|p| !p.is_empty()) {
+                    let s = chart
+                        .draw_series(LineSeries::new(piece, colour.stroke_width(2)))
+                        .map_err(|x| e(&x))?;
+                    if first {
+                        s.label(c.label.clone()).legend(move |(x, y)| {
+                            PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
+                        });
+                        first = false;
+                    }
+                }
+            }
+            if !curves.is_empty() {
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(RGBColor(200, 200, 200))
+                    .label_font(("sans-serif", 13))
+                    .position(SeriesLabelPosition::UpperRight)
+                    .draw()
+                    .map_err(|x| e(&x))?;
+            } else {
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        "none in this mechanism",
+                        (x0, 0.0),
+                        ("sans-serif", 14),
+                    )))
+                    .map_err(|x| e(&x))?;
+            }
+        }
+        root.present().map_err(|x| e(&x))?;
+    }
+    Ok(svg)
+}
