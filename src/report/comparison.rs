@@ -70,8 +70,10 @@ pub fn markdown(
 /// The convergence plot: per optimizer, the median over runs of the best objective after each
 /// number of evaluations (log-log), with the band from the best to the worst run; distinct
 /// colours and markers, the tolerance as a dashed line, the legend beside the data.
+/// The objective is a weighted sum of squared lengths: its axis is in `units`^2.
 pub fn convergence_plot(
     title: &str,
+    units: &str,
     results: &[(Method, Vec<OptimResult>)],
     budget: u64,
     tolerance: Option<f64>,
@@ -136,7 +138,11 @@ pub fn convergence_plot(
         chart
             .configure_mesh()
             .x_desc("objective evaluations")
-            .y_desc("best objective F")
+            .y_desc(if units.is_empty() {
+                "best objective F (length unit^2)".to_string()
+            } else {
+                format!("best objective F ({units}^2)")
+            })
             .label_style(("sans-serif", 13))
             .axis_desc_style(("sans-serif", 15))
             .draw()
@@ -146,7 +152,7 @@ pub fn convergence_plot(
             if pts.is_empty() {
                 continue;
             }
-            let c = TAB10[k % TAB10.len()];
+            let c = series_colour(k);
             let mut band: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.3)).collect();
             band.extend(pts.iter().rev().map(|p| (p.0, p.2)));
             chart
@@ -211,6 +217,18 @@ pub fn convergence_plot(
         root.present().map_err(|x| e(&x))?;
     }
     Ok(svg)
+}
+
+/// The colour of series k: the ten of TAB10, then the same ten darkened, so that no two of
+/// twenty series share one (with the marker shapes, k % 4, every pair differs further).
+fn series_colour(k: usize) -> RGBColor {
+    let RGBColor(r, g, b) = TAB10[k % TAB10.len()];
+    if (k / TAB10.len()) % 2 == 0 {
+        RGBColor(r, g, b)
+    } else {
+        let dark = |v: u8| (f64::from(v) * 0.55) as u8;
+        RGBColor(dark(r), dark(g), dark(b))
+    }
 }
 
 /// Marker shape k (circle, triangle, cross, square, repeating) at a data point.

@@ -111,8 +111,9 @@ pub fn command(a: &Args) -> Result<()> {
     let md = std::fs::read_to_string(a.out.join("compare.md")).unwrap_or_default();
     say!("{md}");
     say!(
-        "wrote {}/compare.md, compare.csv, runs.csv, convergence.svg and {} best_*.toml",
+        "wrote {}/compare.md, compare.csv, runs.csv, convergence.svg{} and {} best_*.toml",
         a.out.display(),
+        if a.png { ", convergence.png" } else { "" },
         rows.len()
     );
     Ok(())
@@ -222,7 +223,7 @@ fn run(file: &Path, opts: &CompareOptions) -> Result<Vec<Row>> {
             });
         }
     }
-    let svg = convergence_plot(&title, &results, opts.budget, tol)?;
+    let svg = convergence_plot(&title, sp.length_unit(), &results, opts.budget, tol)?;
     let mut writes: Vec<(String, Vec<u8>)> = vec![
         ("compare.md".into(), md.into_bytes()),
         ("compare.csv".into(), csv_of(&rows)?),
