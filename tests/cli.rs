@@ -516,3 +516,43 @@ fn plot_input_draws_rotations_transmissions_and_velocity_ratios_against_the_inpu
         "no negative zero ticks"
     );
 }
+
+#[test]
+fn view_sets_the_plot_s_window_and_clips_what_lies_outside() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg_of = |args: &[&str], name: &str| {
+        let out = dir.path().join(name);
+        let mut all = vec![
+            "analyze",
+            "problems/crank_rocker.toml",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        all.extend_from_slice(args);
+        let (ok, _, err) = centrode(&all);
+        assert!(ok, "{err}");
+        std::fs::read_to_string(out.join("analysis.svg")).unwrap()
+    };
+    // The crank's pivot A (0, 0) and pin B (0, 10) lie in the window, the rocker's D (40, 0)
+    // and C (35, 30) and the coupler point P (20, 35) outside: their labels are left out.
+    let label = |svg: &str, name: &str| svg.contains(&format!(">\n{name}\n</text>"));
+    let full = svg_of(&[], "full");
+    assert!(["A", "B", "C", "D", "P"].iter().all(|n| label(&full, n)));
+    let part = svg_of(&["--view=-12,12,-12,14"], "part");
+    assert!(label(&part, "A") && label(&part, "B"));
+    assert!(!label(&part, "C") && !label(&part, "D") && !label(&part, "P"));
+    for (bad, says) in [
+        ("0,1,2", "four numbers"),
+        ("1,0,0,1", "x0 < x1"),
+        ("0,1,0,nan", "finite"),
+    ] {
+        let (ok, _, err) = centrode(&[
+            "analyze",
+            "problems/crank_rocker.toml",
+            &format!("--view={bad}"),
+            "--out",
+            dir.path().join("bad").to_str().unwrap(),
+        ]);
+        assert!(!ok && err.contains(says), "{bad}: {err}");
+    }
+}

@@ -116,6 +116,61 @@ pub struct Figure {
     pub branch_ends: Vec<(f64, f64)>,
     /// Draw a zoomed inset of the target region (the series with `Style::Dots` and the errors).
     pub inset: bool,
+    /// The window to show, [x0, x1, y0, y1] in the length unit (None: around the mechanism,
+    /// its paths and its targets); what lies outside is clipped and counted in the legend.
+    pub view: Option<[f64; 4]>,
+}
+
+/// The pieces of the polyline `pts` inside the window (x0, x1, y0, y1): each segment cut
+/// to it (Liang-Barsky), consecutive inside parts joined, the polyline split where it leaves.
+fn clip_polyline(
+    pts: &[(f64, f64)],
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut open = false;
+    let near = |a: (f64, f64), b: (f64, f64)| a == b;
+    for w in pts.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        let mut keep = true;
+        for (p, q) in [
+            (-dx, a.0 - x0),
+            (dx, x1 - a.0),
+            (-dy, a.1 - y0),
+            (dy, y1 - a.1),
+        ] {
+            if p == 0.0 {
+                if q < 0.0 {
+                    keep = false;
+                }
+            } else {
+                let r = q / p;
+                if p < 0.0 {
+                    t0 = t0.max(r);
+                } else {
+                    t1 = t1.min(r);
+                }
+            }
+        }
+        if !keep || t0 > t1 {
+            open = false;
+            continue;
+        }
+        let pa = (a.0 + t0 * dx, a.1 + t0 * dy);
+        let pb = (a.0 + t1 * dx, a.1 + t1 * dy);
+        match out.last_mut() {
+            Some(last) if open && last.last().is_some_and(|&l| near(l, pa)) => last.push(pb),
+            _ => out.push(vec![pa, pb]),
+        }
+        // The piece goes on only where the segment ends inside.
+        open = t1 >= 1.0;
+    }
+    if pts.len() == 1 && pts[0].0 >= x0 && pts[0].0 <= x1 && pts[0].1 >= y0 && pts[0].1 <= y1 {
+        out.push(vec![pts[0]]);
+    }
+    out
 }
 
 /// The plot's pixel layout: the data area on the left, the legend (and inset) on the right.
@@ -149,9 +204,15 @@ impl Figure {
             bb.grow(*a);
             bb.grow(*b);
         }
+        if let Some([x0, x1, y0, y1]) = self.view {
+            bb = Bounds {
+                lo: (x0, y0),
+                hi: (x1, y1),
+            };
+        }
         let size = bb.size();
         let mid = bb.mid();
-        let clip = 1.5 * size;
+        let clip = if self.view.is_some() { 0.5 } else { 1.5 } * size;
         let inside = |p: &(f64, f64)| (p.0 - mid.0).abs() <= clip && (p.1 - mid.1).abs() <= clip;
         let mut clipped_counts = Vec::new();
         let series: Vec<Series> = self
@@ -171,9 +232,11 @@ impl Figure {
                 )
             })
             .collect();
-        for s in &series {
-            for p in s.pieces.iter().flatten() {
-                bb.grow(*p);
+        if self.view.is_none() {
+            for s in &series {
+                for p in s.pieces.iter().flatten() {
+                    bb.grow(*p);
+                }
             }
         }
         // Square data units: the spans follow the plotting area's aspect.
@@ -230,17 +293,27 @@ impl Figure {
                 .draw()
                 .map_err(|x| e(&x))?;
             let mut keys: Vec<(String, Key)> = Vec::new();
+            // Everything is clipped to the window: lines cut at its edge, markers and labels
+            // outside left out (plotters would pin them to the edge).
+            let window = (xr.start, xr.end, yr.start, yr.end);
+            let inside = |p: &(f64, f64)| {
+                p.0 >= window.0 && p.0 <= window.1 && p.1 >= window.2 && p.1 <= window.3
+            };
+            let clip = |pts: &[(f64, f64)]| clip_polyline(pts, window);
             // Regions.
             for (a, b) in &self.regions {
+                let c =
+                    |p: &(f64, f64)| (p.0.clamp(window.0, window.1), p.1.clamp(window.2, window.3));
+                let (a, b) = (c(a), c(b));
                 chart
                     .draw_series(std::iter::once(Rectangle::new(
-                        [*a, *b],
+                        [a, b],
                         RGBColor(44, 160, 44).mix(0.08).filled(),
                     )))
                     .map_err(|x| e(&x))?;
                 chart
                     .draw_series(std::iter::once(Rectangle::new(
-                        [*a, *b],
+                        [a, b],
                         RGBColor(44, 160, 44).stroke_width(1),
                     )))
                     .map_err(|x| e(&x))?;
@@ -251,9 +324,9 @@ impl Figure {
             // Paths: joints grey, tracer points' coupler curves in colour.
             let grey = RGBColor(175, 175, 175);
             for s in &self.paths {
-                for piece in &s.pieces {
+                for piece in s.pieces.iter().flat_map(|p| clip(p)) {
                     chart
-                        .draw_series(LineSeries::new(piece.iter().copied(), grey.stroke_width(1)))
+                        .draw_series(LineSeries::new(piece, grey.stroke_width(1)))
                         .map_err(|x| e(&x))?;
                 }
             }
@@ -262,12 +335,9 @@ impl Figure {
             }
             let curve_colour = RGBColor(31, 119, 180);
             for s in &self.curves {
-                for piece in &s.pieces {
+                for piece in s.pieces.iter().flat_map(|p| clip(p)) {
                     chart
-                        .draw_series(LineSeries::new(
-                            piece.iter().copied(),
-                            curve_colour.stroke_width(2),
-                        ))
+                        .draw_series(LineSeries::new(piece, curve_colour.stroke_width(2)))
                         .map_err(|x| e(&x))?;
                 }
                 if !s.pieces.is_empty() {
@@ -276,12 +346,11 @@ impl Figure {
             }
             // Error lines.
             for (a, b) in &self.errors {
-                chart
-                    .draw_series(LineSeries::new(
-                        [*a, *b],
-                        RGBColor(60, 60, 60).stroke_width(1),
-                    ))
-                    .map_err(|x| e(&x))?;
+                for piece in clip(&[*a, *b]) {
+                    chart
+                        .draw_series(LineSeries::new(piece, RGBColor(60, 60, 60).stroke_width(1)))
+                        .map_err(|x| e(&x))?;
+                }
             }
             // Guides under the bodies: the line through the guide points, over them and the
             // sliding point, drawn as a slot.
@@ -294,12 +363,14 @@ impl Figure {
                 let pad = 2.0 * label_offset / dir.norm();
                 let (t0, t1) = (t.min(0.0) - pad, t.max(1.0) + pad);
                 let ends = [a + dir * t0, a + dir * t1].map(|v| (v.x, v.y));
-                chart
-                    .draw_series(LineSeries::new(ends, slot.stroke_width(7)))
-                    .map_err(|x| e(&x))?;
-                chart
-                    .draw_series(LineSeries::new(ends, WHITE.stroke_width(3)))
-                    .map_err(|x| e(&x))?;
+                for piece in clip(&ends) {
+                    chart
+                        .draw_series(LineSeries::new(piece.clone(), slot.stroke_width(7)))
+                        .map_err(|x| e(&x))?;
+                    chart
+                        .draw_series(LineSeries::new(piece, WHITE.stroke_width(3)))
+                        .map_err(|x| e(&x))?;
+                }
             }
             if !mech.slides.is_empty() {
                 keys.push(("guide (a pin slides in it)".into(), Key::Line(slot, 7)));
@@ -312,19 +383,17 @@ impl Figure {
                     Vec2::new(x[2 * to], x[2 * to + 1]),
                 );
                 let cylinder = RGBColor(122, 92, 46);
-                chart
-                    .draw_series(LineSeries::new(
-                        [(a.x, a.y), (b.x, b.y)],
-                        RGBColor(85, 85, 85).stroke_width(3),
-                    ))
-                    .map_err(|x| e(&x))?;
+                for piece in clip(&[(a.x, a.y), (b.x, b.y)]) {
+                    chart
+                        .draw_series(LineSeries::new(piece, RGBColor(85, 85, 85).stroke_width(3)))
+                        .map_err(|x| e(&x))?;
+                }
                 let c = a + (b - a) * 0.6;
-                chart
-                    .draw_series(LineSeries::new(
-                        [(a.x, a.y), (c.x, c.y)],
-                        cylinder.stroke_width(9),
-                    ))
-                    .map_err(|x| e(&x))?;
+                for piece in clip(&[(a.x, a.y), (c.x, c.y)]) {
+                    chart
+                        .draw_series(LineSeries::new(piece, cylinder.stroke_width(9)))
+                        .map_err(|x| e(&x))?;
+                }
                 keys.push((
                     "linear actuator (cylinder and rod)".into(),
                     Key::Line(cylinder, 9),
@@ -342,6 +411,9 @@ impl Figure {
                     .collect();
                 if pts.len() > 2 {
                     pts.push(pts[0]);
+                }
+                // A plate is filled where the window holds it whole.
+                if pts.len() > 3 && pts.iter().all(inside) {
                     chart
                         .draw_series(std::iter::once(Polygon::new(
                             pts.clone(),
@@ -349,9 +421,11 @@ impl Figure {
                         )))
                         .map_err(|x| e(&x))?;
                 }
-                chart
-                    .draw_series(LineSeries::new(pts, BLACK.stroke_width(3)))
-                    .map_err(|x| e(&x))?;
+                for piece in clip(&pts) {
+                    chart
+                        .draw_series(LineSeries::new(piece, BLACK.stroke_width(3)))
+                        .map_err(|x| e(&x))?;
+                }
             }
             // Coloured series on top of the mechanism, so a centre at a pivot stays visible.
             for (colour_index, (s, out)) in series.iter().zip(&clipped_counts).enumerate() {
@@ -360,7 +434,8 @@ impl Figure {
                 if *out > 0 {
                     label.push_str(&format!(" ({out} beyond the view)"));
                 }
-                for piece in &s.pieces {
+                for piece in s.pieces.iter().flat_map(|p| clip(p)) {
+                    let piece = &piece;
                     match s.style {
                         Style::Line => {
                             chart
@@ -406,7 +481,7 @@ impl Figure {
                     Key::Line(RGBColor(60, 60, 60), 1),
                 ));
             }
-            for p in &self.branch_ends {
+            for p in self.branch_ends.iter().filter(|p| inside(p)) {
                 chart
                     .draw_series(std::iter::once(Cross::new(
                         *p,
@@ -434,6 +509,9 @@ impl Figure {
             let mut ground_points = false;
             for (i, p) in mech.points.iter().enumerate() {
                 let q = (x[2 * i], x[2 * i + 1]);
+                if !inside(&q) {
+                    continue;
+                }
                 if p.fixed && !pivot(i) {
                     ground_points = true;
                     chart
@@ -666,6 +744,7 @@ pub fn analysis_plot(
     request: &AnalysisRequest,
     drawn: &Drawn,
     summary: &Summary,
+    view: Option<[f64; 4]>,
 ) -> Result<String, FigureError> {
     let rows = &drawn.rows;
     let poses: Vec<(bool, &[f64])> = rows.iter().map(|r| (r.assembled, &r.x[..])).collect();
@@ -736,6 +815,7 @@ pub fn analysis_plot(
         curves,
         series,
         branch_ends,
+        view,
         ..Figure::default()
     }
     .svg(mech)
@@ -748,6 +828,7 @@ pub fn synthesis_plot(
     sp: &SynthesisProblem,
     z: &[f64],
     report: &SynthReport,
+    view: Option<[f64; 4]>,
 ) -> Result<String, FigureError> {
     let mut ev = Evaluator::new(sp);
     let mut series = Vec::new();
@@ -879,6 +960,7 @@ pub fn synthesis_plot(
         errors,
         regions,
         inset: true,
+        view,
         ..Figure::default()
     }
     .svg(&sp.mech)

@@ -57,6 +57,10 @@ enum Command {
         /// transmission angles and the velocity ratios against the input.
         #[arg(long)]
         plot_input: bool,
+        /// The plot's window, x0,x1,y0,y1 in the file's length unit [default: around the
+        /// mechanism and its paths].
+        #[arg(long, value_parser = commands::parse_view, allow_hyphen_values = true)]
+        view: Option<[f64; 4]>,
     },
     /// Write the animated HTML viewer of a problem file's analysis (a best.toml of synth
     /// included) without the CSV and plot.
@@ -113,6 +117,7 @@ fn main() -> ExitCode {
             png,
             dxf,
             plot_input,
+            view,
         } => commands::analyze::command(
             &file,
             &out,
@@ -123,6 +128,7 @@ fn main() -> ExitCode {
                 png,
                 dxf,
                 input: plot_input,
+                view,
             },
         ),
         Command::View { file, out } => commands::analyze::view(&file, out.as_deref()),

@@ -22,6 +22,8 @@ pub struct Pages {
     pub dxf: bool,
     /// input.svg (input.png with `png`), the plots against the input.
     pub input: bool,
+    /// The plot's window (None: automatic).
+    pub view: Option<[f64; 4]>,
 }
 
 /// `centrode analyze FILE --out DIR [--velocities] [--accelerations] [--angles] [--html]
@@ -53,7 +55,7 @@ pub fn command(
         }
         r => r.with_context(writing)?,
     };
-    let svg = plot::analysis_plot(&mech, units, &request, &drawn, &summary)?;
+    let svg = plot::analysis_plot(&mech, units, &request, &drawn, &summary, pages.view)?;
     let mut files = vec!["analysis.csv", "analysis.svg"];
     let png = pages
         .png

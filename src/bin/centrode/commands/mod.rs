@@ -204,3 +204,28 @@ pub fn geometry_lines(mech: &centrode::Mechanism, units: &str) -> Vec<String> {
     }
     out
 }
+
+/// `--view x0,x1,y0,y1`: four finite numbers with x0 < x1 and y0 < y1.
+pub fn parse_view(text: &str) -> std::result::Result<[f64; 4], String> {
+    let v: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [x0, x1, y0, y1] = v[..] else {
+        return Err(format!(
+            "give the window as x0,x1,y0,y1 (four numbers), got {} value(s)",
+            v.len()
+        ));
+    };
+    let num = |s: &str| {
+        s.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("{s:?} is not a finite number"))
+    };
+    let w = [num(x0)?, num(x1)?, num(y0)?, num(y1)?];
+    if w[0] >= w[1] || w[2] >= w[3] {
+        return Err(format!(
+            "x0 < x1 and y0 < y1 are needed, got x {} to {} and y {} to {}",
+            w[0], w[1], w[2], w[3]
+        ));
+    }
+    Ok(w)
+}

@@ -62,6 +62,10 @@ pub struct Args {
     /// body, units from the file).
     #[arg(long)]
     pub dxf: bool,
+    /// The plot's window, x0,x1,y0,y1 in the file's length unit [default: around the
+    /// mechanism, its paths and its targets].
+    #[arg(long, value_parser = super::parse_view, allow_hyphen_values = true)]
+    pub view: Option<[f64; 4]>,
 }
 
 /// `centrode synth FILE ...`.
@@ -120,7 +124,7 @@ pub fn command(a: &Args) -> Result<()> {
         &mut rep,
         &a.out.join("best.toml"),
     )?;
-    let svg = plot::synthesis_plot(&sp, &result.best_z, &rep)?;
+    let svg = plot::synthesis_plot(&sp, &result.best_z, &rep, a.view)?;
     let page = match (&best, a.html) {
         (Some(best), true) => Some(viewer_page(&a.out.join("best.toml"), best, &sp, &rep)?),
         _ => None,
