@@ -223,7 +223,7 @@ pub fn convergence_plot(
 /// twenty series share one (with the marker shapes, k % 4, every pair differs further).
 fn series_colour(k: usize) -> RGBColor {
     let RGBColor(r, g, b) = TAB10[k % TAB10.len()];
-    if (k / TAB10.len()) % 2 == 0 {
+    if (k / TAB10.len()).is_multiple_of(2) {
         RGBColor(r, g, b)
     } else {
         let dark = |v: u8| (f64::from(v) * 0.55) as u8;
