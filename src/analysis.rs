@@ -5,6 +5,7 @@
 use std::ops::ControlFlow;
 
 use crate::kinematics::constraints::InputKind;
+use crate::kinematics::dyads::DyadJoint;
 use crate::kinematics::icr::{Icr, IcrSolver};
 use crate::kinematics::mechanism::Mechanism;
 use crate::kinematics::motion::{
@@ -884,6 +885,21 @@ pub struct Summary {
     /// [`SummaryBuilder::for_mechanism`]): the mechanism assembles there, in another assembly
     /// mode (a dyad flipped), which the sweep does not follow.
     pub other_mode: Vec<f64>,
+    /// Where the branch of the initial pose ends within the inputs swept (with
+    /// [`SummaryBuilder::for_mechanism`]), in walk order: the last assembled input and the
+    /// dyad of the closed-form plan nearest alignment there (the one that toggles: crank and
+    /// coupler, or coupler and rocker, in line), with its clearance (length unit).
+    pub branch_ends: Vec<BranchEnd>,
+}
+
+/// The end of a branch: its last assembled input (as shown) and the dyad that aligns there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BranchEnd {
+    /// The last assembled input before the branch ends.
+    pub at: f64,
+    /// The dyad nearest alignment at that pose and its clearance (None: the topology has no
+    /// closed-form plan to name one).
+    pub dyad: Option<(DyadJoint, f64)>,
 }
 
 /// A closest configuration off the branch with 1/2 |Phi|^2 below this times L^4 assembles
@@ -960,6 +976,13 @@ pub struct SummaryBuilder {
     other_mode_below: f64,
     other_down: Vec<f64>,
     other_up: Vec<f64>,
+    /// The dyads of the closed-form plan, the last assembled row of each walk (its input and
+    /// the nearest dyad to alignment), and the branch ends found.
+    dyads: Vec<DyadJoint>,
+    last_down: Option<BranchEnd>,
+    last_up: Option<BranchEnd>,
+    ends_down: Vec<BranchEnd>,
+    ends_up: Vec<BranchEnd>,
 }
 
 impl SummaryBuilder {
@@ -983,6 +1006,11 @@ impl SummaryBuilder {
             other_mode_below: 0.0,
             other_down: Vec::new(),
             other_up: Vec::new(),
+            dyads: Vec::new(),
+            last_down: None,
+            last_up: None,
+            ends_down: Vec::new(),
+            ends_up: Vec::new(),
         }
     }
 
@@ -993,6 +1021,7 @@ impl SummaryBuilder {
             .with_slides(mech)
             .with_transmissions(mech.transmissions());
         b.other_mode_below = OTHER_MODE_RESIDUAL * mech.length_scale().powi(4);
+        b.dyads = mech.dyad_joints();
         b
     }
 
@@ -1043,6 +1072,24 @@ impl SummaryBuilder {
             &mut self.up
         };
         w.first_assembled.get_or_insert(row.assembled);
+        let (last, ends) = if row.phi < 0.0 {
+            (&mut self.last_down, &mut self.ends_down)
+        } else {
+            (&mut self.last_up, &mut self.ends_up)
+        };
+        if !row.assembled {
+            // The walk leaves its branch here: the last assembled row ends it.
+            if let Some(end) = last.take() {
+                ends.push(end);
+            }
+        } else {
+            let dyad = self
+                .dyads
+                .iter()
+                .map(|&j| (j, j.clearance(row.x).0))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            *last = Some(BranchEnd { at: d, dyad });
+        }
         if !row.assembled {
             w.open = false;
             if row.residual < self.other_mode_below {
@@ -1114,10 +1161,15 @@ impl SummaryBuilder {
             transmissions,
             mut other_down,
             other_up,
+            ends_down,
+            ends_up,
             ..
         } = self;
         other_down.reverse();
         other_down.extend(other_up);
+        let mut branch_ends = ends_down;
+        branch_ends.reverse();
+        branch_ends.extend(ends_up);
         let mut ranges: Vec<Range> = down
             .ranges
             .iter()
@@ -1154,6 +1206,7 @@ impl SummaryBuilder {
             slides: travel,
             transmissions,
             other_mode: other_down,
+            branch_ends,
         }
     }
 }

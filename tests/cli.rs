@@ -556,3 +556,45 @@ fn view_sets_the_plot_s_window_and_clips_what_lies_outside() {
         assert!(!ok && err.contains(says), "{bad}: {err}");
     }
 }
+
+#[test]
+fn analyze_says_why_a_branch_ends_and_where_the_other_circuit_assembles() {
+    // A Grashof four-bar (ground 4, crank 3, coupler sqrt(17), rocker 2) driven by its
+    // longer side link A-B, which only rocks: its branch ends where the coupler and the
+    // rocker come into line (C on the line B-D), at -58 and 31 degrees to the inputs' step;
+    // the other circuit (the rocker's other assembly mode) assembles near -180 and 180.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("rocking.toml");
+    std::fs::write(
+        &file,
+        "[points]\nA = { x = 0.0, y = 0.0, fixed = true }\nD = { x = 4.0, y = 0.0, fixed = true }\n\
+         B = { x = 0.0, y = 3.0 }\nC = { x = 4.0, y = 2.0 }\n[bodies]\nground = [\"A\", \"D\"]\n\
+         crank = [\"A\", \"B\"]\ncoupler = [\"B\", \"C\"]\nrocker = [\"D\", \"C\"]\n[driver]\n\
+         body = \"crank\"\nrelative_to = \"ground\"\n",
+    )
+    .unwrap();
+    let (ok, stdout, err) = centrode(&[
+        "analyze",
+        file.to_str().unwrap(),
+        "--out",
+        dir.path().join("o").to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        stdout.contains("assembled input range: -58 to 31 deg"),
+        "{stdout}"
+    );
+    for end in ["-58", "31"] {
+        assert!(
+            stdout.contains(&format!(
+                "the branch ends after {end} deg: the dyad B-C-D comes into line there"
+            )),
+            "{stdout}"
+        );
+    }
+    assert!(
+        stdout.contains("assembles in another assembly mode (a dyad flipped; not followed, written assembled = false) at 90 input(s): -180 deg,"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("four-bar loop ground, crank, coupler, rocker: crank-rocker"));
+}

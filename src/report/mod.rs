@@ -538,9 +538,8 @@ pub fn stream_analysis_until(
     columns: CsvColumns,
     interrupt: &std::sync::atomic::AtomicBool,
 ) -> std::io::Result<Streamed> {
-    let mut summary = SummaryBuilder::new(request.phi.len(), request.centres.len())
-        .with_slides(mech)
-        .with_transmissions(mech.transmissions());
+    let mut summary =
+        SummaryBuilder::new(request.phi.len(), request.centres.len()).for_mechanism(mech);
     let mut drawn = DrawnBuilder::new(&request.phi);
     let format = AnalysisCsv::new(mech, request, columns);
     let mut lines = match table {

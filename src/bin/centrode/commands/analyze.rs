@@ -127,6 +127,34 @@ pub fn command(
             degrees(r.to)
         );
     }
+    for end in &s.branch_ends {
+        let name = |p: usize| mech.points[p].name.as_str();
+        match end.dyad {
+            Some((j, h)) => {
+                let dyad = if j.p == j.q {
+                    format!("the dyad {}-{}-{}", name(j.a), name(j.p), name(j.b))
+                } else {
+                    format!(
+                        "the links {}-{} and {}-{}",
+                        name(j.a),
+                        name(j.p),
+                        name(j.q),
+                        name(j.b)
+                    )
+                };
+                say!(
+                    "  the branch ends after {}{in_unit}: {dyad} comes into line there (a limit position; clearance {}{})",
+                    degrees(end.at),
+                    centrode::error::significant(h, 3),
+                    if units.is_empty() { String::new() } else { format!(" {units}") }
+                );
+            }
+            None => say!(
+                "  the branch ends after {}{in_unit} (a limit position)",
+                degrees(end.at)
+            ),
+        }
+    }
     if !s.other_mode.is_empty() {
         say!(
             "  assembles in another assembly mode (a dyad flipped; not followed, written assembled = false) at {} input(s): {}",
