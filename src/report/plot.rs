@@ -121,6 +121,69 @@ pub struct Figure {
     pub view: Option<[f64; 4]>,
 }
 
+/// Where a point's label goes (its text's top-left corner, data units): of eight places
+/// around the point at `offset`, the one whose text box keeps farthest from the drawn
+/// `segments` (the up-right place when nothing is near), so that links do not cover it.
+fn label_place(
+    q: (f64, f64),
+    name: &str,
+    offset: f64,
+    segments: &[((f64, f64), (f64, f64))],
+) -> (f64, f64) {
+    // The text box: about 0.75 offset per character wide, 1.3 offsets high, hanging from its
+    // top-left corner.
+    let (w, h) = (
+        0.75 * offset * name.chars().count().max(1) as f64,
+        1.3 * offset,
+    );
+    let candidates = [
+        (offset, 1.6 * offset),
+        (offset, -0.4 * offset),
+        (-offset - w, 1.6 * offset),
+        (-offset - w, -0.4 * offset),
+        (-0.5 * w, 2.4 * offset),
+        (-0.5 * w, -1.2 * offset),
+        (1.4 * offset, 0.6 * offset),
+        (-1.4 * offset - w, 0.6 * offset),
+    ];
+    let dist = |p: (f64, f64), (a, b): ((f64, f64), (f64, f64))| {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let l2 = dx * dx + dy * dy;
+        let t = if l2 > 0.0 {
+            (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        ((p.0 - a.0 - t * dx).powi(2) + (p.1 - a.1 - t * dy).powi(2)).sqrt()
+    };
+    // A box's clearance: the least distance of its centre and corners from the segments.
+    let clearance = |(ox, oy): (f64, f64)| {
+        let (x0, y1) = (q.0 + ox, q.1 + oy);
+        let probes = [
+            (x0 + 0.5 * w, y1 - 0.5 * h),
+            (x0, y1),
+            (x0 + w, y1),
+            (x0, y1 - h),
+            (x0 + w, y1 - h),
+        ];
+        probes
+            .iter()
+            .flat_map(|&p| segments.iter().map(move |&s| dist(p, s)))
+            .fold(f64::INFINITY, f64::min)
+    };
+    // The first place is kept unless another is clearly clearer.
+    let first = clearance(candidates[0]);
+    if first >= 0.5 * h {
+        return (q.0 + candidates[0].0, q.1 + candidates[0].1);
+    }
+    let best = candidates
+        .iter()
+        .copied()
+        .max_by(|a, b| clearance(*a).total_cmp(&clearance(*b)))
+        .unwrap_or(candidates[0]);
+    (q.0 + best.0, q.1 + best.1)
+}
+
 /// The pieces of the polyline `pts` inside the window (x0, x1, y0, y1): each segment cut
 /// to it (Liang-Barsky), consecutive inside parts joined, the polyline split where it leaves.
 fn clip_polyline(
@@ -506,6 +569,28 @@ impl Figure {
                     || mech.slides.iter().any(|s| s.point == i)
                     || matches!(mech.driver, crate::kinematics::Driver::Distance { from, to } if from == i || to == i)
             };
+            // The drawn lines the labels keep clear of: the bodies' outlines, the guides and
+            // an actuator at this pose.
+            let at_pose = |i: usize| (x[2 * i], x[2 * i + 1]);
+            let mut segments: Vec<((f64, f64), (f64, f64))> = Vec::new();
+            for (b, body) in mech.bodies.iter().enumerate() {
+                if b == mech.ground {
+                    continue;
+                }
+                let n = body.points.len();
+                for k in 0..n {
+                    if n == 2 && k == 1 {
+                        break;
+                    }
+                    segments.push((at_pose(body.points[k]), at_pose(body.points[(k + 1) % n])));
+                }
+            }
+            for sl in &mech.slides {
+                segments.push((at_pose(sl.on.0), at_pose(sl.on.1)));
+            }
+            if let crate::kinematics::Driver::Distance { from, to } = mech.driver {
+                segments.push((at_pose(from), at_pose(to)));
+            }
             let mut ground_points = false;
             for (i, p) in mech.points.iter().enumerate() {
                 let q = (x[2 * i], x[2 * i + 1]);
@@ -537,10 +622,11 @@ impl Figure {
                         .draw_series(std::iter::once(Circle::new(q, 4, BLACK.stroke_width(2))))
                         .map_err(|x| e(&x))?;
                 }
+                let at = label_place(q, &p.name, label_offset, &segments);
                 chart
                     .draw_series(std::iter::once(Text::new(
                         p.name.clone(),
-                        (q.0 + label_offset, q.1 + 1.6 * label_offset),
+                        at,
                         ("sans-serif", 15),
                     )))
                     .map_err(|x| e(&x))?;
