@@ -121,6 +121,9 @@ pub struct Figure {
     pub view: Option<[f64; 4]>,
 }
 
+/// A line segment in data units.
+type Segment = ((f64, f64), (f64, f64));
+
 /// Where a point's label goes (its text's top-left corner, data units): of eight places
 /// around the point at `offset`, the one whose text box keeps farthest from the drawn
 /// `segments` (the up-right place when nothing is near), so that links do not cover it.
@@ -128,7 +131,7 @@ fn label_place(
     q: (f64, f64),
     name: &str,
     offset: f64,
-    segments: &[((f64, f64), (f64, f64))],
+    segments: &[Segment],
 ) -> (f64, f64) {
     // The text box: about 0.75 offset per character wide, 1.3 offsets high, hanging from its
     // top-left corner.
@@ -146,7 +149,7 @@ fn label_place(
         (1.4 * offset, 0.6 * offset),
         (-1.4 * offset - w, 0.6 * offset),
     ];
-    let dist = |p: (f64, f64), (a, b): ((f64, f64), (f64, f64))| {
+    let dist = |p: (f64, f64), (a, b): Segment| {
         let (dx, dy) = (b.0 - a.0, b.1 - a.1);
         let l2 = dx * dx + dy * dy;
         let t = if l2 > 0.0 {
@@ -572,7 +575,7 @@ impl Figure {
             // The drawn lines the labels keep clear of: the bodies' outlines, the guides and
             // an actuator at this pose.
             let at_pose = |i: usize| (x[2 * i], x[2 * i + 1]);
-            let mut segments: Vec<((f64, f64), (f64, f64))> = Vec::new();
+            let mut segments: Vec<Segment> = Vec::new();
             for (b, body) in mech.bodies.iter().enumerate() {
                 if b == mech.ground {
                     continue;
