@@ -598,3 +598,27 @@ fn analyze_says_why_a_branch_ends_and_where_the_other_circuit_assembles() {
     );
     assert!(stdout.contains("four-bar loop ground, crank, coupler, rocker: crank-rocker"));
 }
+
+#[test]
+fn a_motion_generation_plot_draws_the_target_and_achieved_orientations() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ok, _, err) = centrode(&[
+        "synth",
+        "problems/motion_fourbar.toml",
+        "--quiet",
+        "--budget",
+        "3000",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let svg = std::fs::read_to_string(dir.path().join("synthesis.svg")).unwrap();
+    assert!(
+        svg.contains("target orientation: pose of P and B-C"),
+        "legend"
+    );
+    assert!(
+        svg.contains("achieved orientation: pose of P and B-C"),
+        "legend"
+    );
+}

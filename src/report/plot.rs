@@ -127,12 +127,7 @@ type Segment = ((f64, f64), (f64, f64));
 /// Where a point's label goes (its text's top-left corner, data units): of eight places
 /// around the point at `offset`, the one whose text box keeps farthest from the drawn
 /// `segments` (the up-right place when nothing is near), so that links do not cover it.
-fn label_place(
-    q: (f64, f64),
-    name: &str,
-    offset: f64,
-    segments: &[Segment],
-) -> (f64, f64) {
+fn label_place(q: (f64, f64), name: &str, offset: f64, segments: &[Segment]) -> (f64, f64) {
     // The text box: about 0.75 offset per character wide, 1.3 offsets high, hanging from its
     // top-left corner.
     let (w, h) = (
@@ -938,6 +933,38 @@ pub fn synthesis_plot(
             if let (Some(a), Some(b)) = (p.target, p.achieved) {
                 errors.push(((a[0], a[1]), (b[0], b[1])));
             }
+        }
+        // Motion generation: each target's orientation and the achieved one, as short lines
+        // from the points along the segment's direction (as long as the angle's weighing
+        // length, at least 4 % of the design's size).
+        if let crate::synthesis::model::Follows::Pose { length, .. } = t.follows {
+            let l = length.max(0.04 * sp.length);
+            let tick = |at: Option<[f64; 2]>, deg: Option<f64>| match (at, deg) {
+                (Some(p), Some(d)) => {
+                    let (sn, cs) = d.to_radians().sin_cos();
+                    vec![
+                        Some((p[0], p[1])),
+                        Some((p[0] + l * cs, p[1] + l * sn)),
+                        None,
+                    ]
+                }
+                _ => Vec::new(),
+            };
+            // The achieved under the target, so that both show where they differ.
+            series.push(Series::from_points(
+                format!("achieved orientation: {}", t.name),
+                Style::Line,
+                tr.points
+                    .iter()
+                    .flat_map(|p| tick(p.achieved, p.achieved_angle_deg)),
+            ));
+            series.push(Series::from_points(
+                format!("target orientation: {}", t.name),
+                Style::Line,
+                tr.points
+                    .iter()
+                    .flat_map(|p| tick(p.target, p.target_angle_deg)),
+            ));
         }
         let (lo, hi) = tr
             .points
