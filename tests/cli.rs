@@ -622,3 +622,36 @@ fn a_motion_generation_plot_draws_the_target_and_achieved_orientations() {
         "legend"
     );
 }
+
+#[test]
+fn an_analysis_draws_the_problem_s_synthesis_targets() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ok, _, err) = centrode(&[
+        "analyze",
+        "problems/knee_sixbar.toml",
+        "--html",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let svg = std::fs::read_to_string(dir.path().join("analysis.svg")).unwrap();
+    // (The legend wraps the long name.)
+    assert!(svg.contains("synthesis target: centre of link6"));
+    let page = std::fs::read_to_string(dir.path().join("analysis.html")).unwrap();
+    // The view's targets: the file's 25 points, none achieved (no design is evaluated).
+    let json = page
+        .split("application/json\">")
+        .nth(1)
+        .unwrap()
+        .split("</script>")
+        .next()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_str(&json.replace("<\\/", "</")).unwrap();
+    let t = &v["targets"][0];
+    assert_eq!(t["points"].as_array().unwrap().len(), 25);
+    assert!(t["achieved"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|a| a.is_null()));
+}

@@ -829,6 +829,7 @@ pub fn analysis_plot(
     drawn: &Drawn,
     summary: &Summary,
     view: Option<[f64; 4]>,
+    targets: &[(String, Vec<(f64, f64)>)],
 ) -> Result<String, FigureError> {
     let rows = &drawn.rows;
     let poses: Vec<(bool, &[f64])> = rows.iter().map(|r| (r.assembled, &r.x[..])).collect();
@@ -897,7 +898,16 @@ pub fn analysis_plot(
         pose: mech.initial_coordinates(),
         paths,
         curves,
-        series,
+        series: series
+            .into_iter()
+            .chain(targets.iter().map(|(name, pts)| {
+                Series::from_points(
+                    format!("synthesis target: {name}"),
+                    Style::Dots,
+                    pts.iter().map(|&p| Some(p)),
+                )
+            }))
+            .collect(),
         branch_ends,
         view,
         ..Figure::default()

@@ -225,6 +225,30 @@ impl View {
         }
     }
 
+    /// Adds the targets of a problem's `[synthesis]` to the view of its analysis (their
+    /// points only: no design is evaluated), those in the ground's frame or a body's.
+    pub fn with_problem_targets(mut self, sp: &crate::synthesis::SynthesisProblem) -> View {
+        use crate::synthesis::model::Follows;
+        for t in sp
+            .targets
+            .iter()
+            .filter(|t| !t.assembly_only && t.follows.has_position())
+        {
+            let frame = match t.follows {
+                Follows::Icr { frame, .. } => frame,
+                _ => None,
+            };
+            self.targets.push(ViewTarget {
+                name: t.name.clone(),
+                frame,
+                points: t.points.iter().map(|p| [p.x, p.y]).collect(),
+                achieved: vec![None; t.points.len()],
+                input_deg: Vec::new(),
+            });
+        }
+        self
+    }
+
     /// Adds the targets of a synthesis report (centre targets in a moving frame keep it).
     pub fn with_targets(
         mut self,

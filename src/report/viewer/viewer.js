@@ -275,7 +275,7 @@
     if (V.centres.length) items.push(["centre", "circle", "instant centre (this input)"]);
     if (V.targets.length) {
       items.push(["target", "circle", "target point"]);
-      items.push(["achieved", "circle", "achieved point (line: the error)"]);
+      if (V.targets.some((t) => t.achieved.some((a) => a))) items.push(["achieved", "circle", "achieved point (line: the error)"]);
     }
     if (V.assembled.some((a) => !a)) items.push(["closest", "line", "not assembled: closest configuration"]);
     let h = "<h2>legend</h2>";

@@ -55,7 +55,32 @@ pub fn command(
         }
         r => r.with_context(writing)?,
     };
-    let svg = plot::analysis_plot(&mech, units, &request, &drawn, &summary, pages.view)?;
+    // A problem's synthesis targets drawn with its analysis (those in the ground's frame on
+    // the plot; the viewer carries those in a body's frame with it).
+    let sp = match problem.file.synthesis {
+        Some(_) => Some(problem.synthesis()?),
+        None => None,
+    };
+    let targets: Vec<(String, Vec<(f64, f64)>)> = sp
+        .iter()
+        .flat_map(|sp| sp.targets().iter())
+        .filter(|t| !t.assembly_only && t.follows.has_position())
+        .filter(|t| {
+            !matches!(
+                t.follows,
+                centrode::synthesis::model::Follows::Icr { frame: Some(_), .. }
+            )
+        })
+        .map(|t| {
+            (
+                t.name.clone(),
+                t.points.iter().map(|p| (p.x, p.y)).collect(),
+            )
+        })
+        .collect();
+    let svg = plot::analysis_plot(
+        &mech, units, &request, &drawn, &summary, pages.view, &targets,
+    )?;
     let mut files = vec!["analysis.csv", "analysis.svg"];
     let png = pages
         .png
@@ -83,7 +108,11 @@ pub fn command(
         files.push("linkage.dxf");
     }
     if pages.html {
-        let page = View::of_analysis(&mech, units, &request, &drawn).html();
+        let mut view = View::of_analysis(&mech, units, &request, &drawn);
+        if let Some(sp) = &sp {
+            view = view.with_problem_targets(sp);
+        }
+        let page = view.html();
         set.add("analysis.html", &page.into())
             .with_context(writing)?;
         files.push("analysis.html");
