@@ -655,3 +655,36 @@ fn an_analysis_draws_the_problem_s_synthesis_targets() {
         .iter()
         .all(|a| a.is_null()));
 }
+
+#[test]
+fn curves_are_written_to_a_hundredth_of_a_pixel() {
+    // Hoeken's straight line deviates by 0.2 mm, under half a pixel at this plot's scale:
+    // whole-pixel coordinates would stair-step it. Its coupler curve is written exact.
+    let dir = tempfile::tempdir().unwrap();
+    let (ok, _, err) = centrode(&[
+        "analyze",
+        "problems/hoeken.toml",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let svg = std::fs::read_to_string(dir.path().join("analysis.svg")).unwrap();
+    assert!(!svg.contains("centrode-exact"), "every mark replaced");
+    let exact: Vec<&str> = svg
+        .lines()
+        .filter(|l| l.starts_with("<polyline") && l.contains("stroke-linejoin=\"round\""))
+        .collect();
+    assert!(!exact.is_empty());
+    let fractional = exact
+        .iter()
+        .flat_map(|l| {
+            l.split("points=\"")
+                .nth(1)
+                .unwrap()
+                .trim_end_matches("\"/>")
+                .split(' ')
+        })
+        .filter(|p| p.split(',').any(|v| !v.ends_with(".00")))
+        .count();
+    assert!(fractional > 100, "{fractional} points off the pixel grid");
+}

@@ -234,6 +234,27 @@ fn clip_polyline(
     out
 }
 
+/// The text of the marks that [`put_exact`] replaces by exact polylines.
+const EXACT_MARK: &str = "centrode-exact-polylines-";
+
+/// Replaces each mark `EXACT_MARK k` (a text element) in `svg` by group k of polylines.
+fn put_exact(svg: &mut String, groups: &[String]) {
+    for (k, group) in groups.iter().enumerate().rev() {
+        let mark = format!("{EXACT_MARK}{k}\n");
+        let Some(at) = svg.find(&mark) else { continue };
+        let (Some(start), Some(end)) = (svg[..at].rfind("<text"), svg[at..].find("</text>")) else {
+            continue;
+        };
+        let end = at + end + "</text>".len();
+        let end = if svg[end..].starts_with('\n') {
+            end + 1
+        } else {
+            end
+        };
+        svg.replace_range(start..end, group);
+    }
+}
+
 /// The plot's pixel layout: the data area on the left, the legend (and inset) on the right.
 const WIDTH: u32 = 1250;
 const HEIGHT: u32 = 900;
@@ -322,6 +343,8 @@ impl Figure {
         };
         let label_offset = 0.012 * 2.0 * half;
 
+        // The exact polylines, by group (see `mark_exact`).
+        let mut exact: Vec<String> = Vec::new();
         let mut svg = String::new();
         {
             let root = SVGBackend::with_string(&mut svg, (WIDTH, HEIGHT)).into_drawing_area();
@@ -361,6 +384,50 @@ impl Figure {
                 p.0 >= window.0 && p.0 <= window.1 && p.1 >= window.2 && p.1 <= window.3
             };
             let clip = |pts: &[(f64, f64)]| clip_polyline(pts, window);
+            // Curves are written as exact polylines (two decimals of a pixel; plotters rounds
+            // to whole pixels, which makes a 0.2 mm straight line stair-step): each group is
+            // marked where it belongs in the drawing order and put in place afterwards.
+            let (pxr, pyr) = chart.plotting_area().get_pixel_range();
+            let (pl, pw) = (f64::from(pxr.start), f64::from(pxr.end - pxr.start));
+            let (pb, ph) = (f64::from(pyr.end), f64::from(pyr.end - pyr.start));
+            let to_px = |p: &(f64, f64)| {
+                (
+                    pl + (p.0 - xr.start) / (xr.end - xr.start) * pw,
+                    pb - (p.1 - yr.start) / (yr.end - yr.start) * ph,
+                )
+            };
+            let polyline = |pts: &[(f64, f64)], c: RGBColor, w: u32| {
+                let points: Vec<String> = pts
+                    .iter()
+                    .map(|p| {
+                        let (x, y) = to_px(p);
+                        format!("{x:.2},{y:.2}")
+                    })
+                    .collect();
+                format!(
+                    "<polyline fill=\"none\" stroke=\"#{:02X}{:02X}{:02X}\" stroke-width=\"{w}\" stroke-linejoin=\"round\" points=\"{}\"/>\n",
+                    c.0,
+                    c.1,
+                    c.2,
+                    points.join(" ")
+                )
+            };
+            // The mark of group `exact.len()`, drawn now, replaced by its polylines later.
+            macro_rules! mark_exact {
+                ($group:expr) => {{
+                    let group: String = $group;
+                    if !group.is_empty() {
+                        chart
+                            .draw_series(std::iter::once(Text::new(
+                                format!("{EXACT_MARK}{}", exact.len()),
+                                (xr.start, yr.start),
+                                ("sans-serif", 1),
+                            )))
+                            .map_err(|x| e(&x))?;
+                        exact.push(group);
+                    }
+                }};
+            }
             // Regions.
             for (a, b) in &self.regions {
                 let c =
@@ -384,23 +451,23 @@ impl Figure {
             }
             // Paths: joints grey, tracer points' coupler curves in colour.
             let grey = RGBColor(175, 175, 175);
-            for s in &self.paths {
-                for piece in s.pieces.iter().flat_map(|p| clip(p)) {
-                    chart
-                        .draw_series(LineSeries::new(piece, grey.stroke_width(1)))
-                        .map_err(|x| e(&x))?;
-                }
-            }
+            mark_exact!(self
+                .paths
+                .iter()
+                .flat_map(|s| s.pieces.iter().flat_map(|p| clip(p)))
+                .map(|piece| polyline(&piece, grey, 1))
+                .collect());
             if self.paths.iter().any(|s| !s.pieces.is_empty()) {
                 keys.push(("paths of the joints".into(), Key::Line(grey, 1)));
             }
             let curve_colour = RGBColor(31, 119, 180);
             for s in &self.curves {
-                for piece in s.pieces.iter().flat_map(|p| clip(p)) {
-                    chart
-                        .draw_series(LineSeries::new(piece, curve_colour.stroke_width(2)))
-                        .map_err(|x| e(&x))?;
-                }
+                mark_exact!(s
+                    .pieces
+                    .iter()
+                    .flat_map(|p| clip(p))
+                    .map(|piece| polyline(&piece, curve_colour, 2))
+                    .collect());
                 if !s.pieces.is_empty() {
                     keys.push((s.label.clone(), Key::Line(curve_colour, 2)));
                 }
@@ -499,12 +566,7 @@ impl Figure {
                     let piece = &piece;
                     match s.style {
                         Style::Line => {
-                            chart
-                                .draw_series(LineSeries::new(
-                                    piece.iter().copied(),
-                                    colour.stroke_width(2),
-                                ))
-                                .map_err(|x| e(&x))?;
+                            mark_exact!(polyline(piece, colour, 2));
                             // Small markers: a trajectory that stays at one point shows.
                             chart
                                 .draw_series(
@@ -697,6 +759,7 @@ impl Figure {
             }
             root.present().map_err(|x| e(&x))?;
         }
+        put_exact(&mut svg, &exact);
         Ok(svg)
     }
 }
