@@ -688,3 +688,24 @@ fn curves_are_written_to_a_hundredth_of_a_pixel() {
         .count();
     assert!(fractional > 100, "{fractional} points off the pixel grid");
 }
+
+#[test]
+fn the_targets_inset_states_its_magnification() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ok, _, err) = centrode(&[
+        "synth",
+        "problems/knee_slot.toml",
+        "--quiet",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let svg = std::fs::read_to_string(dir.path().join("synthesis.svg")).unwrap();
+    let caption = svg
+        .split("targets, close up: ")
+        .nth(1)
+        .expect("an inset where the targets lie close together in a larger view");
+    let times: f64 = caption.split(' ').next().unwrap().parse().unwrap();
+    assert!(times >= 1.5, "{caption}");
+    assert!(caption.starts_with(&format!("{times} times the main plot")));
+}

@@ -711,16 +711,32 @@ impl Figure {
                     tb.grow(*a);
                     tb.grow(*b);
                 }
-                if tb.size() > 0.0 && tb.size() < 0.35 * 2.0 * half {
-                    let h = 0.6 * tb.size().max(1e-9);
+                // Drawn where it magnifies at least 1.5 times (its plotting area is about 265
+                // pixels high; the caption states the scale it has).
+                let h = 0.6 * tb.size().max(1e-9);
+                if tb.size() > 0.0 && (265.0 / (2.0 * h)) / (ph / (2.0 * hy)) >= 1.5 {
                     let m = tb.mid();
                     let inset = side.margin(HEIGHT - 330, 20, 10, 20);
                     inset.fill(&WHITE).map_err(|x| e(&x))?;
                     let mut ic = ChartBuilder::on(&inset)
-                        .caption("targets, close up", ("sans-serif", 14))
+                        .margin_top(24)
                         .x_label_area_size(25)
                         .y_label_area_size(45)
                         .build_cartesian_2d((m.0 - h)..(m.0 + h), (m.1 - h)..(m.1 + h))
+                        .map_err(|x| e(&x))?;
+                    // Its scale against the main plot's: pixels per unit of length in each.
+                    let (_, ipy) = ic.plotting_area().get_pixel_range();
+                    let magnified =
+                        (f64::from(ipy.end - ipy.start) / (2.0 * h)) / (ph / (2.0 * hy));
+                    inset
+                        .draw(&Text::new(
+                            format!(
+                                "targets, close up: {} times the main plot's scale",
+                                crate::error::significant(magnified, 2)
+                            ),
+                            (45, 2),
+                            ("sans-serif", 14),
+                        ))
                         .map_err(|x| e(&x))?;
                     ic.configure_mesh()
                         .light_line_style(WHITE.mix(0.0))
