@@ -1040,20 +1040,20 @@ pub fn synthesis_plot(
                 _ => Vec::new(),
             };
             // The achieved under the target, so that both show where they differ.
-            series.push(Series::from_points(
-                format!("achieved orientation: {}", t.name),
-                Style::Line,
-                tr.points
-                    .iter()
-                    .flat_map(|p| tick(p.achieved, p.achieved_angle_deg)),
-            ));
-            series.push(Series::from_points(
-                format!("target orientation: {}", t.name),
-                Style::Line,
-                tr.points
-                    .iter()
-                    .flat_map(|p| tick(p.target, p.target_angle_deg)),
-            ));
+            let of = |p: &crate::synthesis::report::PointReport, achieved: bool| {
+                if achieved {
+                    tick(p.achieved, p.achieved_angle_deg)
+                } else {
+                    tick(p.target, p.target_angle_deg)
+                }
+            };
+            for (what, achieved) in [("achieved", true), ("target", false)] {
+                series.push(Series::from_points(
+                    format!("{what} orientation: {}", t.name),
+                    Style::Line,
+                    tr.points.iter().flat_map(|p| of(p, achieved)),
+                ));
+            }
         }
         let (lo, hi) = tr
             .points

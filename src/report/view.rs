@@ -228,19 +228,14 @@ impl View {
     /// Adds the targets of a problem's `[synthesis]` to the view of its analysis (their
     /// points only: no design is evaluated), those in the ground's frame or a body's.
     pub fn with_problem_targets(mut self, sp: &crate::synthesis::SynthesisProblem) -> View {
-        use crate::synthesis::model::Follows;
         for t in sp
             .targets
             .iter()
             .filter(|t| !t.assembly_only && t.follows.has_position())
         {
-            let frame = match t.follows {
-                Follows::Icr { frame, .. } => frame,
-                _ => None,
-            };
             self.targets.push(ViewTarget {
                 name: t.name.clone(),
-                frame,
+                frame: t.follows.frame(),
                 points: t.points.iter().map(|p| [p.x, p.y]).collect(),
                 achieved: vec![None; t.points.len()],
                 input_deg: Vec::new(),
@@ -255,19 +250,14 @@ impl View {
         sp: &crate::synthesis::SynthesisProblem,
         report: &crate::synthesis::SynthReport,
     ) -> View {
-        use crate::synthesis::model::Follows;
         let targets = sp.targets.iter().filter(|t| !t.assembly_only);
         for (t, tr) in targets.zip(&report.targets) {
             if !t.follows.has_position() {
                 continue;
             }
-            let frame = match t.follows {
-                Follows::Icr { frame, .. } => frame,
-                _ => None,
-            };
             self.targets.push(ViewTarget {
                 name: t.name.clone(),
-                frame,
+                frame: t.follows.frame(),
                 points: tr.points.iter().filter_map(|p| p.target).collect(),
                 achieved: tr.points.iter().map(|p| p.achieved).collect(),
                 input_deg: tr.points.iter().map(|p| p.input_deg).collect(),

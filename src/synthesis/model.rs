@@ -103,6 +103,15 @@ impl Follows {
         !matches!(self, Follows::Angle { .. })
     }
 
+    /// The body whose initial frame the target's points are in (None: the ground's; only a
+    /// centre may be in another).
+    pub fn frame(&self) -> Option<usize> {
+        match *self {
+            Follows::Icr { frame, .. } => frame,
+            _ => None,
+        }
+    }
+
     /// Whether the target has an angle part (`Pose` and `Angle`).
     pub fn has_angle(&self) -> bool {
         matches!(self, Follows::Pose { .. } | Follows::Angle { .. })

@@ -65,12 +65,7 @@ pub fn command(
         .iter()
         .flat_map(|sp| sp.targets().iter())
         .filter(|t| !t.assembly_only && t.follows.has_position())
-        .filter(|t| {
-            !matches!(
-                t.follows,
-                centrode::synthesis::model::Follows::Icr { frame: Some(_), .. }
-            )
-        })
+        .filter(|t| t.follows.frame().is_none())
         .map(|t| {
             (
                 t.name.clone(),
