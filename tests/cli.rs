@@ -709,3 +709,29 @@ fn the_targets_inset_states_its_magnification() {
     assert!(times >= 1.5, "{caption}");
     assert!(caption.starts_with(&format!("{times} times the main plot")));
 }
+
+#[test]
+fn synth_plot_input_draws_each_target_point_s_error_against_the_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ok, printed, err) = centrode(&[
+        "synth",
+        "problems/knee_fourbar.toml",
+        "--quiet",
+        "--plot-input",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(printed.contains("errors.svg"), "{printed}");
+    let svg = std::fs::read_to_string(dir.path().join("errors.svg")).unwrap();
+    for text in [
+        "error at each target point",
+        "point error (mm)",
+        "input phi (deg)",
+        "centre of shank relative to thigh",
+    ] {
+        assert!(svg.contains(text), "errors.svg lacks {text:?}");
+    }
+    // One marker per target point (25), a circle each.
+    assert_eq!(svg.matches("<circle").count(), 25);
+}

@@ -241,3 +241,144 @@ pub fn input_plot(
     }
     Ok(svg)
 }
+
+/// The error at every target point of a synthesis report against its input (degrees): one
+/// panel of point errors (the length unit) and, where a target has angles, one of angle
+/// errors (degrees, achieved less target), each target a line with its points marked; points
+/// where the design does not assemble are left out.
+pub fn target_error_plot(
+    report: &crate::synthesis::SynthReport,
+    units: &str,
+    title: &str,
+) -> Result<String, FigureError> {
+    let e = |x: &dyn std::fmt::Display| FigureError::Plot(x.to_string());
+    let points: Vec<(String, Vec<(f64, f64)>)> = report
+        .targets
+        .iter()
+        .map(|t| {
+            let pts = t
+                .points
+                .iter()
+                .filter(|p| p.assembled)
+                .filter_map(|p| p.error.map(|v| (p.input_deg, v)))
+                .collect();
+            (t.name.clone(), pts)
+        })
+        .filter(|(_, p): &(String, Vec<(f64, f64)>)| !p.is_empty())
+        .collect();
+    let angles: Vec<(String, Vec<(f64, f64)>)> = report
+        .targets
+        .iter()
+        .map(|t| {
+            let pts = t
+                .points
+                .iter()
+                .filter(|p| p.assembled)
+                .filter_map(|p| p.angle_error_deg.map(|v| (p.input_deg, v)))
+                .collect();
+            (t.name.clone(), pts)
+        })
+        .filter(|(_, p): &(String, Vec<(f64, f64)>)| !p.is_empty())
+        .collect();
+    let unit = if units.is_empty() {
+        "length unit"
+    } else {
+        units
+    };
+    let panels: Vec<(&str, String, &Vec<(String, Vec<(f64, f64)>)>)> = [
+        (
+            "error at each target point",
+            format!("point error ({unit})"),
+            &points,
+        ),
+        (
+            "angle error at each target point (achieved less target)",
+            "angle error (deg)".to_string(),
+            &angles,
+        ),
+    ]
+    .into_iter()
+    .filter(|(_, _, c)| !c.is_empty())
+    .collect();
+    let all = panels
+        .iter()
+        .flat_map(|(_, _, c)| c.iter().flat_map(|(_, p)| p.iter()));
+    let (x0, x1) = all
+        .clone()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.0), b.max(p.0))
+        });
+    let (x0, x1) = if x0.is_finite() && x1 > x0 {
+        (x0, x1)
+    } else {
+        (x0.min(0.0) - 1.0, x1.max(0.0) + 1.0)
+    };
+    let height = 110 + 360 * panels.len().max(1) as u32;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|x| e(&x))?;
+        root.draw(&Text::new(title.to_string(), (20, 12), ("sans-serif", 22)))
+            .map_err(|x| e(&x))?;
+        root.draw(&Text::new(
+            "the synthesized design's error at every target point, against the input",
+            (20, 40),
+            ("sans-serif", 15).into_font().color(&RGBColor(80, 80, 80)),
+        ))
+        .map_err(|x| e(&x))?;
+        let body = root.margin(70, 10, 10, 10);
+        let areas = body.split_evenly((panels.len().max(1), 1));
+        for (area, (caption, y_desc, curves)) in areas.iter().zip(&panels) {
+            let vals = curves.iter().flat_map(|(_, p)| p.iter().map(|q| q.1));
+            let (lo, hi) = vals.fold((0.0f64, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+            let hi = if hi > lo { hi } else { lo + 1.0 };
+            let pad = 0.05 * (hi - lo);
+            let mut chart = ChartBuilder::on(area)
+                .caption(*caption, ("sans-serif", 16))
+                .margin(8)
+                .x_label_area_size(40)
+                .y_label_area_size(80)
+                .build_cartesian_2d(x0..x1, (lo - pad)..(hi + pad))
+                .map_err(|x| e(&x))?;
+            chart
+                .configure_mesh()
+                .light_line_style(WHITE.mix(0.0))
+                .bold_line_style(RGBColor(235, 235, 235))
+                .x_desc("input phi (deg)")
+                .y_desc(y_desc.clone())
+                .x_label_formatter(&|v| tick(*v, x1 - x0))
+                .y_label_formatter(&|v| tick(*v, hi - lo))
+                .label_style(("sans-serif", 13))
+                .axis_desc_style(("sans-serif", 14))
+                .draw()
+                .map_err(|x| e(&x))?;
+            for (i, (name, pts)) in curves.iter().enumerate() {
+                let colour = PALETTE[i % PALETTE.len()];
+                let mut pts = pts.clone();
+                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+                chart
+                    .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
+                    .map_err(|x| e(&x))?
+                    .label(name.clone())
+                    .legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
+                    });
+                chart
+                    .draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))
+                    .map_err(|x| e(&x))?;
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(RGBColor(200, 200, 200))
+                .label_font(("sans-serif", 13))
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(|x| e(&x))?;
+        }
+        root.present().map_err(|x| e(&x))?;
+    }
+    Ok(svg)
+}

@@ -62,6 +62,10 @@ pub struct Args {
     /// body, units from the file).
     #[arg(long)]
     pub dxf: bool,
+    /// Also write errors.svg (and with --png errors.png): the error at every target point
+    /// against the input.
+    #[arg(long)]
+    pub plot_input: bool,
     /// The plot's window, x0,x1,y0,y1 in the file's length unit [default: around the
     /// mechanism, its paths and its targets].
     #[arg(long, value_parser = super::parse_view, allow_hyphen_values = true)]
@@ -140,6 +144,19 @@ pub fn command(a: &Args) -> Result<()> {
         files.push((name, png.into()));
     }
     files.push(("synthesis.svg".into(), svg.into()));
+    if a.plot_input {
+        let title = if sp.title().is_empty() {
+            a.file.display().to_string()
+        } else {
+            sp.title().to_string()
+        };
+        let svg = centrode::report::input_plot::target_error_plot(&rep, sp.length_unit(), &title)?;
+        if a.png {
+            let (name, png) = super::png_of("errors.svg", &svg)?;
+            files.push((name, png.into()));
+        }
+        files.push(("errors.svg".into(), svg.into()));
+    }
     // The design as CAD where it loads as a problem (as best.toml is written).
     if a.dxf && written {
         let mut design = sp.mechanism().clone();
@@ -155,7 +172,14 @@ pub fn command(a: &Args) -> Result<()> {
     write_set(&a.out, "synth", &files)
         .with_context(|| format!("writing the results into {}", a.out.display()))?;
     // No file of an earlier run left beside this run's as if it were part of the set.
-    for stale in ["best.toml", "synthesis.html", "synthesis.png", "best.dxf"] {
+    for stale in [
+        "best.toml",
+        "synthesis.html",
+        "synthesis.png",
+        "best.dxf",
+        "errors.svg",
+        "errors.png",
+    ] {
         let p = a.out.join(stale);
         if !files.iter().any(|(n, _)| n == stale) && p.exists() {
             std::fs::remove_file(&p)
