@@ -242,6 +242,9 @@ pub fn input_plot(
     Ok(svg)
 }
 
+/// A target's name and its (input, value) points.
+type Track = (String, Vec<(f64, f64)>);
+
 /// The error at every target point of a synthesis report against its input (degrees): one
 /// panel of point errors (the length unit) and, where a target has angles, one of angle
 /// errors (degrees, achieved less target), each target a line with its points marked; points
@@ -252,7 +255,7 @@ pub fn target_error_plot(
     title: &str,
 ) -> Result<String, FigureError> {
     let e = |x: &dyn std::fmt::Display| FigureError::Plot(x.to_string());
-    let points: Vec<(String, Vec<(f64, f64)>)> = report
+    let points: Vec<Track> = report
         .targets
         .iter()
         .map(|t| {
@@ -264,9 +267,9 @@ pub fn target_error_plot(
                 .collect();
             (t.name.clone(), pts)
         })
-        .filter(|(_, p): &(String, Vec<(f64, f64)>)| !p.is_empty())
+        .filter(|(_, p): &Track| !p.is_empty())
         .collect();
-    let angles: Vec<(String, Vec<(f64, f64)>)> = report
+    let angles: Vec<Track> = report
         .targets
         .iter()
         .map(|t| {
@@ -278,14 +281,14 @@ pub fn target_error_plot(
                 .collect();
             (t.name.clone(), pts)
         })
-        .filter(|(_, p): &(String, Vec<(f64, f64)>)| !p.is_empty())
+        .filter(|(_, p): &Track| !p.is_empty())
         .collect();
     let unit = if units.is_empty() {
         "length unit"
     } else {
         units
     };
-    let panels: Vec<(&str, String, &Vec<(String, Vec<(f64, f64)>)>)> = [
+    let panels: Vec<(&str, String, &Vec<Track>)> = [
         (
             "error at each target point",
             format!("point error ({unit})"),
