@@ -255,34 +255,25 @@ pub fn target_error_plot(
     title: &str,
 ) -> Result<String, FigureError> {
     let e = |x: &dyn std::fmt::Display| FigureError::Plot(x.to_string());
-    let points: Vec<Track> = report
-        .targets
-        .iter()
-        .map(|t| {
-            let pts = t
-                .points
-                .iter()
-                .filter(|p| p.assembled)
-                .filter_map(|p| p.error.map(|v| (p.input_deg, v)))
-                .collect();
-            (t.name.clone(), pts)
-        })
-        .filter(|(_, p): &Track| !p.is_empty())
-        .collect();
-    let angles: Vec<Track> = report
-        .targets
-        .iter()
-        .map(|t| {
-            let pts = t
-                .points
-                .iter()
-                .filter(|p| p.assembled)
-                .filter_map(|p| p.angle_error_deg.map(|v| (p.input_deg, v)))
-                .collect();
-            (t.name.clone(), pts)
-        })
-        .filter(|(_, p): &Track| !p.is_empty())
-        .collect();
+    // Per target, (input, value) at its assembled points where `value` gives one.
+    let tracks = |value: fn(&crate::synthesis::report::PointReport) -> Option<f64>| -> Vec<Track> {
+        report
+            .targets
+            .iter()
+            .map(|t| {
+                let pts = t
+                    .points
+                    .iter()
+                    .filter(|p| p.assembled)
+                    .filter_map(|p| value(p).map(|v| (p.input_deg, v)))
+                    .collect();
+                (t.name.clone(), pts)
+            })
+            .filter(|(_, p): &Track| !p.is_empty())
+            .collect()
+    };
+    let points = tracks(|p| p.error);
+    let angles = tracks(|p| p.angle_error_deg);
     let unit = if units.is_empty() {
         "length unit"
     } else {
