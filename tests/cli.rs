@@ -511,8 +511,10 @@ fn plot_input_draws_rotations_transmissions_and_velocity_ratios_against_the_inpu
     assert!(ok, "{err}");
     let svg = std::fs::read_to_string(dir.path().join("k/input.svg")).unwrap();
     assert!(svg.contains("input s (mm)") && svg.contains("angular velocity (rad/mm)"));
+    // (Tick labels are written on a line of their own between the text tags.)
+    assert!(svg.contains(">\n0\n</text>"), "a zero tick is written 0");
     assert!(
-        !svg.contains(">-0<") && !svg.contains(">-0.0<"),
+        !svg.contains(">\n-0\n</text>") && !svg.contains(">\n-0.0\n</text>"),
         "no negative zero ticks"
     );
 }
