@@ -5,6 +5,7 @@
 //! velocity per unit input (the velocity ratio, rad/rad or rad per length unit); inputs off
 //! the branch of the initial pose are left out and the branch ends marked.
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::analysis::{analyze, input_unit, shown_input, AnalysisRequest};
@@ -18,6 +19,43 @@ const HEIGHT: u32 = 1100;
 const PALETTE: [RGBColor; 8] = [
     TAB10[0], TAB10[3], TAB10[2], TAB10[1], TAB10[4], TAB10[5], TAB10[6], TAB10[9],
 ];
+
+/// One panel over the input: its caption, axes (x0..x1 against lo..hi, 5 % padded above and
+/// below) and a light grid with noise-free ticks.
+fn panel<'a, 'b>(
+    area: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    caption: &str,
+    (x0, x1): (f64, f64),
+    (lo, hi): (f64, f64),
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<
+    ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    FigureError,
+> {
+    let e = |x: &dyn std::fmt::Display| FigureError::Plot(x.to_string());
+    let pad = 0.05 * (hi - lo).max(1e-9);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 16))
+        .margin(8)
+        .x_label_area_size(40)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, (lo - pad)..(hi + pad))
+        .map_err(|x| e(&x))?;
+    chart
+        .configure_mesh()
+        .light_line_style(WHITE.mix(0.0))
+        .bold_line_style(RGBColor(235, 235, 235))
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(&|v| tick(*v, x1 - x0))
+        .y_label_formatter(&|v| tick(*v, hi - lo))
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 14))
+        .draw()
+        .map_err(|x| e(&x))?;
+    Ok(chart)
+}
 
 /// A tick label without rounding noise: 6 significant digits, and 0 for a value within
 /// 1e-9 of the axis's span of it (not `-0.0`).
@@ -151,25 +189,7 @@ pub fn input_plot(
                 (lo, hi) = (-1.0, 1.0);
             }
             let pad = 0.05 * (hi - lo).max(1e-9);
-            let mut chart = ChartBuilder::on(area)
-                .caption(caption, ("sans-serif", 16))
-                .margin(8)
-                .x_label_area_size(40)
-                .y_label_area_size(80)
-                .build_cartesian_2d(x0..x1, (lo - pad)..(hi + pad))
-                .map_err(|x| e(&x))?;
-            chart
-                .configure_mesh()
-                .light_line_style(WHITE.mix(0.0))
-                .bold_line_style(RGBColor(235, 235, 235))
-                .x_desc(x_desc.clone())
-                .y_desc(y_desc)
-                .x_label_formatter(&|v| tick(*v, x1 - x0))
-                .y_label_formatter(&|v| tick(*v, hi - lo))
-                .label_style(("sans-serif", 13))
-                .axis_desc_style(("sans-serif", 14))
-                .draw()
-                .map_err(|x| e(&x))?;
+            let mut chart = panel(area, caption, (x0, x1), (lo, hi), &x_desc, &y_desc)?;
             if window {
                 chart
                     .draw_series(std::iter::once(Rectangle::new(
@@ -328,26 +348,7 @@ pub fn target_error_plot(
                 (a.min(v), b.max(v))
             });
             let hi = if hi > lo { hi } else { lo + 1.0 };
-            let pad = 0.05 * (hi - lo);
-            let mut chart = ChartBuilder::on(area)
-                .caption(*caption, ("sans-serif", 16))
-                .margin(8)
-                .x_label_area_size(40)
-                .y_label_area_size(80)
-                .build_cartesian_2d(x0..x1, (lo - pad)..(hi + pad))
-                .map_err(|x| e(&x))?;
-            chart
-                .configure_mesh()
-                .light_line_style(WHITE.mix(0.0))
-                .bold_line_style(RGBColor(235, 235, 235))
-                .x_desc("input phi (deg)")
-                .y_desc(y_desc.clone())
-                .x_label_formatter(&|v| tick(*v, x1 - x0))
-                .y_label_formatter(&|v| tick(*v, hi - lo))
-                .label_style(("sans-serif", 13))
-                .axis_desc_style(("sans-serif", 14))
-                .draw()
-                .map_err(|x| e(&x))?;
+            let mut chart = panel(area, caption, (x0, x1), (lo, hi), "input phi (deg)", y_desc)?;
             for (i, (name, pts)) in curves.iter().enumerate() {
                 let colour = PALETTE[i % PALETTE.len()];
                 let mut pts = pts.clone();
