@@ -907,6 +907,13 @@ pub struct BranchEnd {
 /// with room for a few rows.
 pub const OTHER_MODE_RESIDUAL: f64 = 1e-18;
 
+/// Whether a row off the branch of the initial pose assembles in another assembly mode: not
+/// `assembled` (on the branch) and its closest configuration's residual below
+/// [`OTHER_MODE_RESIDUAL`] L^4, L the mechanism's length scale.
+pub fn in_other_mode(mech: &Mechanism, assembled: bool, residual: f64) -> bool {
+    !assembled && residual < OTHER_MODE_RESIDUAL * mech.length_scale().powi(4)
+}
+
 /// The smallest and largest transmission angle at a joint (radians), each with the input (as
 /// shown) where it is reached first.
 pub type TransmissionRange = [(f64, f64); 2];

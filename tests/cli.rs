@@ -49,13 +49,13 @@ fn analyze_writes_the_documented_csv_and_plot() {
         header,
         "phi_deg,P1_x,P1_y,P2_x,P2_y,P3_x,P3_y,P4_x,P4_y,P5_x,P5_y,\
 P1_vx,P1_vy,P2_vx,P2_vy,P3_vx,P3_vy,P4_vx,P4_vy,P5_vx,P5_vy,\
-icr_link3_link1_x,icr_link3_link1_y,icr_link6_link4_x,icr_link6_link4_y,icr_link6_link1_x,icr_link6_link1_y,residual,assembled"
+icr_link3_link1_x,icr_link3_link1_y,icr_link6_link4_x,icr_link6_link4_y,icr_link6_link1_x,icr_link6_link1_y,residual,assembled,other_mode"
     );
     assert_eq!(csv.lines().count(), 362);
     let row0: Vec<&str> = csv.lines().nth(181).unwrap().split(',').collect();
     assert_eq!(row0[0], "0.0");
     assert_eq!(row0[1], "-5.820789");
-    assert_eq!(*row0.last().unwrap(), "true");
+    assert_eq!(row0[row0.len() - 2..], ["true", "false"]);
     let svg = std::fs::read_to_string(out.join("analysis.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("centre of link6 relative to link1"));
 }
@@ -82,11 +82,14 @@ fn analyze_reports_limits_of_a_limited_fourbar() {
         "{stdout}"
     );
     let csv = std::fs::read_to_string(out.join("analysis.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (residual_at, assembled_at) = (col("residual"), col("assembled"));
     for line in csv.lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
-        let residual: f64 = f[f.len() - 2].parse().unwrap();
+        let residual: f64 = f[residual_at].parse().unwrap();
         assert!(residual.is_finite());
-        if f[f.len() - 1] == "false" {
+        if f[assembled_at] == "false" {
             assert!(residual > 0.0, "{line}");
             assert_eq!(f[5], "", "no centre where not assembled: {line}");
         }
@@ -595,8 +598,40 @@ fn analyze_says_why_a_branch_ends_and_where_the_other_circuit_assembles() {
         );
     }
     assert!(
-        stdout.contains("assembles in another assembly mode (a dyad flipped; not followed, written assembled = false) at 90 input(s): -180 deg,"),
+        stdout.contains("assembles in another assembly mode (a dyad flipped; not followed; written assembled = false, other_mode = true) at 90 input(s): -180 deg,"),
         "{stdout}"
+    );
+    // The CSV's other_mode column against the triangle inequality: with B on the crank
+    // circle, the dyad B-C-D closes (in one mode or the other) where
+    // |c - r| <= |B - D| <= c + r; off the branch it is the other mode. Within 0.05 (1.2 %
+    // of the coupler) of a fold the closest configuration, which Levenberg-Marquardt follows
+    // with a bounded number of iterations, may not yet have converged: those rows are not
+    // compared.
+    let csv = std::fs::read_to_string(dir.path().join("o").join("analysis.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (phi, assembled, other) = (col("phi_deg"), col("assembled"), col("other_mode"));
+    let (c, r) = (17f64.sqrt(), 2.0);
+    let (mut compared, mut flipped) = (0, 0);
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        let t = (90.0 + f[phi].parse::<f64>().unwrap()).to_radians();
+        let bd = ((3.0 * t.cos() - 4.0).powi(2) + (3.0 * t.sin()).powi(2)).sqrt();
+        let closes = bd >= (c - r) + 1e-9 && bd <= c + r - 1e-9;
+        let near_fold = (bd - (c + r)).abs() < 0.05 || (bd - (c - r)).abs() < 0.05;
+        if near_fold {
+            continue;
+        }
+        let expected = closes && f[assembled] == "false";
+        assert_eq!(f[other] == "true", expected, "{line}");
+        assert!(f[other] == "false" || f[other] == "true");
+        compared += 1;
+        flipped += usize::from(expected);
+    }
+    assert!(
+        compared >= 340 && flipped >= 85,
+        "{compared} rows, {flipped} flipped"
     );
     assert!(stdout.contains("four-bar loop ground, crank, coupler, rocker: crank-rocker"));
 }

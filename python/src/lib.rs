@@ -832,8 +832,8 @@ fn sweep_inputs(
 }
 
 /// The analysis as a dict of arrays: phi_deg (n,) (input for a length driver), positions, velocities and accelerations
-/// (n, points, 2; NaN where not available), residual (n,), assembled and has_velocity (n,)
-/// booleans, centres (n, centres, 2: +-inf along the direction of a centre at infinity, NaN
+/// (n, points, 2; NaN where not available), residual (n,), assembled, other_mode and has_velocity
+/// (n,) booleans, centres (n, centres, 2: +-inf along the direction of a centre at infinity, NaN
 /// where undefined) and centre_names.
 fn analysis_dict<'py>(
     py: Python<'py>,
@@ -878,6 +878,10 @@ fn analysis_dict<'py>(
     d.set_item("residual", s.residual.clone().into_pyarray(py))?;
     d.set_item("assembled", s.assembled.clone().into_pyarray(py))?;
     d.set_item("has_velocity", s.has_velocity.clone().into_pyarray(py))?;
+    let other: Vec<bool> = (0..n)
+        .map(|k| centrode::analysis::in_other_mode(mech, s.assembled[k], s.residual[k]))
+        .collect();
+    d.set_item("other_mode", other.into_pyarray(py))?;
     let nc = a.pairs.len();
     let mut c = Vec::with_capacity(n * nc * 2);
     for k in 0..n {

@@ -94,6 +94,25 @@ def test_analysis_arrays_have_their_shapes_and_match_the_program_bit_for_bit(tmp
             assert float(row[f"{name}_vy"]) == a["velocities"][k, i, 1]
         if row["icr_coupler_ground_x"]:
             assert float(row["icr_coupler_ground_x"]) == a["centres"][k, 0, 0]
+        assert row["other_mode"] == ("true" if a["other_mode"][k] else "false")
+
+
+def test_the_other_assembly_mode_is_flagged_as_the_program_flags_it(tmp_path):
+    # A Grashof four-bar driven by its rocking side link: off its branch (-58 to 31 deg) the
+    # dyad B-C-D closes in its other mode where |c - r| < |B - D| < c + r.
+    points = {"A": (0.0, 0.0, True), "D": (4.0, 0.0, True), "B": (0.0, 3.0), "C": (4.0, 2.0)}
+    bodies = {"ground": ["A", "D"], "crank": ["A", "B"], "coupler": ["B", "C"], "rocker": ["D", "C"]}
+    m = centrode.Mechanism.from_dicts(points, bodies, {"body": "crank", "relative_to": "ground"})
+    a = m.analyze(np.arange(-180.0, 181.0, 1.0))
+    t = np.radians(90.0 + a["phi_deg"])
+    bd = np.hypot(3.0 * np.cos(t) - 4.0, 3.0 * np.sin(t))
+    c, r = np.sqrt(17.0), 2.0
+    clear = (np.abs(bd - (c - r)) > 0.05) & (np.abs(bd - (c + r)) > 0.05)
+    closes = (bd > c - r) & (bd < c + r)
+    assert a["other_mode"].dtype == np.bool_
+    assert clear.sum() >= 340
+    np.testing.assert_array_equal(a["other_mode"][clear], (closes & ~a["assembled"])[clear])
+    assert a["other_mode"].sum() >= 85 and not (a["other_mode"] & a["assembled"]).any()
 
 
 def test_accelerations_and_centres_at_infinity():

@@ -116,9 +116,15 @@ pub(super) fn with_design(
                 }
                 _ => (0..t.points.len()).map(values).collect(),
             };
+            // The column names stay where they name the values written (a knee's
+            // `flexion_deg`, which the viewer shows beside phi).
+            let width = pts.first().map_or(0, Vec::len);
+            ts.columns = ts
+                .columns
+                .take()
+                .filter(|c| c.len() == width && pts.iter().all(|r| r.len() == width));
             ts.points = Some(pts);
             ts.file = None;
-            ts.columns = None;
         }
     }
     let text = toml::to_string(&file)?;

@@ -23,6 +23,7 @@ use crate::synthesis::{SynthReport, SynthesisProblem};
 
 pub use design::{round_trip, RoundTrip, ROUND_TRIP_STEP_DEG, ROUND_TRIP_TOLERANCE};
 pub use schema::{PhiSpec, ProblemFile, RangeSpec};
+pub use synthesis::InputMap;
 
 /// The largest problem or target file read, in bytes (16 MiB): far beyond any mechanism's
 /// description or measured trajectory, and a bound on what a wrong path (a device, a log)
@@ -131,6 +132,14 @@ impl Problem {
     /// The synthesis problem of `[synthesis]`, validated.
     pub fn synthesis(&self) -> Result<SynthesisProblem, ProblemError> {
         synthesis::build(self).map_err(|e| self.at_line(e))
+    }
+
+    /// The input as the file's targets write it (a knee's flexion), where one of them maps
+    /// it to phi otherwise than as phi itself in degrees: the first target with an input
+    /// map (`input_scale`, `input_offset`, radians or absolute driver angles) or a named
+    /// input column. None without `[synthesis]` or where every target gives phi in degrees.
+    pub fn input_map(&self) -> Option<InputMap> {
+        synthesis::input_map(self)
     }
 
     /// This file with the points moved to design `z` of `sp` (this file's synthesis problem),

@@ -355,6 +355,7 @@ impl<'m> AnalysisCsv<'m> {
         }
         header.push("residual".into());
         header.push("assembled".into());
+        header.push("other_mode".into());
         header
     }
 
@@ -440,19 +441,18 @@ impl<'m> AnalysisCsv<'m> {
             field(line, p.map(|p| p.y));
         }
         field(line, Some(row.residual));
-        line.extend_from_slice(if row.assembled {
-            b",true\n"
-        } else {
-            b",false\n"
-        });
+        line.extend_from_slice(if row.assembled { b",true" } else { b",false" });
+        let other = crate::analysis::in_other_mode(mech, row.assembled, row.residual);
+        line.extend_from_slice(if other { b",true\n" } else { b",false\n" });
     }
 }
 
 /// The analysis table as CSV: `phi_deg`, the moving points' coordinates (file order), the
 /// optional columns of `columns`, the accelerations when the analysis has them (`<P>_ax`,
 /// `<P>_ay` and, with angles, `alpha_<body>`), the requested centres (`icr_<body>_<relative_to>`
-/// or, in another body's frame, `icr_<body>_<relative_to>_in_<frame>`), `residual` and
-/// `assembled`. Derivatives are per unit input (length/rad, length/rad^2, rad/rad, 1/rad), or
+/// or, in another body's frame, `icr_<body>_<relative_to>_in_<frame>`), `residual`,
+/// `assembled` (on the branch of the initial pose) and `other_mode` (off it, but assembled in
+/// another assembly mode: [`crate::analysis::in_other_mode`]). Derivatives are per unit input (length/rad, length/rad^2, rad/rad, 1/rad), or
 /// in time at the request's input speed (length/s, length/s^2, rad/s, rad/s^2). A value that
 /// is not available (a centre at infinity or undefined, a derivative where not assembled or
 /// singular) leaves its field empty.

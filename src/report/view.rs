@@ -81,6 +81,20 @@ pub struct ViewTarget {
     pub input_deg: Vec<f64>,
 }
 
+/// The file's own input at a frame: `a * phi_deg + b`.
+#[derive(Debug, Clone, Serialize)]
+pub struct FileInput {
+    /// Its name (the target's input column, `flexion` of `flexion_deg`: a suffix naming
+    /// the unit is dropped).
+    pub name: String,
+    /// Its unit (the target's `input_units`: `deg` or `rad`).
+    pub unit: String,
+    /// Slope per degree of phi.
+    pub a: f64,
+    /// Its value at phi = 0.
+    pub b: f64,
+}
+
 /// Everything the page draws.
 #[derive(Debug, Clone, Serialize)]
 pub struct View {
@@ -105,6 +119,9 @@ pub struct View {
     pub phi_deg: Vec<f64>,
     /// Their unit (`deg`, or the file's length unit: empty where it gives none).
     pub input_unit: String,
+    /// The input as the problem's targets write it (a knee's flexion), shown beside phi
+    /// (none where they write phi itself: [`crate::problem::Problem::input_map`]).
+    pub file_input: Option<FileInput>,
     /// A linear actuator's two points, drawn as a cylinder and its rod (none without one).
     pub actuator: Option<[usize; 2]>,
     /// Coordinates of every point per frame (the closest configuration where not assembled).
@@ -207,22 +224,43 @@ impl View {
                 .map(|row| crate::analysis::shown_input(mech.input_kind(), row.phi))
                 .collect(),
             input_unit: crate::analysis::input_unit(mech.input_kind(), units).to_string(),
+            file_input: None,
             actuator: match mech.driver {
                 crate::kinematics::Driver::Distance { from, to } => Some([from, to]),
                 _ => None,
             },
             x: rows.iter().map(|row| row.x.clone()).collect(),
             assembled: rows.iter().map(|row| row.assembled).collect(),
-            other_mode: {
-                let below = crate::analysis::OTHER_MODE_RESIDUAL * mech.length_scale().powi(4);
-                rows.iter()
-                    .map(|row| !row.assembled && row.residual < below)
-                    .collect()
-            },
+            other_mode: rows
+                .iter()
+                .map(|row| crate::analysis::in_other_mode(mech, row.assembled, row.residual))
+                .collect(),
             residual: rows.iter().map(|row| row.residual).collect(),
             centres,
             targets: Vec::new(),
         }
+    }
+
+    /// Shows the input as the problem file's targets write it beside phi (`map`, from
+    /// [`crate::problem::Problem::input_map`]; `theta0` the design's initial driver angle,
+    /// radians, used for absolute inputs). Ignored for a length driver.
+    pub fn with_input_map(mut self, map: &crate::problem::InputMap, theta0: f64) -> View {
+        if self.input_unit == "deg" {
+            let (a, b) = map.affine(theta0);
+            let unit = if map.radians { "rad" } else { "deg" };
+            let name = map
+                .name
+                .strip_suffix(&format!("_{unit}"))
+                .filter(|n| !n.is_empty())
+                .unwrap_or(&map.name);
+            self.file_input = Some(FileInput {
+                name: name.to_string(),
+                unit: unit.to_string(),
+                a,
+                b,
+            });
+        }
+        self
     }
 
     /// Adds the targets of a problem's `[synthesis]` to the view of its analysis (their

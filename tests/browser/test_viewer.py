@@ -11,6 +11,7 @@ Run by `tests/run-all.sh` (which `.ci/run` runs) with the release binary built:
 
 import csv
 import json
+import math
 import os
 import subprocess
 import tempfile
@@ -199,10 +200,41 @@ def test_a_synthesis_page_shows_targets_and_both_centrodes(browser_context, tmp_
     legend = view.page.inner_text("#legend")
     for item in ["target point", "fixed centrode", "moving centrode"]:
         assert item in legend
-    SHOTS.mkdir(parents=True, exist_ok=True)
+    # The knee's targets write flexion = -phi (input_scale = -1): the readout gives it.
     n = view.page.evaluate("window.centrodeViewer.frames")
+    for k in [0, n // 3, n - 1]:
+        view.page.locator("#slider").fill(str(k))
+        phi = view.page.evaluate(f"window.centrodeViewer.phiDeg({k})")
+        assert view.page.evaluate(f"window.centrodeViewer.fileInput({k})") == -phi
+        readout = view.page.inner_text("#readout")
+        shown = view.page.evaluate(f"Number((-window.centrodeViewer.phiDeg({k})).toPrecision(6)).toString()")
+        assert f"flexion\t{shown} deg" in readout, readout
+    assert "(flexion " in view.page.inner_text("#subtitle")
+    SHOTS.mkdir(parents=True, exist_ok=True)
     view.page.locator("#slider").fill(str(n // 2))
     view.page.screenshot(path=str(SHOTS / "viewer_knee_synthesis.png"))
+    view.close()
+
+
+def test_absolute_target_inputs_in_radians_are_read_out_from_the_driver_s_initial_angle(browser_context, tmp_path):
+    # path_case2 gives the crank's absolute angle in radians; its crank moved to start at
+    # 90 degrees makes the file's input phi + pi/2 (rad).
+    text = (ROOT / "problems" / "path_case2.toml").read_text()
+    text = text.replace("P1 = { x = 1.0, y = 0.0 }", "P1 = { x = 0.0, y = 1.0 }")
+    text = text.replace('file = "data/path_case2_points.csv"', f'file = "{ROOT / "problems" / "data" / "path_case2_points.csv"}"')
+    problem = tmp_path / "case2_turned.toml"
+    problem.write_text(text)
+    centrode("analyze", str(problem), "--out", str(tmp_path / "out"), "--html")
+    view = Page(browser_context, tmp_path / "out" / "analysis.html")
+    compared = 0
+    for k in [0, 90, 180, 270, 360]:
+        phi = view.page.evaluate(f"window.centrodeViewer.phiDeg({k})")
+        got = view.page.evaluate(f"window.centrodeViewer.fileInput({k})")
+        assert abs(got - (math.radians(phi) + math.pi / 2)) <= 1e-12, (k, phi, got)
+        compared += 1
+    view.page.locator("#slider").fill("180")
+    assert "crank_angle\t1.5708 rad" in view.page.inner_text("#readout")
+    assert compared == 5
     view.close()
 
 

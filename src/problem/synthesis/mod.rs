@@ -12,6 +12,8 @@ use crate::synthesis::model::SynthesisProblem;
 
 mod targets;
 
+pub use targets::{input_map, InputMap};
+
 /// Validates the `[synthesis]` section of a problem file.
 pub(super) fn build(problem: &Problem) -> Result<SynthesisProblem, ProblemError> {
     let mech = problem.mechanism()?;

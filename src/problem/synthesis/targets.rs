@@ -21,6 +21,66 @@ fn timing_name(t: Timing) -> &'static str {
     }
 }
 
+/// A target's input map read backwards: the input as its file writes it,
+/// (phi_u + theta0_u - offset) / scale, phi_u the input from the initial pose in the target's
+/// angle unit and theta0_u the driver's initial angle where the inputs are absolute (else 0).
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputMap {
+    /// The input column's name (`flexion_deg`), or `input` where the columns are not named.
+    pub name: String,
+    /// `input_scale`.
+    pub scale: f64,
+    /// `input_offset`, in the target's angle unit.
+    pub offset: f64,
+    /// The target's angle unit is radians (else degrees).
+    pub radians: bool,
+    /// The inputs are absolute driver angles (`input_reference = "absolute"`).
+    pub absolute: bool,
+}
+
+impl InputMap {
+    /// The file's input at `phi_deg` (degrees from the initial pose) for a design whose
+    /// driver starts at `theta0` radians (used only for absolute inputs).
+    pub fn input(&self, phi_deg: f64, theta0: f64) -> f64 {
+        let (phi, theta0) = if self.radians {
+            (phi_deg.to_radians(), theta0)
+        } else {
+            (phi_deg, theta0.to_degrees())
+        };
+        let reference = if self.absolute { theta0 } else { 0.0 };
+        (phi + reference - self.offset) / self.scale
+    }
+
+    /// The pair (a, b) of input = a phi_deg + b.
+    pub fn affine(&self, theta0: f64) -> (f64, f64) {
+        let b = self.input(0.0, theta0);
+        (self.input(1.0, theta0) - b, b)
+    }
+}
+
+/// [`crate::problem::Problem::input_map`].
+pub fn input_map(problem: &Problem) -> Option<InputMap> {
+    let s = problem.file.synthesis.as_ref()?;
+    s.target.iter().find_map(|ts| {
+        let named = ts
+            .columns
+            .as_ref()
+            .and_then(|c| c.get(ts.follows.values()))
+            .cloned();
+        let mapped = ts.input_scale != 1.0
+            || ts.input_offset != 0.0
+            || ts.input_units == Units::Rad
+            || ts.input_reference == Reference::Absolute;
+        (ts.timing != Timing::None && (mapped || named.is_some())).then(|| InputMap {
+            name: named.unwrap_or_else(|| "input".into()),
+            scale: ts.input_scale,
+            offset: ts.input_offset,
+            radians: ts.input_units == Units::Rad,
+            absolute: ts.input_reference == Reference::Absolute,
+        })
+    })
+}
+
 /// One `[[synthesis.target]]` as a builder's target request.
 pub(super) fn request(
     problem: &Problem,
@@ -172,6 +232,15 @@ pub(super) fn target_rows(
                         r.len(),
                         timing_name(ts.timing),
                         if needs_input { ", input" } else { "" }
+                    )));
+                }
+                if let Some(c) = ts.columns.as_ref().filter(|c| c.len() != r.len()) {
+                    return Err(err(format!(
+                        "point {} has {} values but `columns` names {} ({}); with inline points `columns` names their values",
+                        i + 1,
+                        r.len(),
+                        c.len(),
+                        c.join(", ")
                     )));
                 }
                 if r.iter().any(|v| !v.is_finite()) {

@@ -230,6 +230,10 @@
     const ok = V.assembled[frame];
     const unit = V.input_unit ? ` ${esc(V.input_unit)}` : "";
     let h = `<table><tr><td>input ${V.input_unit === "deg" ? "phi" : "s"}</td><td class="num">${num(V.phi_deg[frame])}${unit}</td></tr>`;
+    if (V.file_input) {
+      const f = V.file_input;
+      h += `<tr><td>${esc(f.name)}</td><td class="num">${num(f.a * V.phi_deg[frame] + f.b)} ${esc(f.unit)}</td></tr>`;
+    }
     h += `<tr><td>frame</td><td class="num">${frame + 1} of ${n}</td></tr>`;
     h += ok ? `<tr><td>assembled</td><td class="num">yes</td></tr>`
       : V.other_mode && V.other_mode[frame]
@@ -350,7 +354,9 @@
   window.addEventListener("resize", fit);
 
   document.getElementById("title").textContent = V.title || "centrode";
-  const range = `from ${num(V.phi_deg[0])} to ${num(V.phi_deg[n - 1])}${V.input_unit ? " " + V.input_unit : ""}`;
+  const fileInput = (k) => num(V.file_input.a * V.phi_deg[k] + V.file_input.b);
+  const range = `from ${num(V.phi_deg[0])} to ${num(V.phi_deg[n - 1])}${V.input_unit ? " " + V.input_unit : ""}` +
+    (V.file_input ? ` (${esc(V.file_input.name)} ${fileInput(0)} to ${fileInput(n - 1)} ${esc(V.file_input.unit)})` : "");
   document.getElementById("subtitle").textContent =
     (V.inputs > n
       ? `${V.inputs} inputs ${range}, ${V.inputs_assembled} assembled; ${n} of them shown`
@@ -370,6 +376,7 @@
     play,
     playing: () => playing,
     phiDeg: (k) => V.phi_deg[k],
+    fileInput: (k) => (V.file_input ? V.file_input.a * V.phi_deg[k] + V.file_input.b : null),
     worldOf: (elem) => world([Number(elem.getAttribute("cx")), Number(elem.getAttribute("cy"))]),
   };
 })();

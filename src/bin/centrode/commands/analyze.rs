@@ -106,6 +106,10 @@ pub fn command(
         let mut view = View::of_analysis(&mech, units, &request, &drawn);
         if let Some(sp) = &sp {
             view = view.with_problem_targets(sp);
+            if let Some(map) = problem.input_map() {
+                let theta0 = sp.driver_angle(&mech.initial_coordinates()).0;
+                view = view.with_input_map(&map, theta0);
+            }
         }
         let page = view.html();
         set.add("analysis.html", &page.into())
@@ -181,7 +185,7 @@ pub fn command(
     }
     if !s.other_mode.is_empty() {
         say!(
-            "  assembles in another assembly mode (a dyad flipped; not followed, written assembled = false) at {} input(s): {}",
+            "  assembles in another assembly mode (a dyad flipped; not followed; written assembled = false, other_mode = true) at {} input(s): {}",
             s.other_mode.len(),
             list_inputs(&s.other_mode)
         );

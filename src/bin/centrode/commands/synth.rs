@@ -230,9 +230,12 @@ fn viewer_page(
     }
     let drawn = centrode::report::drawn::Drawn::of(&centrode::analysis::analyze(&mech, &request));
     let units = problem.file.units.as_deref().unwrap_or("");
-    Ok(View::of_analysis(&mech, units, &request, &drawn)
-        .with_targets(sp, rep)
-        .html())
+    let mut view = View::of_analysis(&mech, units, &request, &drawn).with_targets(sp, rep);
+    if let Some(map) = problem.input_map() {
+        let theta0 = sp.driver_angle(&mech.initial_coordinates()).0;
+        view = view.with_input_map(&map, theta0);
+    }
+    Ok(view.html())
 }
 
 fn print_summary(file: &Path, out: &Path, rep: &centrode::synthesis::SynthReport, files: &[&str]) {
