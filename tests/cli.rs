@@ -503,6 +503,24 @@ fn plot_input_draws_rotations_transmissions_and_velocity_ratios_against_the_inpu
     ] {
         assert!(svg.contains(text), "input.svg lacks {text:?}");
     }
+    assert!(!svg.contains("least-squares line"), "no straight-line window, no panel");
+    // With a straight-line window, a fourth panel: the deviation, its largest value said as
+    // the analysis prints it.
+    let (ok, printed, err) = centrode(&[
+        "analyze",
+        "problems/hoeken.toml",
+        "--plot-input",
+        "--out",
+        dir.path().join("h").to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(printed.contains("within 0.09931 mm of its least-squares line"), "{printed}");
+    let svg = std::fs::read_to_string(dir.path().join("h/input.svg")).unwrap();
+    assert!(
+        svg.contains("deviation of C from its least-squares line, 0 to 180 deg (largest 0.09931 mm)")
+            && svg.contains("deviation (mm)"),
+        "the deviation panel"
+    );
     // A length driver's axis is in the file's unit, its rates per unit of it.
     let (ok, _, err) = centrode(&[
         "analyze",

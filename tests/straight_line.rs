@@ -186,3 +186,120 @@ fn any_placement_of_a_third_point_keeps_the_jacobian_regular() {
         }
     }
 }
+
+/// The summary's straight-line fit of `name`'s window (the file's `[analysis]
+/// straight_line`).
+fn fit_of(name: &str) -> centrode::analysis::straight_line::StraightLineFit {
+    let (m, req) = load_request(name);
+    let streamed =
+        centrode::report::stream_analysis(None, &m, &req, centrode::report::CsvColumns::default())
+            .unwrap();
+    streamed
+        .summary
+        .straight_line
+        .expect("the file has a straight-line window")
+}
+
+#[test]
+fn hoeken_s_deviation_from_its_least_squares_line_is_that_of_the_closed_form_path() {
+    // C independently: P1 on the crank circle, P2 where the circles about P1 (50) and B (40,
+    // 0) (50) meet on the upper side, C = P1 + 2 (P2 - P1); the line by the SVD of the
+    // centred positions (its normal the right singular vector of the smallest value).
+    let mut pts = Vec::new();
+    for k in 0..=90 {
+        let t = (90.0 + 2.0 * k as f64).to_radians();
+        let p1 = nalgebra::Vector2::new(20.0 * t.cos(), 20.0 * t.sin());
+        let b = nalgebra::Vector2::new(40.0, 0.0);
+        let d = b - p1;
+        let dist = d.norm();
+        let along = dist / 2.0; // equal radii
+        let h = (50.0f64 * 50.0 - along * along).sqrt();
+        let mid = p1 + d * (along / dist);
+        let perp = nalgebra::Vector2::new(-d.y, d.x) / dist;
+        let p2 = mid + perp * h;
+        pts.push(p1 + (p2 - p1) * 2.0);
+    }
+    let n = pts.len() as f64;
+    let c = pts.iter().fold(nalgebra::Vector2::zeros(), |s, p| s + p) / n;
+    let a = nalgebra::DMatrix::from_fn(pts.len(), 2, |i, j| pts[i][j] - c[j]);
+    let svd = a.svd(false, true);
+    let v_t = svd.v_t.unwrap();
+    let smallest = if svd.singular_values[0] < svd.singular_values[1] {
+        0
+    } else {
+        1
+    };
+    let normal = nalgebra::Vector2::new(v_t[(smallest, 0)], v_t[(smallest, 1)]);
+    let dev: Vec<f64> = pts.iter().map(|p| (p - c).dot(&normal)).collect();
+    let max = dev.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+    let rms = (dev.iter().map(|d| d * d).sum::<f64>() / n).sqrt();
+    let fit = fit_of("hoeken.toml");
+    assert_eq!(fit.inputs, 91);
+    assert_eq!(fit.not_assembled, 0);
+    assert!(
+        (fit.max_deviation.0 - max).abs() < 1e-9,
+        "{} vs {max}",
+        fit.max_deviation.0
+    );
+    assert!(
+        (fit.rms_deviation - rms).abs() < 1e-9,
+        "{} vs {rms}",
+        fit.rms_deviation
+    );
+    let line = fit.line.unwrap();
+    assert!((line.centre - c).norm() < 1e-9);
+    assert!(line.direction.dot(&normal).abs() < 1e-12);
+    // The deviation is about a tenth of a millimetre over 80 mm of travel.
+    assert!(max > 0.05 && max < 0.15, "{max}");
+    assert!((fit.travel - 80.0).abs() < 0.5, "{}", fit.travel);
+}
+
+#[test]
+fn a_slider_s_pin_is_on_its_guide_to_rounding_and_the_window_s_bad_entries_are_named() {
+    let base = std::fs::read_to_string(crate::common::problem_path("slider_crank.toml")).unwrap();
+    let with = |window: &str| {
+        base.replace(
+            "phi_deg = { from = 0.0, to = 360.0, step = 5.0 }",
+            &format!(
+                "phi_deg = {{ from = 0.0, to = 360.0, step = 5.0 }}\nstraight_line = {window}"
+            ),
+        )
+    };
+    let (m, req) = crate::common::mech_request(&with(r#"{ point = "C", from = 0.0, to = 360.0 }"#));
+    let s = centrode::report::stream_analysis(None, &m, &req, Default::default())
+        .unwrap()
+        .summary;
+    let fit = s.straight_line.unwrap();
+    let line = fit.line.unwrap();
+    assert_eq!(fit.inputs, 73);
+    assert!(
+        fit.max_deviation.0 < 1e-12 * m.length_scale(),
+        "{}",
+        fit.max_deviation.0
+    );
+    assert!(line.direction.y.abs() < 1e-14 && (line.centre.y + 5.0).abs() < 1e-12);
+    for (window, says) in [
+        (r#"{ point = "Z", from = 0.0, to = 10.0 }"#, "unknown point"),
+        (r#"{ point = "A", from = 0.0, to = 10.0 }"#, "is fixed"),
+        (r#"{ point = "C", from = 10.0, to = 0.0 }"#, "from <= to"),
+        (
+            r#"{ point = "C", from = 1.0, to = 6.0 }"#,
+            "holds 1 of the swept inputs",
+        ),
+        (r#"{ point = "C", from = 0.0 }"#, "missing field `to`"),
+    ] {
+        let p = centrode::problem::Problem::parse(std::path::Path::new("t.toml"), &with(window));
+        let err = match p {
+            Err(e) => e.to_string(),
+            Ok(p) => {
+                let m = p.mechanism().unwrap();
+                p.analysis_request(&m).unwrap_err().to_string()
+            }
+        };
+        assert!(err.contains(says), "{window}: {err}");
+        assert!(
+            err.contains("t.toml") && err.contains("straight_line"),
+            "{window}: {err}"
+        );
+    }
+}

@@ -1,10 +1,11 @@
 //! `[analysis]` -> [`AnalysisRequest`].
 
+use crate::analysis::straight_line::StraightLineWindow;
 use crate::analysis::{AnalysisRequest, InputSpeed};
 use crate::error::{unknown_name, ProblemError};
 use crate::kinematics::InputKind;
 use crate::kinematics::Mechanism;
-use crate::problem::schema::{default_phi, IcrSpec, InputLimit};
+use crate::problem::schema::{default_phi, IcrSpec, InputLimit, StraightLineSpec};
 
 /// A length input reaches at most this many times the mechanism's size from the initial
 /// pose (the sweep walks there in steps of a few percent of it).
@@ -127,6 +128,10 @@ pub(super) fn request(
                 .map_err(|m| ProblemError::invalid(path, "[analysis].input", m))?
         }
     };
+    let straight_line = match &analysis.straight_line {
+        Some(spec) => Some(straight_line(problem, mech, spec, &phi)?),
+        None => None,
+    };
     Ok(AnalysisRequest {
         title: problem.file.title.clone(),
         phi,
@@ -135,5 +140,46 @@ pub(super) fn request(
         accelerations: false,
         angles: false,
         input_speed,
+        straight_line,
     })
+}
+
+/// `[analysis].straight_line` checked: a moving point, a finite window from <= to in the
+/// file's input unit holding at least three of the swept inputs `phi` (request units).
+fn straight_line(
+    problem: &Problem,
+    mech: &Mechanism,
+    spec: &StraightLineSpec,
+    phi: &[f64],
+) -> Result<StraightLineWindow, ProblemError> {
+    let err = |m: String| ProblemError::invalid(&problem.path, "[analysis].straight_line", m);
+    let point = mech.point_index(&spec.point).ok_or_else(|| {
+        let names = mech.points.iter().map(|p| p.name.as_str());
+        err(unknown_name("point", &spec.point, names))
+    })?;
+    if mech.points[point].fixed {
+        return Err(err(format!(
+            "point {} is fixed: give a moving point",
+            spec.point
+        )));
+    }
+    if !(spec.from.is_finite() && spec.to.is_finite()) || spec.from > spec.to {
+        return Err(err(format!(
+            "needs finite from <= to, got from = {} and to = {}",
+            spec.from, spec.to
+        )));
+    }
+    let (from, to) = match mech.input_kind() {
+        InputKind::Angle => (spec.from.to_radians(), spec.to.to_radians()),
+        InputKind::Length => (spec.from, spec.to),
+    };
+    let window = StraightLineWindow { point, from, to };
+    let held = phi.iter().filter(|&&p| window.holds(p)).count();
+    if held < 3 {
+        return Err(err(format!(
+            "the window from {} to {} holds {held} of the swept inputs; a line needs at least 3",
+            spec.from, spec.to
+        )));
+    }
+    Ok(window)
 }

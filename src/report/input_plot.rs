@@ -3,19 +3,26 @@
 //! moving body's rotation from its initial pose (deg), the transmission angle at each
 //! transmission joint with the 30 to 150 degree window shaded, and each body's angular
 //! velocity per unit input (the velocity ratio, rad/rad or rad per length unit); inputs off
-//! the branch of the initial pose are left out and the branch ends marked.
+//! the branch of the initial pose are left out and the branch ends marked. With a
+//! straight-line window (`[analysis] straight_line`) a fourth panel gives the point's deviation
+//! from its least-squares line over the window (the length unit).
 
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
+use crate::analysis::straight_line::StraightLineFit;
 use crate::analysis::{analyze, input_unit, shown_input, AnalysisRequest};
 use crate::kinematics::mechanism::Mechanism;
+use crate::numeric::planar::Vec2;
 use crate::report::drawn::Drawn;
 use crate::report::plot::TAB10;
 use crate::report::FigureError;
 
 const WIDTH: u32 = 1250;
-const HEIGHT: u32 = 1100;
+/// The height of the plot against the input: a title and 340 px per panel.
+const fn height(panels: u32) -> u32 {
+    80 + 340 * panels
+}
 const PALETTE: [RGBColor; 8] = [
     TAB10[0], TAB10[3], TAB10[2], TAB10[1], TAB10[4], TAB10[5], TAB10[6], TAB10[9],
 ];
@@ -77,6 +84,7 @@ pub fn input_plot(
     units: &str,
     title: &str,
     drawn: &Drawn,
+    straight: Option<&StraightLineFit>,
 ) -> Result<String, FigureError> {
     let e = |x: &dyn std::fmt::Display| FigureError::Plot(x.to_string());
     // The drawn inputs analysed again with the bodies' rotations and rates.
@@ -117,6 +125,25 @@ pub fn input_plot(
             y: t.angle.iter().map(|v| v.map(f64::to_degrees)).collect(),
         })
         .collect();
+    // The straight-line point's deviation from its fitted line, in the window.
+    let deviation: Vec<Curve> = straight
+        .and_then(|f| f.line.map(|l| (f, l)))
+        .map(|(f, l)| {
+            let p = f.window.point;
+            Curve {
+                label: mech.points[p].name.clone(),
+                y: drawn
+                    .rows
+                    .iter()
+                    .map(|r| {
+                        (r.assembled && f.window.holds(r.phi))
+                            .then(|| l.deviation(Vec2::new(r.x[2 * p], r.x[2 * p + 1])))
+                    })
+                    .collect(),
+            }
+        })
+        .into_iter()
+        .collect();
     let unit = input_unit(kind, units);
     let x_desc = match (kind.is_length(), unit) {
         (false, _) => "input phi (deg)".to_string(),
@@ -140,7 +167,8 @@ pub fn input_plot(
     };
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (WIDTH, HEIGHT)).into_drawing_area();
+        let panels = 3 + u32::from(!deviation.is_empty());
+        let root = SVGBackend::with_string(&mut svg, (WIDTH, height(panels))).into_drawing_area();
         root.fill(&WHITE).map_err(|x| e(&x))?;
         root.draw(&Text::new(title.to_string(), (20, 12), ("sans-serif", 22)))
             .map_err(|x| e(&x))?;
@@ -156,28 +184,54 @@ pub fn input_plot(
         ))
         .map_err(|x| e(&x))?;
         let body = root.margin(70, 10, 10, 10);
-        let panels = body.split_evenly((3, 1));
-        let specs: [(&str, String, &[Curve], bool); 3] = [
+        let mut specs: Vec<(String, String, &[Curve], bool)> = vec![
             (
-                "rotation of each body from its initial pose",
+                "rotation of each body from its initial pose".into(),
                 "rotation (deg)".into(),
                 &rotations,
                 false,
             ),
             (
-                "transmission angle (shaded: 30 to 150 deg)",
+                "transmission angle (shaded: 30 to 150 deg)".into(),
                 "transmission angle (deg)".into(),
                 &transmissions,
                 true,
             ),
             (
-                "angular velocity per unit input (velocity ratio)",
+                "angular velocity per unit input (velocity ratio)".into(),
                 format!("angular velocity ({rate_unit})"),
                 &rates,
                 false,
             ),
         ];
+        if let (Some(f), false) = (straight, deviation.is_empty()) {
+            let length = if units.is_empty() {
+                "length unit"
+            } else {
+                units
+            };
+            let shown = |v: f64| crate::analysis::as_given(shown_input(kind, v));
+            specs.push((
+                format!(
+                    "deviation of {} from its least-squares line, {} to {}{} (largest {} {length})",
+                    mech.points[f.window.point].name,
+                    shown(f.window.from),
+                    shown(f.window.to),
+                    if unit.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" {unit}")
+                    },
+                    crate::error::significant(f.max_deviation.0, 4)
+                ),
+                format!("deviation ({length})"),
+                &deviation,
+                false,
+            ));
+        }
+        let panels = body.split_evenly((specs.len(), 1));
         for (area, (caption, y_desc, curves, window)) in panels.iter().zip(specs) {
+            let caption = caption.as_str();
             let values = curves.iter().flat_map(|c| c.y.iter().flatten().copied());
             let (mut lo, mut hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
                 (a.min(v), b.max(v))

@@ -538,8 +538,9 @@ pub fn stream_analysis_until(
     columns: CsvColumns,
     interrupt: &std::sync::atomic::AtomicBool,
 ) -> std::io::Result<Streamed> {
-    let mut summary =
-        SummaryBuilder::new(request.phi.len(), request.centres.len()).for_mechanism(mech);
+    let mut summary = SummaryBuilder::new(request.phi.len(), request.centres.len())
+        .for_mechanism(mech)
+        .with_straight_line(request.straight_line);
     let mut drawn = DrawnBuilder::new(&request.phi);
     let format = AnalysisCsv::new(mech, request, columns);
     let mut lines = match table {

@@ -121,6 +121,23 @@ pub struct AnalysisSpec {
     /// Input acceleration, rad/s^2 (with `input_speed`; default 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub input_acceleration: Option<f64>,
+    /// A point that should move on a straight line over a window of the inputs:
+    /// `{ point = "C", from = 0.0, to = 180.0 }` (the inputs as `phi_deg` or `input` give
+    /// them); `analyze` reports its deviation from the least-squares line.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub straight_line: Option<StraightLineSpec>,
+}
+
+/// `[analysis] straight_line = { point, from, to }`.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StraightLineSpec {
+    /// The moving point.
+    pub point: String,
+    /// The window's first input (degrees, or the length unit of a length driver).
+    pub from: f64,
+    /// The window's last input.
+    pub to: f64,
 }
 
 /// One requested centre.

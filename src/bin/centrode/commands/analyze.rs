@@ -88,7 +88,13 @@ pub fn command(
     }
     if pages.input {
         let title = title_or(&request.title, file);
-        let svg = report::input_plot::input_plot(&mech, units, &title, &drawn)?;
+        let svg = report::input_plot::input_plot(
+            &mech,
+            units,
+            &title,
+            &drawn,
+            summary.straight_line.as_ref(),
+        )?;
         if pages.png {
             let (name, png) = super::png_of("input.svg", &svg)?;
             set.add(&name, &png.into()).with_context(writing)?;
@@ -244,6 +250,11 @@ pub fn command(
             None => say!("  transmission angle at {joint}: never assembled"),
         }
     }
+    if let Some(fit) = &s.straight_line {
+        for line in straight_line_lines(&mech, fit, units, &in_unit) {
+            say!("  {line}");
+        }
+    }
     // A full turn of the input, assembled throughout: the strokes' share of it.
     let (lo, hi) = request
         .phi
@@ -338,4 +349,64 @@ pub fn view(file: &Path, out: Option<&Path>) -> Result<()> {
         .with_context(|| format!("writing {}", path.display()))?;
     say!("wrote {}", path.display());
     Ok(())
+}
+
+/// What `analyze` says of a straight-line fit: the deviation from the least-squares line, the
+/// travel along it and the line itself.
+fn straight_line_lines(
+    mech: &centrode::Mechanism,
+    fit: &centrode::analysis::straight_line::StraightLineFit,
+    units: &str,
+    in_unit: &str,
+) -> Vec<String> {
+    let kind = mech.input_kind();
+    let shown = |v: f64| degrees(centrode::analysis::shown_input(kind, v));
+    let w = fit.window;
+    let unit = if units.is_empty() {
+        String::new()
+    } else {
+        format!(" {units}")
+    };
+    let sig = |v: f64| centrode::error::significant(v, 4);
+    let head = format!(
+        "straight line of {} from {}{in_unit} to {}{in_unit}",
+        mech.points[w.point].name,
+        shown(w.from),
+        shown(w.to)
+    );
+    let mut lines = Vec::new();
+    match fit.line {
+        None if fit.inputs < 2 => lines.push(format!(
+            "{head}: {} of its inputs assembled, too few for a line",
+            fit.inputs
+        )),
+        None => lines.push(format!("{head}: the point does not move")),
+        Some(l) => {
+            let share = fit.max_deviation.0 / fit.travel;
+            lines.push(format!(
+                "{head}: within {}{unit} of its least-squares line (largest at {}{in_unit}; RMS {}{unit}) over {} inputs and {}{unit} of travel ({} of it)",
+                sig(fit.max_deviation.0),
+                shown(fit.max_deviation.1),
+                sig(fit.rms_deviation),
+                fit.inputs,
+                sig(fit.travel),
+                if share.is_finite() { format!("{:.2e}", share) } else { "all".into() }
+            ));
+            // To a millionth of a degree (a line along x shows 0, not 4e-15).
+            let angle = (l.direction.y.atan2(l.direction.x).to_degrees() * 1e6).round() / 1e6 + 0.0;
+            lines.push(format!(
+                "  the line: through ({}, {}){unit} at {} deg to the x axis",
+                centrode::error::significant(l.centre.x, 6),
+                centrode::error::significant(l.centre.y, 6),
+                centrode::error::significant(angle, 4)
+            ));
+        }
+    }
+    if fit.not_assembled > 0 {
+        lines.push(format!(
+            "  {} input(s) of the window off the branch of the initial pose, left out of the fit",
+            fit.not_assembled
+        ));
+    }
+    lines
 }

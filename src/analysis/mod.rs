@@ -4,6 +4,10 @@
 
 use std::ops::ControlFlow;
 
+pub mod straight_line;
+
+use straight_line::{StraightLineBuilder, StraightLineFit, StraightLineWindow};
+
 use crate::kinematics::constraints::InputKind;
 use crate::kinematics::dyads::DyadJoint;
 use crate::kinematics::icr::{Icr, IcrSolver};
@@ -60,6 +64,9 @@ pub struct AnalysisRequest {
     /// The input's speed (rad/s) and acceleration (rad/s^2) that turn the derivatives per
     /// unit input into time derivatives; None: per unit input.
     pub input_speed: Option<InputSpeed>,
+    /// A point that should move on a straight line over a window of the inputs: the
+    /// summary fits its least-squares line and gives the deviation ([`Summary::straight_line`]).
+    pub straight_line: Option<StraightLineWindow>,
 }
 
 /// A constant input speed or a speeding-up input at one instant: phi' = `speed` rad/s and
@@ -198,6 +205,9 @@ pub struct Analysis {
     pub length: f64,
     /// What the inputs measure (radians of an angle, or a length).
     pub input: InputKind,
+    /// The request's straight-line window ([`AnalysisRequest::straight_line`]), which
+    /// [`Analysis::summary_of`] fits.
+    pub straight_line: Option<StraightLineWindow>,
 }
 
 /// A body's rotation from its initial pose and its rates, per input of an analysis.
@@ -574,6 +584,7 @@ impl<'m> Analyzer<'m> {
     /// bit for bit.
     pub fn analyze_into(&mut self, request: &AnalysisRequest, out: &mut Analysis) {
         let mech = self.mech;
+        out.straight_line = request.straight_line;
         self.sweeper.run(&request.phi, &mut out.sweep);
         let sweep = &mut out.sweep;
         let n = sweep.len();
@@ -811,10 +822,15 @@ impl Analysis {
         )
     }
 
-    /// Summarises the sweep of `mech` with the travel of its slides ([`Summary::slides`]) and
-    /// the range of its transmission angles ([`Summary::transmissions`]).
+    /// Summarises the sweep of `mech` with the travel of its slides ([`Summary::slides`]),
+    /// the range of its transmission angles ([`Summary::transmissions`]) and the request's
+    /// straight-line fit ([`Summary::straight_line`]).
     pub fn summary_of(&self, mech: &Mechanism) -> Summary {
-        self.summarise(SummaryBuilder::new(self.sweep.len(), self.pairs.len()).for_mechanism(mech))
+        self.summarise(
+            SummaryBuilder::new(self.sweep.len(), self.pairs.len())
+                .for_mechanism(mech)
+                .with_straight_line(self.straight_line),
+        )
     }
 
     fn summarise(&self, mut b: SummaryBuilder) -> Summary {
@@ -890,6 +906,9 @@ pub struct Summary {
     /// dyad of the closed-form plan nearest alignment there (the one that toggles: crank and
     /// coupler, or coupler and rocker, in line), with its clearance (length unit).
     pub branch_ends: Vec<BranchEnd>,
+    /// How straight the request's straight-line point moved over its window (with
+    /// [`SummaryBuilder::with_straight_line`]).
+    pub straight_line: Option<StraightLineFit>,
 }
 
 /// The end of a branch: its last assembled input (as shown) and the dyad that aligns there.
@@ -990,6 +1009,8 @@ pub struct SummaryBuilder {
     last_up: Option<BranchEnd>,
     ends_down: Vec<BranchEnd>,
     ends_up: Vec<BranchEnd>,
+    /// The straight-line point's positions over its window.
+    straight: Option<StraightLineBuilder>,
 }
 
 impl SummaryBuilder {
@@ -1018,7 +1039,15 @@ impl SummaryBuilder {
             last_up: None,
             ends_down: Vec::new(),
             ends_up: Vec::new(),
+            straight: None,
         }
+    }
+
+    /// Also how straight a point moves over a window of the inputs
+    /// ([`Summary::straight_line`]; nothing for None).
+    pub fn with_straight_line(mut self, window: Option<StraightLineWindow>) -> SummaryBuilder {
+        self.straight = window.map(StraightLineBuilder::new);
+        self
     }
 
     /// Everything `mech` adds to a summary: its input's kind, its slides' travel, its
@@ -1065,6 +1094,9 @@ impl SummaryBuilder {
 
     /// The next row in walk order.
     pub fn add(&mut self, row: &AnalysedRow) {
+        if let Some(b) = &mut self.straight {
+            b.add(row.phi, row.x, row.assembled);
+        }
         let d = shown_input(self.input, row.phi);
         let better = match self.largest {
             None => true,
@@ -1170,6 +1202,7 @@ impl SummaryBuilder {
             other_up,
             ends_down,
             ends_up,
+            straight,
             ..
         } = self;
         other_down.reverse();
@@ -1214,6 +1247,7 @@ impl SummaryBuilder {
             transmissions,
             other_mode: other_down,
             branch_ends,
+            straight_line: straight.map(StraightLineBuilder::finish),
         }
     }
 }
