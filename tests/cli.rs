@@ -503,7 +503,10 @@ fn plot_input_draws_rotations_transmissions_and_velocity_ratios_against_the_inpu
     ] {
         assert!(svg.contains(text), "input.svg lacks {text:?}");
     }
-    assert!(!svg.contains("least-squares line"), "no straight-line window, no panel");
+    assert!(
+        !svg.contains("least-squares line"),
+        "no straight-line window, no panel"
+    );
     // With a straight-line window, a fourth panel: the deviation, its largest value said as
     // the analysis prints it.
     let (ok, printed, err) = centrode(&[
@@ -514,11 +517,15 @@ fn plot_input_draws_rotations_transmissions_and_velocity_ratios_against_the_inpu
         dir.path().join("h").to_str().unwrap(),
     ]);
     assert!(ok, "{err}");
-    assert!(printed.contains("within 0.09931 mm of its least-squares line"), "{printed}");
+    assert!(
+        printed.contains("within 0.09931 mm of its least-squares line"),
+        "{printed}"
+    );
     let svg = std::fs::read_to_string(dir.path().join("h/input.svg")).unwrap();
     assert!(
-        svg.contains("deviation of C from its least-squares line, 0 to 180 deg (largest 0.09931 mm)")
-            && svg.contains("deviation (mm)"),
+        svg.contains(
+            "deviation of C from its least-squares line, 0 to 180 deg (largest 0.09931 mm)"
+        ) && svg.contains("deviation (mm)"),
         "the deviation panel"
     );
     // A length driver's axis is in the file's unit, its rates per unit of it.
@@ -713,18 +720,32 @@ fn an_analysis_draws_the_problem_s_synthesis_targets() {
 
 #[test]
 fn curves_are_written_to_a_hundredth_of_a_pixel() {
-    // Hoeken's straight line deviates by 0.2 mm, under half a pixel at this plot's scale:
+    // Hoeken's straight line deviates by 0.1 mm each way, under half a pixel at this plot's scale:
     // whole-pixel coordinates would stair-step it. Its coupler curve is written exact.
     let dir = tempfile::tempdir().unwrap();
     let (ok, _, err) = centrode(&[
         "analyze",
         "problems/hoeken.toml",
+        "--plot-input",
         "--out",
         dir.path().to_str().unwrap(),
     ]);
     assert!(ok, "{err}");
-    let svg = std::fs::read_to_string(dir.path().join("analysis.svg")).unwrap();
-    assert!(!svg.contains("centrode-exact"), "every mark replaced");
+    for name in ["analysis.svg", "input.svg"] {
+        exact_polylines(
+            &std::fs::read_to_string(dir.path().join(name)).unwrap(),
+            name,
+        );
+    }
+}
+
+/// Every mark of `svg` replaced by its polylines, and over 100 of their points off the pixel
+/// grid.
+fn exact_polylines(svg: &str, name: &str) {
+    assert!(
+        !svg.contains("centrode-exact"),
+        "{name}: every mark replaced"
+    );
     let exact: Vec<&str> = svg
         .lines()
         .filter(|l| l.starts_with("<polyline") && l.contains("stroke-linejoin=\"round\""))
@@ -741,7 +762,10 @@ fn curves_are_written_to_a_hundredth_of_a_pixel() {
         })
         .filter(|p| p.split(',').any(|v| !v.ends_with(".00")))
         .count();
-    assert!(fractional > 100, "{fractional} points off the pixel grid");
+    assert!(
+        fractional > 100,
+        "{name}: {fractional} points off the pixel grid"
+    );
 }
 
 #[test]

@@ -5,7 +5,8 @@
 //! velocity per unit input (the velocity ratio, rad/rad or rad per length unit); inputs off
 //! the branch of the initial pose are left out and the branch ends marked. With a
 //! straight-line window (`[analysis] straight_line`) a fourth panel gives the point's deviation
-//! from its least-squares line over the window (the length unit).
+//! from its least-squares line over the window (the length unit); a synthesis problem's target
+//! inputs are shaded grey.
 
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -15,6 +16,7 @@ use crate::analysis::{analyze, input_unit, shown_input, AnalysisRequest};
 use crate::kinematics::mechanism::Mechanism;
 use crate::numeric::planar::Vec2;
 use crate::report::drawn::Drawn;
+use crate::report::exact::{self, PixelMap};
 use crate::report::plot::TAB10;
 use crate::report::FigureError;
 
@@ -85,6 +87,7 @@ pub fn input_plot(
     title: &str,
     drawn: &Drawn,
     straight: Option<&StraightLineFit>,
+    targets: Option<(f64, f64)>,
 ) -> Result<String, FigureError> {
     let e = |x: &dyn std::fmt::Display| FigureError::Plot(x.to_string());
     // The drawn inputs analysed again with the bodies' rotations and rates.
@@ -165,6 +168,8 @@ pub fn input_plot(
         (Some(&a), _) => (a - 1.0, a + 1.0),
         _ => (-1.0, 1.0),
     };
+    // Exact polylines by group (see [`exact`]).
+    let mut groups: Vec<String> = Vec::new();
     let mut svg = String::new();
     {
         let panels = 3 + u32::from(!deviation.is_empty());
@@ -175,9 +180,10 @@ pub fn input_plot(
         let assembled = ok.iter().filter(|&&v| v).count();
         root.draw(&Text::new(
             format!(
-                "against the input: {assembled} of {} drawn inputs on the branch of the initial pose{}",
+                "against the input: {assembled} of {} drawn inputs on the branch of the initial pose{}{}",
                 xs.len(),
-                if ends.is_empty() { "" } else { "; red lines: branch ends" }
+                if ends.is_empty() { "" } else { "; red lines: branch ends" },
+                if targets.is_some() { "; shaded grey: the synthesis targets' inputs" } else { "" }
             ),
             (20, 40),
             ("sans-serif", 15).into_font().color(&RGBColor(80, 80, 80)),
@@ -244,6 +250,17 @@ pub fn input_plot(
             }
             let pad = 0.05 * (hi - lo).max(1e-9);
             let mut chart = panel(area, caption, (x0, x1), (lo, hi), &x_desc, &y_desc)?;
+            if let Some((a, b)) = targets {
+                let (a, b) = (a.max(x0), b.min(x1));
+                if a <= b {
+                    chart
+                        .draw_series(std::iter::once(Rectangle::new(
+                            [(a, lo - pad), (b, hi + pad)],
+                            RGBColor(0, 0, 0).mix(0.07).filled(),
+                        )))
+                        .map_err(|x| e(&x))?;
+                }
+            }
             if window {
                 chart
                     .draw_series(std::iter::once(Rectangle::new(
@@ -279,18 +296,24 @@ pub fn input_plot(
                         None => {}
                     }
                 }
-                let mut first = true;
-                for piece in pieces.into_iter().filter(|p| !p.is_empty()) {
-                    let s = chart
-                        .draw_series(LineSeries::new(piece, colour.stroke_width(2)))
-                        .map_err(|x| e(&x))?;
-                    if first {
-                        s.label(c.label.clone()).legend(move |(x, y)| {
-                            PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
-                        });
-                        first = false;
-                    }
-                }
+                // The legend's entry (an empty series), then the curve as exact polylines.
+                chart
+                    .draw_series(LineSeries::new(
+                        std::iter::empty::<(f64, f64)>(),
+                        colour.stroke_width(2),
+                    ))
+                    .map_err(|x| e(&x))?
+                    .label(c.label.clone())
+                    .legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
+                    });
+                let map = PixelMap::of(&chart);
+                let group: String = pieces
+                    .iter()
+                    .filter(|p| !p.is_empty())
+                    .map(|p| map.polyline(p, colour, 2))
+                    .collect();
+                exact::mark(&mut chart, &mut groups, group)?;
             }
             if !curves.is_empty() {
                 chart
@@ -313,6 +336,7 @@ pub fn input_plot(
         }
         root.present().map_err(|x| e(&x))?;
     }
+    exact::put_exact(&mut svg, &groups);
     Ok(svg)
 }
 
@@ -382,6 +406,7 @@ pub fn target_error_plot(
         (x0.min(0.0) - 1.0, x1.max(0.0) + 1.0)
     };
     let height = 110 + 360 * panels.len().max(1) as u32;
+    let mut groups: Vec<String> = Vec::new();
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (WIDTH, height)).into_drawing_area();
@@ -408,12 +433,17 @@ pub fn target_error_plot(
                 let mut pts = pts.clone();
                 pts.sort_by(|a, b| a.0.total_cmp(&b.0));
                 chart
-                    .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
+                    .draw_series(LineSeries::new(
+                        std::iter::empty::<(f64, f64)>(),
+                        colour.stroke_width(2),
+                    ))
                     .map_err(|x| e(&x))?
                     .label(name.clone())
                     .legend(move |(x, y)| {
                         PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
                     });
+                let line = PixelMap::of(&chart).polyline(&pts, colour, 2);
+                exact::mark(&mut chart, &mut groups, line)?;
                 chart
                     .draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))
                     .map_err(|x| e(&x))?;
@@ -429,5 +459,6 @@ pub fn target_error_plot(
         }
         root.present().map_err(|x| e(&x))?;
     }
+    exact::put_exact(&mut svg, &groups);
     Ok(svg)
 }

@@ -9,6 +9,7 @@
 pub mod cad;
 pub mod comparison;
 pub mod drawn;
+mod exact;
 pub mod input_plot;
 pub mod plot;
 pub mod png;

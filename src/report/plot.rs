@@ -8,6 +8,7 @@ use crate::kinematics::mechanism::Mechanism;
 use crate::kinematics::sweep::{Sweep, Sweeper};
 use crate::numeric::planar::{point, Vec2};
 use crate::report::drawn::Drawn;
+use crate::report::exact::PixelMap;
 use crate::report::FigureError;
 use crate::synthesis::model::InputModel;
 use crate::synthesis::{Evaluator, SynthReport, SynthesisProblem};
@@ -234,27 +235,6 @@ fn clip_polyline(
     out
 }
 
-/// The text of the marks that [`put_exact`] replaces by exact polylines.
-const EXACT_MARK: &str = "centrode-exact-polylines-";
-
-/// Replaces each mark `EXACT_MARK k` (a text element) in `svg` by group k of polylines.
-fn put_exact(svg: &mut String, groups: &[String]) {
-    for (k, group) in groups.iter().enumerate().rev() {
-        let mark = format!("{EXACT_MARK}{k}\n");
-        let Some(at) = svg.find(&mark) else { continue };
-        let (Some(start), Some(end)) = (svg[..at].rfind("<text"), svg[at..].find("</text>")) else {
-            continue;
-        };
-        let end = at + end + "</text>".len();
-        let end = if svg[end..].starts_with('\n') {
-            end + 1
-        } else {
-            end
-        };
-        svg.replace_range(start..end, group);
-    }
-}
-
 /// The plot's pixel layout: the data area on the left, the legend (and inset) on the right.
 const WIDTH: u32 = 1250;
 const HEIGHT: u32 = 900;
@@ -387,45 +367,12 @@ impl Figure {
             // Curves are written as exact polylines (two decimals of a pixel; plotters rounds
             // to whole pixels, which makes a 0.2 mm straight line stair-step): each group is
             // marked where it belongs in the drawing order and put in place afterwards.
-            let (pxr, pyr) = chart.plotting_area().get_pixel_range();
-            let (pl, pw) = (f64::from(pxr.start), f64::from(pxr.end - pxr.start));
-            let (pb, ph) = (f64::from(pyr.end), f64::from(pyr.end - pyr.start));
-            let to_px = |p: &(f64, f64)| {
-                (
-                    pl + (p.0 - xr.start) / (xr.end - xr.start) * pw,
-                    pb - (p.1 - yr.start) / (yr.end - yr.start) * ph,
-                )
-            };
-            let polyline = |pts: &[(f64, f64)], c: RGBColor, w: u32| {
-                let points: Vec<String> = pts
-                    .iter()
-                    .map(|p| {
-                        let (x, y) = to_px(p);
-                        format!("{x:.2},{y:.2}")
-                    })
-                    .collect();
-                format!(
-                    "<polyline fill=\"none\" stroke=\"#{:02X}{:02X}{:02X}\" stroke-width=\"{w}\" stroke-linejoin=\"round\" points=\"{}\"/>\n",
-                    c.0,
-                    c.1,
-                    c.2,
-                    points.join(" ")
-                )
-            };
+            let map = PixelMap::of(&chart);
+            let polyline = |pts: &[(f64, f64)], c: RGBColor, w: u32| map.polyline(pts, c, w);
             // The mark of group `exact.len()`, drawn now, replaced by its polylines later.
             macro_rules! mark_exact {
                 ($group:expr) => {{
-                    let group: String = $group;
-                    if !group.is_empty() {
-                        chart
-                            .draw_series(std::iter::once(Text::new(
-                                format!("{EXACT_MARK}{}", exact.len()),
-                                (xr.start, yr.start),
-                                ("sans-serif", 1),
-                            )))
-                            .map_err(|x| e(&x))?;
-                        exact.push(group);
-                    }
+                    crate::report::exact::mark(&mut chart, &mut exact, $group)?;
                 }};
             }
             // Regions.
@@ -775,7 +722,7 @@ impl Figure {
             }
             root.present().map_err(|x| e(&x))?;
         }
-        put_exact(&mut svg, &exact);
+        crate::report::exact::put_exact(&mut svg, &exact);
         Ok(svg)
     }
 }

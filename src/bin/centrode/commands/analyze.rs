@@ -88,12 +88,14 @@ pub fn command(
     }
     if pages.input {
         let title = title_or(&request.title, file);
+        let targets = sp.as_ref().and_then(|sp| target_input_range(sp, &mech));
         let svg = report::input_plot::input_plot(
             &mech,
             units,
             &title,
             &drawn,
             summary.straight_line.as_ref(),
+            targets,
         )?;
         if pages.png {
             let (name, png) = super::png_of("input.svg", &svg)?;
@@ -409,4 +411,30 @@ fn straight_line_lines(
         ));
     }
     lines
+}
+
+/// The smallest and largest input (degrees) of the synthesis targets at the problem's own
+/// design (the file's initial coordinates and timing), those that are not a sweep's grid or
+/// assembly-only; None where there are none.
+fn target_input_range(
+    sp: &centrode::synthesis::SynthesisProblem,
+    mech: &centrode::Mechanism,
+) -> Option<(f64, f64)> {
+    use centrode::synthesis::model::InputModel;
+    let z = sp.initial_design();
+    let theta0 = sp.driver_angle(&mech.initial_coordinates()).0;
+    let mut inputs = Vec::new();
+    let mut range: Option<(f64, f64)> = None;
+    for (t, target) in sp.targets().iter().enumerate() {
+        let start = inputs.len();
+        sp.target_inputs(t, &z, theta0, &mut inputs);
+        if target.assembly_only || matches!(target.inputs, InputModel::Nearest { .. }) {
+            continue;
+        }
+        for &phi in &inputs[start..] {
+            let d = phi.to_degrees();
+            range = Some(range.map_or((d, d), |(a, b)| (a.min(d), b.max(d))));
+        }
+    }
+    range
 }
