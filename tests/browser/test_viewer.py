@@ -258,3 +258,76 @@ def test_a_slider_crank_page_draws_its_guide_as_a_slot(browser_context, tmp_path
     SHOTS.mkdir(parents=True, exist_ok=True)
     view.page.screenshot(path=str(SHOTS / "viewer_slider_crank.png"))
     view.close()
+
+
+def test_an_input_in_the_other_assembly_mode_is_said_as_such(browser_context, tmp_path):
+    # A Grashof four-bar driven by its rocking side link: on its branch from -58 to 31 deg,
+    # assembled in the rocker's other mode near +-180 deg (the CSV's other_mode column), not
+    # at all in between.
+    problem = tmp_path / "rocking.toml"
+    problem.write_text(
+        '[points]\nA = { x = 0.0, y = 0.0, fixed = true }\nD = { x = 4.0, y = 0.0, fixed = true }\n'
+        'B = { x = 0.0, y = 3.0 }\nC = { x = 4.0, y = 2.0 }\n[bodies]\nground = ["A", "D"]\n'
+        'crank = ["A", "B"]\ncoupler = ["B", "C"]\nrocker = ["D", "C"]\n[driver]\n'
+        'body = "crank"\nrelative_to = "ground"\n'
+    )
+    out = tmp_path / "out"
+    centrode("analyze", str(problem), "--out", str(out), "--html")
+    with open(out / "analysis.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    view = Page(browser_context, out / "analysis.html")
+    n = view.page.evaluate("window.centrodeViewer.frames")
+    assert n == len(rows)
+    said = {"other": 0, "closest": 0, "assembled": 0}
+    for k in range(0, n, 7):
+        row = rows[k]
+        assert round(view.page.evaluate(f"window.centrodeViewer.phiDeg({k})"), 9) == round(float(row["phi_deg"]), 9)
+        view.page.locator("#slider").fill(str(k))
+        readout = view.page.inner_text("#readout")
+        if row["other_mode"] == "true":
+            assert "another assembly mode" in readout, (k, readout)
+            said["other"] += 1
+        elif row["assembled"] == "false":
+            assert "not assembled: closest configuration shown" in readout, (k, readout)
+            said["closest"] += 1
+        else:
+            assert "assembled\tyes" in readout, (k, readout)
+            said["assembled"] += 1
+    assert said["other"] >= 10 and said["closest"] >= 10 and said["assembled"] >= 10, said
+    view.close()
+
+
+def test_a_linear_actuator_is_drawn_as_cylinder_and_rod_along_its_points(browser_context, tmp_path):
+    html, rows = analysis("knee_actuator.toml", tmp_path)
+    view = Page(browser_context, html)
+    n = view.page.evaluate("window.centrodeViewer.frames")
+    compared = 0
+    for k in [0, n // 2, n - 1]:
+        view.page.locator("#slider").fill(str(k))
+        assert view.page.locator('[data-actuator="cylinder"]').count() == 1
+        assert view.page.locator('[data-actuator="rod"]').count() == 1
+        # The rod runs from the mount F to the moving end R, where the analysis puts them.
+        ends = view.page.evaluate(
+            "() => window.centrodeViewer.worldOfPoints(document.querySelector('[data-actuator=rod]'))"
+        )
+        # Polylines are written to a hundredth of a screen unit: that, in the world, is the
+        # tolerance.
+        grid = view.page.evaluate(
+            "() => { const w = window.centrodeViewer.worldOfPoints({ getAttribute: () => '0,0 0.01,0' });"
+            " return Math.hypot(w[1][0] - w[0][0], w[1][1] - w[0][1]); }"
+        )
+        tol = grid + 1e-9
+        s = view.page.evaluate(f"window.centrodeViewer.phiDeg({k})")
+        row = next(r for r in rows if abs(float(r["input"]) - s) <= 1e-9)
+        assert 0 < grid < 0.01, grid
+        assert abs(ends[0][0] + 45.0) <= tol and abs(ends[0][1] - 160.0) <= tol, (ends, tol)
+        assert abs(ends[1][0] - float(row["R_x"])) <= tol, (ends, row["R_x"], tol)
+        assert abs(ends[1][1] - float(row["R_y"])) <= tol, (ends, row["R_y"], tol)
+        readout = view.page.inner_text("#readout")
+        assert "input s" in readout and "mm" in readout, readout
+        compared += 1
+    assert "linear actuator" in view.page.inner_text("#legend")
+    assert compared == 3
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    view.page.screenshot(path=str(SHOTS / "viewer_knee_actuator.png"))
+    view.close()

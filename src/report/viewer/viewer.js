@@ -157,7 +157,7 @@
       const d = [b[0] - a[0], b[1] - a[1]], len = Math.hypot(d[0], d[1]);
       if (len > 0) {
         const c = 0.6 * cylinder / len;
-        el("polyline", { class: "rod", points: fmtPts([a, b]) }, groups.links);
+        el("polyline", { class: "rod", points: fmtPts([a, b]), "data-actuator": "rod" }, groups.links);
         el("polyline", { class: "cylinder", points: fmtPts([a, [a[0] + c * d[0], a[1] + c * d[1]]]), "data-actuator": "cylinder" }, groups.links);
       }
     }
@@ -378,5 +378,6 @@
     phiDeg: (k) => V.phi_deg[k],
     fileInput: (k) => (V.file_input ? V.file_input.a * V.phi_deg[k] + V.file_input.b : null),
     worldOf: (elem) => world([Number(elem.getAttribute("cx")), Number(elem.getAttribute("cy"))]),
+    worldOfPoints: (elem) => elem.getAttribute("points").trim().split(/\s+/).map((p) => world(p.split(",").map(Number))),
   };
 })();
