@@ -64,6 +64,7 @@
 
 pub mod analysis;
 pub mod error;
+pub mod homotopy;
 pub mod kinematics;
 pub mod numeric;
 pub mod optim;

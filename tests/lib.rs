@@ -15,6 +15,7 @@ mod cli;
 mod docs;
 mod fuzz;
 mod gradients;
+mod homotopy;
 mod icr;
 mod jacobians;
 mod kinematics;

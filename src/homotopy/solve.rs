@@ -1,0 +1,270 @@
+//! Every isolated solution of a square polynomial system by the total-degree homotopy: the
+//! prod d_i paths tracked in parallel, their endpoints refined and classified, duplicates
+//! (two paths at one nonsingular solution: a path jumped) counted.
+
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+
+use super::polynomial::PolynomialSystem;
+use super::tracker::{PathEnd, TotalDegreeHomotopy, TrackSettings};
+use super::C64;
+
+/// Settings of [`solve`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolveSettings {
+    /// Seed of gamma and the projective chart.
+    pub seed: u64,
+    /// The step control.
+    pub track: TrackSettings,
+    /// At most this many paths (the Bezout number must not exceed it).
+    pub max_paths: u64,
+    /// An endpoint with |z_0| / |z| below this is at infinity.
+    pub infinity: f64,
+    /// A finite endpoint whose Jacobian's condition number exceeds this is singular.
+    pub singular_condition: f64,
+    /// A finite solution is real where |Im x| <= this times (1 + |x|) (infinity norms).
+    pub real_tolerance: f64,
+}
+
+impl Default for SolveSettings {
+    fn default() -> Self {
+        SolveSettings {
+            seed: 1,
+            track: TrackSettings::default(),
+            max_paths: 10_000_000,
+            infinity: 1e-8,
+            singular_condition: 1e10,
+            real_tolerance: 1e-8,
+        }
+    }
+}
+
+/// Where a path ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Endpoint {
+    /// A finite solution x of F.
+    Finite {
+        /// The solution (n entries).
+        x: Vec<C64>,
+        /// Its Jacobian is regular (condition number below the setting's bound).
+        nonsingular: bool,
+        /// The 1-norm condition number of the projective Jacobian there.
+        condition: f64,
+        /// |F(x)|_inf.
+        residual: f64,
+    },
+    /// A solution at infinity (z_0 -> 0).
+    AtInfinity,
+    /// The path was given up at this t, away from infinity.
+    Failed {
+        /// Where.
+        t: f64,
+    },
+}
+
+/// One tracked path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// Its index among the start solutions.
+    pub path: u64,
+    /// Where it ended.
+    pub endpoint: Endpoint,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+}
+
+impl Solution {
+    /// The finite solution, if the path ended at one.
+    pub fn x(&self) -> Option<&[C64]> {
+        match &self.endpoint {
+            Endpoint::Finite { x, .. } => Some(x),
+            _ => None,
+        }
+    }
+
+    /// Whether it ended at a finite nonsingular solution.
+    pub fn is_nonsingular(&self) -> bool {
+        matches!(
+            self.endpoint,
+            Endpoint::Finite {
+                nonsingular: true,
+                ..
+            }
+        )
+    }
+}
+
+/// Every path of a solve, in path order, and the counts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solutions {
+    /// The paths.
+    pub paths: Vec<Solution>,
+    /// The Bezout number (paths tracked).
+    pub bezout: u64,
+    /// Paths at finite nonsingular solutions.
+    pub nonsingular: usize,
+    /// Paths at finite singular solutions.
+    pub singular: usize,
+    /// Paths at infinity.
+    pub at_infinity: usize,
+    /// Paths given up.
+    pub failed: usize,
+    /// Distinct finite nonsingular solutions (fewer than `nonsingular` where paths jumped).
+    pub distinct: usize,
+    /// Of those, real.
+    pub real: usize,
+}
+
+/// Why a system was not solved.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// Too many paths.
+    #[error("the total-degree homotopy has {bezout} paths, more than the limit of {limit}")]
+    TooManyPaths {
+        /// The Bezout number.
+        bezout: u64,
+        /// The setting.
+        limit: u64,
+    },
+}
+
+/// A random point of the unit circle and a random complex vector, from `seed`.
+fn gamma_and_chart(seed: u64, m: usize) -> (C64, Vec<C64>) {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let angle: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+    let chart = (0..m)
+        .map(|_| C64::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)))
+        .collect();
+    (C64::new(angle.cos(), angle.sin()), chart)
+}
+
+/// Whether `x` is real to `tol`.
+fn is_real(x: &[C64], tol: f64) -> bool {
+    let size = x.iter().map(|c| c.norm()).fold(0.0, f64::max);
+    x.iter().all(|c| c.im.abs() <= tol * (1.0 + size))
+}
+
+/// Every isolated solution of `system` by the total-degree homotopy (gamma trick, projective
+/// chart), the paths in parallel on rayon's pool; the same result for any number of threads.
+pub fn solve(system: &PolynomialSystem, settings: &SolveSettings) -> Result<Solutions, SolveError> {
+    let bezout = system.bezout();
+    if bezout > settings.max_paths {
+        return Err(SolveError::TooManyPaths {
+            bezout,
+            limit: settings.max_paths,
+        });
+    }
+    let n = system.n();
+    let (gamma, chart) = gamma_and_chart(settings.seed, n + 1);
+    let h = TotalDegreeHomotopy::new(system, gamma, chart);
+    let paths: Vec<Solution> = (0..bezout)
+        .into_par_iter()
+        .map(|k| {
+            let tracked = h.track(h.start(k), &settings.track);
+            let mut z = tracked.z.clone();
+            let size = |z: &[C64]| z.iter().map(|c| c.norm()).fold(0.0, f64::max);
+            let endpoint = match tracked.end {
+                PathEnd::Reached | PathEnd::StepFailed(_) | PathEnd::TooManySteps(_) => {
+                    let near_end = match tracked.end {
+                        PathEnd::Reached => true,
+                        PathEnd::StepFailed(t) | PathEnd::TooManySteps(t) => t > 0.9,
+                    };
+                    let condition = if near_end {
+                        h.refine(&mut z, 8)
+                    } else {
+                        f64::INFINITY
+                    };
+                    // Keep the tracked point where refining left the chart or blew up.
+                    if !(size(&z).is_finite()) {
+                        z.clone_from(&tracked.z);
+                    }
+                    let z0 = z[0].norm() / size(&z);
+                    if z0 < settings.infinity || (!near_end && z0 < 1e-4) {
+                        Endpoint::AtInfinity
+                    } else if !near_end {
+                        Endpoint::Failed {
+                            t: match tracked.end {
+                                PathEnd::StepFailed(t) | PathEnd::TooManySteps(t) => t,
+                                PathEnd::Reached => 1.0,
+                            },
+                        }
+                    } else {
+                        let x: Vec<C64> = z[1..].iter().map(|v| v / z[0]).collect();
+                        let mut f = vec![C64::new(0.0, 0.0); n];
+                        system.values(&x, &mut f);
+                        let residual = f.iter().map(|c| c.norm()).fold(0.0, f64::max);
+                        if matches!(tracked.end, PathEnd::Reached)
+                            || condition > settings.singular_condition
+                        {
+                            Endpoint::Finite {
+                                x,
+                                nonsingular: condition <= settings.singular_condition,
+                                condition,
+                                residual,
+                            }
+                        } else {
+                            // Given up near t = 1 at a well-conditioned point: not trusted.
+                            Endpoint::Failed {
+                                t: match tracked.end {
+                                    PathEnd::StepFailed(t) | PathEnd::TooManySteps(t) => t,
+                                    PathEnd::Reached => 1.0,
+                                },
+                            }
+                        }
+                    }
+                }
+            };
+            Solution {
+                path: k,
+                endpoint,
+                steps: tracked.steps,
+                rejected: tracked.rejected,
+            }
+        })
+        .collect();
+    let count = |f: &dyn Fn(&Solution) -> bool| paths.iter().filter(|s| f(s)).count();
+    let nonsingular = count(&|s| s.is_nonsingular());
+    let singular = count(&|s| {
+        matches!(
+            s.endpoint,
+            Endpoint::Finite {
+                nonsingular: false,
+                ..
+            }
+        )
+    });
+    let at_infinity = count(&|s| s.endpoint == Endpoint::AtInfinity);
+    let failed = count(&|s| matches!(s.endpoint, Endpoint::Failed { .. }));
+    // Distinct nonsingular solutions: each compared with those kept (relative 1e-8).
+    let mut kept: Vec<&[C64]> = Vec::new();
+    for s in paths.iter().filter(|s| s.is_nonsingular()) {
+        let x = s.x().expect("finite");
+        let size = x.iter().map(|c| c.norm()).fold(0.0, f64::max);
+        let same = |y: &&[C64]| {
+            x.iter()
+                .zip(y.iter())
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max)
+                <= 1e-8 * (1.0 + size)
+        };
+        if !kept.iter().any(same) {
+            kept.push(x);
+        }
+    }
+    let real = kept
+        .iter()
+        .filter(|x| is_real(x, settings.real_tolerance))
+        .count();
+    Ok(Solutions {
+        bezout,
+        nonsingular,
+        singular,
+        at_infinity,
+        failed,
+        distinct: kept.len(),
+        real,
+        paths,
+    })
+}

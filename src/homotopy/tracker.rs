@@ -1,0 +1,333 @@
+//! One path of the total-degree homotopy in projective coordinates, from t = 0 to t = 1.
+//!
+//! Unknowns z in C^(n+1); equations H_i = (1 - t) gamma G^_i + t F^_i (i = 1..n),
+//! G^_i = z_i^(d_i) - z_0^(d_i), and the chart a . z - 1. Along the path
+//! H_z dz/dt = -H_t with H_t = F^ - gamma G^ (0 for the chart). A step of length h: the
+//! classical Runge-Kutta predictor on this ODE, then Newton's method on H(., t + h) from the
+//! prediction, accepted where it converges within [`TrackSettings::corrector_iterations`]
+//! iterations contracting each time; otherwise h is halved. After
+//! [`TrackSettings::grow_after`] accepted steps in a row h doubles (at most
+//! [`TrackSettings::max_step`]).
+
+use super::linear::{condition_1, lu_in_place, lu_solve};
+use super::polynomial::PolynomialSystem;
+use super::C64;
+
+/// Step control of the tracker.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackSettings {
+    /// The first step in t.
+    pub initial_step: f64,
+    /// The largest step in t.
+    pub max_step: f64,
+    /// Below this step in t the path is given up.
+    pub min_step: f64,
+    /// Newton iterations of the corrector.
+    pub corrector_iterations: usize,
+    /// The corrector's tolerance on |dz| / |z| (infinity norms).
+    pub corrector_tolerance: f64,
+    /// Accepted steps in a row before the step doubles.
+    pub grow_after: usize,
+    /// Steps (accepted or not) before the path is given up.
+    pub max_steps: usize,
+}
+
+impl Default for TrackSettings {
+    fn default() -> Self {
+        TrackSettings {
+            initial_step: 0.01,
+            max_step: 0.1,
+            min_step: 1e-13,
+            corrector_iterations: 3,
+            corrector_tolerance: 1e-10,
+            grow_after: 3,
+            max_steps: 20_000,
+        }
+    }
+}
+
+/// How a path ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PathEnd {
+    /// It reached t = 1.
+    Reached,
+    /// The step fell below the minimum at this t (near a singular endpoint, or a
+    /// near-singular point of the path).
+    StepFailed(f64),
+    /// The step budget ran out at this t.
+    TooManySteps(f64),
+}
+
+/// The homotopy from the total-degree start system to a target system, with its gamma and
+/// chart.
+pub struct TotalDegreeHomotopy<'a> {
+    system: &'a PolynomialSystem,
+    degrees: Vec<u32>,
+    gamma: C64,
+    chart: Vec<C64>,
+}
+
+/// The buffers of one path (allocated once per path; the steps allocate nothing).
+struct Work {
+    m: usize,
+    f: Vec<C64>,
+    jf: Vec<C64>,
+    ws: Vec<C64>,
+    jac: Vec<C64>,
+    lu: Vec<C64>,
+    perm: Vec<usize>,
+    rhs: Vec<C64>,
+    scratch: Vec<C64>,
+    k: [Vec<C64>; 4],
+    tmp: Vec<C64>,
+    next: Vec<C64>,
+}
+
+/// The end of one tracked path: z at the end, how it ended, the steps taken.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackedPath {
+    /// Projective coordinates at the end (on the chart).
+    pub z: Vec<C64>,
+    /// How it ended.
+    pub end: PathEnd,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+}
+
+fn inf_norm(v: &[C64]) -> f64 {
+    v.iter().map(|c| c.norm()).fold(0.0, f64::max)
+}
+
+impl<'a> TotalDegreeHomotopy<'a> {
+    /// The homotopy to `system` with `gamma` and the chart `a . z = 1` (`chart`: n + 1
+    /// entries).
+    pub fn new(system: &'a PolynomialSystem, gamma: C64, chart: Vec<C64>) -> Self {
+        TotalDegreeHomotopy {
+            system,
+            degrees: system.degrees(),
+            gamma,
+            chart,
+        }
+    }
+
+    /// The start solution of index `k` in mixed radix (d_1, ..., d_n): the roots of unity
+    /// x_i = exp(2 pi i k_i / d_i), as z = (1, x) / (a . (1, x)).
+    pub fn start(&self, mut k: u64) -> Vec<C64> {
+        let n = self.degrees.len();
+        let mut z = vec![C64::new(1.0, 0.0); n + 1];
+        for (i, &d) in self.degrees.iter().enumerate() {
+            let ki = k % u64::from(d);
+            k /= u64::from(d);
+            let angle = std::f64::consts::TAU * ki as f64 / f64::from(d);
+            z[i + 1] = C64::new(angle.cos(), angle.sin());
+        }
+        let s: C64 = z.iter().zip(&self.chart).map(|(a, b)| a * b).sum();
+        z.iter_mut().for_each(|v| *v /= s);
+        z
+    }
+
+    fn work(&self) -> Work {
+        let n = self.degrees.len();
+        let m = n + 1;
+        let zero = C64::new(0.0, 0.0);
+        Work {
+            m,
+            f: vec![zero; n],
+            jf: vec![zero; n * m],
+            ws: vec![zero; self.system.workspace()],
+            jac: vec![zero; m * m],
+            lu: vec![zero; m * m],
+            perm: vec![0; m],
+            rhs: vec![zero; m],
+            scratch: vec![zero; m],
+            k: [vec![zero; m], vec![zero; m], vec![zero; m], vec![zero; m]],
+            tmp: vec![zero; m],
+            next: vec![zero; m],
+        }
+    }
+
+    /// H(z, t) into `w.rhs` (negated when `negate`), H_z into `w.jac`; with `dt`, H_t into
+    /// `w.rhs` instead of H.
+    fn evaluate(&self, z: &[C64], t: f64, w: &mut Work, dt: bool) {
+        let n = self.degrees.len();
+        let m = w.m;
+        self.system
+            .evaluate_homogeneous(z, &mut w.f, &mut w.jf, &mut w.ws);
+        let g = self.gamma * (1.0 - t);
+        for i in 0..n {
+            let d = self.degrees[i];
+            let zi = z[i + 1];
+            let (zi_d1, z0_d1) = (zi.powu(d - 1), z[0].powu(d - 1));
+            let gi = zi_d1 * zi - z0_d1 * z[0];
+            for j in 0..m {
+                w.jac[i * m + j] = w.jf[i * m + j] * t;
+            }
+            w.jac[i * m + i + 1] += g * zi_d1 * f64::from(d);
+            w.jac[i * m] -= g * z0_d1 * f64::from(d);
+            w.rhs[i] = if dt {
+                w.f[i] - self.gamma * gi
+            } else {
+                g * gi + w.f[i] * t
+            };
+        }
+        for j in 0..m {
+            w.jac[n * m + j] = self.chart[j];
+        }
+        let on_chart: C64 = z.iter().zip(&self.chart).map(|(a, b)| a * b).sum();
+        w.rhs[n] = if dt {
+            C64::new(0.0, 0.0)
+        } else {
+            on_chart - 1.0
+        };
+    }
+
+    /// dz/dt at (z, t) into `out`; false where H_z is singular.
+    fn velocity(&self, z: &[C64], t: f64, w: &mut Work, slot: usize) -> bool {
+        self.evaluate(z, t, w, true);
+        w.lu.copy_from_slice(&w.jac);
+        if !lu_in_place(&mut w.lu, w.m, &mut w.perm) {
+            return false;
+        }
+        lu_solve(&w.lu, w.m, &w.perm, &mut w.rhs, &mut w.scratch);
+        for i in 0..w.m {
+            w.k[slot][i] = -w.rhs[i];
+        }
+        true
+    }
+
+    /// Newton's method on H(., t) from `z` (in place): true where it converged, contracting
+    /// at every iteration, within `iterations`.
+    fn correct(&self, z: &mut [C64], t: f64, w: &mut Work, iterations: usize, tol: f64) -> bool {
+        let mut last = f64::INFINITY;
+        for _ in 0..iterations {
+            self.evaluate(z, t, w, false);
+            w.lu.copy_from_slice(&w.jac);
+            if !lu_in_place(&mut w.lu, w.m, &mut w.perm) {
+                return false;
+            }
+            lu_solve(&w.lu, w.m, &w.perm, &mut w.rhs, &mut w.scratch);
+            let step = inf_norm(&w.rhs);
+            for i in 0..w.m {
+                z[i] -= w.rhs[i];
+            }
+            if !step.is_finite() || step > 0.5 * last {
+                return false;
+            }
+            if step <= tol * inf_norm(z).max(1e-300) {
+                return true;
+            }
+            last = step;
+        }
+        false
+    }
+
+    /// Tracks the path from start solution `z` (t = 0) to t = 1.
+    pub fn track(&self, mut z: Vec<C64>, s: &TrackSettings) -> TrackedPath {
+        let mut w = self.work();
+        let m = w.m;
+        let (mut t, mut h) = (0.0f64, s.initial_step);
+        let (mut steps, mut rejected, mut run) = (0usize, 0usize, 0usize);
+        while t < 1.0 {
+            if steps + rejected >= s.max_steps {
+                return TrackedPath {
+                    z,
+                    end: PathEnd::TooManySteps(t),
+                    steps,
+                    rejected,
+                };
+            }
+            let h_now = h.min(1.0 - t);
+            let t_next = if h_now == 1.0 - t { 1.0 } else { t + h_now };
+            // The Runge-Kutta prediction from (z, t) to t_next.
+            let mut ok = self.velocity(&z, t, &mut w, 0);
+            for (slot, frac) in [(1usize, 0.5), (2, 0.5), (3, 1.0)] {
+                if !ok {
+                    break;
+                }
+                for i in 0..m {
+                    w.tmp[i] = z[i] + w.k[slot - 1][i] * (frac * h_now);
+                }
+                let tmp = std::mem::take(&mut w.tmp);
+                ok = self.velocity(&tmp, t + frac * h_now, &mut w, slot);
+                w.tmp = tmp;
+            }
+            if ok {
+                for i in 0..m {
+                    w.next[i] = z[i]
+                        + (w.k[0][i] + w.k[1][i] * 2.0 + w.k[2][i] * 2.0 + w.k[3][i])
+                            * (h_now / 6.0);
+                }
+                let mut next = std::mem::take(&mut w.next);
+                ok = self.correct(
+                    &mut next,
+                    t_next,
+                    &mut w,
+                    s.corrector_iterations,
+                    s.corrector_tolerance,
+                );
+                if ok {
+                    std::mem::swap(&mut z, &mut next);
+                }
+                w.next = next;
+            }
+            if ok {
+                t = t_next;
+                steps += 1;
+                run += 1;
+                if run >= s.grow_after {
+                    h = (2.0 * h).min(s.max_step);
+                    run = 0;
+                }
+            } else {
+                rejected += 1;
+                run = 0;
+                h *= 0.5;
+                if h < s.min_step {
+                    return TrackedPath {
+                        z,
+                        end: PathEnd::StepFailed(t),
+                        steps,
+                        rejected,
+                    };
+                }
+            }
+        }
+        TrackedPath {
+            z,
+            end: PathEnd::Reached,
+            steps,
+            rejected,
+        }
+    }
+
+    /// Newton's method on the target system (t = 1) from `z` in place, up to `iterations`
+    /// or until the step is below 1e-15 |z|; returns the 1-norm condition number of the
+    /// Jacobian at the end (infinite where it is singular).
+    pub fn refine(&self, z: &mut [C64], iterations: usize) -> f64 {
+        let mut w = self.work();
+        for _ in 0..iterations {
+            self.evaluate(z, 1.0, &mut w, false);
+            w.lu.copy_from_slice(&w.jac);
+            if !lu_in_place(&mut w.lu, w.m, &mut w.perm) {
+                return f64::INFINITY;
+            }
+            lu_solve(&w.lu, w.m, &w.perm, &mut w.rhs, &mut w.scratch);
+            let step = inf_norm(&w.rhs);
+            for i in 0..w.m {
+                z[i] -= w.rhs[i];
+            }
+            if step <= 1e-15 * inf_norm(z) {
+                break;
+            }
+        }
+        self.evaluate(z, 1.0, &mut w, false);
+        w.lu.copy_from_slice(&w.jac);
+        if !lu_in_place(&mut w.lu, w.m, &mut w.perm) {
+            return f64::INFINITY;
+        }
+        let (mut col, mut scratch) = (w.tmp.clone(), w.scratch.clone());
+        condition_1(&w.jac, &w.lu, w.m, &w.perm, &mut col, &mut scratch)
+    }
+}

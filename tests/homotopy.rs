@@ -1,0 +1,212 @@
+//! Polynomial homotopy continuation on systems with known solution counts (Katsura-n: 2^n;
+//! cyclic-5: 70 of 120 paths; random dense systems: the Bezout number) and against solutions
+//! found independently (closed-form roots, circle intersections).
+
+use centrode::homotopy::{solve, Endpoint, Polynomial, PolynomialSystem, SolveSettings, C64};
+
+/// A real polynomial in n variables from (coefficient, exponents) pairs.
+fn poly(n: usize, terms: Vec<(f64, Vec<u32>)>) -> Polynomial {
+    Polynomial::real(n, terms).unwrap()
+}
+
+/// Exponents of x_i (one variable) times x_j.
+fn mono(n: usize, vars: &[usize]) -> Vec<u32> {
+    let mut e = vec![0; n];
+    for &v in vars {
+        e[v] += 1;
+    }
+    e
+}
+
+/// Katsura-n: n + 1 unknowns x_0..x_n, sum_(l=-n..n) x_|l| = 1 and, for m = 0..n-1,
+/// sum_(l=-n..n) x_|l| x_|m-l| = x_m (x_k = 0 beyond n); 2^n solutions.
+fn katsura(n: usize) -> PolynomialSystem {
+    let v = n + 1;
+    let mut polys = Vec::new();
+    let mut lin = vec![(-1.0, vec![0; v])];
+    for l in -(n as i64)..=(n as i64) {
+        lin.push((1.0, mono(v, &[l.unsigned_abs() as usize])));
+    }
+    polys.push(poly(v, lin));
+    for m in 0..n as i64 {
+        let mut terms = vec![(-1.0, mono(v, &[m as usize]))];
+        for l in -(n as i64)..=(n as i64) {
+            let k = (m - l).unsigned_abs() as usize;
+            if k <= n {
+                terms.push((1.0, mono(v, &[l.unsigned_abs() as usize, k])));
+            }
+        }
+        polys.push(poly(v, terms));
+    }
+    PolynomialSystem::new(polys).unwrap()
+}
+
+/// Cyclic-5: the elementary cyclic sums of degree 1..4 vanish and x_1 ... x_5 = 1.
+fn cyclic5() -> PolynomialSystem {
+    let n = 5;
+    let mut polys = Vec::new();
+    for k in 1..n {
+        let terms = (0..n)
+            .map(|i| {
+                (
+                    1.0,
+                    mono(n, &(0..k).map(|j| (i + j) % n).collect::<Vec<_>>()),
+                )
+            })
+            .collect();
+        polys.push(poly(n, terms));
+    }
+    polys.push(poly(n, vec![(1.0, vec![1; n]), (-1.0, vec![0; n])]));
+    PolynomialSystem::new(polys).unwrap()
+}
+
+/// |F(x)|_inf at every nonsingular endpoint is at rounding level of the system's size.
+fn residuals_small(s: &PolynomialSystem, sols: &centrode::homotopy::Solutions) -> usize {
+    let mut checked = 0;
+    for p in &sols.paths {
+        if let Endpoint::Finite {
+            x,
+            nonsingular: true,
+            ..
+        } = &p.endpoint
+        {
+            let mut f = vec![C64::new(0.0, 0.0); s.n()];
+            s.values(x, &mut f);
+            let size = x.iter().map(|c| c.norm()).fold(1.0, f64::max);
+            let r = f.iter().map(|c| c.norm()).fold(0.0, f64::max);
+            assert!(
+                r <= 1e-10 * size.powi(s.degrees().iter().copied().max().unwrap() as i32),
+                "path {}: residual {r}",
+                p.path
+            );
+            checked += 1;
+        }
+    }
+    checked
+}
+
+#[test]
+fn katsura_systems_have_two_to_the_n_solutions_all_found() {
+    for n in 2..=6 {
+        let s = katsura(n);
+        assert_eq!(s.bezout(), 1 << n);
+        let sols = solve(&s, &SolveSettings::default()).unwrap();
+        assert_eq!(sols.distinct, 1 << n, "katsura-{n}: {sols:?}");
+        assert_eq!(sols.nonsingular, 1 << n);
+        assert_eq!(residuals_small(&s, &sols), 1 << n);
+    }
+}
+
+#[test]
+fn cyclic_five_has_seventy_solutions_and_fifty_paths_at_infinity() {
+    let s = cyclic5();
+    assert_eq!(s.bezout(), 120);
+    let sols = solve(&s, &SolveSettings::default()).unwrap();
+    assert_eq!(
+        sols.distinct, 70,
+        "{} distinct, {} at infinity, {} failed, {} singular",
+        sols.distinct, sols.at_infinity, sols.failed, sols.singular
+    );
+    assert_eq!(sols.nonsingular, 70);
+    assert_eq!(sols.at_infinity + sols.singular + sols.failed, 50);
+    assert_eq!(residuals_small(&s, &sols), 70);
+    // Its real solutions: the 10 of x_i in {a, b} patterns (known for cyclic-5).
+    assert_eq!(sols.real, 10, "{} real", sols.real);
+}
+
+#[test]
+fn a_random_dense_system_has_its_bezout_number_of_solutions_whatever_the_threads() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let n = 3;
+    // Dense of degrees 2, 3, 2: every monomial of degree <= d_i with a random coefficient.
+    let mut polys = Vec::new();
+    for &d in &[2u32, 3, 2] {
+        let mut terms = Vec::new();
+        for a in 0..=d {
+            for b in 0..=d - a {
+                for c in 0..=d - a - b {
+                    terms.push((
+                        C64::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)),
+                        vec![a, b, c],
+                    ));
+                }
+            }
+        }
+        polys.push(Polynomial::new(n, terms).unwrap());
+    }
+    let s = PolynomialSystem::new(polys).unwrap();
+    assert_eq!(s.bezout(), 12);
+    let sols = solve(&s, &SolveSettings::default()).unwrap();
+    assert_eq!((sols.distinct, sols.nonsingular), (12, 12));
+    assert_eq!(residuals_small(&s, &sols), 12);
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let again = one.install(|| solve(&s, &SolveSettings::default()).unwrap());
+    assert_eq!(again, sols, "the same bits on one thread");
+}
+
+#[test]
+fn roots_of_a_cubic_and_the_intersections_of_two_circles_are_the_closed_form_ones() {
+    // (x - 1)(x - 2)(x + 3) = x^3 - 7x + 6.
+    let s = PolynomialSystem::new(vec![poly(
+        1,
+        vec![(1.0, vec![3]), (-7.0, vec![1]), (6.0, vec![0])],
+    )])
+    .unwrap();
+    let sols = solve(&s, &SolveSettings::default()).unwrap();
+    let mut roots: Vec<f64> = sols
+        .paths
+        .iter()
+        .filter_map(|p| p.x())
+        .map(|x| {
+            assert!(x[0].im.abs() < 1e-12);
+            x[0].re
+        })
+        .collect();
+    roots.sort_by(f64::total_cmp);
+    assert_eq!(roots.len(), 3);
+    for (r, e) in roots.iter().zip([-3.0, 1.0, 2.0]) {
+        assert!((r - e).abs() < 1e-12, "{r} vs {e}");
+    }
+    // x^2 + y^2 = 25 and (x - 4)^2 + y^2 = 9: (4, +-3)... that is x = 4, y = +-3.
+    let c1 = poly(
+        2,
+        vec![(1.0, vec![2, 0]), (1.0, vec![0, 2]), (-25.0, vec![0, 0])],
+    );
+    let c2 = poly(
+        2,
+        vec![
+            (1.0, vec![2, 0]),
+            (-8.0, vec![1, 0]),
+            (1.0, vec![0, 2]),
+            (7.0, vec![0, 0]),
+        ],
+    );
+    let s = PolynomialSystem::new(vec![c1, c2]).unwrap();
+    let sols = solve(&s, &SolveSettings::default()).unwrap();
+    // Two circles meet in two affine points and in the two circular points at infinity.
+    assert_eq!(sols.distinct, 2);
+    assert_eq!(sols.real, 2);
+    assert_eq!(sols.at_infinity + sols.singular + sols.failed, 2);
+    let mut pts: Vec<(f64, f64)> = sols
+        .paths
+        .iter()
+        .filter(|p| p.is_nonsingular())
+        .map(|p| {
+            let x = p.x().unwrap();
+            (x[0].re, x[1].re)
+        })
+        .collect();
+    pts.sort_by(|a, b| a.1.total_cmp(&b.1));
+    assert!(
+        (pts[0].0 - 4.0).abs() < 1e-12 && (pts[0].1 + 3.0).abs() < 1e-12,
+        "{pts:?}"
+    );
+    assert!(
+        (pts[1].0 - 4.0).abs() < 1e-12 && (pts[1].1 - 3.0).abs() < 1e-12,
+        "{pts:?}"
+    );
+}
