@@ -16,6 +16,7 @@
 //! constraints) -> the optimizer traits ([`optimize`]) -> [`report`].
 
 pub mod builder;
+pub mod burmester;
 pub mod model;
 pub mod objective;
 pub mod optimize;
