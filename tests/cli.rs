@@ -814,3 +814,91 @@ fn synth_plot_input_draws_each_target_point_s_error_against_the_input() {
     // One marker per target point (25), a circle each.
     assert_eq!(svg.matches("<circle").count(), 25);
 }
+
+#[test]
+fn exact_writes_every_four_bar_through_five_poses_and_each_file_reproduces_them() {
+    use centrode::numeric::planar::point;
+    let dir = tempfile::tempdir().unwrap();
+    let (ok, printed, err) = centrode(&[
+        "exact",
+        "problems/motion_five_poses.toml",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        printed.contains("16 paths tracked, 4 finite dyads, 4 real"),
+        "{printed}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("solutions.json")).unwrap())
+            .unwrap();
+    let sols = json["solutions"].as_array().unwrap();
+    assert_eq!(sols.len(), 12);
+    // The poses as the problem gives them.
+    let sp =
+        centrode::problem::Problem::load(std::path::Path::new("problems/motion_five_poses.toml"))
+            .unwrap()
+            .synthesis()
+            .unwrap();
+    let t = &sp.targets()[0];
+    let (mut checked, mut known) = (0, false);
+    for s in sols.iter().filter(|s| s["defect_free"] == true) {
+        let file = dir.path().join(s["file"].as_str().unwrap());
+        let p = centrode::problem::Problem::load(&file).unwrap();
+        let m = p.mechanism().unwrap();
+        let request = p.analysis_request(&m).unwrap();
+        assert_eq!(request.phi.len(), 5);
+        let a = centrode::analysis::analyze(&m, &request);
+        let idx = |n: &str| m.point_index(n).unwrap();
+        let x0 = m.initial_coordinates();
+        let dir_of = |x: &[f64]| {
+            let v = point(x, idx("C")) - point(x, idx("B"));
+            v.y.atan2(v.x)
+        };
+        for k in 0..5 {
+            // analyze sorts nothing: row k is the k-th listed input.
+            assert!(a.sweep.assembled[k], "{}: pose {k}", file.display());
+            let x = a.sweep.pose(k);
+            let e = (point(x, idx("P")) - t.points[k]).norm();
+            assert!(
+                e <= 1e-8 * m.length_scale(),
+                "{}: pose {k} off by {e}",
+                file.display()
+            );
+            let turned = dir_of(x) - dir_of(&x0) - (t.angles[k] - t.angles[0]);
+            assert!(
+                turned.sin().abs() <= 1e-8,
+                "{}: pose {k} turned wrong",
+                file.display()
+            );
+        }
+        let a_pt = point(&x0, idx("A"));
+        known |= a_pt.norm() < 1e-8
+            && (point(&x0, idx("D")) - centrode::numeric::planar::Vec2::new(40.0, 0.0)).norm()
+                < 1e-8;
+        checked += 1;
+    }
+    assert!(
+        checked >= 1 && known,
+        "{checked} defect-free, the known four-bar among them: {known}"
+    );
+    // Problems exact cannot take, said as such.
+    let (ok, _, err) = centrode(&[
+        "exact",
+        "problems/motion_fourbar.toml",
+        "--out",
+        dir.path().join("six").to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && err.contains("has 6 poses; exact motion generation takes five"),
+        "{err}"
+    );
+    let (ok, _, err) = centrode(&[
+        "exact",
+        "problems/knee_fourbar.toml",
+        "--out",
+        dir.path().join("k").to_str().unwrap(),
+    ]);
+    assert!(!ok && err.contains("no pose target"), "{err}");
+}

@@ -219,7 +219,10 @@ fn five_poses_of_a_known_four_bar_give_back_both_of_its_dyads_and_only_rigid_one
     // its coupler's poses (P and the direction of B -> C) at crank inputs 0, 40, ..., 160.
     let (m, _) = crate::common::load_request("crank_rocker.toml");
     let phis: Vec<f64> = (0..5).map(|k| (40.0 * k as f64).to_radians()).collect();
-    let request = centrode::analysis::AnalysisRequest { phi: phis, ..Default::default() };
+    let request = centrode::analysis::AnalysisRequest {
+        phi: phis,
+        ..Default::default()
+    };
     let a = centrode::analysis::analyze(&m, &request);
     let idx = |n: &str| m.point_index(n).unwrap();
     let poses: Vec<Pose> = (0..5)
@@ -227,24 +230,48 @@ fn five_poses_of_a_known_four_bar_give_back_both_of_its_dyads_and_only_rigid_one
             assert!(a.sweep.assembled[k]);
             let x = a.sweep.pose(k);
             let (b, c) = (point(x, idx("B")), point(x, idx("C")));
-            Pose { point: point(x, idx("P")), angle: (c.y - b.y).atan2(c.x - b.x) }
+            Pose {
+                point: point(x, idx("P")),
+                angle: (c.y - b.y).atan2(c.x - b.x),
+            }
         })
         .collect();
     let poses: [Pose; 5] = poses.try_into().unwrap();
     let found = five_pose_dyads(&poses, 1).unwrap();
     assert_eq!(found.paths, 16);
-    assert!(found.finite <= 4 && found.real >= 2 && found.real % 2 == 0, "{found:?}");
+    assert!(
+        found.finite <= 4 && found.real >= 2 && found.real.is_multiple_of(2),
+        "{found:?}"
+    );
     // Every path accounted for once: no two paths at one dyad (a jumped path).
     assert_eq!(found.finite + found.other, 16, "{found:?}");
-    println!("five poses: {} finite dyads, {} real", found.finite, found.real);
+    println!(
+        "five poses: {} finite dyads, {} real",
+        found.finite, found.real
+    );
     for d in &found.dyads {
-        assert!(d.error <= 1e-9 * 40.0, "a dyad off its circle by {}", d.error);
+        assert!(
+            d.error <= 1e-9 * 40.0,
+            "a dyad off its circle by {}",
+            d.error
+        );
     }
     let has = |g: Vec2, w: Vec2| {
-        found.dyads.iter().any(|d| (d.ground - g).norm() < 1e-8 && (d.moving - w).norm() < 1e-8)
+        found
+            .dyads
+            .iter()
+            .any(|d| (d.ground - g).norm() < 1e-8 && (d.moving - w).norm() < 1e-8)
     };
-    assert!(has(Vec2::new(0.0, 0.0), Vec2::new(0.0, 10.0)), "the crank A-B: {:?}", found.dyads);
-    assert!(has(Vec2::new(40.0, 0.0), Vec2::new(35.0, 30.0)), "the rocker D-C: {:?}", found.dyads);
+    assert!(
+        has(Vec2::new(0.0, 0.0), Vec2::new(0.0, 10.0)),
+        "the crank A-B: {:?}",
+        found.dyads
+    );
+    assert!(
+        has(Vec2::new(40.0, 0.0), Vec2::new(35.0, 30.0)),
+        "the rocker D-C: {:?}",
+        found.dyads
+    );
     // Paired into four-bars, either dyad driving: 4 x 3 = 12 with four real dyads; the known
     // one driven by A-B
     // meets the poses at its own inputs 0, 40, ..., 160 deg, and every four-bar that meets
@@ -264,7 +291,10 @@ fn five_poses_of_a_known_four_bar_give_back_both_of_its_dyads_and_only_rigid_one
     let (mut meet, mut miss) = (0, 0);
     for f in bars.iter().filter(|f| f.on_one_branch) {
         if f.meets_poses {
-            assert!(f.point_error <= 1e-8 * 80.0 && f.angle_error <= 1e-8, "{f:?}");
+            assert!(
+                f.point_error <= 1e-8 * 80.0 && f.angle_error <= 1e-8,
+                "{f:?}"
+            );
             meet += 1;
         } else {
             assert!(f.point_error > 1e-6 || f.angle_error > 1e-6, "{f:?}");
@@ -274,6 +304,10 @@ fn five_poses_of_a_known_four_bar_give_back_both_of_its_dyads_and_only_rigid_one
     println!("four-bars on one branch: {meet} meet the poses, {miss} in the other circuit");
     assert!(meet >= 1);
     for (k, v) in known.inputs.iter().enumerate() {
-        assert!((v.to_degrees() - 40.0 * k as f64).abs() < 1e-7, "{:?}", known.inputs);
+        assert!(
+            (v.to_degrees() - 40.0 * k as f64).abs() < 1e-7,
+            "{:?}",
+            known.inputs
+        );
     }
 }

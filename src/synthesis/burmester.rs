@@ -105,7 +105,10 @@ pub fn five_pose_dyads(poses: &[Pose; 5], seed: u64) -> Result<FivePoseDyads, Bu
     for j in 1..5 {
         let (rj, dj) = (r(j), d[j]);
         let rt = |rm: [[f64; 2]; 2], v: Vec2| {
-            Vec2::new(rm[0][0] * v.x + rm[1][0] * v.y, rm[0][1] * v.x + rm[1][1] * v.y)
+            Vec2::new(
+                rm[0][0] * v.x + rm[1][0] * v.y,
+                rm[0][1] * v.x + rm[1][1] * v.y,
+            )
         };
         let lin_m = (rt(rj, dj) - rt(r1, d1)) * 2.0;
         let lin_g = (dj - d1) * -2.0;
@@ -137,11 +140,18 @@ pub fn five_pose_dyads(poses: &[Pose; 5], seed: u64) -> Result<FivePoseDyads, Bu
     // The distinct real finite solutions, back in the poses' coordinates.
     let mut dyads: Vec<Dyad> = Vec::new();
     for p in &sols.paths {
-        let Endpoint::Finite { x, nonsingular: true, .. } = &p.endpoint else {
+        let Endpoint::Finite {
+            x,
+            nonsingular: true,
+            ..
+        } = &p.endpoint
+        else {
             continue;
         };
         let size = x.iter().map(|c| c.norm()).fold(0.0, f64::max);
-        if x.iter().any(|c| c.im.abs() > settings.real_tolerance * (1.0 + size)) {
+        if x.iter()
+            .any(|c| c.im.abs() > settings.real_tolerance * (1.0 + size))
+        {
             continue;
         }
         let re = |c: &C64| c.re;

@@ -90,6 +90,19 @@ enum Command {
         #[arg(long, default_value = "problems")]
         problems: PathBuf,
     },
+    /// Every exact solution of a problem's targets by homotopy continuation: five poses of a
+    /// pose target (Burmester) give every dyad and every four-bar of two (writes
+    /// solution_NNN.toml and solutions.json).
+    Exact {
+        /// Problem file (TOML) with a five-pose target.
+        file: PathBuf,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Seed of the homotopy's random gamma and chart.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
     /// Validate a problem file and print what it describes.
     Check {
         /// Problem file (TOML).
@@ -133,6 +146,7 @@ fn main() -> ExitCode {
         ),
         Command::View { file, out } => commands::analyze::view(&file, out.as_deref()),
         Command::Check { file } => commands::check::command(&file),
+        Command::Exact { file, out, seed } => commands::exact::command(&file, &out, seed),
         Command::Bench {
             threads,
             seconds,

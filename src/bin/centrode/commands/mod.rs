@@ -15,6 +15,7 @@ pub mod analyze;
 pub mod bench;
 pub mod check;
 pub mod compare;
+pub mod exact;
 pub mod synth;
 
 use std::path::Path;
