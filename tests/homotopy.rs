@@ -93,6 +93,11 @@ fn katsura_systems_have_two_to_the_n_solutions_all_found() {
         let sols = solve(&s, &SolveSettings::default()).unwrap();
         assert_eq!(sols.distinct, 1 << n, "katsura-{n}: {sols:?}");
         assert_eq!(sols.nonsingular, 1 << n);
+        assert_eq!(
+            sols.certified,
+            1 << n,
+            "katsura-{n}: every solution certified"
+        );
         assert_eq!(residuals_small(&s, &sols), 1 << n);
     }
 }
@@ -108,6 +113,7 @@ fn cyclic_five_has_seventy_solutions_and_fifty_paths_at_infinity() {
         sols.distinct, sols.at_infinity, sols.failed, sols.singular
     );
     assert_eq!(sols.nonsingular, 70);
+    assert_eq!(sols.certified, 70);
     assert_eq!(sols.at_infinity + sols.singular + sols.failed, 50);
     assert_eq!(residuals_small(&s, &sols), 70);
     // Its real solutions: the 10 of x_i in {a, b} patterns (known for cyclic-5).
@@ -138,7 +144,10 @@ fn a_random_dense_system_has_its_bezout_number_of_solutions_whatever_the_threads
     let s = PolynomialSystem::new(polys).unwrap();
     assert_eq!(s.bezout(), 12);
     let sols = solve(&s, &SolveSettings::default()).unwrap();
-    assert_eq!((sols.distinct, sols.nonsingular), (12, 12));
+    assert_eq!(
+        (sols.distinct, sols.nonsingular, sols.certified),
+        (12, 12, 12)
+    );
     assert_eq!(residuals_small(&s, &sols), 12);
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
@@ -249,7 +258,9 @@ fn five_poses_of_a_known_four_bar_give_back_both_of_its_dyads_and_only_rigid_one
         "five poses: {} finite dyads, {} real",
         found.finite, found.real
     );
+    assert_eq!(found.certified, found.finite);
     for d in &found.dyads {
+        assert!(d.certified);
         assert!(
             d.error <= 1e-9 * 40.0,
             "a dyad off its circle by {}",

@@ -18,10 +18,14 @@
 //! finite and nonsingular, finite and singular (an ill-conditioned Jacobian), at infinity
 //! (|z_0| small), or failed.
 //!
+//! Each finite nonsingular endpoint is put to Smale's alpha test ([`certify`]): certified
+//! where alpha < alpha_0, in floating point with the bounds stated there.
+//!
 //! Paths are independent: they are tracked in parallel (rayon) and each is deterministic
 //! given the seed that draws gamma and the chart, so the result does not depend on the number
 //! of threads.
 
+pub mod certify;
 pub mod linear;
 pub mod polynomial;
 pub mod solve;

@@ -5,6 +5,7 @@
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 
+use super::certify::{alpha_test, Certificate};
 use super::polynomial::PolynomialSystem;
 use super::tracker::{PathEnd, TotalDegreeHomotopy, TrackSettings};
 use super::C64;
@@ -52,6 +53,8 @@ pub enum Endpoint {
         condition: f64,
         /// |F(x)|_inf.
         residual: f64,
+        /// Smale's alpha test at x (None where Df(x) is singular).
+        certificate: Option<Certificate>,
     },
     /// A solution at infinity (z_0 -> 0).
     AtInfinity,
@@ -115,6 +118,8 @@ pub struct Solutions {
     pub distinct: usize,
     /// Of those, real.
     pub real: usize,
+    /// Of the distinct ones, certified by the alpha test (alpha < alpha_0).
+    pub certified: usize,
 }
 
 /// Why a system was not solved.
@@ -198,11 +203,18 @@ pub fn solve(system: &PolynomialSystem, settings: &SolveSettings) -> Result<Solu
                         if matches!(tracked.end, PathEnd::Reached)
                             || condition > settings.singular_condition
                         {
+                            let nonsingular = condition <= settings.singular_condition;
+                            let certificate = if nonsingular {
+                                alpha_test(system, &x)
+                            } else {
+                                None
+                            };
                             Endpoint::Finite {
                                 x,
-                                nonsingular: condition <= settings.singular_condition,
+                                nonsingular,
                                 condition,
                                 residual,
+                                certificate,
                             }
                         } else {
                             // Given up near t = 1 at a well-conditioned point: not trusted.
@@ -239,6 +251,7 @@ pub fn solve(system: &PolynomialSystem, settings: &SolveSettings) -> Result<Solu
     let failed = count(&|s| matches!(s.endpoint, Endpoint::Failed { .. }));
     // Distinct nonsingular solutions: each compared with those kept (relative 1e-8).
     let mut kept: Vec<&[C64]> = Vec::new();
+    let mut certified = 0;
     for s in paths.iter().filter(|s| s.is_nonsingular()) {
         let x = s.x().expect("finite");
         let size = x.iter().map(|c| c.norm()).fold(0.0, f64::max);
@@ -251,6 +264,10 @@ pub fn solve(system: &PolynomialSystem, settings: &SolveSettings) -> Result<Solu
         };
         if !kept.iter().any(same) {
             kept.push(x);
+            if matches!(&s.endpoint, Endpoint::Finite { certificate: Some(c), .. } if c.certified())
+            {
+                certified += 1;
+            }
         }
     }
     let real = kept
@@ -265,6 +282,7 @@ pub fn solve(system: &PolynomialSystem, settings: &SolveSettings) -> Result<Solu
         failed,
         distinct: kept.len(),
         real,
+        certified,
         paths,
     })
 }

@@ -39,6 +39,8 @@ pub struct Dyad {
     pub length: f64,
     /// The largest | |w_j - g| - length | over the poses (rigid: rounding level).
     pub error: f64,
+    /// Smale's alpha test certifies the solution of the (normalised) system it comes from.
+    pub certified: bool,
 }
 
 impl Dyad {
@@ -59,6 +61,8 @@ pub struct FivePoseDyads {
     pub finite: usize,
     /// Of those, real.
     pub real: usize,
+    /// Of the distinct finite ones, certified by the alpha test.
+    pub certified: usize,
     /// Paths at infinity, singular or failed.
     pub other: usize,
 }
@@ -143,6 +147,7 @@ pub fn five_pose_dyads(poses: &[Pose; 5], seed: u64) -> Result<FivePoseDyads, Bu
         let Endpoint::Finite {
             x,
             nonsingular: true,
+            certificate,
             ..
         } = &p.endpoint
         else {
@@ -163,6 +168,7 @@ pub fn five_pose_dyads(poses: &[Pose; 5], seed: u64) -> Result<FivePoseDyads, Bu
             in_body,
             length: 0.0,
             error: 0.0,
+            certified: certificate.is_some_and(|c| c.certified()),
         };
         dyad.moving = dyad.moving_at(&poses[0]);
         dyad.length = (dyad.moving - ground).norm();
@@ -182,6 +188,7 @@ pub fn five_pose_dyads(poses: &[Pose; 5], seed: u64) -> Result<FivePoseDyads, Bu
         dyads,
         paths: sols.bezout,
         finite: sols.distinct,
+        certified: sols.certified,
         other: sols.at_infinity + sols.singular + sols.failed,
     })
 }

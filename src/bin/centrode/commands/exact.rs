@@ -121,8 +121,8 @@ pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
         let d = |i: usize| &found.dyads[i];
         entries.push(serde_json::json!({
             "file": name,
-            "crank": { "ground": [num(d(f.crank).ground.x), num(d(f.crank).ground.y)], "moving": [num(d(f.crank).moving.x), num(d(f.crank).moving.y)], "length": num(d(f.crank).length) },
-            "rocker": { "ground": [num(d(f.rocker).ground.x), num(d(f.rocker).ground.y)], "moving": [num(d(f.rocker).moving.x), num(d(f.rocker).moving.y)], "length": num(d(f.rocker).length) },
+            "crank": { "ground": [num(d(f.crank).ground.x), num(d(f.crank).ground.y)], "moving": [num(d(f.crank).moving.x), num(d(f.crank).moving.y)], "length": num(d(f.crank).length), "certified": d(f.crank).certified },
+            "rocker": { "ground": [num(d(f.rocker).ground.x), num(d(f.rocker).ground.y)], "moving": [num(d(f.rocker).moving.x), num(d(f.rocker).moving.y)], "length": num(d(f.rocker).length), "certified": d(f.rocker).certified },
             "inputs_deg": f.inputs.iter().map(|v| num(v.to_degrees())).collect::<Vec<_>>(),
             "grashof": grashof,
             "in_order": f.in_order,
@@ -140,6 +140,7 @@ pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
         "seed": seed,
         "paths": found.paths,
         "finite_dyads": found.finite,
+        "certified_dyads": found.certified,
         "real_dyads": found.real,
         "paths_elsewhere": found.other,
         "four_bars": bars.len(),
@@ -154,9 +155,10 @@ pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
     set.commit().with_context(writing)?;
     say!("{}", super::title_or(sp.title(), file));
     say!(
-        "  five poses: {} paths tracked, {} finite dyads, {} real ({} paths at infinity or singular)",
+        "  five poses: {} paths tracked, {} finite dyads ({} certified by Smale's alpha test), {} real ({} paths at infinity or singular)",
         found.paths,
         found.finite,
+        found.certified,
         found.real,
         found.other
     );
