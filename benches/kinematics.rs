@@ -215,8 +215,49 @@ fn batches(c: &mut Criterion) {
     g.finish();
 }
 
+/// Every solution by homotopy continuation: systems with known counts (Katsura-6: 64 paths,
+/// cyclic-5: 120) and Burmester's five poses (16 paths), on 1 and 2 threads.
+fn homotopy(c: &mut Criterion) {
+    use centrode::homotopy::{families, solve, SolveSettings};
+    let mut g = c.benchmark_group("homotopy");
+    g.sample_size(10);
+    let settings = SolveSettings::default();
+    for (name, system) in [
+        ("katsura-6 (64 paths)", families::katsura(6)),
+        ("cyclic-5 (120 paths)", families::cyclic(5)),
+    ] {
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            g.bench_function(
+                BenchmarkId::new(name, format!("{threads} thread(s)")),
+                |b| b.iter(|| pool.install(|| solve(&system, &settings).unwrap())),
+            );
+        }
+    }
+    let p = centrode::problem::Problem::load(&crate::fixtures::shipped("motion_five_poses.toml"))
+        .unwrap();
+    let sp = p.synthesis().unwrap();
+    let t = &sp.targets()[0];
+    let poses: [centrode::synthesis::burmester::Pose; 5] =
+        std::array::from_fn(|k| centrode::synthesis::burmester::Pose {
+            point: t.points[k],
+            angle: t.angles[k],
+        });
+    g.bench_function("burmester five poses (16 paths) and 12 four-bars", |b| {
+        b.iter(|| {
+            let d = centrode::synthesis::burmester::five_pose_dyads(&poses, 1).unwrap();
+            centrode::synthesis::burmester::four_bars(&poses, &d.dyads)
+        })
+    });
+    g.finish();
+}
+
 criterion_group!(
     benches,
+    homotopy,
     position_solve,
     sweeps,
     against_four_bar_crate,

@@ -828,7 +828,7 @@ fn exact_writes_every_four_bar_through_five_poses_and_each_file_reproduces_them(
     assert!(ok, "{err}");
     assert!(
         printed.contains(
-            "16 paths tracked, 4 finite dyads (4 certified by Smale's alpha test), 4 real"
+            "6 paths tracked, 4 finite dyads (4 certified by Smale's alpha test), 4 real"
         ),
         "{printed}"
     );

@@ -9,55 +9,10 @@ fn poly(n: usize, terms: Vec<(f64, Vec<u32>)>) -> Polynomial {
     Polynomial::real(n, terms).unwrap()
 }
 
-/// Exponents of x_i (one variable) times x_j.
-fn mono(n: usize, vars: &[usize]) -> Vec<u32> {
-    let mut e = vec![0; n];
-    for &v in vars {
-        e[v] += 1;
-    }
-    e
-}
+use centrode::homotopy::families::{cyclic, katsura};
 
-/// Katsura-n: n + 1 unknowns x_0..x_n, sum_(l=-n..n) x_|l| = 1 and, for m = 0..n-1,
-/// sum_(l=-n..n) x_|l| x_|m-l| = x_m (x_k = 0 beyond n); 2^n solutions.
-fn katsura(n: usize) -> PolynomialSystem {
-    let v = n + 1;
-    let mut polys = Vec::new();
-    let mut lin = vec![(-1.0, vec![0; v])];
-    for l in -(n as i64)..=(n as i64) {
-        lin.push((1.0, mono(v, &[l.unsigned_abs() as usize])));
-    }
-    polys.push(poly(v, lin));
-    for m in 0..n as i64 {
-        let mut terms = vec![(-1.0, mono(v, &[m as usize]))];
-        for l in -(n as i64)..=(n as i64) {
-            let k = (m - l).unsigned_abs() as usize;
-            if k <= n {
-                terms.push((1.0, mono(v, &[l.unsigned_abs() as usize, k])));
-            }
-        }
-        polys.push(poly(v, terms));
-    }
-    PolynomialSystem::new(polys).unwrap()
-}
-
-/// Cyclic-5: the elementary cyclic sums of degree 1..4 vanish and x_1 ... x_5 = 1.
 fn cyclic5() -> PolynomialSystem {
-    let n = 5;
-    let mut polys = Vec::new();
-    for k in 1..n {
-        let terms = (0..n)
-            .map(|i| {
-                (
-                    1.0,
-                    mono(n, &(0..k).map(|j| (i + j) % n).collect::<Vec<_>>()),
-                )
-            })
-            .collect();
-        polys.push(poly(n, terms));
-    }
-    polys.push(poly(n, vec![(1.0, vec![1; n]), (-1.0, vec![0; n])]));
-    PolynomialSystem::new(polys).unwrap()
+    cyclic(5)
 }
 
 /// |F(x)|_inf at every nonsingular endpoint is at rounding level of the system's size.
@@ -247,13 +202,37 @@ fn five_poses_of_a_known_four_bar_give_back_both_of_its_dyads_and_only_rigid_one
         .collect();
     let poses: [Pose; 5] = poses.try_into().unwrap();
     let found = five_pose_dyads(&poses, 1).unwrap();
-    assert_eq!(found.paths, 16);
+    // Six paths from the family's generic member (its two-homogeneous Bezout number), and the
+    // same dyads as the sixteen of the total-degree homotopy.
+    assert_eq!(found.paths, 6);
+    let by_degree = centrode::synthesis::burmester::five_pose_dyads_by(
+        &poses,
+        1,
+        centrode::synthesis::burmester::Route::TotalDegree,
+    )
+    .unwrap();
+    assert_eq!(by_degree.paths, 16);
+    assert_eq!(
+        (by_degree.finite, by_degree.real),
+        (found.finite, found.real)
+    );
+    for d in &found.dyads {
+        assert!(
+            by_degree
+                .dyads
+                .iter()
+                .any(|e| (e.ground - d.ground).norm() < 1e-9 * 40.0
+                    && (e.in_body - d.in_body).norm() < 1e-9 * 40.0),
+            "{d:?} not found by the total degree"
+        );
+    }
     assert!(
         found.finite <= 4 && found.real >= 2 && found.real.is_multiple_of(2),
         "{found:?}"
     );
     // Every path accounted for once: no two paths at one dyad (a jumped path).
-    assert_eq!(found.finite + found.other, 16, "{found:?}");
+    assert_eq!(found.finite + found.other, 6, "{found:?}");
+    assert_eq!(by_degree.finite + by_degree.other, 16, "{by_degree:?}");
     println!(
         "five poses: {} finite dyads, {} real",
         found.finite, found.real
@@ -321,4 +300,64 @@ fn five_poses_of_a_known_four_bar_give_back_both_of_its_dyads_and_only_rigid_one
             known.inputs
         );
     }
+}
+
+#[test]
+fn a_parameter_homotopy_from_a_generic_katsura_reaches_every_katsura_solution() {
+    use centrode::homotopy::solve_from;
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    for n in [3, 4] {
+        let target = katsura(n);
+        // The same monomials with random complex coefficients: a generic member of the family.
+        let generic = PolynomialSystem::new(
+            target
+                .polynomials()
+                .iter()
+                .map(|p| {
+                    let terms: Vec<(C64, Vec<u32>)> = p
+                        .terms()
+                        .iter()
+                        .map(|t| {
+                            (
+                                C64::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)),
+                                t.exps.clone(),
+                            )
+                        })
+                        .collect();
+                    Polynomial::new(n + 1, terms).unwrap()
+                })
+                .collect(),
+        )
+        .unwrap();
+        let first = solve(&generic, &SolveSettings::default()).unwrap();
+        assert_eq!(first.distinct, 1 << n);
+        let starts: Vec<Vec<C64>> = first
+            .paths
+            .iter()
+            .filter(|p| p.is_nonsingular())
+            .map(|p| p.x().unwrap().to_vec())
+            .collect();
+        let sols = solve_from(&generic, &starts, &target, &SolveSettings::default()).unwrap();
+        assert_eq!(sols.bezout, 1 << n);
+        assert_eq!(
+            (sols.distinct, sols.certified),
+            (1 << n, 1 << n),
+            "katsura-{n}"
+        );
+        assert_eq!(residuals_small(&target, &sols), 1 << n);
+    }
+    // Shapes that do not fit are errors.
+    let bad = solve_from(
+        &katsura(3),
+        &[vec![C64::new(0.0, 0.0); 2]],
+        &katsura(3),
+        &SolveSettings::default(),
+    );
+    assert!(
+        matches!(bad, Err(centrode::homotopy::SolveError::Shape(ref m)) if m.contains("start solution 1 has 2 entries")),
+        "{bad:?}"
+    );
+    let bad = solve_from(&katsura(3), &[], &cyclic(4), &SolveSettings::default());
+    assert!(matches!(bad, Err(centrode::homotopy::SolveError::Shape(_))));
 }

@@ -26,6 +26,7 @@
 //! of threads.
 
 pub mod certify;
+pub mod families;
 pub mod linear;
 pub mod polynomial;
 pub mod solve;
@@ -35,4 +36,4 @@ pub mod tracker;
 pub type C64 = nalgebra::Complex<f64>;
 
 pub use polynomial::{Polynomial, PolynomialSystem};
-pub use solve::{solve, Endpoint, Solution, Solutions, SolveSettings};
+pub use solve::{solve, solve_from, Endpoint, Solution, Solutions, SolveError, SolveSettings};

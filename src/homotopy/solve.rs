@@ -7,7 +7,9 @@ use rayon::prelude::*;
 
 use super::certify::{alpha_test, Certificate};
 use super::polynomial::PolynomialSystem;
-use super::tracker::{PathEnd, TotalDegreeHomotopy, TrackSettings};
+use super::tracker::{
+    refine, track, CoefficientHomotopy, Homotopy, PathEnd, TotalDegreeHomotopy, TrackSettings,
+};
 use super::C64;
 
 /// Settings of [`solve`].
@@ -104,7 +106,8 @@ impl Solution {
 pub struct Solutions {
     /// The paths.
     pub paths: Vec<Solution>,
-    /// The Bezout number (paths tracked).
+    /// Paths tracked (the Bezout number of a total-degree solve, the start solutions of a
+    /// parameter homotopy).
     pub bezout: u64,
     /// Paths at finite nonsingular solutions.
     pub nonsingular: usize,
@@ -133,6 +136,9 @@ pub enum SolveError {
         /// The setting.
         limit: u64,
     },
+    /// The start and target systems, or the start solutions, do not fit together.
+    #[error("{0}")]
+    Shape(String),
 }
 
 /// A random point of the unit circle and a random complex vector, from `seed`.
@@ -166,76 +172,126 @@ pub fn solve(system: &PolynomialSystem, settings: &SolveSettings) -> Result<Solu
     let h = TotalDegreeHomotopy::new(system, gamma, chart);
     let paths: Vec<Solution> = (0..bezout)
         .into_par_iter()
-        .map(|k| {
-            let tracked = h.track(h.start(k), &settings.track);
-            let mut z = tracked.z.clone();
-            let size = |z: &[C64]| z.iter().map(|c| c.norm()).fold(0.0, f64::max);
-            let endpoint = match tracked.end {
-                PathEnd::Reached | PathEnd::StepFailed(_) | PathEnd::TooManySteps(_) => {
-                    let near_end = match tracked.end {
-                        PathEnd::Reached => true,
-                        PathEnd::StepFailed(t) | PathEnd::TooManySteps(t) => t > 0.9,
-                    };
-                    let condition = if near_end {
-                        h.refine(&mut z, 8)
+        .map(|k| follow(&h, system, k, h.start(k), settings))
+        .collect();
+    Ok(summarize(paths, bezout, settings))
+}
+
+/// Every solution of `target` from those of `start` (a generic member of the same family:
+/// equation by equation the same degrees; `start_solutions` its finite solutions, affine) by
+/// the coefficient-parameter homotopy (1 - t) F0 + t F1, one path per start solution.
+pub fn solve_from(
+    start: &PolynomialSystem,
+    start_solutions: &[Vec<C64>],
+    target: &PolynomialSystem,
+    settings: &SolveSettings,
+) -> Result<Solutions, SolveError> {
+    let n = target.n();
+    let (_, chart) = gamma_and_chart(settings.seed, n + 1);
+    let h = CoefficientHomotopy::new(start, target, chart).ok_or_else(|| {
+        SolveError::Shape(format!(
+            "the start system (degrees {:?}) and the target (degrees {:?}) differ",
+            start.degrees(),
+            target.degrees()
+        ))
+    })?;
+    if let Some(k) = start_solutions.iter().position(|x| x.len() != n) {
+        return Err(SolveError::Shape(format!(
+            "start solution {} has {} entries for {n} unknowns",
+            k + 1,
+            start_solutions[k].len()
+        )));
+    }
+    let paths: Vec<Solution> = start_solutions
+        .par_iter()
+        .enumerate()
+        .map(|(k, x)| follow(&h, target, k as u64, h.on_chart(x), settings))
+        .collect();
+    Ok(summarize(paths, start_solutions.len() as u64, settings))
+}
+
+/// Path `k` of `h` from `start` (on its chart), its endpoint refined and classified against
+/// `target`.
+fn follow(
+    h: &impl Homotopy,
+    target: &PolynomialSystem,
+    k: u64,
+    start: Vec<C64>,
+    settings: &SolveSettings,
+) -> Solution {
+    let n = target.n();
+    let system = target;
+    let tracked = track(h, start, &settings.track);
+    let mut z = tracked.z.clone();
+    let size = |z: &[C64]| z.iter().map(|c| c.norm()).fold(0.0, f64::max);
+    let endpoint = match tracked.end {
+        PathEnd::Reached | PathEnd::StepFailed(_) | PathEnd::TooManySteps(_) => {
+            let near_end = match tracked.end {
+                PathEnd::Reached => true,
+                PathEnd::StepFailed(t) | PathEnd::TooManySteps(t) => t > 0.9,
+            };
+            let condition = if near_end {
+                refine(h, &mut z, 8)
+            } else {
+                f64::INFINITY
+            };
+            // Keep the tracked point where refining left the chart or blew up.
+            if !(size(&z).is_finite()) {
+                z.clone_from(&tracked.z);
+            }
+            let z0 = z[0].norm() / size(&z);
+            if z0 < settings.infinity || (!near_end && z0 < 1e-4) {
+                Endpoint::AtInfinity
+            } else if !near_end {
+                Endpoint::Failed {
+                    t: match tracked.end {
+                        PathEnd::StepFailed(t) | PathEnd::TooManySteps(t) => t,
+                        PathEnd::Reached => 1.0,
+                    },
+                }
+            } else {
+                let x: Vec<C64> = z[1..].iter().map(|v| v / z[0]).collect();
+                let mut f = vec![C64::new(0.0, 0.0); n];
+                system.values(&x, &mut f);
+                let residual = f.iter().map(|c| c.norm()).fold(0.0, f64::max);
+                if matches!(tracked.end, PathEnd::Reached)
+                    || condition > settings.singular_condition
+                {
+                    let nonsingular = condition <= settings.singular_condition;
+                    let certificate = if nonsingular {
+                        alpha_test(system, &x)
                     } else {
-                        f64::INFINITY
+                        None
                     };
-                    // Keep the tracked point where refining left the chart or blew up.
-                    if !(size(&z).is_finite()) {
-                        z.clone_from(&tracked.z);
+                    Endpoint::Finite {
+                        x,
+                        nonsingular,
+                        condition,
+                        residual,
+                        certificate,
                     }
-                    let z0 = z[0].norm() / size(&z);
-                    if z0 < settings.infinity || (!near_end && z0 < 1e-4) {
-                        Endpoint::AtInfinity
-                    } else if !near_end {
-                        Endpoint::Failed {
-                            t: match tracked.end {
-                                PathEnd::StepFailed(t) | PathEnd::TooManySteps(t) => t,
-                                PathEnd::Reached => 1.0,
-                            },
-                        }
-                    } else {
-                        let x: Vec<C64> = z[1..].iter().map(|v| v / z[0]).collect();
-                        let mut f = vec![C64::new(0.0, 0.0); n];
-                        system.values(&x, &mut f);
-                        let residual = f.iter().map(|c| c.norm()).fold(0.0, f64::max);
-                        if matches!(tracked.end, PathEnd::Reached)
-                            || condition > settings.singular_condition
-                        {
-                            let nonsingular = condition <= settings.singular_condition;
-                            let certificate = if nonsingular {
-                                alpha_test(system, &x)
-                            } else {
-                                None
-                            };
-                            Endpoint::Finite {
-                                x,
-                                nonsingular,
-                                condition,
-                                residual,
-                                certificate,
-                            }
-                        } else {
-                            // Given up near t = 1 at a well-conditioned point: not trusted.
-                            Endpoint::Failed {
-                                t: match tracked.end {
-                                    PathEnd::StepFailed(t) | PathEnd::TooManySteps(t) => t,
-                                    PathEnd::Reached => 1.0,
-                                },
-                            }
-                        }
+                } else {
+                    // Given up near t = 1 at a well-conditioned point: not trusted.
+                    Endpoint::Failed {
+                        t: match tracked.end {
+                            PathEnd::StepFailed(t) | PathEnd::TooManySteps(t) => t,
+                            PathEnd::Reached => 1.0,
+                        },
                     }
                 }
-            };
-            Solution {
-                path: k,
-                endpoint,
-                steps: tracked.steps,
-                rejected: tracked.rejected,
             }
-        })
-        .collect();
+        }
+    };
+    Solution {
+        path: k,
+        endpoint,
+        steps: tracked.steps,
+        rejected: tracked.rejected,
+    }
+}
+
+/// The counts of a solve's paths.
+fn summarize(paths: Vec<Solution>, bezout: u64, settings: &SolveSettings) -> Solutions {
     let count = |f: &dyn Fn(&Solution) -> bool| paths.iter().filter(|s| f(s)).count();
     let nonsingular = count(&|s| s.is_nonsingular());
     let singular = count(&|s| {
@@ -274,7 +330,7 @@ pub fn solve(system: &PolynomialSystem, settings: &SolveSettings) -> Result<Solu
         .iter()
         .filter(|x| is_real(x, settings.real_tolerance))
         .count();
-    Ok(Solutions {
+    Solutions {
         bezout,
         nonsingular,
         singular,
@@ -284,5 +340,5 @@ pub fn solve(system: &PolynomialSystem, settings: &SolveSettings) -> Result<Solu
         real,
         certified,
         paths,
-    })
+    }
 }

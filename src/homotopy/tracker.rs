@@ -58,6 +58,26 @@ pub enum PathEnd {
     TooManySteps(f64),
 }
 
+/// A homotopy H(z, t) on projective coordinates z in C^m (its last row the chart), t from 0
+/// to 1: what the tracker follows.
+pub trait Homotopy: Sync {
+    /// The number m of unknowns (and equations).
+    fn size(&self) -> usize;
+    /// Workspace entries [`Homotopy::evaluate`] needs.
+    fn workspace(&self) -> usize;
+    /// H(z, t) into `rhs` (or, with `dt`, H_t) and H_z into `jac` (row-major m x m), with
+    /// `ws` of [`Homotopy::workspace`] entries.
+    fn evaluate(
+        &self,
+        z: &[C64],
+        t: f64,
+        rhs: &mut [C64],
+        jac: &mut [C64],
+        ws: &mut [C64],
+        dt: bool,
+    );
+}
+
 /// The homotopy from the total-degree start system to a target system, with its gamma and
 /// chart.
 pub struct TotalDegreeHomotopy<'a> {
@@ -70,8 +90,6 @@ pub struct TotalDegreeHomotopy<'a> {
 /// The buffers of one path (allocated once per path; the steps allocate nothing).
 struct Work {
     m: usize,
-    f: Vec<C64>,
-    jf: Vec<C64>,
     ws: Vec<C64>,
     jac: Vec<C64>,
     lu: Vec<C64>,
@@ -127,16 +145,151 @@ impl<'a> TotalDegreeHomotopy<'a> {
         z.iter_mut().for_each(|v| *v /= s);
         z
     }
+}
 
-    fn work(&self) -> Work {
+impl Homotopy for TotalDegreeHomotopy<'_> {
+    fn size(&self) -> usize {
+        self.degrees.len() + 1
+    }
+
+    fn workspace(&self) -> usize {
+        let n = self.degrees.len();
+        n + n * (n + 1) + self.system.workspace()
+    }
+
+    fn evaluate(
+        &self,
+        z: &[C64],
+        t: f64,
+        rhs: &mut [C64],
+        jac: &mut [C64],
+        ws: &mut [C64],
+        dt: bool,
+    ) {
         let n = self.degrees.len();
         let m = n + 1;
+        let (f, rest) = ws.split_at_mut(n);
+        let (jf, sys) = rest.split_at_mut(n * m);
+        self.system.evaluate_homogeneous(z, f, jf, sys);
+        let g = self.gamma * (1.0 - t);
+        for i in 0..n {
+            let d = self.degrees[i];
+            let zi = z[i + 1];
+            let (zi_d1, z0_d1) = (zi.powu(d - 1), z[0].powu(d - 1));
+            let gi = zi_d1 * zi - z0_d1 * z[0];
+            for j in 0..m {
+                jac[i * m + j] = jf[i * m + j] * t;
+            }
+            jac[i * m + i + 1] += g * zi_d1 * f64::from(d);
+            jac[i * m] -= g * z0_d1 * f64::from(d);
+            rhs[i] = if dt {
+                f[i] - self.gamma * gi
+            } else {
+                g * gi + f[i] * t
+            };
+        }
+        chart_row(&self.chart, z, n, rhs, jac, dt);
+    }
+}
+
+/// The chart's row a . z - 1 (H_t: 0) as row `n` of `rhs` and `jac` (m = n + 1 columns).
+fn chart_row(chart: &[C64], z: &[C64], n: usize, rhs: &mut [C64], jac: &mut [C64], dt: bool) {
+    let m = n + 1;
+    jac[n * m..n * m + m].copy_from_slice(&chart[..m]);
+    let on_chart: C64 = z.iter().zip(chart).map(|(a, b)| a * b).sum();
+    rhs[n] = if dt {
+        C64::new(0.0, 0.0)
+    } else {
+        on_chart - 1.0
+    };
+}
+
+/// The coefficient-parameter homotopy H = (1 - t) F0^ + t F1^ between two systems of the same
+/// degrees (F0 a generic member of a family with known solutions, F1 the instance), on a
+/// projective chart: the paths start at F0's solutions.
+pub struct CoefficientHomotopy<'a> {
+    start: &'a PolynomialSystem,
+    target: &'a PolynomialSystem,
+    chart: Vec<C64>,
+}
+
+impl<'a> CoefficientHomotopy<'a> {
+    /// The homotopy from `start` to `target` (the same number of equations, equation by
+    /// equation of the same degree) on the chart `a . z = 1`; None where their shapes differ.
+    pub fn new(
+        start: &'a PolynomialSystem,
+        target: &'a PolynomialSystem,
+        chart: Vec<C64>,
+    ) -> Option<Self> {
+        (start.n() == target.n()
+            && start.degrees() == target.degrees()
+            && chart.len() == start.n() + 1)
+            .then_some(CoefficientHomotopy {
+                start,
+                target,
+                chart,
+            })
+    }
+
+    /// Affine `x` as a point of the chart: (1, x) / (a . (1, x)).
+    pub fn on_chart(&self, x: &[C64]) -> Vec<C64> {
+        let mut z = Vec::with_capacity(x.len() + 1);
+        z.push(C64::new(1.0, 0.0));
+        z.extend_from_slice(x);
+        let s: C64 = z.iter().zip(&self.chart).map(|(a, b)| a * b).sum();
+        z.iter_mut().for_each(|v| *v /= s);
+        z
+    }
+}
+
+impl Homotopy for CoefficientHomotopy<'_> {
+    fn size(&self) -> usize {
+        self.start.n() + 1
+    }
+
+    fn workspace(&self) -> usize {
+        let n = self.start.n();
+        2 * (n + n * (n + 1)) + self.start.workspace().max(self.target.workspace())
+    }
+
+    fn evaluate(
+        &self,
+        z: &[C64],
+        t: f64,
+        rhs: &mut [C64],
+        jac: &mut [C64],
+        ws: &mut [C64],
+        dt: bool,
+    ) {
+        let n = self.start.n();
+        let m = n + 1;
+        let (f0, rest) = ws.split_at_mut(n);
+        let (j0, rest) = rest.split_at_mut(n * m);
+        let (f1, rest) = rest.split_at_mut(n);
+        let (j1, sys) = rest.split_at_mut(n * m);
+        self.start.evaluate_homogeneous(z, f0, j0, sys);
+        self.target.evaluate_homogeneous(z, f1, j1, sys);
+        for i in 0..n {
+            for j in 0..m {
+                jac[i * m + j] = j0[i * m + j] * (1.0 - t) + j1[i * m + j] * t;
+            }
+            rhs[i] = if dt {
+                f1[i] - f0[i]
+            } else {
+                f0[i] * (1.0 - t) + f1[i] * t
+            };
+        }
+        chart_row(&self.chart, z, n, rhs, jac, dt);
+    }
+}
+
+impl Work {
+    fn new(h: &impl Homotopy) -> Work {
+        let m = h.size();
         let zero = C64::new(0.0, 0.0);
         Work {
             m,
-            f: vec![zero; n],
-            jf: vec![zero; n * m],
-            ws: vec![zero; self.system.workspace()],
+            ws: vec![zero; h.workspace()],
             jac: vec![zero; m * m],
             lu: vec![zero; m * m],
             perm: vec![0; m],
@@ -148,186 +301,163 @@ impl<'a> TotalDegreeHomotopy<'a> {
         }
     }
 
-    /// H(z, t) into `w.rhs` (negated when `negate`), H_z into `w.jac`; with `dt`, H_t into
-    /// `w.rhs` instead of H.
-    fn evaluate(&self, z: &[C64], t: f64, w: &mut Work, dt: bool) {
-        let n = self.degrees.len();
-        let m = w.m;
-        self.system
-            .evaluate_homogeneous(z, &mut w.f, &mut w.jf, &mut w.ws);
-        let g = self.gamma * (1.0 - t);
-        for i in 0..n {
-            let d = self.degrees[i];
-            let zi = z[i + 1];
-            let (zi_d1, z0_d1) = (zi.powu(d - 1), z[0].powu(d - 1));
-            let gi = zi_d1 * zi - z0_d1 * z[0];
-            for j in 0..m {
-                w.jac[i * m + j] = w.jf[i * m + j] * t;
-            }
-            w.jac[i * m + i + 1] += g * zi_d1 * f64::from(d);
-            w.jac[i * m] -= g * z0_d1 * f64::from(d);
-            w.rhs[i] = if dt {
-                w.f[i] - self.gamma * gi
-            } else {
-                g * gi + w.f[i] * t
-            };
-        }
-        for j in 0..m {
-            w.jac[n * m + j] = self.chart[j];
-        }
-        let on_chart: C64 = z.iter().zip(&self.chart).map(|(a, b)| a * b).sum();
-        w.rhs[n] = if dt {
-            C64::new(0.0, 0.0)
-        } else {
-            on_chart - 1.0
-        };
+    /// H (or H_t) and H_z at (z, t).
+    fn evaluate(&mut self, h: &impl Homotopy, z: &[C64], t: f64, dt: bool) {
+        h.evaluate(z, t, &mut self.rhs, &mut self.jac, &mut self.ws, dt);
     }
+}
 
-    /// dz/dt at (z, t) into `out`; false where H_z is singular.
-    fn velocity(&self, z: &[C64], t: f64, w: &mut Work, slot: usize) -> bool {
-        self.evaluate(z, t, w, true);
+/// dz/dt at (z, t) into `out`; false where H_z is singular.
+fn velocity(h: &impl Homotopy, z: &[C64], t: f64, w: &mut Work, slot: usize) -> bool {
+    w.evaluate(h, z, t, true);
+    w.lu.copy_from_slice(&w.jac);
+    if !lu_in_place(&mut w.lu, w.m, &mut w.perm) {
+        return false;
+    }
+    lu_solve(&w.lu, w.m, &w.perm, &mut w.rhs, &mut w.scratch);
+    for i in 0..w.m {
+        w.k[slot][i] = -w.rhs[i];
+    }
+    true
+}
+
+/// Newton's method on H(., t) from `z` (in place): true where it converged, contracting
+/// at every iteration, within `iterations`.
+fn correct(
+    h: &impl Homotopy,
+    z: &mut [C64],
+    t: f64,
+    w: &mut Work,
+    iterations: usize,
+    tol: f64,
+) -> bool {
+    let mut last = f64::INFINITY;
+    for _ in 0..iterations {
+        w.evaluate(h, z, t, false);
         w.lu.copy_from_slice(&w.jac);
         if !lu_in_place(&mut w.lu, w.m, &mut w.perm) {
             return false;
         }
         lu_solve(&w.lu, w.m, &w.perm, &mut w.rhs, &mut w.scratch);
+        let step = inf_norm(&w.rhs);
         for i in 0..w.m {
-            w.k[slot][i] = -w.rhs[i];
+            z[i] -= w.rhs[i];
         }
-        true
-    }
-
-    /// Newton's method on H(., t) from `z` (in place): true where it converged, contracting
-    /// at every iteration, within `iterations`.
-    fn correct(&self, z: &mut [C64], t: f64, w: &mut Work, iterations: usize, tol: f64) -> bool {
-        let mut last = f64::INFINITY;
-        for _ in 0..iterations {
-            self.evaluate(z, t, w, false);
-            w.lu.copy_from_slice(&w.jac);
-            if !lu_in_place(&mut w.lu, w.m, &mut w.perm) {
-                return false;
-            }
-            lu_solve(&w.lu, w.m, &w.perm, &mut w.rhs, &mut w.scratch);
-            let step = inf_norm(&w.rhs);
-            for i in 0..w.m {
-                z[i] -= w.rhs[i];
-            }
-            if !step.is_finite() || step > 0.5 * last {
-                return false;
-            }
-            if step <= tol * inf_norm(z).max(1e-300) {
-                return true;
-            }
-            last = step;
+        if !step.is_finite() || step > 0.5 * last {
+            return false;
         }
-        false
+        if step <= tol * inf_norm(z).max(1e-300) {
+            return true;
+        }
+        last = step;
     }
+    false
+}
 
-    /// Tracks the path from start solution `z` (t = 0) to t = 1.
-    pub fn track(&self, mut z: Vec<C64>, s: &TrackSettings) -> TrackedPath {
-        let mut w = self.work();
-        let m = w.m;
-        let (mut t, mut h) = (0.0f64, s.initial_step);
-        let (mut steps, mut rejected, mut run) = (0usize, 0usize, 0usize);
-        while t < 1.0 {
-            if steps + rejected >= s.max_steps {
+/// Tracks the path of `h` from start solution `z` (t = 0) to t = 1.
+pub fn track(hom: &impl Homotopy, mut z: Vec<C64>, s: &TrackSettings) -> TrackedPath {
+    let mut w = Work::new(hom);
+    let m = w.m;
+    let (mut t, mut h) = (0.0f64, s.initial_step);
+    let (mut steps, mut rejected, mut run) = (0usize, 0usize, 0usize);
+    while t < 1.0 {
+        if steps + rejected >= s.max_steps {
+            return TrackedPath {
+                z,
+                end: PathEnd::TooManySteps(t),
+                steps,
+                rejected,
+            };
+        }
+        let h_now = h.min(1.0 - t);
+        let t_next = if h_now == 1.0 - t { 1.0 } else { t + h_now };
+        // The Runge-Kutta prediction from (z, t) to t_next.
+        let mut ok = velocity(hom, &z, t, &mut w, 0);
+        for (slot, frac) in [(1usize, 0.5), (2, 0.5), (3, 1.0)] {
+            if !ok {
+                break;
+            }
+            for i in 0..m {
+                w.tmp[i] = z[i] + w.k[slot - 1][i] * (frac * h_now);
+            }
+            let tmp = std::mem::take(&mut w.tmp);
+            ok = velocity(hom, &tmp, t + frac * h_now, &mut w, slot);
+            w.tmp = tmp;
+        }
+        if ok {
+            for i in 0..m {
+                w.next[i] = z[i]
+                    + (w.k[0][i] + w.k[1][i] * 2.0 + w.k[2][i] * 2.0 + w.k[3][i]) * (h_now / 6.0);
+            }
+            let mut next = std::mem::take(&mut w.next);
+            ok = correct(
+                hom,
+                &mut next,
+                t_next,
+                &mut w,
+                s.corrector_iterations,
+                s.corrector_tolerance,
+            );
+            if ok {
+                std::mem::swap(&mut z, &mut next);
+            }
+            w.next = next;
+        }
+        if ok {
+            t = t_next;
+            steps += 1;
+            run += 1;
+            if run >= s.grow_after {
+                h = (2.0 * h).min(s.max_step);
+                run = 0;
+            }
+        } else {
+            rejected += 1;
+            run = 0;
+            h *= 0.5;
+            if h < s.min_step {
                 return TrackedPath {
                     z,
-                    end: PathEnd::TooManySteps(t),
+                    end: PathEnd::StepFailed(t),
                     steps,
                     rejected,
                 };
             }
-            let h_now = h.min(1.0 - t);
-            let t_next = if h_now == 1.0 - t { 1.0 } else { t + h_now };
-            // The Runge-Kutta prediction from (z, t) to t_next.
-            let mut ok = self.velocity(&z, t, &mut w, 0);
-            for (slot, frac) in [(1usize, 0.5), (2, 0.5), (3, 1.0)] {
-                if !ok {
-                    break;
-                }
-                for i in 0..m {
-                    w.tmp[i] = z[i] + w.k[slot - 1][i] * (frac * h_now);
-                }
-                let tmp = std::mem::take(&mut w.tmp);
-                ok = self.velocity(&tmp, t + frac * h_now, &mut w, slot);
-                w.tmp = tmp;
-            }
-            if ok {
-                for i in 0..m {
-                    w.next[i] = z[i]
-                        + (w.k[0][i] + w.k[1][i] * 2.0 + w.k[2][i] * 2.0 + w.k[3][i])
-                            * (h_now / 6.0);
-                }
-                let mut next = std::mem::take(&mut w.next);
-                ok = self.correct(
-                    &mut next,
-                    t_next,
-                    &mut w,
-                    s.corrector_iterations,
-                    s.corrector_tolerance,
-                );
-                if ok {
-                    std::mem::swap(&mut z, &mut next);
-                }
-                w.next = next;
-            }
-            if ok {
-                t = t_next;
-                steps += 1;
-                run += 1;
-                if run >= s.grow_after {
-                    h = (2.0 * h).min(s.max_step);
-                    run = 0;
-                }
-            } else {
-                rejected += 1;
-                run = 0;
-                h *= 0.5;
-                if h < s.min_step {
-                    return TrackedPath {
-                        z,
-                        end: PathEnd::StepFailed(t),
-                        steps,
-                        rejected,
-                    };
-                }
-            }
-        }
-        TrackedPath {
-            z,
-            end: PathEnd::Reached,
-            steps,
-            rejected,
         }
     }
+    TrackedPath {
+        z,
+        end: PathEnd::Reached,
+        steps,
+        rejected,
+    }
+}
 
-    /// Newton's method on the target system (t = 1) from `z` in place, up to `iterations`
-    /// or until the step is below 1e-15 |z|; returns the 1-norm condition number of the
-    /// Jacobian at the end (infinite where it is singular).
-    pub fn refine(&self, z: &mut [C64], iterations: usize) -> f64 {
-        let mut w = self.work();
-        for _ in 0..iterations {
-            self.evaluate(z, 1.0, &mut w, false);
-            w.lu.copy_from_slice(&w.jac);
-            if !lu_in_place(&mut w.lu, w.m, &mut w.perm) {
-                return f64::INFINITY;
-            }
-            lu_solve(&w.lu, w.m, &w.perm, &mut w.rhs, &mut w.scratch);
-            let step = inf_norm(&w.rhs);
-            for i in 0..w.m {
-                z[i] -= w.rhs[i];
-            }
-            if step <= 1e-15 * inf_norm(z) {
-                break;
-            }
-        }
-        self.evaluate(z, 1.0, &mut w, false);
+/// Newton's method on the target system (t = 1) from `z` in place, up to `iterations`
+/// or until the step is below 1e-15 |z|; returns the 1-norm condition number of the
+/// Jacobian at the end (infinite where it is singular).
+pub fn refine(h: &impl Homotopy, z: &mut [C64], iterations: usize) -> f64 {
+    let mut w = Work::new(h);
+    for _ in 0..iterations {
+        w.evaluate(h, z, 1.0, false);
         w.lu.copy_from_slice(&w.jac);
         if !lu_in_place(&mut w.lu, w.m, &mut w.perm) {
             return f64::INFINITY;
         }
-        let (mut col, mut scratch) = (w.tmp.clone(), w.scratch.clone());
-        condition_1(&w.jac, &w.lu, w.m, &w.perm, &mut col, &mut scratch)
+        lu_solve(&w.lu, w.m, &w.perm, &mut w.rhs, &mut w.scratch);
+        let step = inf_norm(&w.rhs);
+        for i in 0..w.m {
+            z[i] -= w.rhs[i];
+        }
+        if step <= 1e-15 * inf_norm(z) {
+            break;
+        }
     }
+    w.evaluate(h, z, 1.0, false);
+    w.lu.copy_from_slice(&w.jac);
+    if !lu_in_place(&mut w.lu, w.m, &mut w.perm) {
+        return f64::INFINITY;
+    }
+    let (mut col, mut scratch) = (w.tmp.clone(), w.scratch.clone());
+    condition_1(&w.jac, &w.lu, w.m, &w.perm, &mut col, &mut scratch)
 }

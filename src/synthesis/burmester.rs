@@ -9,11 +9,16 @@
 //!   2 (R_j^T d_j - R_1^T d_1) . m - 2 (d_j - d_1) . g - 2 g^T (R_j - R_1) m
 //!     + |d_j|^2 - |d_1|^2 = 0,
 //!
-//! four equations in four unknowns of total degree 2: sixteen paths, of which at most four
-//! end at finite dyads (the Burmester points; the rest at infinity). Coordinates are centred
+//! four equations in four unknowns of total degree 2: sixteen paths of the total-degree
+//! homotopy, of which at most four end at finite dyads (the Burmester points; the rest at
+//! infinity). A generic system of the same monomials has six solutions (the two-homogeneous
+//! Bezout number, bilinear in g and m); solved once, they start a parameter homotopy of six
+//! paths to any instance, the default route. Coordinates are centred
 //! on the poses and scaled by their spread before solving.
 
-use crate::homotopy::{solve, Endpoint, Polynomial, PolynomialSystem, SolveSettings, C64};
+use crate::homotopy::{
+    solve, solve_from, Endpoint, Polynomial, PolynomialSystem, SolveSettings, C64,
+};
 use crate::numeric::planar::{rotate, Vec2};
 
 /// A pose of a body: its reference point and the direction of its frame's x axis.
@@ -55,7 +60,7 @@ impl Dyad {
 pub struct FivePoseDyads {
     /// The real finite dyads.
     pub dyads: Vec<Dyad>,
-    /// Paths tracked (the Bezout number, 16).
+    /// Paths tracked (16 by the total degree, 6 from the generic member).
     pub paths: u64,
     /// Distinct finite nonsingular solutions (complex), at most 4.
     pub finite: usize,
@@ -78,8 +83,72 @@ pub enum BurmesterError {
     NoMotion,
 }
 
-/// Every real dyad through the five `poses` (`seed` draws the homotopy's gamma and chart).
+/// How the dyads are found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Route {
+    /// The total-degree homotopy: 16 paths.
+    TotalDegree,
+    /// A parameter homotopy from a generic member of the family (random complex coefficients
+    /// of the same monomials, solved once by the total-degree homotopy: 6 finite solutions,
+    /// the two-homogeneous Bezout number of four bilinear equations): 6 paths.
+    FromGeneric,
+}
+
+/// The generic member of the five-pose family and its solutions, solved once.
+fn generic_start() -> &'static (PolynomialSystem, Vec<Vec<C64>>) {
+    static START: std::sync::OnceLock<(PolynomialSystem, Vec<Vec<C64>>)> =
+        std::sync::OnceLock::new();
+    START.get_or_init(|| {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x00b0_4e57_e400);
+        let mut c = || C64::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        let support: [[u32; 4]; 9] = [
+            [0, 0, 0, 0],
+            [1, 0, 0, 0],
+            [0, 1, 0, 0],
+            [0, 0, 1, 0],
+            [0, 0, 0, 1],
+            [1, 0, 1, 0],
+            [1, 0, 0, 1],
+            [0, 1, 1, 0],
+            [0, 1, 0, 1],
+        ];
+        let polys = (0..4)
+            .map(|_| {
+                Polynomial::new(
+                    4,
+                    support
+                        .iter()
+                        .map(|e| (c(), e.to_vec()))
+                        .collect::<Vec<_>>(),
+                )
+                .expect("four variables")
+            })
+            .collect();
+        let start = PolynomialSystem::new(polys).expect("square");
+        let sols = solve(&start, &SolveSettings::default()).expect("16 paths");
+        let xs = sols
+            .paths
+            .iter()
+            .filter(|p| p.is_nonsingular())
+            .filter_map(|p| p.x().map(<[C64]>::to_vec))
+            .collect();
+        (start, xs)
+    })
+}
+
+/// Every real dyad through the five `poses` (`seed` draws the homotopy's gamma and chart),
+/// by a parameter homotopy from the family's generic member ([`Route::FromGeneric`]).
 pub fn five_pose_dyads(poses: &[Pose; 5], seed: u64) -> Result<FivePoseDyads, BurmesterError> {
+    five_pose_dyads_by(poses, seed, Route::FromGeneric)
+}
+
+/// [`five_pose_dyads`] by the chosen route.
+pub fn five_pose_dyads_by(
+    poses: &[Pose; 5],
+    seed: u64,
+    route: Route,
+) -> Result<FivePoseDyads, BurmesterError> {
     for (j, p) in poses.iter().enumerate() {
         if !(p.point.x.is_finite() && p.point.y.is_finite() && p.angle.is_finite()) {
             return Err(BurmesterError::NotFinite(j + 1));
@@ -140,7 +209,13 @@ pub fn five_pose_dyads(poses: &[Pose; 5], seed: u64) -> Result<FivePoseDyads, Bu
         seed,
         ..SolveSettings::default()
     };
-    let sols = solve(&system, &settings).expect("16 paths");
+    let sols = match route {
+        Route::TotalDegree => solve(&system, &settings).expect("16 paths"),
+        Route::FromGeneric => {
+            let (start, starts) = generic_start();
+            solve_from(start, starts, &system, &settings).expect("the family's shape")
+        }
+    };
     // The distinct real finite solutions, back in the poses' coordinates.
     let mut dyads: Vec<Dyad> = Vec::new();
     for p in &sols.paths {
