@@ -216,7 +216,8 @@ fn batches(c: &mut Criterion) {
 }
 
 /// Every solution by homotopy continuation: systems with known counts (Katsura-6: 64 paths,
-/// cyclic-5: 120) and Burmester's five poses (16 paths), on 1 and 2 threads.
+/// cyclic-5: 120) and Burmester's five poses (6 paths from the generic member, and the
+/// analyses of the 12 four-bars), on 1 and 2 threads.
 fn homotopy(c: &mut Criterion) {
     use centrode::homotopy::{families, solve, SolveSettings};
     let mut g = c.benchmark_group("homotopy");
@@ -246,7 +247,7 @@ fn homotopy(c: &mut Criterion) {
             point: t.points[k],
             angle: t.angles[k],
         });
-    g.bench_function("burmester five poses (16 paths) and 12 four-bars", |b| {
+    g.bench_function("burmester five poses (6 paths) and 12 four-bars", |b| {
         b.iter(|| {
             let d = centrode::synthesis::burmester::five_pose_dyads(&poses, 1).unwrap();
             centrode::synthesis::burmester::four_bars(&poses, &d.dyads)
