@@ -902,5 +902,74 @@ fn exact_writes_every_four_bar_through_five_poses_and_each_file_reproduces_them(
         "--out",
         dir.path().join("k").to_str().unwrap(),
     ]);
-    assert!(!ok && err.contains("no pose target"), "{err}");
+    assert!(!ok && err.contains("no pose or angle target"), "{err}");
+}
+
+#[test]
+fn exact_function_generation_writes_four_bars_whose_rocker_turns_as_the_points_ask() {
+    use centrode::numeric::planar::point;
+    let dir = tempfile::tempdir().unwrap();
+    let (ok, printed, err) = centrode(&[
+        "exact",
+        "problems/function_five_points.toml",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        printed.contains("5 precision points: 128 paths tracked"),
+        "{printed}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("solutions.json")).unwrap())
+            .unwrap();
+    let sols = json["solutions"].as_array().unwrap();
+    assert!(!sols.is_empty());
+    // The targets: rocker rotation against crank input, from the first point.
+    let rows: [[f64; 2]; 5] = [
+        [2.0928114503, 1.4683045111],
+        [16.2215009433, 12.3664424312],
+        [35.0977500433, 30.0],
+        [50.5856124000, 47.6335575688],
+        [58.9343089748, 58.5316954889],
+    ];
+    let mut compared = 0;
+    for s in sols.iter().filter(|s| s["defect_free"] == true) {
+        let file = dir.path().join(s["file"].as_str().unwrap());
+        let p = centrode::problem::Problem::load(&file).unwrap();
+        let m = p.mechanism().unwrap();
+        let request = p.analysis_request(&m).unwrap();
+        let a = centrode::analysis::analyze(&m, &request);
+        let (d, c) = (m.point_index("D").unwrap(), m.point_index("C").unwrap());
+        let angle = |x: &[f64]| {
+            let v = point(x, c) - point(x, d);
+            v.y.atan2(v.x)
+        };
+        let x0 = m.initial_coordinates();
+        for (k, r) in rows.iter().enumerate() {
+            assert!((request.phi[k].to_degrees() - (r[1] - rows[0][1])).abs() < 1e-8);
+            assert!(a.sweep.assembled[k]);
+            let turned = (angle(a.sweep.pose(k)) - angle(&x0)).to_degrees();
+            let want = r[0] - rows[0][0];
+            assert!(
+                (turned - want).abs() < 1e-6,
+                "{}: point {k}: {turned} vs {want}",
+                file.display()
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared >= 5, "{compared}");
+    let (ok, _, err) = centrode(&[
+        "exact",
+        "problems/function_fourbar.toml",
+        "--out",
+        dir.path().join("seven").to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && err.contains(
+            "has 7 precision points; exact function generation takes three, four or five"
+        ),
+        "{err}"
+    );
 }

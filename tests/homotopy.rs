@@ -361,3 +361,64 @@ fn a_parameter_homotopy_from_a_generic_katsura_reaches_every_katsura_solution() 
     let bad = solve_from(&katsura(3), &[], &cyclic(4), &SolveSettings::default());
     assert!(matches!(bad, Err(centrode::homotopy::SolveError::Shape(_))));
 }
+
+#[test]
+fn three_four_and_five_precision_points_of_a_known_four_bar_give_it_back() {
+    use centrode::numeric::planar::point;
+    use centrode::synthesis::freudenstein::{function_generators, PrecisionPoint};
+    // The crank-rocker A (0, 0), D (40, 0), B (0, 10), C (35, 30): crank 10, coupler
+    // sqrt(35^2 + 20^2), rocker sqrt(5^2 + 30^2), phi0 = 90 deg, psi0 = atan2(30, -5); its
+    // rocker's rotation at crank inputs 0, 30, ..., 120 deg from an analysis.
+    let (m, _) = crate::common::load_request("crank_rocker.toml");
+    let phis: Vec<f64> = (0..5).map(|k| (30.0 * k as f64).to_radians()).collect();
+    let a = centrode::analysis::analyze(
+        &m,
+        &centrode::analysis::AnalysisRequest {
+            phi: phis.clone(),
+            ..Default::default()
+        },
+    );
+    let (d, c) = (m.point_index("D").unwrap(), m.point_index("C").unwrap());
+    let angle = |k: usize| {
+        let v = point(a.sweep.pose(k), c) - point(a.sweep.pose(k), d);
+        v.y.atan2(v.x)
+    };
+    let pts: Vec<PrecisionPoint> = (0..5)
+        .map(|k| PrecisionPoint {
+            input: phis[k],
+            output: angle(k) - angle(0),
+        })
+        .collect();
+    let (phi0, psi0) = (90f64.to_radians(), 30f64.atan2(-5.0));
+    let known = |g: &centrode::synthesis::freudenstein::Generator| {
+        (g.crank - 10.0).abs() < 1e-8
+            && (g.coupler - 1625f64.sqrt()).abs() < 1e-8
+            && (g.rocker - 925f64.sqrt()).abs() < 1e-8
+            && (g.crank_angle - phi0).sin().abs() < 1e-9
+            && (g.rocker_angle - psi0).sin().abs() < 1e-9
+    };
+    for (n, paths) in [(3usize, 0u64), (4, 32), (5, 128)] {
+        let found = function_generators(&pts[..n], 40.0, (phi0, psi0), 1).unwrap();
+        assert_eq!(found.paths, paths, "{n} points");
+        assert!(found.generators.iter().any(known), "{n} points: {found:?}");
+        for g in &found.generators {
+            assert!(g.residual < 1e-9, "{n} points: {g:?}");
+        }
+        println!(
+            "{n} points: {} finite, {} real, {} four-bars, {} repeats",
+            found.finite,
+            found.real,
+            found.generators.len(),
+            found.repeats
+        );
+        // Every real solution a four-bar, each found twice per free start angle (a half turn
+        // of the crank or the rocker with the signs of K).
+        let copies = [1, 2, 4][n - 3];
+        assert_eq!(
+            found.real,
+            copies * found.generators.len() + found.not_four_bars,
+            "{found:?}"
+        );
+    }
+    assert!(function_generators(&pts[..2], 40.0, (phi0, psi0), 1).is_err());
+}

@@ -17,6 +17,7 @@
 
 pub mod builder;
 pub mod burmester;
+pub mod freudenstein;
 pub mod model;
 pub mod objective;
 pub mod optimize;

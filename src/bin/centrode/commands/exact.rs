@@ -9,7 +9,8 @@ use anyhow::{bail, Context, Result};
 
 use centrode::problem::Problem;
 use centrode::report::ResultSet;
-use centrode::synthesis::burmester::{five_pose_dyads, four_bars, FourBar, Pose};
+use centrode::synthesis::burmester::{five_pose_dyads, four_bars, Pose};
+use centrode::synthesis::freudenstein::{function_generators, PrecisionPoint};
 use centrode::synthesis::model::Follows;
 
 /// A number in a problem file or the table: 12 significant digits (no rounding noise).
@@ -17,16 +18,23 @@ fn num(v: f64) -> f64 {
     centrode::error::significant(v, 12) + 0.0
 }
 
-/// The problem file of four-bar `f` (its inputs at the poses as the analysis list).
-fn solution_toml(f: &FourBar, k: usize, of: &Path, units: &str) -> String {
-    let m = &f.mechanism;
+/// The problem file of exact solution `k` of `of`: mechanism `m` (its initial pose the first
+/// target's), `what` it does, its `inputs` (radians) listed as the analysis.
+fn solution_toml(
+    m: &centrode::Mechanism,
+    inputs: &[f64],
+    k: usize,
+    of: &Path,
+    units: &str,
+    what: &str,
+) -> String {
     let x = m.initial_coordinates();
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "# Exact solution {k} of {}: a four-bar through its five poses, driven by the crank A-B;\n\
-         # [analysis] lists the crank inputs (deg) at which the coupler point P and the\n\
-         # coupler meet the poses, in the poses' order. Written by centrode exact.",
+        "# Exact solution {k} of {}: {what}.\n\
+         # [analysis] lists the crank inputs (deg) at which it meets the targets, in their\n\
+         # order. Written by centrode exact.",
         of.display()
     );
     let _ = writeln!(s, "title = \"Exact solution {k} of {}\"", of.display());
@@ -44,16 +52,24 @@ fn solution_toml(f: &FourBar, k: usize, of: &Path, units: &str) -> String {
             num(x[2 * i + 1])
         );
     }
+    let _ = writeln!(s, "\n[bodies]");
+    for b in &m.bodies {
+        let names: Vec<String> = b
+            .points
+            .iter()
+            .map(|&p| format!("{:?}", m.points[p].name))
+            .collect();
+        let _ = writeln!(s, "{} = [{}]", b.name, names.join(", "));
+    }
     let _ = writeln!(
         s,
-        "\n[bodies]\nground = [\"A\", \"D\"]\ncrank = [\"A\", \"B\"]\ncoupler = [\"B\", \"C\", \"P\"]\nrocker = [\"D\", \"C\"]\n\n[driver]\nbody = \"crank\"\nrelative_to = \"ground\"\n\n[analysis]"
+        "\n[driver]\nbody = \"crank\"\nrelative_to = \"ground\"\n\n[analysis]"
     );
-    let inputs: Vec<String> = f
-        .inputs
+    let listed: Vec<String> = inputs
         .iter()
         .map(|v| format!("{:?}", num(v.to_degrees())))
         .collect();
-    let _ = writeln!(s, "phi_deg = [{}]", inputs.join(", "));
+    let _ = writeln!(s, "phi_deg = [{}]", listed.join(", "));
     s
 }
 
@@ -74,11 +90,19 @@ pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
         .iter()
         .filter(|t| matches!(t.follows, Follows::Pose { .. }))
         .collect();
+    let angles = sp
+        .targets()
+        .iter()
+        .find(|t| matches!(t.follows, Follows::Angle { .. }));
+    if let (None, Some(t)) = (poses.first(), angles) {
+        return function_generation(file, out, seed, &problem, t);
+    }
     let Some(t) = poses.first() else {
         bail!(
-            "{}: no pose target ([[synthesis.target]] kind = \"pose\"): exact synthesis solves \
-             motion generation through five poses (Burmester); path and function generation are \
-             not yet exact problems",
+            "{}: no pose or angle target: exact synthesis solves motion generation through five \
+             poses (kind = \"pose\", Burmester) and function generation through three to five \
+             precision points (kind = \"angle\", Freudenstein); path generation is not yet an \
+             exact problem",
             file.display()
         );
     };
@@ -110,8 +134,13 @@ pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
     let mut entries = Vec::new();
     for (k, f) in bars.iter().enumerate() {
         let name = format!("solution_{:03}.toml", k + 1);
-        set.add(&name, &solution_toml(f, k + 1, file, units).into())
-            .with_context(writing)?;
+        let what =
+            "a four-bar through its five poses, driven by the crank A-B, its coupler\n# carrying P";
+        set.add(
+            &name,
+            &solution_toml(&f.mechanism, &f.inputs, k + 1, file, units, what).into(),
+        )
+        .with_context(writing)?;
         let m = &f.mechanism;
         let x0 = m.initial_coordinates();
         let grashof = m
@@ -204,6 +233,195 @@ pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
         "  wrote {} (solution_001.toml ... solution_{:03}.toml and solutions.json)",
         out.display(),
         bars.len()
+    );
+    Ok(())
+}
+
+/// Function generation through the angle target `t`'s three to five precision points
+/// (Freudenstein): every four-bar on the file's ground pivots, driven by its crank.
+fn function_generation(
+    file: &Path,
+    out: &Path,
+    seed: u64,
+    problem: &Problem,
+    t: &centrode::synthesis::model::Target,
+) -> Result<()> {
+    use centrode::kinematics::Driver;
+    use centrode::numeric::planar::point;
+    use centrode::synthesis::model::InputModel;
+    let mech = problem.mechanism()?;
+    let units = problem.file.units.as_deref().unwrap_or("");
+    let refuse =
+        |why: &str| anyhow::anyhow!("{}: [[synthesis.target]] {}: {why}", file.display(), t.name);
+    let Follows::Angle { a, b, .. } = t.follows else {
+        unreachable!("an angle target")
+    };
+    let InputModel::Prescribed { base } = &t.inputs else {
+        return Err(refuse(
+            "exact function generation needs timing = \"prescribed\" (each point's crank input)",
+        ));
+    };
+    let n = t.angles.len();
+    if !(3..=5).contains(&n) {
+        return Err(refuse(&format!(
+            "has {n} precision points; exact function generation takes three, four or five (Freudenstein)"
+        )));
+    }
+    // The crank: the driver's segment from its ground pivot; the rocker: the target's segment
+    // from its fixed point.
+    let (pa, pb) = match mech.driver {
+        Driver::Segment { from, to, .. } if mech.points[from].fixed => (from, to),
+        _ => {
+            return Err(refuse(
+                "the driver must be a crank turning about a ground pivot",
+            ))
+        }
+    };
+    let (pd, pc) = if mech.points[a].fixed { (a, b) } else { (b, a) };
+    if !mech.points[pd].fixed || mech.points[pc].fixed || pd == pa || mech.bodies.len() != 4 {
+        return Err(refuse(
+            "exact function generation takes a four-bar whose angle target is its rocker (a ground pivot to a moving pin)",
+        ));
+    }
+    let x0 = mech.initial_coordinates();
+    let (ga, gd) = (point(&x0, pa), point(&x0, pd));
+    let ground = gd - ga;
+    let beta = ground.y.atan2(ground.x);
+    let dir = |v: centrode::numeric::planar::Vec2| v.y.atan2(v.x) - beta;
+    // The start angles at the first point, as the file's design stands (used by three and
+    // four points).
+    let start = (
+        dir(point(&x0, pb) - ga) + base[0],
+        dir(point(&x0, pc) - gd) + t.angles[0],
+    );
+    let points: Vec<PrecisionPoint> = (0..n)
+        .map(|k| PrecisionPoint {
+            input: base[k] - base[0],
+            output: t.angles[k] - t.angles[0],
+        })
+        .collect();
+    let found = function_generators(&points, ground.norm(), start, seed)
+        .map_err(|e| refuse(&e.to_string()))?;
+    let inputs: Vec<f64> = points.iter().map(|p| p.input).collect();
+    let writing = || format!("writing the results into {}", out.display());
+    let mut set = ResultSet::create(out, "exact").with_context(writing)?;
+    let name_of = |p: usize| mech.points[p].name.clone();
+    let (na, nd) = (name_of(pa), name_of(pd));
+    let mut entries = Vec::new();
+    let mut lines = Vec::new();
+    for (k, g) in found.generators.iter().enumerate() {
+        let turn = |r: f64, ang: f64| {
+            centrode::numeric::planar::Vec2::new(r * (beta + ang).cos(), r * (beta + ang).sin())
+        };
+        let (b0, c0) = (
+            ga + turn(g.crank, g.crank_angle),
+            gd + turn(g.rocker, g.rocker_angle),
+        );
+        let built = centrode::kinematics::MechanismBuilder::new()
+            .fixed(na.clone(), ga.x, ga.y)
+            .fixed(nd.clone(), gd.x, gd.y)
+            .point("B", b0.x, b0.y)
+            .point("C", c0.x, c0.y)
+            .body("ground", [na.as_str(), nd.as_str()])
+            .body("crank", [na.as_str(), "B"])
+            .body("coupler", ["B", "C"])
+            .body("rocker", [nd.as_str(), "C"])
+            .drive_relative("crank", "ground")
+            .build();
+        let Ok(m) = built else { continue };
+        // Checked by analysis: on the branch of the first point at every input, the rocker
+        // turned as the target asks.
+        let request = centrode::analysis::AnalysisRequest {
+            phi: inputs.clone(),
+            ..Default::default()
+        };
+        let an = centrode::analysis::analyze(&m, &request);
+        let x1 = m.initial_coordinates();
+        let rocker = |x: &[f64]| dir(point(x, 3) - point(x, 1));
+        let mut error = 0.0f64;
+        let on_branch = (0..n).all(|j| an.sweep.assembled[j]);
+        if on_branch {
+            for (j, p) in points.iter().enumerate() {
+                let d = rocker(an.sweep.pose(j)) - rocker(&x1) - p.output;
+                error = error.max(d.sin().atan2(d.cos()).abs());
+            }
+        }
+        let meets = on_branch && error <= 1e-8;
+        let name = format!("solution_{:03}.toml", k + 1);
+        let what = format!("a four-bar function generator through its {n} precision points");
+        set.add(
+            &name,
+            &solution_toml(&m, &inputs, k + 1, file, units, &what).into(),
+        )
+        .with_context(writing)?;
+        let grashof = m
+            .four_bar_loops()
+            .first()
+            .map(|l| m.grashof(l, &x1).name().to_string());
+        entries.push(serde_json::json!({
+            "file": name,
+            "crank": num(g.crank), "coupler": num(g.coupler), "rocker": num(g.rocker),
+            "ground": num(ground.norm()),
+            "crank_angle_deg": num(g.crank_angle.to_degrees()),
+            "rocker_angle_deg": num(g.rocker_angle.to_degrees()),
+            "grashof": grashof,
+            "certified": g.certified,
+            "on_one_branch": on_branch,
+            "meets_points": meets,
+            "defect_free": meets,
+            "angle_error_deg": error.to_degrees(),
+        }));
+        let unit = if units.is_empty() {
+            String::new()
+        } else {
+            format!(" {units}")
+        };
+        lines.push(format!(
+            "  {name}: crank {:.4}{unit}, coupler {:.4}{unit}, rocker {:.4}{unit}, {}, {}",
+            g.crank,
+            g.coupler,
+            g.rocker,
+            grashof.as_deref().unwrap_or(""),
+            if meets {
+                "meets the points on one branch"
+            } else if on_branch {
+                "defects: circuit"
+            } else {
+                "defects: branch"
+            }
+        ));
+    }
+    let json = serde_json::json!({
+        "problem": file.display().to_string(),
+        "kind": format!("function generation, {n} precision points (Freudenstein)"),
+        "seed": seed,
+        "paths": found.paths,
+        "finite_solutions": found.finite,
+        "real_solutions": found.real,
+        "four_bars": found.generators.len(),
+        "not_four_bars": found.not_four_bars,
+        "repeats": found.repeats,
+        "defect_free": entries.iter().filter(|e| e["defect_free"] == true).count(),
+        "solutions": entries,
+    });
+    set.add(
+        "solutions.json",
+        &serde_json::to_string_pretty(&json)?.into(),
+    )
+    .with_context(writing)?;
+    set.commit().with_context(writing)?;
+    let sp = problem.synthesis()?;
+    say!("{}", super::title_or(sp.title(), file));
+    say!(
+        "  {n} precision points: {} paths tracked, {} finite solutions, {} real; {} four-bars ({} real solutions repeat one: a half turn of a start angle), {} not a four-bar",
+        found.paths, found.finite, found.real, found.generators.len(), found.repeats, found.not_four_bars
+    );
+    for l in lines {
+        say!("{l}");
+    }
+    say!(
+        "  wrote {} (solution_NNN.toml and solutions.json)",
+        out.display()
     );
     Ok(())
 }
