@@ -36,4 +36,6 @@ pub mod tracker;
 pub type C64 = nalgebra::Complex<f64>;
 
 pub use polynomial::{Polynomial, PolynomialSystem};
-pub use solve::{solve, solve_from, Endpoint, Solution, Solutions, SolveError, SolveSettings};
+pub use solve::{
+    solve, solve_from, Endpoint, RealSolution, Solution, Solutions, SolveError, SolveSettings,
+};

@@ -101,6 +101,53 @@ impl Solution {
     }
 }
 
+/// A distinct real finite nonsingular solution: its real parts and whether it is certified.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RealSolution {
+    /// The solution (its imaginary parts below the real tolerance).
+    pub x: Vec<f64>,
+    /// Smale's alpha test certifies it.
+    pub certified: bool,
+}
+
+impl Solutions {
+    /// The distinct real nonsingular solutions in path order: |Im x| <= `tol` (1 + |x|) and
+    /// none within 1e-8 (1 + |x|) of one before (infinity norms).
+    pub fn real_solutions(&self, tol: f64) -> Vec<RealSolution> {
+        let mut out: Vec<RealSolution> = Vec::new();
+        for p in &self.paths {
+            let Endpoint::Finite {
+                x,
+                nonsingular: true,
+                certificate,
+                ..
+            } = &p.endpoint
+            else {
+                continue;
+            };
+            if !is_real(x, tol) {
+                continue;
+            }
+            let size = x.iter().map(|c| c.norm()).fold(0.0, f64::max);
+            let re: Vec<f64> = x.iter().map(|c| c.re).collect();
+            let seen = out.iter().any(|y| {
+                y.x.iter()
+                    .zip(&re)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max)
+                    <= 1e-8 * (1.0 + size)
+            });
+            if !seen {
+                out.push(RealSolution {
+                    x: re,
+                    certified: certificate.is_some_and(|c| c.certified()),
+                });
+            }
+        }
+        out
+    }
+}
+
 /// Every path of a solve, in path order, and the counts.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solutions {

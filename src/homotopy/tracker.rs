@@ -141,10 +141,15 @@ impl<'a> TotalDegreeHomotopy<'a> {
             let angle = std::f64::consts::TAU * ki as f64 / f64::from(d);
             z[i + 1] = C64::new(angle.cos(), angle.sin());
         }
-        let s: C64 = z.iter().zip(&self.chart).map(|(a, b)| a * b).sum();
-        z.iter_mut().for_each(|v| *v /= s);
+        onto_chart(&self.chart, &mut z);
         z
     }
+}
+
+/// Scales `z` onto the chart a . z = 1.
+fn onto_chart(chart: &[C64], z: &mut [C64]) {
+    let s: C64 = z.iter().zip(chart).map(|(a, b)| a * b).sum();
+    z.iter_mut().for_each(|v| *v /= s);
 }
 
 impl Homotopy for TotalDegreeHomotopy<'_> {
@@ -236,8 +241,7 @@ impl<'a> CoefficientHomotopy<'a> {
         let mut z = Vec::with_capacity(x.len() + 1);
         z.push(C64::new(1.0, 0.0));
         z.extend_from_slice(x);
-        let s: C64 = z.iter().zip(&self.chart).map(|(a, b)| a * b).sum();
-        z.iter_mut().for_each(|v| *v /= s);
+        onto_chart(&self.chart, &mut z);
         z
     }
 }

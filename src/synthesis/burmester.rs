@@ -16,9 +16,7 @@
 //! paths to any instance, the default route. Coordinates are centred
 //! on the poses and scaled by their spread before solving.
 
-use crate::homotopy::{
-    solve, solve_from, Endpoint, Polynomial, PolynomialSystem, SolveSettings, C64,
-};
+use crate::homotopy::{solve, solve_from, Polynomial, PolynomialSystem, SolveSettings, C64};
 use crate::numeric::planar::{rotate, Vec2};
 
 /// A pose of a body: its reference point and the direction of its frame's x axis.
@@ -218,32 +216,17 @@ pub fn five_pose_dyads_by(
     };
     // The distinct real finite solutions, back in the poses' coordinates.
     let mut dyads: Vec<Dyad> = Vec::new();
-    for p in &sols.paths {
-        let Endpoint::Finite {
-            x,
-            nonsingular: true,
-            certificate,
-            ..
-        } = &p.endpoint
-        else {
-            continue;
-        };
-        let size = x.iter().map(|c| c.norm()).fold(0.0, f64::max);
-        if x.iter()
-            .any(|c| c.im.abs() > settings.real_tolerance * (1.0 + size))
-        {
-            continue;
-        }
-        let re = |c: &C64| c.re;
-        let ground = centre + Vec2::new(re(&x[0]), re(&x[1])) * scale;
-        let in_body = Vec2::new(re(&x[2]), re(&x[3])) * scale;
+    for r in sols.real_solutions(settings.real_tolerance) {
+        let x = &r.x;
+        let ground = centre + Vec2::new(x[0], x[1]) * scale;
+        let in_body = Vec2::new(x[2], x[3]) * scale;
         let mut dyad = Dyad {
             ground,
             moving: Vec2::zeros(),
             in_body,
             length: 0.0,
             error: 0.0,
-            certified: certificate.is_some_and(|c| c.certified()),
+            certified: r.certified,
         };
         dyad.moving = dyad.moving_at(&poses[0]);
         dyad.length = (dyad.moving - ground).norm();
@@ -251,12 +234,7 @@ pub fn five_pose_dyads_by(
             .iter()
             .map(|q| ((dyad.moving_at(q) - ground).norm() - dyad.length).abs())
             .fold(0.0, f64::max);
-        let same = |o: &Dyad| {
-            (o.ground - ground).norm() + (o.in_body - in_body).norm() <= 1e-8 * scale * (1.0 + size)
-        };
-        if !dyads.iter().any(same) {
-            dyads.push(dyad);
-        }
+        dyads.push(dyad);
     }
     Ok(FivePoseDyads {
         real: dyads.len(),

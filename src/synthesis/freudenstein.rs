@@ -22,7 +22,7 @@
 //! psi0 + pi) solve the same equations, so every four-bar is found 2^(free angles) times and
 //! counted once).
 
-use crate::homotopy::{solve, Endpoint, Polynomial, PolynomialSystem, SolveSettings, C64};
+use crate::homotopy::{solve, Polynomial, PolynomialSystem, SolveSettings};
 
 /// A precision point: the crank's and the rocker's rotations from the start, radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -203,34 +203,8 @@ pub fn function_generators(
         let sols = solve(&system, &settings).expect("at most 128 paths");
         paths = sols.bezout;
         finite = sols.distinct;
-        let mut kept: Vec<Vec<f64>> = Vec::new();
-        for p in &sols.paths {
-            let Endpoint::Finite {
-                x,
-                nonsingular: true,
-                certificate,
-                ..
-            } = &p.endpoint
-            else {
-                continue;
-            };
-            let size = x.iter().map(|c| c.norm()).fold(0.0, f64::max);
-            if x.iter()
-                .any(|c| c.im.abs() > settings.real_tolerance * (1.0 + size))
-            {
-                continue;
-            }
-            let re: Vec<f64> = x.iter().map(|c: &C64| c.re).collect();
-            if kept.iter().any(|y| {
-                y.iter()
-                    .zip(&re)
-                    .map(|(a, b)| (a - b).abs())
-                    .fold(0.0, f64::max)
-                    <= 1e-8 * (1.0 + size)
-            }) {
-                continue;
-            }
-            kept.push(re.clone());
+        for r in sols.real_solutions(settings.real_tolerance) {
+            let re = &r.x;
             let phi0 = if free_phi {
                 re[s1].atan2(re[c1])
             } else {
@@ -238,7 +212,7 @@ pub fn function_generators(
             };
             found.push((
                 [re[k1], re[k2], re[k3], phi0, re[s2].atan2(re[c2])],
-                certificate.is_some_and(|c| c.certified()),
+                r.certified,
             ));
         }
     }

@@ -73,6 +73,17 @@ fn solution_toml(
     s
 }
 
+/// Adds `json` as solutions.json to `set` and commits the set into `out`.
+fn commit_with_summary(mut set: ResultSet, json: &serde_json::Value, out: &Path) -> Result<()> {
+    let writing = || format!("writing the results into {}", out.display());
+    set.add(
+        "solutions.json",
+        &serde_json::to_string_pretty(json)?.into(),
+    )
+    .with_context(writing)?;
+    set.commit().with_context(writing)
+}
+
 /// `centrode exact FILE --out DIR`.
 pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
     let problem = Problem::load(file)?;
@@ -176,12 +187,7 @@ pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
         "defect_free": bars.iter().filter(|f| f.defect_free()).count(),
         "solutions": entries,
     });
-    set.add(
-        "solutions.json",
-        &serde_json::to_string_pretty(&json)?.into(),
-    )
-    .with_context(writing)?;
-    set.commit().with_context(writing)?;
+    commit_with_summary(set, &json, out)?;
     say!("{}", super::title_or(sp.title(), file));
     say!(
         "  five poses: {} paths tracked, {} finite dyads ({} certified by Smale's alpha test), {} real ({} paths at infinity or singular)",
@@ -404,12 +410,7 @@ fn function_generation(
         "defect_free": entries.iter().filter(|e| e["defect_free"] == true).count(),
         "solutions": entries,
     });
-    set.add(
-        "solutions.json",
-        &serde_json::to_string_pretty(&json)?.into(),
-    )
-    .with_context(writing)?;
-    set.commit().with_context(writing)?;
+    commit_with_summary(set, &json, out)?;
     let sp = problem.synthesis()?;
     say!("{}", super::title_or(sp.title(), file));
     say!(
