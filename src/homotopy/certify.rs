@@ -67,6 +67,16 @@ pub fn bombieri_weyl(system: &PolynomialSystem) -> f64 {
 
 /// The alpha test of `system` at affine `x`; None where Df(x) is singular or x not finite.
 pub fn alpha_test(system: &PolynomialSystem, x: &[C64]) -> Option<Certificate> {
+    alpha_test_with(system, bombieri_weyl(system), x)
+}
+
+/// [`alpha_test`] with the system's Bombieri-Weyl norm computed once by the caller (a solve
+/// tests every endpoint against the same system).
+pub fn alpha_test_with(
+    system: &PolynomialSystem,
+    bombieri_weyl: f64,
+    x: &[C64],
+) -> Option<Certificate> {
     let n = system.n();
     let m = n + 1;
     let zero = C64::new(0.0, 0.0);
@@ -102,7 +112,7 @@ pub fn alpha_test(system: &PolynomialSystem, x: &[C64]) -> Option<Certificate> {
         let delta = f64::from(d).sqrt() * x1.powi(d as i32 - 1);
         frob += col.iter().map(|c| c.norm_sqr()).sum::<f64>() * delta * delta;
     }
-    let mu = (bombieri_weyl(system) * frob.sqrt()).max(1.0);
+    let mu = (bombieri_weyl * frob.sqrt()).max(1.0);
     let big_d = f64::from(*degrees.iter().max()?);
     let gamma = mu * big_d.powf(1.5) / (2.0 * x1);
     let alpha = beta * gamma;

@@ -5,7 +5,7 @@
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 
-use super::certify::{alpha_test, Certificate};
+use super::certify::{alpha_test_with, bombieri_weyl, Certificate};
 use super::polynomial::PolynomialSystem;
 use super::tracker::{
     refine, track, CoefficientHomotopy, Homotopy, PathEnd, TotalDegreeHomotopy, TrackSettings,
@@ -217,9 +217,10 @@ pub fn solve(system: &PolynomialSystem, settings: &SolveSettings) -> Result<Solu
     let n = system.n();
     let (gamma, chart) = gamma_and_chart(settings.seed, n + 1);
     let h = TotalDegreeHomotopy::new(system, gamma, chart);
+    let norm = bombieri_weyl(system);
     let paths: Vec<Solution> = (0..bezout)
         .into_par_iter()
-        .map(|k| follow(&h, system, k, h.start(k), settings))
+        .map(|k| follow(&h, system, norm, k, h.start(k), settings))
         .collect();
     Ok(summarize(paths, bezout, settings))
 }
@@ -249,10 +250,11 @@ pub fn solve_from(
             start_solutions[k].len()
         )));
     }
+    let norm = bombieri_weyl(target);
     let paths: Vec<Solution> = start_solutions
         .par_iter()
         .enumerate()
-        .map(|(k, x)| follow(&h, target, k as u64, h.on_chart(x), settings))
+        .map(|(k, x)| follow(&h, target, norm, k as u64, h.on_chart(x), settings))
         .collect();
     Ok(summarize(paths, start_solutions.len() as u64, settings))
 }
@@ -262,71 +264,52 @@ pub fn solve_from(
 fn follow(
     h: &impl Homotopy,
     target: &PolynomialSystem,
+    bombieri_weyl: f64,
     k: u64,
     start: Vec<C64>,
     settings: &SolveSettings,
 ) -> Solution {
-    let n = target.n();
-    let system = target;
     let tracked = track(h, start, &settings.track);
+    // Where the path ended, and whether that is near enough t = 1 to refine.
+    let (t_end, reached) = match tracked.end {
+        PathEnd::Reached => (1.0, true),
+        PathEnd::StepFailed(t) | PathEnd::TooManySteps(t) => (t, false),
+    };
+    let near_end = reached || t_end > 0.9;
     let mut z = tracked.z.clone();
     let size = |z: &[C64]| z.iter().map(|c| c.norm()).fold(0.0, f64::max);
-    let endpoint = match tracked.end {
-        PathEnd::Reached | PathEnd::StepFailed(_) | PathEnd::TooManySteps(_) => {
-            let near_end = match tracked.end {
-                PathEnd::Reached => true,
-                PathEnd::StepFailed(t) | PathEnd::TooManySteps(t) => t > 0.9,
-            };
-            let condition = if near_end {
-                refine(h, &mut z, 8)
-            } else {
-                f64::INFINITY
-            };
-            // Keep the tracked point where refining left the chart or blew up.
-            if !(size(&z).is_finite()) {
-                z.clone_from(&tracked.z);
-            }
-            let z0 = z[0].norm() / size(&z);
-            if z0 < settings.infinity || (!near_end && z0 < 1e-4) {
-                Endpoint::AtInfinity
-            } else if !near_end {
-                Endpoint::Failed {
-                    t: match tracked.end {
-                        PathEnd::StepFailed(t) | PathEnd::TooManySteps(t) => t,
-                        PathEnd::Reached => 1.0,
-                    },
-                }
-            } else {
-                let x: Vec<C64> = z[1..].iter().map(|v| v / z[0]).collect();
-                let mut f = vec![C64::new(0.0, 0.0); n];
-                system.values(&x, &mut f);
-                let residual = f.iter().map(|c| c.norm()).fold(0.0, f64::max);
-                if matches!(tracked.end, PathEnd::Reached)
-                    || condition > settings.singular_condition
-                {
-                    let nonsingular = condition <= settings.singular_condition;
-                    let certificate = if nonsingular {
-                        alpha_test(system, &x)
-                    } else {
-                        None
-                    };
-                    Endpoint::Finite {
-                        x,
-                        nonsingular,
-                        condition,
-                        residual,
-                        certificate,
-                    }
-                } else {
-                    // Given up near t = 1 at a well-conditioned point: not trusted.
-                    Endpoint::Failed {
-                        t: match tracked.end {
-                            PathEnd::StepFailed(t) | PathEnd::TooManySteps(t) => t,
-                            PathEnd::Reached => 1.0,
-                        },
-                    }
-                }
-            }
+    let condition = if near_end {
+        refine(h, &mut z, 8)
+    } else {
+        f64::INFINITY
+    };
+    // Keep the tracked point where refining left the chart or blew up.
+    if !size(&z).is_finite() {
+        z.clone_from(&tracked.z);
+    }
+    let z0 = z[0].norm() / size(&z);
+    let singular = condition > settings.singular_condition;
+    let endpoint = if z0 < settings.infinity || (!near_end && z0 < 1e-4) {
+        Endpoint::AtInfinity
+    } else if !near_end || !(reached || singular) {
+        // Given up away from t = 1, or near it at a well-conditioned point: not trusted.
+        Endpoint::Failed { t: t_end }
+    } else {
+        let x: Vec<C64> = z[1..].iter().map(|v| v / z[0]).collect();
+        let mut f = vec![C64::new(0.0, 0.0); target.n()];
+        target.values(&x, &mut f);
+        let residual = f.iter().map(|c| c.norm()).fold(0.0, f64::max);
+        let certificate = if singular {
+            None
+        } else {
+            alpha_test_with(target, bombieri_weyl, &x)
+        };
+        Endpoint::Finite {
+            x,
+            nonsingular: !singular,
+            condition,
+            residual,
+            certificate,
         }
     };
     Solution {

@@ -462,6 +462,5 @@ pub fn refine(h: &impl Homotopy, z: &mut [C64], iterations: usize) -> f64 {
     if !lu_in_place(&mut w.lu, w.m, &mut w.perm) {
         return f64::INFINITY;
     }
-    let (mut col, mut scratch) = (w.tmp.clone(), w.scratch.clone());
-    condition_1(&w.jac, &w.lu, w.m, &w.perm, &mut col, &mut scratch)
+    condition_1(&w.jac, &w.lu, w.m, &w.perm, &mut w.tmp, &mut w.scratch)
 }
