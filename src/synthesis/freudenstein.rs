@@ -23,6 +23,7 @@
 //! counted once).
 
 use crate::homotopy::{solve, Polynomial, PolynomialSystem, SolveSettings};
+use crate::numeric::planar::Vec2;
 
 /// A precision point: the crank's and the rocker's rotations from the start, radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -262,4 +263,84 @@ pub fn function_generators(
         finite,
         real,
     })
+}
+
+/// A function generator as a mechanism, checked by an analysis at the precision points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FunctionFourBar {
+    /// The generator.
+    pub generator: Generator,
+    /// The four-bar: ground pivots as named, moving pins B and C, driven by its crank at the
+    /// first precision point.
+    pub mechanism: crate::kinematics::Mechanism,
+    /// Assembles at every point's input on the branch of the first (no branch defect).
+    pub on_one_branch: bool,
+    /// The largest error of the rocker's rotation over the points, radians (0 where it does
+    /// not assemble on one branch).
+    pub angle_error: f64,
+    /// On one branch, the rocker's rotation within 1e-8 rad of every point's (else it passes
+    /// them in the other assembly mode: a circuit defect).
+    pub meets_points: bool,
+}
+
+/// Each of `generators` built on the ground pivots `crank_pivot` and `rocker_pivot` (name
+/// and position; angles from the line between them) and analysed at `points`' inputs.
+pub fn four_bars(
+    generators: &[Generator],
+    crank_pivot: (&str, Vec2),
+    rocker_pivot: (&str, Vec2),
+    points: &[PrecisionPoint],
+) -> Vec<FunctionFourBar> {
+    use crate::numeric::planar::point;
+    let ((na, ga), (nd, gd)) = (crank_pivot, rocker_pivot);
+    let ground = gd - ga;
+    let beta = ground.y.atan2(ground.x);
+    let turn = |r: f64, angle: f64| Vec2::new(r * (beta + angle).cos(), r * (beta + angle).sin());
+    let inputs: Vec<f64> = points.iter().map(|p| p.input).collect();
+    let mut out = Vec::new();
+    for g in generators {
+        let (b, c) = (
+            ga + turn(g.crank, g.crank_angle),
+            gd + turn(g.rocker, g.rocker_angle),
+        );
+        let built = crate::kinematics::MechanismBuilder::new()
+            .fixed(na, ga.x, ga.y)
+            .fixed(nd, gd.x, gd.y)
+            .point("B", b.x, b.y)
+            .point("C", c.x, c.y)
+            .body("ground", [na, nd])
+            .body("crank", [na, "B"])
+            .body("coupler", ["B", "C"])
+            .body("rocker", [nd, "C"])
+            .drive_relative("crank", "ground")
+            .build();
+        let Ok(mechanism) = built else { continue };
+        let request = crate::analysis::AnalysisRequest {
+            phi: inputs.clone(),
+            ..Default::default()
+        };
+        let analysis = crate::analysis::analyze(&mechanism, &request);
+        // The rocker D -> C's direction (points 1 and 3 as built).
+        let rocker = |x: &[f64]| {
+            let v = point(x, 3) - point(x, 1);
+            v.y.atan2(v.x)
+        };
+        let x0 = mechanism.initial_coordinates();
+        let on_one_branch = (0..points.len()).all(|j| analysis.sweep.assembled[j]);
+        let mut angle_error = 0.0f64;
+        if on_one_branch {
+            for (j, p) in points.iter().enumerate() {
+                let d = rocker(analysis.sweep.pose(j)) - rocker(&x0) - p.output;
+                angle_error = angle_error.max(d.sin().atan2(d.cos()).abs());
+            }
+        }
+        out.push(FunctionFourBar {
+            generator: *g,
+            mechanism,
+            on_one_branch,
+            angle_error,
+            meets_points: on_one_branch && angle_error <= 1e-8,
+        });
+    }
+    out
 }

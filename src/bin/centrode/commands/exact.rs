@@ -1,8 +1,8 @@
 //! `centrode exact`: every solution of an exact synthesis problem by homotopy continuation.
-//! Today: motion generation through five poses (Burmester), every real dyad paired into every
-//! four-bar, each written as a problem file whose analysis meets the poses.
+//! Motion generation through five poses (Burmester: every real dyad, paired into every
+//! four-bar) and function generation through three to five precision points (Freudenstein),
+//! each four-bar written as a problem file whose analysis meets the targets.
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{bail, Context, Result};
@@ -10,7 +10,7 @@ use anyhow::{bail, Context, Result};
 use centrode::problem::Problem;
 use centrode::report::ResultSet;
 use centrode::synthesis::burmester::{five_pose_dyads, four_bars, Pose};
-use centrode::synthesis::freudenstein::{function_generators, PrecisionPoint};
+use centrode::synthesis::freudenstein::{self, function_generators, PrecisionPoint};
 use centrode::synthesis::model::Follows;
 
 /// A number in a problem file or the table: 12 significant digits (no rounding noise).
@@ -19,7 +19,9 @@ fn num(v: f64) -> f64 {
 }
 
 /// The problem file of exact solution `k` of `of`: mechanism `m` (its initial pose the first
-/// target's), `what` it does, its `inputs` (radians) listed as the analysis.
+/// target's, driven by its body `crank` relative to `ground`), `what` it does, its `inputs`
+/// (radians) listed as the analysis. Written through the file's own schema (so any point
+/// name is quoted as TOML needs).
 fn solution_toml(
     m: &centrode::Mechanism,
     inputs: &[f64],
@@ -27,50 +29,60 @@ fn solution_toml(
     of: &Path,
     units: &str,
     what: &str,
-) -> String {
+) -> Result<String> {
+    use centrode::problem::schema::{AnalysisSpec, DriverSpec, PointSpec};
+    use centrode::problem::{PhiSpec, ProblemFile};
     let x = m.initial_coordinates();
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "# Exact solution {k} of {}: {what}.\n\
-         # [analysis] lists the crank inputs (deg) at which it meets the targets, in their\n\
-         # order. Written by centrode exact.",
-        of.display()
-    );
-    let _ = writeln!(s, "title = \"Exact solution {k} of {}\"", of.display());
-    if !units.is_empty() {
-        let _ = writeln!(s, "units = \"{units}\"");
-    }
-    let _ = writeln!(s, "\n[points]");
-    for (i, p) in m.points.iter().enumerate() {
-        let fixed = if p.fixed { ", fixed = true" } else { "" };
-        let _ = writeln!(
-            s,
-            "{} = {{ x = {:?}, y = {:?}{fixed} }}",
-            p.name,
-            num(x[2 * i]),
-            num(x[2 * i + 1])
-        );
-    }
-    let _ = writeln!(s, "\n[bodies]");
-    for b in &m.bodies {
-        let names: Vec<String> = b
+    let file = ProblemFile {
+        title: format!("Exact solution {k} of {}", of.display()),
+        units: (!units.is_empty()).then(|| units.to_string()),
+        points: m
             .points
             .iter()
-            .map(|&p| format!("{:?}", m.points[p].name))
-            .collect();
-        let _ = writeln!(s, "{} = [{}]", b.name, names.join(", "));
-    }
-    let _ = writeln!(
-        s,
-        "\n[driver]\nbody = \"crank\"\nrelative_to = \"ground\"\n\n[analysis]"
-    );
-    let listed: Vec<String> = inputs
-        .iter()
-        .map(|v| format!("{:?}", num(v.to_degrees())))
-        .collect();
-    let _ = writeln!(s, "phi_deg = [{}]", listed.join(", "));
-    s
+            .enumerate()
+            .map(|(i, p)| {
+                let spec = PointSpec {
+                    x: num(x[2 * i]),
+                    y: num(x[2 * i + 1]),
+                    fixed: p.fixed,
+                };
+                (p.name.clone(), spec)
+            })
+            .collect(),
+        bodies: m
+            .bodies
+            .iter()
+            .map(|b| {
+                let names = b.points.iter().map(|&p| m.points[p].name.clone()).collect();
+                (b.name.clone(), names)
+            })
+            .collect(),
+        slides: Vec::new(),
+        driver: DriverSpec {
+            segment: None,
+            body: Some("crank".into()),
+            relative_to: Some("ground".into()),
+            distance: None,
+            slide: None,
+        },
+        analysis: AnalysisSpec {
+            phi_deg: Some(PhiSpec::List(
+                inputs.iter().map(|v| num(v.to_degrees())).collect(),
+            )),
+            ..AnalysisSpec::default()
+        },
+        synthesis: None,
+    };
+    let header: String = format!(
+        "Exact solution {k} of {}: {what}.\n\
+         [analysis] lists the crank inputs (deg) at which it meets the targets, in their\n\
+         order. Written by centrode exact.",
+        of.display()
+    )
+    .lines()
+    .map(|l| format!("# {l}\n"))
+    .collect();
+    Ok(format!("{header}{}", toml::to_string(&file)?))
 }
 
 /// Adds `json` as solutions.json to `set` and commits the set into `out`.
@@ -146,10 +158,10 @@ pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
     for (k, f) in bars.iter().enumerate() {
         let name = format!("solution_{:03}.toml", k + 1);
         let what =
-            "a four-bar through its five poses, driven by the crank A-B, its coupler\n# carrying P";
+            "a four-bar through its five poses, driven by the crank A-B, its coupler carrying P";
         set.add(
             &name,
-            &solution_toml(&f.mechanism, &f.inputs, k + 1, file, units, what).into(),
+            &solution_toml(&f.mechanism, &f.inputs, k + 1, file, units, what)?.into(),
         )
         .with_context(writing)?;
         let m = &f.mechanism;
@@ -311,53 +323,18 @@ fn function_generation(
     let inputs: Vec<f64> = points.iter().map(|p| p.input).collect();
     let writing = || format!("writing the results into {}", out.display());
     let mut set = ResultSet::create(out, "exact").with_context(writing)?;
-    let name_of = |p: usize| mech.points[p].name.clone();
-    let (na, nd) = (name_of(pa), name_of(pd));
+    let (na, nd) = (mech.points[pa].name.as_str(), mech.points[pd].name.as_str());
+    let bars = freudenstein::four_bars(&found.generators, (na, ga), (nd, gd), &points);
     let mut entries = Vec::new();
     let mut lines = Vec::new();
-    for (k, g) in found.generators.iter().enumerate() {
-        let turn = |r: f64, ang: f64| {
-            centrode::numeric::planar::Vec2::new(r * (beta + ang).cos(), r * (beta + ang).sin())
-        };
-        let (b0, c0) = (
-            ga + turn(g.crank, g.crank_angle),
-            gd + turn(g.rocker, g.rocker_angle),
-        );
-        let built = centrode::kinematics::MechanismBuilder::new()
-            .fixed(na.clone(), ga.x, ga.y)
-            .fixed(nd.clone(), gd.x, gd.y)
-            .point("B", b0.x, b0.y)
-            .point("C", c0.x, c0.y)
-            .body("ground", [na.as_str(), nd.as_str()])
-            .body("crank", [na.as_str(), "B"])
-            .body("coupler", ["B", "C"])
-            .body("rocker", [nd.as_str(), "C"])
-            .drive_relative("crank", "ground")
-            .build();
-        let Ok(m) = built else { continue };
-        // Checked by analysis: on the branch of the first point at every input, the rocker
-        // turned as the target asks.
-        let request = centrode::analysis::AnalysisRequest {
-            phi: inputs.clone(),
-            ..Default::default()
-        };
-        let an = centrode::analysis::analyze(&m, &request);
+    for (k, f) in bars.iter().enumerate() {
+        let (g, m, meets) = (&f.generator, &f.mechanism, f.meets_points);
         let x1 = m.initial_coordinates();
-        let rocker = |x: &[f64]| dir(point(x, 3) - point(x, 1));
-        let mut error = 0.0f64;
-        let on_branch = (0..n).all(|j| an.sweep.assembled[j]);
-        if on_branch {
-            for (j, p) in points.iter().enumerate() {
-                let d = rocker(an.sweep.pose(j)) - rocker(&x1) - p.output;
-                error = error.max(d.sin().atan2(d.cos()).abs());
-            }
-        }
-        let meets = on_branch && error <= 1e-8;
         let name = format!("solution_{:03}.toml", k + 1);
         let what = format!("a four-bar function generator through its {n} precision points");
         set.add(
             &name,
-            &solution_toml(&m, &inputs, k + 1, file, units, &what).into(),
+            &solution_toml(m, &inputs, k + 1, file, units, &what)?.into(),
         )
         .with_context(writing)?;
         let grashof = m
@@ -372,10 +349,10 @@ fn function_generation(
             "rocker_angle_deg": num(g.rocker_angle.to_degrees()),
             "grashof": grashof,
             "certified": g.certified,
-            "on_one_branch": on_branch,
+            "on_one_branch": f.on_one_branch,
             "meets_points": meets,
             "defect_free": meets,
-            "angle_error_deg": error.to_degrees(),
+            "angle_error_deg": f.angle_error.to_degrees(),
         }));
         let unit = if units.is_empty() {
             String::new()
@@ -390,7 +367,7 @@ fn function_generation(
             grashof.as_deref().unwrap_or(""),
             if meets {
                 "meets the points on one branch"
-            } else if on_branch {
+            } else if f.on_one_branch {
                 "defects: circuit"
             } else {
                 "defects: branch"
