@@ -130,7 +130,6 @@ mod tests {
         // gamma(x) = max(|f''/(2 f')|, |f'''/(6 f')|^(1/2)).
         let p = Polynomial::real(1, [(1.0, vec![3]), (-7.0, vec![1]), (6.0, vec![0])]).unwrap();
         let s = PolynomialSystem::new(vec![p]).unwrap();
-        let mut compared = 0;
         for x in [1.0f64, 2.0 + 1e-9, -3.0, 0.3, 5.0] {
             let fp = 3.0 * x * x - 7.0;
             let exact = (6.0 * x / (2.0 * fp)).abs().max((1.0 / fp).abs().sqrt());
@@ -140,9 +139,7 @@ mod tests {
                 "x = {x}: bound {} below gamma {exact}",
                 c.gamma
             );
-            compared += 1;
         }
-        assert_eq!(compared, 5);
         assert!(alpha_test(&s, &[C64::new(1.0 + 1e-12, 0.0)])
             .unwrap()
             .certified());

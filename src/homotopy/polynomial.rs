@@ -261,7 +261,6 @@ mod tests {
         let mut ws = vec![C64::new(0.0, 0.0); s.workspace()];
         let (mut f, mut j) = ([C64::new(0.0, 0.0); 2], [C64::new(0.0, 0.0); 6]);
         s.evaluate_homogeneous(&z, &mut f, &mut j, &mut ws);
-        let mut compared = 0;
         for k in 0..3 {
             let h = 1e-6;
             let (mut zp, mut zm) = (z, z);
@@ -281,10 +280,8 @@ mod tests {
                     "{i} {k}: {fd} vs {}",
                     j[i * 3 + k]
                 );
-                compared += 1;
             }
         }
-        assert_eq!(compared, 6);
         // At z_0 = 1 the homogenised value is the affine one.
         let w = [C64::new(1.0, 0.0), z[1], z[2]];
         s.evaluate_homogeneous(&w, &mut f, &mut j, &mut ws);

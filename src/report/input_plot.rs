@@ -66,6 +66,18 @@ fn panel<'a, 'b>(
     Ok(chart)
 }
 
+/// The panel's legend of its labelled series, upper right.
+fn legend<'a, 'b: 'a>(chart: &mut exact::Chart<'a, 'b>) -> Result<(), FigureError> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(200, 200, 200))
+        .label_font(("sans-serif", 13))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|x| FigureError::Plot(x.to_string()))
+}
+
 /// A tick label without rounding noise: 6 significant digits, and 0 for a value within
 /// 1e-9 of the axis's span of it (not `-0.0`).
 fn tick(v: f64, span: f64) -> String {
@@ -316,14 +328,7 @@ pub fn input_plot(
                 exact::mark(&mut chart, &mut groups, group)?;
             }
             if !curves.is_empty() {
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(RGBColor(200, 200, 200))
-                    .label_font(("sans-serif", 13))
-                    .position(SeriesLabelPosition::UpperRight)
-                    .draw()
-                    .map_err(|x| e(&x))?;
+                legend(&mut chart)?;
             } else {
                 chart
                     .draw_series(std::iter::once(Text::new(
@@ -448,14 +453,7 @@ pub fn target_error_plot(
                     .draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))
                     .map_err(|x| e(&x))?;
             }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(200, 200, 200))
-                .label_font(("sans-serif", 13))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(|x| e(&x))?;
+            legend(&mut chart)?;
         }
         root.present().map_err(|x| e(&x))?;
     }

@@ -226,15 +226,12 @@ def test_absolute_target_inputs_in_radians_are_read_out_from_the_driver_s_initia
     problem.write_text(text)
     centrode("analyze", str(problem), "--out", str(tmp_path / "out"), "--html")
     view = Page(browser_context, tmp_path / "out" / "analysis.html")
-    compared = 0
     for k in [0, 90, 180, 270, 360]:
         phi = view.page.evaluate(f"window.centrodeViewer.phiDeg({k})")
         got = view.page.evaluate(f"window.centrodeViewer.fileInput({k})")
         assert abs(got - (math.radians(phi) + math.pi / 2)) <= 1e-12, (k, phi, got)
-        compared += 1
     view.page.locator("#slider").fill("180")
     assert "crank_angle\t1.5708 rad" in view.page.inner_text("#readout")
-    assert compared == 5
     view.close()
 
 
@@ -301,7 +298,6 @@ def test_a_linear_actuator_is_drawn_as_cylinder_and_rod_along_its_points(browser
     html, rows = analysis("knee_actuator.toml", tmp_path)
     view = Page(browser_context, html)
     n = view.page.evaluate("window.centrodeViewer.frames")
-    compared = 0
     for k in [0, n // 2, n - 1]:
         view.page.locator("#slider").fill(str(k))
         assert view.page.locator('[data-actuator="cylinder"]').count() == 1
@@ -325,9 +321,7 @@ def test_a_linear_actuator_is_drawn_as_cylinder_and_rod_along_its_points(browser
         assert abs(ends[1][1] - float(row["R_y"])) <= tol, (ends, row["R_y"], tol)
         readout = view.page.inner_text("#readout")
         assert "input s" in readout and "mm" in readout, readout
-        compared += 1
     assert "linear actuator" in view.page.inner_text("#legend")
-    assert compared == 3
     SHOTS.mkdir(parents=True, exist_ok=True)
     view.page.screenshot(path=str(SHOTS / "viewer_knee_actuator.png"))
     view.close()
