@@ -973,3 +973,68 @@ fn exact_function_generation_writes_four_bars_whose_rocker_turns_as_the_points_a
         "{err}"
     );
 }
+
+#[test]
+fn exact_finds_every_four_bar_through_nine_points_and_each_defect_free_file_passes_them() {
+    use centrode::numeric::planar::{point, Vec2};
+    let dir = tempfile::tempdir().unwrap();
+    let (ok, printed, err) = centrode(&[
+        "exact",
+        "problems/path_nine_points.toml",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("solutions.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["paths"], 1442);
+    assert_eq!(json["classes"], 1442, "{printed}");
+    assert_eq!(json["after_symmetry"], 8652);
+    let real = json["real_solutions"].as_u64().unwrap();
+    assert_eq!(real % 6, 0, "real solutions come in classes of six: {real}");
+    assert_eq!(json["real_classes"].as_u64().unwrap() * 6, real);
+    let sols = json["solutions"].as_array().unwrap();
+    assert_eq!(sols.len() as u64, real);
+    let sp =
+        centrode::problem::Problem::load(std::path::Path::new("problems/path_nine_points.toml"))
+            .unwrap()
+            .synthesis()
+            .unwrap();
+    let targets = &sp.targets()[0].points;
+    let (mut checked, mut known) = (0, false);
+    for (k, s) in sols.iter().enumerate() {
+        let file = dir.path().join(s["file"].as_str().unwrap());
+        assert_eq!(file, dir.path().join(format!("solution_{:03}.toml", k + 1)));
+        let p = centrode::problem::Problem::load(&file).unwrap();
+        p.validate().unwrap();
+        if s["defect_free"] != true {
+            continue;
+        }
+        let m = p.mechanism().unwrap();
+        let request = p.analysis_request(&m).unwrap();
+        assert_eq!(request.phi.len(), 9);
+        let a = centrode::analysis::analyze(&m, &request);
+        let pp = m.point_index("P").unwrap();
+        for j in 0..9 {
+            assert!(a.sweep.assembled[j], "{}: point {j}", file.display());
+            let e = (point(a.sweep.pose(j), pp) - targets[j]).norm();
+            assert!(
+                e <= 1e-8 * m.length_scale(),
+                "{}: point {j} off by {e}",
+                file.display()
+            );
+        }
+        let x0 = m.initial_coordinates();
+        // The crank-rocker the points come from (to the points' rounding, 1e-10).
+        known |= (point(&x0, 0) - Vec2::new(0.0, 0.0)).norm() < 1e-6
+            && (point(&x0, 1) - Vec2::new(40.0, 0.0)).norm() < 1e-6
+            && (point(&x0, 2) - Vec2::new(0.0, 10.0)).norm() < 1e-6;
+        checked += 1;
+    }
+    assert!(checked >= 1 && known, "{printed}");
+    assert!(
+        printed.contains("1442 classes of cognates reached, 8652 solutions"),
+        "{printed}"
+    );
+}

@@ -20,6 +20,7 @@ mod icr;
 mod jacobians;
 mod kinematics;
 mod mutants;
+mod nine_point;
 mod optimizers;
 mod result_sets;
 mod second_order;

@@ -21,6 +21,11 @@
 //! Each finite nonsingular endpoint is put to Smale's alpha test ([`certify`]): certified
 //! where alpha < alpha_0, in floating point with the bounds stated there.
 //!
+//! Where a family's solutions are known at generic parameters ([`parameter`]), an instance
+//! is solved by the parameter homotopy from them, one path per solution; monodromy
+//! ([`monodromy`]) finds those generic solutions from one, each orbit of the family's
+//! symmetry once.
+//!
 //! Paths are independent: they are tracked in parallel (rayon) and each is deterministic
 //! given the seed that draws gamma and the chart, so the result does not depend on the number
 //! of threads.
@@ -28,6 +33,8 @@
 pub mod certify;
 pub mod families;
 pub mod linear;
+pub mod monodromy;
+pub mod parameter;
 pub mod polynomial;
 pub mod solve;
 pub mod tracker;
@@ -35,6 +42,8 @@ pub mod tracker;
 /// A complex number of f64.
 pub type C64 = nalgebra::Complex<f64>;
 
+pub use monodromy::{monodromy_solve, Monodromy, MonodromySettings};
+pub use parameter::{track_segment, ParameterHomotopy, ParametrizedSystem};
 pub use polynomial::{Polynomial, PolynomialSystem};
 pub use solve::{
     solve, solve_from, Endpoint, RealSolution, Solution, Solutions, SolveError, SolveSettings,

@@ -441,18 +441,26 @@ pub fn track(hom: &impl Homotopy, mut z: Vec<C64>, s: &TrackSettings) -> Tracked
 /// or until the step is below 1e-15 |z|; returns the 1-norm condition number of the
 /// Jacobian at the end (infinite where it is singular).
 pub fn refine(h: &impl Homotopy, z: &mut [C64], iterations: usize) -> f64 {
+    refine_converged(h, z, iterations).0
+}
+
+/// [`refine`], also returning the last Newton step relative to |z| (infinity norms): at
+/// rounding level where Newton's method converged, whatever the condition number.
+pub fn refine_converged(h: &impl Homotopy, z: &mut [C64], iterations: usize) -> (f64, f64) {
     let mut w = Work::new(h);
+    let mut last = f64::INFINITY;
     for _ in 0..iterations {
         w.evaluate(h, z, 1.0, false);
         w.lu.copy_from_slice(&w.jac);
         if !lu_in_place(&mut w.lu, w.m, &mut w.perm) {
-            return f64::INFINITY;
+            return (f64::INFINITY, f64::INFINITY);
         }
         lu_solve(&w.lu, w.m, &w.perm, &mut w.rhs, &mut w.scratch);
         let step = inf_norm(&w.rhs);
         for i in 0..w.m {
             z[i] -= w.rhs[i];
         }
+        last = step / inf_norm(z).max(1e-300);
         if step <= 1e-15 * inf_norm(z) {
             break;
         }
@@ -460,7 +468,8 @@ pub fn refine(h: &impl Homotopy, z: &mut [C64], iterations: usize) -> f64 {
     w.evaluate(h, z, 1.0, false);
     w.lu.copy_from_slice(&w.jac);
     if !lu_in_place(&mut w.lu, w.m, &mut w.perm) {
-        return f64::INFINITY;
+        return (f64::INFINITY, last);
     }
-    condition_1(&w.jac, &w.lu, w.m, &w.perm, &mut w.tmp, &mut w.scratch)
+    let condition = condition_1(&w.jac, &w.lu, w.m, &w.perm, &mut w.tmp, &mut w.scratch);
+    (condition, last)
 }

@@ -256,7 +256,7 @@ pub struct FourBar {
     pub rocker: usize,
     /// The crank's rotation from the first pose at each pose, radians, each taken within
     /// half a turn of the one before (the first 0).
-    pub inputs: [f64; 5],
+    pub inputs: Vec<f64>,
     /// The inputs advance in one sense (no order defect of the crank's rotation).
     pub in_order: bool,
     /// The mechanism (ground pivots A, D; moving pivots B, C; the body's reference point P
@@ -288,78 +288,89 @@ pub fn four_bars(poses: &[Pose; 5], dyads: &[Dyad]) -> Vec<FourBar> {
     let mut out = Vec::new();
     for i in 0..dyads.len() {
         for j in (0..dyads.len()).filter(|&j| j != i) {
-            let (a, b) = (&dyads[i], &dyads[j]);
-            if (a.ground - b.ground).norm() < 1e-9 * (1.0 + a.length + b.length)
-                || (a.in_body - b.in_body).norm() < 1e-9 * (1.0 + a.length + b.length)
-            {
-                continue; // one pivot shared: no four-bar
+            if let Some(mut f) = four_bar(poses, &dyads[i], &dyads[j]) {
+                (f.crank, f.rocker) = (i, j);
+                out.push(f);
             }
-            let angle = |p: &Pose| {
-                let v = a.moving_at(p) - a.ground;
-                v.y.atan2(v.x)
-            };
-            let mut inputs = [0.0; 5];
-            let first = angle(&poses[0]);
-            for k in 1..5 {
-                let raw = angle(&poses[k]) - first;
-                let prev = inputs[k - 1];
-                let turns = ((prev - raw) / std::f64::consts::TAU).round();
-                inputs[k] = raw + turns * std::f64::consts::TAU;
-            }
-            let steps: Vec<f64> = inputs.windows(2).map(|w| w[1] - w[0]).collect();
-            let in_order = steps.iter().all(|&s| s > 0.0) || steps.iter().all(|&s| s < 0.0);
-            let built = crate::kinematics::MechanismBuilder::new()
-                .fixed("A", a.ground.x, a.ground.y)
-                .fixed("D", b.ground.x, b.ground.y)
-                .point("B", a.moving.x, a.moving.y)
-                .point("C", b.moving.x, b.moving.y)
-                .point("P", poses[0].point.x, poses[0].point.y)
-                .body("ground", ["A", "D"])
-                .body("crank", ["A", "B"])
-                .body("coupler", ["B", "C", "P"])
-                .body("rocker", ["D", "C"])
-                .drive_relative("crank", "ground")
-                .build();
-            let Ok(mechanism) = built else { continue };
-            let request = crate::analysis::AnalysisRequest {
-                phi: inputs.to_vec(),
-                ..Default::default()
-            };
-            let analysis = crate::analysis::analyze(&mechanism, &request);
-            let (pb, pc, pp) = (2, 3, 4);
-            let direction = |x: &[f64]| {
-                let v = crate::numeric::planar::point(x, pc) - crate::numeric::planar::point(x, pb);
-                v.y.atan2(v.x)
-            };
-            let x0 = mechanism.initial_coordinates();
-            let (mut point_error, mut angle_error, mut on_one_branch) = (0.0f64, 0.0f64, true);
-            for k in 0..5 {
-                if !analysis.sweep.assembled[k] {
-                    on_one_branch = false;
-                    continue;
-                }
-                let x = analysis.sweep.pose(k);
-                let p = crate::numeric::planar::point(x, pp);
-                point_error = point_error.max((p - poses[k].point).norm());
-                let turned = direction(x) - direction(&x0);
-                let want = poses[k].angle - poses[0].angle;
-                let d = (turned - want).sin().atan2((turned - want).cos());
-                angle_error = angle_error.max(d.abs());
-            }
-            let size = mechanism.length_scale();
-            let meets_poses = on_one_branch && point_error <= 1e-8 * size && angle_error <= 1e-8;
-            out.push(FourBar {
-                crank: i,
-                rocker: j,
-                inputs,
-                in_order,
-                mechanism,
-                on_one_branch,
-                meets_poses,
-                point_error,
-                angle_error,
-            });
         }
     }
     out
+}
+
+/// The four-bar of dyad `a` (driven relative to the ground) and dyad `b` through `poses`
+/// (any number, the first its initial pose), its inputs and defects checked by an analysis
+/// at those inputs; None where the dyads share a pivot (no four-bar) or it cannot be built.
+/// Its `crank` and `rocker` indices are 0 and 1.
+pub fn four_bar(poses: &[Pose], a: &Dyad, b: &Dyad) -> Option<FourBar> {
+    let first_pose = poses.first()?;
+    if (a.ground - b.ground).norm() < 1e-9 * (1.0 + a.length + b.length)
+        || (a.in_body - b.in_body).norm() < 1e-9 * (1.0 + a.length + b.length)
+    {
+        return None; // one pivot shared: no four-bar
+    }
+    let angle = |p: &Pose| {
+        let v = a.moving_at(p) - a.ground;
+        v.y.atan2(v.x)
+    };
+    let mut inputs = vec![0.0; poses.len()];
+    let first = angle(first_pose);
+    for k in 1..poses.len() {
+        let raw = angle(&poses[k]) - first;
+        let prev = inputs[k - 1];
+        let turns = ((prev - raw) / std::f64::consts::TAU).round();
+        inputs[k] = raw + turns * std::f64::consts::TAU;
+    }
+    let steps: Vec<f64> = inputs.windows(2).map(|w| w[1] - w[0]).collect();
+    let in_order = steps.iter().all(|&s| s > 0.0) || steps.iter().all(|&s| s < 0.0);
+    let mechanism = crate::kinematics::MechanismBuilder::new()
+        .fixed("A", a.ground.x, a.ground.y)
+        .fixed("D", b.ground.x, b.ground.y)
+        .point("B", a.moving.x, a.moving.y)
+        .point("C", b.moving.x, b.moving.y)
+        .point("P", first_pose.point.x, first_pose.point.y)
+        .body("ground", ["A", "D"])
+        .body("crank", ["A", "B"])
+        .body("coupler", ["B", "C", "P"])
+        .body("rocker", ["D", "C"])
+        .drive_relative("crank", "ground")
+        .build()
+        .ok()?;
+    let request = crate::analysis::AnalysisRequest {
+        phi: inputs.clone(),
+        ..Default::default()
+    };
+    let analysis = crate::analysis::analyze(&mechanism, &request);
+    let (pb, pc, pp) = (2, 3, 4);
+    let direction = |x: &[f64]| {
+        let v = crate::numeric::planar::point(x, pc) - crate::numeric::planar::point(x, pb);
+        v.y.atan2(v.x)
+    };
+    let x0 = mechanism.initial_coordinates();
+    let (mut point_error, mut angle_error, mut on_one_branch) = (0.0f64, 0.0f64, true);
+    for (k, pose) in poses.iter().enumerate() {
+        if !analysis.sweep.assembled[k] {
+            on_one_branch = false;
+            continue;
+        }
+        let x = analysis.sweep.pose(k);
+        let p = crate::numeric::planar::point(x, pp);
+        point_error = point_error.max((p - pose.point).norm());
+        let turned = direction(x) - direction(&x0);
+        let want = pose.angle - first_pose.angle;
+        let d = (turned - want).sin().atan2((turned - want).cos());
+        angle_error = angle_error.max(d.abs());
+    }
+    let size = mechanism.length_scale();
+    let meets_poses = on_one_branch && point_error <= 1e-8 * size && angle_error <= 1e-8;
+    Some(FourBar {
+        crank: 0,
+        rocker: 1,
+        inputs,
+        in_order,
+        mechanism,
+        on_one_branch,
+        meets_poses,
+        point_error,
+        angle_error,
+    })
 }

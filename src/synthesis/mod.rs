@@ -19,6 +19,7 @@ pub mod builder;
 pub mod burmester;
 pub mod freudenstein;
 pub mod model;
+pub mod nine_point;
 pub mod objective;
 pub mod optimize;
 pub mod report;

@@ -9,9 +9,10 @@ use anyhow::{bail, Context, Result};
 
 use centrode::problem::Problem;
 use centrode::report::ResultSet;
+use centrode::synthesis::burmester::FourBar;
 use centrode::synthesis::burmester::{five_pose_dyads, four_bars, Pose};
 use centrode::synthesis::freudenstein::{self, function_generators, PrecisionPoint};
-use centrode::synthesis::model::Follows;
+use centrode::synthesis::model::{Follows, InputModel};
 
 /// A number in a problem file or the table: 12 significant digits (no rounding noise).
 fn num(v: f64) -> f64 {
@@ -120,12 +121,19 @@ pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
     if let (None, Some(t)) = (poses.first(), angles) {
         return function_generation(file, out, seed, &problem, t);
     }
+    let path = sp
+        .targets()
+        .iter()
+        .find(|t| matches!(t.follows, Follows::Path { .. }));
+    if let (None, Some(t)) = (poses.first(), path) {
+        return path_generation(file, out, &problem, t);
+    }
     let Some(t) = poses.first() else {
         bail!(
             "{}: no pose or angle target: exact synthesis solves motion generation through five \
              poses (kind = \"pose\", Burmester) and function generation through three to five \
-             precision points (kind = \"angle\", Freudenstein); path generation is not yet an \
-             exact problem",
+             precision points (kind = \"angle\", Freudenstein) and path generation through nine \
+             points (kind = \"path\", timing = \"free\")",
             file.display()
         );
     };
@@ -396,6 +404,168 @@ fn function_generation(
     );
     for l in lines {
         say!("{l}");
+    }
+    say!(
+        "  wrote {} (solution_NNN.toml and solutions.json)",
+        out.display()
+    );
+    Ok(())
+}
+
+/// The defects of a four-bar through targets (order, branch, circuit), empty where none.
+fn defects(f: &FourBar) -> Vec<&'static str> {
+    [
+        (!f.in_order, "order"),
+        (!f.on_one_branch, "branch"),
+        (f.on_one_branch && !f.meets_poses, "circuit"),
+    ]
+    .iter()
+    .filter(|d| d.0)
+    .map(|d| d.1)
+    .collect()
+}
+
+/// The Grashof class of a four-bar's loop at its initial pose.
+fn grashof(m: &centrode::Mechanism) -> Option<String> {
+    let x0 = m.initial_coordinates();
+    m.four_bar_loops()
+        .first()
+        .map(|l| m.grashof(l, &x0).name().to_string())
+}
+
+/// Path generation through the path target `t`'s nine points with free timing (Alt's
+/// problem, Wampler, Morgan and Sommese): every four-bar whose coupler point passes them.
+fn path_generation(
+    file: &Path,
+    out: &Path,
+    problem: &Problem,
+    t: &centrode::synthesis::model::Target,
+) -> Result<()> {
+    use centrode::synthesis::nine_point::{generic_start, nine_point_four_bars};
+    let units = problem.file.units.as_deref().unwrap_or("");
+    let refuse =
+        |why: &str| anyhow::anyhow!("{}: [[synthesis.target]] {}: {why}", file.display(), t.name);
+    if matches!(t.inputs, InputModel::Prescribed { .. }) {
+        return Err(refuse(
+            "exact path generation takes nine points with timing = \"free\" (prescribed timing is not yet an exact problem)",
+        ));
+    }
+    if t.points.len() != 9 {
+        return Err(refuse(&format!(
+            "has {} points; exact path generation takes nine (with free timing fewer leave a family of four-bars, more have none in general)",
+            t.points.len()
+        )));
+    }
+    let nine: [centrode::numeric::planar::Vec2; 9] = std::array::from_fn(|k| t.points[k]);
+    let found = nine_point_four_bars(&nine, generic_start(), &Default::default())
+        .map_err(|e| refuse(&e.to_string()))?;
+    let mut bars: Vec<_> = found.four_bars.iter().collect();
+    bars.sort_by(|a, b| {
+        let (fa, fb) = (&a.four_bar, &b.four_bar);
+        fb.defect_free().cmp(&fa.defect_free()).then(
+            fa.mechanism
+                .length_scale()
+                .total_cmp(&fb.mechanism.length_scale()),
+        )
+    });
+    let writing = || format!("writing the results into {}", out.display());
+    let mut set = ResultSet::create(out, "exact").with_context(writing)?;
+    let mut entries = Vec::new();
+    let mut lines = Vec::new();
+    let unit = if units.is_empty() {
+        String::new()
+    } else {
+        format!(" {units}")
+    };
+    let classes_with_real = {
+        let mut c: Vec<usize> = found.four_bars.iter().map(|f| f.class).collect();
+        c.dedup();
+        c.len()
+    };
+    for (k, nf) in bars.iter().enumerate() {
+        let f = &nf.four_bar;
+        let name = format!("solution_{:03}.toml", k + 1);
+        let what =
+            "a four-bar whose coupler point P passes the nine points, driven by the crank A-B";
+        set.add(
+            &name,
+            &solution_toml(&f.mechanism, &f.inputs, k + 1, file, units, what)?.into(),
+        )
+        .with_context(writing)?;
+        let x = f.mechanism.initial_coordinates();
+        let pt = |i: usize| [num(x[2 * i]), num(x[2 * i + 1])];
+        let link = |i: usize, j: usize| {
+            num(((x[2 * i] - x[2 * j]).powi(2) + (x[2 * i + 1] - x[2 * j + 1]).powi(2)).sqrt())
+        };
+        let d = defects(f);
+        entries.push(serde_json::json!({
+            "file": name,
+            "class": nf.class + 1,
+            "A": pt(0), "D": pt(1), "B": pt(2), "C": pt(3),
+            "crank": link(0, 2), "coupler": link(2, 3), "rocker": link(1, 3), "ground": link(0, 1),
+            "inputs_deg": f.inputs.iter().map(|v| num(v.to_degrees())).collect::<Vec<_>>(),
+            "grashof": grashof(&f.mechanism),
+            "certified": nf.certified,
+            "in_order": f.in_order,
+            "on_one_branch": f.on_one_branch,
+            "meets_points": f.meets_poses,
+            "defect_free": f.defect_free(),
+            "point_error": f.point_error,
+            "size": num(f.mechanism.length_scale()),
+        }));
+        lines.push(format!(
+            "  {name}: class {}, crank {:.4}{unit}, coupler {:.4}{unit}, rocker {:.4}{unit}, ground {:.4}{unit}, {}, {}",
+            nf.class + 1,
+            link(0, 2),
+            link(2, 3),
+            link(1, 3),
+            link(0, 1),
+            grashof(&f.mechanism).unwrap_or_default(),
+            if d.is_empty() {
+                "meets the points in order".to_string()
+            } else {
+                format!("defects: {}", d.join(", "))
+            }
+        ));
+    }
+    let defect_free = bars.iter().filter(|f| f.four_bar.defect_free()).count();
+    let json = serde_json::json!({
+        "problem": file.display().to_string(),
+        "kind": "path generation, nine points, free timing (Alt; Wampler, Morgan and Sommese)",
+        "paths": found.paths,
+        "finite_paths": found.finite_paths,
+        "classes": found.classes,
+        "after_symmetry": found.solutions,
+        "certified": found.certified,
+        "real_solutions": found.real,
+        "real_classes": classes_with_real,
+        "four_bars": bars.len(),
+        "defect_free": defect_free,
+        "solutions": entries,
+    });
+    commit_with_summary(set, &json, out)?;
+    let sp = problem.synthesis()?;
+    say!("{}", super::title_or(sp.title(), file));
+    say!(
+        "  nine points: {} paths tracked from the generic start, {} classes of cognates reached, {} solutions after the symmetry ({} certified by Smale's alpha test), {} real in {} classes",
+        found.paths, found.classes, found.solutions, found.certified, found.real, classes_with_real
+    );
+    say!(
+        "  four-bars (each linkage driven by either dyad): {}, {} free of order, branch and circuit defects",
+        bars.len(),
+        defect_free
+    );
+    // The defect-free ones (first in the ranking), then how many more.
+    for l in &lines[..defect_free] {
+        say!("{l}");
+    }
+    if lines.len() > defect_free {
+        say!(
+            "  solution_{:03}.toml ... solution_{:03}.toml: the {} with defects (listed in solutions.json)",
+            defect_free + 1,
+            lines.len(),
+            lines.len() - defect_free
+        );
     }
     say!(
         "  wrote {} (solution_NNN.toml and solutions.json)",
