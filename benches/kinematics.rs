@@ -256,9 +256,34 @@ fn homotopy(c: &mut Criterion) {
     g.finish();
 }
 
+/// Nine-point path synthesis: every four-bar through nine points of the crank-rocker's
+/// coupler curve (problems/path_nine_points.toml) by the parameter homotopy from the kept
+/// generic start (1442 paths), with the analyses of the real ones, on the machine's threads.
+fn nine_point(c: &mut Criterion) {
+    use centrode::synthesis::nine_point::{generic_start, nine_point_four_bars};
+    let p = centrode::problem::Problem::load(&crate::fixtures::shipped("path_nine_points.toml"))
+        .unwrap();
+    let sp = p.synthesis().unwrap();
+    let t = &sp.targets()[0];
+    let points: [centrode::numeric::planar::Vec2; 9] = std::array::from_fn(|k| t.points[k]);
+    let start = generic_start();
+    let mut g = c.benchmark_group("nine-point");
+    g.sample_size(10);
+    g.sampling_mode(criterion::SamplingMode::Flat);
+    g.bench_function(
+        format!(
+            "nine points, 1442 paths, {} thread(s)",
+            rayon::current_num_threads()
+        ),
+        |b| b.iter(|| nine_point_four_bars(&points, start, &Default::default()).unwrap()),
+    );
+    g.finish();
+}
+
 criterion_group!(
     benches,
     homotopy,
+    nine_point,
     position_solve,
     sweeps,
     against_four_bar_crate,

@@ -974,36 +974,25 @@ fn exact_function_generation_writes_four_bars_whose_rocker_turns_as_the_points_a
     );
 }
 
-#[test]
-fn exact_finds_every_four_bar_through_nine_points_and_each_defect_free_file_passes_them() {
+/// Runs `centrode exact` on a path problem of `n` points: every written file loads, and
+/// `centrode analyze` of each defect-free one meets the points to 1e-8 of its size; returns
+/// solutions.json, the output, the files checked and whether the crank-rocker the points
+/// came from (A (0, 0), D (40, 0), B (0, 10)) is among them.
+fn exact_path_files(problem: &str, n: usize) -> (serde_json::Value, String, usize, bool) {
     use centrode::numeric::planar::{point, Vec2};
     let dir = tempfile::tempdir().unwrap();
-    let (ok, printed, err) = centrode(&[
-        "exact",
-        "problems/path_nine_points.toml",
-        "--out",
-        dir.path().to_str().unwrap(),
-    ]);
+    let (ok, printed, err) = centrode(&["exact", problem, "--out", dir.path().to_str().unwrap()]);
     assert!(ok, "{err}");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("solutions.json")).unwrap())
             .unwrap();
-    assert_eq!(json["paths"], 1442);
-    assert_eq!(json["classes"], 1442, "{printed}");
-    assert_eq!(json["after_symmetry"], 8652);
-    let real = json["real_solutions"].as_u64().unwrap();
-    assert_eq!(real % 6, 0, "real solutions come in classes of six: {real}");
-    assert_eq!(json["real_classes"].as_u64().unwrap() * 6, real);
-    let sols = json["solutions"].as_array().unwrap();
-    assert_eq!(sols.len() as u64, real);
-    let sp =
-        centrode::problem::Problem::load(std::path::Path::new("problems/path_nine_points.toml"))
-            .unwrap()
-            .synthesis()
-            .unwrap();
+    let sp = centrode::problem::Problem::load(std::path::Path::new(problem))
+        .unwrap()
+        .synthesis()
+        .unwrap();
     let targets = &sp.targets()[0].points;
     let (mut checked, mut known) = (0, false);
-    for (k, s) in sols.iter().enumerate() {
+    for (k, s) in json["solutions"].as_array().unwrap().iter().enumerate() {
         let file = dir.path().join(s["file"].as_str().unwrap());
         assert_eq!(file, dir.path().join(format!("solution_{:03}.toml", k + 1)));
         let p = centrode::problem::Problem::load(&file).unwrap();
@@ -1013,10 +1002,10 @@ fn exact_finds_every_four_bar_through_nine_points_and_each_defect_free_file_pass
         }
         let m = p.mechanism().unwrap();
         let request = p.analysis_request(&m).unwrap();
-        assert_eq!(request.phi.len(), 9);
+        assert_eq!(request.phi.len(), n);
         let a = centrode::analysis::analyze(&m, &request);
         let pp = m.point_index("P").unwrap();
-        for j in 0..9 {
+        for j in 0..n {
             assert!(a.sweep.assembled[j], "{}: point {j}", file.display());
             let e = (point(a.sweep.pose(j), pp) - targets[j]).norm();
             assert!(
@@ -1032,9 +1021,32 @@ fn exact_finds_every_four_bar_through_nine_points_and_each_defect_free_file_pass
             && (point(&x0, 2) - Vec2::new(0.0, 10.0)).norm() < 1e-6;
         checked += 1;
     }
+    (json, printed, checked, known)
+}
+
+#[test]
+fn exact_finds_every_four_bar_through_nine_points_and_each_defect_free_file_passes_them() {
+    let (json, printed, checked, known) = exact_path_files("problems/path_nine_points.toml", 9);
+    assert_eq!(json["paths"], 1442);
+    assert_eq!(json["classes"], 1442, "{printed}");
+    assert_eq!(json["after_symmetry"], 8652);
+    let real = json["real_solutions"].as_u64().unwrap();
+    assert_eq!(real % 6, 0, "real solutions come in classes of six: {real}");
+    assert_eq!(json["real_classes"].as_u64().unwrap() * 6, real);
+    assert_eq!(json["solutions"].as_array().unwrap().len() as u64, real);
     assert!(checked >= 1 && known, "{printed}");
     assert!(
         printed.contains("1442 classes of cognates reached, 8652 solutions"),
         "{printed}"
     );
+}
+
+#[test]
+fn exact_finds_every_four_bar_through_five_timed_points_and_each_defect_free_file_passes_them() {
+    let (json, printed, checked, known) = exact_path_files("problems/path_five_timed.toml", 5);
+    assert_eq!(json["paths"], 16);
+    let cranks = json["real_cranks"].as_u64().unwrap();
+    assert!(cranks >= 1 && cranks <= json["finite_cranks"].as_u64().unwrap());
+    assert_eq!(json["defect_free"].as_u64().unwrap() as usize, checked);
+    assert!(checked >= 1 && known, "{printed}");
 }

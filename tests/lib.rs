@@ -28,4 +28,5 @@ mod slides;
 mod straight_line;
 mod streaming;
 mod synthesis;
+mod timed_path;
 mod units;

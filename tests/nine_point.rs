@@ -143,7 +143,7 @@ fn cross(a: Vec2, b: Vec2) -> f64 {
 
 /// The coupler point with the crank turned by `phi` from its initial pose, in closed form
 /// (the rocker pin at the intersection of two circles, on the initial pose's side of B-D).
-fn coupler_point(phi: f64) -> Vec2 {
+pub(crate) fn coupler_point(phi: f64) -> Vec2 {
     let (bc, dc) = ((C0 - B0).norm(), (C0 - D0).norm());
     let r = B0 - A0;
     let b = A0
@@ -260,4 +260,46 @@ fn every_real_nine_point_four_bar_passes_the_points_with_rigid_links() {
     }
     assert_eq!(checked, s.real);
     assert!(checked >= 6);
+}
+
+#[test]
+fn monodromy_from_one_kept_class_finds_only_classes_the_kept_start_has() {
+    use centrode::synthesis::nine_point::{extend_by_monodromy, GenericStart};
+    let kept = generic_start();
+    assert_eq!(kept.solutions.len(), 1442);
+    // Every kept solution solves the base system (the rotations recovered from the file).
+    for v in &kept.solutions {
+        assert!(residual(v, &kept.parameters) < 1e-8);
+    }
+    // From the last kept class alone, with loops of another seed than the kept start's.
+    let one = GenericStart {
+        parameters: kept.parameters.clone(),
+        solutions: vec![kept.solutions[1441].clone()],
+    };
+    let m = extend_by_monodromy(&one, 77, Some(60), 5);
+    assert!(
+        m.solutions.len() >= 60,
+        "{} classes in {} loops",
+        m.solutions.len(),
+        m.loops
+    );
+    assert_eq!(m.orbit_solutions, 6 * m.solutions.len());
+    let actions = centrode::synthesis::nine_point::actions();
+    let mut matched = 0;
+    for v in &m.solutions {
+        let orbit = centrode::homotopy::monodromy::orbit(v, &kept.parameters, &actions, 1e-8, 64);
+        let size = v.iter().map(|c| c.norm()).fold(0.0, f64::max);
+        let found = kept.solutions.iter().any(|k| {
+            orbit.iter().any(|o| {
+                o.iter()
+                    .zip(k)
+                    .map(|(a, b)| (a - b).norm())
+                    .fold(0.0, f64::max)
+                    < 1e-7 * (1.0 + size)
+            })
+        });
+        assert!(found, "a class monodromy found is not in the kept start");
+        matched += 1;
+    }
+    assert_eq!(matched, m.solutions.len());
 }

@@ -25,6 +25,7 @@ pub mod optimize;
 pub mod report;
 mod residuals;
 pub mod targets;
+pub mod timed_path;
 
 pub use builder::{SynthesisBuilder, TargetRequest};
 pub use model::SynthesisProblem;

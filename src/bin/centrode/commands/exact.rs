@@ -126,14 +126,14 @@ pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
         .iter()
         .find(|t| matches!(t.follows, Follows::Path { .. }));
     if let (None, Some(t)) = (poses.first(), path) {
-        return path_generation(file, out, &problem, t);
+        return path_generation(file, out, seed, &problem, t);
     }
     let Some(t) = poses.first() else {
         bail!(
             "{}: no pose or angle target: exact synthesis solves motion generation through five \
              poses (kind = \"pose\", Burmester) and function generation through three to five \
-             precision points (kind = \"angle\", Freudenstein) and path generation through nine \
-             points (kind = \"path\", timing = \"free\")",
+             precision points (kind = \"angle\", Freudenstein) and path generation through five \
+             points at prescribed crank rotations or nine with free timing (kind = \"path\")",
             file.display()
         );
     };
@@ -438,6 +438,7 @@ fn grashof(m: &centrode::Mechanism) -> Option<String> {
 fn path_generation(
     file: &Path,
     out: &Path,
+    seed: u64,
     problem: &Problem,
     t: &centrode::synthesis::model::Target,
 ) -> Result<()> {
@@ -445,10 +446,8 @@ fn path_generation(
     let units = problem.file.units.as_deref().unwrap_or("");
     let refuse =
         |why: &str| anyhow::anyhow!("{}: [[synthesis.target]] {}: {why}", file.display(), t.name);
-    if matches!(t.inputs, InputModel::Prescribed { .. }) {
-        return Err(refuse(
-            "exact path generation takes nine points with timing = \"free\" (prescribed timing is not yet an exact problem)",
-        ));
+    if let InputModel::Prescribed { base } = &t.inputs {
+        return timed_path_generation(file, out, seed, problem, t, base);
     }
     if t.points.len() != 9 {
         return Err(refuse(&format!(
@@ -468,66 +467,17 @@ fn path_generation(
                 .total_cmp(&fb.mechanism.length_scale()),
         )
     });
-    let writing = || format!("writing the results into {}", out.display());
-    let mut set = ResultSet::create(out, "exact").with_context(writing)?;
-    let mut entries = Vec::new();
-    let mut lines = Vec::new();
-    let unit = if units.is_empty() {
-        String::new()
-    } else {
-        format!(" {units}")
-    };
+    let listed: Vec<(&FourBar, Option<usize>, bool)> = bars
+        .iter()
+        .map(|f| (&f.four_bar, Some(f.class), f.certified))
+        .collect();
+    let what = "a four-bar whose coupler point P passes the nine points, driven by the crank A-B";
+    let (set, entries, lines) = write_four_bars(out, file, units, what, &listed)?;
     let classes_with_real = {
         let mut c: Vec<usize> = found.four_bars.iter().map(|f| f.class).collect();
         c.dedup();
         c.len()
     };
-    for (k, nf) in bars.iter().enumerate() {
-        let f = &nf.four_bar;
-        let name = format!("solution_{:03}.toml", k + 1);
-        let what =
-            "a four-bar whose coupler point P passes the nine points, driven by the crank A-B";
-        set.add(
-            &name,
-            &solution_toml(&f.mechanism, &f.inputs, k + 1, file, units, what)?.into(),
-        )
-        .with_context(writing)?;
-        let x = f.mechanism.initial_coordinates();
-        let pt = |i: usize| [num(x[2 * i]), num(x[2 * i + 1])];
-        let link = |i: usize, j: usize| {
-            num(((x[2 * i] - x[2 * j]).powi(2) + (x[2 * i + 1] - x[2 * j + 1]).powi(2)).sqrt())
-        };
-        let d = defects(f);
-        entries.push(serde_json::json!({
-            "file": name,
-            "class": nf.class + 1,
-            "A": pt(0), "D": pt(1), "B": pt(2), "C": pt(3),
-            "crank": link(0, 2), "coupler": link(2, 3), "rocker": link(1, 3), "ground": link(0, 1),
-            "inputs_deg": f.inputs.iter().map(|v| num(v.to_degrees())).collect::<Vec<_>>(),
-            "grashof": grashof(&f.mechanism),
-            "certified": nf.certified,
-            "in_order": f.in_order,
-            "on_one_branch": f.on_one_branch,
-            "meets_points": f.meets_poses,
-            "defect_free": f.defect_free(),
-            "point_error": f.point_error,
-            "size": num(f.mechanism.length_scale()),
-        }));
-        lines.push(format!(
-            "  {name}: class {}, crank {:.4}{unit}, coupler {:.4}{unit}, rocker {:.4}{unit}, ground {:.4}{unit}, {}, {}",
-            nf.class + 1,
-            link(0, 2),
-            link(2, 3),
-            link(1, 3),
-            link(0, 1),
-            grashof(&f.mechanism).unwrap_or_default(),
-            if d.is_empty() {
-                "meets the points in order".to_string()
-            } else {
-                format!("defects: {}", d.join(", "))
-            }
-        ));
-    }
     let defect_free = bars.iter().filter(|f| f.four_bar.defect_free()).count();
     let json = serde_json::json!({
         "problem": file.display().to_string(),
@@ -555,7 +505,12 @@ fn path_generation(
         bars.len(),
         defect_free
     );
-    // The defect-free ones (first in the ranking), then how many more.
+    print_four_bars(&lines, defect_free, out);
+    Ok(())
+}
+
+/// Prints the defect-free four-bars' lines (first in the ranking), then how many more.
+fn print_four_bars(lines: &[String], defect_free: usize, out: &Path) {
     for l in &lines[..defect_free] {
         say!("{l}");
     }
@@ -571,5 +526,140 @@ fn path_generation(
         "  wrote {} (solution_NNN.toml and solutions.json)",
         out.display()
     );
+}
+
+/// Writes each of `bars` (four-bar, its class of cognates if any, certified) as
+/// solution_NNN.toml into a new result set in `out`; returns the set (to commit with its
+/// solutions.json), the JSON entries and the printed lines.
+fn write_four_bars(
+    out: &Path,
+    file: &Path,
+    units: &str,
+    what: &str,
+    bars: &[(&FourBar, Option<usize>, bool)],
+) -> Result<(ResultSet, Vec<serde_json::Value>, Vec<String>)> {
+    let writing = || format!("writing the results into {}", out.display());
+    let mut set = ResultSet::create(out, "exact").with_context(writing)?;
+    let mut entries = Vec::new();
+    let mut lines = Vec::new();
+    let unit = if units.is_empty() {
+        String::new()
+    } else {
+        format!(" {units}")
+    };
+    for (k, (f, class, certified)) in bars.iter().enumerate() {
+        let name = format!("solution_{:03}.toml", k + 1);
+        set.add(
+            &name,
+            &solution_toml(&f.mechanism, &f.inputs, k + 1, file, units, what)?.into(),
+        )
+        .with_context(writing)?;
+        let x = f.mechanism.initial_coordinates();
+        let pt = |i: usize| [num(x[2 * i]), num(x[2 * i + 1])];
+        let link = |i: usize, j: usize| {
+            num(((x[2 * i] - x[2 * j]).powi(2) + (x[2 * i + 1] - x[2 * j + 1]).powi(2)).sqrt())
+        };
+        let d = defects(f);
+        let mut entry = serde_json::json!({
+            "file": name,
+            "A": pt(0), "D": pt(1), "B": pt(2), "C": pt(3),
+            "crank": link(0, 2), "coupler": link(2, 3), "rocker": link(1, 3), "ground": link(0, 1),
+            "inputs_deg": f.inputs.iter().map(|v| num(v.to_degrees())).collect::<Vec<_>>(),
+            "grashof": grashof(&f.mechanism),
+            "certified": certified,
+            "in_order": f.in_order,
+            "on_one_branch": f.on_one_branch,
+            "meets_points": f.meets_poses,
+            "defect_free": f.defect_free(),
+            "point_error": f.point_error,
+            "size": num(f.mechanism.length_scale()),
+        });
+        if let Some(c) = class {
+            entry["class"] = serde_json::json!(c + 1);
+        }
+        entries.push(entry);
+        lines.push(format!(
+            "  {name}: {}crank {:.4}{unit}, coupler {:.4}{unit}, rocker {:.4}{unit}, ground {:.4}{unit}, {}, {}",
+            class.map_or(String::new(), |c| format!("class {}, ", c + 1)),
+            link(0, 2),
+            link(2, 3),
+            link(1, 3),
+            link(0, 1),
+            grashof(&f.mechanism).unwrap_or_default(),
+            if d.is_empty() {
+                "meets the points in order".to_string()
+            } else {
+                format!("defects: {}", d.join(", "))
+            }
+        ));
+    }
+    Ok((set, entries, lines))
+}
+
+/// Path generation through the path target `t`'s five points at its prescribed crank
+/// rotations: every four-bar whose coupler point passes them with that timing.
+fn timed_path_generation(
+    file: &Path,
+    out: &Path,
+    seed: u64,
+    problem: &Problem,
+    t: &centrode::synthesis::model::Target,
+    base: &[f64],
+) -> Result<()> {
+    use centrode::synthesis::timed_path::{timed_path_four_bars, TimedPoint};
+    let units = problem.file.units.as_deref().unwrap_or("");
+    let refuse =
+        |why: &str| anyhow::anyhow!("{}: [[synthesis.target]] {}: {why}", file.display(), t.name);
+    if t.points.len() != 5 {
+        return Err(refuse(&format!(
+            "has {} points; exact path generation with prescribed timing takes five (fewer leave a family of four-bars, more have none in general)",
+            t.points.len()
+        )));
+    }
+    let five: [TimedPoint; 5] = std::array::from_fn(|k| TimedPoint {
+        point: t.points[k],
+        input: base[k] - base[0],
+    });
+    let found = timed_path_four_bars(&five, seed).map_err(|e| refuse(&e.to_string()))?;
+    let mut bars: Vec<&FourBar> = found.four_bars.iter().collect();
+    bars.sort_by(|a, b| {
+        b.defect_free().cmp(&a.defect_free()).then(
+            a.mechanism
+                .length_scale()
+                .total_cmp(&b.mechanism.length_scale()),
+        )
+    });
+    let listed: Vec<(&FourBar, Option<usize>, bool)> = bars
+        .iter()
+        .map(|f| (*f, None, found.cranks[f.crank].certified))
+        .collect();
+    let what = "a four-bar whose coupler point P passes the five points at their crank rotations, driven by the crank A-B";
+    let (set, entries, lines) = write_four_bars(out, file, units, what, &listed)?;
+    let defect_free = bars.iter().filter(|f| f.defect_free()).count();
+    let json = serde_json::json!({
+        "problem": file.display().to_string(),
+        "kind": "path generation, five points, prescribed timing",
+        "seed": seed,
+        "paths": found.paths,
+        "finite_cranks": found.finite,
+        "certified_cranks": found.certified,
+        "real_cranks": found.cranks.len(),
+        "four_bars": bars.len(),
+        "defect_free": defect_free,
+        "solutions": entries,
+    });
+    commit_with_summary(set, &json, out)?;
+    let sp = problem.synthesis()?;
+    say!("{}", super::title_or(sp.title(), file));
+    say!(
+        "  five timed points: {} paths tracked, {} finite cranks ({} certified by Smale's alpha test), {} real",
+        found.paths, found.finite, found.certified, found.cranks.len()
+    );
+    say!(
+        "  four-bars (each real crank with each other dyad through the coupler poses it fixes): {}, {} free of order, branch and circuit defects",
+        bars.len(),
+        defect_free
+    );
+    print_four_bars(&lines, defect_free, out);
     Ok(())
 }
