@@ -893,7 +893,7 @@ fn exact_writes_every_four_bar_through_five_poses_and_each_file_reproduces_them(
         dir.path().join("six").to_str().unwrap(),
     ]);
     assert!(
-        !ok && err.contains("has 6 poses; exact motion generation takes five"),
+        !ok && err.contains("has 6 poses; exact motion generation takes four (the curves of dyads) or five"),
         "{err}"
     );
     let (ok, _, err) = centrode(&[
@@ -1049,4 +1049,36 @@ fn exact_finds_every_four_bar_through_five_timed_points_and_each_defect_free_fil
     assert!(cranks >= 1 && cranks <= json["finite_cranks"].as_u64().unwrap());
     assert_eq!(json["defect_free"].as_u64().unwrap() as usize, checked);
     assert!(checked >= 1 && known, "{printed}");
+}
+
+#[test]
+fn exact_samples_the_curves_of_four_poses_into_a_table_with_units() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ok, printed, err) = centrode(&[
+        "exact",
+        "problems/motion_four_poses.toml",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let csv = std::fs::read_to_string(dir.path().join("curves.csv")).unwrap();
+    let mut rows = csv.lines();
+    assert_eq!(
+        rows.next().unwrap(),
+        "centre_x_mm,centre_y_mm,circle_x_mm,circle_y_mm,length_mm"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("solutions.json")).unwrap())
+            .unwrap();
+    let mut n = 0;
+    for r in rows {
+        let v: Vec<f64> = r.split(',').map(|c| c.parse().unwrap()).collect();
+        // The length column is the distance of the two pivots (to the printed digits).
+        let l = ((v[0] - v[2]).powi(2) + (v[1] - v[3]).powi(2)).sqrt();
+        assert!((l - v[4]).abs() <= 1e-9 * (1.0 + l), "{r}");
+        n += 1;
+    }
+    assert_eq!(json["samples"], n);
+    assert!(n >= 400, "{printed}");
+    assert!(json["largest_link_error"].as_f64().unwrap() < 1e-9);
 }

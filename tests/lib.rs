@@ -13,6 +13,7 @@ mod bad_input;
 mod builder;
 mod cli;
 mod docs;
+mod four_poses;
 mod fuzz;
 mod gradients;
 mod homotopy;

@@ -17,6 +17,7 @@
 
 pub mod builder;
 pub mod burmester;
+pub mod four_poses;
 pub mod freudenstein;
 pub mod model;
 pub mod nine_point;

@@ -137,10 +137,13 @@ pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
             file.display()
         );
     };
+    if t.points.len() == 4 {
+        return four_poses(file, out, &problem, t);
+    }
     if t.points.len() != 5 {
         bail!(
-            "{}: [[synthesis.target]] {} has {} poses; exact motion generation takes five \
-             (Burmester's problem: fewer leave a curve of dyads, more have none in general)",
+            "{}: [[synthesis.target]] {} has {} poses; exact motion generation takes four (the \
+             curves of dyads) or five (Burmester's problem: more have none in general)",
             file.display(),
             t.name,
             t.points.len()
@@ -661,5 +664,78 @@ fn timed_path_generation(
         defect_free
     );
     print_four_bars(&lines, defect_free, out);
+    Ok(())
+}
+
+/// Motion generation through the pose target `t`'s four poses: the centre-point and
+/// circle-point curves (every dyad through them), sampled, as curves.csv.
+fn four_poses(
+    file: &Path,
+    out: &Path,
+    problem: &Problem,
+    t: &centrode::synthesis::model::Target,
+) -> Result<()> {
+    use centrode::synthesis::four_poses::four_pose_curves;
+    use std::fmt::Write as _;
+    let units = problem.file.units.as_deref().unwrap_or("");
+    let four: [Pose; 4] = std::array::from_fn(|k| Pose {
+        point: t.points[k],
+        angle: t.angles[k],
+    });
+    let (lines, reach) = (400, 5.0);
+    let curves = four_pose_curves(&four, lines, reach)
+        .map_err(|e| anyhow::anyhow!("{}: [[synthesis.target]] {}: {e}", file.display(), t.name))?;
+    let u = if units.is_empty() {
+        String::new()
+    } else {
+        format!("_{units}")
+    };
+    let mut csv = format!("centre_x{u},centre_y{u},circle_x{u},circle_y{u},length{u}\n");
+    for p in &curves.points {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{}",
+            num(p.centre.x),
+            num(p.centre.y),
+            num(p.circle.x),
+            num(p.circle.y),
+            num(p.length)
+        );
+    }
+    let writing = || format!("writing the results into {}", out.display());
+    let mut set = ResultSet::create(out, "exact").with_context(writing)?;
+    set.add("curves.csv", &csv.into()).with_context(writing)?;
+    let (c, half) = curves.window;
+    let json = serde_json::json!({
+        "problem": file.display().to_string(),
+        "kind": "motion generation, four poses (Burmester's centre-point and circle-point curves, sampled)",
+        "samples": curves.points.len(),
+        "lines_each_way": curves.lines,
+        "window": { "centre": [num(c.x), num(c.y)], "half_width": num(half) },
+        "largest_link_error": curves.points.iter().map(|p| p.error).fold(0.0, f64::max),
+    });
+    commit_with_summary(set, &json, out)?;
+    let sp = problem.synthesis()?;
+    let unit = if units.is_empty() {
+        String::new()
+    } else {
+        format!(" {units}")
+    };
+    say!("{}", super::title_or(sp.title(), file));
+    say!(
+        "  four poses: every dyad through them lies on the centre-point curve (its ground pivot) and the circle-point curve (its moving pivot)"
+    );
+    say!(
+        "  sampled along {} lines each way over {:.4}{unit} around ({:.4}, {:.4}): {} dyads",
+        curves.lines,
+        2.0 * half,
+        c.x,
+        c.y,
+        curves.points.len()
+    );
+    say!(
+        "  wrote {} (curves.csv: each dyad's centre and circle points and length; solutions.json)",
+        out.display()
+    );
     Ok(())
 }
