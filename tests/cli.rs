@@ -893,7 +893,9 @@ fn exact_writes_every_four_bar_through_five_poses_and_each_file_reproduces_them(
         dir.path().join("six").to_str().unwrap(),
     ]);
     assert!(
-        !ok && err.contains("has 6 poses; exact motion generation takes four (the curves of dyads) or five"),
+        !ok && err.contains(
+            "has 6 poses; exact motion generation takes four (the curves of dyads) or five"
+        ),
         "{err}"
     );
     let (ok, _, err) = centrode(&[

@@ -141,29 +141,36 @@ fn cross(a: Vec2, b: Vec2) -> f64 {
     a.x * b.y - a.y * b.x
 }
 
-/// The coupler point with the crank turned by `phi` from its initial pose, in closed form
-/// (the rocker pin at the intersection of two circles, on the initial pose's side of B-D).
-pub(crate) fn coupler_point(phi: f64) -> Vec2 {
-    let (bc, dc) = ((C0 - B0).norm(), (C0 - D0).norm());
-    let r = B0 - A0;
-    let b = A0
+/// The coupler point of the four-bar (ground pivots a, d, crank pin b, rocker pin c, coupler
+/// point p) with the crank turned by `phi` from its initial pose, in closed form (the rocker
+/// pin at the intersection of two circles, on the initial pose's side of B-D).
+pub(crate) fn coupler_point_of(bar: [Vec2; 5], phi: f64) -> Vec2 {
+    let [a0, d0, b0, c0, p0] = bar;
+    let (bc, dc) = ((c0 - b0).norm(), (c0 - d0).norm());
+    let r = b0 - a0;
+    let b = a0
         + Vec2::new(
             r.x * phi.cos() - r.y * phi.sin(),
             r.x * phi.sin() + r.y * phi.cos(),
         );
-    let bd = D0 - b;
+    let bd = d0 - b;
     let l = bd.norm();
     let along = (bc * bc - dc * dc + l * l) / (2.0 * l);
     let off = (bc * bc - along * along).sqrt();
     let u = bd / l;
     let n = Vec2::new(-u.y, u.x);
-    let side = cross(D0 - B0, C0 - B0).signum();
+    let side = cross(d0 - b0, c0 - b0).signum();
     let c = b + u * along + n * (off * side);
     // P in the coupler's frame (B, B->C), placed again.
-    let (e0, e1) = ((C0 - B0) / bc, (c - b) / bc);
-    let q = P0 - B0;
+    let (e0, e1) = ((c0 - b0) / bc, (c - b) / bc);
+    let q = p0 - b0;
     let (s, t) = (q.dot(&e0), cross(e0, q));
     b + e1 * s + Vec2::new(-e1.y, e1.x) * t
+}
+
+/// [`coupler_point_of`] the crank-rocker.
+pub(crate) fn coupler_point(phi: f64) -> Vec2 {
+    coupler_point_of([A0, D0, B0, C0, P0], phi)
 }
 
 fn nine_points() -> [Vec2; 9] {
@@ -302,4 +309,35 @@ fn monodromy_from_one_kept_class_finds_only_classes_the_kept_start_has() {
         matched += 1;
     }
     assert_eq!(matched, m.solutions.len());
+}
+
+#[test]
+fn nine_points_at_uneven_inputs_of_another_crank_rocker_give_every_class_and_it() {
+    let bar = [
+        Vec2::new(0.0, 0.0),
+        Vec2::new(50.0, 5.0),
+        Vec2::new(5.0, 12.0),
+        Vec2::new(40.0, 35.0),
+        Vec2::new(15.0, 45.0),
+    ];
+    let inputs = [0.0, 30.0, 75.0, 110.0, 160.0, 200.0, 250.0, 290.0, 330.0];
+    let points: [Vec2; 9] =
+        std::array::from_fn(|k| coupler_point_of(bar, f64::to_radians(inputs[k])));
+    let s = nine_point_four_bars(&points, generic_start(), &Default::default()).unwrap();
+    assert_eq!(
+        s.classes, 1442,
+        "{} of {} paths finite",
+        s.finite_paths, s.paths
+    );
+    assert_eq!(s.solutions, 8652);
+    let size = 50.0;
+    let known = s.four_bars.iter().find(|f| {
+        let x = f.four_bar.mechanism.initial_coordinates();
+        (0..4).all(|i| (Vec2::new(x[2 * i], x[2 * i + 1]) - bar[i]).norm() < 1e-8 * size)
+    });
+    let known = known.expect("the crank-rocker among the real solutions");
+    assert!(known.four_bar.defect_free());
+    for (k, v) in known.four_bar.inputs.iter().enumerate() {
+        assert!((v - inputs[k].to_radians()).abs() < 1e-9, "input {k}: {v}");
+    }
 }
