@@ -230,6 +230,28 @@ fn five_poses_of_a_known_four_bar_give_back_both_of_its_dyads_and_only_rigid_one
         found.finite <= 4 && found.real >= 2 && found.real.is_multiple_of(2),
         "{found:?}"
     );
+    // The two-homogeneous linear-product start system: 6 paths, the same dyads.
+    let by_groups = centrode::synthesis::burmester::five_pose_dyads_by(
+        &poses,
+        1,
+        centrode::synthesis::burmester::Route::TwoHomogeneous,
+    )
+    .unwrap();
+    assert_eq!(by_groups.paths, 6);
+    assert_eq!(
+        (by_groups.finite, by_groups.real),
+        (found.finite, found.real)
+    );
+    for d in &found.dyads {
+        assert!(
+            by_groups
+                .dyads
+                .iter()
+                .any(|e| (e.ground - d.ground).norm() < 1e-9 * 40.0
+                    && (e.in_body - d.in_body).norm() < 1e-9 * 40.0),
+            "{d:?} not found by the two-homogeneous start"
+        );
+    }
     // Every path accounted for once: no two paths at one dyad (a jumped path).
     assert_eq!(found.finite + found.other, 6, "{found:?}");
     assert_eq!(by_degree.finite + by_degree.other, 16, "{by_degree:?}");
@@ -421,4 +443,108 @@ fn three_four_and_five_precision_points_of_a_known_four_bar_give_it_back() {
         );
     }
     assert!(function_generators(&pts[..2], 40.0, (phi0, psi0), 1).is_err());
+}
+
+/// A random complex polynomial in `n` unknowns with the given monomials.
+fn random_poly(n: usize, monomials: &[Vec<u32>], rng: &mut impl rand::Rng) -> Polynomial {
+    Polynomial::new(
+        n,
+        monomials.iter().map(|e| {
+            (
+                C64::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)),
+                e.clone(),
+            )
+        }),
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_linear_product_start_finds_every_solution_of_generic_multilinear_systems_in_fewer_paths() {
+    use centrode::homotopy::{multihomogeneous_bezout, solve_multihomogeneous};
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    // Four bilinear equations in (x1, x2) and (y1, y2), generic: C(4, 2) = 6 solutions; the
+    // total degree has 16 paths.
+    let mut bilinear = vec![vec![0u32; 4]];
+    for i in 0..2 {
+        let mut e = vec![0; 4];
+        e[i] = 1;
+        bilinear.push(e.clone());
+        let mut f = vec![0; 4];
+        f[2 + i] = 1;
+        bilinear.push(f);
+        for j in 0..2 {
+            let mut g = vec![0; 4];
+            g[i] = 1;
+            g[2 + j] = 1;
+            bilinear.push(g);
+        }
+    }
+    let s = PolynomialSystem::new(
+        (0..4)
+            .map(|_| random_poly(4, &bilinear, &mut rng))
+            .collect(),
+    )
+    .unwrap();
+    let groups = [vec![0, 1], vec![2, 3]];
+    assert_eq!(multihomogeneous_bezout(&s, &groups), 6);
+    let by_groups = solve_multihomogeneous(&s, &groups, &SolveSettings::default()).unwrap();
+    assert_eq!(by_groups.bezout, 6);
+    assert_eq!(
+        (by_groups.distinct, by_groups.nonsingular),
+        (6, 6),
+        "{by_groups:?}"
+    );
+    assert_eq!(residuals_small(&s, &by_groups), 6);
+    let by_degree = solve(&s, &SolveSettings::default()).unwrap();
+    assert_eq!((by_degree.bezout, by_degree.distinct), (16, 6));
+    // The same six solutions.
+    for x in by_groups.paths.iter().filter_map(|p| p.x()) {
+        assert!(by_degree.paths.iter().filter_map(|p| p.x()).any(|y| {
+            x.iter()
+                .zip(y)
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max)
+                < 1e-8
+        }));
+    }
+    // Three equations of degree one in x and two in (y, z) — (1, 2) each: choosing the x
+    // group for one equation (3 ways, degree 1) and (y, z) for the other two (2 x 2): 12;
+    // the total degree 27.
+    let mut mono = Vec::new();
+    for a in 0..=1u32 {
+        for b in 0..=2u32 {
+            for c in 0..=(2 - b) {
+                mono.push(vec![a, b, c]);
+            }
+        }
+    }
+    let t =
+        PolynomialSystem::new((0..3).map(|_| random_poly(3, &mono, &mut rng)).collect()).unwrap();
+    let groups = [vec![0], vec![1, 2]];
+    assert_eq!(multihomogeneous_bezout(&t, &groups), 12);
+    let by_groups = solve_multihomogeneous(&t, &groups, &SolveSettings::default()).unwrap();
+    let by_degree = solve(&t, &SolveSettings::default()).unwrap();
+    assert_eq!(by_degree.bezout, 27);
+    assert_eq!(by_groups.distinct, 12, "{} of 12", by_groups.distinct);
+    assert_eq!(by_degree.distinct, 12);
+    assert_eq!(residuals_small(&t, &by_groups), by_groups.nonsingular);
+}
+
+#[test]
+fn a_partition_that_misses_or_repeats_an_unknown_is_refused() {
+    use centrode::homotopy::solve_multihomogeneous;
+    let s = katsura(2);
+    let e = solve_multihomogeneous(&s, &[vec![0], vec![1]], &SolveSettings::default()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "unknown 2 is in 0 groups (each must be in one)"
+    );
+    let e = solve_multihomogeneous(&s, &[vec![0, 1], vec![1, 2]], &SolveSettings::default())
+        .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "unknown 1 is in 2 groups (each must be in one)"
+    );
 }

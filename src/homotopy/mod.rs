@@ -21,6 +21,9 @@
 //! Each finite nonsingular endpoint is put to Smale's alpha test ([`certify`]): certified
 //! where alpha < alpha_0, in floating point with the bounds stated there.
 //!
+//! Where the unknowns fall into groups of low degree, the linear-product start system of
+//! [`multihomogeneous`] has fewer paths (the multihomogeneous Bezout number).
+//!
 //! Where a family's solutions are known at generic parameters ([`parameter`]), an instance
 //! is solved by the parameter homotopy from them, one path per solution; monodromy
 //! ([`monodromy`]) finds those generic solutions from one, each orbit of the family's
@@ -34,6 +37,7 @@ pub mod certify;
 pub mod families;
 pub mod linear;
 pub mod monodromy;
+pub mod multihomogeneous;
 pub mod parameter;
 pub mod polynomial;
 pub mod solve;
@@ -43,6 +47,7 @@ pub mod tracker;
 pub type C64 = nalgebra::Complex<f64>;
 
 pub use monodromy::{monodromy_solve, Monodromy, MonodromySettings};
+pub use multihomogeneous::{multihomogeneous_bezout, solve_multihomogeneous};
 pub use parameter::{track_segment, ParameterHomotopy, ParametrizedSystem};
 pub use polynomial::{Polynomial, PolynomialSystem};
 pub use solve::{

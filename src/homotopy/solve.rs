@@ -261,7 +261,7 @@ pub fn solve_from(
 
 /// Path `k` of `h` from `start` (on its chart), its endpoint refined and classified against
 /// `target`.
-fn follow(
+pub(crate) fn follow(
     h: &impl Homotopy,
     target: &PolynomialSystem,
     bombieri_weyl: f64,
@@ -321,7 +321,7 @@ fn follow(
 }
 
 /// The counts of a solve's paths.
-fn summarize(paths: Vec<Solution>, bezout: u64, settings: &SolveSettings) -> Solutions {
+pub(crate) fn summarize(paths: Vec<Solution>, bezout: u64, settings: &SolveSettings) -> Solutions {
     let count = |f: &dyn Fn(&Solution) -> bool| paths.iter().filter(|s| f(s)).count();
     let nonsingular = count(&|s| s.is_nonsingular());
     let singular = count(&|s| {

@@ -86,6 +86,8 @@ pub enum BurmesterError {
 pub enum Route {
     /// The total-degree homotopy: 16 paths.
     TotalDegree,
+    /// The two-homogeneous linear-product homotopy of the groups (g) and (m): 6 paths.
+    TwoHomogeneous,
     /// A parameter homotopy from a generic member of the family (random complex coefficients
     /// of the same monomials, solved once by the total-degree homotopy: 6 finite solutions,
     /// the two-homogeneous Bezout number of four bilinear equations): 6 paths.
@@ -209,6 +211,10 @@ pub fn five_pose_dyads_by(
     };
     let sols = match route {
         Route::TotalDegree => solve(&system, &settings).expect("16 paths"),
+        Route::TwoHomogeneous => {
+            crate::homotopy::solve_multihomogeneous(&system, &[vec![0, 1], vec![2, 3]], &settings)
+                .expect("two groups of two")
+        }
         Route::FromGeneric => {
             let (start, starts) = generic_start();
             solve_from(start, starts, &system, &settings).expect("the family's shape")
