@@ -44,7 +44,7 @@ pub struct LinearProductHomotopy<'a> {
     chart: Vec<C64>,
 }
 
-/// The degree of each equation in each group: d[i][j].
+/// The degree of each equation in each group: `d[i][j]`.
 pub fn group_degrees(system: &PolynomialSystem, groups: &[Vec<usize>]) -> Vec<Vec<u32>> {
     system
         .polynomials()
@@ -335,7 +335,7 @@ impl Homotopy for LinearProductHomotopy<'_> {
 
 /// Every isolated solution of `system` by the linear-product homotopy of the partition
 /// `groups` of its unknowns: the multihomogeneous Bezout number of paths, in parallel,
-/// classified as [`super::solve`]'s.
+/// classified as [`super::solve()`]'s.
 pub fn solve_multihomogeneous(
     system: &PolynomialSystem,
     groups: &[Vec<usize>],
