@@ -79,3 +79,53 @@ fn five_timed_points_refuse_coincident_points() {
     let e = timed_path_four_bars(&points, 1).unwrap_err();
     assert_eq!(e.to_string(), "points 2 and 4 coincide");
 }
+
+fn synthesis(name: &str) -> centrode::synthesis::SynthesisProblem {
+    centrode::problem::Problem::load(&crate::common::problem_path(name))
+        .unwrap()
+        .synthesis()
+        .unwrap()
+}
+
+#[test]
+fn path_case3_s_exact_starts_each_meet_five_of_its_points_on_one_branch() {
+    use centrode::synthesis::exact_starts::exact_starts;
+    let sp = synthesis("path_case3.toml");
+    let starts = exact_starts(&sp);
+    assert!(starts.len() >= 4, "{} starts", starts.len());
+    let (lo, hi) = sp.bounds();
+    let t = &sp.targets()[0];
+    let tracer = sp.mechanism().point_index("C").unwrap();
+    for z in &starts {
+        assert!(z
+            .iter()
+            .zip(&lo)
+            .zip(&hi)
+            .all(|((v, l), h)| l <= v && v <= h));
+        let mut x0 = vec![0.0; 2 * sp.mechanism().points.len()];
+        sp.design_coordinates(z, &mut x0);
+        let mut phi = Vec::new();
+        sp.target_inputs(0, z, sp.driver_angle(&x0).0, &mut phi);
+        let mut m = sp.mechanism().clone();
+        m.set_initial_coordinates(&x0);
+        let a = centrode::analysis::analyze(
+            &m,
+            &centrode::analysis::AnalysisRequest {
+                phi,
+                ..Default::default()
+            },
+        );
+        let size = m.length_scale();
+        let met = (0..t.points.len())
+            .filter(|&k| a.sweep.assembled[k])
+            .filter(|&k| {
+                (centrode::numeric::planar::point(a.sweep.pose(k), tracer) - t.points[k]).norm()
+                    <= 1e-8 * size
+            })
+            .count();
+        assert!(met >= 5, "a start meets {met} of the 18 points");
+    }
+    // Problems of other kinds have none.
+    assert!(exact_starts(&synthesis("knee_fourbar.toml")).is_empty());
+    assert!(exact_starts(&synthesis("path_case2.toml")).is_empty());
+}

@@ -4,8 +4,8 @@
 //! 0. **The problem's own design** gets a full local solve first (SQP finished by
 //!    Levenberg-Marquardt): the designer's start, often near a solution.
 //! 1. **Exploration**: a Latin-hypercube sample of the box (half in the problem's start box,
-//!    half over the bounds, and the problem's own design), evaluated as one parallel batch and
-//!    ranked by F.
+//!    half over the bounds, the problem's own design and its exact starts, the
+//!    [`OptimizationProblem::seeds`]), evaluated as one parallel batch and ranked by F.
 //! 2. **Raced local solves** on the residual vector of F (every problem of this crate is a sum
 //!    of squares, where Gauss-Newton steps converge fast, quadratically at a zero residual),
 //!    from the best samples, in races of `race_width` starts: each stage gives the runs still
@@ -91,6 +91,14 @@ pub(super) fn run<P: OptimizationProblem>(
             ));
             if first_sample {
                 zs[0] = problem.initial();
+                // The problem's exact starts next to its own design.
+                if a.exact_starts {
+                    for (k, z) in problem.seeds().into_iter().enumerate() {
+                        if k + 1 < zs.len() && z.len() == n {
+                            zs[k + 1] = z;
+                        }
+                    }
+                }
                 first_sample = false;
             }
             let take = (tracker.remaining().saturating_sub(reserve) as usize).min(zs.len());

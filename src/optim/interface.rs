@@ -31,6 +31,11 @@ pub trait OptimizationProblem: Sync {
     }
     /// A fresh evaluator.
     fn evaluator(&self) -> Self::Evaluator<'_>;
+    /// Designs known to be good starts (exact solutions of part of the problem), which
+    /// `auto` puts in its first exploration sample (default: none).
+    fn seeds(&self) -> Vec<Vec<f64>> {
+        Vec::new()
+    }
 }
 
 /// The objective f(z).

@@ -146,6 +146,9 @@ pub struct AutoSettings {
     /// Objectives closer than this are one minimum (with designs within 1e-4 of each range;
     /// default 1e-20).
     pub basin_floor: f64,
+    /// Put the problem's exact starts (its seeds: the four-bars through five points of a
+    /// path target at their crank rotations) in the first sample (default true).
+    pub exact_starts: bool,
 }
 
 impl Default for AutoSettings {
@@ -159,6 +162,7 @@ impl Default for AutoSettings {
             stall_share: 0.5,
             improvement: 1e-3,
             basin_floor: 1e-20,
+            exact_starts: true,
         }
     }
 }

@@ -17,6 +17,7 @@
 
 pub mod builder;
 pub mod burmester;
+pub mod exact_starts;
 pub mod four_poses;
 pub mod freudenstein;
 pub mod model;

@@ -35,6 +35,9 @@ impl OptimizationProblem for SynthesisProblem {
     fn evaluator(&self) -> Evaluator<'_> {
         Evaluator::new(self)
     }
+    fn seeds(&self) -> Vec<Vec<f64>> {
+        super::exact_starts::exact_starts(self)
+    }
 }
 
 impl Cost for Evaluator<'_> {
