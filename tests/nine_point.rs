@@ -145,6 +145,11 @@ fn cross(a: Vec2, b: Vec2) -> f64 {
 /// point p) with the crank turned by `phi` from its initial pose, in closed form (the rocker
 /// pin at the intersection of two circles, on the initial pose's side of B-D).
 pub(crate) fn coupler_point_of(bar: [Vec2; 5], phi: f64) -> Vec2 {
+    pins_and_point(bar, phi).2
+}
+
+/// The crank pin, rocker pin and coupler point of [`coupler_point_of`].
+fn pins_and_point(bar: [Vec2; 5], phi: f64) -> (Vec2, Vec2, Vec2) {
     let [a0, d0, b0, c0, p0] = bar;
     let (bc, dc) = ((c0 - b0).norm(), (c0 - d0).norm());
     let r = b0 - a0;
@@ -165,7 +170,7 @@ pub(crate) fn coupler_point_of(bar: [Vec2; 5], phi: f64) -> Vec2 {
     let (e0, e1) = ((c0 - b0) / bc, (c - b) / bc);
     let q = p0 - b0;
     let (s, t) = (q.dot(&e0), cross(e0, q));
-    b + e1 * s + Vec2::new(-e1.y, e1.x) * t
+    (b, c, b + e1 * s + Vec2::new(-e1.y, e1.x) * t)
 }
 
 /// [`coupler_point_of`] the crank-rocker.
@@ -243,6 +248,20 @@ fn nine_points_of_a_crank_rockers_coupler_curve_give_every_class_and_the_three_c
             "input {k}: {v}"
         );
     }
+    // Its transmission angle at C over the nine points, against the closed form.
+    let mu = |k: usize| {
+        let (b, c, _) = pins_and_point([A0, D0, B0, C0, P0], (40.0 * k as f64).to_radians());
+        let (u, v) = (b - c, D0 - c);
+        cross(u, v).abs().atan2(u.dot(&v))
+    };
+    let (lo, hi) = (0..9)
+        .map(mu)
+        .fold((f64::INFINITY, 0.0f64), |(a, b), m| (a.min(m), b.max(m)));
+    let (tlo, thi) = known.four_bar.transmission.unwrap();
+    assert!(
+        (tlo - lo).abs() < 1e-9 && (thi - hi).abs() < 1e-9,
+        "{tlo} {thi} vs {lo} {hi}"
+    );
 }
 
 #[test]

@@ -277,6 +277,10 @@ pub struct FourBar {
     pub point_error: f64,
     /// The largest error of the coupler's rotation over those poses, radians.
     pub angle_error: f64,
+    /// The smallest and largest transmission angle (at the rocker pin C, between C-B and
+    /// C-D, in [0, pi]) over the poses where it assembles, radians; None where it assembles
+    /// at none.
+    pub transmission: Option<(f64, f64)>,
 }
 
 impl FourBar {
@@ -353,12 +357,15 @@ pub fn four_bar(poses: &[Pose], a: &Dyad, b: &Dyad) -> Option<FourBar> {
     };
     let x0 = mechanism.initial_coordinates();
     let (mut point_error, mut angle_error, mut on_one_branch) = (0.0f64, 0.0f64, true);
+    let mut transmission: Option<(f64, f64)> = None;
     for (k, pose) in poses.iter().enumerate() {
         if !analysis.sweep.assembled[k] {
             on_one_branch = false;
             continue;
         }
         let x = analysis.sweep.pose(k);
+        let mu = crate::kinematics::motion::transmission_angle(x, pc, pb, 1);
+        transmission = Some(transmission.map_or((mu, mu), |(a, b)| (a.min(mu), b.max(mu))));
         let p = crate::numeric::planar::point(x, pp);
         point_error = point_error.max((p - pose.point).norm());
         let turned = direction(x) - direction(&x0);
@@ -378,5 +385,6 @@ pub fn four_bar(poses: &[Pose], a: &Dyad, b: &Dyad) -> Option<FourBar> {
         meets_poses,
         point_error,
         angle_error,
+        transmission,
     })
 }

@@ -194,6 +194,7 @@ pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
             "defect_free": f.defect_free(),
             "point_error": f.point_error,
             "angle_error_deg": f.angle_error.to_degrees(),
+            "transmission_deg": f.transmission.map(|(a, b)| [num(a.to_degrees()), num(b.to_degrees())]),
             "size": num(m.length_scale()),
         }));
     }
@@ -247,10 +248,11 @@ pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
         .map(|d| d.1)
         .collect();
         say!(
-            "  solution_{:03}: crank {:.4}{unit}, rocker {:.4}{unit}, {class}, {}",
+            "  solution_{:03}: crank {:.4}{unit}, rocker {:.4}{unit}, {class}{}, {}",
             k + 1,
             found.dyads[f.crank].length,
             found.dyads[f.rocker].length,
+            transmission_text(f),
             if defects.is_empty() {
                 "meets the poses in order".to_string()
             } else {
@@ -428,6 +430,18 @@ fn defects(f: &FourBar) -> Vec<&'static str> {
     .collect()
 }
 
+/// ", transmission A to B deg" over the targets where it assembles (empty where it assembles
+/// at none).
+fn transmission_text(f: &FourBar) -> String {
+    f.transmission.map_or(String::new(), |(a, b)| {
+        format!(
+            ", transmission {:.1} to {:.1} deg",
+            a.to_degrees(),
+            b.to_degrees()
+        )
+    })
+}
+
 /// The Grashof class of a four-bar's loop at its initial pose.
 fn grashof(m: &centrode::Mechanism) -> Option<String> {
     let x0 = m.initial_coordinates();
@@ -575,6 +589,7 @@ fn write_four_bars(
             "meets_points": f.meets_poses,
             "defect_free": f.defect_free(),
             "point_error": f.point_error,
+            "transmission_deg": f.transmission.map(|(a, b)| [num(a.to_degrees()), num(b.to_degrees())]),
             "size": num(f.mechanism.length_scale()),
         });
         if let Some(c) = class {
@@ -582,13 +597,14 @@ fn write_four_bars(
         }
         entries.push(entry);
         lines.push(format!(
-            "  {name}: {}crank {:.4}{unit}, coupler {:.4}{unit}, rocker {:.4}{unit}, ground {:.4}{unit}, {}, {}",
+            "  {name}: {}crank {:.4}{unit}, coupler {:.4}{unit}, rocker {:.4}{unit}, ground {:.4}{unit}, {}{}, {}",
             class.map_or(String::new(), |c| format!("class {}, ", c + 1)),
             link(0, 2),
             link(2, 3),
             link(1, 3),
             link(0, 1),
             grashof(&f.mechanism).unwrap_or_default(),
+            transmission_text(f),
             if d.is_empty() {
                 "meets the points in order".to_string()
             } else {
