@@ -236,12 +236,7 @@ impl<'a> LinearProductHomotopy<'a> {
 
     /// Affine `x` as a point of the chart: (1, x) / (a . (1, x)).
     pub fn on_chart(&self, x: &[C64]) -> Vec<C64> {
-        let mut z = Vec::with_capacity(x.len() + 1);
-        z.push(C64::new(1.0, 0.0));
-        z.extend_from_slice(x);
-        let s: C64 = z.iter().zip(&self.chart).map(|(a, b)| a * b).sum();
-        z.iter_mut().for_each(|v| *v /= s);
-        z
+        super::tracker::affine_on_chart(&self.chart, x)
     }
 }
 
@@ -324,12 +319,7 @@ impl Homotopy for LinearProductHomotopy<'_> {
                 g * gi + fi * t
             };
         }
-        jac[n * m..n * m + m].copy_from_slice(&self.chart);
-        rhs[n] = if dt {
-            C64::new(0.0, 0.0)
-        } else {
-            z.iter().zip(&self.chart).map(|(a, b)| a * b).sum::<C64>() - 1.0
-        };
+        super::tracker::chart_row(&self.chart, z, n, rhs, jac, dt);
     }
 }
 

@@ -60,12 +60,7 @@ impl<'a, S: ParametrizedSystem> ParameterHomotopy<'a, S> {
 
     /// Affine `x` as a point of the chart: (1, x) / (a . (1, x)).
     pub fn on_chart(&self, x: &[C64]) -> Vec<C64> {
-        let mut z = Vec::with_capacity(x.len() + 1);
-        z.push(C64::new(1.0, 0.0));
-        z.extend_from_slice(x);
-        let s: C64 = z.iter().zip(&self.chart).map(|(a, b)| a * b).sum();
-        z.iter_mut().for_each(|v| *v /= s);
-        z
+        super::tracker::affine_on_chart(&self.chart, x)
     }
 }
 
@@ -121,12 +116,7 @@ impl<S: ParametrizedSystem> Homotopy for ParameterHomotopy<'_, S> {
             row[0] = euler * z0d1;
             rhs[i] = if dt { fp[i] } else { f[i] } * z0d1 * z0;
         }
-        jac[n * m..n * m + m].copy_from_slice(&self.chart);
-        rhs[n] = if dt {
-            C64::new(0.0, 0.0)
-        } else {
-            z.iter().zip(&self.chart).map(|(a, b)| a * b).sum::<C64>() - 1.0
-        };
+        super::tracker::chart_row(&self.chart, z, n, rhs, jac, dt);
     }
 }
 

@@ -146,8 +146,17 @@ impl<'a> TotalDegreeHomotopy<'a> {
     }
 }
 
+/// Affine `x` as a point of the chart a . z = 1: (1, x) / (a . (1, x)).
+pub(crate) fn affine_on_chart(chart: &[C64], x: &[C64]) -> Vec<C64> {
+    let mut z = Vec::with_capacity(x.len() + 1);
+    z.push(C64::new(1.0, 0.0));
+    z.extend_from_slice(x);
+    onto_chart(chart, &mut z);
+    z
+}
+
 /// Scales `z` onto the chart a . z = 1.
-fn onto_chart(chart: &[C64], z: &mut [C64]) {
+pub(crate) fn onto_chart(chart: &[C64], z: &mut [C64]) {
     let s: C64 = z.iter().zip(chart).map(|(a, b)| a * b).sum();
     z.iter_mut().for_each(|v| *v /= s);
 }
@@ -198,7 +207,14 @@ impl Homotopy for TotalDegreeHomotopy<'_> {
 }
 
 /// The chart's row a . z - 1 (H_t: 0) as row `n` of `rhs` and `jac` (m = n + 1 columns).
-fn chart_row(chart: &[C64], z: &[C64], n: usize, rhs: &mut [C64], jac: &mut [C64], dt: bool) {
+pub(crate) fn chart_row(
+    chart: &[C64],
+    z: &[C64],
+    n: usize,
+    rhs: &mut [C64],
+    jac: &mut [C64],
+    dt: bool,
+) {
     let m = n + 1;
     jac[n * m..n * m + m].copy_from_slice(&chart[..m]);
     let on_chart: C64 = z.iter().zip(chart).map(|(a, b)| a * b).sum();
@@ -238,11 +254,7 @@ impl<'a> CoefficientHomotopy<'a> {
 
     /// Affine `x` as a point of the chart: (1, x) / (a . (1, x)).
     pub fn on_chart(&self, x: &[C64]) -> Vec<C64> {
-        let mut z = Vec::with_capacity(x.len() + 1);
-        z.push(C64::new(1.0, 0.0));
-        z.extend_from_slice(x);
-        onto_chart(&self.chart, &mut z);
-        z
+        affine_on_chart(&self.chart, x)
     }
 }
 

@@ -137,6 +137,29 @@ fn generic_start() -> &'static (PolynomialSystem, Vec<Vec<C64>>) {
     })
 }
 
+/// The poses' centre and spread (1 where they share their point), the scale their
+/// coordinates are solved in; an error where a pose is not finite or they all coincide.
+pub(crate) fn centre_and_scale(poses: &[Pose]) -> Result<(Vec2, f64), BurmesterError> {
+    for (j, p) in poses.iter().enumerate() {
+        if !(p.point.x.is_finite() && p.point.y.is_finite() && p.angle.is_finite()) {
+            return Err(BurmesterError::NotFinite(j + 1));
+        }
+    }
+    let centre = poses.iter().fold(Vec2::zeros(), |s, p| s + p.point) / poses.len() as f64;
+    let spread = poses
+        .iter()
+        .map(|p| (p.point - centre).norm())
+        .fold(0.0, f64::max);
+    let turn = poses
+        .iter()
+        .map(|p| (p.angle - poses[0].angle).abs())
+        .fold(0.0, f64::max);
+    if spread == 0.0 && turn == 0.0 {
+        return Err(BurmesterError::NoMotion);
+    }
+    Ok((centre, if spread > 0.0 { spread } else { 1.0 }))
+}
+
 /// Every real dyad through the five `poses` (`seed` draws the homotopy's gamma and chart),
 /// by a parameter homotopy from the family's generic member ([`Route::FromGeneric`]).
 pub fn five_pose_dyads(poses: &[Pose; 5], seed: u64) -> Result<FivePoseDyads, BurmesterError> {
@@ -149,24 +172,7 @@ pub fn five_pose_dyads_by(
     seed: u64,
     route: Route,
 ) -> Result<FivePoseDyads, BurmesterError> {
-    for (j, p) in poses.iter().enumerate() {
-        if !(p.point.x.is_finite() && p.point.y.is_finite() && p.angle.is_finite()) {
-            return Err(BurmesterError::NotFinite(j + 1));
-        }
-    }
-    let centre = poses.iter().fold(Vec2::zeros(), |s, p| s + p.point) / 5.0;
-    let spread = poses
-        .iter()
-        .map(|p| (p.point - centre).norm())
-        .fold(0.0, f64::max);
-    let turn = poses
-        .iter()
-        .map(|p| (p.angle - poses[0].angle).abs())
-        .fold(0.0, f64::max);
-    if spread == 0.0 && turn == 0.0 {
-        return Err(BurmesterError::NoMotion);
-    }
-    let scale = if spread > 0.0 { spread } else { 1.0 };
+    let (centre, scale) = centre_and_scale(poses)?;
     let d: Vec<Vec2> = poses.iter().map(|p| (p.point - centre) / scale).collect();
     let r = |j: usize| {
         let (s, c) = poses[j].angle.sin_cos();

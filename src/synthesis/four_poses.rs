@@ -15,7 +15,7 @@
 
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
-use super::burmester::Pose;
+use super::burmester::{centre_and_scale, BurmesterError, Pose};
 use crate::numeric::planar::{rotate, Vec2};
 
 /// A dyad through the four poses: its ground pivot (a centre point) and its moving pivot in
@@ -42,17 +42,6 @@ pub struct FourPoseCurves {
     pub window: (Vec2, f64),
     /// Lines sampled in each direction.
     pub lines: usize,
-}
-
-/// Why four poses have no curves to give.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum FourPoseError {
-    /// A pose is not finite.
-    #[error("pose {0} is not finite")]
-    NotFinite(usize),
-    /// The poses all coincide.
-    #[error("the poses coincide: no motion to guide")]
-    NoMotion,
 }
 
 /// The linear system of m at ground pivot g (normalised coordinates): rows a_j, right-hand
@@ -107,25 +96,8 @@ pub fn four_pose_curves(
     poses: &[Pose; 4],
     lines: usize,
     reach: f64,
-) -> Result<FourPoseCurves, FourPoseError> {
-    for (j, p) in poses.iter().enumerate() {
-        if !(p.point.x.is_finite() && p.point.y.is_finite() && p.angle.is_finite()) {
-            return Err(FourPoseError::NotFinite(j + 1));
-        }
-    }
-    let centre = poses.iter().fold(Vec2::zeros(), |s, p| s + p.point) / 4.0;
-    let spread = poses
-        .iter()
-        .map(|p| (p.point - centre).norm())
-        .fold(0.0, f64::max);
-    let turn = poses
-        .iter()
-        .map(|p| (p.angle - poses[0].angle).abs())
-        .fold(0.0, f64::max);
-    if spread == 0.0 && turn == 0.0 {
-        return Err(FourPoseError::NoMotion);
-    }
-    let scale = if spread > 0.0 { spread } else { 1.0 };
+) -> Result<FourPoseCurves, BurmesterError> {
+    let (centre, scale) = centre_and_scale(poses)?;
     let d: [Vector2<f64>; 4] = std::array::from_fn(|j| {
         let v = (poses[j].point - centre) / scale;
         Vector2::new(v.x, v.y)

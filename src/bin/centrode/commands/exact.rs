@@ -156,13 +156,7 @@ pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
     let found = five_pose_dyads(&five, seed).with_context(|| format!("{}", file.display()))?;
     let mut bars = four_bars(&five, &found.dyads);
     // Defect-free first, then by size.
-    bars.sort_by(|a, b| {
-        b.defect_free().cmp(&a.defect_free()).then(
-            a.mechanism
-                .length_scale()
-                .total_cmp(&b.mechanism.length_scale()),
-        )
-    });
+    bars.sort_by(ranking);
     let writing = || format!("writing the results into {}", out.display());
     let mut set = ResultSet::create(out, "exact").with_context(writing)?;
     let mut entries = Vec::new();
@@ -176,11 +170,7 @@ pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
         )
         .with_context(writing)?;
         let m = &f.mechanism;
-        let x0 = m.initial_coordinates();
-        let grashof = m
-            .four_bar_loops()
-            .first()
-            .map(|l| m.grashof(l, &x0).name().to_string());
+        let grashof = grashof(m);
         let d = |i: usize| &found.dyads[i];
         entries.push(serde_json::json!({
             "file": name,
@@ -232,21 +222,8 @@ pub fn command(file: &Path, out: &Path, seed: u64) -> Result<()> {
         format!(" {units}")
     };
     for (k, f) in bars.iter().enumerate() {
-        let m = &f.mechanism;
-        let x0 = m.initial_coordinates();
-        let class = m
-            .four_bar_loops()
-            .first()
-            .map_or("", |l| m.grashof(l, &x0).name());
-        let defects: Vec<&str> = [
-            (!f.in_order, "order"),
-            (!f.on_one_branch, "branch"),
-            (f.on_one_branch && !f.meets_poses, "circuit"),
-        ]
-        .iter()
-        .filter(|d| d.0)
-        .map(|d| d.1)
-        .collect();
+        let class = grashof(&f.mechanism).unwrap_or_default();
+        let defects = defects(f);
         say!(
             "  solution_{:03}: crank {:.4}{unit}, rocker {:.4}{unit}, {class}{}, {}",
             k + 1,
@@ -342,7 +319,6 @@ fn function_generation(
     let mut lines = Vec::new();
     for (k, f) in bars.iter().enumerate() {
         let (g, m, meets) = (&f.generator, &f.mechanism, f.meets_points);
-        let x1 = m.initial_coordinates();
         let name = format!("solution_{:03}.toml", k + 1);
         let what = format!("a four-bar function generator through its {n} precision points");
         set.add(
@@ -350,10 +326,7 @@ fn function_generation(
             &solution_toml(m, &inputs, k + 1, file, units, &what)?.into(),
         )
         .with_context(writing)?;
-        let grashof = m
-            .four_bar_loops()
-            .first()
-            .map(|l| m.grashof(l, &x1).name().to_string());
+        let grashof = grashof(m);
         entries.push(serde_json::json!({
             "file": name,
             "crank": num(g.crank), "coupler": num(g.coupler), "rocker": num(g.rocker),
@@ -417,6 +390,15 @@ fn function_generation(
     Ok(())
 }
 
+/// The order the four-bars are written in: defect-free first, then by size.
+fn ranking(a: &FourBar, b: &FourBar) -> std::cmp::Ordering {
+    b.defect_free().cmp(&a.defect_free()).then(
+        a.mechanism
+            .length_scale()
+            .total_cmp(&b.mechanism.length_scale()),
+    )
+}
+
 /// The defects of a four-bar through targets (order, branch, circuit), empty where none.
 fn defects(f: &FourBar) -> Vec<&'static str> {
     [
@@ -476,14 +458,7 @@ fn path_generation(
     let found = nine_point_four_bars(&nine, generic_start(), &Default::default())
         .map_err(|e| refuse(&e.to_string()))?;
     let mut bars: Vec<_> = found.four_bars.iter().collect();
-    bars.sort_by(|a, b| {
-        let (fa, fb) = (&a.four_bar, &b.four_bar);
-        fb.defect_free().cmp(&fa.defect_free()).then(
-            fa.mechanism
-                .length_scale()
-                .total_cmp(&fb.mechanism.length_scale()),
-        )
-    });
+    bars.sort_by(|a, b| ranking(&a.four_bar, &b.four_bar));
     let listed: Vec<(&FourBar, Option<usize>, bool)> = bars
         .iter()
         .map(|f| (&f.four_bar, Some(f.class), f.certified))
@@ -641,13 +616,7 @@ fn timed_path_generation(
     });
     let found = timed_path_four_bars(&five, seed).map_err(|e| refuse(&e.to_string()))?;
     let mut bars: Vec<&FourBar> = found.four_bars.iter().collect();
-    bars.sort_by(|a, b| {
-        b.defect_free().cmp(&a.defect_free()).then(
-            a.mechanism
-                .length_scale()
-                .total_cmp(&b.mechanism.length_scale()),
-        )
-    });
+    bars.sort_by(|a, b| ranking(a, b));
     let listed: Vec<(&FourBar, Option<usize>, bool)> = bars
         .iter()
         .map(|f| (*f, None, found.cranks[f.crank].certified))
