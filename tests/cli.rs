@@ -1083,4 +1083,15 @@ fn exact_samples_the_curves_of_four_poses_into_a_table_with_units() {
     assert_eq!(json["samples"], n);
     assert!(n >= 400, "{printed}");
     assert!(json["largest_link_error"].as_f64().unwrap() < 1e-9);
+    // The plot: one marker per sample on each curve, the subtitle with the count and unit.
+    let svg = std::fs::read_to_string(dir.path().join("curves.svg")).unwrap();
+    assert!(
+        svg.contains(&format!(
+            "every dyad through the four poses: {n} sampled, on lines "
+        )),
+        "{}",
+        &svg[..400]
+    );
+    assert!(svg.contains(" mm apart each way"));
+    assert!(svg.matches("<circle").count() >= 2 * n);
 }

@@ -8,6 +8,7 @@
 
 pub mod cad;
 pub mod comparison;
+pub mod curves_plot;
 pub mod drawn;
 mod exact;
 pub mod input_plot;

@@ -690,6 +690,10 @@ fn four_poses(
     let writing = || format!("writing the results into {}", out.display());
     let mut set = ResultSet::create(out, "exact").with_context(writing)?;
     set.add("curves.csv", &csv.into()).with_context(writing)?;
+    let title = super::title_or(problem.synthesis()?.title(), file);
+    let svg = centrode::report::curves_plot::curves_plot(&title, units, &four, &curves)
+        .map_err(|e| anyhow::anyhow!("curves.svg: {e}"))?;
+    set.add("curves.svg", &svg.into()).with_context(writing)?;
     let (c, half) = curves.window;
     let json = serde_json::json!({
         "problem": file.display().to_string(),
@@ -719,7 +723,7 @@ fn four_poses(
         curves.points.len()
     );
     say!(
-        "  wrote {} (curves.csv: each dyad's centre and circle points and length; solutions.json)",
+        "  wrote {} (curves.csv: each dyad's centre and circle points and length; curves.svg; solutions.json)",
         out.display()
     );
     Ok(())
