@@ -6,18 +6,13 @@
 use plotters::prelude::*;
 
 use crate::numeric::planar::Vec2;
+use crate::report::input_plot::{legend, tick};
 use crate::report::plot::TAB10;
 use crate::report::FigureError;
 use crate::synthesis::burmester::Pose;
 use crate::synthesis::four_poses::FourPoseCurves;
 
 const SIZE: u32 = 900;
-
-/// A tick label without rounding noise (6 significant digits, no `-0`).
-fn tick(v: f64, span: f64) -> String {
-    let v = if v.abs() <= 1e-9 * span.abs() { 0.0 } else { v };
-    format!("{}", crate::error::significant(v, 6))
-}
 
 /// The curves of `poses` as SVG, titled `title`, lengths in `units`.
 pub fn curves_plot(
@@ -133,14 +128,7 @@ pub fn curves_plot(
             .map_err(|x| e(&x))?
             .label("the poses (point and frame direction)")
             .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(200, 200, 200))
-            .label_font(("sans-serif", 13))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(|x| e(&x))?;
+        legend(&mut chart)?;
         root.present().map_err(|x| e(&x))?;
     }
     Ok(svg)

@@ -67,7 +67,7 @@ fn panel<'a, 'b>(
 }
 
 /// The panel's legend of its labelled series, upper right.
-fn legend<'a, 'b: 'a>(chart: &mut exact::Chart<'a, 'b>) -> Result<(), FigureError> {
+pub(crate) fn legend<'a, 'b: 'a>(chart: &mut exact::Chart<'a, 'b>) -> Result<(), FigureError> {
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
@@ -80,7 +80,7 @@ fn legend<'a, 'b: 'a>(chart: &mut exact::Chart<'a, 'b>) -> Result<(), FigureErro
 
 /// A tick label without rounding noise: 6 significant digits, and 0 for a value within
 /// 1e-9 of the axis's span of it (not `-0.0`).
-fn tick(v: f64, span: f64) -> String {
+pub(crate) fn tick(v: f64, span: f64) -> String {
     let v = if v.abs() <= 1e-9 * span.abs() { 0.0 } else { v };
     format!("{}", crate::error::significant(v, 6))
 }
