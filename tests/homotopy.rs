@@ -69,7 +69,10 @@ fn cyclic_five_has_seventy_solutions_and_fifty_paths_at_infinity() {
     );
     assert_eq!(sols.nonsingular, 70);
     assert_eq!(sols.certified, 70);
-    assert_eq!(sols.at_infinity + sols.singular + sols.failed, 50);
+    // The 50 others go to infinity (to singular points there, winding numbers 2, 5 and 10):
+    // the endgame puts every one there.
+    assert_eq!(sols.at_infinity, 50);
+    assert_eq!(sols.singular + sols.failed, 0);
     assert_eq!(residuals_small(&s, &sols), 70);
     // Its real solutions: the 10 of x_i in {a, b} patterns (known for cyclic-5).
     assert_eq!(sols.real, 10, "{} real", sols.real);
@@ -547,4 +550,83 @@ fn a_partition_that_misses_or_repeats_an_unknown_is_refused() {
         e.to_string(),
         "unknown 1 is in 2 groups (each must be in one)"
     );
+}
+
+/// The finite endpoints of `sols` with their winding numbers.
+fn finite_ends(sols: &centrode::homotopy::Solutions) -> Vec<(Vec<C64>, bool, Option<usize>)> {
+    sols.paths
+        .iter()
+        .filter_map(|p| match &p.endpoint {
+            Endpoint::Finite {
+                x,
+                nonsingular,
+                winding,
+                ..
+            } => Some((x.clone(), *nonsingular, *winding)),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn the_endgame_gives_double_and_triple_roots_to_full_precision_with_their_winding_numbers() {
+    // (x - 2)^2 = 0, y^2 = 4: every one of the 4 paths ends at (2, 2) or (2, -2), each a
+    // double root reached by a cycle of two paths.
+    let double = PolynomialSystem::new(vec![
+        poly(
+            2,
+            vec![(1.0, vec![2, 0]), (-4.0, vec![1, 0]), (4.0, vec![0, 0])],
+        ),
+        poly(2, vec![(1.0, vec![0, 2]), (-4.0, vec![0, 0])]),
+    ])
+    .unwrap();
+    // (x - 2)^3 = 0, y = x: a triple root, the 3 paths one cycle. (A root shared with the
+    // start system, x = 1, would be a path x = 1 of winding number 1.)
+    let triple = PolynomialSystem::new(vec![
+        poly(
+            2,
+            vec![
+                (1.0, vec![3, 0]),
+                (-6.0, vec![2, 0]),
+                (12.0, vec![1, 0]),
+                (-8.0, vec![0, 0]),
+            ],
+        ),
+        poly(2, vec![(1.0, vec![0, 1]), (-1.0, vec![1, 0])]),
+    ])
+    .unwrap();
+    for (system, paths, winding, ys) in
+        [(&double, 4, 2, vec![2.0, -2.0]), (&triple, 3, 3, vec![2.0])]
+    {
+        let sols = solve(system, &SolveSettings::default()).unwrap();
+        let ends = finite_ends(&sols);
+        assert_eq!(ends.len(), paths, "{sols:?}");
+        assert_eq!(sols.singular, paths);
+        for (x, nonsingular, w) in &ends {
+            assert!(!nonsingular);
+            assert_eq!(*w, Some(winding), "{x:?}");
+            assert!((x[0] - C64::new(2.0, 0.0)).norm() < 1e-11, "x = {}", x[0]);
+            let error = ys
+                .iter()
+                .map(|&y| (x[1] - C64::new(y, 0.0)).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(error < 1e-11, "y = {}", x[1]);
+        }
+    }
+}
+
+#[test]
+fn the_endgame_puts_a_singular_point_at_infinity_at_infinity() {
+    // x^2 - y = 0 and x^2 - y = 1 never meet: all 4 paths go to the point (0 : 0 : 1) at
+    // infinity, where the two conics are tangent (multiplicity 4).
+    let parallel = PolynomialSystem::new(vec![
+        poly(2, vec![(1.0, vec![2, 0]), (-1.0, vec![0, 1])]),
+        poly(
+            2,
+            vec![(1.0, vec![2, 0]), (-1.0, vec![0, 1]), (-1.0, vec![0, 0])],
+        ),
+    ])
+    .unwrap();
+    let sols = solve(&parallel, &SolveSettings::default()).unwrap();
+    assert_eq!(sols.at_infinity, 4, "{sols:?}");
 }

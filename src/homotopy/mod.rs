@@ -16,7 +16,9 @@
 //! Newton corrector, with the step halved where the corrector fails to contract and grown
 //! after successes. Endpoints are refined by Newton's method on F^ at t = 1 and classified:
 //! finite and nonsingular, finite and singular (an ill-conditioned Jacobian), at infinity
-//! (|z_0| small), or failed.
+//! (|z_0| small), or failed. A path that does not end at a nonsingular solution is decided
+//! by the Cauchy endgame ([`endgame`]): loops about t = 1 in the complex plane give its
+//! winding number and its end to full precision, finite (a singular root) or at infinity.
 //!
 //! Each finite nonsingular endpoint is put to Smale's alpha test ([`certify`]): certified
 //! where alpha < alpha_0, in floating point with the bounds stated there.
@@ -34,6 +36,7 @@
 //! of threads.
 
 pub mod certify;
+pub mod endgame;
 pub mod families;
 pub mod linear;
 pub mod monodromy;

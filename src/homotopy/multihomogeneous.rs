@@ -254,7 +254,7 @@ impl Homotopy for LinearProductHomotopy<'_> {
     fn evaluate(
         &self,
         z: &[C64],
-        t: f64,
+        t: C64,
         rhs: &mut [C64],
         jac: &mut [C64],
         ws: &mut [C64],

@@ -77,7 +77,7 @@ impl<S: ParametrizedSystem> Homotopy for ParameterHomotopy<'_, S> {
     fn evaluate(
         &self,
         z: &[C64],
-        t: f64,
+        t: C64,
         rhs: &mut [C64],
         jac: &mut [C64],
         ws: &mut [C64],

@@ -6,9 +6,11 @@ use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 
 use super::certify::{alpha_test_with, bombieri_weyl, Certificate};
+use super::endgame::{cauchy_endgame, EndgameSettings};
 use super::polynomial::PolynomialSystem;
 use super::tracker::{
-    refine, track, CoefficientHomotopy, Homotopy, PathEnd, TotalDegreeHomotopy, TrackSettings,
+    refine, refine_converged, track_route, CoefficientHomotopy, Homotopy, PathEnd, Route,
+    TotalDegreeHomotopy, TrackSettings,
 };
 use super::C64;
 
@@ -27,6 +29,9 @@ pub struct SolveSettings {
     pub singular_condition: f64,
     /// A finite solution is real where |Im x| <= this times (1 + |x|) (infinity norms).
     pub real_tolerance: f64,
+    /// The Cauchy endgame for paths that do not end at a nonsingular solution (None: the
+    /// last tracked point is classified as it is).
+    pub endgame: Option<EndgameSettings>,
 }
 
 impl Default for SolveSettings {
@@ -38,6 +43,7 @@ impl Default for SolveSettings {
             infinity: 1e-8,
             singular_condition: 1e10,
             real_tolerance: 1e-8,
+            endgame: Some(EndgameSettings::default()),
         }
     }
 }
@@ -57,6 +63,9 @@ pub enum Endpoint {
         residual: f64,
         /// Smale's alpha test at x (None where Df(x) is singular).
         certificate: Option<Certificate>,
+        /// The winding number from the Cauchy endgame, where it ran and converged (1 at a
+        /// simple root; c > 1 where c paths of one cycle meet: singular).
+        winding: Option<usize>,
     },
     /// A solution at infinity (z_0 -> 0).
     AtInfinity,
@@ -260,7 +269,8 @@ pub fn solve_from(
 }
 
 /// Path `k` of `h` from `start` (on its chart), its endpoint refined and classified against
-/// `target`.
+/// `target`; where it does not end at a nonsingular solution, the Cauchy endgame from
+/// t = 1 - r (the endgame's first radius) decides it.
 pub(crate) fn follow(
     h: &impl Homotopy,
     target: &PolynomialSystem,
@@ -269,14 +279,61 @@ pub(crate) fn follow(
     start: Vec<C64>,
     settings: &SolveSettings,
 ) -> Solution {
-    let tracked = track(h, start, &settings.track);
-    // Where the path ended, and whether that is near enough t = 1 to refine.
-    let (t_end, reached) = match tracked.end {
-        PathEnd::Reached => (1.0, true),
-        PathEnd::StepFailed(t) | PathEnd::TooManySteps(t) => (t, false),
+    // Tracked to the endgame's start, then on to t = 1.
+    let t_e = settings.endgame.map_or(1.0, |e| 1.0 - e.start);
+    let first = track_route(h, start, &Route::real(0.0, t_e), &settings.track);
+    let (mut steps, mut rejected) = (first.steps, first.rejected);
+    let (tracked, at_endgame, t_end, reached) = match first.end {
+        PathEnd::Reached if t_e < 1.0 => {
+            let rest = track_route(h, first.z.clone(), &Route::real(t_e, 1.0), &settings.track);
+            steps += rest.steps;
+            rejected += rest.rejected;
+            let (t, reached) = match rest.end {
+                PathEnd::Reached => (1.0, true),
+                PathEnd::StepFailed(tau) | PathEnd::TooManySteps(tau) => {
+                    (t_e + tau * (1.0 - t_e), false)
+                }
+            };
+            (rest.z, Some(first.z), t, reached)
+        }
+        PathEnd::Reached => (first.z, None, 1.0, true),
+        PathEnd::StepFailed(tau) | PathEnd::TooManySteps(tau) => (first.z, None, tau * t_e, false),
     };
+    let mut endpoint = classify(h, target, bombieri_weyl, tracked, t_end, reached, settings);
+    let decided = matches!(
+        endpoint,
+        Endpoint::Finite {
+            nonsingular: true,
+            ..
+        }
+    ) || (reached && endpoint == Endpoint::AtInfinity);
+    if let (false, Some(z), Some(e)) = (decided, at_endgame, settings.endgame) {
+        if let Some(end) = cauchy_endgame(h, z, &e, &settings.track).filter(|e| e.converged) {
+            steps += end.steps;
+            endpoint = endgame_endpoint(h, target, bombieri_weyl, end.z, end.winding, settings);
+        }
+    }
+    Solution {
+        path: k,
+        endpoint,
+        steps,
+        rejected,
+    }
+}
+
+/// The endpoint `z` of a path that ended at `t_end` (`reached`: at t = 1), refined where near
+/// t = 1 and classified.
+fn classify(
+    h: &impl Homotopy,
+    target: &PolynomialSystem,
+    bombieri_weyl: f64,
+    tracked: Vec<C64>,
+    t_end: f64,
+    reached: bool,
+    settings: &SolveSettings,
+) -> Endpoint {
     let near_end = reached || t_end > 0.9;
-    let mut z = tracked.z.clone();
+    let mut z = tracked.clone();
     let size = |z: &[C64]| z.iter().map(|c| c.norm()).fold(0.0, f64::max);
     let condition = if near_end {
         refine(h, &mut z, 8)
@@ -285,38 +342,82 @@ pub(crate) fn follow(
     };
     // Keep the tracked point where refining left the chart or blew up.
     if !size(&z).is_finite() {
-        z.clone_from(&tracked.z);
+        z = tracked;
     }
     let z0 = z[0].norm() / size(&z);
     let singular = condition > settings.singular_condition;
-    let endpoint = if z0 < settings.infinity || (!near_end && z0 < 1e-4) {
+    if z0 < settings.infinity || (!near_end && z0 < 1e-4) {
         Endpoint::AtInfinity
     } else if !near_end || !(reached || singular) {
         // Given up away from t = 1, or near it at a well-conditioned point: not trusted.
         Endpoint::Failed { t: t_end }
     } else {
-        let x: Vec<C64> = z[1..].iter().map(|v| v / z[0]).collect();
-        let mut f = vec![C64::new(0.0, 0.0); target.n()];
-        target.values(&x, &mut f);
-        let residual = f.iter().map(|c| c.norm()).fold(0.0, f64::max);
-        let certificate = if singular {
-            None
-        } else {
-            alpha_test_with(target, bombieri_weyl, &x)
-        };
-        Endpoint::Finite {
-            x,
-            nonsingular: !singular,
-            condition,
-            residual,
-            certificate,
+        finite(target, bombieri_weyl, &z, condition, singular, None)
+    }
+}
+
+/// The endpoint from the Cauchy endgame's estimate `z` with winding number `winding`: at
+/// infinity where |z_0| is below the setting; else finite, refined by Newton's method where
+/// the winding number is 1, singular where it is above 1 or the Jacobian is.
+fn endgame_endpoint(
+    h: &impl Homotopy,
+    target: &PolynomialSystem,
+    bombieri_weyl: f64,
+    mut z: Vec<C64>,
+    winding: usize,
+    settings: &SolveSettings,
+) -> Endpoint {
+    let size = |z: &[C64]| z.iter().map(|c| c.norm()).fold(0.0, f64::max);
+    if z[0].norm() < settings.infinity * size(&z) {
+        return Endpoint::AtInfinity;
+    }
+    // Newton's method only where it converges quadratically: at a simple, well-conditioned
+    // root (near a singular one it would move the estimate off by the root's conditioning).
+    let (mut condition, _) = refine_converged(h, &mut z, 0);
+    if winding == 1 && condition <= settings.singular_condition {
+        let mut refined = z.clone();
+        let (c, _) = refine_converged(h, &mut refined, 8);
+        if size(&refined).is_finite() && refined[0].norm() >= settings.infinity * size(&refined) {
+            z = refined;
+            condition = c;
         }
+    }
+    let singular = winding > 1 || condition > settings.singular_condition;
+    finite(
+        target,
+        bombieri_weyl,
+        &z,
+        condition,
+        singular,
+        Some(winding),
+    )
+}
+
+/// The finite endpoint at `z` (chart coordinates) with its residual and alpha test.
+fn finite(
+    target: &PolynomialSystem,
+    bombieri_weyl: f64,
+    z: &[C64],
+    condition: f64,
+    singular: bool,
+    winding: Option<usize>,
+) -> Endpoint {
+    let x: Vec<C64> = z[1..].iter().map(|v| v / z[0]).collect();
+    let mut f = vec![C64::new(0.0, 0.0); target.n()];
+    target.values(&x, &mut f);
+    let residual = f.iter().map(|c| c.norm()).fold(0.0, f64::max);
+    let certificate = if singular {
+        None
+    } else {
+        alpha_test_with(target, bombieri_weyl, &x)
     };
-    Solution {
-        path: k,
-        endpoint,
-        steps: tracked.steps,
-        rejected: tracked.rejected,
+    Endpoint::Finite {
+        x,
+        nonsingular: !singular,
+        condition,
+        residual,
+        certificate,
+        winding,
     }
 }
 

@@ -66,11 +66,12 @@ pub trait Homotopy: Sync {
     /// Workspace entries [`Homotopy::evaluate`] needs.
     fn workspace(&self) -> usize;
     /// H(z, t) into `rhs` (or, with `dt`, H_t) and H_z into `jac` (row-major m x m), with
-    /// `ws` of [`Homotopy::workspace`] entries.
+    /// `ws` of [`Homotopy::workspace`] entries. t is complex: the tracker follows real t in
+    /// [0, 1], the endgame ([`super::endgame`]) circles t = 1 in the complex plane.
     fn evaluate(
         &self,
         z: &[C64],
-        t: f64,
+        t: C64,
         rhs: &mut [C64],
         jac: &mut [C64],
         ws: &mut [C64],
@@ -174,7 +175,7 @@ impl Homotopy for TotalDegreeHomotopy<'_> {
     fn evaluate(
         &self,
         z: &[C64],
-        t: f64,
+        t: C64,
         rhs: &mut [C64],
         jac: &mut [C64],
         ws: &mut [C64],
@@ -271,7 +272,7 @@ impl Homotopy for CoefficientHomotopy<'_> {
     fn evaluate(
         &self,
         z: &[C64],
-        t: f64,
+        t: C64,
         rhs: &mut [C64],
         jac: &mut [C64],
         ws: &mut [C64],
@@ -318,13 +319,19 @@ impl Work {
     }
 
     /// H (or H_t) and H_z at (z, t).
-    fn evaluate(&mut self, h: &impl Homotopy, z: &[C64], t: f64, dt: bool) {
+    fn evaluate(&mut self, h: &impl Homotopy, z: &[C64], t: C64, dt: bool) {
         h.evaluate(z, t, &mut self.rhs, &mut self.jac, &mut self.ws, dt);
     }
 }
 
-/// dz/dt at (z, t) into `out`; false where H_z is singular.
-fn velocity(h: &impl Homotopy, z: &[C64], t: f64, w: &mut Work, slot: usize) -> bool {
+/// dz/dtau = dz/dt dt/dtau at (z, t(tau)) into `w.k[slot]`; false where H_z is singular.
+fn velocity(
+    h: &impl Homotopy,
+    z: &[C64],
+    (t, dt_dtau): (C64, C64),
+    w: &mut Work,
+    slot: usize,
+) -> bool {
     w.evaluate(h, z, t, true);
     w.lu.copy_from_slice(&w.jac);
     if !lu_in_place(&mut w.lu, w.m, &mut w.perm) {
@@ -332,7 +339,7 @@ fn velocity(h: &impl Homotopy, z: &[C64], t: f64, w: &mut Work, slot: usize) -> 
     }
     lu_solve(&w.lu, w.m, &w.perm, &mut w.rhs, &mut w.scratch);
     for i in 0..w.m {
-        w.k[slot][i] = -w.rhs[i];
+        w.k[slot][i] = -w.rhs[i] * dt_dtau;
     }
     true
 }
@@ -342,7 +349,7 @@ fn velocity(h: &impl Homotopy, z: &[C64], t: f64, w: &mut Work, slot: usize) -> 
 fn correct(
     h: &impl Homotopy,
     z: &mut [C64],
-    t: f64,
+    t: C64,
     w: &mut Work,
     iterations: usize,
     tol: f64,
@@ -370,25 +377,79 @@ fn correct(
     false
 }
 
+/// A route of t through the complex plane, parametrized by tau in [0, 1].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Route {
+    /// t = from + tau (to - from).
+    Segment {
+        /// t at tau = 0.
+        from: C64,
+        /// t at tau = 1.
+        to: C64,
+    },
+    /// t = 1 - radius exp(i (from + tau (to - from))): an arc about t = 1 (angles in radians).
+    Arc {
+        /// The distance from t = 1.
+        radius: f64,
+        /// The angle at tau = 0.
+        from: f64,
+        /// The angle at tau = 1.
+        to: f64,
+    },
+}
+
+impl Route {
+    /// The real segment from t = `from` to t = `to`.
+    pub fn real(from: f64, to: f64) -> Route {
+        Route::Segment {
+            from: C64::new(from, 0.0),
+            to: C64::new(to, 0.0),
+        }
+    }
+
+    /// t(tau) and dt/dtau.
+    pub fn at(&self, tau: f64) -> (C64, C64) {
+        match *self {
+            Route::Segment { from, to } => (from + (to - from) * tau, to - from),
+            Route::Arc { radius, from, to } => {
+                let e = C64::from_polar(radius, from + tau * (to - from));
+                (C64::new(1.0, 0.0) - e, -e * C64::new(0.0, to - from))
+            }
+        }
+    }
+}
+
 /// Tracks the path of `h` from start solution `z` (t = 0) to t = 1.
-pub fn track(hom: &impl Homotopy, mut z: Vec<C64>, s: &TrackSettings) -> TrackedPath {
+pub fn track(hom: &impl Homotopy, z: Vec<C64>, s: &TrackSettings) -> TrackedPath {
+    track_route(hom, z, &Route::real(0.0, 1.0), s)
+}
+
+/// Tracks the path of `h` from `z` (a solution at t(0)) along `route` to t(1); where it
+/// ends early, [`PathEnd`] holds the route's parameter tau there (t itself on the segment
+/// from 0 to 1).
+pub fn track_route(
+    hom: &impl Homotopy,
+    mut z: Vec<C64>,
+    route: &Route,
+    s: &TrackSettings,
+) -> TrackedPath {
     let mut w = Work::new(hom);
     let m = w.m;
-    let (mut t, mut h) = (0.0f64, s.initial_step);
+    let (mut tau, mut h) = (0.0f64, s.initial_step);
     let (mut steps, mut rejected, mut run) = (0usize, 0usize, 0usize);
-    while t < 1.0 {
+    while tau < 1.0 {
         if steps + rejected >= s.max_steps {
             return TrackedPath {
                 z,
-                end: PathEnd::TooManySteps(t),
+                end: PathEnd::TooManySteps(tau),
                 steps,
                 rejected,
             };
         }
-        let h_now = h.min(1.0 - t);
-        let t_next = if h_now == 1.0 - t { 1.0 } else { t + h_now };
-        // The Runge-Kutta prediction from (z, t) to t_next.
-        let mut ok = velocity(hom, &z, t, &mut w, 0);
+        let h_now = h.min(1.0 - tau);
+        let tau_next = if h_now == 1.0 - tau { 1.0 } else { tau + h_now };
+        // The Runge-Kutta prediction from (z, tau) to tau_next.
+        let mut ok = velocity(hom, &z, route.at(tau), &mut w, 0);
         for (slot, frac) in [(1usize, 0.5), (2, 0.5), (3, 1.0)] {
             if !ok {
                 break;
@@ -397,7 +458,7 @@ pub fn track(hom: &impl Homotopy, mut z: Vec<C64>, s: &TrackSettings) -> Tracked
                 w.tmp[i] = z[i] + w.k[slot - 1][i] * (frac * h_now);
             }
             let tmp = std::mem::take(&mut w.tmp);
-            ok = velocity(hom, &tmp, t + frac * h_now, &mut w, slot);
+            ok = velocity(hom, &tmp, route.at(tau + frac * h_now), &mut w, slot);
             w.tmp = tmp;
         }
         if ok {
@@ -409,7 +470,7 @@ pub fn track(hom: &impl Homotopy, mut z: Vec<C64>, s: &TrackSettings) -> Tracked
             ok = correct(
                 hom,
                 &mut next,
-                t_next,
+                route.at(tau_next).0,
                 &mut w,
                 s.corrector_iterations,
                 s.corrector_tolerance,
@@ -420,7 +481,7 @@ pub fn track(hom: &impl Homotopy, mut z: Vec<C64>, s: &TrackSettings) -> Tracked
             w.next = next;
         }
         if ok {
-            t = t_next;
+            tau = tau_next;
             steps += 1;
             run += 1;
             if run >= s.grow_after {
@@ -434,7 +495,7 @@ pub fn track(hom: &impl Homotopy, mut z: Vec<C64>, s: &TrackSettings) -> Tracked
             if h < s.min_step {
                 return TrackedPath {
                     z,
-                    end: PathEnd::StepFailed(t),
+                    end: PathEnd::StepFailed(tau),
                     steps,
                     rejected,
                 };
@@ -462,7 +523,7 @@ pub fn refine_converged(h: &impl Homotopy, z: &mut [C64], iterations: usize) -> 
     let mut w = Work::new(h);
     let mut last = f64::INFINITY;
     for _ in 0..iterations {
-        w.evaluate(h, z, 1.0, false);
+        w.evaluate(h, z, C64::new(1.0, 0.0), false);
         w.lu.copy_from_slice(&w.jac);
         if !lu_in_place(&mut w.lu, w.m, &mut w.perm) {
             return (f64::INFINITY, f64::INFINITY);
@@ -477,7 +538,7 @@ pub fn refine_converged(h: &impl Homotopy, z: &mut [C64], iterations: usize) -> 
             break;
         }
     }
-    w.evaluate(h, z, 1.0, false);
+    w.evaluate(h, z, C64::new(1.0, 0.0), false);
     w.lu.copy_from_slice(&w.jac);
     if !lu_in_place(&mut w.lu, w.m, &mut w.perm) {
         return (f64::INFINITY, last);
