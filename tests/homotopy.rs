@@ -630,3 +630,40 @@ fn the_endgame_puts_a_singular_point_at_infinity_at_infinity() {
     let sols = solve(&parallel, &SolveSettings::default()).unwrap();
     assert_eq!(sols.at_infinity, 4, "{sols:?}");
 }
+
+#[test]
+fn a_routes_derivative_is_its_finite_difference_and_an_arc_circles_t_equals_one() {
+    use centrode::homotopy::tracker::Route;
+    let routes = [
+        Route::real(0.0, 1.0),
+        Route::Segment {
+            from: C64::new(0.3, -0.2),
+            to: C64::new(0.9, 0.4),
+        },
+        Route::Arc {
+            radius: 0.1,
+            from: 0.5,
+            to: 1.3,
+        },
+    ];
+    let mut compared = 0;
+    for route in &routes {
+        for k in 1..10 {
+            let tau = k as f64 / 10.0;
+            let h = 1e-6;
+            let fd = (route.at(tau + h).0 - route.at(tau - h).0) / (2.0 * h);
+            let (t, dt) = route.at(tau);
+            assert!(
+                (fd - dt).norm() <= 1e-8 * (1.0 + dt.norm()),
+                "{route:?} at {tau}"
+            );
+            if let Route::Arc { radius, .. } = route {
+                assert!(((t - 1.0).norm() - radius).abs() < 1e-15);
+            }
+            compared += 1;
+        }
+    }
+    assert_eq!(compared, 27);
+    // The real route from 0 to 1 is t itself.
+    assert_eq!(Route::real(0.0, 1.0).at(0.25).0, C64::new(0.25, 0.0));
+}
