@@ -63,7 +63,10 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
+#[cfg(feature = "campaign")]
+pub mod campaign;
 pub mod error;
+pub mod files;
 pub mod homotopy;
 pub mod kinematics;
 pub mod numeric;

@@ -138,7 +138,9 @@ impl Budget {
 
 /// Why a run, or one local run, stopped: each way a run can end has its own reason, and the
 /// `Converged*` reasons name the test that held ([`StopReason::converged`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum StopReason {
     /// The (projected) gradient vanished: L-BFGS's `tolerance_grad`, Levenberg-Marquardt's

@@ -221,7 +221,7 @@ pub fn convergence_plot(
 
 /// The colour of series k: the ten of TAB10, then the same ten darkened, so that no two of
 /// twenty series share one (with the marker shapes, k % 4, every pair differs further).
-fn series_colour(k: usize) -> RGBColor {
+pub(crate) fn series_colour(k: usize) -> RGBColor {
     let RGBColor(r, g, b) = TAB10[k % TAB10.len()];
     if (k / TAB10.len()).is_multiple_of(2) {
         RGBColor(r, g, b)
@@ -232,7 +232,11 @@ fn series_colour(k: usize) -> RGBColor {
 }
 
 /// Marker shape k (circle, triangle, cross, square, repeating) at a data point.
-fn draw_marker<DB: DrawingBackend, X: Ranged<ValueType = f64>, Y: Ranged<ValueType = f64>>(
+pub(crate) fn draw_marker<
+    DB: DrawingBackend,
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+>(
     chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
     p: (f64, f64),
     k: usize,
@@ -257,7 +261,7 @@ fn draw_marker<DB: DrawingBackend, X: Ranged<ValueType = f64>, Y: Ranged<ValueTy
 }
 
 /// The same marker at a pixel position of the legend.
-fn draw_marker_px<DB: DrawingBackend>(
+pub(crate) fn draw_marker_px<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     p: (i32, i32),
     k: usize,

@@ -14,6 +14,7 @@ mod exact;
 pub mod input_plot;
 pub mod plot;
 pub mod png;
+pub mod profiles;
 pub mod spool;
 pub mod view;
 
@@ -41,23 +42,7 @@ pub enum FigureError {
     Render(String),
 }
 
-/// Writes `bytes` to `path` atomically (temporary file, then rename).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
-}
+pub use crate::files::write_atomic;
 
 /// Name of the list of a result set's files, written last by [`write_set`].
 pub const MANIFEST: &str = "manifest.json";
@@ -142,6 +127,10 @@ impl ResultSet {
         write: impl FnOnce(&mut dyn Write) -> std::io::Result<T>,
     ) -> std::io::Result<T> {
         let temp = self.temp(name);
+        // A name may hold folders (`problem/budget_300/compare.md`).
+        if let Some(parent) = temp.parent() {
+            std::fs::create_dir_all(parent)?;
+        }
         let written = std::fs::File::create(&temp).and_then(|f| {
             let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
             let value = write(&mut w)?;
@@ -183,7 +172,11 @@ impl ResultSet {
             _ => {}
         }
         for (name, _) in &self.files {
-            std::fs::rename(self.temp(name), self.dir.join(name))?;
+            let to = self.dir.join(name);
+            if let Some(parent) = to.parent() {
+                std::fs::create_dir_all(parent)?;
+            }
+            std::fs::rename(self.temp(name), to)?;
         }
         let manifest = serde_json::json!({
             "command": self.command,

@@ -90,11 +90,12 @@ enum Command {
         #[arg(long, default_value = "problems")]
         problems: PathBuf,
     },
-    /// Every exact solution of a problem's targets by homotopy continuation: five poses of a
-    /// pose target (Burmester) give every dyad and every four-bar of two (writes
-    /// solution_NNN.toml and solutions.json).
+    /// Every exact solution of a problem's targets by homotopy continuation: four or five
+    /// poses (Burmester), three to five precision points of function generation
+    /// (Freudenstein), five timed or nine free path points (writes solution_NNN.toml and
+    /// solutions.json).
     Exact {
-        /// Problem file (TOML) with a five-pose target.
+        /// Problem file (TOML) whose targets make a square system.
         file: PathBuf,
         /// Output directory.
         #[arg(long, default_value = "out")]
@@ -103,6 +104,11 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
+    /// Campaigns: problems x optimizers x seeds x budgets planned as tasks with stable ids,
+    /// run by shards of a job array (Slurm, or any runner with an index), merged into one
+    /// comparison.
+    #[command(subcommand)]
+    Campaign(commands::campaign::Args),
     /// Validate a problem file and print what it describes.
     Check {
         /// Problem file (TOML).
@@ -115,7 +121,7 @@ fn main() -> ExitCode {
     // Ctrl-C from the first instant of a long command: the flag is installed before any work.
     if matches!(
         cli.command,
-        Command::Synth(_) | Command::Compare(_) | Command::Analyze { .. }
+        Command::Synth(_) | Command::Compare(_) | Command::Analyze { .. } | Command::Campaign(_)
     ) {
         commands::interrupt_flag();
     }
@@ -154,6 +160,7 @@ fn main() -> ExitCode {
         } => commands::bench::command(&problems, threads, seconds),
         Command::Compare(args) => commands::compare::command(&args),
         Command::Synth(args) => commands::synth::command(&args),
+        Command::Campaign(args) => commands::campaign::command(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -13,6 +13,7 @@ macro_rules! say {
 
 pub mod analyze;
 pub mod bench;
+pub mod campaign;
 pub mod check;
 pub mod compare;
 pub mod exact;
