@@ -11,6 +11,7 @@ mod answers;
 mod api;
 mod bad_input;
 mod builder;
+mod campaign;
 mod cli;
 mod docs;
 mod four_poses;
