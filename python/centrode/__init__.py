@@ -9,6 +9,8 @@ The compiled core is ``centrode._centrode`` (Rust, built by maturin). The main e
   ``objective``, ``gradient``, ``residuals``, ``jacobian``, ``constraints``,
   ``constraint_jacobian`` and ``objectives(Z)`` for a batch evaluated in parallel;
 - :func:`synthesize` -- run an optimizer, get a :class:`SynthesisResult`;
+- :class:`Campaign` -- a campaign folder (``centrode campaign plan``): its tasks, their
+  results, and each task run from Python (a notebook, a process pool, Dask);
 - :class:`CentrodeError` -- bad input, with the same message as the command line.
 """
 
@@ -21,7 +23,10 @@ from ._centrode import (
     __version__,
 )
 
+from .campaign import Campaign
+
 __all__ = [
+    "Campaign",
     "CentrodeError",
     "Mechanism",
     "Problem",

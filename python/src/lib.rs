@@ -2164,12 +2164,57 @@ impl SynthesisResult {
 
 /// The compiled core of the centrode package (Rust): problems, mechanisms, their analysis,
 /// synthesis problems and optimizers; see the package `centrode` and docs/python.md.
+/// Plans the campaign file `file` into the folder `out` (as `centrode campaign plan`);
+/// returns the manifest's JSON text.
+#[pyfunction]
+fn _campaign_plan(file: PathBuf, out: PathBuf) -> PyResult<String> {
+    let c = centrode::campaign::Campaign::load(&file).map_err(err)?;
+    let m = centrode::campaign::plan(&c, &out).map_err(err)?;
+    serde_json::to_string(&m).map_err(err)
+}
+
+/// Runs the task `id` of the campaign in `dir` and writes its result (as a shard of
+/// `centrode campaign run` does); returns the result's JSON text. Ctrl-C stops it
+/// (KeyboardInterrupt; nothing is written).
+#[pyfunction]
+fn _campaign_run_task(py: Python<'_>, dir: PathBuf, id: String) -> PyResult<String> {
+    let m = centrode::campaign::Manifest::load(&dir).map_err(err)?;
+    let task = m
+        .tasks
+        .iter()
+        .find(|t| t.id == id)
+        .cloned()
+        .ok_or_else(|| {
+            err(format!(
+                "{}: no task {id}",
+                dir.join("manifest.json").display()
+            ))
+        })?;
+    let pool = Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .map_err(|e| err(format!("threads: {e}")))?,
+    );
+    let outcome = interruptible(py, &pool, move |flag| {
+        match centrode::campaign::run_task(&dir, &m, &task, flag) {
+            Ok(Some(r)) => Ok(Ok(r)),
+            Ok(None) => Err(()),
+            Err(e) => Ok(Err(e.to_string())),
+        }
+    })?;
+    let result = outcome.map_err(err)?;
+    serde_json::to_string(&result).map_err(err)
+}
+
 #[pymodule]
 fn _centrode(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Problem>()?;
     m.add_class::<Mechanism>()?;
     m.add_class::<SynthesisProblem>()?;
     m.add_class::<SynthesisResult>()?;
+    m.add_function(wrap_pyfunction!(_campaign_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(_campaign_run_task, m)?)?;
     m.add("CentrodeError", m.py().get_type::<CentrodeError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

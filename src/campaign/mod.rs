@@ -2,7 +2,7 @@
 //! run by shards of any job runner (a Slurm job array, a Kubernetes indexed Job, an AWS
 //! Batch array job, GNU parallel), resumable, merged into one comparison.
 //!
-//! The data flow: the campaign file ([`file`]) -> the plan ([`manifest`]: every task with
+//! The data flow: the campaign file ([`mod@file`]) -> the plan ([`manifest`]: every task with
 //! its id, a snapshot of every problem) -> shards running tasks into `results/` ([`run`]) ->
 //! the merge into tables and profiles (`merge`, with the `report` feature) and the Slurm
 //! scripts (`slurm`).

@@ -57,7 +57,7 @@ pub fn profile_plot(
         .iter()
         .flat_map(|p| p.values.iter().flatten())
         .map(|&x| map(x))
-        .fold(if log2 { 1.0 } else { 1.0 }, f64::max)
+        .fold(1.0, f64::max)
         * 1.05;
     let mut svg = String::new();
     {
