@@ -223,7 +223,7 @@ impl Campaign {
             .unwrap_or(Path::new("."));
         let mut problems: Vec<PathBuf> = Vec::new();
         for pattern in &spec.problems {
-            let full = base.join(pattern);
+            let full = lexical(&base.join(pattern));
             let matches: Vec<PathBuf> = if pattern.contains(['*', '?', '[']) {
                 let text = full.to_str().ok_or_else(|| {
                     bad("problems", format!("\"{pattern}\": the path is not UTF-8"))
@@ -262,4 +262,29 @@ impl Campaign {
             spec,
         })
     }
+}
+
+/// `path` with `.` and `dir/..` taken out lexically (`problems/campaigns/../a.toml` ->
+/// `problems/a.toml`), as the manifest and the tables name it.
+fn lexical(path: &Path) -> PathBuf {
+    use std::path::Component;
+    let mut out = PathBuf::new();
+    for c in path.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                let last = out.components().next_back();
+                if matches!(last, Some(Component::Normal(_))) {
+                    out.pop();
+                } else if !matches!(last, Some(Component::RootDir | Component::Prefix(_))) {
+                    out.push("..");
+                }
+            }
+            other => out.push(other.as_os_str()),
+        }
+    }
+    if out.as_os_str().is_empty() {
+        out.push(".");
+    }
+    out
 }
