@@ -38,7 +38,16 @@ fn good() -> String {
 fn toml_syntax_error_gives_line_and_column() {
     let text = good().replace("link2 = [\"A\", \"P1\"]", "link2 = [\"A\", \"P1\"");
     let e = fails(&text, &["line"]);
-    assert!(e.contains("column") || e.contains(':'), "{e}");
+    // The array left open on its line is found at the start of the next one.
+    let open = text
+        .lines()
+        .position(|l| l.trim_end().ends_with("link2 = [\"A\", \"P1\""))
+        .unwrap()
+        + 1;
+    assert!(
+        e.contains(&format!("TOML parse error at line {}, column 1", open + 1)),
+        "{e}"
+    );
 }
 
 #[test]

@@ -52,9 +52,27 @@ P1_vx,P1_vy,P2_vx,P2_vy,P3_vx,P3_vy,P4_vx,P4_vy,P5_vx,P5_vy,\
 icr_link3_link1_x,icr_link3_link1_y,icr_link6_link4_x,icr_link6_link4_y,icr_link6_link1_x,icr_link6_link1_y,residual,assembled,other_mode"
     );
     assert_eq!(csv.lines().count(), 362);
+    // At phi = 0 (no rotation of the input) the linkage is in the file's own pose: every
+    // point where the file puts it, a reference independent of the solver.
     let row0: Vec<&str> = csv.lines().nth(181).unwrap().split(',').collect();
     assert_eq!(row0[0], "0.0");
-    assert_eq!(row0[1], "-5.820789");
+    let problem = centrode::problem::Problem::load(&p).unwrap();
+    let names: Vec<&str> = header.split(',').collect();
+    let mut compared = 0;
+    for (name, spec) in &problem.file.points {
+        for (axis, value) in [("x", spec.x), ("y", spec.y)] {
+            let Some(col) = names.iter().position(|c| *c == format!("{name}_{axis}")) else {
+                continue;
+            };
+            let got: f64 = row0[col].parse().unwrap();
+            assert!(
+                (got - value).abs() <= 1e-9,
+                "{name}_{axis}: {got} against the file's {value}"
+            );
+            compared += 1;
+        }
+    }
+    assert_eq!(compared, 10, "the five moving points");
     assert_eq!(row0[row0.len() - 2..], ["true", "false"]);
     let svg = std::fs::read_to_string(out.join("analysis.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("centre of link6 relative to link1"));
@@ -130,7 +148,11 @@ fn bench_prints_every_case_its_speed_ups_and_the_machine_ceiling() {
 }
 
 #[test]
-fn synth_reports_the_design_as_a_mechanism_and_how_sure_it_is() {
+fn synth_reports_the_design_as_a_mechanism_and_how_sure_it_is_a_regression_guard_of_the_knee_answer(
+) {
+    // A regression guard: the RMS, limits and constraint lines are this program's own answer
+    // on knee_fourbar (docs/results.md: the same minimum from every seed), pinned so that a
+    // change of the answer is seen; they are not an independent reference.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
     let file = crate::common::problem_path("knee_fourbar.toml");

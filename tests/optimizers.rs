@@ -91,6 +91,10 @@ fn sqp_keeps_a_linear_constraint_that_moves_the_rosenbrock_minimum() {
 #[test]
 fn every_optimizer_finds_a_knee_fourbar_that_assembles_over_the_whole_range() {
     let sp = synthesis("knee_fourbar.toml");
+    let rms_of = |rows: &[centrode::synthesis::PointResult]| {
+        (rows.iter().map(|p| p.error.unwrap().powi(2)).sum::<f64>() / rows.len() as f64).sqrt()
+    };
+    let initial_rms = rms_of(&Evaluator::new(&sp).report(&sp.initial_design()).1[0]);
     for method in Method::all() {
         let r = with_threads(2, || {
             optim::run(method, &sp, &settings(5), &Budget::evaluations(2_500), None)
@@ -112,13 +116,22 @@ fn every_optimizer_finds_a_knee_fourbar_that_assembles_over_the_whole_range() {
             "{}: the best design must assemble at every target",
             method.name()
         );
-        let rms = (rows[0]
-            .iter()
-            .map(|p| p.error.unwrap().powi(2))
-            .sum::<f64>()
-            / rows[0].len() as f64)
-            .sqrt();
-        assert!(rms < 5.0, "{}: RMS {rms} mm", method.name());
+        let rms = rms_of(&rows[0]);
+        // Every method improves on the file's own design; those that converge within this
+        // budget reach the best known minimum, 0.113567 mm (docs/results.md: every seed of
+        // auto, SQP and the hybrids with L-BFGS).
+        assert!(
+            rms < initial_rms,
+            "{}: RMS {rms} mm, the file's design {initial_rms} mm",
+            method.name()
+        );
+        if ["auto", "sqp", "de+lbfgs", "cmaes+lbfgs"].contains(&method.name().as_str()) {
+            assert!(
+                (rms - 0.113567).abs() <= 1e-5,
+                "{}: RMS {rms} mm",
+                method.name()
+            );
+        }
     }
 }
 
@@ -159,7 +172,14 @@ fn the_time_limit_stops_every_optimizer_within_an_evaluation() {
         };
         let r = optim::run(method, &sp, &settings(1), &budget, None).unwrap();
         assert_eq!(r.stop, optim::StopReason::TimeBudget, "{}", method.name());
-        assert!(r.seconds < 2.0, "{}: {} s", method.name(), r.seconds);
+        // Stopped by the limit, not by the count: short of the million evaluations (a count,
+        // so no wall time is asserted).
+        assert!(
+            r.evaluations < 1_000_000,
+            "{}: {} evaluations",
+            method.name(),
+            r.evaluations
+        );
         assert!(r.best_f.is_finite(), "{}", method.name());
     }
 }

@@ -113,7 +113,9 @@ fn body_rates_are_the_derivatives_of_the_body_angles() {
     for (name, m, req) in cases() {
         let phis: Vec<f64> = req.phi.iter().copied().step_by(11).collect();
         let a = stencil(&m, &phis, h);
-        for body in a.body_motion(&m) {
+        let bodies = a.body_motion(&m);
+        let mut checked = 0;
+        for body in &bodies {
             for k in 0..phis.len() {
                 let (lo, mid, hi) = (3 * k, 3 * k + 1, 3 * k + 2);
                 let (Some(w), Some(al), Some(wl), Some(wh)) = (
@@ -135,8 +137,16 @@ fn body_rates_are_the_derivatives_of_the_body_angles() {
                     (al - domega).abs() <= 1e-5 * al.abs().max(1.0),
                     "{name} {b}: alpha {al} vs {domega}"
                 );
+                checked += 1;
             }
         }
+        // Inputs where a stencil point does not assemble are skipped: at least half of them
+        // compared, for every body.
+        assert!(
+            checked >= bodies.len() * phis.len() / 2,
+            "{name}: only {checked} of {} body-inputs compared",
+            bodies.len() * phis.len()
+        );
     }
 }
 

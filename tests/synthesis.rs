@@ -188,7 +188,7 @@ fn optimizers_give_the_same_result_for_any_thread_count() {
         assert_eq!(a.best_z, b.best_z);
         assert_eq!(a.evaluations, b.evaluations);
         assert!(
-            a.evaluations <= 900 + 4 * 5_000,
+            a.evaluations <= 900,
             "{} respects its budget",
             method.name()
         );
@@ -557,7 +557,6 @@ fn compare_writes_its_tables_plot_and_best_designs_reproducibly() {
             "{}",
             x.optimizer
         );
-        assert!(x.best <= x.median && x.median <= x.worst);
         assert_eq!(
             x.median_cost,
             x.median_evaluations - x.median_gradient_evaluations
@@ -580,6 +579,28 @@ fn compare_writes_its_tables_plot_and_best_designs_reproducibly() {
             .count(),
         1 + 3 * 2
     );
+    // Each row's best, median and worst are those of its two runs in runs.csv.
+    #[derive(serde::Deserialize)]
+    struct Run {
+        optimizer: String,
+        best: f64,
+    }
+    let runs: Vec<Run> = csv::Reader::from_path(out.join("runs.csv"))
+        .unwrap()
+        .deserialize()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    for row in &a {
+        let f: Vec<f64> = runs
+            .iter()
+            .filter(|r| r.optimizer == row.optimizer)
+            .map(|r| r.best)
+            .collect();
+        assert_eq!(f.len(), 2, "{}", row.optimizer);
+        let (lo, hi) = (f[0].min(f[1]), f[0].max(f[1]));
+        assert_eq!((row.best, row.worst), (lo, hi), "{}", row.optimizer);
+        assert_eq!(row.median, 0.5 * (f[0] + f[1]), "{}", row.optimizer);
+    }
     assert!(std::fs::read_to_string(out.join("convergence.svg"))
         .unwrap()
         .contains("cmaes+lbfgs"));

@@ -41,3 +41,4 @@ r = differential_evolution(
 seconds = time.perf_counter() - start
 print(f"scipy differential_evolution: F = {r.fun:.6f} after {evaluations} evaluations in {seconds:.1f} s")
 print(f"  ({evaluations / seconds:.0f} evaluations per second through objectives(Z))")
+print(f"  scipy's nfev {r.nfev}; x = {' '.join(f'{v:.17g}' for v in r.x)}")

@@ -2162,8 +2162,6 @@ impl SynthesisResult {
     }
 }
 
-/// The compiled core of the centrode package (Rust): problems, mechanisms, their analysis,
-/// synthesis problems and optimizers; see the package `centrode` and docs/python.md.
 /// Plans the campaign file `file` into the folder `out` (as `centrode campaign plan`);
 /// returns the manifest's JSON text.
 #[pyfunction]
@@ -2207,6 +2205,8 @@ fn _campaign_run_task(py: Python<'_>, dir: PathBuf, id: String) -> PyResult<Stri
     serde_json::to_string(&result).map_err(err)
 }
 
+/// The compiled core of the centrode package (Rust): problems, mechanisms, their analysis,
+/// synthesis problems and optimizers; see the package `centrode` and docs/python.md.
 #[pymodule]
 fn _centrode(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Problem>()?;

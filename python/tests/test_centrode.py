@@ -54,7 +54,7 @@ def test_errors_carry_the_messages_of_the_command_line(tmp_path):
     with pytest.raises(FileNotFoundError, match="missing.toml") as missing:
         centrode.Problem.load(tmp_path / "missing.toml")
     assert missing.value.filename == str(tmp_path / "missing.toml")
-    with pytest.raises(centrode.CentrodeError, match="no \\[synthesis\\]|synthesis"):
+    with pytest.raises(centrode.CentrodeError, match=r"crank_rocker.toml: \[synthesis\]: the file has no \[synthesis\] section$"):
         centrode.Problem.load(PROBLEMS / "crank_rocker.toml").synthesis()
 
 
@@ -124,7 +124,9 @@ def test_accelerations_and_centres_at_infinity():
     assert np.isinf(a["centres"][0, 0]).any()
     # The crank pin turns at unit rate about A: x'' = -(x_P1 - x_A).
     i, o = m.points.index("P1"), m.points.index("A")
-    assert np.allclose(a["accelerations"][:, i], -(a["positions"][:, i] - a["positions"][:, o]), atol=1e-12)
+    np.testing.assert_allclose(
+        a["accelerations"][:, i], -(a["positions"][:, i] - a["positions"][:, o]), rtol=0, atol=1e-12
+    )
 
 
 def test_a_mechanism_from_dicts_matches_its_file():
@@ -179,8 +181,21 @@ def test_gradient_matches_finite_differences_and_residuals_the_objective(knee):
         assert j.shape == (r.shape[0], 8)
         assert abs(r @ r - f) <= 1e-10 * (1.0 + f)
         assert np.allclose(2 * j.T @ r, g, rtol=1e-7, atol=1e-7)
-    g, jg = sp.constraints(sp.x0), sp.constraint_jacobian(sp.x0)
-    assert jg.shape == (g.shape[0], 8)
+    # The constraints' Jacobian against central differences, entry by entry.
+    z = sp.x0
+    g, jg = sp.constraints(z), sp.constraint_jacobian(z)
+    assert g.shape[0] >= 1 and jg.shape == (g.shape[0], 8)
+    compared = 0
+    for i in range(8):
+        h = 1e-6 * (1.0 + abs(z[i]))
+        zp, zm = z.copy(), z.copy()
+        zp[i] += h
+        zm[i] -= h
+        fd = (sp.constraints(zp) - sp.constraints(zm)) / (2 * h)
+        for k in range(g.shape[0]):
+            assert abs(fd[k] - jg[k, i]) <= 1e-6 * (1.0 + abs(fd[k])), (k, i, fd[k], jg[k, i])
+            compared += 1
+    assert compared == 8 * g.shape[0]
 
 
 def test_the_batch_equals_single_calls_for_any_thread_count(knee):
@@ -202,7 +217,9 @@ def test_synthesize_gives_the_program_s_result_bit_for_bit(knee, tmp_path):
     rep = r.report()
     assert rep["objective"] == cli["objective"] == r.objective
     assert rep["design"] == cli["design"]
-    assert r.feasible and r.rms_error == pytest.approx(0.1136, abs=1e-4)
+    # 0.1136 mm: the minimum that scipy's least_squares reaches independently from 40 starts on
+    # the same residuals (test_examples.py).
+    assert r.feasible and r.rms_error == pytest.approx(0.113567, abs=1e-6)
     assert r.z.shape == (8,) and [n for n, _ in r.design] == knee.synthesis().names
     assert dict(r.design) == r.report()["design"]  # the file's units, as the report gives them
     # The inputs as the file gives them (phi = -flexion, flexion in steps of 5 degrees), not
@@ -220,12 +237,35 @@ def test_synthesize_gives_the_program_s_result_bit_for_bit(knee, tmp_path):
 
 
 def test_ctrl_c_interrupts_a_long_run():
+    # SIGINT raised only once the run has provably started (its first progress callback),
+    # by a thread that is always released and joined: no timer, nothing left behind.
     sp = centrode.Problem.load(PROBLEMS / "knee_sixbar.toml").synthesis()
-    timer = threading.Timer(0.5, lambda: signal.raise_signal(signal.SIGINT))
-    timer.start()
-    with pytest.raises(KeyboardInterrupt, match="interrupted"):
-        sp.synthesize("de", seed=1, budget=10_000_000, seconds=60)
-    timer.cancel()
+    started = threading.Event()
+    done = threading.Event()
+    calls = []
+
+    def raise_once_started():
+        started.wait()
+        if not done.is_set():
+            signal.raise_signal(signal.SIGINT)
+
+    def callback(nfev, fun):
+        calls.append(nfev)
+        started.set()
+
+    raiser = threading.Thread(target=raise_once_started)
+    raiser.start()
+    try:
+        # Delivered between callbacks it stops the run ("synthesis interrupted after ...");
+        # delivered while the callback runs it is raised from the callback: either way the
+        # run stops with KeyboardInterrupt.
+        with pytest.raises(KeyboardInterrupt):
+            sp.synthesize("de", seed=1, budget=10_000_000, seconds=600, callback=callback)
+    finally:
+        done.set()
+        started.set()
+        raiser.join()
+    assert calls and calls[0] >= 1
 
 
 def test_paths_of_many_designs_are_each_designs_analysis():

@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -29,7 +30,21 @@ def test_least_squares_reaches_centrodes_optimum():
 def test_differential_evolution_runs_on_the_batch():
     pytest.importorskip("scipy")
     out = run("differential_evolution.py")
-    assert re.search(r"F = [0-9.]+ after [0-9]+ evaluations", out), out
+    m = re.search(r"F = ([0-9.]+) after ([0-9]+) evaluations", out)
+    assert m, out
+    f, evaluations = float(m.group(1)), int(m.group(2))
+    nfev = int(re.search(r"scipy's nfev ([0-9]+);", out).group(1))
+    x = np.array([float(v) for v in re.search(r"x = (.*)", out).group(1).split()])
+    # Every evaluation went through the batch (scipy's nfev counts the vectorized calls, each
+    # a population of popsize 30 x 8 variables), and the printed F is centrode's objective at
+    # the printed design, below the file's own design's.
+    assert nfev > 0 and evaluations == nfev * 30 * 8
+    import centrode
+
+    sp = centrode.Problem.load(ROOT / "problems" / "knee_fourbar.toml").synthesis()
+    assert x.shape == (8,)
+    assert abs(sp.objective(x) - f) <= 5e-7, (sp.objective(x), f)
+    assert f < sp.objective(sp.x0)
 
 
 def test_the_snippets_of_docs_python_md_run_as_written():

@@ -313,10 +313,13 @@ mod tests {
             let mut l = a.clone();
             let factored = cholesky_factor(&mut l, n).is_ok();
             // The reference: positive definite iff every leading minor's LU pivot (no
-            // pivoting) is positive.
+            // pivoting) is positive; the smallest pivot met says how near singular it is.
             let mut u = a.clone();
             let mut pd = true;
+            let mut smallest = f64::INFINITY;
+            let scale = (0..n).fold(0.0f64, |m, i| m.max(a[i * n + i].abs())).max(1e-300);
             for k in 0..n {
+                smallest = smallest.min(u[k * n + k]);
                 if u[k * n + k] <= 1e-14 * n as f64 {
                     pd = false;
                     break;
@@ -331,8 +334,11 @@ mod tests {
             if shift > 1e-6 {
                 prop_assert!(factored);
             }
+            // Where the two disagree the matrix is singular to rounding: a factored matrix
+            // has no pivot clearly negative, a rejected one none clearly positive.
+            let rounding = 1e-9 * scale;
             if factored {
-                prop_assert!(pd || shift.abs() < 1e-6);
+                prop_assert!(pd || smallest >= -rounding, "factored with pivot {}", smallest);
                 let mut x = rhs.clone();
                 cholesky_solve(&l, n, &mut x);
                 for i in 0..n {
@@ -341,7 +347,7 @@ mod tests {
                     prop_assert!((ax - rhs[i]).abs() <= 1e-9 * scale, "row {}: {} vs {}", i, ax, rhs[i]);
                 }
             } else {
-                prop_assert!(!pd || shift < 1e-6);
+                prop_assert!(!pd || smallest <= rounding, "rejected with every pivot at least {}", smallest);
             }
         }
     }

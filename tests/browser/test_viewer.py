@@ -2,15 +2,14 @@
 
 The page is loaded from disk; the test moves the slider to given inputs and checks that the
 drawn joints are where the analysis CSV puts them, presses play and checks that the frame
-advances, measures the frame rate while playing, and saves screenshots to
-target/browser/. It fails on any console error, page error or request leaving the page.
+advances to a pose drawn where the analysis puts it, and saves screenshots to
+target/browser/ (the frame rate while playing is measured by benches/viewer_fps.py). It fails on any console error, page error or request leaving the page.
 
 Run by `tests/run-all.sh` (which `.ci/run` runs) with the release binary built:
     python3 -m pytest tests/browser
 """
 
 import csv
-import json
 import math
 import os
 import subprocess
@@ -117,32 +116,33 @@ def test_the_slider_puts_the_joints_where_the_analysis_does(browser_context, tmp
     view.close()
 
 
-def test_play_advances_the_frame_smoothly(browser_context, tmp_path):
-    html, _ = analysis("paper_sixbar.toml", tmp_path)
+def test_play_advances_the_frame_and_draws_the_pose_of_each_frame(browser_context, tmp_path):
+    # Deterministic: the frame reached by playing (whenever the browser gets there) is drawn
+    # where the analysis puts it, as is the frame it started from. The frame rate is a
+    # benchmark (benches/viewer_fps.py), not a test.
+    html, rows = analysis("paper_sixbar.toml", tmp_path)
+    by_phi = {round(float(r["phi_deg"]), 9): r for r in rows}
+    scale = max(abs(float(v)) for r in rows for k, v in r.items() if k.endswith(("_x", "_y")) and v)
     view = Page(browser_context, html)
     start = view.page.evaluate("window.centrodeViewer.frame()")
+    before = view.joints()
     view.page.click("#play")
     assert view.page.evaluate("window.centrodeViewer.playing()")
-    # Frames painted per second while playing, over two seconds.
-    fps = view.page.evaluate(
-        """() => new Promise(done => {
-             let frames = 0; const t0 = performance.now();
-             function tick(now) {
-               frames++;
-               if (now - t0 < 2000) requestAnimationFrame(tick);
-               else done(frames * 1000 / (now - t0));
-             }
-             requestAnimationFrame(tick);
-           })"""
-    )
-    later = view.page.evaluate("window.centrodeViewer.frame()")
-    assert later != start, "play must advance the frame"
+    view.page.wait_for_function(f"window.centrodeViewer.frame() !== {start}")
     view.page.click("#play")
     assert not view.page.evaluate("window.centrodeViewer.playing()")
-    SHOTS.mkdir(parents=True, exist_ok=True)
-    (SHOTS / "fps.json").write_text(json.dumps({"paper_sixbar_fps": fps}))
-    print(f"frames per second while playing the paper six-bar: {fps:.1f}")
-    assert fps >= 20, f"{fps:.1f} frames per second"
+    later = view.page.evaluate("window.centrodeViewer.frame()")
+    after = view.joints()
+    assert later != start, "play must advance the frame"
+    compared = 0
+    for k, joints in [(start, before), (later, after)]:
+        row = by_phi[round(view.page.evaluate(f"window.centrodeViewer.phiDeg({k})"), 9)]
+        for name, (x, y) in joints.items():
+            assert abs(x - float(row[f"{name}_x"])) <= 1e-6 * scale, (k, name, x)
+            assert abs(y - float(row[f"{name}_y"])) <= 1e-6 * scale, (k, name, y)
+            compared += 1
+    assert compared >= 2 * 5, compared
+    assert before != after, "the two frames are drawn at different poses"
     view.close()
 
 
