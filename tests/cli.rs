@@ -321,12 +321,45 @@ fn the_html_viewer_is_one_self_contained_page_with_the_sweep() {
     let rows: Vec<&str> = csv.lines().skip(1).collect();
     assert_eq!(view["phi_deg"].as_array().unwrap().len(), rows.len());
     assert_eq!(view["centres"].as_array().unwrap().len(), 3);
-    let first: Vec<f64> = rows[0]
-        .split(',')
-        .take(3)
-        .map(|v| v.parse().unwrap())
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let names: Vec<&str> = view["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
         .collect();
-    assert_eq!(view["phi_deg"][0].as_f64().unwrap(), first[0]);
+    let mut compared = 0;
+    for (k, row) in rows.iter().enumerate() {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(
+            view["phi_deg"][k].as_f64().unwrap(),
+            cells[0].parse::<f64>().unwrap()
+        );
+        for (c, column) in header.iter().enumerate() {
+            let Some((point, axis)) = column.rsplit_once('_') else {
+                continue;
+            };
+            let Some(i) = names.iter().position(|n| *n == point) else {
+                continue;
+            };
+            let slot = 2 * i + usize::from(axis == "y");
+            if axis != "x" && axis != "y" {
+                continue;
+            }
+            let drawn = view["x"][k][slot].as_f64().unwrap();
+            let written: f64 = cells[c].parse().unwrap();
+            assert!(
+                (drawn - written).abs() <= 1e-9 * (1.0 + written.abs()),
+                "row {k} {column}: {drawn} against {written}"
+            );
+            compared += 1;
+        }
+    }
+    assert_eq!(
+        compared,
+        rows.len() * 10,
+        "the five moving points of every row"
+    );
     // `view` writes the same kind of page next to a problem file.
     let copy = dir.path().join("six.toml");
     std::fs::copy(&problem, &copy).unwrap();
