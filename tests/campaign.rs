@@ -249,6 +249,13 @@ fn a_merge_reports_corrupt_and_foreign_files_and_leftover_temporaries_and_merges
     std::fs::write(results.join(format!(".{}.json.tmp999", m.tasks[1].id)), "{").unwrap();
     let (ok, out, err) = centrode(&["campaign", "merge", d]);
     assert!(!ok, "task 1 has no valid result");
+    let code = Command::new(env!("CARGO_BIN_EXE_centrode"))
+        .args(["campaign", "merge", d])
+        .output()
+        .unwrap()
+        .status
+        .code();
+    assert_eq!(code, Some(1), "incomplete: status 1 (a bad file gives 2)");
     assert!(
         out.contains(&format!(
             "rejected results/{}.json: not a task result",
@@ -265,7 +272,10 @@ fn a_merge_reports_corrupt_and_foreign_files_and_leftover_temporaries_and_merges
         "{out}"
     );
     assert!(out.contains("1 temporary file(s) of killed runs"), "{out}");
-    assert!(err.contains("1 of 2 tasks have no result"), "{err}");
+    assert!(
+        err.contains("incomplete: 1 of 2 tasks have no result"),
+        "{err}"
+    );
     let rejected = std::fs::read_to_string(dir.join("merged/rejected.csv")).unwrap();
     assert_eq!(rejected.lines().count(), 4, "{rejected}");
     let summary = std::fs::read_to_string(dir.join("merged/summary.md")).unwrap();

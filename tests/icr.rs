@@ -415,3 +415,30 @@ fn kennedy_jacobians_match_finite_differences_of_the_pose() {
         assert!(compared > 100, "{name}: {compared}");
     }
 }
+
+#[test]
+fn a_homogeneous_point_is_finite_at_infinity_or_undefined_as_its_coordinates_say() {
+    let of = |x: f64, y: f64, z: f64| Icr::from_homogeneous(Vec3::new(x, y, z), 2.0);
+    // Finite: (x, y) / z in units of the length.
+    assert_eq!(of(2.0, 4.0, 2.0), Icr::Finite(Vec2::new(2.0, 4.0)));
+    // At infinity where z is below FAR of |(x, y)|: the unit direction.
+    assert_eq!(
+        of(3.0, 0.0, 0.0),
+        Icr::AtInfinity {
+            direction: Vec2::new(1.0, 0.0)
+        }
+    );
+    assert_eq!(
+        of(0.0, -2.0, 1e-13),
+        Icr::AtInfinity {
+            direction: Vec2::new(0.0, -1.0)
+        }
+    );
+    // Undefined: the zero point, and any coordinate not finite (each one alone).
+    assert_eq!(of(0.0, 0.0, 0.0), Icr::Undefined);
+    for bad in [f64::NAN, f64::INFINITY] {
+        assert_eq!(of(bad, 1.0, 1.0), Icr::Undefined);
+        assert_eq!(of(1.0, bad, 1.0), Icr::Undefined);
+        assert_eq!(of(1.0, 1.0, bad), Icr::Undefined);
+    }
+}

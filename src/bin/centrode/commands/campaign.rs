@@ -149,12 +149,15 @@ pub fn command(a: &Args) -> Result<()> {
                 say!("{} temporary file(s) of killed runs in results/ (removed when their tasks run)", merged.temporaries.len());
             }
             if !merged.missing.is_empty() {
-                anyhow::bail!(
-                    "{} of {} tasks have no result (listed in {}/missing.csv); run their shards again",
+                // Incomplete, not an error of input: the tables are written (status 1, where
+                // a bad file gives 2).
+                eprintln!(
+                    "incomplete: {} of {} tasks have no result (listed in {}/missing.csv); run their shards again",
                     merged.missing.len(),
                     m.tasks.len(),
                     out.display()
                 );
+                std::process::exit(1);
             }
             Ok(())
         }
