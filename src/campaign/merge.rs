@@ -22,7 +22,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::manifest::{Manifest, Task};
-use super::run::{read_result, result_path, timing_path, TaskResult, TaskTiming};
+use super::run::{read_result, timing_path, TaskResult, TaskTiming};
 use super::CampaignError;
 use crate::optim::statistics::{family, median, summarise};
 use crate::optim::{Method, OptimResult};
@@ -112,13 +112,7 @@ struct ProfileLine<'a> {
 }
 
 fn csv<T: Serialize>(rows: &[T]) -> Result<Vec<u8>, CampaignError> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in rows {
-        w.serialize(r)
-            .map_err(|e| CampaignError::file(Path::new("merged"), e.to_string()))?;
-    }
-    w.into_inner()
-        .map_err(|e| CampaignError::file(Path::new("merged"), e.to_string()))
+    crate::report::csv_of(rows).map_err(|e| CampaignError::file(Path::new("merged"), e.to_string()))
 }
 
 /// A number for a table: 4 significant digits in scientific notation.
@@ -245,14 +239,17 @@ pub fn merge(dir: &Path, manifest: &Manifest) -> Result<Merged, CampaignError> {
         .collect::<Result<_, _>>()?;
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
     let mut summary: Vec<SummaryRow> = Vec::new();
-    let mut profile_lines: Vec<(u64, ProfileLine)> = Vec::new();
-    let result_of = |p: usize, o: &str, seed: u64, b: u64| {
-        manifest
-            .tasks
-            .iter()
-            .find(|t| t.problem == p && t.optimizer == o && t.seed == seed && t.budget == b)
-            .and_then(|t| results.get(&t.id))
-    };
+    let mut profile_lines: Vec<(u64, usize, ProfileLine)> = Vec::new();
+    // Each task's result by (problem, optimizer, seed, budget).
+    let by_run: BTreeMap<(usize, &str, u64, u64), &TaskResult> = manifest
+        .tasks
+        .iter()
+        .filter_map(|t| {
+            let r = results.get(&t.id)?;
+            Some(((t.problem, t.optimizer.as_str(), t.seed, t.budget), r))
+        })
+        .collect();
+    let result_of = |p: usize, o: &str, seed: u64, b: u64| by_run.get(&(p, o, seed, b)).copied();
     for (p, entry) in manifest.problems.iter().enumerate() {
         // f_L over every run of the problem.
         let f_low = results
@@ -313,6 +310,7 @@ pub fn merge(dir: &Path, manifest: &Manifest) -> Result<Merged, CampaignError> {
                     let t = r.history.iter().find(|h| h.1 <= target).map(|h| h.0);
                     profile_lines.push((
                         b,
+                        p,
                         ProfileLine {
                             budget: b,
                             problem: &entry.name,
@@ -348,14 +346,9 @@ pub fn merge(dir: &Path, manifest: &Manifest) -> Result<Merged, CampaignError> {
     let mut profiles_csv: Vec<ProfileLine> = Vec::new();
     for &b in &manifest.budgets {
         let mut instances: BTreeMap<(usize, u64), Vec<usize>> = BTreeMap::new();
-        for (k, (budget, line)) in profile_lines.iter().enumerate() {
+        for (k, (budget, p, line)) in profile_lines.iter().enumerate() {
             if *budget == b {
-                let p = manifest
-                    .problems
-                    .iter()
-                    .position(|e| e.name == line.problem)
-                    .unwrap_or(0);
-                instances.entry((p, line.seed)).or_default().push(k);
+                instances.entry((*p, line.seed)).or_default().push(k);
             }
         }
         let complete: Vec<Vec<usize>> = instances
@@ -375,10 +368,10 @@ pub fn merge(dir: &Path, manifest: &Manifest) -> Result<Merged, CampaignError> {
         for ks in &complete {
             let best = ks
                 .iter()
-                .filter_map(|&k| profile_lines[k].1.evaluations_to_converge)
+                .filter_map(|&k| profile_lines[k].2.evaluations_to_converge)
                 .min();
             for &k in ks {
-                let line = &mut profile_lines[k].1;
+                let line = &mut profile_lines[k].2;
                 let s = manifest
                     .optimizers
                     .iter()
@@ -425,7 +418,7 @@ pub fn merge(dir: &Path, manifest: &Manifest) -> Result<Merged, CampaignError> {
             profile_lines
                 .iter()
                 .filter(|l| l.0 == b)
-                .map(|l| l.1.clone()),
+                .map(|l| l.2.clone()),
         );
     }
     files.push(("profiles.csv".into(), csv(&profiles_csv)?));
@@ -648,12 +641,4 @@ fn timing_markdown(
         }
     }
     s
-}
-
-/// Whether `dir/results/<id>.json` exists for every task.
-pub fn is_complete(dir: &Path, manifest: &Manifest) -> bool {
-    manifest
-        .tasks
-        .iter()
-        .all(|t| result_path(dir, &t.id).is_file())
 }
