@@ -253,6 +253,10 @@ def test_ctrl_c_interrupts_a_long_run():
         calls.append(nfev)
         started.set()
 
+    # Python's own Ctrl-C handler for the test: a shell that starts a job in the background
+    # (`cmd &`, nohup) hands it SIGINT ignored, and Python keeps it so; the run would then
+    # rightly go on to its budget.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     raiser = threading.Thread(target=raise_once_started)
     raiser.start()
     try:
@@ -265,6 +269,7 @@ def test_ctrl_c_interrupts_a_long_run():
         done.set()
         started.set()
         raiser.join()
+        signal.signal(signal.SIGINT, previous)
     assert calls and calls[0] >= 1
 
 
