@@ -153,6 +153,7 @@ fn check_residuals(sp: &SynthesisProblem, trials: usize, spread: f64, seed: u64)
     let n = sp.n();
     let m = ev.n_penalized_residuals();
     let (mut r, mut jac, mut grad) = (vec![0.0; m], vec![0.0; m * n], vec![0.0; n]);
+    let (mut columns, mut entries) = (0, 0);
     for _ in 0..trials {
         let z = perturbed(&z0, &lo, &hi, spread, &mut rng);
         let f = ev.objective_and_gradient(&z, &mut grad);
@@ -194,6 +195,7 @@ fn check_residuals(sp: &SynthesisProblem, trials: usize, spread: f64, seed: u64)
             values.push((rp, rm));
         }
         let scale = (0..m).fold(0.0f64, |a, i| a.max(jac[i * n + v].abs()));
+        columns += 1;
         for i in 0..m {
             let fd = (4.0 * cols[1][i] - cols[0][i]) / 3.0;
             let smooth = values.iter().all(|(rp, rm)| {
@@ -201,6 +203,7 @@ fn check_residuals(sp: &SynthesisProblem, trials: usize, spread: f64, seed: u64)
                     && (rp[i] - r[i]).abs() < 1e-3 * (1.0 + r[i].abs())
             });
             if smooth {
+                entries += 1;
                 assert!(
                     (fd - jac[i * n + v]).abs() <= 1e-5 * (1.0 + scale),
                     "{}: J[{i}][{v}] {} vs {fd}",
@@ -210,6 +213,13 @@ fn check_residuals(sp: &SynthesisProblem, trials: usize, spread: f64, seed: u64)
             }
         }
     }
+    // Half the trials or more give a column to compare, most of its entries smooth there.
+    assert!(
+        columns * 2 >= trials && entries * 2 > columns * m,
+        "{}: {columns} columns of {trials} trials, {entries} of {} entries compared",
+        sp.title(),
+        columns * m
+    );
 }
 
 #[test]

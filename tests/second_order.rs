@@ -299,19 +299,20 @@ fn fixed_and_moving_centrodes_roll_on_each_other_without_slipping() {
     // At the initial pose both centrodes touch (the same point), and elsewhere the moving
     // centrode's point, carried by the shank, is the fixed one.
     let p0 = a.sweep.phi.iter().position(|&p| p.abs() < 1e-12);
-    if let Some(k) = p0 {
-        let (f, mv) = (
-            a.centres_at(k)[0].finite().unwrap(),
-            a.centres_at(k)[1].finite().unwrap(),
-        );
-        assert!((f - mv).norm() <= 1e-9);
-    }
+    let k = p0.expect("the initial pose (input 0) is among the inputs");
+    let (f, mv) = (
+        a.centres_at(k)[0].finite().unwrap(),
+        a.centres_at(k)[1].finite().unwrap(),
+    );
+    assert!((f - mv).norm() <= 1e-9);
     let (b0, b1) = m.base_pair(shank);
+    let mut compared = 0;
     for k in (0..a.sweep.len()).step_by(97) {
         let x = a.sweep.pose(k);
         let (Some(f), Some(mv)) = (a.centres_at(k)[0].finite(), a.centres_at(k)[1].finite()) else {
             continue;
         };
+        compared += 1;
         // Carry the moving-frame point with the shank: the same complex ratio to its base pair.
         let (e0, e) = (point(&x0, b1) - point(&x0, b0), point(x, b1) - point(x, b0));
         let c = mv - point(&x0, b0);
@@ -322,6 +323,8 @@ fn fixed_and_moving_centrodes_roll_on_each_other_without_slipping() {
         let carried = point(x, b0) + ratio.0 * e + ratio.1 * centrode::numeric::planar::perp(e);
         assert!((carried - f).norm() <= 1e-9 * m.length_scale(), "input {k}");
     }
+    // The knee's centre is finite over its whole flexion: every sampled input compared.
+    assert_eq!(compared, a.sweep.len().div_ceil(97));
 }
 
 #[test]

@@ -118,10 +118,12 @@ fn same_as_the_general_solver(m: &centrode::Mechanism, plans: bool) {
     }
     assert_eq!(a.assembled, b.assembled);
     let size = m.length_scale();
+    let mut compared = 0;
     for k in 0..phis.len() {
         if !a.assembled[k] {
             continue;
         }
+        compared += 1;
         for (p, q) in a.pose(k).iter().zip(b.pose(k)) {
             assert!((p - q).abs() <= 1e-12 * size, "input {k}: {p} against {q}");
         }
@@ -129,6 +131,14 @@ fn same_as_the_general_solver(m: &centrode::Mechanism, plans: bool) {
             assert!((p - q).abs() <= 1e-9 * size, "input {k}: {p} against {q}");
         }
     }
+    // The slider-cranks and the block turn through the whole circle, the slotted knee through
+    // 150 degrees of it.
+    assert!(
+        compared * 5 >= phis.len() * 2,
+        "{}: {compared} of {} inputs compared",
+        m.points.len(),
+        phis.len()
+    );
 }
 
 #[test]
@@ -679,6 +689,20 @@ fn a_slide_s_travel_limits_are_checked_and_reported_held_or_broken() {
         out.contains("BEYOND its travel -5 to 10 mm: it goes to -7.4956 mm at 80 deg and to 12.6729 mm at 265 deg"),
         "{out}"
     );
+    // The initial position may be either end of the travel.
+    for (travel, says) in [
+        (
+            "[0.0, 13.0]",
+            "BEYOND its travel 0 to 13 mm: it goes to -7.4956 mm at 80 deg",
+        ),
+        (
+            "[-8.0, 0.0]",
+            "BEYOND its travel -8 to 0 mm: it goes to 12.6729 mm at 265 deg",
+        ),
+    ] {
+        let (ok, out, err) = analyze_text(&with(travel));
+        assert!(ok && out.contains(says), "{travel}: {out}{err}");
+    }
     for (travel, says) in [
         ("[5.0, 1.0]", "is empty"),
         ("[1.0, 5.0]", "leaves out the initial position"),

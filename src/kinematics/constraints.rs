@@ -947,16 +947,6 @@ impl ConstraintSet {
         }
     }
 
-    /// Writes q into the moving entries of the full coordinate vector x.
-    pub fn scatter_q(&self, q: &[f64], x: &mut [f64]) {
-        for (p, s) in self.slot.iter().enumerate() {
-            if let Some(s) = s {
-                x[2 * p] = q[2 * s];
-                x[2 * p + 1] = q[2 * s + 1];
-            }
-        }
-    }
-
     /// x += scale dq on the moving entries of the full coordinate vector x (dq per moving
     /// coordinate).
     pub fn add_q(&self, x: &mut [f64], dq: &[f64], scale: f64) {
