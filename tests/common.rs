@@ -144,13 +144,29 @@ pub fn whitworth() -> Mechanism {
 /// along the guide) in a prismatic pair with the ground's guide G1-G2 (D slides; the block
 /// keeps its angle), the rod joined to the block at C.
 pub fn slider_block() -> Mechanism {
+    slider_block_turned(0.0)
+}
+
+/// [`slider_block`] turned by `degrees` about A (its guide no longer along an axis).
+pub fn slider_block_turned(degrees: f64) -> Mechanism {
+    let (s, c) = degrees.to_radians().sin_cos();
+    let at = |x: f64, y: f64| (c * x - s * y, s * x + c * y);
+    let [a, g1, g2, b, p, d] = [
+        (0.0, 0.0),
+        (-20.0, -5.0),
+        (80.0, -5.0),
+        (0.0, 10.0),
+        (37.0, -5.0),
+        (45.0, -3.0),
+    ]
+    .map(|(x, y)| at(x, y));
     centrode::kinematics::MechanismBuilder::new()
-        .fixed("A", 0.0, 0.0)
-        .fixed("G1", -20.0, -5.0)
-        .fixed("G2", 80.0, -5.0)
-        .point("B", 0.0, 10.0)
-        .point("C", 37.0, -5.0)
-        .point("D", 45.0, -3.0)
+        .fixed("A", a.0, a.1)
+        .fixed("G1", g1.0, g1.1)
+        .fixed("G2", g2.0, g2.1)
+        .point("B", b.0, b.1)
+        .point("C", p.0, p.1)
+        .point("D", d.0, d.1)
         .body("ground", ["A", "G1", "G2"])
         .body("crank", ["A", "B"])
         .body("rod", ["B", "C"])

@@ -359,8 +359,14 @@ fn centres_of_many_poses_equal_the_pose_by_pose_centres_bit_for_bit() {
 #[test]
 fn kennedy_jacobians_match_finite_differences_of_the_pose() {
     // d(normalised centre)/dx by the product rule (slides' normals included) against central
-    // differences, at poses of the sweep and off it.
-    for (name, m) in with_slides(["paper_fourbar.toml", "paper_sixbar.toml"]) {
+    // differences, at poses of the sweep and off it; the slider block also with its guide
+    // inclined (no component of the guide's direction or normal zero).
+    let mut mechanisms = with_slides(["paper_fourbar.toml", "paper_sixbar.toml"]);
+    mechanisms.push((
+        "inclined slider block",
+        crate::common::slider_block_turned(30.0),
+    ));
+    for (name, m) in mechanisms {
         let phis: Vec<f64> = (-170..180)
             .step_by(23)
             .map(|d| f64::from(d).to_radians())

@@ -83,6 +83,34 @@ fn every_shipped_problem_gives_the_same_answer_in_any_unit_of_length() {
 }
 
 #[test]
+fn the_sweeper_takes_the_same_steps_in_any_unit_of_length() {
+    // Scaled by a power of two every length is scaled exactly, so each decision of the sweep
+    // (closed form or general solver, a step accepted or rejected, a hand-over near a fold)
+    // must be the same: the steps, the closed-form steps and the rejections are counted.
+    use centrode::kinematics::{Sweep, Sweeper};
+    let mut closed_form = 0;
+    for name in &shipped() {
+        let (m, r) = load_request(name);
+        let stats = |k: f64| {
+            let mut phis = r.phi.clone();
+            if m.input_kind().is_length() {
+                phis.iter_mut().for_each(|s| *s *= k);
+            }
+            let mut sweeper = Sweeper::new(&scaled(&m, k));
+            let mut out = Sweep::default();
+            sweeper.run(&phis, &mut out);
+            sweeper.stats()
+        };
+        let base = stats(1.0);
+        closed_form += base.closed_form_steps;
+        for k in [2f64.powi(-30), 2f64.powi(30)] {
+            assert_eq!(stats(k), base, "{name} scaled by {k:e}");
+        }
+    }
+    assert!(closed_form > 0, "no closed-form step compared");
+}
+
+#[test]
 fn a_parallelogram_turns_through_its_flat_poses_at_every_scale() {
     let full = "{ from = -180.0, to = 180.0, step = 1.0 }";
     // Upright at the start, and flat at the start (all four links on one line).

@@ -1310,3 +1310,53 @@ impl Closure {
         (l.val[0], gt, gp, gg * tt)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Bracket;
+
+    /// Narrows `b` on f until it is `tol` wide; the number of evaluations it took.
+    fn solve(mut b: Bracket, f: impl Fn(f64) -> f64, tol: f64) -> (Bracket, usize) {
+        let mut n = 0;
+        while (b.b - b.a).abs() > tol && b.fa != 0.0 && n < 200 {
+            let c = b.next();
+            let fc = f(c);
+            n += 1;
+            if fc == 0.0 {
+                return (Bracket::new((c, fc), (c, fc)), n);
+            }
+            b.narrow(c, fc, fc.signum() == b.fa.signum());
+        }
+        (b, n)
+    }
+
+    #[test]
+    fn a_secant_step_lands_on_the_root_of_a_line() {
+        // f(x) = 2 (x - 1) on [0, 3]: the secant through (0, -2) and (3, 4) meets 0 at 1.
+        let b = Bracket::new((0.0, -2.0), (3.0, 4.0));
+        assert_eq!(b.next(), 1.0);
+        // Where the secant's root falls outside (equal values at the ends), the midpoint.
+        let flat = Bracket::new((0.0, 1.0), (3.0, 1.0));
+        assert_eq!(flat.next(), 1.5);
+    }
+
+    #[test]
+    fn illinois_closes_a_convex_bracket_from_both_sides_superlinearly() {
+        // x^2 - 2 on [0, 2]: plain regula falsi keeps the end at 2 for ever and closes on
+        // sqrt 2 from one side only (the bracket stays about 0.6 wide); halving the value of
+        // the end kept twice moves it, and the bracket shrinks to 1e-12 in a few steps.
+        let f = |x: f64| x * x - 2.0;
+        let (b, n) = solve(Bracket::new((0.0, f(0.0)), (2.0, f(2.0))), f, 1e-12);
+        assert!((b.b - b.a).abs() <= 1e-12, "[{}, {}] after {n}", b.a, b.b);
+        assert!((b.a - 2f64.sqrt()).abs() <= 1e-12 && (b.b - 2f64.sqrt()).abs() <= 1e-12);
+        assert!(n <= 12, "{n} evaluations");
+        // The end kept twice has its value halved: narrowing a twice halves fb once.
+        let mut h = Bracket::new((0.0, -2.0), (2.0, 2.0));
+        h.narrow(0.5, -1.75, true);
+        assert_eq!(h.fb, 2.0);
+        h.narrow(1.0, -1.0, true);
+        assert_eq!(h.fb, 1.0);
+        h.narrow(1.5, 0.25, false);
+        assert_eq!((h.fa, h.fb, h.b), (-1.0, 0.25, 1.5));
+    }
+}
