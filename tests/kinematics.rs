@@ -507,6 +507,13 @@ fn the_fold_solver_finds_a_limit_position_from_a_pose_before_it() {
                 m.length_scale(),
             )
             .expect("the fold is found");
+        // Newton on the extended system converges quadratically: 7, 6 and 5 evaluations from
+        // 30, 33 and 33.4 degrees (an inexact Jacobian of the system converges, slower).
+        assert!(
+            fold.iterations() <= 7,
+            "from {start_deg}: {} Newton iterations",
+            fold.iterations()
+        );
         assert!(
             (phi.to_degrees() - limit).abs() < 1e-9,
             "from {start_deg}: {} vs {limit}",
@@ -663,6 +670,18 @@ fn a_closest_configuration_continued_with_newton_steps_is_the_same_minimum_soone
     assert!(
         warm_its < plain_its,
         "warm {warm_its} vs plain {plain_its} iterations"
+    );
+    // A guard of the solver's efficiency, counted (10, 28 and 16 iterations here): the
+    // damping's start, the gain ratio, the round-off floor and the line search along the
+    // quartic change how fast it gets there, not where.
+    assert!(
+        first.iterations <= 10 && plain_its <= 28 && warm_its <= 16,
+        "{} first, {plain_its} plain, {warm_its} warm iterations",
+        first.iterations
+    );
+    assert!(
+        lambda > 0.0 && lambda.is_finite(),
+        "the damping handed on: {lambda}"
     );
 }
 

@@ -1335,9 +1335,12 @@ mod tests {
         // f(x) = 2 (x - 1) on [0, 3]: the secant through (0, -2) and (3, 4) meets 0 at 1.
         let b = Bracket::new((0.0, -2.0), (3.0, 4.0));
         assert_eq!(b.next(), 1.0);
-        // Where the secant's root falls outside (equal values at the ends), the midpoint.
+        // Where the secant's root is not finite (equal values at the ends) or falls outside
+        // (here at 0, left of [1, 2]), the midpoint.
         let flat = Bracket::new((0.0, 1.0), (3.0, 1.0));
         assert_eq!(flat.next(), 1.5);
+        let outside = Bracket::new((1.0, 1.0), (2.0, 2.0));
+        assert_eq!(outside.next(), 1.5);
     }
 
     #[test]

@@ -40,6 +40,8 @@ pub struct FoldSolver {
     v: Vec<f64>,
     l: Vec<f64>,
     x_shift: Vec<f64>,
+    /// Newton iterations of the last [`FoldSolver::locate`] (its last evaluation included).
+    iterations: usize,
 }
 
 impl FoldSolver {
@@ -62,7 +64,15 @@ impl FoldSolver {
             v: vec![0.0; n],
             l: vec![0.0; n],
             x_shift: vec![0.0; cs.n_x],
+            iterations: 0,
         }
+    }
+
+    /// The Newton iterations the last [`FoldSolver::locate`] took: its evaluations of the
+    /// extended system, the converged one included (Newton's convergence is quadratic near a
+    /// quadratic fold, so a few from a pose near it).
+    pub fn iterations(&self) -> usize {
+        self.iterations
     }
 
     /// Newton from the pose `x` (all coordinates) at `phi`, with `v0` (per moving coordinate,
@@ -81,6 +91,7 @@ impl FoldSolver {
         let n = self.n;
         let m = 2 * n + 1;
         let l = length;
+        self.iterations = 0;
         let norm = v0.iter().map(|a| a * a).sum::<f64>().sqrt();
         if n == 0 || !(norm > 0.0 && norm.is_finite()) {
             return None;
@@ -91,6 +102,7 @@ impl FoldSolver {
         }
         let mut last_step = f64::INFINITY;
         for _ in 0..MAX_ITERATIONS {
+            self.iterations += 1;
             cs.residual_and_jacobian(x, x0, phi, &mut self.phi_r, &mut self.jac);
             // Phi_q v and the second block's derivatives.
             for r in 0..n {

@@ -338,6 +338,37 @@ mod tests {
         }
     }
 
+    #[test]
+    fn passengers_listed_before_core_points_are_placed_exactly() {
+        // A tracer first and one between the core's points: the core is not the mechanism's
+        // leading coordinates, so expand scatters it point by point.
+        let m = MechanismBuilder::new()
+            .point("C", 2.0, 4.0)
+            .fixed("A", 0.0, 0.0)
+            .fixed("B", 4.0, 0.0)
+            .point("P1", 1.0, 1.0)
+            .point("D", 2.5, 1.5)
+            .point("P2", 3.5, 2.0)
+            .body("ground", ["A", "B"])
+            .body("crank", ["A", "P1"])
+            .body("coupler", ["P1", "P2", "C", "D"])
+            .body("rocker", ["B", "P2"])
+            .drive_relative("crank", "ground")
+            .build()
+            .expect("valid");
+        let p = Passengers::of(&m).expect("C and D are passengers");
+        assert!(!p.core_first);
+        let x0 = m.initial_coordinates();
+        let mut core = vec![0.0; p.core_n_x()];
+        p.gather(&x0, &mut core);
+        // Every entry written: a buffer of NaN comes back as the pose.
+        let mut x = vec![f64::NAN; m.n_x()];
+        p.expand(&core, &mut x);
+        for (i, (a, b)) in x.iter().zip(&x0).enumerate() {
+            assert!((a - b).abs() <= 1e-15 * 4.0, "coordinate {i}: {a} vs {b}");
+        }
+    }
+
     /// The pulled-back gradient of T(x) = c . x at a pose obtained by a rigid motion of the
     /// core equals finite differences of T(expand(core, w(x0))) in the core pose and in x0.
     #[test]
