@@ -555,3 +555,40 @@ fn the_report_names_the_linkage_defects_of_a_design() {
         rep.warnings
     );
 }
+
+#[test]
+fn a_pose_target_reports_the_coupler_angle_an_analysis_gives() {
+    // The six poses of the motion generator at the file's design: each achieved angle is the
+    // direction of B -> C in an analysis at the point's input, its error that less the target.
+    let problem = Problem::load(&problem_path("motion_fourbar.toml")).unwrap();
+    let sp = problem.synthesis().unwrap();
+    let (_, points) = Evaluator::new(&sp).report(&sp.initial_design());
+    let m = problem.mechanism().unwrap();
+    let (b, c) = (m.point_index("B").unwrap(), m.point_index("C").unwrap());
+    let mut compared = 0;
+    for p in &points[0] {
+        if !p.assembled {
+            assert_eq!(p.achieved_angle, None);
+            continue;
+        }
+        let a = centrode::analyze(
+            &m,
+            &centrode::AnalysisRequest {
+                phi: vec![p.phi],
+                ..Default::default()
+            },
+        );
+        let x = a.sweep.pose(0);
+        let want = (x[2 * c + 1] - x[2 * b + 1]).atan2(x[2 * c] - x[2 * b]);
+        let got = p.achieved_angle.expect("a pose target's angle");
+        let d = (got - want + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
+        assert!(d.abs() <= 1e-9, "{got} against {want}");
+        let err = p.angle_error.unwrap();
+        let e = got - p.target_angle.unwrap();
+        let e = (e + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        assert!((err - e).abs() <= 1e-12, "{err} against {e}");
+        compared += 1;
+    }
+    assert!(compared >= 5, "{compared} poses compared");
+}

@@ -301,14 +301,29 @@ mod tests {
     use crate::kinematics::MechanismBuilder;
 
     fn coupler_with_tracers() -> Mechanism {
-        MechanismBuilder::new()
-            .fixed("A", 0.0, 0.0)
-            .fixed("B", 4.0, 0.0)
-            .point("P1", 1.0, 1.0)
-            .point("P2", 3.5, 2.0)
-            .point("C", 2.0, 4.0)
-            .point("D", 2.5, 1.5)
-            .body("ground", ["A", "B"])
+        coupler_with_tracers_in(["A", "B", "P1", "P2", "C", "D"])
+    }
+
+    /// A four-bar A-P1-P2-B with tracers C and D on its coupler, its points in `order`.
+    fn coupler_with_tracers_in(order: [&str; 6]) -> Mechanism {
+        let place = |name: &str| match name {
+            "A" => (0.0, 0.0),
+            "B" => (4.0, 0.0),
+            "P1" => (1.0, 1.0),
+            "P2" => (3.5, 2.0),
+            "C" => (2.0, 4.0),
+            _ => (2.5, 1.5),
+        };
+        let mut b = MechanismBuilder::new();
+        for name in order {
+            let (x, y) = place(name);
+            b = if matches!(name, "A" | "B") {
+                b.fixed(name, x, y)
+            } else {
+                b.point(name, x, y)
+            };
+        }
+        b.body("ground", ["A", "B"])
             .body("crank", ["A", "P1"])
             .body("coupler", ["P1", "P2", "C", "D"])
             .body("rocker", ["B", "P2"])
@@ -342,20 +357,7 @@ mod tests {
     fn passengers_listed_before_core_points_are_placed_exactly() {
         // A tracer first and one between the core's points: the core is not the mechanism's
         // leading coordinates, so expand scatters it point by point.
-        let m = MechanismBuilder::new()
-            .point("C", 2.0, 4.0)
-            .fixed("A", 0.0, 0.0)
-            .fixed("B", 4.0, 0.0)
-            .point("P1", 1.0, 1.0)
-            .point("D", 2.5, 1.5)
-            .point("P2", 3.5, 2.0)
-            .body("ground", ["A", "B"])
-            .body("crank", ["A", "P1"])
-            .body("coupler", ["P1", "P2", "C", "D"])
-            .body("rocker", ["B", "P2"])
-            .drive_relative("crank", "ground")
-            .build()
-            .expect("valid");
+        let m = coupler_with_tracers_in(["C", "A", "B", "P1", "D", "P2"]);
         let p = Passengers::of(&m).expect("C and D are passengers");
         assert!(!p.core_first);
         let x0 = m.initial_coordinates();

@@ -631,3 +631,19 @@ impl<'a> Evaluator<'a> {
         self.sweeper.solver.lm_exhausted == self.exhausted_before
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::nearest_sample;
+
+    #[test]
+    fn the_nearest_sample_is_the_least_value_the_first_of_equals_skipping_none() {
+        let values = [Some(3.0), None, Some(1.0), Some(2.0), Some(1.0), None];
+        assert_eq!(nearest_sample(0..6, |k| values[k]), Some((1.0, 2)));
+        // Within a sub-range, and the least value last.
+        assert_eq!(nearest_sample(3..5, |k| values[k]), Some((1.0, 4)));
+        assert_eq!(nearest_sample(0..2, |k| values[k]), Some((3.0, 0)));
+        assert_eq!(nearest_sample(5..6, |k| values[k]), None);
+        assert_eq!(nearest_sample(0..0, |k| values[k]), None);
+    }
+}
