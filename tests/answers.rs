@@ -565,6 +565,10 @@ fn a_pose_target_reports_the_coupler_angle_an_analysis_gives() {
     let (_, points) = Evaluator::new(&sp).report(&sp.initial_design());
     let m = problem.mechanism().unwrap();
     let (b, c) = (m.point_index("B").unwrap(), m.point_index("C").unwrap());
+    // An angle in [-pi, pi).
+    let wrap = |a: f64| {
+        (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+    };
     let mut compared = 0;
     for p in &points[0] {
         if !p.assembled {
@@ -581,12 +585,9 @@ fn a_pose_target_reports_the_coupler_angle_an_analysis_gives() {
         let x = a.sweep.pose(0);
         let want = (x[2 * c + 1] - x[2 * b + 1]).atan2(x[2 * c] - x[2 * b]);
         let got = p.achieved_angle.expect("a pose target's angle");
-        let d = (got - want + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-            - std::f64::consts::PI;
-        assert!(d.abs() <= 1e-9, "{got} against {want}");
+        assert!(wrap(got - want).abs() <= 1e-9, "{got} against {want}");
         let err = p.angle_error.unwrap();
-        let e = got - p.target_angle.unwrap();
-        let e = (e + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        let e = wrap(got - p.target_angle.unwrap());
         assert!((err - e).abs() <= 1e-12, "{err} against {e}");
         compared += 1;
     }

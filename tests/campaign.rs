@@ -247,15 +247,20 @@ fn a_merge_reports_corrupt_and_foreign_files_and_leftover_temporaries_and_merges
     std::fs::write(results.join("notes.txt"), "mine").unwrap();
     std::fs::write(results.join("0123456789abcdef.json"), &text).unwrap();
     std::fs::write(results.join(format!(".{}.json.tmp999", m.tasks[1].id)), "{").unwrap();
-    let (ok, out, err) = centrode(&["campaign", "merge", d]);
-    assert!(!ok, "task 1 has no valid result");
-    let code = Command::new(env!("CARGO_BIN_EXE_centrode"))
+    let o = Command::new(env!("CARGO_BIN_EXE_centrode"))
         .args(["campaign", "merge", d])
         .output()
-        .unwrap()
-        .status
-        .code();
-    assert_eq!(code, Some(1), "incomplete: status 1 (a bad file gives 2)");
+        .unwrap();
+    let (out, err) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert!(!o.status.success(), "task 1 has no valid result");
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "incomplete: status 1 (a bad file gives 2)"
+    );
     assert!(
         out.contains(&format!(
             "rejected results/{}.json: not a task result",

@@ -239,7 +239,7 @@ pub fn merge(dir: &Path, manifest: &Manifest) -> Result<Merged, CampaignError> {
         .collect::<Result<_, _>>()?;
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
     let mut summary: Vec<SummaryRow> = Vec::new();
-    let mut profile_lines: Vec<(u64, usize, ProfileLine)> = Vec::new();
+    let mut profile_lines: Vec<(usize, ProfileLine)> = Vec::new();
     // Each task's result by (problem, optimizer, seed, budget).
     let by_run: BTreeMap<(usize, &str, u64, u64), &TaskResult> = manifest
         .tasks
@@ -309,7 +309,6 @@ pub fn merge(dir: &Path, manifest: &Manifest) -> Result<Merged, CampaignError> {
                 for r in &runs {
                     let t = r.history.iter().find(|h| h.1 <= target).map(|h| h.0);
                     profile_lines.push((
-                        b,
                         p,
                         ProfileLine {
                             budget: b,
@@ -346,8 +345,8 @@ pub fn merge(dir: &Path, manifest: &Manifest) -> Result<Merged, CampaignError> {
     let mut profiles_csv: Vec<ProfileLine> = Vec::new();
     for &b in &manifest.budgets {
         let mut instances: BTreeMap<(usize, u64), Vec<usize>> = BTreeMap::new();
-        for (k, (budget, p, line)) in profile_lines.iter().enumerate() {
-            if *budget == b {
+        for (k, (p, line)) in profile_lines.iter().enumerate() {
+            if line.budget == b {
                 instances.entry((*p, line.seed)).or_default().push(k);
             }
         }
@@ -368,10 +367,10 @@ pub fn merge(dir: &Path, manifest: &Manifest) -> Result<Merged, CampaignError> {
         for ks in &complete {
             let best = ks
                 .iter()
-                .filter_map(|&k| profile_lines[k].2.evaluations_to_converge)
+                .filter_map(|&k| profile_lines[k].1.evaluations_to_converge)
                 .min();
             for &k in ks {
-                let line = &mut profile_lines[k].2;
+                let line = &mut profile_lines[k].1;
                 let s = manifest
                     .optimizers
                     .iter()
@@ -417,8 +416,8 @@ pub fn merge(dir: &Path, manifest: &Manifest) -> Result<Merged, CampaignError> {
         profiles_csv.extend(
             profile_lines
                 .iter()
-                .filter(|l| l.0 == b)
-                .map(|l| l.2.clone()),
+                .filter(|l| l.1.budget == b)
+                .map(|l| l.1.clone()),
         );
     }
     files.push(("profiles.csv".into(), csv(&profiles_csv)?));
