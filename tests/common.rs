@@ -36,6 +36,15 @@ pub fn synthesis(name: &str) -> SynthesisProblem {
     fixtures::synthesis(name)
 }
 
+/// The mechanism with every initial coordinate multiplied by `k`.
+pub fn scaled(m: &Mechanism, k: f64) -> Mechanism {
+    let mut m = m.clone();
+    for p in &mut m.points {
+        p.initial *= k;
+    }
+    m
+}
+
 /// Builds a mechanism from TOML text.
 pub fn mech(text: &str) -> Mechanism {
     mech_request(text).0

@@ -6,7 +6,7 @@ use centrode::numeric::planar::{cross, point, rotate, Vec2};
 
 use crate::common::{
     degrees, fourbar_ad, fourbar_with_b, limited_sixbar, load, load_request, mech, mech_request,
-    Rng,
+    scaled, Rng,
 };
 
 fn sweep(m: &centrode::Mechanism, phis: &[f64]) -> Sweep {
@@ -481,49 +481,55 @@ fn toggle_rocker() -> String {
 fn the_fold_solver_finds_a_limit_position_from_a_pose_before_it() {
     use centrode::kinematics::constraints::ConstraintSet;
     use centrode::kinematics::fold::FoldSolver;
-    let m = mech(&toggle_rocker());
+    let base = mech(&toggle_rocker());
     let c_fold = Vec2::new(0.9, 3.19f64.sqrt());
     let limit = (c_fold.y.atan2(c_fold.x - 4.0) - 3.2f64.atan2(-1.6)).to_degrees();
-    let cs = ConstraintSet::new(&m);
-    let x0 = m.initial_coordinates();
     for start_deg in [30.0, 33.0, 33.4] {
-        let s = sweep(&m, &[f64::to_radians(start_deg)]);
-        assert!(s.assembled[0]);
-        let mut x = s.pose(0).to_vec();
-        // The null direction estimated by the tangent, per moving coordinate.
-        let v0: Vec<f64> = m
-            .moving
-            .iter()
-            .flat_map(|&p| [s.velocity(0)[2 * p], s.velocity(0)[2 * p + 1]])
-            .collect();
-        let mut fold = FoldSolver::new(&cs);
-        let phi = fold
-            .locate(
-                &cs,
-                &x0,
-                &mut x,
-                start_deg.to_radians(),
-                &v0,
-                m.length_scale(),
-            )
-            .expect("the fold is found");
+        // Scaled by a power of two every length is exact: the extended system, scaled by the
+        // length, takes the same Newton steps in any unit.
+        let mut counts = Vec::new();
+        for k in [1.0, 2f64.powi(-20), 2f64.powi(20)] {
+            let m = scaled(&base, k);
+            let cs = ConstraintSet::new(&m);
+            let x0 = m.initial_coordinates();
+            let s = sweep(&m, &[f64::to_radians(start_deg)]);
+            assert!(s.assembled[0]);
+            let mut x = s.pose(0).to_vec();
+            // The null direction estimated by the tangent, per moving coordinate.
+            let v0: Vec<f64> = m
+                .moving
+                .iter()
+                .flat_map(|&p| [s.velocity(0)[2 * p], s.velocity(0)[2 * p + 1]])
+                .collect();
+            let mut fold = FoldSolver::new(&cs);
+            let phi = fold
+                .locate(
+                    &cs,
+                    &x0,
+                    &mut x,
+                    start_deg.to_radians(),
+                    &v0,
+                    m.length_scale(),
+                )
+                .expect("the fold is found");
+            counts.push(fold.iterations());
+            assert!(
+                (phi.to_degrees() - limit).abs() < 1e-9,
+                "from {start_deg}, scaled by {k:e}: {} vs {limit}",
+                phi.to_degrees()
+            );
+            let c = point(&x, 3) / k;
+            let b = point(&x, 2) / k;
+            assert!((c - c_fold).norm() < 1e-9, "C at the fold: {c:?}");
+            // Folded: the coupler over the crank, A between B and C at distance 1 from B.
+            assert!((b + c_fold / 2.0).norm() < 1e-9, "B at the fold: {b:?}");
+        }
         // Newton on the extended system converges quadratically: 7, 6 and 5 evaluations from
         // 30, 33 and 33.4 degrees (an inexact Jacobian of the system converges, slower).
         assert!(
-            fold.iterations() <= 7,
-            "from {start_deg}: {} Newton iterations",
-            fold.iterations()
+            counts[0] <= 7 && counts.iter().all(|&c| c == counts[0]),
+            "from {start_deg}: {counts:?} Newton iterations at scales 1, 2^-20, 2^20"
         );
-        assert!(
-            (phi.to_degrees() - limit).abs() < 1e-9,
-            "from {start_deg}: {} vs {limit}",
-            phi.to_degrees()
-        );
-        let c = point(&x, 3);
-        let b = point(&x, 2);
-        assert!((c - c_fold).norm() < 1e-9, "C at the fold: {c:?}");
-        // Folded: the coupler over the crank, A between B and C at distance 1 from B.
-        assert!((b + c_fold / 2.0).norm() < 1e-9, "B at the fold: {b:?}");
     }
 }
 
@@ -683,6 +689,99 @@ fn a_closest_configuration_continued_with_newton_steps_is_the_same_minimum_soone
         lambda > 0.0 && lambda.is_finite(),
         "the damping handed on: {lambda}"
     );
+}
+
+#[test]
+fn levenberg_marquardt_takes_the_same_steps_in_any_unit_of_length() {
+    use centrode::kinematics::constraints::ConstraintSet;
+    use centrode::kinematics::position::{LmOutcome, PositionSolver, SolverSettings};
+    // Every tolerance, the damping and the round-off floor are relative to the length scale or
+    // to H; scaled by a power of two every length is exact, so each step must be the same:
+    // the iterations, the stop and the damping handed on, the residual scaled by k^4. Cases:
+    // the non-Grashof four-bar where it cannot assemble (150 to 170 degrees, a minimum with
+    // Phi != 0) and where it can (from its initial pose, far), the paper's six-bar far away.
+    let cases = [
+        (
+            mech(&fourbar_with_b(8.0, "[0.0]")),
+            vec![150.0, 160.0, 170.0, 60.0],
+        ),
+        (load("paper_sixbar.toml"), vec![90.0, 200.0]),
+        (mech(&toggle_rocker()), vec![33.49, 33.5, 33.6, 40.0]),
+    ];
+    let solve = |m: &centrode::Mechanism, deg: f64| -> LmOutcome {
+        let cs = ConstraintSet::new(m);
+        let x0 = m.initial_coordinates();
+        let mut solver = PositionSolver::new(&cs, m.length_scale(), SolverSettings::default());
+        let mut x = x0.clone();
+        solver.levenberg_marquardt(&cs, &mut x, &x0, deg.to_radians())
+    };
+    let mut minima = 0;
+    for (m, inputs) in &cases {
+        for &deg in inputs {
+            let base = solve(m, deg);
+            minima += !base.assembled() as usize;
+            for k in [2f64.powi(-30), 2f64.powi(30)] {
+                let other = solve(&scaled(m, k), deg);
+                let same = other.iterations == base.iterations
+                    && other.stop == base.stop
+                    && other.lambda == base.lambda
+                    && (other.residual / k.powi(4) - base.residual).abs()
+                        <= 1e-12 * base.residual.max(1e-300);
+                assert!(same, "{deg} deg scaled by {k:e}: {other:?} vs {base:?}");
+            }
+        }
+    }
+    assert!(minima >= 3, "{minima} closest configurations compared");
+}
+
+#[test]
+fn from_a_nearby_pose_levenberg_marquardt_converges_like_newton() {
+    use centrode::kinematics::constraints::ConstraintSet;
+    use centrode::kinematics::position::{PositionSolver, SolverSettings};
+    // Started a few thousandths of the length from an assembly the damping (a thousandth of
+    // H's mean diagonal at first, divided by 10 after each good step) is negligible, so LM
+    // converges quadratically like Newton from the same start, and hands on less damping
+    // than it started with.
+    let mut rng = Rng::new(7);
+    let mut compared = 0;
+    for name in ["paper_sixbar.toml", "knee_sixbar.toml", "knee_fourbar.toml"] {
+        let m = load(name);
+        let cs = ConstraintSet::new(&m);
+        let x0 = m.initial_coordinates();
+        let l = m.length_scale();
+        let settings = SolverSettings::default();
+        let mut solver = PositionSolver::new(&cs, l, settings);
+        for deg in [5.0, 15.0, 25.0] {
+            let s = sweep(&m, &[f64::to_radians(deg)]);
+            if !s.assembled[0] {
+                continue;
+            }
+            let mut start = s.pose(0).to_vec();
+            for &p in &m.moving {
+                start[2 * p] += 3e-3 * l * rng.uniform(-1.0, 1.0);
+                start[2 * p + 1] += 3e-3 * l * rng.uniform(-1.0, 1.0);
+            }
+            let mut xn = start.clone();
+            let newton = solver.newton(&cs, &mut xn, &x0, deg.to_radians(), 50);
+            let mut xl = start.clone();
+            let lm = solver.levenberg_marquardt(&cs, &mut xl, &x0, deg.to_radians());
+            assert!(newton.converged && lm.assembled(), "{name} {deg} deg");
+            assert!(
+                lm.iterations <= newton.iterations + 1,
+                "{name} {deg} deg: {} LM iterations, {} Newton corrections",
+                lm.iterations,
+                newton.iterations
+            );
+            assert!(
+                lm.lambda < settings.lambda_initial,
+                "{name} {deg} deg: damping handed on {} from {}",
+                lm.lambda,
+                settings.lambda_initial
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared >= 6, "{compared} starts compared");
 }
 
 #[test]

@@ -7,18 +7,8 @@
 use std::path::Path;
 
 use centrode::analysis::{analyze, Analysis};
-use centrode::kinematics::Mechanism;
 
-use crate::common::{fourbar_ad, load_request, mech_request};
-
-/// The mechanism with every initial coordinate multiplied by `k`.
-fn scaled(m: &Mechanism, k: f64) -> Mechanism {
-    let mut m = m.clone();
-    for p in &mut m.points {
-        p.initial *= k;
-    }
-    m
-}
+use crate::common::{fourbar_ad, load_request, mech_request, scaled};
 
 /// Asserts that `b` is `a` scaled by `k`: the same assembled inputs, poses to `tol` of the
 /// length scale, residuals of the closest configurations scaled by k^4.

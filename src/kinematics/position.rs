@@ -415,9 +415,7 @@ impl PositionSolver {
                 // for (H + lambda I) s = -g: lambda moves by factors of 10 only when the model
                 // is good (rho > 3/4) or poor (rho < 1/4), which avoids the accept-reject
                 // ping-pong of the plain rule.
-                let gs: f64 = (0..n).map(|i| self.grad[i] * self.dq[i]).sum();
-                let ss: f64 = (0..n).map(|i| self.dq[i] * self.dq[i]).sum();
-                let predicted = 0.5 * (lambda * ss - gs);
+                let predicted = predicted_decrease(lambda, &self.grad[..n], &self.dq[..n]);
                 let rho = if predicted > 0.0 {
                     (f - fp) / predicted
                 } else {
@@ -615,5 +613,57 @@ impl PositionSolver {
     pub fn residual_value(&mut self, cs: &ConstraintSet, x: &[f64], x0: &[f64], phi: f64) -> f64 {
         cs.residual(x, x0, phi, &mut self.phi);
         0.5 * self.phi.iter().map(|v| v * v).sum::<f64>()
+    }
+}
+
+/// The decrease f - m(s) that the Gauss-Newton model m(s) = f + g.s + 1/2 s^T H s predicts
+/// for the damped step (H + lambda I) s = -g: since s^T H s = -g.s - lambda |s|^2, it is
+/// (lambda |s|^2 - g.s) / 2, positive for H + lambda I positive definite.
+fn predicted_decrease(lambda: f64, grad: &[f64], step: &[f64]) -> f64 {
+    let gs: f64 = grad.iter().zip(step).map(|(g, s)| g * s).sum();
+    let ss: f64 = step.iter().map(|s| s * s).sum();
+    0.5 * (lambda * ss - gs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_predicted_decrease_is_the_models_decrease() {
+        // H = B^T B + I (positive definite), g and lambda fixed; the model's decrease
+        // -(g.s + 1/2 s^T H s) computed directly from H.
+        let n = 4;
+        let b: Vec<f64> = (0..n * n)
+            .map(|k| ((k * 7 + 3) % 11) as f64 / 5.0 - 1.0)
+            .collect();
+        let mut h = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                h[i * n + j] = (0..n).map(|k| b[k * n + i] * b[k * n + j]).sum::<f64>();
+            }
+            h[i * n + i] += 1.0;
+        }
+        let g = [0.3, -1.2, 0.7, 2.0];
+        for lambda in [1e-3, 0.5, 20.0] {
+            let mut lu = h.clone();
+            for i in 0..n {
+                lu[i * n + i] += lambda;
+            }
+            cholesky_factor(&mut lu, n).unwrap();
+            let mut s: Vec<f64> = g.iter().map(|v| -v).collect();
+            cholesky_solve(&lu, n, &mut s);
+            let shs: f64 = (0..n)
+                .map(|i| s[i] * (0..n).map(|j| h[i * n + j] * s[j]).sum::<f64>())
+                .sum();
+            let gs: f64 = g.iter().zip(&s).map(|(a, b)| a * b).sum();
+            let direct = -(gs + 0.5 * shs);
+            let predicted = predicted_decrease(lambda, &g, &s);
+            assert!(
+                (predicted - direct).abs() <= 1e-12 * direct,
+                "lambda {lambda}: {predicted} vs {direct}"
+            );
+            assert!(predicted > 0.0);
+        }
     }
 }
