@@ -1100,6 +1100,51 @@ fn residuals_four_poses_at_a_time_are_those_of_one_pose_bit_for_bit() {
 }
 
 #[test]
+fn the_residual_at_an_input_of_the_last_sweep_is_that_input_s_even_where_another_is_asked() {
+    use centrode::kinematics::{Sweep, Sweeper};
+    // residual_value_of_input keeps the (sin, cos) the sweep computed at input k only when
+    // k's input is the one asked: asked at another input it is the residual there.
+    let mut compared = 0;
+    for name in [
+        "crank_rocker.toml",
+        "knee_fourbar.toml",
+        "paper_sixbar.toml",
+    ] {
+        let m = load_request(name).0;
+        let l4 = m.length_scale().powi(4);
+        let phis: Vec<f64> = (0..12).map(|k| 0.05 * k as f64).collect();
+        let mut sweeper = Sweeper::new(&m);
+        let mut out = Sweep::default();
+        sweeper.run(&phis, &mut out);
+        for k in 0..phis.len() {
+            if !out.assembled[k] {
+                continue;
+            }
+            let x = out.pose(k).to_vec();
+            let at_k = sweeper.residual_value_of_input(&x, k, phis[k]);
+            assert_eq!(
+                at_k.to_bits(),
+                sweeper.residual_value(&x, phis[k]).to_bits()
+            );
+            assert!(at_k <= 1e-20 * l4, "{name}, input {k}: {at_k:e}");
+            let other = phis[k] + 0.3;
+            let there = sweeper.residual_value_of_input(&x, k, other);
+            assert_eq!(
+                there.to_bits(),
+                sweeper.residual_value(&x, other).to_bits(),
+                "{name}, input {k} asked at {other}"
+            );
+            assert!(
+                there > 1e-8 * l4,
+                "{name}, input {k}: the pose solves at {other}"
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared >= 30, "{compared} inputs compared");
+}
+
+#[test]
 fn a_summary_names_the_inputs_that_assemble_only_in_another_assembly_mode() {
     use centrode::analysis::{AnalysedRow, SummaryBuilder, OTHER_MODE_RESIDUAL};
     // Rows as a sweep walks them (0 upwards, then downwards): assembled on the branch at 0
