@@ -230,6 +230,80 @@ fn relative_driver_turns_one_moving_body_against_another() {
 }
 
 #[test]
+fn no_closed_form_step_is_rejected_walking_to_a_limit_either_way() {
+    // The closed form locates a limit ahead before it steps there, walking up or down: every
+    // shipped problem over its inputs forward and reversed, and the limited six-bar from 0 over
+    // two turns each way in steps of 0.5 and 2 degrees, with no closed-form step rejected.
+    let mut names: Vec<String> = std::fs::read_dir(crate::common::problem_path(""))
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    names.sort();
+    let mut walks: Vec<(String, centrode::Mechanism, Vec<f64>)> = Vec::new();
+    for name in &names {
+        let (m, r) = load_request(name);
+        let mut down = r.phi.clone();
+        down.reverse();
+        walks.push((format!("{name} forward"), m.clone(), r.phi));
+        walks.push((format!("{name} reversed"), m, down));
+    }
+    for step in [0.5, 2.0, -0.5, -2.0] {
+        let n = (720.0 / f64::abs(step)) as usize;
+        let phis = (0..n).map(|k| f64::to_radians(k as f64 * step)).collect();
+        walks.push((format!("limited six-bar by {step}"), limited_sixbar(), phis));
+    }
+    let mut steps = 0;
+    for (what, m, phis) in &walks {
+        let mut sweeper = Sweeper::new(m);
+        let mut out = Sweep::default();
+        sweeper.run(phis, &mut out);
+        let stats = sweeper.stats();
+        assert_eq!(stats.rejected, 0, "{what}: {stats:?}");
+        steps += stats.closed_form_steps;
+    }
+    assert!(
+        walks.len() >= 40 && steps > 10_000,
+        "{steps} closed-form steps"
+    );
+}
+
+#[test]
+fn regression_guard_the_relative_knee_six_bar_hands_over_between_plans_in_closed_form() {
+    // Driven relative to a moving body, the knee six-bar's closed form has two plans and hands
+    // over between them where one nears its limit, the new plan's loop angle started from the
+    // first-order prediction theta + (dtheta / dphi) dphi. Measured: the general solver takes
+    // 18 of 1439 steps at 0.25 degrees and 5 of 359 at 1 degree (a guard: more is a
+    // regression in the hand-over, which still gives the same poses through the general
+    // solver).
+    let text = std::fs::read_to_string(crate::common::problem_path("knee_sixbar.toml"))
+        .unwrap()
+        .replace(
+            "relative_to = \"link1\"\n\n[analysis]",
+            "relative_to = \"link4\"\n\n[analysis]",
+        );
+    let m = mech(&text);
+    for (step, most) in [(0.25, 18), (1.0, 5)] {
+        let n = (360.0 / step) as usize;
+        let phis: Vec<f64> = (0..n)
+            .map(|k| f64::to_radians(k as f64 * step - 180.0))
+            .collect();
+        let mut sweeper = Sweeper::new(&m);
+        let mut out = Sweep::default();
+        sweeper.run(&phis, &mut out);
+        let stats = sweeper.stats();
+        assert!(
+            out.assembled.iter().all(|&a| a),
+            "by {step} degrees: not assembled everywhere"
+        );
+        assert!(
+            stats.steps - stats.closed_form_steps <= most,
+            "by {step} degrees: {stats:?}"
+        );
+    }
+}
+
+#[test]
 fn random_designs_give_finite_results() {
     let mut rng = Rng::new(0x9e3779b97f4a7c15);
     let base = load("paper_sixbar.toml");

@@ -97,6 +97,54 @@ fn objective_of_the_paper_fourbar_equals_a_hand_computation() {
 }
 
 #[test]
+fn an_undefined_centre_costs_the_far_distance_squared_in_the_objective_and_its_residuals() {
+    // A parallelogram flat at its start: A, P1, B and P2 on one line, so the lines A-P1 and
+    // B-P2 of Aronhold-Kennedy coincide and the coupler's centre is undefined at input 0,
+    // where the target asks for it. Its term is then the far distance squared, times the
+    // target's weight, in the objective and (a second implementation) its residuals.
+    let text = r#"
+[points]
+A  = { x = 0.0, y = 0.0, fixed = true }
+B  = { x = 4.0, y = 0.0, fixed = true }
+P1 = { x = 2.0, y = 0.0 }
+P2 = { x = 6.0, y = 0.0 }
+[bodies]
+link1 = ["A", "B"]
+link2 = ["A", "P1"]
+link3 = ["P1", "P2"]
+link4 = ["B", "P2"]
+[driver]
+body = "link2"
+relative_to = "link1"
+[synthesis]
+free = ["P2"]
+bounds = [-10.0, 10.0]
+far_distance = 7.0
+[[synthesis.target]]
+kind = "icr"
+body = "link3"
+relative_to = "link1"
+weight = 3.0
+points = [[1.0, 1.0, 0.0]]
+timing = "prescribed"
+"#;
+    use centrode::optim::Penalty;
+    let sp = parse(text);
+    let mut ev = Evaluator::new(&sp);
+    let z = sp.initial_design();
+    let f = ev.objective(&z);
+    let mut r = vec![0.0; ev.n_penalized_residuals()];
+    let fr = ev.penalized_residuals(&z, &mut r, None);
+    // The target's one residual first, then the constraints' (the flat pose breaks one).
+    assert_eq!(r[0], 3f64.sqrt() * 7.0, "residuals {r:?}");
+    let rest: f64 = r[1..].iter().map(|v| v * v).sum();
+    assert!(
+        (f - fr).abs() <= 1e-12 * f && (f - 3.0 * 49.0 - rest).abs() <= 1e-12 * f,
+        "objective {f} vs |r|^2 {fr} of {r:?}"
+    );
+}
+
+#[test]
 fn batch_results_are_identical_for_one_and_two_threads() {
     let sp = synthesis("knee_sixbar.toml");
     let (lo, hi) = sp.bounds();
