@@ -186,6 +186,38 @@ pub fn slider_block_turned(degrees: f64) -> Mechanism {
         .expect("a mechanism of one degree of freedom")
 }
 
+/// [`slider_block_turned`] with its points listed in another order (the guide's last, G2
+/// before G1) and its guide taken from G2 to G1: no index of a slide's point is what it is
+/// in the block's first listing.
+pub fn slider_block_reordered(degrees: f64) -> Mechanism {
+    let (s, c) = degrees.to_radians().sin_cos();
+    let at = |x: f64, y: f64| (c * x - s * y, s * x + c * y);
+    let [a, g1, g2, b, p, d] = [
+        (0.0, 0.0),
+        (-20.0, -5.0),
+        (80.0, -5.0),
+        (0.0, 10.0),
+        (37.0, -5.0),
+        (45.0, -3.0),
+    ]
+    .map(|(x, y)| at(x, y));
+    centrode::kinematics::MechanismBuilder::new()
+        .point("D", d.0, d.1)
+        .point("B", b.0, b.1)
+        .fixed("A", a.0, a.1)
+        .point("C", p.0, p.1)
+        .fixed("G2", g2.0, g2.1)
+        .fixed("G1", g1.0, g1.1)
+        .body("ground", ["A", "G1", "G2"])
+        .body("crank", ["A", "B"])
+        .body("rod", ["B", "C"])
+        .body("block", ["C", "D"])
+        .prismatic("C", ["G2", "G1"], Some("block"))
+        .drive_relative("crank", "ground")
+        .build()
+        .expect("a mechanism of one degree of freedom")
+}
+
 /// The inputs from `from` to `to` degrees in steps of `step` (both ends), in radians.
 pub fn degrees(from: f64, to: f64, step: f64) -> Vec<f64> {
     let n = ((to - from) / step).round() as usize;

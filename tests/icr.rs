@@ -226,6 +226,41 @@ icr = [["coupler", "ground"]]
 }
 
 #[test]
+fn a_centre_kennedy_leaves_undefined_comes_from_the_velocity_analysis() {
+    // centre_from: Kennedy's centre where it is defined, otherwise the velocity analysis's
+    // (and Undefined without a velocity).
+    let m = load("paper_sixbar.toml");
+    let (s, length) = sweep(&m, &[0.3]);
+    let (x, xdot) = (s.pose(0), s.velocity(0));
+    let icr = IcrSolver::new(&m);
+    let mut compared = 0;
+    for (i, j) in all_pairs(&m) {
+        let by_velocity = icr.velocity_centre(i, j, x, xdot, length);
+        if by_velocity == Icr::Undefined {
+            continue;
+        }
+        for kennedy in [None, Some(Icr::Undefined)] {
+            assert_eq!(
+                icr.centre_from(kennedy, i, j, x, Some(xdot), length),
+                by_velocity,
+                "({i}, {j}) from {kennedy:?}"
+            );
+            assert_eq!(
+                icr.centre_from(kennedy, i, j, x, None, length),
+                Icr::Undefined
+            );
+        }
+        let given = Icr::Finite(Vec2::new(1.0, 2.0));
+        assert_eq!(
+            icr.centre_from(Some(given), i, j, x, Some(xdot), length),
+            given
+        );
+        compared += 1;
+    }
+    assert!(compared >= 10, "{compared} pairs compared");
+}
+
+#[test]
 fn rocker_at_rest_has_no_velocity_centre_but_keeps_its_kennedy_centre() {
     // Crank A-P1 and coupler P1-P2 are collinear at phi = 0: the rocker B-P2 is momentarily at
     // rest relative to the ground; its centre is the pivot B, which Kennedy still gives.
@@ -365,6 +400,10 @@ fn kennedy_jacobians_match_finite_differences_of_the_pose() {
     mechanisms.push((
         "inclined slider block",
         crate::common::slider_block_turned(30.0),
+    ));
+    mechanisms.push((
+        "inclined slider block listed in another order",
+        crate::common::slider_block_reordered(30.0),
     ));
     for (name, m) in mechanisms {
         let phis: Vec<f64> = (-170..180)

@@ -587,6 +587,28 @@ fn the_fold_solver_finds_a_limit_position_from_a_pose_before_it() {
                 )
                 .expect("the fold is found");
             counts.push(fold.iterations());
+            // The null direction found is the kernel of Phi_q at the fold (its right singular
+            // vector of the least singular value, from nalgebra's SVD): cosine 1 with it,
+            // 0 with the next one.
+            let n = cs.n_q;
+            let (mut r, mut jac) = (vec![0.0; n], vec![0.0; n * n]);
+            cs.residual_and_jacobian(&x, &x0, phi, &mut r, &mut jac);
+            let svd = nalgebra::DMatrix::from_row_slice(n, n, &jac).svd(false, true);
+            let vt = svd.v_t.expect("V^T asked for");
+            let order = {
+                let mut o: Vec<usize> = (0..n).collect();
+                o.sort_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]));
+                o
+            };
+            let row = |i: usize| -> Vec<f64> { (0..n).map(|c| vt[(i, c)]).collect() };
+            let (kernel, next) = (
+                fold.null_cosine(&row(order[0])),
+                fold.null_cosine(&row(order[1])),
+            );
+            assert!(
+                (kernel - 1.0).abs() < 1e-9 && next < 1e-6,
+                "from {start_deg}, scaled by {k:e}: cosines {kernel} and {next}"
+            );
             assert!(
                 (phi.to_degrees() - limit).abs() < 1e-9,
                 "from {start_deg}, scaled by {k:e}: {} vs {limit}",
