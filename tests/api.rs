@@ -497,11 +497,8 @@ fn grashof_classes_of_random_four_bars_are_those_of_their_link_lengths() {
     let mut rng = crate::common::Rng::new(0x51ab);
     let mut seen = std::collections::BTreeMap::new();
     let dist = |p: (f64, f64), q: (f64, f64)| (p.0 - q.0).hypot(p.1 - q.1);
-    for _ in 0..400 {
-        let d = (rng.uniform(1.0, 6.0), 0.0);
-        let b = (rng.uniform(-4.0, 4.0), rng.uniform(-4.0, 4.0));
-        let c = (rng.uniform(-4.0, 8.0), rng.uniform(-4.0, 4.0));
-        let m = MechanismBuilder::new()
+    let four_bar = |d: (f64, f64), b: (f64, f64), c: (f64, f64)| {
+        MechanismBuilder::new()
             .fixed("A", 0.0, 0.0)
             .fixed("D", d.0, d.1)
             .point("B", b.0, b.1)
@@ -512,7 +509,13 @@ fn grashof_classes_of_random_four_bars_are_those_of_their_link_lengths() {
             .body("rocker", ["D", "C"])
             .drive_relative("crank", "ground")
             .build()
-            .unwrap();
+            .unwrap()
+    };
+    for _ in 0..400 {
+        let d = (rng.uniform(1.0, 6.0), 0.0);
+        let b = (rng.uniform(-4.0, 4.0), rng.uniform(-4.0, 4.0));
+        let c = (rng.uniform(-4.0, 8.0), rng.uniform(-4.0, 4.0));
+        let m = four_bar(d, b, c);
         let links = [
             ("ground", dist((0.0, 0.0), d)),
             ("crank", dist((0.0, 0.0), b)),
@@ -542,18 +545,7 @@ fn grashof_classes_of_random_four_bars_are_those_of_their_link_lengths() {
     assert_eq!(seen.len(), 4, "classes met: {seen:?}");
     assert!(seen.values().all(|&n| n >= 10), "classes met: {seen:?}");
     // A parallelogram: s + l = p + q exactly.
-    let m = MechanismBuilder::new()
-        .fixed("A", 0.0, 0.0)
-        .fixed("D", 4.0, 0.0)
-        .point("B", 0.0, 2.0)
-        .point("C", 4.0, 2.0)
-        .body("ground", ["A", "D"])
-        .body("crank", ["A", "B"])
-        .body("coupler", ["B", "C"])
-        .body("rocker", ["D", "C"])
-        .drive_relative("crank", "ground")
-        .build()
-        .unwrap();
+    let m = four_bar((4.0, 0.0), (0.0, 2.0), (4.0, 2.0));
     let l = &m.four_bar_loops()[0];
     assert_eq!(m.grashof(l, &m.initial_coordinates()), Grashof::ChangePoint);
 }

@@ -158,38 +158,17 @@ pub fn slider_block() -> Mechanism {
 
 /// [`slider_block`] turned by `degrees` about A (its guide no longer along an axis).
 pub fn slider_block_turned(degrees: f64) -> Mechanism {
-    let (s, c) = degrees.to_radians().sin_cos();
-    let at = |x: f64, y: f64| (c * x - s * y, s * x + c * y);
-    let [a, g1, g2, b, p, d] = [
-        (0.0, 0.0),
-        (-20.0, -5.0),
-        (80.0, -5.0),
-        (0.0, 10.0),
-        (37.0, -5.0),
-        (45.0, -3.0),
-    ]
-    .map(|(x, y)| at(x, y));
-    centrode::kinematics::MechanismBuilder::new()
-        .fixed("A", a.0, a.1)
-        .fixed("G1", g1.0, g1.1)
-        .fixed("G2", g2.0, g2.1)
-        .point("B", b.0, b.1)
-        .point("C", p.0, p.1)
-        .point("D", d.0, d.1)
-        .body("ground", ["A", "G1", "G2"])
-        .body("crank", ["A", "B"])
-        .body("rod", ["B", "C"])
-        .body("block", ["C", "D"])
-        .prismatic("C", ["G1", "G2"], Some("block"))
-        .drive_relative("crank", "ground")
-        .build()
-        .expect("a mechanism of one degree of freedom")
+    slider_block_listed(degrees, false)
 }
 
 /// [`slider_block_turned`] with its points listed in another order (the guide's last, G2
 /// before G1) and its guide taken from G2 to G1: no index of a slide's point is what it is
 /// in the block's first listing.
 pub fn slider_block_reordered(degrees: f64) -> Mechanism {
+    slider_block_listed(degrees, true)
+}
+
+fn slider_block_listed(degrees: f64, reordered: bool) -> Mechanism {
     let (s, c) = degrees.to_radians().sin_cos();
     let at = |x: f64, y: f64| (c * x - s * y, s * x + c * y);
     let [a, g1, g2, b, p, d] = [
@@ -201,18 +180,32 @@ pub fn slider_block_reordered(degrees: f64) -> Mechanism {
         (45.0, -3.0),
     ]
     .map(|(x, y)| at(x, y));
-    centrode::kinematics::MechanismBuilder::new()
-        .point("D", d.0, d.1)
-        .point("B", b.0, b.1)
-        .fixed("A", a.0, a.1)
-        .point("C", p.0, p.1)
-        .fixed("G2", g2.0, g2.1)
-        .fixed("G1", g1.0, g1.1)
+    let builder = centrode::kinematics::MechanismBuilder::new();
+    let (builder, guide) = if reordered {
+        let builder = builder
+            .point("D", d.0, d.1)
+            .point("B", b.0, b.1)
+            .fixed("A", a.0, a.1)
+            .point("C", p.0, p.1)
+            .fixed("G2", g2.0, g2.1)
+            .fixed("G1", g1.0, g1.1);
+        (builder, ["G2", "G1"])
+    } else {
+        let builder = builder
+            .fixed("A", a.0, a.1)
+            .fixed("G1", g1.0, g1.1)
+            .fixed("G2", g2.0, g2.1)
+            .point("B", b.0, b.1)
+            .point("C", p.0, p.1)
+            .point("D", d.0, d.1);
+        (builder, ["G1", "G2"])
+    };
+    builder
         .body("ground", ["A", "G1", "G2"])
         .body("crank", ["A", "B"])
         .body("rod", ["B", "C"])
         .body("block", ["C", "D"])
-        .prismatic("C", ["G2", "G1"], Some("block"))
+        .prismatic("C", guide, Some("block"))
         .drive_relative("crank", "ground")
         .build()
         .expect("a mechanism of one degree of freedom")

@@ -102,34 +102,22 @@ fn an_undefined_centre_costs_the_far_distance_squared_in_the_objective_and_its_r
     // B-P2 of Aronhold-Kennedy coincide and the coupler's centre is undefined at input 0,
     // where the target asks for it. Its term is then the far distance squared, times the
     // target's weight, in the objective and (a second implementation) its residuals.
-    let text = r#"
-[points]
-A  = { x = 0.0, y = 0.0, fixed = true }
-B  = { x = 4.0, y = 0.0, fixed = true }
-P1 = { x = 2.0, y = 0.0 }
-P2 = { x = 6.0, y = 0.0 }
-[bodies]
-link1 = ["A", "B"]
-link2 = ["A", "P1"]
-link3 = ["P1", "P2"]
-link4 = ["B", "P2"]
-[driver]
-body = "link2"
-relative_to = "link1"
+    let text = crate::common::fourbar_ad((2.0, 0.0), (6.0, 0.0), ["A", "B"], "[0.0]")
+        + r#"
 [synthesis]
-free = ["P2"]
+free = ["C"]
 bounds = [-10.0, 10.0]
 far_distance = 7.0
 [[synthesis.target]]
 kind = "icr"
-body = "link3"
-relative_to = "link1"
+body = "coupler"
+relative_to = "ground"
 weight = 3.0
 points = [[1.0, 1.0, 0.0]]
 timing = "prescribed"
 "#;
     use centrode::optim::Penalty;
-    let sp = parse(text);
+    let sp = parse(&text);
     let mut ev = Evaluator::new(&sp);
     let z = sp.initial_design();
     let f = ev.objective(&z);
