@@ -881,6 +881,40 @@ fn from_a_nearby_pose_levenberg_marquardt_converges_like_newton() {
 }
 
 #[test]
+fn regression_guard_levenberg_marquardt_from_the_initial_pose_to_far_inputs() {
+    use centrode::kinematics::constraints::ConstraintSet;
+    use centrode::kinematics::position::{PositionSolver, SolverSettings};
+    // Every shipped problem driven by an angle, solved from its initial pose at seven inputs
+    // far from it: 1253 iterations in all when measured, asserted as an upper bound (a guard
+    // of the solver's efficiency: the damping's updates and the switch to the second-order
+    // term change how fast a solve gets there, not where).
+    let mut names: Vec<String> = std::fs::read_dir(crate::common::problem_path(""))
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    names.sort();
+    let (mut total, mut solves) = (0, 0);
+    for name in &names {
+        let m = load(name);
+        if m.input_kind().is_length() {
+            continue;
+        }
+        let cs = ConstraintSet::new(&m);
+        let x0 = m.initial_coordinates();
+        let mut solver = PositionSolver::new(&cs, m.length_scale(), SolverSettings::default());
+        for deg in [-170.0, -120.0, -60.0, 45.0, 90.0, 135.0, 180.0] {
+            let mut x = x0.clone();
+            let outcome = solver.levenberg_marquardt(&cs, &mut x, &x0, f64::to_radians(deg));
+            total += outcome.iterations;
+            solves += 1;
+        }
+    }
+    assert!(solves >= 140, "{solves} solves");
+    assert!(total <= 1253, "{total} iterations in {solves} solves");
+}
+
+#[test]
 fn positions_alone_are_the_full_sweeps_poses_bit_for_bit() {
     // Batches that break at limits and gaps, on both sides of 0, inputs in no order, a
     // sweeper reused after a full sweep and before one, with and without passengers.
