@@ -98,6 +98,34 @@ fn the_sweeper_takes_the_same_steps_in_any_unit_of_length() {
         }
     }
     assert!(closed_form > 0, "no closed-form step compared");
+    // A length driver walked to both its limits (an extension is a length: it scales too),
+    // from its initial pose up and down.
+    let m = crate::common::actuated_rocker();
+    for phis in [lengths(0.0, 4.0, 0.01), lengths(0.0, -1.0, -0.01)] {
+        let run = |k: f64| {
+            let mut sweeper = Sweeper::new(&scaled(&m, k));
+            let mut out = Sweep::default();
+            let scaled_phis: Vec<f64> = phis.iter().map(|s| s * k).collect();
+            sweeper.run(&scaled_phis, &mut out);
+            (sweeper.stats(), out.assembled)
+        };
+        let base = run(1.0);
+        assert!(base.1.iter().any(|&a| !a), "a limit is reached");
+        for k in [2f64.powi(-30), 2f64.powi(30)] {
+            let (stats, assembled) = run(k);
+            assert_eq!(stats, base.0, "the actuated rocker scaled by {k:e}");
+            assert!(
+                assembled == base.1,
+                "the actuated rocker scaled by {k:e}: assembled at other inputs"
+            );
+        }
+    }
+}
+
+/// Lengths from `from` by `step` to `to` (both ends).
+fn lengths(from: f64, to: f64, step: f64) -> Vec<f64> {
+    let n = ((to - from) / step).round() as usize;
+    (0..=n).map(|k| from + k as f64 * step).collect()
 }
 
 #[test]
