@@ -1208,6 +1208,27 @@ fn the_residual_at_an_input_of_the_last_sweep_is_that_input_s_even_where_another
 }
 
 #[test]
+fn a_sweeper_s_design_is_the_one_it_was_given_and_its_pose_at_zero() {
+    use centrode::kinematics::{Sweep, Sweeper};
+    let m = load_request("paper_sixbar.toml").0;
+    let x0 = m.initial_coordinates();
+    let mut sweeper = Sweeper::new(&m);
+    assert_eq!(sweeper.initial_coordinates(), &x0[..]);
+    // Another design: every moving point moved; the design's pose at input 0 is itself.
+    let mut x1 = x0.clone();
+    for &p in &m.moving {
+        x1[2 * p] += 0.25;
+        x1[2 * p + 1] -= 0.5;
+    }
+    sweeper.set_design(&x1);
+    assert_eq!(sweeper.initial_coordinates(), &x1[..]);
+    let mut out = Sweep::default();
+    sweeper.run(&[0.0], &mut out);
+    assert!(out.assembled[0]);
+    assert_eq!(out.pose(0), &x1[..]);
+}
+
+#[test]
 fn a_summary_names_the_inputs_that_assemble_only_in_another_assembly_mode() {
     use centrode::analysis::{AnalysedRow, SummaryBuilder, OTHER_MODE_RESIDUAL};
     // Rows as a sweep walks them (0 upwards, then downwards): assembled on the branch at 0

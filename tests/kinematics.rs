@@ -881,20 +881,22 @@ fn from_a_nearby_pose_levenberg_marquardt_converges_like_newton() {
 }
 
 #[test]
-fn regression_guard_levenberg_marquardt_from_the_initial_pose_to_far_inputs() {
+fn regression_guard_levenberg_marquardt_from_the_initial_pose_and_continued() {
     use centrode::kinematics::constraints::ConstraintSet;
-    use centrode::kinematics::position::{PositionSolver, SolverSettings};
-    // Every shipped problem driven by an angle, solved from its initial pose at seven inputs
-    // far from it: 1253 iterations in all when measured, asserted as an upper bound (a guard
-    // of the solver's efficiency: the damping's updates and the switch to the second-order
-    // term change how fast a solve gets there, not where).
+    use centrode::kinematics::position::{LmStart, PositionSolver, SolverSettings};
+    // Every shipped problem driven by an angle, solved from its initial pose at every 10
+    // degrees, each solve continued 3 degrees further from where it ended with the damping
+    // it handed on: closest configurations where the design cannot assemble, assemblies far
+    // from the start. 9230 iterations in all when measured, asserted as an upper bound (a
+    // guard of the solver's efficiency: the damping's updates and the switch to the
+    // second-order term change how fast a solve gets there, not where).
     let mut names: Vec<String> = std::fs::read_dir(crate::common::problem_path(""))
         .unwrap()
         .filter_map(|e| e.ok()?.file_name().into_string().ok())
         .filter(|n| n.ends_with(".toml"))
         .collect();
     names.sort();
-    let (mut total, mut solves) = (0, 0);
+    let (mut total, mut solves, mut minima) = (0, 0, 0);
     for name in &names {
         let m = load(name);
         if m.input_kind().is_length() {
@@ -903,15 +905,26 @@ fn regression_guard_levenberg_marquardt_from_the_initial_pose_to_far_inputs() {
         let cs = ConstraintSet::new(&m);
         let x0 = m.initial_coordinates();
         let mut solver = PositionSolver::new(&cs, m.length_scale(), SolverSettings::default());
-        for deg in [-170.0, -120.0, -60.0, 45.0, 90.0, 135.0, 180.0] {
+        for k in 0..36 {
+            let deg = -180.0 + 10.0 * f64::from(k);
             let mut x = x0.clone();
-            let outcome = solver.levenberg_marquardt(&cs, &mut x, &x0, f64::to_radians(deg));
-            total += outcome.iterations;
-            solves += 1;
+            let first = solver.levenberg_marquardt(&cs, &mut x, &x0, f64::to_radians(deg));
+            let start = LmStart {
+                second_order: false,
+                lambda: Some(first.lambda),
+            };
+            let phi = f64::to_radians(deg + 3.0);
+            let next = solver.levenberg_marquardt_from(&cs, &mut x, &x0, phi, start);
+            total += first.iterations + next.iterations;
+            solves += 2;
+            minima += usize::from(!first.assembled());
         }
     }
-    assert!(solves >= 140, "{solves} solves");
-    assert!(total <= 1253, "{total} iterations in {solves} solves");
+    assert!(
+        solves >= 1400 && minima >= 50,
+        "{solves} solves, {minima} minima"
+    );
+    assert!(total <= 9230, "{total} iterations in {solves} solves");
 }
 
 #[test]
