@@ -593,3 +593,42 @@ fn a_pose_target_reports_the_coupler_angle_an_analysis_gives() {
     }
     assert!(compared >= 5, "{compared} poses compared");
 }
+
+#[test]
+fn an_angle_target_reports_the_rocker_s_rotation_an_analysis_gives() {
+    // The function generator's seven points at the file's design: each achieved angle is the
+    // rotation of D -> C from its direction at the initial pose, in an analysis at the
+    // point's input, its error that less the target.
+    let problem = Problem::load(&problem_path("function_fourbar.toml")).unwrap();
+    let sp = problem.synthesis().unwrap();
+    let (_, points) = Evaluator::new(&sp).report(&sp.initial_design());
+    let m = problem.mechanism().unwrap();
+    let (d, c) = (m.point_index("D").unwrap(), m.point_index("C").unwrap());
+    let direction = |x: &[f64]| (x[2 * c + 1] - x[2 * d + 1]).atan2(x[2 * c] - x[2 * d]);
+    let start = direction(&m.initial_coordinates());
+    let wrap = |a: f64| {
+        (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+    };
+    let mut compared = 0;
+    for p in &points[0] {
+        if !p.assembled {
+            assert_eq!(p.achieved_angle, None);
+            continue;
+        }
+        let a = centrode::analyze(
+            &m,
+            &centrode::AnalysisRequest {
+                phi: vec![p.phi],
+                ..Default::default()
+            },
+        );
+        let want = direction(a.sweep.pose(0)) - start;
+        let got = p.achieved_angle.expect("an angle target's angle");
+        assert!(wrap(got - want).abs() <= 1e-9, "{got} against {want}");
+        let err = p.angle_error.unwrap();
+        let e = wrap(got - p.target_angle.unwrap());
+        assert!((err - e).abs() <= 1e-12, "{err} against {e}");
+        compared += 1;
+    }
+    assert!(compared >= 6, "{compared} points compared");
+}

@@ -145,6 +145,24 @@ fn a_parallelogram_turns_through_its_flat_poses_at_every_scale() {
 }
 
 #[test]
+fn a_sweep_from_a_toggle_steps_off_it_straight_to_an_input_within_a_step() {
+    // The toggle rocker below starts singular; an input nearer than the largest step is
+    // reached by the one step off the singular pose (Levenberg-Marquardt at that input), at
+    // every scale.
+    use centrode::kinematics::{Sweep, Sweeper};
+    let (m, _) = mech_request(&fourbar_ad((0.6, 0.8), (2.4, 3.2), ["D", "C"], "[0.0]"));
+    for k in [1.0, 2f64.powi(-30), 2f64.powi(30)] {
+        for deg in [0.5, 2.0] {
+            let mut sweeper = Sweeper::new(&scaled(&m, k));
+            let mut out = Sweep::default();
+            sweeper.run(&[f64::to_radians(deg)], &mut out);
+            assert!(out.assembled[0], "scale {k:e}, {deg} deg");
+            assert_eq!(sweeper.stats().steps, 1, "scale {k:e}, {deg} deg");
+        }
+    }
+}
+
+#[test]
 fn a_sweep_from_a_toggle_leaves_it_on_the_side_where_the_design_moves() {
     // Crank A-B (1), coupler B-C (3) and A collinear: the driven rocker D-C (|DC| = sqrt(12.8))
     // starts at its limit. Turning it on (positive phi) reaches the other limit, where
