@@ -556,15 +556,18 @@ fn the_report_names_the_linkage_defects_of_a_design() {
     );
 }
 
-#[test]
-fn a_pose_target_reports_the_coupler_angle_an_analysis_gives() {
-    // The six poses of the motion generator at the file's design: each achieved angle is the
-    // direction of B -> C in an analysis at the point's input, its error that less the target.
-    let problem = Problem::load(&problem_path("motion_fourbar.toml")).unwrap();
+/// Checks each reported angle of the first target of `file` at the file's design against
+/// `angle` of the pose an analysis gives at the point's input (and the pose at the initial
+/// coordinates), and its error against the target; returns how many were compared.
+fn reported_angles_match_an_analysis(
+    file: &str,
+    angle: impl Fn(&centrode::Mechanism, &[f64], &[f64]) -> f64,
+) -> usize {
+    let problem = Problem::load(&problem_path(file)).unwrap();
     let sp = problem.synthesis().unwrap();
     let (_, points) = Evaluator::new(&sp).report(&sp.initial_design());
     let m = problem.mechanism().unwrap();
-    let (b, c) = (m.point_index("B").unwrap(), m.point_index("C").unwrap());
+    let x0 = m.initial_coordinates();
     // An angle in [-pi, pi).
     let wrap = |a: f64| {
         (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
@@ -582,15 +585,33 @@ fn a_pose_target_reports_the_coupler_angle_an_analysis_gives() {
                 ..Default::default()
             },
         );
-        let x = a.sweep.pose(0);
-        let want = (x[2 * c + 1] - x[2 * b + 1]).atan2(x[2 * c] - x[2 * b]);
-        let got = p.achieved_angle.expect("a pose target's angle");
-        assert!(wrap(got - want).abs() <= 1e-9, "{got} against {want}");
+        let want = angle(&m, a.sweep.pose(0), &x0);
+        let got = p.achieved_angle.expect("the target's angle");
+        assert!(
+            wrap(got - want).abs() <= 1e-9,
+            "{file}: {got} against {want}"
+        );
         let err = p.angle_error.unwrap();
         let e = wrap(got - p.target_angle.unwrap());
-        assert!((err - e).abs() <= 1e-12, "{err} against {e}");
+        assert!((err - e).abs() <= 1e-12, "{file}: {err} against {e}");
         compared += 1;
     }
+    compared
+}
+
+/// The direction of the segment from point `a` to point `b` at pose x.
+fn direction(m: &centrode::Mechanism, x: &[f64], a: &str, b: &str) -> f64 {
+    let (a, b) = (m.point_index(a).unwrap(), m.point_index(b).unwrap());
+    (x[2 * b + 1] - x[2 * a + 1]).atan2(x[2 * b] - x[2 * a])
+}
+
+#[test]
+fn a_pose_target_reports_the_coupler_angle_an_analysis_gives() {
+    // The six poses of the motion generator at the file's design: each achieved angle is the
+    // direction of B -> C in an analysis at the point's input, its error that less the target.
+    let compared = reported_angles_match_an_analysis("motion_fourbar.toml", |m, x, _| {
+        direction(m, x, "B", "C")
+    });
     assert!(compared >= 5, "{compared} poses compared");
 }
 
@@ -599,36 +620,8 @@ fn an_angle_target_reports_the_rocker_s_rotation_an_analysis_gives() {
     // The function generator's seven points at the file's design: each achieved angle is the
     // rotation of D -> C from its direction at the initial pose, in an analysis at the
     // point's input, its error that less the target.
-    let problem = Problem::load(&problem_path("function_fourbar.toml")).unwrap();
-    let sp = problem.synthesis().unwrap();
-    let (_, points) = Evaluator::new(&sp).report(&sp.initial_design());
-    let m = problem.mechanism().unwrap();
-    let (d, c) = (m.point_index("D").unwrap(), m.point_index("C").unwrap());
-    let direction = |x: &[f64]| (x[2 * c + 1] - x[2 * d + 1]).atan2(x[2 * c] - x[2 * d]);
-    let start = direction(&m.initial_coordinates());
-    let wrap = |a: f64| {
-        (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
-    };
-    let mut compared = 0;
-    for p in &points[0] {
-        if !p.assembled {
-            assert_eq!(p.achieved_angle, None);
-            continue;
-        }
-        let a = centrode::analyze(
-            &m,
-            &centrode::AnalysisRequest {
-                phi: vec![p.phi],
-                ..Default::default()
-            },
-        );
-        let want = direction(a.sweep.pose(0)) - start;
-        let got = p.achieved_angle.expect("an angle target's angle");
-        assert!(wrap(got - want).abs() <= 1e-9, "{got} against {want}");
-        let err = p.angle_error.unwrap();
-        let e = wrap(got - p.target_angle.unwrap());
-        assert!((err - e).abs() <= 1e-12, "{err} against {e}");
-        compared += 1;
-    }
+    let compared = reported_angles_match_an_analysis("function_fourbar.toml", |m, x, x0| {
+        direction(m, x, "D", "C") - direction(m, x0, "D", "C")
+    });
     assert!(compared >= 6, "{compared} points compared");
 }

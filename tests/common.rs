@@ -18,6 +18,19 @@ pub fn problem_path(name: &str) -> PathBuf {
     fixtures::shipped(name)
 }
 
+/// The file names of the shipped problems (`problems/*.toml`), sorted.
+pub fn shipped() -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(problem_path(""))
+        .expect("problems/ is readable")
+        .filter_map(|e| {
+            let name = e.ok()?.file_name().into_string().ok()?;
+            name.ends_with(".toml").then_some(name)
+        })
+        .collect();
+    names.sort();
+    names
+}
+
 /// Loads a shipped problem's mechanism.
 pub fn load(name: &str) -> Mechanism {
     fixtures::mechanism(name)

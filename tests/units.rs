@@ -4,11 +4,9 @@
 //! mechanism's length scale, so a mechanism written in metres, millimetres or micrometres must
 //! assemble at the same inputs with poses that scale with it.
 
-use std::path::Path;
-
 use centrode::analysis::{analyze, Analysis};
 
-use crate::common::{fourbar_ad, load_request, mech_request, scaled};
+use crate::common::{fourbar_ad, load_request, mech_request, scaled, shipped};
 
 /// Asserts that `b` is `a` scaled by `k`: the same assembled inputs, poses to `tol` of the
 /// length scale, residuals of the closest configurations scaled by k^4.
@@ -38,19 +36,6 @@ fn assert_scales(name: &str, a: &Analysis, b: &Analysis, k: f64, tol: f64) {
             );
         }
     }
-}
-
-fn shipped() -> Vec<String> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems");
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .expect("problems/ is readable")
-        .filter_map(|e| {
-            let name = e.ok()?.file_name().into_string().ok()?;
-            name.ends_with(".toml").then_some(name)
-        })
-        .collect();
-    names.sort();
-    names
 }
 
 #[test]
