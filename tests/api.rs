@@ -1183,18 +1183,15 @@ fn the_residual_at_an_input_of_the_last_sweep_is_that_input_s_even_where_another
             if !out.assembled[k] {
                 continue;
             }
-            let x = out.pose(k).to_vec();
-            let at_k = sweeper.residual_value_of_input(&x, k, phis[k]);
-            assert_eq!(
-                at_k.to_bits(),
-                sweeper.residual_value(&x, phis[k]).to_bits()
-            );
+            let x = out.pose(k);
+            let at_k = sweeper.residual_value_of_input(x, k, phis[k]);
+            assert_eq!(at_k.to_bits(), sweeper.residual_value(x, phis[k]).to_bits());
             assert!(at_k <= 1e-20 * l4, "{name}, input {k}: {at_k:e}");
             let other = phis[k] + 0.3;
-            let there = sweeper.residual_value_of_input(&x, k, other);
+            let there = sweeper.residual_value_of_input(x, k, other);
             assert_eq!(
                 there.to_bits(),
-                sweeper.residual_value(&x, other).to_bits(),
+                sweeper.residual_value(x, other).to_bits(),
                 "{name}, input {k} asked at {other}"
             );
             assert!(

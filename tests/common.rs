@@ -19,7 +19,7 @@ pub fn problem_path(name: &str) -> PathBuf {
 }
 
 /// The file names of the shipped problems (`problems/*.toml`), sorted.
-pub fn shipped() -> Vec<String> {
+pub fn shipped_names() -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(problem_path(""))
         .expect("problems/ is readable")
         .filter_map(|e| {
@@ -183,36 +183,30 @@ pub fn slider_block_reordered(degrees: f64) -> Mechanism {
 
 fn slider_block_listed(degrees: f64, reordered: bool) -> Mechanism {
     let (s, c) = degrees.to_radians().sin_cos();
-    let at = |x: f64, y: f64| (c * x - s * y, s * x + c * y);
-    let [a, g1, g2, b, p, d] = [
-        (0.0, 0.0),
-        (-20.0, -5.0),
-        (80.0, -5.0),
-        (0.0, 10.0),
-        (37.0, -5.0),
-        (45.0, -3.0),
-    ]
-    .map(|(x, y)| at(x, y));
-    let builder = centrode::kinematics::MechanismBuilder::new();
-    let (builder, guide) = if reordered {
-        let builder = builder
-            .point("D", d.0, d.1)
-            .point("B", b.0, b.1)
-            .fixed("A", a.0, a.1)
-            .point("C", p.0, p.1)
-            .fixed("G2", g2.0, g2.1)
-            .fixed("G1", g1.0, g1.1);
-        (builder, ["G2", "G1"])
+    // (name, fixed, place before the turn), in the block's first listing.
+    let points = [
+        ("A", true, (0.0, 0.0)),
+        ("G1", true, (-20.0, -5.0)),
+        ("G2", true, (80.0, -5.0)),
+        ("B", false, (0.0, 10.0)),
+        ("C", false, (37.0, -5.0)),
+        ("D", false, (45.0, -3.0)),
+    ];
+    let (order, guide) = if reordered {
+        ([5, 3, 0, 4, 2, 1], ["G2", "G1"])
     } else {
-        let builder = builder
-            .fixed("A", a.0, a.1)
-            .fixed("G1", g1.0, g1.1)
-            .fixed("G2", g2.0, g2.1)
-            .point("B", b.0, b.1)
-            .point("C", p.0, p.1)
-            .point("D", d.0, d.1);
-        (builder, ["G1", "G2"])
+        ([0, 1, 2, 3, 4, 5], ["G1", "G2"])
     };
+    let mut builder = centrode::kinematics::MechanismBuilder::new();
+    for i in order {
+        let (name, fixed, (x, y)) = points[i];
+        let (x, y) = (c * x - s * y, s * x + c * y);
+        builder = if fixed {
+            builder.fixed(name, x, y)
+        } else {
+            builder.point(name, x, y)
+        };
+    }
     builder
         .body("ground", ["A", "G1", "G2"])
         .body("crank", ["A", "B"])

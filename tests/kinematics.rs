@@ -234,7 +234,7 @@ fn no_closed_form_step_is_rejected_walking_to_a_limit_either_way() {
     // The closed form locates a limit ahead before it steps there, walking up or down: every
     // shipped problem over its inputs forward and reversed, and the limited six-bar from 0 over
     // two turns each way in steps of 0.5 and 2 degrees, with no closed-form step rejected.
-    let names = crate::common::shipped();
+    let names = crate::common::shipped_names();
     let mut walks: Vec<(String, centrode::Mechanism, Vec<f64>)> = Vec::new();
     for name in &names {
         let (m, r) = load_request(name);
@@ -885,7 +885,7 @@ fn regression_guard_levenberg_marquardt_from_the_initial_pose_and_continued() {
     // from the start. 9230 iterations in all when measured, asserted as an upper bound (a
     // guard of the solver's efficiency: the damping's updates and the switch to the
     // second-order term change how fast a solve gets there, not where).
-    let names = crate::common::shipped();
+    let names = crate::common::shipped_names();
     let (mut total, mut solves, mut minima) = (0, 0, 0);
     for name in &names {
         let m = load(name);

@@ -6,7 +6,7 @@
 
 use centrode::analysis::{analyze, Analysis};
 
-use crate::common::{fourbar_ad, load_request, mech_request, scaled, shipped};
+use crate::common::{fourbar_ad, load_request, mech_request, scaled, shipped_names};
 
 /// Asserts that `b` is `a` scaled by `k`: the same assembled inputs, poses to `tol` of the
 /// length scale, residuals of the closest configurations scaled by k^4.
@@ -40,7 +40,7 @@ fn assert_scales(name: &str, a: &Analysis, b: &Analysis, k: f64, tol: f64) {
 
 #[test]
 fn every_shipped_problem_gives_the_same_answer_in_any_unit_of_length() {
-    let names = shipped();
+    let names = shipped_names();
     assert!(names.len() >= 10, "shipped problems: {names:?}");
     for name in &names {
         let (m, r) = load_request(name);
@@ -64,7 +64,7 @@ fn the_sweeper_takes_the_same_steps_in_any_unit_of_length() {
     // must be the same: the steps, the closed-form steps and the rejections are counted.
     use centrode::kinematics::{Sweep, Sweeper};
     let mut closed_form = 0;
-    for name in &shipped() {
+    for name in &shipped_names() {
         let (m, r) = load_request(name);
         let stats = |k: f64| {
             let mut phis = r.phi.clone();
